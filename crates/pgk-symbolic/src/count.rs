@@ -1,0 +1,146 @@
+//! Operation counts of a set of outputs, each shared node counted once.
+
+use core::fmt;
+use core::ops::Add;
+
+use rustc_hash::FxHashSet;
+
+use crate::{Graph, Id, Node, Rational};
+
+/// Floating-point operations needed to compute some outputs.
+///
+/// The cost model is the one pgk-codegen's lowering follows: a sum of `n` operands is
+/// `n − 1` additions (subtractions and negations count as additions); a coefficient other
+/// than ±1 is one multiplication; a product puts positive powers in the numerator and
+/// negative ones in a single denominator (one division); `xⁿ` for integer `n` is computed
+/// by repeated squaring, `x^(n/2)` as `x^⌊n/2⌋·√x`; each distinct power of a base is
+/// computed once; `sin(a)` and `cos(a)` of the same `a` are one call.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OpCount {
+    /// Additions, subtractions and negations.
+    pub add: usize,
+    /// Multiplications.
+    pub mul: usize,
+    /// Divisions.
+    pub div: usize,
+    /// Calls of `sqrt`, `sin_cos` (or `sin`, `cos`) and `powf`.
+    pub call: usize,
+}
+
+impl OpCount {
+    /// All operations together.
+    pub fn total(&self) -> usize {
+        self.add + self.mul + self.div + self.call
+    }
+}
+
+impl Add for OpCount {
+    type Output = OpCount;
+    fn add(self, o: OpCount) -> OpCount {
+        OpCount {
+            add: self.add + o.add,
+            mul: self.mul + o.mul,
+            div: self.div + o.div,
+            call: self.call + o.call,
+        }
+    }
+}
+
+impl fmt::Display for OpCount {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} ops ({} add, {} mul, {} div, {} call)",
+            self.total(),
+            self.add,
+            self.mul,
+            self.div,
+            self.call
+        )
+    }
+}
+
+/// Multiplications for `xⁿ`, `n ≥ 1`, by repeated squaring.
+pub fn powi_muls(n: u64) -> usize {
+    if n <= 1 {
+        return 0;
+    }
+    (63 - n.leading_zeros() as usize) + n.count_ones() as usize - 1
+}
+
+/// Cost of computing `x^|e|` from `x` (and, for half-integers, from `√x`, which is
+/// counted separately as the power `1/2`). Returns the cost and the extra powers it needs.
+pub fn power_cost(e: Rational) -> (OpCount, Option<Rational>) {
+    let a = Rational::new(e.num().abs(), e.den()).unwrap_or(Rational::ONE);
+    let mut c = OpCount::default();
+    if a == Rational::ONE {
+        return (c, None);
+    }
+    if a.is_integer() {
+        c.mul = powi_muls(a.num() as u64);
+        (c, None)
+    } else if a.den() == 2 {
+        if a == Rational::HALF {
+            c.call = 1;
+            (c, None)
+        } else {
+            // x^(n/2) = x^k · √x with k = (n − 1)/2.
+            let k = (a.num() - 1) / 2;
+            c.mul = powi_muls(k as u64) + 1;
+            (c, Some(Rational::HALF))
+        }
+    } else {
+        c.call = 1;
+        (c, None)
+    }
+}
+
+impl Graph {
+    /// Operations to compute all of `roots` together, sharing every common node.
+    pub fn count_ops(&self, roots: &[Id]) -> OpCount {
+        let mut c = OpCount::default();
+        let mut powers: FxHashSet<(Id, Rational)> = FxHashSet::default();
+        let mut trig: FxHashSet<Id> = FxHashSet::default();
+        for id in self.reachable(roots) {
+            match self.node(id) {
+                Node::Const(_) | Node::Sym(_) => {}
+                Node::Add(k0, ts) => {
+                    let n = ts.len() + usize::from(k0.get() != 0.0);
+                    c.add += n - 1;
+                    c.mul += ts.iter().filter(|(_, k)| k.get().abs() != 1.0).count();
+                    if k0.get() == 0.0 && ts.iter().all(|(_, k)| k.get() < 0.0) {
+                        c.add += 1;
+                    }
+                }
+                Node::Mul(k, fs) => {
+                    let k = k.get();
+                    let num = fs.iter().filter(|(_, e)| e.num() > 0).count()
+                        + usize::from(k.abs() != 1.0);
+                    let den = fs.iter().filter(|(_, e)| e.num() < 0).count();
+                    c.mul += num.saturating_sub(1) + den.saturating_sub(1);
+                    c.div += usize::from(den > 0);
+                    if k == -1.0 {
+                        c.add += 1;
+                    }
+                    for &(b, e) in fs.iter() {
+                        let mut todo = Some(Rational::new(e.num().abs(), e.den()).unwrap_or(e));
+                        while let Some(a) = todo {
+                            todo = None;
+                            if a != Rational::ONE && powers.insert((b, a)) {
+                                let (pc, extra) = power_cost(a);
+                                c = c + pc;
+                                todo = extra;
+                            }
+                        }
+                    }
+                }
+                Node::Sin(a) | Node::Cos(a) => {
+                    if trig.insert(*a) {
+                        c.call += 1;
+                    }
+                }
+            }
+        }
+        c
+    }
+}

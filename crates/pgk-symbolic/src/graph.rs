@@ -1,0 +1,440 @@
+//! The hash-consed arena and the canonicalising constructors.
+
+use rustc_hash::FxHashMap;
+
+use crate::node::F;
+use crate::{Error, Id, Node, Rational, Result, Symbol};
+
+/// An arena of hash-consed expression nodes.
+///
+/// Every constructor returns the canonical form of what it builds (see [`Node`] for the
+/// invariants), and structurally equal nodes are stored once, so two expressions with the
+/// same canonical structure have the same [`Id`]. Ids are handed out in construction
+/// order; nothing in the graph depends on hash-map iteration order, so the same sequence
+/// of calls gives the same ids every time.
+#[derive(Clone, Debug, Default)]
+pub struct Graph {
+    nodes: Vec<Node>,
+    index: FxHashMap<Node, Id>,
+    names: Vec<String>,
+    by_name: FxHashMap<String, Symbol>,
+    sym_nodes: Vec<Id>,
+    pub(crate) partials: FxHashMap<(Id, Symbol), Id>,
+}
+
+impl Graph {
+    /// An empty graph.
+    pub fn new() -> Graph {
+        Graph::default()
+    }
+
+    /// Number of nodes in the arena.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Whether the arena holds no node.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// The node behind `id`. Panics only if `id` comes from another graph; use
+    /// [`Graph::get`] for a checked lookup.
+    pub fn node(&self, id: Id) -> &Node {
+        &self.nodes[id.index()]
+    }
+
+    /// The node behind `id`, or an error if `id` is not from this graph.
+    pub fn get(&self, id: Id) -> Result<&Node> {
+        self.nodes.get(id.index()).ok_or(Error::InvalidId(id.0))
+    }
+
+    /// All nodes, in id order (children before parents).
+    pub fn nodes(&self) -> &[Node] {
+        &self.nodes
+    }
+
+    fn intern(&mut self, node: Node) -> Id {
+        if let Some(&id) = self.index.get(&node) {
+            return id;
+        }
+        debug_assert!({
+            let n = self.nodes.len() as u32;
+            let mut ok = true;
+            node.for_each_child(|c| ok &= c.0 < n);
+            ok
+        });
+        let id = Id(u32::try_from(self.nodes.len()).expect("more than 2^32 nodes"));
+        self.nodes.push(node.clone());
+        self.index.insert(node, id);
+        id
+    }
+
+    // ----- leaves -------------------------------------------------------------------
+
+    /// The symbol named `name`, created on first use.
+    pub fn symbol(&mut self, name: &str) -> Symbol {
+        if let Some(&s) = self.by_name.get(name) {
+            return s;
+        }
+        let s = Symbol(self.names.len() as u32);
+        self.names.push(name.to_owned());
+        self.by_name.insert(name.to_owned(), s);
+        let id = self.intern(Node::Sym(s));
+        self.sym_nodes.push(id);
+        s
+    }
+
+    /// A symbol already known by `name`.
+    pub fn lookup(&self, name: &str) -> Result<Symbol> {
+        self.by_name.get(name).copied().ok_or_else(|| Error::UnknownSymbol(name.to_owned()))
+    }
+
+    /// The expression of a symbol.
+    pub fn sym(&self, s: Symbol) -> Id {
+        self.sym_nodes[s.index()]
+    }
+
+    /// Shorthand: the expression of the symbol `name`, created on first use.
+    pub fn var(&mut self, name: &str) -> Id {
+        let s = self.symbol(name);
+        self.sym(s)
+    }
+
+    /// The name of a symbol.
+    pub fn name(&self, s: Symbol) -> &str {
+        &self.names[s.index()]
+    }
+
+    /// Number of symbols.
+    pub fn symbol_count(&self) -> usize {
+        self.names.len()
+    }
+
+    /// A constant; NaN and infinities are rejected.
+    pub fn constant(&mut self, v: f64) -> Result<Id> {
+        if !v.is_finite() {
+            return Err(Error::NonFiniteConstant(v));
+        }
+        Ok(self.num(v))
+    }
+
+    /// An integer constant.
+    pub fn int(&mut self, n: i64) -> Id {
+        self.num(n as f64)
+    }
+
+    /// The rational constant `p / q` (rounded to `f64`). `q == 0` is a division by zero.
+    pub fn rational(&mut self, p: i64, q: i64) -> Result<Id> {
+        if q == 0 {
+            return Err(Error::DivisionByZero);
+        }
+        Ok(self.num(p as f64 / q as f64))
+    }
+
+    pub(crate) fn num(&mut self, v: f64) -> Id {
+        self.intern(Node::Const(F::new(v)))
+    }
+
+    /// The constant value of `id`, if it is a constant.
+    pub fn as_const(&self, id: Id) -> Option<f64> {
+        match self.node(id) {
+            Node::Const(c) => Some(c.get()),
+            _ => None,
+        }
+    }
+
+    /// The symbol of `id`, if it is a symbol.
+    pub fn as_symbol(&self, id: Id) -> Option<Symbol> {
+        match self.node(id) {
+            Node::Sym(s) => Some(*s),
+            _ => None,
+        }
+    }
+
+    /// Whether `id` is the constant zero.
+    pub fn is_zero(&self, id: Id) -> bool {
+        self.as_const(id) == Some(0.0)
+    }
+
+    // ----- sums ---------------------------------------------------------------------
+
+    /// `a + b`.
+    pub fn add(&mut self, a: Id, b: Id) -> Id {
+        self.linear(0.0, &[(a, 1.0), (b, 1.0)])
+    }
+
+    /// `a − b`.
+    pub fn sub(&mut self, a: Id, b: Id) -> Id {
+        self.linear(0.0, &[(a, 1.0), (b, -1.0)])
+    }
+
+    /// `−a`.
+    pub fn neg(&mut self, a: Id) -> Id {
+        self.scale(-1.0, a)
+    }
+
+    /// `k·a` for a constant `k`.
+    pub fn scale(&mut self, k: f64, a: Id) -> Id {
+        self.linear(0.0, &[(a, k)])
+    }
+
+    /// The sum of `terms`.
+    pub fn sum(&mut self, terms: &[Id]) -> Id {
+        let t: Vec<(Id, f64)> = terms.iter().map(|&t| (t, 1.0)).collect();
+        self.linear(0.0, &t)
+    }
+
+    /// `c + Σ kᵢ·tᵢ` in canonical form: sums flattened, constants folded, like terms
+    /// collected (`x + x → 2·x`), zero terms dropped.
+    pub fn linear(&mut self, c: f64, terms: &[(Id, f64)]) -> Id {
+        let mut constant = c;
+        let mut acc: Vec<(Id, f64)> = Vec::with_capacity(terms.len());
+        for &(t, k) in terms {
+            if k == 0.0 {
+                continue;
+            }
+            match self.node(t) {
+                Node::Const(v) => constant += k * v.get(),
+                Node::Add(c0, ts) => {
+                    constant += k * c0.get();
+                    acc.extend(ts.iter().map(|&(ti, ki)| (ti, k * ki.get())));
+                }
+                Node::Mul(m, fs) if m.get() != 1.0 => {
+                    let (m, fs) = (m.get(), fs.clone());
+                    let mono = self.monomial(1.0, fs.into_vec());
+                    acc.push((mono, k * m));
+                }
+                _ => acc.push((t, k)),
+            }
+        }
+        acc.sort_by_key(|&(t, _)| t);
+        let mut merged: Vec<(Id, F)> = Vec::with_capacity(acc.len());
+        let mut i = 0;
+        while i < acc.len() {
+            let (t, mut k) = acc[i];
+            i += 1;
+            while i < acc.len() && acc[i].0 == t {
+                k += acc[i].1;
+                i += 1;
+            }
+            if k != 0.0 {
+                merged.push((t, F::new(k)));
+            }
+        }
+        match merged.as_slice() {
+            [] => self.num(constant),
+            [(t, k)] if constant == 0.0 => {
+                let (t, k) = (*t, k.get());
+                if k == 1.0 {
+                    t
+                } else {
+                    let fs = self.factors_of(t);
+                    self.monomial(k, fs)
+                }
+            }
+            _ => self.intern(Node::Add(F::new(constant), merged.into_boxed_slice())),
+        }
+    }
+
+    // ----- products -----------------------------------------------------------------
+
+    /// `a · b`.
+    pub fn mul(&mut self, a: Id, b: Id) -> Id {
+        self.product(&[a, b])
+    }
+
+    /// The product of `factors`.
+    pub fn product(&mut self, factors: &[Id]) -> Id {
+        let fs: Vec<(Id, Rational)> = factors.iter().map(|&f| (f, Rational::ONE)).collect();
+        // Exponent one never divides by zero nor leaves the real domain.
+        self.power_product(1.0, &fs).unwrap_or_else(|_| unreachable!())
+    }
+
+    /// `a / b`; an error if `b` is the constant zero.
+    pub fn div(&mut self, a: Id, b: Id) -> Result<Id> {
+        self.power_product(1.0, &[(a, Rational::ONE), (b, Rational::int(-1))])
+    }
+
+    /// `1 / a`; an error if `a` is the constant zero.
+    pub fn recip(&mut self, a: Id) -> Result<Id> {
+        self.pow(a, Rational::int(-1))
+    }
+
+    /// `a^n` for an integer `n`.
+    pub fn powi(&mut self, a: Id, n: i64) -> Result<Id> {
+        self.pow(a, Rational::int(n))
+    }
+
+    /// `a^e` for a rational `e`; a non-integer power of a negative constant is a domain
+    /// error, a negative power of zero a division by zero.
+    pub fn pow(&mut self, a: Id, e: Rational) -> Result<Id> {
+        self.power_product(1.0, &[(a, e)])
+    }
+
+    /// `√a`; the square root of a negative constant is a domain error.
+    pub fn sqrt(&mut self, a: Id) -> Result<Id> {
+        if let Some(v) = self.as_const(a) {
+            if v < 0.0 {
+                return Err(Error::Domain { function: "sqrt", argument: v });
+            }
+        }
+        self.pow(a, Rational::HALF)
+    }
+
+    /// The factors of `id` seen as a product with coefficient one.
+    fn factors_of(&self, id: Id) -> Vec<(Id, Rational)> {
+        match self.node(id) {
+            Node::Mul(m, fs) if m.get() == 1.0 => fs.to_vec(),
+            _ => vec![(id, Rational::ONE)],
+        }
+    }
+
+    /// `c · Π bᵢ^eᵢ` in canonical form: products flattened (integer powers of products
+    /// distribute), constants folded, like factors collected (`x·x → x²`), unit factors
+    /// dropped. `(x²)^(1/2)` stays as it is: it is `|x|`, not `x`.
+    pub fn power_product(&mut self, c: f64, factors: &[(Id, Rational)]) -> Result<Id> {
+        let mut coeff = c;
+        let mut acc: Vec<(Id, Rational)> = Vec::with_capacity(factors.len());
+        let mut stack: Vec<(Id, Rational)> = factors.iter().rev().copied().collect();
+        while let Some((b, e)) = stack.pop() {
+            if e == Rational::ZERO {
+                continue;
+            }
+            match self.node(b) {
+                Node::Const(v) => coeff *= const_pow(v.get(), e)?,
+                Node::Mul(m, fs) if e.is_integer() => {
+                    coeff *= const_pow(m.get(), e)?;
+                    for &(bi, ei) in fs.iter().rev() {
+                        let ee = ei.checked_mul(e).ok_or(Error::Shape("exponent overflow".into()))?;
+                        stack.push((bi, ee));
+                    }
+                }
+                _ => acc.push((b, e)),
+            }
+        }
+        if coeff == 0.0 {
+            // 0 · anything is 0 (the factors are finite expressions by construction, or
+            // their NaN is the caller's at evaluation); keep division by zero an error
+            // only for constant denominators, checked above.
+            return Ok(self.num(0.0));
+        }
+        acc.sort_by_key(|&(b, _)| b);
+        let mut merged: Vec<(Id, Rational)> = Vec::with_capacity(acc.len());
+        let mut i = 0;
+        while i < acc.len() {
+            let (b, mut e) = acc[i];
+            i += 1;
+            while i < acc.len() && acc[i].0 == b {
+                e = e.checked_add(acc[i].1).ok_or(Error::Shape("exponent overflow".into()))?;
+                i += 1;
+            }
+            if e != Rational::ZERO {
+                merged.push((b, e));
+            }
+        }
+        Ok(self.monomial(coeff, merged))
+    }
+
+    /// Interns `c · Π bᵢ^eᵢ` whose factors are already merged and sorted.
+    fn monomial(&mut self, c: f64, fs: Vec<(Id, Rational)>) -> Id {
+        if c == 0.0 {
+            return self.num(0.0);
+        }
+        match fs.as_slice() {
+            [] => self.num(c),
+            [(b, e)] if c == 1.0 && *e == Rational::ONE => *b,
+            _ => self.intern(Node::Mul(F::new(c), fs.into_boxed_slice())),
+        }
+    }
+
+    // ----- functions ----------------------------------------------------------------
+
+    /// `sin(a)`; folds constants and uses `sin(−u) = −sin(u)`.
+    pub fn sin(&mut self, a: Id) -> Id {
+        if let Some(v) = self.as_const(a) {
+            return self.num(v.sin());
+        }
+        if let Some(pos) = self.negated(a) {
+            let s = self.intern(Node::Sin(pos));
+            return self.neg(s);
+        }
+        self.intern(Node::Sin(a))
+    }
+
+    /// `cos(a)`; folds constants and uses `cos(−u) = cos(u)`.
+    pub fn cos(&mut self, a: Id) -> Id {
+        if let Some(v) = self.as_const(a) {
+            return self.num(v.cos());
+        }
+        if let Some(pos) = self.negated(a) {
+            return self.intern(Node::Cos(pos));
+        }
+        self.intern(Node::Cos(a))
+    }
+
+    /// If `a` has a negative leading coefficient, `−a`.
+    fn negated(&mut self, a: Id) -> Option<Id> {
+        match self.node(a) {
+            Node::Mul(m, _) if m.get() < 0.0 => Some(self.neg(a)),
+            Node::Add(c, ts) if c.get() < 0.0 || (c.get() == 0.0 && ts[0].1.get() < 0.0) => {
+                Some(self.neg(a))
+            }
+            _ => None,
+        }
+    }
+
+    /// Nodes reachable from `roots`, in ascending id order (children first).
+    pub fn reachable(&self, roots: &[Id]) -> Vec<Id> {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut stack: Vec<Id> = roots.to_vec();
+        let mut out = Vec::new();
+        while let Some(id) = stack.pop() {
+            if std::mem::replace(&mut seen[id.index()], true) {
+                continue;
+            }
+            out.push(id);
+            self.nodes[id.index()].for_each_child(|c| {
+                if !seen[c.index()] {
+                    stack.push(c)
+                }
+            });
+        }
+        out.sort_unstable();
+        out
+    }
+
+    /// Whether `e` depends on the symbol `s`.
+    pub fn depends_on(&self, e: Id, s: Symbol) -> bool {
+        let target = self.sym(s);
+        self.reachable(&[e]).binary_search(&target).is_ok()
+    }
+
+    /// The symbols that `roots` depend on, in symbol order.
+    pub fn free_symbols(&self, roots: &[Id]) -> Vec<Symbol> {
+        let mut s: Vec<Symbol> =
+            self.reachable(roots).into_iter().filter_map(|id| self.as_symbol(id)).collect();
+        s.sort_unstable();
+        s
+    }
+}
+
+/// `v^e` for a constant `v`, checking division by zero and the real domain.
+fn const_pow(v: f64, e: Rational) -> Result<f64> {
+    if v == 0.0 && e.num() < 0 {
+        return Err(Error::DivisionByZero);
+    }
+    if e.is_integer() {
+        return Ok(match i32::try_from(e.num()) {
+            Ok(n) => v.powi(n),
+            Err(_) => v.powf(e.to_f64()),
+        });
+    }
+    if v < 0.0 {
+        return Err(Error::Domain { function: "pow", argument: v });
+    }
+    if e == Rational::HALF {
+        return Ok(v.sqrt());
+    }
+    Ok(v.powf(e.to_f64()))
+}

@@ -1,0 +1,187 @@
+//! A small infix parser, the inverse of [`Graph::display`]; used by tests and tools.
+//!
+//! Grammar: sums of products of powers with `+ - * / ^`, parentheses, numbers, symbol
+//! names (`[A-Za-z_][A-Za-z0-9_]*`) and the functions `sin`, `cos`, `sqrt`. Exponents
+//! must be constant and rational (`x^2`, `x^(3/2)`, `x^-1`).
+
+use crate::{Error, Graph, Id, Rational, Result};
+
+struct Parser<'a, 'g> {
+    src: &'a [u8],
+    pos: usize,
+    g: &'g mut Graph,
+}
+
+impl Parser<'_, '_> {
+    fn err<T>(&self, message: impl Into<String>) -> Result<T> {
+        Err(Error::Parse { position: self.pos, message: message.into() })
+    }
+
+    fn skip_ws(&mut self) {
+        while self.pos < self.src.len() && self.src[self.pos].is_ascii_whitespace() {
+            self.pos += 1;
+        }
+    }
+
+    fn peek(&mut self) -> Option<u8> {
+        self.skip_ws();
+        self.src.get(self.pos).copied()
+    }
+
+    fn eat(&mut self, c: u8) -> bool {
+        if self.peek() == Some(c) {
+            self.pos += 1;
+            true
+        } else {
+            false
+        }
+    }
+
+    fn expr(&mut self) -> Result<Id> {
+        let mut acc = self.term()?;
+        loop {
+            if self.eat(b'+') {
+                let t = self.term()?;
+                acc = self.g.add(acc, t);
+            } else if self.eat(b'-') {
+                let t = self.term()?;
+                acc = self.g.sub(acc, t);
+            } else {
+                return Ok(acc);
+            }
+        }
+    }
+
+    fn term(&mut self) -> Result<Id> {
+        let mut acc = self.unary()?;
+        loop {
+            if self.eat(b'*') {
+                let t = self.unary()?;
+                acc = self.g.mul(acc, t);
+            } else if self.eat(b'/') {
+                let t = self.unary()?;
+                acc = self.g.div(acc, t)?;
+            } else {
+                return Ok(acc);
+            }
+        }
+    }
+
+    fn unary(&mut self) -> Result<Id> {
+        if self.eat(b'-') {
+            let u = self.unary()?;
+            return Ok(self.g.neg(u));
+        }
+        self.power()
+    }
+
+    fn power(&mut self) -> Result<Id> {
+        let base = self.atom()?;
+        if !self.eat(b'^') {
+            return Ok(base);
+        }
+        let at = self.pos;
+        let e = self.unary()?;
+        let Some(v) = self.g.as_const(e) else {
+            self.pos = at;
+            return self.err("exponent must be a constant");
+        };
+        let Some(r) = to_rational(v) else {
+            self.pos = at;
+            return self.err(format!("exponent {v} is not a small rational"));
+        };
+        self.g.pow(base, r)
+    }
+
+    fn atom(&mut self) -> Result<Id> {
+        match self.peek() {
+            Some(b'(') => {
+                self.pos += 1;
+                let e = self.expr()?;
+                if !self.eat(b')') {
+                    return self.err("expected `)`");
+                }
+                Ok(e)
+            }
+            Some(c) if c.is_ascii_digit() || c == b'.' => self.number(),
+            Some(c) if c.is_ascii_alphabetic() || c == b'_' => self.name(),
+            Some(c) => self.err(format!("unexpected `{}`", c as char)),
+            None => self.err("unexpected end of input"),
+        }
+    }
+
+    fn number(&mut self) -> Result<Id> {
+        let start = self.pos;
+        let digits = |p: &mut Self| {
+            while p.pos < p.src.len() && p.src[p.pos].is_ascii_digit() {
+                p.pos += 1;
+            }
+        };
+        digits(self);
+        if self.src.get(self.pos) == Some(&b'.') {
+            self.pos += 1;
+            digits(self);
+        }
+        if matches!(self.src.get(self.pos), Some(b'e' | b'E')) {
+            self.pos += 1;
+            if matches!(self.src.get(self.pos), Some(b'+' | b'-')) {
+                self.pos += 1;
+            }
+            digits(self);
+        }
+        let text = core::str::from_utf8(&self.src[start..self.pos]).unwrap_or("");
+        match text.parse::<f64>() {
+            Ok(v) => self.g.constant(v),
+            Err(_) => {
+                self.pos = start;
+                self.err(format!("bad number `{text}`"))
+            }
+        }
+    }
+
+    fn name(&mut self) -> Result<Id> {
+        let start = self.pos;
+        while self.pos < self.src.len()
+            && (self.src[self.pos].is_ascii_alphanumeric() || self.src[self.pos] == b'_')
+        {
+            self.pos += 1;
+        }
+        let name = core::str::from_utf8(&self.src[start..self.pos]).unwrap_or("").to_owned();
+        if self.eat(b'(') {
+            let a = self.expr()?;
+            if !self.eat(b')') {
+                return self.err("expected `)`");
+            }
+            return match name.as_str() {
+                "sin" => Ok(self.g.sin(a)),
+                "cos" => Ok(self.g.cos(a)),
+                "sqrt" => self.g.sqrt(a),
+                _ => {
+                    self.pos = start;
+                    self.err(format!("unknown function `{name}`"))
+                }
+            };
+        }
+        Ok(self.g.var(&name))
+    }
+}
+
+/// The rational `p/q` with `q ≤ 64` equal to `v`, if any.
+fn to_rational(v: f64) -> Option<Rational> {
+    (1..=64_i64).find_map(|q| {
+        let p = (v * q as f64).round();
+        (p.abs() < 1e9 && p / q as f64 == v).then(|| Rational::new(p as i64, q)).flatten()
+    })
+}
+
+impl Graph {
+    /// Parses infix text into this graph, creating symbols as they appear.
+    pub fn parse(&mut self, text: &str) -> Result<Id> {
+        let mut p = Parser { src: text.as_bytes(), pos: 0, g: self };
+        let e = p.expr()?;
+        if p.peek().is_some() {
+            return p.err("unexpected trailing input");
+        }
+        Ok(e)
+    }
+}
