@@ -1,14 +1,25 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
-}
+//! pgk-codegen: from symbolic expressions to straight-line Rust.
+//!
+//! **Key design decision:** the generator is a library with a pure entry point,
+//! [`generate`] (a graph and function specifications in, source text out), and a
+//! prost-build style [`Config`] for build scripts that writes the text to a directory
+//! (only when it changed). Between the DAG and the tokens sits a straight-line program
+//! ([`lower`]): every shared node computed once, dead nodes never visited, `sin`/`cos`
+//! pairs from one `sin_cos`, small integer powers as multiplications. Tokens are built with
+//! `quote!`, checked by parsing with `syn` and formatted by `prettyplease`, so the output
+//! is readable without rustfmt and identical from run to run.
+#![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+mod config;
+mod emit;
+mod error;
+pub mod lagrange;
+pub mod lower;
+pub mod models;
+mod spec;
 
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
-    }
-}
+pub use config::Config;
+pub use emit::{generate, op_counts};
+pub use error::{Error, Result};
+pub use spec::{Function, Input, Math, Options, Output};

@@ -13,8 +13,7 @@ use crate::{Graph, Id, Node, Rational};
 /// `n − 1` additions (subtractions and negations count as additions); a coefficient other
 /// than ±1 is one multiplication; a product puts positive powers in the numerator and
 /// negative ones in a single denominator (one division); `xⁿ` for integer `n` is computed
-/// by repeated squaring, `x^(n/2)` as `x^⌊n/2⌋·√x`; each distinct power of a base is
-/// computed once; `sin(a)` and `cos(a)` of the same `a` are one call.
+/// as [`power_cost`] says; each distinct power of a base is computed once; `sin(a)` and `cos(a)` of the same `a` are one call.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct OpCount {
     /// Additions, subtractions and negations.
@@ -60,39 +59,37 @@ impl fmt::Display for OpCount {
     }
 }
 
-/// Multiplications for `xⁿ`, `n ≥ 1`, by repeated squaring.
-pub fn powi_muls(n: u64) -> usize {
-    if n <= 1 {
-        return 0;
-    }
-    (63 - n.leading_zeros() as usize) + n.count_ones() as usize - 1
-}
-
-/// Cost of computing `x^|e|` from `x` (and, for half-integers, from `√x`, which is
-/// counted separately as the power `1/2`). Returns the cost and the extra powers it needs.
-pub fn power_cost(e: Rational) -> (OpCount, Option<Rational>) {
-    let a = Rational::new(e.num().abs(), e.den()).unwrap_or(Rational::ONE);
+/// Cost of computing `x^a` for a positive exponent `a ≠ 1` from `x` and from the smaller
+/// powers it is built on, which are returned (each is computed once, and counted on its
+/// own). Integer `n`: `x²` and `x³` directly, larger `n` as `(x^⌊n/2⌋)²` times `x` if `n`
+/// is odd; `x^(1/2)` one `sqrt`; `x^(n/2)` as `x^((n−1)/2) · √x`; any other rational one
+/// `powf`.
+pub fn power_cost(a: Rational) -> (OpCount, Vec<Rational>) {
     let mut c = OpCount::default();
-    if a == Rational::ONE {
-        return (c, None);
-    }
+    let mut sub = Vec::new();
     if a.is_integer() {
-        c.mul = powi_muls(a.num() as u64);
-        (c, None)
-    } else if a.den() == 2 {
-        if a == Rational::HALF {
-            c.call = 1;
-            (c, None)
-        } else {
-            // x^(n/2) = x^k · √x with k = (n − 1)/2.
-            let k = (a.num() - 1) / 2;
-            c.mul = powi_muls(k as u64) + 1;
-            (c, Some(Rational::HALF))
+        let n = a.num();
+        match n {
+            2 => c.mul = 1,
+            3 => c.mul = 2,
+            _ => {
+                c.mul = 1 + usize::from(n % 2 == 1);
+                sub.push(Rational::int(n / 2));
+            }
         }
+    } else if a == Rational::HALF {
+        c.call = 1;
+    } else if a.den() == 2 {
+        c.mul = 1;
+        let k = (a.num() - 1) / 2;
+        if k > 1 {
+            sub.push(Rational::int(k));
+        }
+        sub.push(Rational::HALF);
     } else {
         c.call = 1;
-        (c, None)
     }
+    (c, sub)
 }
 
 impl Graph {
@@ -108,7 +105,9 @@ impl Graph {
                     let n = ts.len() + usize::from(k0.get() != 0.0);
                     c.add += n - 1;
                     c.mul += ts.iter().filter(|(_, k)| k.get().abs() != 1.0).count();
-                    if k0.get() == 0.0 && ts.iter().all(|(_, k)| k.get() < 0.0) {
+                    // A sum with no positive term and no positive constant leads with
+                    // its first term; a coefficient of −1 there is a negation.
+                    if k0.get() <= 0.0 && ts.iter().all(|(_, k)| k.get() < 0.0) && ts[0].1.get() == -1.0 {
                         c.add += 1;
                     }
                 }
@@ -119,17 +118,16 @@ impl Graph {
                     let den = fs.iter().filter(|(_, e)| e.num() < 0).count();
                     c.mul += num.saturating_sub(1) + den.saturating_sub(1);
                     c.div += usize::from(den > 0);
-                    if k == -1.0 {
+                    if k == -1.0 && num > 0 {
                         c.add += 1;
                     }
                     for &(b, e) in fs.iter() {
-                        let mut todo = Some(Rational::new(e.num().abs(), e.den()).unwrap_or(e));
-                        while let Some(a) = todo {
-                            todo = None;
+                        let mut todo = vec![Rational::new(e.num().abs(), e.den()).unwrap_or(e)];
+                        while let Some(a) = todo.pop() {
                             if a != Rational::ONE && powers.insert((b, a)) {
-                                let (pc, extra) = power_cost(a);
+                                let (pc, sub) = power_cost(a);
                                 c = c + pc;
-                                todo = extra;
+                                todo.extend(sub);
                             }
                         }
                     }

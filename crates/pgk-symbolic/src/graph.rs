@@ -222,6 +222,18 @@ impl Graph {
                 merged.push((t, F::new(k)));
             }
         }
+        if let Some((i, j, rest)) = self.pythagorean_pair(&merged) {
+            // k·m·sin²(a) + k·m·cos²(a) = k·m.
+            let k = merged[i].1.get();
+            let mut terms: Vec<(Id, f64)> = merged
+                .iter()
+                .enumerate()
+                .filter(|&(n, _)| n != i && n != j)
+                .map(|(_, &(t, k))| (t, k.get()))
+                .collect();
+            terms.push((rest, k));
+            return self.linear(constant, &terms);
+        }
         match merged.as_slice() {
             [] => self.num(constant),
             [(t, k)] if constant == 0.0 => {
@@ -235,6 +247,40 @@ impl Graph {
             }
             _ => self.intern(Node::Add(F::new(constant), merged.into_boxed_slice())),
         }
+    }
+
+    /// Finds terms `i`, `j` of a merged sum that are `k·m·sin²(a)` and `k·m·cos²(a)` with
+    /// the same `k` and `m`; returns them and the monomial `m`. Looks the partner up in the
+    /// hash-cons table, so it creates no node unless a pair is found.
+    fn pythagorean_pair(&mut self, merged: &[(Id, F)]) -> Option<(usize, usize, Id)> {
+        for (i, &(t, k)) in merged.iter().enumerate() {
+            let fs = self.factors_of(t);
+            for (n, &(b, e)) in fs.iter().enumerate() {
+                let Node::Sin(a) = *self.node(b) else { continue };
+                if e != Rational::int(2) {
+                    continue;
+                }
+                let Some(&cos_a) = self.index.get(&Node::Cos(a)) else { continue };
+                let mut partner = fs.clone();
+                partner[n] = (cos_a, e);
+                partner.sort_by_key(|&(b, _)| b);
+                let pid = if partner.len() == 1 && partner[0].1 == Rational::ONE {
+                    Some(partner[0].0)
+                } else {
+                    self.index.get(&Node::Mul(F::new(1.0), partner.into_boxed_slice())).copied()
+                };
+                let Some(pid) = pid else { continue };
+                if let Ok(j) = merged.binary_search_by_key(&pid, |&(t, _)| t) {
+                    if merged[j].1 == k {
+                        let mut rest = fs.clone();
+                        rest.remove(n);
+                        let m = self.monomial(1.0, rest);
+                        return Some((i, j, m));
+                    }
+                }
+            }
+        }
+        None
     }
 
     // ----- products -----------------------------------------------------------------
@@ -310,6 +356,15 @@ impl Graph {
                         stack.push((bi, ee));
                     }
                 }
+                Node::Add(..) => match self.primitive(b) {
+                    // A sum as a factor has leading coefficient 1: (k·s)^e = k^e · s^e,
+                    // for integer e or k > 0.
+                    Some((k, s)) if e.is_integer() || k > 0.0 => {
+                        coeff *= const_pow(k, e)?;
+                        acc.push((s, e));
+                    }
+                    _ => acc.push((b, e)),
+                },
                 _ => acc.push((b, e)),
             }
         }
@@ -334,6 +389,28 @@ impl Graph {
             }
         }
         Ok(self.monomial(coeff, merged))
+    }
+
+    /// For a sum `s = k·s'` whose first term has coefficient `k ≠ 1`, returns `(k, s')`
+    /// when dividing every coefficient by `k` is exact (`k` a power of two, or every
+    /// quotient an integer that multiplies back exactly).
+    fn primitive(&mut self, s: Id) -> Option<(f64, Id)> {
+        let Node::Add(c, ts) = self.node(s) else { return None };
+        let k = ts[0].1.get();
+        if k == 1.0 {
+            return None;
+        }
+        let exact = |x: f64| {
+            let q = x / k;
+            q * k == x && (q.fract() == 0.0 || (k.abs().log2().fract() == 0.0 && q.is_normal()))
+        };
+        let c = c.get();
+        if !(exact(c) || c == 0.0) || !ts.iter().all(|(_, x)| exact(x.get())) {
+            return None;
+        }
+        let terms: Vec<(Id, f64)> = ts.iter().map(|&(t, x)| (t, x.get() / k)).collect();
+        let s2 = self.linear(c / k, &terms);
+        Some((k, s2))
     }
 
     /// Interns `c · Π bᵢ^eᵢ` whose factors are already merged and sorted.

@@ -36,7 +36,7 @@ mod print;
 mod rational;
 mod subst;
 
-pub use count::{OpCount, power_cost, powi_muls};
+pub use count::{OpCount, power_cost};
 pub use diff::{Derivation, TimeDerivative};
 pub use error::{Error, Result};
 pub use eval::Env;

@@ -1,0 +1,409 @@
+//! Emission: straight-line programs to Rust tokens (`quote!`), checked by parsing them
+//! with `syn`, formatted by `prettyplease`.
+
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::{format_ident, quote};
+use rustc_hash::{FxHashMap, FxHashSet};
+
+use pgk_symbolic::{Graph, Node, OpCount, Symbol};
+
+use crate::lower::{Def, Expr, MathFn, Program, Var, lower, sum_lead};
+use crate::{Error, Function, Input, Math, Options, Result};
+
+/// Operator precedence of an emitted expression, lowest first.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    Sum,
+    Product,
+    Unary,
+    Atom,
+}
+
+struct Emitter<'a> {
+    names: &'a FxHashMap<Symbol, TokenStream>,
+}
+
+fn lit(v: f64) -> TokenStream {
+    let l = Literal::f64_unsuffixed(v.abs());
+    if v < 0.0 { quote!(-#l) } else { quote!(#l) }
+}
+
+fn temp(n: usize) -> Ident {
+    format_ident!("t{}", n)
+}
+
+fn paren(t: (TokenStream, Prec), min: Prec) -> TokenStream {
+    if t.1 < min {
+        let inner = t.0;
+        quote!((#inner))
+    } else {
+        t.0
+    }
+}
+
+impl Emitter<'_> {
+    fn var(&self, v: Var) -> TokenStream {
+        match v {
+            Var::Sym(s) => self.names[&s].clone(),
+            Var::Temp(n) => {
+                let t = temp(n);
+                quote!(#t)
+            }
+        }
+    }
+
+    fn expr(&self, e: &Expr) -> (TokenStream, Prec) {
+        match e {
+            Expr::Const(c) => (lit(*c), if *c < 0.0 { Prec::Unary } else { Prec::Atom }),
+            Expr::Var(v) => (self.var(*v), Prec::Atom),
+            Expr::Sum { terms, constant } => self.sum(terms, *constant),
+            Expr::Product { coeff, num, den } => self.product(*coeff, num, den),
+            Expr::Call(f, a, p) => {
+                let a = self.expr(a).0;
+                let t = match f {
+                    MathFn::Sqrt => quote!(sqrt(#a)),
+                    MathFn::Sin => quote!(sin(#a)),
+                    MathFn::Cos => quote!(cos(#a)),
+                    MathFn::SinCos => quote!(sin_cos(#a)),
+                    MathFn::Powf => {
+                        let p = lit(*p);
+                        quote!(powf(#a, #p))
+                    }
+                };
+                (t, Prec::Atom)
+            }
+        }
+    }
+
+    /// `k·e` with `k > 0`.
+    fn scaled(&self, k: f64, e: &Expr) -> TokenStream {
+        if k == 1.0 {
+            return paren(self.expr(e), Prec::Sum);
+        }
+        let l = lit(k);
+        let t = self.factor(e);
+        quote!(#l * #t)
+    }
+
+    fn sum(&self, terms: &[(f64, Expr)], constant: f64) -> (TokenStream, Prec) {
+        let lead = sum_lead(terms, constant);
+        let mut out = match lead {
+            Some(i) => {
+                let (k, e) = &terms[i];
+                if *k > 0.0 {
+                    self.scaled(*k, e)
+                } else if *k == -1.0 {
+                    let t = paren(self.expr(e), Prec::Unary);
+                    quote!(-#t)
+                } else {
+                    let l = lit(*k);
+                    let t = self.factor(e);
+                    quote!(#l * #t)
+                }
+            }
+            None => lit(constant),
+        };
+        for (i, (k, e)) in terms.iter().enumerate() {
+            if Some(i) == lead {
+                continue;
+            }
+            let t = self.scaled(k.abs(), e);
+            out = if *k > 0.0 { quote!(#out + #t) } else { quote!(#out - #t) };
+        }
+        if lead.is_some() && constant != 0.0 {
+            let l = lit(constant.abs());
+            out = if constant > 0.0 { quote!(#out + #l) } else { quote!(#out - #l) };
+        }
+        (out, Prec::Sum)
+    }
+
+    /// A factor of a product: a product without denominator is written without
+    /// parentheses (`a * b * c`), which only re-associates the multiplications.
+    fn factor(&self, x: &Expr) -> TokenStream {
+        match x {
+            Expr::Product { den, .. } if den.is_empty() => paren(self.expr(x), Prec::Product),
+            _ => paren(self.expr(x), Prec::Unary),
+        }
+    }
+
+    fn factor_list(&self, xs: &[Expr]) -> TokenStream {
+        let mut out = TokenStream::new();
+        for (i, x) in xs.iter().enumerate() {
+            let t = self.factor(x);
+            out = if i == 0 { t } else { quote!(#out * #t) };
+        }
+        out
+    }
+
+    fn product(&self, coeff: f64, num: &[Expr], den: &[Expr]) -> (TokenStream, Prec) {
+        let mut top = if num.is_empty() {
+            lit(coeff)
+        } else {
+            let f = self.factor_list(num);
+            if coeff == 1.0 {
+                f
+            } else if coeff == -1.0 {
+                // −(a·b) is written (−a)·b: the same value, sign flips being exact.
+                let first = paren(self.expr(&num[0]), Prec::Unary);
+                let rest = self.factor_list(&num[1..]);
+                if num.len() == 1 { quote!(-#first) } else { quote!(-#first * #rest) }
+            } else {
+                let l = lit(coeff);
+                quote!(#l * #f)
+            }
+        };
+        if den.is_empty() {
+            let prec = if num.len() == 1 && coeff == 1.0 {
+                self.expr(&num[0]).1
+            } else if num.len() == 1 && coeff == -1.0 || num.is_empty() && coeff < 0.0 {
+                Prec::Unary
+            } else if num.is_empty() {
+                Prec::Atom
+            } else {
+                Prec::Product
+            };
+            return (top, prec);
+        }
+        let bottom = if den.len() == 1 {
+            paren(self.expr(&den[0]), Prec::Unary)
+        } else {
+            let d = self.factor_list(den);
+            quote!((#d))
+        };
+        top = quote!(#top / #bottom);
+        (top, Prec::Product)
+    }
+}
+
+/// One generated function: its tokens and its operation count.
+struct Emitted {
+    tokens: TokenStream,
+    ops: OpCount,
+    math: Vec<MathFn>,
+}
+
+fn ident(name: &str) -> Result<Ident> {
+    syn::parse_str::<Ident>(name).map_err(|_| Error::InvalidName(format!("`{name}` is not a Rust identifier")))
+}
+
+fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
+    let fname = ident(&f.name)?;
+    let mut params = FxHashSet::default();
+    for n in f.inputs.iter().map(Input::name).chain(f.outputs.iter().map(|o| o.name.as_str())) {
+        ident(n)?;
+        if !params.insert(n) {
+            return Err(Error::InvalidName(format!("parameter `{n}` of `{}` appears twice", f.name)));
+        }
+    }
+    let outputs: Vec<Vec<pgk_symbolic::Id>> = f.outputs.iter().map(|o| o.values.clone()).collect();
+    for &id in outputs.iter().flatten() {
+        g.get(id)?;
+    }
+    // Every symbol the outputs depend on must come from an input, every constant be finite.
+    let mut provided: FxHashMap<Symbol, TokenStream> = FxHashMap::default();
+    for inp in &f.inputs {
+        match inp {
+            Input::Array { name, symbols } => {
+                for (i, &s) in symbols.iter().enumerate() {
+                    let v = format_ident!("{}_{}", name, i);
+                    provided.entry(s).or_insert_with(|| quote!(#v));
+                }
+            }
+            Input::Struct { name, fields, .. } => {
+                for (field, s) in fields {
+                    let e: syn::Expr = syn::parse_str(&format!("{name}.{field}"))
+                        .map_err(|_| Error::InvalidName(format!("field `{field}` of `{name}`")))?;
+                    provided.entry(*s).or_insert_with(|| quote!(#e));
+                }
+            }
+        }
+    }
+    let roots: Vec<_> = outputs.iter().flatten().copied().collect();
+    for id in g.reachable(&roots) {
+        match g.node(id) {
+            Node::Sym(s) if !provided.contains_key(s) => {
+                return Err(Error::UnboundSymbol {
+                    function: f.name.clone(),
+                    symbol: g.name(*s).to_owned(),
+                });
+            }
+            Node::Const(c) if !c.get().is_finite() => {
+                return Err(Error::NonFiniteConstant { function: f.name.clone(), value: c.get() });
+            }
+            Node::Add(c, ts) if !c.get().is_finite() || ts.iter().any(|(_, k)| !k.get().is_finite()) => {
+                return Err(Error::NonFiniteConstant { function: f.name.clone(), value: c.get() });
+            }
+            Node::Mul(c, _) if !c.get().is_finite() => {
+                return Err(Error::NonFiniteConstant { function: f.name.clone(), value: c.get() });
+            }
+            _ => {}
+        }
+    }
+
+    let prog: Program = lower(g, &outputs);
+    let em = Emitter { names: &provided };
+
+    let mut sig = Vec::new();
+    let mut prologue = Vec::new();
+    for inp in &f.inputs {
+        match inp {
+            Input::Array { name, symbols } => {
+                let n = Literal::usize_unsuffixed(symbols.len());
+                let used: Vec<bool> = symbols
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| {
+                        prog.used_symbols.contains(s)
+                            && provided[s].to_string() == format_ident!("{}_{}", name, i).to_string()
+                    })
+                    .collect();
+                if used.iter().any(|&u| u) {
+                    let p = ident(name)?;
+                    sig.push(quote!(#p: &[f64; #n]));
+                    let pats = used.iter().enumerate().map(|(i, &u)| {
+                        if u {
+                            let v = format_ident!("{}_{}", name, i);
+                            quote!(#v)
+                        } else {
+                            quote!(_)
+                        }
+                    });
+                    prologue.push(quote!(let [#(#pats),*] = *#p;));
+                } else {
+                    let p = format_ident!("_{}", name);
+                    sig.push(quote!(#p: &[f64; #n]));
+                }
+            }
+            Input::Struct { name, ty, fields } => {
+                let ty: syn::Type = syn::parse_str(ty)
+                    .map_err(|_| Error::InvalidName(format!("type `{ty}` of `{name}`")))?;
+                let used = fields.iter().any(|(_, s)| prog.used_symbols.contains(s));
+                let p = if used { ident(name)? } else { format_ident!("_{}", name) };
+                sig.push(quote!(#p: &#ty));
+            }
+        }
+    }
+    for o in &f.outputs {
+        let p = ident(&o.name)?;
+        let n = Literal::usize_unsuffixed(o.values.len());
+        sig.push(quote!(#p: &mut [f64; #n]));
+    }
+
+    let mut body = Vec::new();
+    for s in &prog.stmts {
+        match s.def {
+            Def::One(t) => {
+                let t = temp(t);
+                let e = em.expr(&s.expr).0;
+                body.push(quote!(let #t = #e;));
+            }
+            Def::SinCos(a, b) => {
+                let (a, b) = (temp(a), temp(b));
+                let e = em.expr(&s.expr).0;
+                body.push(quote!(let (#a, #b) = sin_cos(#e);));
+            }
+        }
+    }
+    for (o, exprs) in f.outputs.iter().zip(&prog.outputs) {
+        let p = ident(&o.name)?;
+        for (i, e) in exprs.iter().enumerate() {
+            let e = em.expr(e).0;
+            let i = Literal::usize_unsuffixed(i);
+            body.push(quote!(#p[#i] = #e;));
+        }
+    }
+
+    let mut docs: Vec<String> = f.doc.lines().map(|l| format!(" {l}")).collect();
+    docs.push(String::new());
+    for o in &f.outputs {
+        docs.push(format!(" - `{}` ({} values): {}", o.name, o.values.len(), o.doc));
+    }
+    docs.push(String::new());
+    docs.push(format!(" Operation count: {}.", prog.ops));
+    let docs = docs.iter().map(|d| quote!(#[doc = #d]));
+    let tokens = quote! {
+        #(#docs)*
+        #[inline]
+        pub fn #fname(#(#sig),*) {
+            #(#prologue)*
+            #(#body)*
+        }
+    };
+    Ok(Emitted { tokens, ops: prog.ops, math: prog.math })
+}
+
+fn math_prelude(used: &[MathFn], math: &Math) -> TokenStream {
+    let mut out = TokenStream::new();
+    for f in used {
+        let (std, libm) = match f {
+            MathFn::Sqrt => (quote!(fn sqrt(x: f64) -> f64 { x.sqrt() }), quote!(fn sqrt(x: f64) -> f64 { libm::sqrt(x) })),
+            MathFn::Sin => (quote!(fn sin(x: f64) -> f64 { x.sin() }), quote!(fn sin(x: f64) -> f64 { libm::sin(x) })),
+            MathFn::Cos => (quote!(fn cos(x: f64) -> f64 { x.cos() }), quote!(fn cos(x: f64) -> f64 { libm::cos(x) })),
+            MathFn::SinCos => (
+                quote!(fn sin_cos(x: f64) -> (f64, f64) { x.sin_cos() }),
+                quote!(fn sin_cos(x: f64) -> (f64, f64) { libm::sincos(x) }),
+            ),
+            MathFn::Powf => (
+                quote!(fn powf(x: f64, y: f64) -> f64 { x.powf(y) }),
+                quote!(fn powf(x: f64, y: f64) -> f64 { libm::pow(x, y) }),
+            ),
+        };
+        out.extend(match math {
+            Math::Std => quote!(#[inline(always)] #std),
+            Math::Libm => quote!(#[inline(always)] #libm),
+            Math::StdFeature => quote! {
+                #[cfg(feature = "std")]
+                #[inline(always)]
+                #std
+                #[cfg(not(feature = "std"))]
+                #[inline(always)]
+                #libm
+            },
+        });
+    }
+    out
+}
+
+/// Generates the source text of a file holding `functions`, all of whose expressions live
+/// in `g`. The output is a pure function of its inputs: the same model gives the same
+/// bytes on every run.
+pub fn generate(g: &Graph, functions: &[Function], options: &Options) -> Result<String> {
+    let mut names = FxHashSet::default();
+    let mut items = TokenStream::new();
+    let mut math: Vec<MathFn> = Vec::new();
+    let mut header = vec![
+        format!("// @generated by pgk-codegen {}. Do not edit by hand.", env!("CARGO_PKG_VERSION")),
+    ];
+    header.extend(options.header.iter().map(|h| format!("// {h}")));
+    header.push("//".to_owned());
+    header.push("// Operation counts (shared subexpressions counted once per function):".to_owned());
+    for f in functions {
+        if !names.insert(f.name.as_str()) {
+            return Err(Error::InvalidName(format!("function `{}` appears twice", f.name)));
+        }
+        let e = emit_function(g, f)?;
+        header.push(format!("//   {}: {}", f.name, e.ops));
+        items.extend(e.tokens);
+        math.extend(e.math);
+    }
+    math.sort_unstable();
+    math.dedup();
+    let mut file_tokens = math_prelude(&math, &options.math);
+    file_tokens.extend(items);
+    let file: syn::File = syn::parse2(file_tokens).map_err(|e| Error::Syntax(e.to_string()))?;
+    let mut text = header.join("\n");
+    text.push_str("\n\n");
+    text.push_str(&prettyplease::unparse(&file));
+    Ok(text)
+}
+
+/// Operation counts of each function, without emitting code.
+pub fn op_counts(g: &Graph, functions: &[Function]) -> Vec<(String, OpCount)> {
+    functions
+        .iter()
+        .map(|f| {
+            let outputs: Vec<Vec<_>> = f.outputs.iter().map(|o| o.values.clone()).collect();
+            (f.name.clone(), lower(g, &outputs).ops)
+        })
+        .collect()
+}

@@ -1,0 +1,115 @@
+//! What to generate: functions with named, fixed-size inputs and outputs.
+
+use pgk_symbolic::{Id, Symbol};
+
+/// One input of a generated function.
+#[derive(Clone, Debug)]
+pub enum Input {
+    /// `name: &[f64; N]`, element `i` being `symbols[i]`.
+    Array {
+        /// Parameter name (a Rust identifier).
+        name: String,
+        /// The symbol carried by each element.
+        symbols: Vec<Symbol>,
+    },
+    /// `name: &Ty`, each symbol read from a field expression such as `rod_length[2]`.
+    Struct {
+        /// Parameter name (a Rust identifier).
+        name: String,
+        /// The type, as Rust source (for example `crate::Params`).
+        ty: String,
+        /// `(field expression, symbol)`; the expression is appended to `name.`.
+        fields: Vec<(String, Symbol)>,
+    },
+}
+
+impl Input {
+    /// An array input.
+    pub fn array(name: &str, symbols: &[Symbol]) -> Input {
+        Input::Array { name: name.to_owned(), symbols: symbols.to_vec() }
+    }
+
+    /// A struct input.
+    pub fn fields(name: &str, ty: &str, fields: Vec<(String, Symbol)>) -> Input {
+        Input::Struct { name: name.to_owned(), ty: ty.to_owned(), fields }
+    }
+
+    /// The parameter name.
+    pub fn name(&self) -> &str {
+        match self {
+            Input::Array { name, .. } | Input::Struct { name, .. } => name,
+        }
+    }
+}
+
+/// One output of a generated function: `name: &mut [f64; N]`, element `i` being
+/// `values[i]` (matrices are flattened row by row).
+#[derive(Clone, Debug)]
+pub struct Output {
+    /// Parameter name (a Rust identifier).
+    pub name: String,
+    /// The expressions, in the order they are written.
+    pub values: Vec<Id>,
+    /// Documentation line for the output (shape, units, frame).
+    pub doc: String,
+}
+
+impl Output {
+    /// An output.
+    pub fn new(name: &str, values: Vec<Id>, doc: &str) -> Output {
+        Output { name: name.to_owned(), values, doc: doc.to_owned() }
+    }
+}
+
+/// A function to generate.
+#[derive(Clone, Debug)]
+pub struct Function {
+    /// Function name (a Rust identifier).
+    pub name: String,
+    /// Documentation, one paragraph per line.
+    pub doc: String,
+    /// Inputs, in parameter order.
+    pub inputs: Vec<Input>,
+    /// Outputs, in parameter order after the inputs.
+    pub outputs: Vec<Output>,
+}
+
+impl Function {
+    /// A function with no inputs and outputs yet.
+    pub fn new(name: &str, doc: &str) -> Function {
+        Function { name: name.to_owned(), doc: doc.to_owned(), inputs: vec![], outputs: vec![] }
+    }
+
+    /// Adds an input.
+    pub fn input(mut self, input: Input) -> Function {
+        self.inputs.push(input);
+        self
+    }
+
+    /// Adds an output.
+    pub fn output(mut self, name: &str, values: Vec<Id>, doc: &str) -> Function {
+        self.outputs.push(Output::new(name, values, doc));
+        self
+    }
+}
+
+/// Which math functions the generated code calls.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum Math {
+    /// `f64` methods from `std`.
+    Std,
+    /// The `libm` crate (for `no_std`).
+    Libm,
+    /// `std` when the including crate's feature `std` is on, `libm` otherwise.
+    #[default]
+    StdFeature,
+}
+
+/// Options of the emitter.
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    /// The math functions to call.
+    pub math: Math,
+    /// Extra lines for the file header (for example what model and parameters it holds).
+    pub header: Vec<String>,
+}
