@@ -70,7 +70,7 @@ fn shared_subexpressions_once_and_sin_cos_paired() {
     let f = Function::new("f", "").input(Input::array("v", &xs)).output("o", vec![a, b], "");
     let text = generate(&g, &[f], &Options::default()).unwrap();
     assert_eq!(text.matches("= sin_cos(v_0)").count(), 1, "{text}");
-    assert!(!text.contains("sin(v_0)") && !text.contains("cos(v_0)"), "{text}");
+    assert!(!text.contains(" sin(v_0)") && !text.contains(" cos(v_0)"), "{text}");
     assert_eq!(text.matches("v_0 + v_1").count(), 1, "{text}");
     assert!(!text.contains("powi"), "{text}");
 }
