@@ -218,7 +218,26 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
             }
         }
     }
-    let roots: Vec<_> = outputs.iter().flatten().copied().collect();
+    for &(s, e) in &f.lets {
+        g.get(e)?;
+        if provided.contains_key(&s) {
+            return Err(Error::Model(format!(
+                "`{}` of `{}` is both an input and a binding",
+                g.name(s),
+                f.name
+            )));
+        }
+        // A binding may use the inputs and earlier bindings only.
+        for dep in g.free_symbols(&[e]) {
+            if !provided.contains_key(&dep) {
+                return Err(Error::UnboundSymbol { function: f.name.clone(), symbol: g.name(dep).to_owned() });
+            }
+        }
+        let v = ident(g.name(s))?;
+        provided.insert(s, quote!(#v));
+    }
+    let mut roots: Vec<_> = outputs.iter().flatten().copied().collect();
+    roots.extend(f.lets.iter().map(|&(_, e)| e));
     for id in g.reachable(&roots) {
         match g.node(id) {
             Node::Sym(s) if !provided.contains_key(s) => {
@@ -240,7 +259,7 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
         }
     }
 
-    let prog: Program = lower(g, &outputs);
+    let prog: Program = lower(g, &f.lets, &outputs);
     let em = Emitter { names: &provided };
 
     let mut sig = Vec::new();
@@ -294,6 +313,11 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
         match s.def {
             Def::One(t) => {
                 let t = temp(t);
+                let e = em.expr(&s.expr).0;
+                body.push(quote!(let #t = #e;));
+            }
+            Def::Bind(sym) => {
+                let t = &provided[&sym];
                 let e = em.expr(&s.expr).0;
                 body.push(quote!(let #t = #e;));
             }
@@ -403,7 +427,7 @@ pub fn op_counts(g: &Graph, functions: &[Function]) -> Vec<(String, OpCount)> {
         .iter()
         .map(|f| {
             let outputs: Vec<Vec<_>> = f.outputs.iter().map(|o| o.values.clone()).collect();
-            (f.name.clone(), lower(g, &outputs).ops)
+            (f.name.clone(), lower(g, &f.lets, &outputs).ops)
         })
         .collect()
 }

@@ -88,6 +88,8 @@ pub enum Expr {
 /// What a statement defines.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Def {
+    /// `let <symbol> = expr;` for a binding of the function.
+    Bind(Symbol),
     /// `let t = expr;`
     One(usize),
     /// `let (ts, tc) = sin_cos(expr);`
@@ -229,9 +231,27 @@ fn power_val(b: Id, e: Rational) -> Val {
     if a == Rational::ONE { Val::Node(b) } else { Val::Pow(b, a) }
 }
 
-/// Lowers `outputs` (one list of elements per output) to a straight-line program.
-pub fn lower(g: &Graph, outputs: &[Vec<Id>]) -> Program {
+/// The bindings of `lets` that `outputs` need, directly or through later bindings.
+pub fn needed_lets(g: &Graph, lets: &[(Symbol, Id)], outputs: &[Vec<Id>]) -> Vec<(Symbol, Id)> {
     let roots: Vec<Id> = outputs.iter().flatten().copied().collect();
+    let mut needed: FxHashSet<Symbol> = g.free_symbols(&roots).into_iter().collect();
+    let mut keep = Vec::new();
+    for &(s, e) in lets.iter().rev() {
+        if needed.contains(&s) {
+            keep.push((s, e));
+            needed.extend(g.free_symbols(&[e]));
+        }
+    }
+    keep.reverse();
+    keep
+}
+
+/// Lowers `outputs` (one list of elements per output) to a straight-line program, with
+/// the bindings `lets` (only those the outputs need) computed first, in order.
+pub fn lower(g: &Graph, lets: &[(Symbol, Id)], outputs: &[Vec<Id>]) -> Program {
+    let lets = needed_lets(g, lets, outputs);
+    let mut roots: Vec<Id> = lets.iter().map(|&(_, e)| e).collect();
+    roots.extend(outputs.iter().flatten().copied());
     let reach = g.reachable(&roots);
     let mut has_sin = FxHashSet::default();
     let mut has_cos = FxHashSet::default();
@@ -277,7 +297,6 @@ pub fn lower(g: &Graph, outputs: &[Vec<Id>]) -> Program {
 
     // Temporaries: shared values, trig pairs, and values whose inline tree is too deep.
     let mut depth: FxHashMap<Val, u32> = FxHashMap::default();
-    let mut temp_vals: Vec<Val> = Vec::new();
     let mut is_temp: FxHashSet<Val> = FxHashSet::default();
     for &v in &vals {
         if lw.is_leaf(v) {
@@ -299,27 +318,54 @@ pub fn lower(g: &Graph, outputs: &[Vec<Id>]) -> Program {
         let temp = matches!(v, Val::Trig(_)) || uses[&v] >= 2 || d > MAX_INLINE_DEPTH;
         if temp {
             is_temp.insert(v);
-            temp_vals.push(v);
             depth.insert(v, 0);
         } else {
             depth.insert(v, d);
         }
     }
 
+    // Emission, stage by stage: each binding after the temporaries it needs, then the
+    // outputs after theirs. Within a stage temporaries go in key order, which puts every
+    // value after its operands.
     let mut stmts = Vec::new();
     let mut next = 0usize;
-    for &v in &temp_vals {
-        if let Val::Trig(a) = v {
-            let expr = lw.def_expr(v);
-            lw.sin_of.insert(a, next);
-            lw.cos_of.insert(a, next + 1);
-            stmts.push(Stmt { def: Def::SinCos(next, next + 1), expr });
-            next += 2;
-        } else {
-            let expr = lw.def_expr(v);
-            lw.temps.insert(v, next);
-            stmts.push(Stmt { def: Def::One(next), expr });
-            next += 1;
+    let mut emitted: FxHashSet<Val> = FxHashSet::default();
+    let stages: Vec<(Option<Symbol>, Vec<Id>)> = lets
+        .iter()
+        .map(|&(s, e)| (Some(s), vec![e]))
+        .chain(std::iter::once((None, outputs.iter().flatten().copied().collect())))
+        .collect();
+    for (bind, stage_roots) in stages {
+        let mut need: Vec<Val> = Vec::new();
+        let mut stack: Vec<Val> = stage_roots.iter().map(|&r| Val::Node(r)).collect();
+        let mut visited: FxHashSet<Val> = FxHashSet::default();
+        while let Some(v) = stack.pop() {
+            if emitted.contains(&v) || !visited.insert(v) {
+                continue;
+            }
+            if is_temp.contains(&v) {
+                need.push(v);
+            }
+            stack.extend(lw.operands(v));
+        }
+        need.sort_unstable_by_key(|v| v.key());
+        for v in need {
+            emitted.insert(v);
+            if let Val::Trig(a) = v {
+                let expr = lw.def_expr(v);
+                lw.sin_of.insert(a, next);
+                lw.cos_of.insert(a, next + 1);
+                stmts.push(Stmt { def: Def::SinCos(next, next + 1), expr });
+                next += 2;
+            } else {
+                let expr = lw.def_expr(v);
+                lw.temps.insert(v, next);
+                stmts.push(Stmt { def: Def::One(next), expr });
+                next += 1;
+            }
+        }
+        if let Some(s) = bind {
+            stmts.push(Stmt { def: Def::Bind(s), expr: lw.use_expr(Val::Node(stage_roots[0])) });
         }
     }
     let outs: Vec<Vec<Expr>> =

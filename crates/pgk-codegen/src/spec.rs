@@ -70,6 +70,12 @@ pub struct Function {
     pub doc: String,
     /// Inputs, in parameter order.
     pub inputs: Vec<Input>,
+    /// Intermediate values bound to symbols, in order: `let s = e;` where `e` depends on
+    /// the inputs and on earlier bindings only. This is how a model keeps a quantity such
+    /// as a leg length `q_i` (defined by a closure equation) or a rotation matrix entry as
+    /// one named value whose derivatives are known to the engine (MODEL.md section 2).
+    /// Bindings that no output needs are left out.
+    pub lets: Vec<(Symbol, Id)>,
     /// Outputs, in parameter order after the inputs.
     pub outputs: Vec<Output>,
 }
@@ -77,12 +83,24 @@ pub struct Function {
 impl Function {
     /// A function with no inputs and outputs yet.
     pub fn new(name: &str, doc: &str) -> Function {
-        Function { name: name.to_owned(), doc: doc.to_owned(), inputs: vec![], outputs: vec![] }
+        Function {
+            name: name.to_owned(),
+            doc: doc.to_owned(),
+            inputs: vec![],
+            lets: vec![],
+            outputs: vec![],
+        }
     }
 
     /// Adds an input.
     pub fn input(mut self, input: Input) -> Function {
         self.inputs.push(input);
+        self
+    }
+
+    /// Adds bindings (see [`Function::lets`]).
+    pub fn lets(mut self, lets: &[(Symbol, Id)]) -> Function {
+        self.lets.extend_from_slice(lets);
         self
     }
 

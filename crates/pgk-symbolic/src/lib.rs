@@ -28,6 +28,7 @@ mod count;
 mod diff;
 mod error;
 mod eval;
+mod expand;
 mod graph;
 mod linalg;
 mod node;
