@@ -11,8 +11,11 @@ fn main() {
     let model = match which.as_str() {
         "pendulum" => models::pendulum::model(),
         "two_link" => models::two_link::model(),
+        "rpy" => models::pgk::model(models::pgk::Convention::Rpy, None),
+        "zxz" => models::pgk::model(models::pgk::Convention::Zxz, None),
+        "rpy-default" => models::pgk::model(models::pgk::Convention::Rpy, Some(&Default::default())),
         other => {
-            eprintln!("unknown model `{other}` (pendulum, two_link)");
+            eprintln!("unknown model `{other}` (pendulum, two_link, rpy, zxz, rpy-default)");
             std::process::exit(2);
         }
     };

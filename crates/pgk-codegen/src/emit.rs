@@ -7,7 +7,7 @@ use rustc_hash::{FxHashMap, FxHashSet};
 
 use pgk_symbolic::{Graph, Node, OpCount, Symbol};
 
-use crate::lower::{Def, Expr, MathFn, Program, Var, lower, sum_lead};
+use crate::lower::{Def, Expr, MathFn, Program, Var, lower, needed_lets, sum_lead};
 use crate::{Error, Function, Input, Math, Options, Result};
 
 /// Operator precedence of an emitted expression, lowest first.
@@ -218,8 +218,11 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
             }
         }
     }
-    for &(s, e) in &f.lets {
+    for &(_, e) in &f.lets {
         g.get(e)?;
+    }
+    let lets = needed_lets(g, &f.lets, &outputs);
+    for &(s, e) in &lets {
         if provided.contains_key(&s) {
             return Err(Error::Model(format!(
                 "`{}` of `{}` is both an input and a binding",
@@ -237,7 +240,7 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
         provided.insert(s, quote!(#v));
     }
     let mut roots: Vec<_> = outputs.iter().flatten().copied().collect();
-    roots.extend(f.lets.iter().map(|&(_, e)| e));
+    roots.extend(lets.iter().map(|&(_, e)| e));
     for id in g.reachable(&roots) {
         match g.node(id) {
             Node::Sym(s) if !provided.contains_key(s) => {
@@ -259,7 +262,7 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
         }
     }
 
-    let prog: Program = lower(g, &f.lets, &outputs);
+    let prog: Program = lower(g, &lets, &outputs);
     let em = Emitter { names: &provided };
 
     let mut sig = Vec::new();

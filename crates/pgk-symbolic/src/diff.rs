@@ -17,6 +17,8 @@ use crate::{Graph, Id, Node, Rational, Result, Symbol};
 pub struct Derivation {
     seeds: FxHashMap<Symbol, Id>,
     memo: FxHashMap<Id, Id>,
+    /// Symbols whose derivative some memoised result has used.
+    used: rustc_hash::FxHashSet<Symbol>,
 }
 
 impl Derivation {
@@ -25,11 +27,16 @@ impl Derivation {
         Derivation::default()
     }
 
-    /// Sets the derivative of symbol `s` to `d`. Clears the memo, since earlier results may
-    /// depend on the old seed.
+    /// Sets the derivative of symbol `s` to `d`. If an earlier result used the old
+    /// derivative of `s`, the memo is cleared; otherwise it is kept, so seeds can be added
+    /// one by one between applications (as for bound symbols whose derivative is the
+    /// derivative of their definition) at no cost.
     pub fn seed(&mut self, s: Symbol, d: Id) -> &mut Self {
         self.seeds.insert(s, d);
-        self.memo.clear();
+        if self.used.remove(&s) {
+            self.memo.clear();
+            self.used.clear();
+        }
         self
     }
 
@@ -47,6 +54,9 @@ impl Derivation {
         let todo: Vec<Id> =
             g.reachable(&[e]).into_iter().filter(|id| !self.memo.contains_key(id)).collect();
         for id in todo {
+            if let Node::Sym(s) = g.node(id) {
+                self.used.insert(*s);
+            }
             let d = self.rule(g, id)?;
             self.memo.insert(id, d);
         }

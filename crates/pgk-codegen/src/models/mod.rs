@@ -2,6 +2,7 @@
 //! pipeline (and serve as snapshot tests), and the 6-PGK robot.
 
 pub mod pendulum;
+pub mod pgk;
 pub mod two_link;
 
 use pgk_symbolic::Graph;

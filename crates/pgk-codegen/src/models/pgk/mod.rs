@@ -1,0 +1,571 @@
+//! The 6-PGK robot (MODEL.md), derived from its Lagrangian by the engine.
+//!
+//! The derivation starts from the geometry and the energies, not from the paper's expanded
+//! formulas:
+//!
+//! - `R(a)` for the convention; `ω`, `H` and `ε` from `[ω]× = Ṙ·Rᵀ` by the engine's time
+//!   derivative ([`orientation`]).
+//! - The entries of `R` enter the rest of the model as symbols `r_jk` whose derivatives
+//!   the engine is told: `Ṙ = [ω]×·R` and `∂R/∂a_k = [H_k]×·R` (`H_k` the k-th column of
+//!   `H`), which is what `ω = H·ȧ` means. Each generated function computes `R` once.
+//! - Leg `i` (eq. 1–6): `C_i = P + R(c_i − p)`, `A_i = B_i + q_i·u_i` and the closure
+//!   `f_i = |C_i − A_i|² − ρ_i² = 0`, which is eq. 5 (`q_i² − 2b_i q_i + c_i`, since
+//!   `|u_i| = 1`). `q_i = b_i + σ_i·√(b_i² − c_i)` is a symbol too, and its derivative in
+//!   any direction is the implicit-function rule of eq. 9:
+//!   `dq_i = −(df_i with q_i held)/(∂f_i/∂q_i)`. So `q̇_i`, the inverse Jacobian
+//!   `L_ij = ∂q̇_i/∂ẋ_j` and `q̈_i = dq̇_i/dt` never differentiate the square root.
+//! - `T` and `V` of MODEL.md section 3; `M` = Hessian of `T` in `ẋ`; `G = ∂V/∂x`; the
+//!   Christoffel matrix `C` from `∂M/∂x`.
+//! - `C·ẋ` without the Christoffel tensor: for the platform and payload,
+//!   `Ṁ_p·ẋ − ∂T_p/∂x`; for the sliders, whose `T_s = ½ Σ m_i q̇_i²` with `q̇ = L·ẋ` and
+//!   `L = ∂q/∂x` a gradient, Lagrange's equations reduce exactly to `Lᵀ·diag(m)·q̈`, so
+//!   their share of `C·ẋ` is `Lᵀ·diag(m)·(q̈ at ẍ = 0)` and of `M·ẍ + C·ẋ` is
+//!   `Lᵀ·diag(m)·q̈`. Tests check both against the Christoffel form.
+//! - `Q = M·ẍ + C·ẋ + G − Q_ext`, `Q_ext = (F, Hᵀ·N)` (MODEL.md section 4).
+
+pub mod orientation;
+
+use pgk_params::{FIELDS, LEGS, Params, Shape};
+use pgk_symbolic::{Derivation, Graph, Id, Mat3, Result, Symbol, Vec3};
+
+pub use orientation::{Convention, Orientation};
+
+use crate::lagrange::{dot, flatten, mat_vec};
+use crate::models::Model;
+use crate::{Function, Input};
+
+/// The symbols of the model's inputs.
+#[derive(Clone, Debug)]
+pub struct Inputs {
+    /// Pose `x = (X_p, Y_p, Z_p, a1, a2, a3)` (m, rad).
+    pub x: [Symbol; 6],
+    /// Pose rates `ẋ`.
+    pub xd: [Symbol; 6],
+    /// Pose accelerations `ẍ`.
+    pub xdd: [Symbol; 6],
+    /// External wrench at P in OXYZ: `(F_x, F_y, F_z, N_x, N_y, N_z)` (N, N·m).
+    pub wrench: [Symbol; 6],
+    /// Every parameter symbol with its field expression in [`Params`] (`base[0][1]`).
+    pub params: Vec<(String, Symbol)>,
+}
+
+/// Every quantity of the derivation, as expressions. Those that mention the binding
+/// symbols (`r_jk`, `q_i`, `qd_i`) need [`Derived::lets`] to be evaluated.
+#[derive(Clone, Debug)]
+pub struct Derived {
+    /// The convention.
+    pub convention: Convention,
+    /// Input symbols.
+    pub inputs: Inputs,
+    /// Orientation quantities (explicit in the angles).
+    pub orientation: Orientation,
+    /// Bindings in order: `r_jk = R_jk(a)`, `q_i = b_i + σ_i√(b_i² − c_i)`, `qd_i = q̇_i`.
+    pub lets: Vec<(Symbol, Id)>,
+    /// `b_i² − c_i` per leg: negative where the pose is unreachable for leg `i`.
+    pub reach: Vec<Id>,
+    /// `b_i`, `c_i` of eq. 6 per leg.
+    pub b: Vec<Id>,
+    /// `c_i` of eq. 6 per leg.
+    pub c: Vec<Id>,
+    /// The symbols `q_i`.
+    pub q_sym: Vec<Symbol>,
+    /// `q̇_i` (in terms of `q_i`).
+    pub qd: Vec<Id>,
+    /// `q̈_i`.
+    pub qdd: Vec<Id>,
+    /// Inverse Jacobian `L`, 6×6.
+    pub l: Vec<Vec<Id>>,
+    /// Kinetic energy `T`.
+    pub t: Id,
+    /// Potential energy `V`.
+    pub v: Id,
+    /// Mass matrix `M`.
+    pub mass: Vec<Vec<Id>>,
+    /// Christoffel-form Coriolis matrix `C`.
+    pub coriolis: Vec<Vec<Id>>,
+    /// Coriolis vector `C·ẋ`.
+    pub coriolis_vector: Vec<Id>,
+    /// Gravity `G`.
+    pub gravity: Vec<Id>,
+    /// `Q_ext = (F, Hᵀ·N)`.
+    pub external: Vec<Id>,
+    /// Generalized forces `Q = M·ẍ + C·ẋ + G − Q_ext`.
+    pub forces: Vec<Id>,
+}
+
+fn vec3(g: &Graph, s: [Symbol; 3]) -> Vec3 {
+    s.map(|x| g.sym(x))
+}
+
+/// `[v]×·M`, column by column `v × M_col`.
+fn cross_mat(g: &mut Graph, v: Vec3, m: &Mat3) -> Mat3 {
+    let mut out = *m;
+    for j in 0..3 {
+        let col = [m[0][j], m[1][j], m[2][j]];
+        let c = g.cross(v, col);
+        for i in 0..3 {
+            out[i][j] = c[i];
+        }
+    }
+    out
+}
+
+/// Creates one symbol per number of [`Params`] read by the generated code.
+fn param_symbols(g: &mut Graph) -> Vec<(String, Symbol)> {
+    let mut out = Vec::new();
+    const AXES: [&str; 3] = ["x", "y", "z"];
+    for f in FIELDS {
+        match f.shape {
+            Shape::Scalar => out.push((f.name.to_owned(), g.symbol(f.name))),
+            Shape::Vec3 => {
+                for (k, ax) in AXES.iter().enumerate() {
+                    out.push((format!("{}[{k}]", f.name), g.symbol(&format!("{}_{ax}", f.name))));
+                }
+            }
+            Shape::PerLeg => {
+                for i in 0..LEGS {
+                    out.push((format!("{}[{i}]", f.name), g.symbol(&format!("{}_{}", f.name, i + 1))));
+                }
+            }
+            Shape::PerLegVec3 => {
+                for i in 0..LEGS {
+                    for (k, ax) in AXES.iter().enumerate() {
+                        out.push((
+                            format!("{}[{i}][{k}]", f.name),
+                            g.symbol(&format!("{}_{}{ax}", f.name, i + 1)),
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Looks a parameter symbol up by its field expression.
+fn param(inputs: &Inputs, field: &str) -> Symbol {
+    inputs
+        .params
+        .iter()
+        .find(|(f, _)| f == field)
+        .map(|&(_, s)| s)
+        .unwrap_or_else(|| unreachable!("pgk_params::FIELDS has no `{field}`"))
+}
+
+/// The numeric value of each parameter symbol for `params`, for folding a robot's numbers
+/// into the generated code or evaluating with the interpreter.
+pub fn param_values(inputs: &Inputs, params: &Params) -> Vec<(Symbol, f64)> {
+    inputs
+        .params
+        .iter()
+        .map(|(field, s)| {
+            let (name, idx) = field.split_once('[').unwrap_or((field.as_str(), ""));
+            let idx: Vec<usize> =
+                idx.split(['[', ']']).filter(|t| !t.is_empty()).filter_map(|t| t.parse().ok()).collect();
+            let v = match (name, idx.as_slice()) {
+                ("base", [i, k]) => params.base[*i][*k],
+                ("guide", [i, k]) => params.guide[*i][*k],
+                ("joint", [i, k]) => params.joint[*i][*k],
+                ("rod", [i]) => params.rod[*i],
+                ("branch", [i]) => params.branch[*i],
+                ("slider_mass", [i]) => params.slider_mass[*i],
+                ("tool", [k]) => params.tool[*k],
+                ("platform_mass", []) => params.platform_mass,
+                ("inertia", [k]) => params.inertia[*k],
+                ("payload_mass", []) => params.payload_mass,
+                ("gravity", []) => params.gravity,
+                _ => unreachable!("unknown parameter field `{field}`"),
+            };
+            (*s, v)
+        })
+        .collect()
+}
+
+/// A derivation with `seeds` for the independent symbols, extended by the implicit rule
+/// of eq. 9 to the leg symbols: `dq_i = −(df_i with q_i held)/(∂f_i/∂q_i)`.
+fn implicit(g: &mut Graph, seeds: &[(Symbol, Id)], legs: &[(Symbol, Id, Id)]) -> Result<(Derivation, Vec<Id>)> {
+    let mut d0 = Derivation::new();
+    for &(s, v) in seeds {
+        d0.seed(s, v);
+    }
+    let mut d1 = d0.clone();
+    let mut dq = Vec::with_capacity(legs.len());
+    for &(q, f, fq) in legs {
+        let df = d0.apply(g, f)?;
+        let ratio = g.div(df, fq)?;
+        let v = g.neg(ratio);
+        dq.push(v);
+        d1.seed(q, v);
+    }
+    Ok((d1, dq))
+}
+
+/// Derives every quantity of the model for one convention, with all robot parameters
+/// symbolic.
+pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
+    let mut g = Graph::new();
+    let names = ["X", "Y", "Z", "a1", "a2", "a3"];
+    let x: [Symbol; 6] = names.map(|n| g.symbol(n));
+    let xd: [Symbol; 6] = names.map(|n| g.symbol(&format!("{n}_d")));
+    let xdd: [Symbol; 6] = names.map(|n| g.symbol(&format!("{n}_dd")));
+    let wrench: [Symbol; 6] = ["Fx", "Fy", "Fz", "Nx", "Ny", "Nz"].map(|n| g.symbol(n));
+    let params = param_symbols(&mut g);
+    let inputs = Inputs { x, xd, xdd, wrench, params };
+    let ps = |f: &str| param(&inputs, f);
+
+    let a = [x[3], x[4], x[5]];
+    let ad = [xd[3], xd[4], xd[5]];
+    let add = [xdd[3], xdd[4], xdd[5]];
+    let or = orientation::derive(&mut g, conv, a, ad, add)?;
+
+    // R as nine bound symbols.
+    let mut lets: Vec<(Symbol, Id)> = Vec::new();
+    let mut rsym = [[g.int(0); 3]; 3];
+    for (i, row) in rsym.iter_mut().enumerate() {
+        for (j, e) in row.iter_mut().enumerate() {
+            let s = g.symbol(&format!("r{i}{j}"));
+            lets.push((s, or.r[i][j]));
+            *e = g.sym(s);
+        }
+    }
+    let r_syms: Vec<Symbol> = lets.iter().map(|&(s, _)| s).collect();
+    let rdot = cross_mat(&mut g, or.omega, &rsym);
+    let h_cols: [Vec3; 3] = core::array::from_fn(|k| [or.h[0][k], or.h[1][k], or.h[2][k]]);
+    let dr_da: [Mat3; 3] = [
+        cross_mat(&mut g, h_cols[0], &rsym),
+        cross_mat(&mut g, h_cols[1], &rsym),
+        cross_mat(&mut g, h_cols[2], &rsym),
+    ];
+
+    let pos = vec3(&g, [x[0], x[1], x[2]]);
+    let tool = vec3(&g, [ps("tool[0]"), ps("tool[1]"), ps("tool[2]")]);
+
+    // Legs.
+    let mut legs = Vec::with_capacity(LEGS);
+    let mut q_sym = Vec::with_capacity(LEGS);
+    let (mut reach, mut bs, mut cs) = (Vec::new(), Vec::new(), Vec::new());
+    let mut q_defs = Vec::new();
+    for i in 0..LEGS {
+        let bp = vec3(&g, core::array::from_fn(|k| ps(&format!("base[{i}][{k}]"))));
+        let u = vec3(&g, core::array::from_fn(|k| ps(&format!("guide[{i}][{k}]"))));
+        let cj = vec3(&g, core::array::from_fn(|k| ps(&format!("joint[{i}][{k}]"))));
+        let rho = g.sym(ps(&format!("rod[{i}]")));
+        let sigma = g.sym(ps(&format!("branch[{i}]")));
+        let w = g.vsub(cj, tool);
+        let rw = g.mat_vec(&rsym, w);
+        let cpt = g.vadd(pos, rw);
+        let d = g.vsub(cpt, bp);
+        let b = g.dot(d, u);
+        let d2 = g.norm2(d);
+        let rho2 = g.powi(rho, 2)?;
+        let c = g.sub(d2, rho2);
+        let b2 = g.powi(b, 2)?;
+        let disc = g.sub(b2, c);
+        let root = g.sqrt(disc)?;
+        let sr = g.mul(sigma, root);
+        let q_def = g.add(b, sr);
+        let q = g.symbol(&format!("q{}", i + 1));
+        let qe = g.sym(q);
+        let qu = g.vscale(qe, u);
+        let n = g.vsub(d, qu);
+        let n2 = g.norm2(n);
+        let f = g.sub(n2, rho2);
+        let fq = g.diff(f, q)?;
+        legs.push((q, f, fq));
+        q_sym.push(q);
+        reach.push(disc);
+        bs.push(b);
+        cs.push(c);
+        q_defs.push(q_def);
+    }
+    for (&q, &qd) in q_sym.iter().zip(&q_defs) {
+        lets.push((q, qd));
+    }
+
+    // d/dt: x → ẋ → ẍ, R → [ω]×R, and q_i by eq. 9 (as the bound symbols qd_i).
+    let mut tseeds: Vec<(Symbol, Id)> = Vec::new();
+    for k in 0..6 {
+        tseeds.push((x[k], g.sym(xd[k])));
+        tseeds.push((xd[k], g.sym(xdd[k])));
+    }
+    for (n, &s) in r_syms.iter().enumerate() {
+        tseeds.push((s, rdot[n / 3][n % 3]));
+    }
+    let (_, qd_defs) = implicit(&mut g, &tseeds, &legs)?;
+    let qd_sym: Vec<Symbol> = (0..LEGS).map(|i| g.symbol(&format!("qd{}", i + 1))).collect();
+    let mut dt = Derivation::new();
+    for &(s, v) in &tseeds {
+        dt.seed(s, v);
+    }
+    for (&q, &qd) in q_sym.iter().zip(&qd_sym) {
+        let e = g.sym(qd);
+        dt.seed(q, e);
+    }
+    for (&s, &e) in qd_sym.iter().zip(&qd_defs) {
+        lets.push((s, e));
+    }
+
+    // L = ∂q̇/∂ẋ, bound as symbols l_ij (so each entry is computed once), and the partial
+    // derivations ∂/∂x_j with ∂q_i/∂x_j = l_ij and ∂l_ij/∂x_k from its definition.
+    let l_defs: Vec<Vec<Id>> = qd_defs.iter().map(|&e| g.gradient(e, &xd)).collect::<Result<_>>()?;
+    let mut l_sym = vec![vec![x[0]; 6]; LEGS];
+    let mut l = vec![vec![g.int(0); 6]; LEGS];
+    for i in 0..LEGS {
+        for j in 0..6 {
+            let s = g.symbol(&format!("l{}{}", i + 1, j + 1));
+            l_sym[i][j] = s;
+            l[i][j] = g.sym(s);
+            lets.insert(lets.len() - LEGS, (s, l_defs[i][j]));
+        }
+    }
+    let mut partial: Vec<Derivation> = Vec::with_capacity(6);
+    for j in 0..6 {
+        let mut d = Derivation::new();
+        let one = g.int(1);
+        d.seed(x[j], one);
+        if j >= 3 {
+            for (n, &s) in r_syms.iter().enumerate() {
+                d.seed(s, dr_da[j - 3][n / 3][n % 3]);
+            }
+        }
+        for i in 0..LEGS {
+            d.seed(q_sym[i], l[i][j]);
+        }
+        for i in 0..LEGS {
+            for k in 0..6 {
+                let dl = d.apply(&mut g, l_defs[i][k])?;
+                d.seed(l_sym[i][k], dl);
+            }
+        }
+        partial.push(d);
+    }
+    // d/dt of l_ij from its definition (for Ṁ of the slider part, used by the tests).
+    for i in 0..LEGS {
+        for k in 0..6 {
+            let dl = dt.apply(&mut g, l_defs[i][k])?;
+            dt.seed(l_sym[i][k], dl);
+        }
+    }
+
+    // q̈ = d(q̇)/dt.
+    let qdd: Vec<Id> = qd_defs.iter().map(|&e| dt.apply(&mut g, e)).collect::<Result<_>>()?;
+
+    // Energies (MODEL.md section 3).
+    let m_o = g.sym(ps("platform_mass"));
+    let m_p = g.sym(ps("payload_mass"));
+    let grav = g.sym(ps("gravity"));
+    let inertia = vec3(&g, [ps("inertia[0]"), ps("inertia[1]"), ps("inertia[2]")]);
+    let rp = g.mat_vec(&rsym, tool);
+    let o = g.vsub(pos, rp);
+    let v_o = [dt.apply(&mut g, o[0])?, dt.apply(&mut g, o[1])?, dt.apply(&mut g, o[2])?];
+    let v_p = vec3(&g, [xd[0], xd[1], xd[2]]);
+    let vo2 = g.norm2(v_o);
+    let vp2 = g.norm2(v_p);
+    let mut tp_terms = vec![(g.mul(m_o, vo2), 0.5), (g.mul(m_p, vp2), 0.5)];
+    for k in 0..3 {
+        let wk2 = g.powi(or.omega_body[k], 2)?;
+        tp_terms.push((g.mul(inertia[k], wk2), 0.5));
+    }
+    let t_p = g.linear(0.0, &tp_terms);
+    let m_s: Vec<Id> = (0..LEGS).map(|i| g.sym(ps(&format!("slider_mass[{i}]")))).collect();
+    let mut ts_terms = Vec::new();
+    let xd_v: Vec<Id> = xd.iter().map(|&s| g.sym(s)).collect();
+    for i in 0..LEGS {
+        // Eq. 8: q̇_i = Σ_j l_ij ẋ_j.
+        let qdi = dot(&mut g, &l[i], &xd_v);
+        let q2 = g.powi(qdi, 2)?;
+        ts_terms.push((g.mul(m_s[i], q2), 0.5));
+    }
+    let t_s = g.linear(0.0, &ts_terms);
+    let t = g.add(t_p, t_s);
+    let z_o = o[2];
+    let mut v_terms = vec![g.mul(m_o, z_o), g.mul(m_p, pos[2])];
+    for i in 0..LEGS {
+        let uz = g.sym(ps(&format!("guide[{i}][2]")));
+        let qe = g.sym(q_sym[i]);
+        v_terms.push(g.product(&[m_s[i], qe, uz]));
+    }
+    let vsum = g.sum(&v_terms);
+    let v = g.mul(grav, vsum);
+
+    // M, G.
+    let mass = g.hessian(t, &xd)?;
+    let mass_p = g.hessian(t_p, &xd)?;
+    let gravity: Vec<Id> = (0..6).map(|j| partial[j].apply(&mut g, v)).collect::<Result<_>>()?;
+
+    // C·ẋ: platform Ṁ_p·ẋ − ∂T_p/∂x, sliders Lᵀ·diag(m)·(q̈ at ẍ = 0).
+    let xd_e: Vec<Id> = xd.iter().map(|&s| g.sym(s)).collect();
+    let xdd_e: Vec<Id> = xdd.iter().map(|&s| g.sym(s)).collect();
+    let zero = g.int(0);
+    let no_acc: Vec<(Symbol, Id)> = xdd.iter().map(|&s| (s, zero)).collect();
+    let qdd0 = g.substitute(&qdd, &no_acc)?;
+    let mut coriolis_vector = Vec::with_capacity(6);
+    let mut forces = Vec::with_capacity(6);
+    let f_n = vec3(&g, [wrench[3], wrench[4], wrench[5]]);
+    let ht = g.transpose(&or.h);
+    let htn = g.mat_vec(&ht, f_n);
+    let external: Vec<Id> = vec![g.sym(wrench[0]), g.sym(wrench[1]), g.sym(wrench[2]), htn[0], htn[1], htn[2]];
+    let mp_xdd = mat_vec(&mut g, &mass_p, &xdd_e);
+    for j in 0..6 {
+        let mdot: Vec<Id> = mass_p[j].iter().map(|&m| dt.apply(&mut g, m)).collect::<Result<_>>()?;
+        let a1 = dot(&mut g, &mdot, &xd_e);
+        let a2 = partial[j].apply(&mut g, t_p)?;
+        let cp = g.sub(a1, a2);
+        let lj: Vec<Id> = (0..LEGS).map(|i| g.mul(m_s[i], l[i][j])).collect();
+        let s0 = dot(&mut g, &lj, &qdd0);
+        let s1 = dot(&mut g, &lj, &qdd);
+        coriolis_vector.push(g.add(cp, s0));
+        let qj = g.linear(0.0, &[(mp_xdd[j], 1.0), (cp, 1.0), (s1, 1.0), (gravity[j], 1.0), (external[j], -1.0)]);
+        forces.push(qj);
+    }
+
+    // Christoffel C from ∂M/∂x.
+    let mut dm = vec![vec![vec![zero; 6]; 6]; 6];
+    for (l_, d) in partial.iter_mut().enumerate() {
+        for j in 0..6 {
+            for k in j..6 {
+                let e = d.apply(&mut g, mass[j][k])?;
+                dm[l_][j][k] = e;
+                dm[l_][k][j] = e;
+            }
+        }
+    }
+    let mut coriolis = vec![vec![zero; 6]; 6];
+    for j in 0..6 {
+        for k in 0..6 {
+            let mut terms = Vec::with_capacity(6);
+            for l_ in 0..6 {
+                let s = g.linear(0.0, &[(dm[l_][j][k], 0.5), (dm[k][j][l_], 0.5), (dm[j][k][l_], -0.5)]);
+                terms.push(g.mul(s, xd_e[l_]));
+            }
+            coriolis[j][k] = g.sum(&terms);
+        }
+    }
+
+    let derived = Derived {
+        convention: conv,
+        inputs,
+        orientation: or,
+        lets,
+        reach,
+        b: bs,
+        c: cs,
+        q_sym,
+        qd: qd_defs,
+        qdd,
+        l,
+        t,
+        v,
+        mass,
+        coriolis,
+        coriolis_vector,
+        gravity,
+        external,
+        forces,
+    };
+    Ok((g, derived))
+}
+
+/// The functions to generate for one convention. With `fold`, that robot's numbers are
+/// substituted for the parameter symbols (a specialised build without a `p` input).
+pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
+    let (mut g, d) = derive(conv)?;
+    let x = Input::array("x", &d.inputs.x);
+    let xd = Input::array("xd", &d.inputs.xd);
+    let xdd = Input::array("xdd", &d.inputs.xdd);
+    let wrench = Input::array("wrench", &d.inputs.wrench);
+    let p = Input::fields("p", "Params", d.inputs.params.clone());
+    let q_e: Vec<Id> = d.q_sym.iter().map(|&s| g.sym(s)).collect();
+    let h = flatten(&d.orientation.h.map(|r| r.to_vec()).to_vec());
+
+    let mut lets = d.lets.clone();
+    let mut outs: Vec<Vec<Id>> = vec![
+        q_e.clone(),
+        d.qd.clone(),
+        d.qdd.clone(),
+        flatten(&d.l),
+        d.orientation.omega.to_vec(),
+        d.orientation.epsilon.to_vec(),
+        h,
+        flatten(&d.mass),
+        flatten(&d.coriolis),
+        d.coriolis_vector.clone(),
+        d.gravity.clone(),
+        d.forces.clone(),
+        d.reach.clone(),
+    ];
+    let with_p = fold.is_none();
+    if let Some(params) = fold {
+        let vals = param_values(&d.inputs, params);
+        let map: Vec<(Symbol, Id)> =
+            vals.iter().map(|&(s, v)| g.constant(v).map(|c| (s, c))).collect::<Result<_>>()?;
+        let let_exprs: Vec<Id> = lets.iter().map(|&(_, e)| e).collect();
+        let new_lets = g.substitute(&let_exprs, &map)?;
+        for (l, e) in lets.iter_mut().zip(new_lets) {
+            l.1 = e;
+        }
+        for o in outs.iter_mut() {
+            *o = g.substitute(o, &map)?;
+        }
+    }
+    let [q, qd, qdd, l, w, e, h, m, c, cv, gr, gf, reach]: [Vec<Id>; 13] =
+        outs.try_into().unwrap_or_else(|_| unreachable!());
+    let reach_doc = "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (MODEL.md section 2)";
+    let leg_fn = |name: &str, doc: &str, ins: Vec<&Input>| {
+        let mut f = Function::new(name, doc);
+        if with_p {
+            f = f.input(p.clone());
+        }
+        for i in ins {
+            f = f.input(i.clone());
+        }
+        f.lets(&lets)
+    };
+    let functions = vec![
+        leg_fn("actuator_positions", "Actuator positions q (m) by the inverse kinematics (MODEL.md section 2, eq. 5–6).", vec![&x])
+            .output("q", q.clone(), "q_i (m)")
+            .output("reach", reach.clone(), reach_doc),
+        leg_fn("actuator_velocities", "Actuator velocities q̇ = L·ẋ (m/s) (eq. 8–9).", vec![&x, &xd])
+            .output("qd", qd, "q̇_i (m/s)")
+            .output("reach", reach.clone(), reach_doc),
+        leg_fn("actuator_accelerations", "Actuator accelerations q̈ = L·ẍ + L̇·ẋ (m/s²).", vec![&x, &xd, &xdd])
+            .output("qdd", qdd, "q̈_i (m/s²)")
+            .output("reach", reach.clone(), reach_doc),
+        leg_fn("inverse_jacobian", "Inverse Jacobian L = ∂q/∂x (MODEL.md section 2, eq. 9); row i is leg i.", vec![&x])
+            .output("l", l.clone(), "L, 6×6 row-major (m/m, m/rad)")
+            .output("reach", reach.clone(), reach_doc),
+        Function::new("angular_velocity", "Angular velocity ω in OXYZ (rad/s), [ω]× = Ṙ·Rᵀ (eq. 10 for zxz).")
+            .input(x.clone())
+            .input(xd.clone())
+            .output("w", w, "ω (rad/s), OXYZ"),
+        Function::new("angular_acceleration", "Angular acceleration ε = dω/dt in OXYZ (rad/s²) (eq. 11 for zxz).")
+            .input(x.clone())
+            .input(xd.clone())
+            .input(xdd.clone())
+            .output("e", e, "ε (rad/s²), OXYZ"),
+        Function::new("angular_velocity_matrix", "H(a) with ω = H·ȧ (MODEL.md section 1).")
+            .input(x.clone())
+            .output("h", h, "H, 3×3 row-major"),
+        leg_fn("mass_matrix", "Mass matrix M = ∂²T/∂ẋ² (MODEL.md section 4).", vec![&x])
+            .output("m", m, "M, 6×6 row-major (kg, kg·m, kg·m²)")
+            .output("reach", reach.clone(), reach_doc),
+        leg_fn("coriolis_matrix", "Christoffel-form Coriolis matrix C (MODEL.md section 4); Ṁ − 2C is skew-symmetric.", vec![&x, &xd])
+            .output("c", c, "C, 6×6 row-major")
+            .output("reach", reach.clone(), reach_doc),
+        leg_fn("coriolis_vector", "Coriolis and centrifugal terms C·ẋ (N, N·m per rad).", vec![&x, &xd])
+            .output("c", cv, "C·ẋ")
+            .output("reach", reach.clone(), reach_doc),
+        leg_fn("gravity", "Gravity terms G = ∂V/∂x (N, N·m per rad).", vec![&x])
+            .output("g", gr, "G")
+            .output("reach", reach.clone(), reach_doc),
+        leg_fn("generalized_forces", "Generalized forces Q = M·ẍ + C·ẋ + G − Q_ext (MODEL.md section 4).", vec![&x, &xd, &xdd, &wrench])
+            .output("gf", gf.clone(), "Q (N, N·m per rad)")
+            .output("reach", reach.clone(), reach_doc),
+        leg_fn("inverse_dynamics", "Everything the actuator forces τ = L⁻ᵀ·Q need, in one pass: q, L and Q.", vec![&x, &xd, &xdd, &wrench])
+            .output("q", q, "q_i (m)")
+            .output("l", l, "L, 6×6 row-major")
+            .output("gf", gf, "Q")
+            .output("reach", reach, reach_doc),
+    ];
+    Ok(Model { graph: g, functions })
+}
