@@ -13,7 +13,9 @@ fn main() {
         "two_link" => models::two_link::model(),
         "rpy" => models::pgk::model(models::pgk::Convention::Rpy, None),
         "zxz" => models::pgk::model(models::pgk::Convention::Zxz, None),
-        "rpy-default" => models::pgk::model(models::pgk::Convention::Rpy, Some(&Default::default())),
+        "rpy-default" => {
+            models::pgk::model(models::pgk::Convention::Rpy, Some(&Default::default()))
+        }
         other => {
             eprintln!("unknown model `{other}` (pendulum, two_link, rpy, zxz, rpy-default)");
             std::process::exit(2);

@@ -53,7 +53,9 @@ impl Config {
             Some(d) => d.clone(),
             None => std::env::var_os("OUT_DIR")
                 .map(PathBuf::from)
-                .ok_or_else(|| Error::Model("OUT_DIR is not set and no out_dir was given".into()))?,
+                .ok_or_else(|| {
+                    Error::Model("OUT_DIR is not set and no out_dir was given".into())
+                })?,
         };
         let text = generate(g, functions, &self.options)?;
         let path = dir.join(file_name);
@@ -63,13 +65,18 @@ impl Config {
 }
 
 /// Writes `text` to `path` unless the file already holds exactly that.
-pub(crate) fn write_if_changed(path: &Path, text: &str) -> Result<()> {
+pub fn write_if_changed(path: &Path, text: &str) -> Result<()> {
     if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
         return Ok(());
     }
     if let Some(parent) = path.parent() {
-        std::fs::create_dir_all(parent)
-            .map_err(|source| Error::Io { path: parent.to_owned(), source })?;
+        std::fs::create_dir_all(parent).map_err(|source| Error::Io {
+            path: parent.to_owned(),
+            source,
+        })?;
     }
-    std::fs::write(path, text).map_err(|source| Error::Io { path: path.to_owned(), source })
+    std::fs::write(path, text).map_err(|source| Error::Io {
+        path: path.to_owned(),
+        source,
+    })
 }

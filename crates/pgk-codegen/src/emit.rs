@@ -108,11 +108,19 @@ impl Emitter<'_> {
                 continue;
             }
             let t = self.scaled(k.abs(), e);
-            out = if *k > 0.0 { quote!(#out + #t) } else { quote!(#out - #t) };
+            out = if *k > 0.0 {
+                quote!(#out + #t)
+            } else {
+                quote!(#out - #t)
+            };
         }
         if lead.is_some() && constant != 0.0 {
             let l = lit(constant.abs());
-            out = if constant > 0.0 { quote!(#out + #l) } else { quote!(#out - #l) };
+            out = if constant > 0.0 {
+                quote!(#out + #l)
+            } else {
+                quote!(#out - #l)
+            };
         }
         (out, Prec::Sum)
     }
@@ -146,7 +154,11 @@ impl Emitter<'_> {
                 // −(a·b) is written (−a)·b: the same value, sign flips being exact.
                 let first = paren(self.expr(&num[0]), Prec::Unary);
                 let rest = self.factor_list(&num[1..]);
-                if num.len() == 1 { quote!(-#first) } else { quote!(-#first * #rest) }
+                if num.len() == 1 {
+                    quote!(-#first)
+                } else {
+                    quote!(-#first * #rest)
+                }
             } else {
                 let l = lit(coeff);
                 quote!(#l * #f)
@@ -183,16 +195,25 @@ struct Emitted {
 }
 
 fn ident(name: &str) -> Result<Ident> {
-    syn::parse_str::<Ident>(name).map_err(|_| Error::InvalidName(format!("`{name}` is not a Rust identifier")))
+    syn::parse_str::<Ident>(name)
+        .map_err(|_| Error::InvalidName(format!("`{name}` is not a Rust identifier")))
 }
 
 fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
     let fname = ident(&f.name)?;
     let mut params = FxHashSet::default();
-    for n in f.inputs.iter().map(Input::name).chain(f.outputs.iter().map(|o| o.name.as_str())) {
+    for n in f
+        .inputs
+        .iter()
+        .map(Input::name)
+        .chain(f.outputs.iter().map(|o| o.name.as_str()))
+    {
         ident(n)?;
         if !params.insert(n) {
-            return Err(Error::InvalidName(format!("parameter `{n}` of `{}` appears twice", f.name)));
+            return Err(Error::InvalidName(format!(
+                "parameter `{n}` of `{}` appears twice",
+                f.name
+            )));
         }
     }
     let outputs: Vec<Vec<pgk_symbolic::Id>> = f.outputs.iter().map(|o| o.values.clone()).collect();
@@ -233,7 +254,10 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
         // A binding may use the inputs and earlier bindings only.
         for dep in g.free_symbols(&[e]) {
             if !provided.contains_key(&dep) {
-                return Err(Error::UnboundSymbol { function: f.name.clone(), symbol: g.name(dep).to_owned() });
+                return Err(Error::UnboundSymbol {
+                    function: f.name.clone(),
+                    symbol: g.name(dep).to_owned(),
+                });
             }
         }
         let v = ident(g.name(s))?;
@@ -250,13 +274,24 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
                 });
             }
             Node::Const(c) if !c.get().is_finite() => {
-                return Err(Error::NonFiniteConstant { function: f.name.clone(), value: c.get() });
+                return Err(Error::NonFiniteConstant {
+                    function: f.name.clone(),
+                    value: c.get(),
+                });
             }
-            Node::Add(c, ts) if !c.get().is_finite() || ts.iter().any(|(_, k)| !k.get().is_finite()) => {
-                return Err(Error::NonFiniteConstant { function: f.name.clone(), value: c.get() });
+            Node::Add(c, ts)
+                if !c.get().is_finite() || ts.iter().any(|(_, k)| !k.get().is_finite()) =>
+            {
+                return Err(Error::NonFiniteConstant {
+                    function: f.name.clone(),
+                    value: c.get(),
+                });
             }
             Node::Mul(c, _) if !c.get().is_finite() => {
-                return Err(Error::NonFiniteConstant { function: f.name.clone(), value: c.get() });
+                return Err(Error::NonFiniteConstant {
+                    function: f.name.clone(),
+                    value: c.get(),
+                });
             }
             _ => {}
         }
@@ -276,7 +311,8 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
                     .enumerate()
                     .map(|(i, s)| {
                         prog.used_symbols.contains(s)
-                            && provided[s].to_string() == format_ident!("{}_{}", name, i).to_string()
+                            && provided[s].to_string()
+                                == format_ident!("{}_{}", name, i).to_string()
                     })
                     .collect();
                 if used.iter().any(|&u| u) {
@@ -300,7 +336,11 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
                 let ty: syn::Type = syn::parse_str(ty)
                     .map_err(|_| Error::InvalidName(format!("type `{ty}` of `{name}`")))?;
                 let used = fields.iter().any(|(_, s)| prog.used_symbols.contains(s));
-                let p = if used { ident(name)? } else { format_ident!("_{}", name) };
+                let p = if used {
+                    ident(name)?
+                } else {
+                    format_ident!("_{}", name)
+                };
                 sig.push(quote!(#p: &#ty));
             }
         }
@@ -343,7 +383,12 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
     let mut docs: Vec<String> = f.doc.lines().map(|l| format!(" {l}")).collect();
     docs.push(String::new());
     for o in &f.outputs {
-        docs.push(format!(" - `{}` ({} values): {}", o.name, o.values.len(), o.doc));
+        docs.push(format!(
+            " - `{}` ({} values): {}",
+            o.name,
+            o.values.len(),
+            o.doc
+        ));
     }
     docs.push(String::new());
     docs.push(format!(" Operation count: {}.", prog.ops));
@@ -356,23 +401,76 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
             #(#body)*
         }
     };
-    Ok(Emitted { tokens, ops: prog.ops, math: prog.math })
+    Ok(Emitted {
+        tokens,
+        ops: prog.ops,
+        math: prog.math,
+    })
 }
 
 fn math_prelude(used: &[MathFn], math: &Math) -> TokenStream {
     let mut out = TokenStream::new();
     for f in used {
         let (std, libm) = match f {
-            MathFn::Sqrt => (quote!(fn sqrt(x: f64) -> f64 { x.sqrt() }), quote!(fn sqrt(x: f64) -> f64 { libm::sqrt(x) })),
-            MathFn::Sin => (quote!(fn sin(x: f64) -> f64 { x.sin() }), quote!(fn sin(x: f64) -> f64 { libm::sin(x) })),
-            MathFn::Cos => (quote!(fn cos(x: f64) -> f64 { x.cos() }), quote!(fn cos(x: f64) -> f64 { libm::cos(x) })),
+            MathFn::Sqrt => (
+                quote!(
+                    fn sqrt(x: f64) -> f64 {
+                        x.sqrt()
+                    }
+                ),
+                quote!(
+                    fn sqrt(x: f64) -> f64 {
+                        libm::sqrt(x)
+                    }
+                ),
+            ),
+            MathFn::Sin => (
+                quote!(
+                    fn sin(x: f64) -> f64 {
+                        x.sin()
+                    }
+                ),
+                quote!(
+                    fn sin(x: f64) -> f64 {
+                        libm::sin(x)
+                    }
+                ),
+            ),
+            MathFn::Cos => (
+                quote!(
+                    fn cos(x: f64) -> f64 {
+                        x.cos()
+                    }
+                ),
+                quote!(
+                    fn cos(x: f64) -> f64 {
+                        libm::cos(x)
+                    }
+                ),
+            ),
             MathFn::SinCos => (
-                quote!(fn sin_cos(x: f64) -> (f64, f64) { x.sin_cos() }),
-                quote!(fn sin_cos(x: f64) -> (f64, f64) { libm::sincos(x) }),
+                quote!(
+                    fn sin_cos(x: f64) -> (f64, f64) {
+                        x.sin_cos()
+                    }
+                ),
+                quote!(
+                    fn sin_cos(x: f64) -> (f64, f64) {
+                        libm::sincos(x)
+                    }
+                ),
             ),
             MathFn::Powf => (
-                quote!(fn powf(x: f64, y: f64) -> f64 { x.powf(y) }),
-                quote!(fn powf(x: f64, y: f64) -> f64 { libm::pow(x, y) }),
+                quote!(
+                    fn powf(x: f64, y: f64) -> f64 {
+                        x.powf(y)
+                    }
+                ),
+                quote!(
+                    fn powf(x: f64, y: f64) -> f64 {
+                        libm::pow(x, y)
+                    }
+                ),
             ),
         };
         out.extend(match math {
@@ -398,15 +496,20 @@ pub fn generate(g: &Graph, functions: &[Function], options: &Options) -> Result<
     let mut names = FxHashSet::default();
     let mut items = TokenStream::new();
     let mut math: Vec<MathFn> = Vec::new();
-    let mut header = vec![
-        format!("// @generated by pgk-codegen {}. Do not edit by hand.", env!("CARGO_PKG_VERSION")),
-    ];
+    let mut header = vec![format!(
+        "// @generated by pgk-codegen {}. Do not edit by hand.",
+        env!("CARGO_PKG_VERSION")
+    )];
     header.extend(options.header.iter().map(|h| format!("// {h}")));
     header.push("//".to_owned());
-    header.push("// Operation counts (shared subexpressions counted once per function):".to_owned());
+    header
+        .push("// Operation counts (shared subexpressions counted once per function):".to_owned());
     for f in functions {
         if !names.insert(f.name.as_str()) {
-            return Err(Error::InvalidName(format!("function `{}` appears twice", f.name)));
+            return Err(Error::InvalidName(format!(
+                "function `{}` appears twice",
+                f.name
+            )));
         }
         let e = emit_function(g, f)?;
         header.push(format!("//   {}: {}", f.name, e.ops));

@@ -42,10 +42,16 @@ impl fmt::Display for Error {
         match self {
             Error::Symbolic(e) => write!(f, "symbolic engine: {e}"),
             Error::UnboundSymbol { function, symbol } => {
-                write!(f, "function `{function}` depends on `{symbol}`, which no input provides")
+                write!(
+                    f,
+                    "function `{function}` depends on `{symbol}`, which no input provides"
+                )
             }
             Error::NonFiniteConstant { function, value } => {
-                write!(f, "function `{function}` contains the non-finite constant {value}")
+                write!(
+                    f,
+                    "function `{function}` contains the non-finite constant {value}"
+                )
             }
             Error::InvalidName(n) => write!(f, "invalid name: {n}"),
             Error::Model(m) => write!(f, "invalid model: {m}"),

@@ -80,7 +80,11 @@ pub fn mat_vec(g: &mut Graph, a: &[Vec<Id>], v: &[Id]) -> Vec<Id> {
 
 /// The Christoffel-form Coriolis matrix of a mass matrix `M(q)` (MODEL.md section 4):
 /// `C_jk = Σ_l ½ (∂M_jk/∂q_l + ∂M_jl/∂q_k − ∂M_kl/∂q_j) q̇_l`.
-pub fn christoffel_coriolis(g: &mut Graph, c: &Coordinates, mass: &[Vec<Id>]) -> Result<Vec<Vec<Id>>> {
+pub fn christoffel_coriolis(
+    g: &mut Graph,
+    c: &Coordinates,
+    mass: &[Vec<Id>],
+) -> Result<Vec<Vec<Id>>> {
     let n = c.len();
     let qd = c.rates(g);
     // dm[l][j][k] = ∂M_jk/∂q_l
@@ -99,7 +103,10 @@ pub fn christoffel_coriolis(g: &mut Graph, c: &Coordinates, mass: &[Vec<Id>]) ->
         for k in 0..n {
             let mut terms = Vec::with_capacity(3 * n);
             for l in 0..n {
-                let s = g.linear(0.0, &[(dm[l][j][k], 0.5), (dm[k][j][l], 0.5), (dm[j][k][l], -0.5)]);
+                let s = g.linear(
+                    0.0,
+                    &[(dm[l][j][k], 0.5), (dm[k][j][l], 0.5), (dm[j][k][l], -0.5)],
+                );
                 terms.push(g.mul(s, qd[l]));
             }
             cm[j][k] = g.sum(&terms);
@@ -126,8 +133,16 @@ pub fn derive(g: &mut Graph, c: &Coordinates, t: Id, v: Id) -> Result<Dynamics> 
     let coriolis = christoffel_coriolis(g, c, &mass)?;
     let qdd = c.accels(g);
     let mq = mat_vec(g, &mass, &qdd);
-    let forces = (0..c.len()).map(|j| g.sum(&[mq[j], coriolis_vector[j], gravity[j]])).collect();
-    Ok(Dynamics { mass, coriolis, coriolis_vector, gravity, forces })
+    let forces = (0..c.len())
+        .map(|j| g.sum(&[mq[j], coriolis_vector[j], gravity[j]]))
+        .collect();
+    Ok(Dynamics {
+        mass,
+        coriolis,
+        coriolis_vector,
+        gravity,
+        forces,
+    })
 }
 
 /// Flattens a matrix row by row.

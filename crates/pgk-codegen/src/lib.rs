@@ -19,7 +19,7 @@ pub mod lower;
 pub mod models;
 mod spec;
 
-pub use config::Config;
+pub use config::{Config, write_if_changed};
 pub use emit::{generate, op_counts};
 pub use error::{Error, Result};
 pub use spec::{Function, Input, Math, Options, Output};

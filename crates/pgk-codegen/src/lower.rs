@@ -137,7 +137,11 @@ impl Lowering<'_> {
                 Node::Add(_, ts) => ts.iter().map(|&(t, _)| Val::Node(t)).collect(),
                 Node::Mul(_, fs) => fs.iter().map(|&(b, e)| power_val(b, e)).collect(),
                 Node::Sin(a) | Node::Cos(a) => {
-                    vec![if self.pairs.contains(a) { Val::Trig(*a) } else { Val::Node(*a) }]
+                    vec![if self.pairs.contains(a) {
+                        Val::Trig(*a)
+                    } else {
+                        Val::Node(*a)
+                    }]
                 }
             },
             Val::Pow(b, a) => {
@@ -196,29 +200,56 @@ impl Lowering<'_> {
                 Node::Const(c) => Expr::Const(c.get()),
                 Node::Sym(s) => Expr::Var(Var::Sym(*s)),
                 Node::Add(c, ts) => Expr::Sum {
-                    terms: ts.iter().map(|&(t, k)| (k.get(), self.use_expr(Val::Node(t)))).collect(),
+                    terms: ts
+                        .iter()
+                        .map(|&(t, k)| (k.get(), self.use_expr(Val::Node(t))))
+                        .collect(),
                     constant: c.get(),
                 },
                 Node::Mul(c, fs) => {
                     let (mut num, mut den) = (Vec::new(), Vec::new());
                     for &(b, e) in fs.iter() {
                         let x = self.use_expr(power_val(b, e));
-                        if e.num() > 0 { num.push(x) } else { den.push(x) }
+                        if e.num() > 0 {
+                            num.push(x)
+                        } else {
+                            den.push(x)
+                        }
                     }
-                    Expr::Product { coeff: c.get(), num, den }
+                    Expr::Product {
+                        coeff: c.get(),
+                        num,
+                        den,
+                    }
                 }
-                Node::Sin(a) => Expr::Call(MathFn::Sin, Box::new(self.use_expr(Val::Node(*a))), 0.0),
-                Node::Cos(a) => Expr::Call(MathFn::Cos, Box::new(self.use_expr(Val::Node(*a))), 0.0),
+                Node::Sin(a) => {
+                    Expr::Call(MathFn::Sin, Box::new(self.use_expr(Val::Node(*a))), 0.0)
+                }
+                Node::Cos(a) => {
+                    Expr::Call(MathFn::Cos, Box::new(self.use_expr(Val::Node(*a))), 0.0)
+                }
             },
             Val::Pow(b, a) => {
                 if a == Rational::HALF {
                     return Expr::Call(MathFn::Sqrt, Box::new(self.use_expr(Val::Node(b))), 0.0);
                 }
                 if !a.is_integer() && a.den() != 2 {
-                    return Expr::Call(MathFn::Powf, Box::new(self.use_expr(Val::Node(b))), a.to_f64());
+                    return Expr::Call(
+                        MathFn::Powf,
+                        Box::new(self.use_expr(Val::Node(b))),
+                        a.to_f64(),
+                    );
                 }
-                let num = self.operands(v).into_iter().map(|o| self.use_expr(o)).collect();
-                Expr::Product { coeff: 1.0, num, den: vec![] }
+                let num = self
+                    .operands(v)
+                    .into_iter()
+                    .map(|o| self.use_expr(o))
+                    .collect();
+                Expr::Product {
+                    coeff: 1.0,
+                    num,
+                    den: vec![],
+                }
             }
             Val::Trig(a) => self.use_expr(Val::Node(a)),
         }
@@ -228,7 +259,11 @@ impl Lowering<'_> {
 /// The value a factor `b^e` of a product refers to.
 fn power_val(b: Id, e: Rational) -> Val {
     let a = Rational::new(e.num().abs(), e.den()).unwrap_or(e);
-    if a == Rational::ONE { Val::Node(b) } else { Val::Pow(b, a) }
+    if a == Rational::ONE {
+        Val::Node(b)
+    } else {
+        Val::Pow(b, a)
+    }
 }
 
 /// The bindings of `lets` that `outputs` need, directly or through later bindings.
@@ -333,7 +368,10 @@ pub fn lower(g: &Graph, lets: &[(Symbol, Id)], outputs: &[Vec<Id>]) -> Program {
     let stages: Vec<(Option<Symbol>, Vec<Id>)> = lets
         .iter()
         .map(|&(s, e)| (Some(s), vec![e]))
-        .chain(std::iter::once((None, outputs.iter().flatten().copied().collect())))
+        .chain(std::iter::once((
+            None,
+            outputs.iter().flatten().copied().collect(),
+        )))
         .collect();
     for (bind, stage_roots) in stages {
         let mut need: Vec<Val> = Vec::new();
@@ -355,21 +393,32 @@ pub fn lower(g: &Graph, lets: &[(Symbol, Id)], outputs: &[Vec<Id>]) -> Program {
                 let expr = lw.def_expr(v);
                 lw.sin_of.insert(a, next);
                 lw.cos_of.insert(a, next + 1);
-                stmts.push(Stmt { def: Def::SinCos(next, next + 1), expr });
+                stmts.push(Stmt {
+                    def: Def::SinCos(next, next + 1),
+                    expr,
+                });
                 next += 2;
             } else {
                 let expr = lw.def_expr(v);
                 lw.temps.insert(v, next);
-                stmts.push(Stmt { def: Def::One(next), expr });
+                stmts.push(Stmt {
+                    def: Def::One(next),
+                    expr,
+                });
                 next += 1;
             }
         }
         if let Some(s) = bind {
-            stmts.push(Stmt { def: Def::Bind(s), expr: lw.use_expr(Val::Node(stage_roots[0])) });
+            stmts.push(Stmt {
+                def: Def::Bind(s),
+                expr: lw.use_expr(Val::Node(stage_roots[0])),
+            });
         }
     }
-    let outs: Vec<Vec<Expr>> =
-        outputs.iter().map(|o| o.iter().map(|&id| lw.use_expr(Val::Node(id))).collect()).collect();
+    let outs: Vec<Vec<Expr>> = outputs
+        .iter()
+        .map(|o| o.iter().map(|&id| lw.use_expr(Val::Node(id))).collect())
+        .collect();
 
     let mut p = Program {
         stmts,

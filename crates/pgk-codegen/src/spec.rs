@@ -26,12 +26,19 @@ pub enum Input {
 impl Input {
     /// An array input.
     pub fn array(name: &str, symbols: &[Symbol]) -> Input {
-        Input::Array { name: name.to_owned(), symbols: symbols.to_vec() }
+        Input::Array {
+            name: name.to_owned(),
+            symbols: symbols.to_vec(),
+        }
     }
 
     /// A struct input.
     pub fn fields(name: &str, ty: &str, fields: Vec<(String, Symbol)>) -> Input {
-        Input::Struct { name: name.to_owned(), ty: ty.to_owned(), fields }
+        Input::Struct {
+            name: name.to_owned(),
+            ty: ty.to_owned(),
+            fields,
+        }
     }
 
     /// The parameter name.
@@ -57,7 +64,11 @@ pub struct Output {
 impl Output {
     /// An output.
     pub fn new(name: &str, values: Vec<Id>, doc: &str) -> Output {
-        Output { name: name.to_owned(), values, doc: doc.to_owned() }
+        Output {
+            name: name.to_owned(),
+            values,
+            doc: doc.to_owned(),
+        }
     }
 }
 

@@ -12,7 +12,9 @@ fn output_on_a_symbol_no_input_provides() {
     let mut g = Graph::new();
     let x = g.symbol("x");
     let e = g.parse("x*y + 1").unwrap();
-    let f = Function::new("f", "doc").input(Input::array("x", &[x])).output("out", vec![e], "");
+    let f = Function::new("f", "doc")
+        .input(Input::array("x", &[x]))
+        .output("out", vec![e], "");
     match gen_err(&g, f) {
         Error::UnboundSymbol { function, symbol } => {
             assert_eq!((function.as_str(), symbol.as_str()), ("f", "y"))
@@ -30,7 +32,9 @@ fn non_finite_constant() {
     let huge = g.mul(big, big);
     let e = g.mul(huge, x);
     let xs = g.symbol("x");
-    let f = Function::new("f", "doc").input(Input::array("x", &[xs])).output("out", vec![e], "");
+    let f = Function::new("f", "doc")
+        .input(Input::array("x", &[xs]))
+        .output("out", vec![e], "");
     assert!(matches!(gen_err(&g, f), Error::NonFiniteConstant { .. }));
 }
 
@@ -39,11 +43,17 @@ fn invalid_and_duplicate_names() {
     let mut g = Graph::new();
     let x = g.var("x");
     let xs = g.symbol("x");
-    let bad = Function::new("not an ident", "").input(Input::array("x", &[xs])).output("o", vec![x], "");
+    let bad = Function::new("not an ident", "")
+        .input(Input::array("x", &[xs]))
+        .output("o", vec![x], "");
     assert!(matches!(gen_err(&g, bad), Error::InvalidName(_)));
-    let dup = Function::new("f", "").input(Input::array("x", &[xs])).output("x", vec![x], "");
+    let dup = Function::new("f", "")
+        .input(Input::array("x", &[xs]))
+        .output("x", vec![x], "");
     assert!(matches!(gen_err(&g, dup), Error::InvalidName(_)));
-    let f = Function::new("f", "").input(Input::array("x", &[xs])).output("o", vec![x], "");
+    let f = Function::new("f", "")
+        .input(Input::array("x", &[xs]))
+        .output("o", vec![x], "");
     let twice = generate(&g, &[f.clone(), f], &Options::default()).expect_err("duplicate fn");
     assert!(matches!(twice, Error::InvalidName(_)));
 }
@@ -52,9 +62,16 @@ fn invalid_and_duplicate_names() {
 fn op_counts_match_the_engine() {
     // The generator's count of its emitted program and the engine's count of the DAG use
     // one cost model; they must agree on the test models.
-    for model in [pgk_codegen::models::pendulum::model(), pgk_codegen::models::two_link::model()] {
+    for model in [
+        pgk_codegen::models::pendulum::model(),
+        pgk_codegen::models::two_link::model(),
+    ] {
         let model = model.unwrap();
-        for (f, (name, ops)) in model.functions.iter().zip(op_counts(&model.graph, &model.functions)) {
+        for (f, (name, ops)) in model
+            .functions
+            .iter()
+            .zip(op_counts(&model.graph, &model.functions))
+        {
             let roots: Vec<_> = f.outputs.iter().flat_map(|o| o.values.clone()).collect();
             assert_eq!(model.graph.count_ops(&roots), ops, "{name}");
         }
@@ -67,10 +84,15 @@ fn shared_subexpressions_once_and_sin_cos_paired() {
     let a = g.parse("sin(x)*cos(x) + (x + y)^2").unwrap();
     let b = g.parse("sqrt(x + y) + sin(x)").unwrap();
     let xs = [g.symbol("x"), g.symbol("y")];
-    let f = Function::new("f", "").input(Input::array("v", &xs)).output("o", vec![a, b], "");
+    let f = Function::new("f", "")
+        .input(Input::array("v", &xs))
+        .output("o", vec![a, b], "");
     let text = generate(&g, &[f], &Options::default()).unwrap();
     assert_eq!(text.matches("= sin_cos(v_0)").count(), 1, "{text}");
-    assert!(!text.contains(" sin(v_0)") && !text.contains(" cos(v_0)"), "{text}");
+    assert!(
+        !text.contains(" sin(v_0)") && !text.contains(" cos(v_0)"),
+        "{text}"
+    );
     assert_eq!(text.matches("v_0 + v_1").count(), 1, "{text}");
     assert!(!text.contains("powi"), "{text}");
 }

@@ -47,18 +47,28 @@ fn interp(model: &Model, name: &str, inputs: &[(&[pgk_symbolic::Symbol], &[f64])
 fn assert_close(a: &[f64], b: &[f64], what: &str) {
     let scale = b.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
-        assert!((x - y).abs() <= INTERP_TOL * scale, "{what}[{i}]: generated {x}, interpreter {y}");
+        assert!(
+            (x - y).abs() <= INTERP_TOL * scale,
+            "{what}[{i}]: generated {x}, interpreter {y}"
+        );
     }
 }
 
 fn syms(model: &Model, names: &[&str]) -> Vec<pgk_symbolic::Symbol> {
-    names.iter().map(|n| model.graph.lookup(n).unwrap()).collect()
+    names
+        .iter()
+        .map(|n| model.graph.lookup(n).unwrap())
+        .collect()
 }
 
 #[test]
 fn pendulum_matches_interpreter() {
     let model = models::pendulum::model().unwrap();
-    let (q, qd, qdd) = (syms(&model, &["theta"]), syms(&model, &["theta_d"]), syms(&model, &["theta_dd"]));
+    let (q, qd, qdd) = (
+        syms(&model, &["theta"]),
+        syms(&model, &["theta_d"]),
+        syms(&model, &["theta_dd"]),
+    );
     let ps = syms(&model, &models::pendulum::PARAMS);
     let mut rng = Rng(7);
     for _ in 0..200 {
@@ -68,10 +78,18 @@ fn pendulum_matches_interpreter() {
         let p = [rng.range(0.1, 3.0), rng.range(0.1, 2.0), 9.81];
         let mut m = [0.0; 1];
         pendulum::mass_matrix(&x, &p, &mut m);
-        assert_close(&m, &interp(&model, "mass_matrix", &[(&q, &x), (&ps, &p)]), "M");
+        assert_close(
+            &m,
+            &interp(&model, "mass_matrix", &[(&q, &x), (&ps, &p)]),
+            "M",
+        );
         let mut tau = [0.0; 1];
         pendulum::inverse_dynamics(&x, &v, &a, &p, &mut tau);
-        let want = interp(&model, "inverse_dynamics", &[(&q, &x), (&qd, &v), (&qdd, &a), (&ps, &p)]);
+        let want = interp(
+            &model,
+            "inverse_dynamics",
+            &[(&q, &x), (&qd, &v), (&qdd, &a), (&ps, &p)],
+        );
         assert_close(&tau, &want, "Q");
         // Closed form: m l² θ̈ + m g l sin θ.
         let closed = p[0] * p[1] * p[1] * a[0] + p[0] * p[2] * p[1] * x[0].sin();
@@ -122,9 +140,14 @@ fn two_link_matches_interpreter_and_closed_form() {
         assert_close(&m, &[m11, m12, m12, m22], "M closed form");
         let h = m2 * l1 * lc2 * s2;
         let cv_closed = [-h * (2.0 * v[0] * v[1] + v[1] * v[1]), h * v[0] * v[0]];
-        let scale = [m11 * v[0] * v[0], m11 * v[1] * v[1]].iter().fold(1.0_f64, |a, b| a.max(*b));
+        let scale = [m11 * v[0] * v[0], m11 * v[1] * v[1]]
+            .iter()
+            .fold(1.0_f64, |a, b| a.max(*b));
         for j in 0..2 {
-            assert!((cv[j] - cv_closed[j]).abs() <= 1e-12 * scale, "C·q̇ closed form");
+            assert!(
+                (cv[j] - cv_closed[j]).abs() <= 1e-12 * scale,
+                "C·q̇ closed form"
+            );
         }
         // C·q̇ from the Christoffel matrix equals the Coriolis vector.
         let cq = [c[0] * v[0] + c[1] * v[1], c[2] * v[0] + c[3] * v[1]];
@@ -138,7 +161,12 @@ fn two_link_matches_interpreter_and_closed_form() {
         let (mut mp, mut mm) = ([0.0; 4], [0.0; 4]);
         two_link::mass_matrix(&[x[0] + hstep * v[0], x[1] + hstep * v[1]], &p, &mut mp);
         two_link::mass_matrix(&[x[0] - hstep * v[0], x[1] - hstep * v[1]], &p, &mut mm);
-        let n: Vec<f64> = (0..4).map(|i| (mp[i] - mm[i]) / (2.0 * hstep) - 2.0 * c[i]).collect();
-        assert!(n[0].abs() < 1e-6 && n[3].abs() < 1e-6 && (n[1] + n[2]).abs() < 1e-6, "Ṁ − 2C = {n:?}");
+        let n: Vec<f64> = (0..4)
+            .map(|i| (mp[i] - mm[i]) / (2.0 * hstep) - 2.0 * c[i])
+            .collect();
+        assert!(
+            n[0].abs() < 1e-6 && n[3].abs() < 1e-6 && (n[1] + n[2]).abs() < 1e-6,
+            "Ṁ − 2C = {n:?}"
+        );
     }
 }

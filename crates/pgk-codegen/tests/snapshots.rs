@@ -8,12 +8,17 @@ use pgk_codegen::models::{self, Model};
 use pgk_codegen::{Math, Options, generate};
 
 fn options() -> Options {
-    Options { math: Math::Std, header: vec!["Snapshot of a test model.".into()] }
+    Options {
+        math: Math::Std,
+        header: vec!["Snapshot of a test model.".into()],
+    }
 }
 
 fn check(name: &str, model: Model) {
     let text = generate(&model.graph, &model.functions, &options()).expect("generation");
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots").join(name);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/snapshots")
+        .join(name);
     if std::env::var_os("UPDATE_EXPECT").is_some() {
         std::fs::write(&path, &text).expect("write snapshot");
         return;
@@ -28,12 +33,18 @@ fn check(name: &str, model: Model) {
 
 #[test]
 fn pendulum_snapshot() {
-    check("pendulum.rs", models::pendulum::model().expect("derivation"));
+    check(
+        "pendulum.rs",
+        models::pendulum::model().expect("derivation"),
+    );
 }
 
 #[test]
 fn two_link_snapshot() {
-    check("two_link.rs", models::two_link::model().expect("derivation"));
+    check(
+        "two_link.rs",
+        models::two_link::model().expect("derivation"),
+    );
 }
 
 #[test]
@@ -43,5 +54,8 @@ fn output_is_deterministic() {
     let ta = generate(&a.graph, &a.functions, &options()).expect("generation");
     let tb = generate(&b.graph, &b.functions, &options()).expect("generation");
     assert_eq!(ta, tb);
-    assert_eq!(ta, generate(&a.graph, &a.functions, &options()).expect("generation"));
+    assert_eq!(
+        ta,
+        generate(&a.graph, &a.functions, &options()).expect("generation")
+    );
 }

@@ -1,14 +1,46 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
+//! pgk-generated: the 6-PGK robot's inverse kinematics and dynamics, generated at build
+//! time from the Lagrangian by pgk-codegen (see ARCHITECTURE.md), with a small
+//! hand-written API on top.
+//!
+//! **Key design decision:** the generated functions ([`rpy`], [`zxz`]) are flat,
+//! straight-line code over fixed-size arrays: no allocation, no indexing that can panic,
+//! no branches. They take all robot parameters at run time (one build serves every
+//! geometry), in the [`Params`] layout that the generator and this crate share through
+//! pgk-params. Everything that can fail (an unreachable pose, a stroke violation, a
+//! singular Jacobian, a non-finite input) is checked by the hand-written [`Robot`] API,
+//! which returns a typed [`Error`].
+//!
+//! `no_std`: turn off the default `std` feature and the math functions come from `libm`.
+#![no_std]
+#![deny(missing_docs)]
+#![forbid(unsafe_code)]
+
+#[cfg(feature = "std")]
+extern crate std;
+
+mod error;
+mod robot;
+
+pub use error::Error;
+pub use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+pub use pgk_params::{Design, LEGS, Params};
+pub use robot::{Convention, MAX_CONDITION, Robot};
+
+/// Generated functions for the `rpy` convention (roll α, pitch β, yaw γ;
+/// `R = Rz(γ)·Ry(β)·Rx(α)`; MODEL.md section 1). Inputs: `p` robot parameters, `x` pose
+/// `(X, Y, Z, α, β, γ)` (m, rad), `xd` its rates, `xdd` its accelerations, `wrench`
+/// `(F, N)` at P in OXYZ (N, N·m). Matrices are written row-major. Every leg function also
+/// writes `reach`, `b_i² − c_i` per leg, negative where leg i cannot reach the pose.
+#[allow(clippy::all, clippy::pedantic, reason = "generated code")]
+pub mod rpy {
+    use pgk_params::Params;
+    include!(concat!(env!("OUT_DIR"), "/rpy.rs"));
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
-    }
+/// Generated functions for the `zxz` convention of the paper's eq. 3 (`(ψ, φ, θ)`,
+/// `R = Rz(ψ)·Rx(θ)·Rz(φ)`); same signatures as [`rpy`].
+#[allow(clippy::all, clippy::pedantic, reason = "generated code")]
+pub mod zxz {
+    use pgk_params::Params;
+    include!(concat!(env!("OUT_DIR"), "/zxz.rs"));
 }

@@ -47,11 +47,14 @@ pub fn model() -> Result<Model> {
             .input(q.clone())
             .input(pp.clone())
             .output("m", flatten(&d.mass), "M, 1×1"),
-        Function::new("coriolis_vector", "Coriolis vector C·q̇ (N·m); zero for one degree of freedom.")
-            .input(q.clone())
-            .input(qd.clone())
-            .input(pp.clone())
-            .output("c", d.coriolis_vector.clone(), "C·q̇"),
+        Function::new(
+            "coriolis_vector",
+            "Coriolis vector C·q̇ (N·m); zero for one degree of freedom.",
+        )
+        .input(q.clone())
+        .input(qd.clone())
+        .input(pp.clone())
+        .output("c", d.coriolis_vector.clone(), "C·q̇"),
         Function::new("gravity", "Gravity torque G (N·m).")
             .input(q.clone())
             .input(pp.clone())
@@ -63,5 +66,8 @@ pub fn model() -> Result<Model> {
             .input(pp)
             .output("tau", d.forces.clone(), "Q"),
     ];
-    Ok(Model { graph: g, functions })
+    Ok(Model {
+        graph: g,
+        functions,
+    })
 }

@@ -20,8 +20,7 @@ pub fn model() -> Result<Model> {
     let mut g = Graph::new();
     let c = Coordinates::new(&mut g, &["q1", "q2"]);
     let p: Vec<_> = PARAMS.iter().map(|n| g.symbol(n)).collect();
-    let [l1, lc1, lc2, m1, m2, i1, i2, grav]: [Id; 8] =
-        core::array::from_fn(|i| g.sym(p[i]));
+    let [l1, lc1, lc2, m1, m2, i1, i2, grav]: [Id; 8] = core::array::from_fn(|i| g.sym(p[i]));
     let q1 = g.sym(c.q[0]);
     let q2 = g.sym(c.q[1]);
     let q12 = g.add(q1, q2);
@@ -60,20 +59,29 @@ pub fn model() -> Result<Model> {
     let qdd = Input::array("qdd", &c.qdd);
     let pp = Input::array("p", &p);
     let functions = vec![
-        Function::new("mass_matrix", "Mass matrix M(q) of the arm (kg·m²), row-major.")
-            .input(q.clone())
-            .input(pp.clone())
-            .output("m", flatten(&d.mass), "M, 2×2 row-major"),
-        Function::new("coriolis_matrix", "Christoffel-form Coriolis matrix C(q, q̇) (kg·m²/s), row-major.")
-            .input(q.clone())
-            .input(qd.clone())
-            .input(pp.clone())
-            .output("c", flatten(&d.coriolis), "C, 2×2 row-major"),
-        Function::new("coriolis_vector", "Coriolis and centrifugal torques C·q̇ (N·m).")
-            .input(q.clone())
-            .input(qd.clone())
-            .input(pp.clone())
-            .output("c", d.coriolis_vector.clone(), "C·q̇"),
+        Function::new(
+            "mass_matrix",
+            "Mass matrix M(q) of the arm (kg·m²), row-major.",
+        )
+        .input(q.clone())
+        .input(pp.clone())
+        .output("m", flatten(&d.mass), "M, 2×2 row-major"),
+        Function::new(
+            "coriolis_matrix",
+            "Christoffel-form Coriolis matrix C(q, q̇) (kg·m²/s), row-major.",
+        )
+        .input(q.clone())
+        .input(qd.clone())
+        .input(pp.clone())
+        .output("c", flatten(&d.coriolis), "C, 2×2 row-major"),
+        Function::new(
+            "coriolis_vector",
+            "Coriolis and centrifugal torques C·q̇ (N·m).",
+        )
+        .input(q.clone())
+        .input(qd.clone())
+        .input(pp.clone())
+        .output("c", d.coriolis_vector.clone(), "C·q̇"),
         Function::new("gravity", "Gravity torques G(q) (N·m).")
             .input(q.clone())
             .input(pp.clone())
@@ -85,5 +93,8 @@ pub fn model() -> Result<Model> {
             .input(pp)
             .output("tau", d.forces.clone(), "Q"),
     ];
-    Ok(Model { graph: g, functions })
+    Ok(Model {
+        graph: g,
+        functions,
+    })
 }

@@ -119,12 +119,18 @@ fn param_symbols(g: &mut Graph) -> Vec<(String, Symbol)> {
             Shape::Scalar => out.push((f.name.to_owned(), g.symbol(f.name))),
             Shape::Vec3 => {
                 for (k, ax) in AXES.iter().enumerate() {
-                    out.push((format!("{}[{k}]", f.name), g.symbol(&format!("{}_{ax}", f.name))));
+                    out.push((
+                        format!("{}[{k}]", f.name),
+                        g.symbol(&format!("{}_{ax}", f.name)),
+                    ));
                 }
             }
             Shape::PerLeg => {
                 for i in 0..LEGS {
-                    out.push((format!("{}[{i}]", f.name), g.symbol(&format!("{}_{}", f.name, i + 1))));
+                    out.push((
+                        format!("{}[{i}]", f.name),
+                        g.symbol(&format!("{}_{}", f.name, i + 1)),
+                    ));
                 }
             }
             Shape::PerLegVec3 => {
@@ -160,8 +166,11 @@ pub fn param_values(inputs: &Inputs, params: &Params) -> Vec<(Symbol, f64)> {
         .iter()
         .map(|(field, s)| {
             let (name, idx) = field.split_once('[').unwrap_or((field.as_str(), ""));
-            let idx: Vec<usize> =
-                idx.split(['[', ']']).filter(|t| !t.is_empty()).filter_map(|t| t.parse().ok()).collect();
+            let idx: Vec<usize> = idx
+                .split(['[', ']'])
+                .filter(|t| !t.is_empty())
+                .filter_map(|t| t.parse().ok())
+                .collect();
             let v = match (name, idx.as_slice()) {
                 ("base", [i, k]) => params.base[*i][*k],
                 ("guide", [i, k]) => params.guide[*i][*k],
@@ -183,7 +192,11 @@ pub fn param_values(inputs: &Inputs, params: &Params) -> Vec<(Symbol, f64)> {
 
 /// A derivation with `seeds` for the independent symbols, extended by the implicit rule
 /// of eq. 9 to the leg symbols: `dq_i = −(df_i with q_i held)/(∂f_i/∂q_i)`.
-fn implicit(g: &mut Graph, seeds: &[(Symbol, Id)], legs: &[(Symbol, Id, Id)]) -> Result<(Derivation, Vec<Id>)> {
+fn implicit(
+    g: &mut Graph,
+    seeds: &[(Symbol, Id)],
+    legs: &[(Symbol, Id, Id)],
+) -> Result<(Derivation, Vec<Id>)> {
     let mut d0 = Derivation::new();
     for &(s, v) in seeds {
         d0.seed(s, v);
@@ -210,7 +223,13 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let xdd: [Symbol; 6] = names.map(|n| g.symbol(&format!("{n}_dd")));
     let wrench: [Symbol; 6] = ["Fx", "Fy", "Fz", "Nx", "Ny", "Nz"].map(|n| g.symbol(n));
     let params = param_symbols(&mut g);
-    let inputs = Inputs { x, xd, xdd, wrench, params };
+    let inputs = Inputs {
+        x,
+        xd,
+        xdd,
+        wrench,
+        params,
+    };
     let ps = |f: &str| param(&inputs, f);
 
     let a = [x[3], x[4], x[5]];
@@ -247,8 +266,14 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let mut q_defs = Vec::new();
     for i in 0..LEGS {
         let bp = vec3(&g, core::array::from_fn(|k| ps(&format!("base[{i}][{k}]"))));
-        let u = vec3(&g, core::array::from_fn(|k| ps(&format!("guide[{i}][{k}]"))));
-        let cj = vec3(&g, core::array::from_fn(|k| ps(&format!("joint[{i}][{k}]"))));
+        let u = vec3(
+            &g,
+            core::array::from_fn(|k| ps(&format!("guide[{i}][{k}]"))),
+        );
+        let cj = vec3(
+            &g,
+            core::array::from_fn(|k| ps(&format!("joint[{i}][{k}]"))),
+        );
         let rho = g.sym(ps(&format!("rod[{i}]")));
         let sigma = g.sym(ps(&format!("branch[{i}]")));
         let w = g.vsub(cj, tool);
@@ -292,7 +317,9 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         tseeds.push((s, rdot[n / 3][n % 3]));
     }
     let (_, qd_defs) = implicit(&mut g, &tseeds, &legs)?;
-    let qd_sym: Vec<Symbol> = (0..LEGS).map(|i| g.symbol(&format!("qd{}", i + 1))).collect();
+    let qd_sym: Vec<Symbol> = (0..LEGS)
+        .map(|i| g.symbol(&format!("qd{}", i + 1)))
+        .collect();
     let mut dt = Derivation::new();
     for &(s, v) in &tseeds {
         dt.seed(s, v);
@@ -307,7 +334,10 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
 
     // L = ∂q̇/∂ẋ, bound as symbols l_ij (so each entry is computed once), and the partial
     // derivations ∂/∂x_j with ∂q_i/∂x_j = l_ij and ∂l_ij/∂x_k from its definition.
-    let l_defs: Vec<Vec<Id>> = qd_defs.iter().map(|&e| g.gradient(e, &xd)).collect::<Result<_>>()?;
+    let l_defs: Vec<Vec<Id>> = qd_defs
+        .iter()
+        .map(|&e| g.gradient(e, &xd))
+        .collect::<Result<_>>()?;
     let mut l_sym = vec![vec![x[0]; 6]; LEGS];
     let mut l = vec![vec![g.int(0); 6]; LEGS];
     for i in 0..LEGS {
@@ -348,7 +378,10 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     }
 
     // q̈ = d(q̇)/dt.
-    let qdd: Vec<Id> = qd_defs.iter().map(|&e| dt.apply(&mut g, e)).collect::<Result<_>>()?;
+    let qdd: Vec<Id> = qd_defs
+        .iter()
+        .map(|&e| dt.apply(&mut g, e))
+        .collect::<Result<_>>()?;
 
     // Energies (MODEL.md section 3).
     let m_o = g.sym(ps("platform_mass"));
@@ -357,7 +390,11 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let inertia = vec3(&g, [ps("inertia[0]"), ps("inertia[1]"), ps("inertia[2]")]);
     let rp = g.mat_vec(&rsym, tool);
     let o = g.vsub(pos, rp);
-    let v_o = [dt.apply(&mut g, o[0])?, dt.apply(&mut g, o[1])?, dt.apply(&mut g, o[2])?];
+    let v_o = [
+        dt.apply(&mut g, o[0])?,
+        dt.apply(&mut g, o[1])?,
+        dt.apply(&mut g, o[2])?,
+    ];
     let v_p = vec3(&g, [xd[0], xd[1], xd[2]]);
     let vo2 = g.norm2(v_o);
     let vp2 = g.norm2(v_p);
@@ -367,7 +404,9 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         tp_terms.push((g.mul(inertia[k], wk2), 0.5));
     }
     let t_p = g.linear(0.0, &tp_terms);
-    let m_s: Vec<Id> = (0..LEGS).map(|i| g.sym(ps(&format!("slider_mass[{i}]")))).collect();
+    let m_s: Vec<Id> = (0..LEGS)
+        .map(|i| g.sym(ps(&format!("slider_mass[{i}]"))))
+        .collect();
     let mut ts_terms = Vec::new();
     let xd_v: Vec<Id> = xd.iter().map(|&s| g.sym(s)).collect();
     for i in 0..LEGS {
@@ -391,7 +430,9 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     // M, G.
     let mass = g.hessian(t, &xd)?;
     let mass_p = g.hessian(t_p, &xd)?;
-    let gravity: Vec<Id> = (0..6).map(|j| partial[j].apply(&mut g, v)).collect::<Result<_>>()?;
+    let gravity: Vec<Id> = (0..6)
+        .map(|j| partial[j].apply(&mut g, v))
+        .collect::<Result<_>>()?;
 
     // C·ẋ: platform Ṁ_p·ẋ − ∂T_p/∂x, sliders Lᵀ·diag(m)·(q̈ at ẍ = 0).
     let xd_e: Vec<Id> = xd.iter().map(|&s| g.sym(s)).collect();
@@ -404,10 +445,20 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let f_n = vec3(&g, [wrench[3], wrench[4], wrench[5]]);
     let ht = g.transpose(&or.h);
     let htn = g.mat_vec(&ht, f_n);
-    let external: Vec<Id> = vec![g.sym(wrench[0]), g.sym(wrench[1]), g.sym(wrench[2]), htn[0], htn[1], htn[2]];
+    let external: Vec<Id> = vec![
+        g.sym(wrench[0]),
+        g.sym(wrench[1]),
+        g.sym(wrench[2]),
+        htn[0],
+        htn[1],
+        htn[2],
+    ];
     let mp_xdd = mat_vec(&mut g, &mass_p, &xdd_e);
     for j in 0..6 {
-        let mdot: Vec<Id> = mass_p[j].iter().map(|&m| dt.apply(&mut g, m)).collect::<Result<_>>()?;
+        let mdot: Vec<Id> = mass_p[j]
+            .iter()
+            .map(|&m| dt.apply(&mut g, m))
+            .collect::<Result<_>>()?;
         let a1 = dot(&mut g, &mdot, &xd_e);
         let a2 = partial[j].apply(&mut g, t_p)?;
         let cp = g.sub(a1, a2);
@@ -415,7 +466,16 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         let s0 = dot(&mut g, &lj, &qdd0);
         let s1 = dot(&mut g, &lj, &qdd);
         coriolis_vector.push(g.add(cp, s0));
-        let qj = g.linear(0.0, &[(mp_xdd[j], 1.0), (cp, 1.0), (s1, 1.0), (gravity[j], 1.0), (external[j], -1.0)]);
+        let qj = g.linear(
+            0.0,
+            &[
+                (mp_xdd[j], 1.0),
+                (cp, 1.0),
+                (s1, 1.0),
+                (gravity[j], 1.0),
+                (external[j], -1.0),
+            ],
+        );
         forces.push(qj);
     }
 
@@ -435,7 +495,14 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         for k in 0..6 {
             let mut terms = Vec::with_capacity(6);
             for l_ in 0..6 {
-                let s = g.linear(0.0, &[(dm[l_][j][k], 0.5), (dm[k][j][l_], 0.5), (dm[j][k][l_], -0.5)]);
+                let s = g.linear(
+                    0.0,
+                    &[
+                        (dm[l_][j][k], 0.5),
+                        (dm[k][j][l_], 0.5),
+                        (dm[j][k][l_], -0.5),
+                    ],
+                );
                 terms.push(g.mul(s, xd_e[l_]));
             }
             coriolis[j][k] = g.sum(&terms);
@@ -497,8 +564,10 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     let with_p = fold.is_none();
     if let Some(params) = fold {
         let vals = param_values(&d.inputs, params);
-        let map: Vec<(Symbol, Id)> =
-            vals.iter().map(|&(s, v)| g.constant(v).map(|c| (s, c))).collect::<Result<_>>()?;
+        let map: Vec<(Symbol, Id)> = vals
+            .iter()
+            .map(|&(s, v)| g.constant(v).map(|c| (s, c)))
+            .collect::<Result<_>>()?;
         let let_exprs: Vec<Id> = lets.iter().map(|&(_, e)| e).collect();
         let new_lets = g.substitute(&let_exprs, &map)?;
         for (l, e) in lets.iter_mut().zip(new_lets) {
@@ -510,7 +579,8 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     }
     let [q, qd, qdd, l, w, e, h, m, c, cv, gr, gf, reach]: [Vec<Id>; 13] =
         outs.try_into().unwrap_or_else(|_| unreachable!());
-    let reach_doc = "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (MODEL.md section 2)";
+    let reach_doc =
+        "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (MODEL.md section 2)";
     let leg_fn = |name: &str, doc: &str, ins: Vec<&Input>| {
         let mut f = Function::new(name, doc);
         if with_p {
@@ -522,50 +592,102 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         f.lets(&lets)
     };
     let functions = vec![
-        leg_fn("actuator_positions", "Actuator positions q (m) by the inverse kinematics (MODEL.md section 2, eq. 5–6).", vec![&x])
-            .output("q", q.clone(), "q_i (m)")
-            .output("reach", reach.clone(), reach_doc),
-        leg_fn("actuator_velocities", "Actuator velocities q̇ = L·ẋ (m/s) (eq. 8–9).", vec![&x, &xd])
-            .output("qd", qd, "q̇_i (m/s)")
-            .output("reach", reach.clone(), reach_doc),
-        leg_fn("actuator_accelerations", "Actuator accelerations q̈ = L·ẍ + L̇·ẋ (m/s²).", vec![&x, &xd, &xdd])
-            .output("qdd", qdd, "q̈_i (m/s²)")
-            .output("reach", reach.clone(), reach_doc),
-        leg_fn("inverse_jacobian", "Inverse Jacobian L = ∂q/∂x (MODEL.md section 2, eq. 9); row i is leg i.", vec![&x])
-            .output("l", l.clone(), "L, 6×6 row-major (m/m, m/rad)")
-            .output("reach", reach.clone(), reach_doc),
-        Function::new("angular_velocity", "Angular velocity ω in OXYZ (rad/s), [ω]× = Ṙ·Rᵀ (eq. 10 for zxz).")
-            .input(x.clone())
-            .input(xd.clone())
-            .output("w", w, "ω (rad/s), OXYZ"),
-        Function::new("angular_acceleration", "Angular acceleration ε = dω/dt in OXYZ (rad/s²) (eq. 11 for zxz).")
-            .input(x.clone())
-            .input(xd.clone())
-            .input(xdd.clone())
-            .output("e", e, "ε (rad/s²), OXYZ"),
-        Function::new("angular_velocity_matrix", "H(a) with ω = H·ȧ (MODEL.md section 1).")
-            .input(x.clone())
-            .output("h", h, "H, 3×3 row-major"),
-        leg_fn("mass_matrix", "Mass matrix M = ∂²T/∂ẋ² (MODEL.md section 4).", vec![&x])
-            .output("m", m, "M, 6×6 row-major (kg, kg·m, kg·m²)")
-            .output("reach", reach.clone(), reach_doc),
-        leg_fn("coriolis_matrix", "Christoffel-form Coriolis matrix C (MODEL.md section 4); Ṁ − 2C is skew-symmetric.", vec![&x, &xd])
-            .output("c", c, "C, 6×6 row-major")
-            .output("reach", reach.clone(), reach_doc),
-        leg_fn("coriolis_vector", "Coriolis and centrifugal terms C·ẋ (N, N·m per rad).", vec![&x, &xd])
-            .output("c", cv, "C·ẋ")
-            .output("reach", reach.clone(), reach_doc),
-        leg_fn("gravity", "Gravity terms G = ∂V/∂x (N, N·m per rad).", vec![&x])
-            .output("g", gr, "G")
-            .output("reach", reach.clone(), reach_doc),
-        leg_fn("generalized_forces", "Generalized forces Q = M·ẍ + C·ẋ + G − Q_ext (MODEL.md section 4).", vec![&x, &xd, &xdd, &wrench])
-            .output("gf", gf.clone(), "Q (N, N·m per rad)")
-            .output("reach", reach.clone(), reach_doc),
-        leg_fn("inverse_dynamics", "Everything the actuator forces τ = L⁻ᵀ·Q need, in one pass: q, L and Q.", vec![&x, &xd, &xdd, &wrench])
-            .output("q", q, "q_i (m)")
-            .output("l", l, "L, 6×6 row-major")
-            .output("gf", gf, "Q")
-            .output("reach", reach, reach_doc),
+        leg_fn(
+            "actuator_positions",
+            "Actuator positions q (m) by the inverse kinematics (MODEL.md section 2, eq. 5–6).",
+            vec![&x],
+        )
+        .output("q", q.clone(), "q_i (m)")
+        .output("reach", reach.clone(), reach_doc),
+        leg_fn(
+            "actuator_velocities",
+            "Actuator velocities q̇ = L·ẋ (m/s) (eq. 8–9).",
+            vec![&x, &xd],
+        )
+        .output("qd", qd, "q̇_i (m/s)")
+        .output("reach", reach.clone(), reach_doc),
+        leg_fn(
+            "actuator_accelerations",
+            "Actuator accelerations q̈ = L·ẍ + L̇·ẋ (m/s²).",
+            vec![&x, &xd, &xdd],
+        )
+        .output("qdd", qdd, "q̈_i (m/s²)")
+        .output("reach", reach.clone(), reach_doc),
+        leg_fn(
+            "inverse_jacobian",
+            "Inverse Jacobian L = ∂q/∂x (MODEL.md section 2, eq. 9); row i is leg i.",
+            vec![&x],
+        )
+        .output("l", l.clone(), "L, 6×6 row-major (m/m, m/rad)")
+        .output("reach", reach.clone(), reach_doc),
+        Function::new(
+            "angular_velocity",
+            "Angular velocity ω in OXYZ (rad/s), [ω]× = Ṙ·Rᵀ (eq. 10 for zxz).",
+        )
+        .input(x.clone())
+        .input(xd.clone())
+        .output("w", w, "ω (rad/s), OXYZ"),
+        Function::new(
+            "angular_acceleration",
+            "Angular acceleration ε = dω/dt in OXYZ (rad/s²) (eq. 11 for zxz).",
+        )
+        .input(x.clone())
+        .input(xd.clone())
+        .input(xdd.clone())
+        .output("e", e, "ε (rad/s²), OXYZ"),
+        Function::new(
+            "angular_velocity_matrix",
+            "H(a) with ω = H·ȧ (MODEL.md section 1).",
+        )
+        .input(x.clone())
+        .output("h", h, "H, 3×3 row-major"),
+        leg_fn(
+            "mass_matrix",
+            "Mass matrix M = ∂²T/∂ẋ² (MODEL.md section 4).",
+            vec![&x],
+        )
+        .output("m", m, "M, 6×6 row-major (kg, kg·m, kg·m²)")
+        .output("reach", reach.clone(), reach_doc),
+        leg_fn(
+            "coriolis_matrix",
+            "Christoffel-form Coriolis matrix C (MODEL.md section 4); Ṁ − 2C is skew-symmetric.",
+            vec![&x, &xd],
+        )
+        .output("c", c, "C, 6×6 row-major")
+        .output("reach", reach.clone(), reach_doc),
+        leg_fn(
+            "coriolis_vector",
+            "Coriolis and centrifugal terms C·ẋ (N, N·m per rad).",
+            vec![&x, &xd],
+        )
+        .output("c", cv, "C·ẋ")
+        .output("reach", reach.clone(), reach_doc),
+        leg_fn(
+            "gravity",
+            "Gravity terms G = ∂V/∂x (N, N·m per rad).",
+            vec![&x],
+        )
+        .output("g", gr, "G")
+        .output("reach", reach.clone(), reach_doc),
+        leg_fn(
+            "generalized_forces",
+            "Generalized forces Q = M·ẍ + C·ẋ + G − Q_ext (MODEL.md section 4).",
+            vec![&x, &xd, &xdd, &wrench],
+        )
+        .output("gf", gf.clone(), "Q (N, N·m per rad)")
+        .output("reach", reach.clone(), reach_doc),
+        leg_fn(
+            "inverse_dynamics",
+            "Everything the actuator forces τ = L⁻ᵀ·Q need, in one pass: q, L and Q.",
+            vec![&x, &xd, &xdd, &wrench],
+        )
+        .output("q", q, "q_i (m)")
+        .output("l", l, "L, 6×6 row-major")
+        .output("gf", gf, "Q")
+        .output("reach", reach, reach_doc),
     ];
-    Ok(Model { graph: g, functions })
+    Ok(Model {
+        graph: g,
+        functions,
+    })
 }

@@ -73,7 +73,13 @@ fn expand_mat(g: &mut Graph, m: &Mat3) -> Result<Mat3> {
 /// Derives the orientation quantities. `a`, `ad`, `add`: the symbols of the angles, their
 /// rates and accelerations. The products `Ṙ·Rᵀ` and `Rᵀ·Ṙ` are multiplied out so that the
 /// engine's `sin² + cos² = 1` rule reduces them to the familiar short forms.
-pub fn derive(g: &mut Graph, conv: Convention, a: [Symbol; 3], ad: [Symbol; 3], add: [Symbol; 3]) -> Result<Orientation> {
+pub fn derive(
+    g: &mut Graph,
+    conv: Convention,
+    a: [Symbol; 3],
+    ad: [Symbol; 3],
+    add: [Symbol; 3],
+) -> Result<Orientation> {
     let ae = a.map(|s| g.sym(s));
     let r = rotation(g, conv, ae);
     let mut td = TimeDerivative::new(g, &a, &ad, &add);
@@ -102,5 +108,12 @@ pub fn derive(g: &mut Graph, conv: Convention, a: [Symbol; 3], ad: [Symbol; 3], 
     for i in 0..3 {
         epsilon[i] = td.apply(g, omega[i])?;
     }
-    Ok(Orientation { r, omega, h, omega_body, h_body, epsilon })
+    Ok(Orientation {
+        r,
+        omega,
+        h,
+        omega_body,
+        h_body,
+        epsilon,
+    })
 }

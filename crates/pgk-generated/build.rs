@@ -1,0 +1,38 @@
+//! Runs the 6-PGK derivation and writes the generated Rust into OUT_DIR (one file per
+//! orientation convention). Set `PGK_GENERATED_DIR` to also write a copy there for
+//! people to read. Errors are reported as one line and a non-zero exit, never a panic.
+
+use std::path::PathBuf;
+
+use pgk_codegen::models::pgk::{Convention, model};
+use pgk_codegen::{Options, generate, write_if_changed};
+
+fn run() -> Result<(), String> {
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").ok_or("OUT_DIR is not set")?);
+    let copy = std::env::var_os("PGK_GENERATED_DIR").map(PathBuf::from);
+    for conv in Convention::ALL {
+        let name = conv.name();
+        let m = model(conv, None).map_err(|e| format!("deriving the {name} model: {e}"))?;
+        let options = Options {
+            header: vec![format!(
+                "6-PGK dynamics, `{name}` convention, all robot parameters symbolic."
+            )],
+            ..Options::default()
+        };
+        let text = generate(&m.graph, &m.functions, &options)
+            .map_err(|e| format!("generating {name}.rs: {e}"))?;
+        for dir in std::iter::once(&out).chain(copy.as_ref()) {
+            write_if_changed(&dir.join(format!("{name}.rs")), &text).map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(())
+}
+
+fn main() {
+    println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-env-changed=PGK_GENERATED_DIR");
+    if let Err(e) = run() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}

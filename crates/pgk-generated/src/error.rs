@@ -1,0 +1,93 @@
+//! The one error type of pgk-generated.
+
+use core::fmt;
+
+/// Why a computation was refused. Legs are numbered 1–6.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Error {
+    /// An input is NaN or infinite.
+    NonFinite {
+        /// Which argument (`"x"`, `"xd"`, `"xdd"`, `"wrench"`, `"params"`).
+        argument: &'static str,
+        /// Index of the offending element.
+        index: usize,
+    },
+    /// Leg `leg` cannot reach the pose: `b² − c < 0` (MODEL.md section 2).
+    Unreachable {
+        /// Leg number, 1–6.
+        leg: usize,
+        /// `b² − c` (m²).
+        discriminant: f64,
+    },
+    /// Actuator `leg` would leave its stroke.
+    Stroke {
+        /// Leg number, 1–6.
+        leg: usize,
+        /// The actuator position (m).
+        q: f64,
+        /// Stroke minimum (m).
+        min: f64,
+        /// Stroke maximum (m).
+        max: f64,
+    },
+    /// The inverse Jacobian is singular or too ill-conditioned for the actuator forces
+    /// to mean anything (1-norm condition estimate above [`crate::MAX_CONDITION`]).
+    Singular {
+        /// The condition estimate (`f64::INFINITY` when exactly singular).
+        condition: f64,
+    },
+    /// The orientation angles sit on their convention's singularity (`rpy`: cos β = 0;
+    /// `zxz`: sin θ = 0), where angle rates do not determine the motion.
+    OrientationSingular {
+        /// `"rpy"` or `"zxz"`.
+        convention: &'static str,
+    },
+    /// A robot parameter is invalid (non-finite, a non-positive rod length, …).
+    InvalidParams {
+        /// The field of [`crate::Params`].
+        field: &'static str,
+        /// Leg number, 1–6, for per-leg fields; 0 otherwise.
+        leg: usize,
+    },
+    /// The computation overflowed to a non-finite result.
+    NonFiniteResult,
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Error::NonFinite { argument, index } => {
+                write!(f, "input `{argument}` element {index} is not finite")
+            }
+            Error::Unreachable { leg, discriminant } => {
+                write!(
+                    f,
+                    "leg {leg} cannot reach the pose (b² − c = {discriminant:.3e} m² < 0)"
+                )
+            }
+            Error::Stroke { leg, q, min, max } => write!(
+                f,
+                "actuator {leg} leaves its stroke: q = {q:.6} m outside [{min}, {max}] m"
+            ),
+            Error::Singular { condition } => write!(
+                f,
+                "the inverse Jacobian is singular or ill-conditioned (condition estimate {condition:.3e})"
+            ),
+            Error::OrientationSingular { convention } => {
+                write!(
+                    f,
+                    "the orientation is on the `{convention}` convention's singularity"
+                )
+            }
+            Error::InvalidParams { field, leg: 0 } => {
+                write!(f, "invalid robot parameter `{field}`")
+            }
+            Error::InvalidParams { field, leg } => {
+                write!(f, "invalid robot parameter `{field}` for leg {leg}")
+            }
+            Error::NonFiniteResult => write!(f, "the result is not finite (overflow)"),
+        }
+    }
+}
+
+impl core::error::Error for Error {}

@@ -1,0 +1,440 @@
+//! The hand-written API over the generated functions: nalgebra types at the boundary,
+//! checks that turn every failure into an [`Error`], and the actuator forces by a
+//! fixed-size solve.
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use pgk_params::{LEGS, Params};
+
+use crate::Error;
+
+/// Largest 1-norm condition estimate of the inverse Jacobian `L` for which
+/// [`Robot::actuator_forces`] answers. The relative error of `τ = L⁻ᵀ·Q` grows like
+/// `cond(L)·ε` (ε = 2.2e-16), so at this bound the forces still carry about seven
+/// correct digits; above it they are refused as [`Error::Singular`].
+pub const MAX_CONDITION: f64 = 1e8;
+
+/// The orientation convention of the pose angles (MODEL.md section 1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Convention {
+    /// Roll, pitch, yaw; singular only at β = ±90°. The default.
+    #[default]
+    Rpy,
+    /// The paper's eq. 3 (ψ, φ, θ); singular at sin θ = 0, including the home orientation.
+    Zxz,
+}
+
+impl Convention {
+    /// `"rpy"` or `"zxz"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Convention::Rpy => "rpy",
+            Convention::Zxz => "zxz",
+        }
+    }
+}
+
+/// Calls the generated function `$f` of the robot's convention.
+macro_rules! generated {
+    ($self:ident, $f:ident($($arg:expr),* $(,)?)) => {
+        match $self.convention {
+            Convention::Rpy => crate::rpy::$f($($arg),*),
+            Convention::Zxz => crate::zxz::$f($($arg),*),
+        }
+    };
+}
+
+/// A 6-PGK robot: its parameters and the convention of its pose angles.
+///
+/// Poses `x = (X_p, Y_p, Z_p, a1, a2, a3)` give P's position in OXYZ (m) and the three
+/// angles (rad); `ẋ`, `ẍ` are their rates (angle rates, not angular velocity). Wrenches are
+/// `(F, N)` at P in OXYZ (N, N·m). Leg `i` of every output is actuator `i` (1–6 in
+/// messages, index `i − 1` in vectors).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Robot {
+    params: Params,
+    convention: Convention,
+}
+
+fn finite(argument: &'static str, v: &[f64]) -> Result<(), Error> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(index) => Err(Error::NonFinite { argument, index }),
+        None => Ok(()),
+    }
+}
+
+fn arr(argument: &'static str, v: &Vector6<f64>) -> Result<[f64; 6], Error> {
+    let a: [f64; 6] = (*v).into();
+    finite(argument, &a)?;
+    Ok(a)
+}
+
+fn out<const N: usize>(v: [f64; N]) -> Result<[f64; N], Error> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(v)
+    } else {
+        Err(Error::NonFiniteResult)
+    }
+}
+
+fn mat6(m: &[f64; 36]) -> Matrix6<f64> {
+    Matrix6::from_fn(|i, j| m[6 * i + j])
+}
+
+fn norm1(m: &Matrix6<f64>) -> f64 {
+    m.column_iter()
+        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+fn bad(field: &'static str, leg: usize) -> Error {
+    Error::InvalidParams { field, leg }
+}
+
+/// Checks the physical validity of `p` (MODEL.md section 8's rules, in model terms).
+fn validate(p: &Params) -> Result<(), Error> {
+    for i in 0..LEGS {
+        let leg = i + 1;
+        let vecs: [(&'static str, &[f64]); 3] = [
+            ("base", &p.base[i]),
+            ("guide", &p.guide[i]),
+            ("joint", &p.joint[i]),
+        ];
+        for (field, v) in vecs {
+            if v.iter().any(|x| !x.is_finite()) {
+                return Err(bad(field, leg));
+            }
+        }
+        let u = p.guide[i];
+        if ((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) - 1.0).abs() > 1e-9 {
+            return Err(bad("guide", leg));
+        }
+        if !(p.rod[i].is_finite() && p.rod[i] > 0.0) {
+            return Err(bad("rod", leg));
+        }
+        if p.branch[i] != 1.0 && p.branch[i] != -1.0 {
+            return Err(bad("branch", leg));
+        }
+        if !(p.slider_mass[i].is_finite() && p.slider_mass[i] >= 0.0) {
+            return Err(bad("slider_mass", leg));
+        }
+        let [lo, hi] = p.stroke[i];
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(bad("stroke", leg));
+        }
+        if !(p.max_force[i].is_finite() && p.max_force[i] > 0.0) {
+            return Err(bad("max_force", leg));
+        }
+    }
+    if p.tool.iter().any(|x| !x.is_finite()) {
+        return Err(bad("tool", 0));
+    }
+    let masses_ok = p.platform_mass.is_finite()
+        && p.payload_mass.is_finite()
+        && p.platform_mass >= 0.0
+        && p.payload_mass >= 0.0
+        && p.platform_mass + p.payload_mass > 0.0;
+    if !masses_ok {
+        return Err(bad("platform_mass", 0));
+    }
+    let j = p.inertia;
+    let inertia_ok = j.iter().all(|x| x.is_finite() && *x > 0.0)
+        && j[0] <= j[1] + j[2]
+        && j[1] <= j[0] + j[2]
+        && j[2] <= j[0] + j[1];
+    if !inertia_ok {
+        return Err(bad("inertia", 0));
+    }
+    if !(p.gravity.is_finite() && p.gravity >= 0.0) {
+        return Err(bad("gravity", 0));
+    }
+    Ok(())
+}
+
+impl Robot {
+    /// A robot with validated parameters.
+    pub fn new(params: Params, convention: Convention) -> Result<Robot, Error> {
+        validate(&params)?;
+        Ok(Robot { params, convention })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The orientation convention.
+    pub fn convention(&self) -> Convention {
+        self.convention
+    }
+
+    fn check_reach(&self, reach: &[f64; 6]) -> Result<(), Error> {
+        match reach.iter().position(|d| !(*d >= 0.0)) {
+            Some(i) => Err(Error::Unreachable {
+                leg: i + 1,
+                discriminant: reach[i],
+            }),
+            None => Ok(()),
+        }
+    }
+
+    fn check_stroke(&self, q: &[f64; 6]) -> Result<(), Error> {
+        for (i, &qi) in q.iter().enumerate() {
+            let [min, max] = self.params.stroke[i];
+            if !(min..=max).contains(&qi) {
+                return Err(Error::Stroke {
+                    leg: i + 1,
+                    q: qi,
+                    min,
+                    max,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn check_orientation(&self, x: &[f64; 6]) -> Result<(), Error> {
+        // Exactly singular orientations; near them the condition check takes over.
+        let singular = match self.convention {
+            Convention::Rpy => libm::cos(x[4]).abs() < 1e-12,
+            Convention::Zxz => libm::sin(x[5]).abs() < 1e-12,
+        };
+        if singular {
+            Err(Error::OrientationSingular {
+                convention: self.convention.name(),
+            })
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Actuator positions `q` (m) by the inverse kinematics (MODEL.md section 2), checking
+    /// reachability and the strokes.
+    pub fn actuator_positions(&self, x: &Vector6<f64>) -> Result<Vector6<f64>, Error> {
+        let x = arr("x", x)?;
+        let (mut q, mut reach) = ([0.0; 6], [0.0; 6]);
+        generated!(
+            self,
+            actuator_positions(&self.params, &x, &mut q, &mut reach)
+        );
+        self.check_reach(&reach)?;
+        self.check_stroke(&q)?;
+        Ok(out(q)?.into())
+    }
+
+    /// Actuator velocities `q̇ = L·ẋ` (m/s).
+    pub fn actuator_velocities(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+    ) -> Result<Vector6<f64>, Error> {
+        let (x, xd) = (arr("x", x)?, arr("xd", xd)?);
+        let (mut qd, mut reach) = ([0.0; 6], [0.0; 6]);
+        generated!(
+            self,
+            actuator_velocities(&self.params, &x, &xd, &mut qd, &mut reach)
+        );
+        self.check_reach(&reach)?;
+        Ok(out(qd)?.into())
+    }
+
+    /// Actuator accelerations `q̈ = L·ẍ + L̇·ẋ` (m/s²).
+    pub fn actuator_accelerations(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+    ) -> Result<Vector6<f64>, Error> {
+        let (x, xd, xdd) = (arr("x", x)?, arr("xd", xd)?, arr("xdd", xdd)?);
+        let (mut qdd, mut reach) = ([0.0; 6], [0.0; 6]);
+        generated!(
+            self,
+            actuator_accelerations(&self.params, &x, &xd, &xdd, &mut qdd, &mut reach)
+        );
+        self.check_reach(&reach)?;
+        Ok(out(qdd)?.into())
+    }
+
+    /// The inverse Jacobian `L = ∂q/∂x` (row i is leg i; m/m in the first three columns,
+    /// m/rad in the last three).
+    pub fn inverse_jacobian(&self, x: &Vector6<f64>) -> Result<Matrix6<f64>, Error> {
+        let x = arr("x", x)?;
+        let (mut l, mut reach) = ([0.0; 36], [0.0; 6]);
+        generated!(self, inverse_jacobian(&self.params, &x, &mut l, &mut reach));
+        self.check_reach(&reach)?;
+        Ok(mat6(&out(l)?))
+    }
+
+    /// Angular velocity `ω` of the platform in OXYZ (rad/s).
+    pub fn angular_velocity(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+    ) -> Result<Vector3<f64>, Error> {
+        let (x, xd) = (arr("x", x)?, arr("xd", xd)?);
+        let mut w = [0.0; 3];
+        generated!(self, angular_velocity(&x, &xd, &mut w));
+        Ok(out(w)?.into())
+    }
+
+    /// Angular acceleration `ε = dω/dt` in OXYZ (rad/s²).
+    pub fn angular_acceleration(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+    ) -> Result<Vector3<f64>, Error> {
+        let (x, xd, xdd) = (arr("x", x)?, arr("xd", xd)?, arr("xdd", xdd)?);
+        let mut e = [0.0; 3];
+        generated!(self, angular_acceleration(&x, &xd, &xdd, &mut e));
+        Ok(out(e)?.into())
+    }
+
+    /// `H(a)` with `ω = H·ȧ`.
+    pub fn angular_velocity_matrix(&self, x: &Vector6<f64>) -> Result<Matrix3<f64>, Error> {
+        let x = arr("x", x)?;
+        let mut h = [0.0; 9];
+        generated!(self, angular_velocity_matrix(&x, &mut h));
+        let h = out(h)?;
+        Ok(Matrix3::from_fn(|i, j| h[3 * i + j]))
+    }
+
+    /// Mass matrix `M(x)` (MODEL.md section 4), symmetric.
+    pub fn mass_matrix(&self, x: &Vector6<f64>) -> Result<Matrix6<f64>, Error> {
+        let x = arr("x", x)?;
+        let (mut m, mut reach) = ([0.0; 36], [0.0; 6]);
+        generated!(self, mass_matrix(&self.params, &x, &mut m, &mut reach));
+        self.check_reach(&reach)?;
+        Ok(mat6(&out(m)?))
+    }
+
+    /// Christoffel-form Coriolis matrix `C(x, ẋ)`; `Ṁ − 2C` is skew-symmetric.
+    pub fn coriolis_matrix(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+    ) -> Result<Matrix6<f64>, Error> {
+        let (x, xd) = (arr("x", x)?, arr("xd", xd)?);
+        let (mut c, mut reach) = ([0.0; 36], [0.0; 6]);
+        generated!(
+            self,
+            coriolis_matrix(&self.params, &x, &xd, &mut c, &mut reach)
+        );
+        self.check_reach(&reach)?;
+        Ok(mat6(&out(c)?))
+    }
+
+    /// Coriolis vector `C·ẋ`.
+    pub fn coriolis_vector(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+    ) -> Result<Vector6<f64>, Error> {
+        let (x, xd) = (arr("x", x)?, arr("xd", xd)?);
+        let (mut c, mut reach) = ([0.0; 6], [0.0; 6]);
+        generated!(
+            self,
+            coriolis_vector(&self.params, &x, &xd, &mut c, &mut reach)
+        );
+        self.check_reach(&reach)?;
+        Ok(out(c)?.into())
+    }
+
+    /// Gravity terms `G = ∂V/∂x`.
+    pub fn gravity(&self, x: &Vector6<f64>) -> Result<Vector6<f64>, Error> {
+        let x = arr("x", x)?;
+        let (mut g, mut reach) = ([0.0; 6], [0.0; 6]);
+        generated!(self, gravity(&self.params, &x, &mut g, &mut reach));
+        self.check_reach(&reach)?;
+        Ok(out(g)?.into())
+    }
+
+    /// Generalized forces `Q = M·ẍ + C·ẋ + G − Q_ext` with `Q_ext = (F, Hᵀ·N)`.
+    pub fn generalized_forces(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<Vector6<f64>, Error> {
+        let (x, xd, xdd, w) = (
+            arr("x", x)?,
+            arr("xd", xd)?,
+            arr("xdd", xdd)?,
+            arr("wrench", wrench)?,
+        );
+        let (mut gf, mut reach) = ([0.0; 6], [0.0; 6]);
+        generated!(
+            self,
+            generalized_forces(&self.params, &x, &xd, &xdd, &w, &mut gf, &mut reach)
+        );
+        self.check_reach(&reach)?;
+        Ok(out(gf)?.into())
+    }
+
+    /// Actuator forces `τ = L⁻ᵀ·Q` (N, along each guide; MODEL.md section 4, eq. 18), by a
+    /// fixed-size LU solve. Checks reachability, the strokes, the orientation
+    /// convention's singularity and the conditioning of `L` ([`MAX_CONDITION`]).
+    pub fn actuator_forces(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<Vector6<f64>, Error> {
+        let (x, xd, xdd, w) = (
+            arr("x", x)?,
+            arr("xd", xd)?,
+            arr("xdd", xdd)?,
+            arr("wrench", wrench)?,
+        );
+        self.check_orientation(&x)?;
+        let (mut q, mut l, mut gf, mut reach) = ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6]);
+        generated!(
+            self,
+            inverse_dynamics(
+                &self.params,
+                &x,
+                &xd,
+                &xdd,
+                &w,
+                &mut q,
+                &mut l,
+                &mut gf,
+                &mut reach
+            )
+        );
+        self.check_reach(&reach)?;
+        self.check_stroke(&q)?;
+        let lt = mat6(&out(l)?).transpose();
+        let tau = solve_checked(&lt, &Vector6::from(out(gf)?))?;
+        Ok(tau)
+    }
+
+    /// Actuator force index (eq. 19): `100·(Q_max,i − |τ_i|)/Q_max,i` per actuator (%).
+    pub fn afi(&self, tau: &Vector6<f64>) -> Vector6<f64> {
+        Vector6::from_fn(|i, _| {
+            let qmax = self.params.max_force[i];
+            100.0 * (qmax - tau[i].abs()) / qmax
+        })
+    }
+}
+
+/// Solves `a·y = b`, refusing singular or ill-conditioned `a`.
+pub(crate) fn solve_checked(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector6<f64>, Error> {
+    let lu = a.lu();
+    let inv = lu.try_inverse().ok_or(Error::Singular {
+        condition: f64::INFINITY,
+    })?;
+    let condition = norm1(a) * norm1(&inv);
+    if !(condition <= MAX_CONDITION) {
+        return Err(Error::Singular { condition });
+    }
+    let y = lu.solve(b).ok_or(Error::Singular {
+        condition: f64::INFINITY,
+    })?;
+    if y.iter().all(|v| v.is_finite()) {
+        Ok(y)
+    } else {
+        Err(Error::NonFiniteResult)
+    }
+}
