@@ -26,7 +26,7 @@
 pub mod orientation;
 
 use pgk_params::{FIELDS, LEGS, Params, Shape};
-use pgk_symbolic::{Derivation, Graph, Id, Mat3, Result, Symbol, Vec3};
+use pgk_symbolic::{Derivation, Env, Graph, Id, Mat3, Result, Symbol, Vec3};
 
 pub use orientation::{Convention, Orientation};
 
@@ -77,6 +77,10 @@ pub struct Derived {
     pub l: Vec<Vec<Id>>,
     /// Kinetic energy `T`.
     pub t: Id,
+    /// The sliders' share of `T`, `½ Σ m_i q̇_i²` with `q̇ = L·ẋ` (eq. 8).
+    pub t_sliders: Id,
+    /// The platform's rotational energy `½ ωᵀ(R J Rᵀ)ω`, computed as `½ Σ J_k ω_b,k²`.
+    pub t_rotation: Id,
     /// Potential energy `V`.
     pub v: Id,
     /// Mass matrix `M`.
@@ -211,6 +215,18 @@ fn implicit(
         d1.seed(q, v);
     }
     Ok((d1, dq))
+}
+
+/// Evaluates `roots` with the interpreter: the bindings `lets` first, in order, each
+/// bound into `env`, then the roots. This is how the engine's own evaluator computes the
+/// model, independently of the generated code.
+pub fn eval(g: &Graph, lets: &[(Symbol, Id)], env: &mut Env, roots: &[Id]) -> Result<Vec<f64>> {
+    let lets = crate::lower::needed_lets(g, lets, &[roots.to_vec()]);
+    for (s, e) in lets {
+        let v = g.eval1(e, env)?;
+        env.set(s, v);
+    }
+    g.eval(roots, env)
 }
 
 /// Derives every quantity of the model for one convention, with all robot parameters
@@ -398,11 +414,13 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let v_p = vec3(&g, [xd[0], xd[1], xd[2]]);
     let vo2 = g.norm2(v_o);
     let vp2 = g.norm2(v_p);
-    let mut tp_terms = vec![(g.mul(m_o, vo2), 0.5), (g.mul(m_p, vp2), 0.5)];
+    let mut rot_terms = Vec::new();
     for k in 0..3 {
         let wk2 = g.powi(or.omega_body[k], 2)?;
-        tp_terms.push((g.mul(inertia[k], wk2), 0.5));
+        rot_terms.push((g.mul(inertia[k], wk2), 0.5));
     }
+    let t_rotation = g.linear(0.0, &rot_terms);
+    let tp_terms = vec![(g.mul(m_o, vo2), 0.5), (g.mul(m_p, vp2), 0.5), (t_rotation, 1.0)];
     let t_p = g.linear(0.0, &tp_terms);
     let m_s: Vec<Id> = (0..LEGS)
         .map(|i| g.sym(ps(&format!("slider_mass[{i}]"))))
@@ -522,6 +540,8 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         qdd,
         l,
         t,
+        t_sliders: t_s,
+        t_rotation,
         v,
         mass,
         coriolis,
