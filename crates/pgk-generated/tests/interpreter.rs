@@ -1,0 +1,217 @@
+//! The engine's interpreter, evaluating the model DAG, agrees with the generated code for
+//! every generated function, both conventions, over random robots and states.
+
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use pgk_codegen::models::pgk::{Convention, Derived, derive, eval, param_values};
+use pgk_generated::{Design, Params, rpy, zxz};
+use pgk_symbolic::{Env, Graph, Id};
+
+/// Tolerances, relative to the largest magnitude in each output, with their reasons.
+mod tol {
+    /// Interpreter and generated code compute the same DAG with the same operations but
+    /// in different association orders (sums are re-ordered, products re-associated), so
+    /// they differ by rounding: a few ulps of the largest intermediate term. All outputs
+    /// (M, C and Q included) stay within 1e-12 of their scale.
+    pub const DEFAULT: f64 = 1e-12;
+}
+
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// A random robot near the default one, every parameter perturbed.
+fn random_params(rng: &mut Rng) -> Params {
+    let mut d = Design::default_robot();
+    for i in 0..6 {
+        d.base_radius[i] *= rng.range(0.9, 1.1);
+        d.base_angle[i] += rng.range(-0.05, 0.05);
+        d.platform_radius[i] *= rng.range(0.9, 1.1);
+        d.platform_angle[i] += rng.range(-0.05, 0.05);
+        d.tilt[i] = rng.range(-0.3, 0.3);
+        d.rod_length[i] *= rng.range(0.95, 1.1);
+        d.slider_mass[i] = rng.range(0.5, 2.5);
+    }
+    d.tool_point = [
+        rng.range(-0.05, 0.05),
+        rng.range(-0.05, 0.05),
+        rng.range(0.0, 0.1),
+    ];
+    d.platform_mass = rng.range(4.0, 12.0);
+    d.payload_mass = rng.range(0.5, 4.0);
+    d.inertia = [
+        rng.range(0.2, 0.3),
+        rng.range(0.2, 0.3),
+        rng.range(0.35, 0.5),
+    ];
+    d.params()
+}
+
+fn close(what: &str, got: &[f64], int: &[f64], tol: f64) {
+    let scale = int.iter().fold(1e-300_f64, |m, v| m.max(v.abs()));
+    for (i, (a, b)) in got.iter().zip(int).enumerate() {
+        assert!(
+            (a - b).abs() <= tol * scale,
+            "{what}[{i}]: generated {a}, interpreter {b}, scale {scale}"
+        );
+    }
+}
+
+struct Case<'a> {
+    g: &'a Graph,
+    d: &'a Derived,
+    env: Env,
+}
+
+impl Case<'_> {
+    fn ev(&mut self, roots: &[Id]) -> Vec<f64> {
+        eval(self.g, &self.d.lets, &mut self.env, roots).unwrap()
+    }
+}
+
+fn flat(m: &[Vec<Id>]) -> Vec<Id> {
+    m.iter().flatten().copied().collect()
+}
+
+fn check(conv: Convention, seed: u64) {
+    let (g, d) = derive(conv).unwrap();
+    let mut rng = Rng(seed);
+    let q_e: Vec<Id> = d.q_sym.iter().map(|&s| g.sym(s)).collect();
+    let h_e: Vec<Id> = d.orientation.h.iter().flatten().copied().collect();
+    for _ in 0..60 {
+        let p = random_params(&mut rng);
+        let mut x: [f64; 6] = core::array::from_fn(|_| rng.range(-0.05, 0.05));
+        x[2] = rng.range(0.25, 0.4);
+        if conv == Convention::Zxz {
+            x[5] = rng.range(0.2, 0.4);
+        }
+        let xd: [f64; 6] = core::array::from_fn(|_| rng.range(-0.5, 0.5));
+        let xdd: [f64; 6] = core::array::from_fn(|_| rng.range(-1.0, 1.0));
+        let w: [f64; 6] = core::array::from_fn(|_| rng.range(-50.0, 50.0));
+        let mut env = Env::new();
+        for (s, v) in param_values(&d.inputs, &p) {
+            env.set(s, v);
+        }
+        env.set_all(&d.inputs.x, &x)
+            .set_all(&d.inputs.xd, &xd)
+            .set_all(&d.inputs.xdd, &xdd);
+        env.set_all(&d.inputs.wrench, &w);
+        let mut c = Case { g: &g, d: &d, env };
+
+        macro_rules! run {
+            ($f:ident($($a:expr),*) -> $n:literal) => {{
+                let mut o = [0.0; $n];
+                let mut reach = [0.0; 6];
+                match conv {
+                    Convention::Rpy => rpy::$f(&p, $($a,)* &mut o, &mut reach),
+                    Convention::Zxz => zxz::$f(&p, $($a,)* &mut o, &mut reach),
+                }
+                (o, reach)
+            }};
+        }
+        let reach = c.ev(&d.reach);
+        let (q, r) = run!(actuator_positions(&x) -> 6);
+        close("reach", &r, &reach, tol::DEFAULT);
+        if reach.iter().any(|v| *v < 0.0) {
+            continue;
+        }
+        close("q", &q, &c.ev(&q_e), tol::DEFAULT);
+        close(
+            "qd",
+            &run!(actuator_velocities(&x, &xd) -> 6).0,
+            &c.ev(&d.qd),
+            tol::DEFAULT,
+        );
+        close(
+            "qdd",
+            &run!(actuator_accelerations(&x, &xd, &xdd) -> 6).0,
+            &c.ev(&d.qdd),
+            tol::DEFAULT,
+        );
+        close(
+            "L",
+            &run!(inverse_jacobian(&x) -> 36).0,
+            &c.ev(&flat(&d.l)),
+            tol::DEFAULT,
+        );
+        close(
+            "M",
+            &run!(mass_matrix(&x) -> 36).0,
+            &c.ev(&flat(&d.mass)),
+            tol::DEFAULT,
+        );
+        close(
+            "C",
+            &run!(coriolis_matrix(&x, &xd) -> 36).0,
+            &c.ev(&flat(&d.coriolis)),
+            tol::DEFAULT,
+        );
+        close(
+            "Cxd",
+            &run!(coriolis_vector(&x, &xd) -> 6).0,
+            &c.ev(&d.coriolis_vector),
+            tol::DEFAULT,
+        );
+        close(
+            "G",
+            &run!(gravity(&x) -> 6).0,
+            &c.ev(&d.gravity),
+            tol::DEFAULT,
+        );
+        close(
+            "Q",
+            &run!(generalized_forces(&x, &xd, &xdd, &w) -> 6).0,
+            &c.ev(&d.forces),
+            tol::DEFAULT,
+        );
+
+        let (mut wv, mut ev, mut h) = ([0.0; 3], [0.0; 3], [0.0; 9]);
+        match conv {
+            Convention::Rpy => {
+                rpy::angular_velocity(&x, &xd, &mut wv);
+                rpy::angular_acceleration(&x, &xd, &xdd, &mut ev);
+                rpy::angular_velocity_matrix(&x, &mut h);
+            }
+            Convention::Zxz => {
+                zxz::angular_velocity(&x, &xd, &mut wv);
+                zxz::angular_acceleration(&x, &xd, &xdd, &mut ev);
+                zxz::angular_velocity_matrix(&x, &mut h);
+            }
+        }
+        close("omega", &wv, &c.ev(&d.orientation.omega), tol::DEFAULT);
+        close("epsilon", &ev, &c.ev(&d.orientation.epsilon), tol::DEFAULT);
+        close("H", &h, &c.ev(&h_e), tol::DEFAULT);
+
+        // The one-pass inverse dynamics writes the same q, L and Q.
+        let (mut q2, mut l2, mut gf2, mut r2) = ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6]);
+        match conv {
+            Convention::Rpy => {
+                rpy::inverse_dynamics(&p, &x, &xd, &xdd, &w, &mut q2, &mut l2, &mut gf2, &mut r2)
+            }
+            Convention::Zxz => {
+                zxz::inverse_dynamics(&p, &x, &xd, &xdd, &w, &mut q2, &mut l2, &mut gf2, &mut r2)
+            }
+        }
+        close("id.q", &q2, &q, tol::DEFAULT);
+        close("id.Q", &gf2, &c.ev(&d.forces), tol::DEFAULT);
+    }
+}
+
+#[test]
+fn rpy_generated_matches_interpreter() {
+    check(Convention::Rpy, 17);
+}
+
+#[test]
+fn zxz_generated_matches_interpreter() {
+    check(Convention::Zxz, 29);
+}

@@ -1,0 +1,111 @@
+//! A counting global allocator proves that the generated functions and the API calls
+//! allocate nothing. This file holds a single test so that no other test thread
+//! allocates while it counts.
+
+#![allow(
+    unsafe_code,
+    reason = "a GlobalAlloc implementation is unsafe by definition"
+)]
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use pgk_generated::{Convention, Params, Robot, Vector6, rpy, zxz};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator, only counting calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: the caller's contract is passed on unchanged.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: as above.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: as above.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn nothing_allocates() {
+    let p = Params::default();
+    let robots = [
+        Robot::new(p, Convention::Rpy).unwrap(),
+        Robot::new(p, Convention::Zxz).unwrap(),
+    ];
+    let x = [0.01, -0.02, 0.3, 0.05, -0.04, 0.3];
+    let xd = [0.1, 0.2, -0.1, 0.3, -0.2, 0.1];
+    let xdd = [0.5, -0.3, 0.2, 0.1, 0.4, -0.2];
+    let w = [10.0, -20.0, 5.0, 1.0, -2.0, 0.5];
+    let (xv, xdv, xddv, wv) = (
+        Vector6::from(x),
+        Vector6::from(xd),
+        Vector6::from(xdd),
+        Vector6::from(w),
+    );
+    let mut sink = 0.0;
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for _ in 0..3 {
+        let (mut o6, mut o36, mut o3, mut o9, mut r) =
+            ([0.0; 6], [0.0; 36], [0.0; 3], [0.0; 9], [0.0; 6]);
+        let mut o6b = [0.0; 6];
+        rpy::actuator_positions(&p, &x, &mut o6, &mut r);
+        rpy::actuator_velocities(&p, &x, &xd, &mut o6, &mut r);
+        rpy::actuator_accelerations(&p, &x, &xd, &xdd, &mut o6, &mut r);
+        rpy::inverse_jacobian(&p, &x, &mut o36, &mut r);
+        rpy::angular_velocity(&x, &xd, &mut o3);
+        rpy::angular_acceleration(&x, &xd, &xdd, &mut o3);
+        rpy::angular_velocity_matrix(&x, &mut o9);
+        rpy::mass_matrix(&p, &x, &mut o36, &mut r);
+        rpy::coriolis_matrix(&p, &x, &xd, &mut o36, &mut r);
+        rpy::coriolis_vector(&p, &x, &xd, &mut o6, &mut r);
+        rpy::gravity(&p, &x, &mut o6, &mut r);
+        rpy::generalized_forces(&p, &x, &xd, &xdd, &w, &mut o6, &mut r);
+        rpy::inverse_dynamics(&p, &x, &xd, &xdd, &w, &mut o6, &mut o36, &mut o6b, &mut r);
+        zxz::actuator_positions(&p, &x, &mut o6, &mut r);
+        zxz::mass_matrix(&p, &x, &mut o36, &mut r);
+        zxz::coriolis_matrix(&p, &x, &xd, &mut o36, &mut r);
+        zxz::inverse_dynamics(&p, &x, &xd, &xdd, &w, &mut o6, &mut o36, &mut o6b, &mut r);
+        sink += o6[0] + o36[0] + o3[0] + o9[0] + o6b[0];
+        for robot in &robots {
+            sink += robot.actuator_positions(&xv).unwrap()[0];
+            sink += robot.actuator_velocities(&xv, &xdv).unwrap()[0];
+            sink += robot.actuator_accelerations(&xv, &xdv, &xddv).unwrap()[0];
+            sink += robot.inverse_jacobian(&xv).unwrap()[0];
+            sink += robot.angular_velocity(&xv, &xdv).unwrap()[0];
+            sink += robot.angular_acceleration(&xv, &xdv, &xddv).unwrap()[0];
+            sink += robot.angular_velocity_matrix(&xv).unwrap()[0];
+            sink += robot.mass_matrix(&xv).unwrap()[0];
+            sink += robot.coriolis_matrix(&xv, &xdv).unwrap()[0];
+            sink += robot.coriolis_vector(&xv, &xdv).unwrap()[0];
+            sink += robot.gravity(&xv).unwrap()[0];
+            sink += robot.generalized_forces(&xv, &xdv, &xddv, &wv).unwrap()[0];
+            let tau = robot.actuator_forces(&xv, &xdv, &xddv, &wv).unwrap();
+            sink += robot.afi(&tau)[0];
+            // Errors allocate nothing either.
+            sink += f64::from(u8::from(
+                robot
+                    .actuator_positions(&Vector6::new(3.0, 0.0, 0.3, 0.0, 0.0, 0.0))
+                    .is_err(),
+            ));
+        }
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert!(sink.is_finite());
+    assert_eq!(
+        after - before,
+        0,
+        "allocations during generated and API calls"
+    );
+}
