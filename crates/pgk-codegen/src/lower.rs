@@ -8,30 +8,34 @@
 
 use rustc_hash::{FxHashMap, FxHashSet};
 
-use pgk_symbolic::{Graph, Id, Node, OpCount, Rational, Symbol, power_cost};
+use pgk_symbolic::{F, Graph, Id, Node, OpCount, Rational, Symbol, power_cost};
 
 /// Deepest expression tree written inline before a temporary is forced.
 const MAX_INLINE_DEPTH: u32 = 12;
 
-/// A value of the program: a DAG node, a positive power `≠ 1` of a node, or the
-/// `(sin a, cos a)` pair of a node `a`.
+/// Rounds of common-pair extraction (each round can pair the previous round's pairs).
+const CSE_ROUNDS: usize = 6;
+
+/// Sums or products with more operands than this are left out of pair extraction, which
+/// looks at every pair of operands.
+const CSE_MAX_OPERANDS: usize = 48;
+
+/// A value of the program: a DAG node, a positive power `≠ 1` of a node, the
+/// `(sin a, cos a)` pair of a node `a`, or a sum or product of two values that
+/// common-subexpression extraction introduced.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 enum Val {
     Node(Id),
     Pow(Id, Rational),
     Trig(Id),
+    Virt(u32),
 }
 
-impl Val {
-    /// Emission order: after its operands. A node's powers and its trig pair follow it
-    /// directly; a parent node always has a larger id than its operands' bases.
-    fn key(self) -> (Id, u8, Rational) {
-        match self {
-            Val::Node(id) => (id, 0, Rational::ONE),
-            Val::Pow(b, a) => (b, 1, a),
-            Val::Trig(a) => (a, 2, Rational::ONE),
-        }
-    }
+/// Sums and products as editable operand lists.
+#[derive(Clone, Debug)]
+enum Op {
+    Sum { constant: f64, terms: Vec<(f64, Val)> },
+    Prod { coeff: f64, num: Vec<Val>, den: Vec<Val> },
 }
 
 /// A variable of the straight-line program.
@@ -123,26 +127,50 @@ pub struct Program {
 struct Lowering<'g> {
     g: &'g Graph,
     pairs: FxHashSet<Id>,
+    /// The operand lists of every sum and product node, and of the extracted values.
+    ops: FxHashMap<Val, Op>,
+    /// Emission key of each extracted value: the largest base id among its operands.
+    virt_base: Vec<Id>,
     temps: FxHashMap<Val, usize>,
     sin_of: FxHashMap<Id, usize>,
     cos_of: FxHashMap<Id, usize>,
 }
 
 impl Lowering<'_> {
+    /// Emission order: after its operands. A node's powers, trig pair and the extracted
+    /// values built on it follow it directly; a parent node always has a larger id than
+    /// the bases of its operands.
+    fn key(&self, v: Val) -> (Id, u8, Rational, u32) {
+        match v {
+            Val::Node(id) => (id, 0, Rational::ONE, 0),
+            Val::Pow(b, a) => (b, 1, a, 0),
+            Val::Trig(a) => (a, 2, Rational::ONE, 0),
+            Val::Virt(n) => (self.virt_base[n as usize], 3, Rational::ONE, n),
+        }
+    }
+
     fn operands(&self, v: Val) -> Vec<Val> {
+        let mut ops = self.raw_operands(v);
+        for o in &mut ops {
+            *o = self.resolve(*o);
+        }
+        ops
+    }
+
+    fn raw_operands(&self, v: Val) -> Vec<Val> {
+        if let Some(op) = self.ops.get(&v) {
+            return match op {
+                Op::Sum { terms, .. } => terms.iter().map(|&(_, t)| t).collect(),
+                Op::Prod { num, den, .. } => num.iter().chain(den).copied().collect(),
+            };
+        }
         let g = self.g;
         match v {
             Val::Node(id) => match g.node(id) {
-                Node::Const(_) | Node::Sym(_) => vec![],
-                Node::Add(_, ts) => ts.iter().map(|&(t, _)| Val::Node(t)).collect(),
-                Node::Mul(_, fs) => fs.iter().map(|&(b, e)| power_val(b, e)).collect(),
                 Node::Sin(a) | Node::Cos(a) => {
-                    vec![if self.pairs.contains(a) {
-                        Val::Trig(*a)
-                    } else {
-                        Val::Node(*a)
-                    }]
+                    vec![if self.pairs.contains(a) { Val::Trig(*a) } else { Val::Node(*a) }]
                 }
+                _ => vec![],
             },
             Val::Pow(b, a) => {
                 if a.is_integer() && a.num() <= 3 {
@@ -168,6 +196,7 @@ impl Lowering<'_> {
                 }
             }
             Val::Trig(a) => vec![Val::Node(a)],
+            Val::Virt(_) => vec![],
         }
     }
 
@@ -175,83 +204,177 @@ impl Lowering<'_> {
         matches!(v, Val::Node(id) if matches!(self.g.node(id), Node::Const(_) | Node::Sym(_)))
     }
 
+    /// The value `v` stands for when extraction left it as a bare copy of another value
+    /// (a sum of one term with coefficient 1, or a product of one factor).
+    fn resolve(&self, mut v: Val) -> Val {
+        loop {
+            match self.ops.get(&v) {
+                Some(Op::Sum { constant, terms }) if *constant == 0.0 && terms.len() == 1 && terms[0].0 == 1.0 => {
+                    v = terms[0].1;
+                }
+                Some(Op::Prod { coeff, num, den }) if *coeff == 1.0 && num.len() == 1 && den.is_empty() => {
+                    v = num[0];
+                }
+                _ => return v,
+            }
+        }
+    }
+
     /// The expression of `v` where it is used.
     fn use_expr(&self, v: Val) -> Expr {
-        match v {
-            Val::Node(id) => match self.g.node(id) {
-                Node::Sin(a) if self.pairs.contains(a) => Expr::Var(Var::Temp(self.sin_of[a])),
-                Node::Cos(a) if self.pairs.contains(a) => Expr::Var(Var::Temp(self.cos_of[a])),
-                _ => match self.temps.get(&v) {
-                    Some(&t) => Expr::Var(Var::Temp(t)),
-                    None => self.def_expr(v),
-                },
-            },
-            _ => match self.temps.get(&v) {
-                Some(&t) => Expr::Var(Var::Temp(t)),
-                None => self.def_expr(v),
-            },
+        let v = self.resolve(v);
+        if let Val::Node(id) = v {
+            match self.g.node(id) {
+                Node::Sin(a) if self.pairs.contains(a) => return Expr::Var(Var::Temp(self.sin_of[a])),
+                Node::Cos(a) if self.pairs.contains(a) => return Expr::Var(Var::Temp(self.cos_of[a])),
+                _ => {}
+            }
+        }
+        match self.temps.get(&v) {
+            Some(&t) => Expr::Var(Var::Temp(t)),
+            None => self.def_expr(v),
         }
     }
 
     /// The expression that computes `v` from its operands.
     fn def_expr(&self, v: Val) -> Expr {
+        match self.ops.get(&v) {
+            Some(Op::Sum { constant, terms }) => {
+                return Expr::Sum {
+                    terms: terms.iter().map(|&(k, t)| (k, self.use_expr(t))).collect(),
+                    constant: *constant,
+                };
+            }
+            Some(Op::Prod { coeff, num, den }) => {
+                return Expr::Product {
+                    coeff: *coeff,
+                    num: num.iter().map(|&t| self.use_expr(t)).collect(),
+                    den: den.iter().map(|&t| self.use_expr(t)).collect(),
+                };
+            }
+            None => {}
+        }
         match v {
             Val::Node(id) => match self.g.node(id) {
                 Node::Const(c) => Expr::Const(c.get()),
                 Node::Sym(s) => Expr::Var(Var::Sym(*s)),
-                Node::Add(c, ts) => Expr::Sum {
-                    terms: ts
-                        .iter()
-                        .map(|&(t, k)| (k.get(), self.use_expr(Val::Node(t))))
-                        .collect(),
-                    constant: c.get(),
-                },
-                Node::Mul(c, fs) => {
-                    let (mut num, mut den) = (Vec::new(), Vec::new());
-                    for &(b, e) in fs.iter() {
-                        let x = self.use_expr(power_val(b, e));
-                        if e.num() > 0 {
-                            num.push(x)
-                        } else {
-                            den.push(x)
-                        }
-                    }
-                    Expr::Product {
-                        coeff: c.get(),
-                        num,
-                        den,
-                    }
-                }
-                Node::Sin(a) => {
-                    Expr::Call(MathFn::Sin, Box::new(self.use_expr(Val::Node(*a))), 0.0)
-                }
-                Node::Cos(a) => {
-                    Expr::Call(MathFn::Cos, Box::new(self.use_expr(Val::Node(*a))), 0.0)
-                }
+                Node::Sin(a) => Expr::Call(MathFn::Sin, Box::new(self.use_expr(Val::Node(*a))), 0.0),
+                Node::Cos(a) => Expr::Call(MathFn::Cos, Box::new(self.use_expr(Val::Node(*a))), 0.0),
+                Node::Add(..) | Node::Mul(..) => unreachable!("sums and products are in the op table"),
             },
             Val::Pow(b, a) => {
                 if a == Rational::HALF {
                     return Expr::Call(MathFn::Sqrt, Box::new(self.use_expr(Val::Node(b))), 0.0);
                 }
                 if !a.is_integer() && a.den() != 2 {
-                    return Expr::Call(
-                        MathFn::Powf,
-                        Box::new(self.use_expr(Val::Node(b))),
-                        a.to_f64(),
-                    );
+                    return Expr::Call(MathFn::Powf, Box::new(self.use_expr(Val::Node(b))), a.to_f64());
                 }
-                let num = self
-                    .operands(v)
-                    .into_iter()
-                    .map(|o| self.use_expr(o))
-                    .collect();
-                Expr::Product {
-                    coeff: 1.0,
-                    num,
-                    den: vec![],
-                }
+                let num = self.operands(v).into_iter().map(|o| self.use_expr(o)).collect();
+                Expr::Product { coeff: 1.0, num, den: vec![] }
             }
             Val::Trig(a) => self.use_expr(Val::Node(a)),
+            Val::Virt(_) => unreachable!("extracted values are in the op table"),
+        }
+    }
+
+    /// Common-pair extraction: a pair of operands (two terms with their coefficients, or
+    /// two factors) that occurs in two or more sums (products) becomes a value of its own,
+    /// computed once. Greedy, most frequent pair first, in rounds so that pairs of pairs
+    /// are found too. Deterministic: candidates are ordered by count, then by key.
+    fn extract_pairs(&mut self, sums: bool) {
+        type PairKey = ((Val, F), (Val, F));
+        for _ in 0..CSE_ROUNDS {
+            let mut owners: Vec<Val> = self
+                .ops
+                .iter()
+                .filter(|(_, op)| matches!(op, Op::Sum { .. }) == sums)
+                .map(|(&v, _)| v)
+                .collect();
+            owners.sort_unstable_by_key(|&v| self.key(v));
+            let mut index: FxHashMap<PairKey, Vec<Val>> = FxHashMap::default();
+            for &o in &owners {
+                let items = self.pair_items(o);
+                if items.len() < 2 || items.len() > CSE_MAX_OPERANDS {
+                    continue;
+                }
+                for i in 0..items.len() {
+                    for j in i + 1..items.len() {
+                        let (a, b) = (items[i], items[j]);
+                        let k = if self.key(a.0) <= self.key(b.0) { (a, b) } else { (b, a) };
+                        index.entry(k).or_default().push(o);
+                    }
+                }
+            }
+            let mut cands: Vec<(PairKey, Vec<Val>)> =
+                index.into_iter().filter(|(_, us)| us.len() >= 2).collect();
+            if cands.is_empty() {
+                return;
+            }
+            cands.sort_unstable_by(|(ka, ua), (kb, ub)| {
+                ub.len().cmp(&ua.len()).then_with(|| {
+                    let f = |k: &PairKey| (self.key(k.0.0), k.0.1.get().to_bits(), self.key(k.1.0), k.1.1.get().to_bits());
+                    f(ka).cmp(&f(kb))
+                })
+            });
+            let mut changed = false;
+            for (((a, ka), (b, kb)), users) in cands {
+                let users: Vec<Val> = users.into_iter().filter(|&u| self.contains_pair(u, (a, ka), (b, kb))).collect();
+                if users.len() < 2 {
+                    continue;
+                }
+                let n = self.virt_base.len() as u32;
+                let v = Val::Virt(n);
+                self.virt_base.push(self.key(a).0.max(self.key(b).0));
+                let op = if sums {
+                    Op::Sum { constant: 0.0, terms: vec![(ka.get(), a), (kb.get(), b)] }
+                } else {
+                    Op::Prod { coeff: 1.0, num: vec![a, b], den: vec![] }
+                };
+                self.ops.insert(v, op);
+                for u in users {
+                    self.replace_pair(u, (a, ka), (b, kb), v);
+                }
+                changed = true;
+            }
+            if !changed {
+                return;
+            }
+        }
+    }
+
+    /// The operands of `o` that pair extraction considers: terms with their coefficients
+    /// for sums, numerator factors (coefficient 1) for products.
+    fn pair_items(&self, o: Val) -> Vec<(Val, F)> {
+        match &self.ops[&o] {
+            Op::Sum { terms, .. } => terms.iter().map(|&(k, t)| (t, F::new(k))).collect(),
+            Op::Prod { num, .. } => num.iter().map(|&t| (t, F::new(1.0))).collect(),
+        }
+    }
+
+    fn contains_pair(&self, o: Val, a: (Val, F), b: (Val, F)) -> bool {
+        let items = self.pair_items(o);
+        let ia = items.iter().position(|&x| x == a);
+        let ib = items.iter().rposition(|&x| x == b);
+        matches!((ia, ib), (Some(i), Some(j)) if i != j)
+    }
+
+    fn replace_pair(&mut self, o: Val, a: (Val, F), b: (Val, F), v: Val) {
+        match self.ops.get_mut(&o) {
+            Some(Op::Sum { terms, .. }) => {
+                let i = terms.iter().position(|&(k, t)| (t, F::new(k)) == a).unwrap_or(0);
+                terms.remove(i);
+                let j = terms.iter().position(|&(k, t)| (t, F::new(k)) == b).unwrap_or(0);
+                terms.remove(j);
+                terms.push((1.0, v));
+            }
+            Some(Op::Prod { num, .. }) => {
+                let i = num.iter().position(|&t| t == a.0).unwrap_or(0);
+                num.remove(i);
+                let j = num.iter().position(|&t| t == b.0).unwrap_or(0);
+                num.remove(j);
+                num.push(v);
+            }
+            None => {}
         }
     }
 }
@@ -302,21 +425,57 @@ pub fn lower(g: &Graph, lets: &[(Symbol, Id)], outputs: &[Vec<Id>]) -> Program {
         }
     }
     let pairs: FxHashSet<Id> = has_sin.intersection(&has_cos).copied().collect();
+    let mut ops: FxHashMap<Val, Op> = FxHashMap::default();
+    for &id in &reach {
+        match g.node(id) {
+            Node::Add(c, ts) => {
+                let terms = ts.iter().map(|&(t, k)| (k.get(), Val::Node(t))).collect();
+                ops.insert(Val::Node(id), Op::Sum { constant: c.get(), terms });
+            }
+            Node::Mul(c, fs) => {
+                let num = fs.iter().filter(|(_, e)| e.num() > 0).map(|&(b, e)| power_val(b, e)).collect();
+                let den = fs.iter().filter(|(_, e)| e.num() < 0).map(|&(b, e)| power_val(b, e)).collect();
+                ops.insert(Val::Node(id), Op::Prod { coeff: c.get(), num, den });
+            }
+            _ => {}
+        }
+    }
     let mut lw = Lowering {
         g,
         pairs,
+        ops,
+        virt_base: Vec::new(),
         temps: FxHashMap::default(),
         sin_of: FxHashMap::default(),
         cos_of: FxHashMap::default(),
     };
+    lw.extract_pairs(false);
+    lw.extract_pairs(true);
+    // Operands that extraction reduced to bare copies point at what they copy.
+    let keys: Vec<Val> = lw.ops.keys().copied().collect();
+    for k in keys {
+        let resolved: Op = match &lw.ops[&k] {
+            Op::Sum { constant, terms } => Op::Sum {
+                constant: *constant,
+                terms: terms.iter().map(|&(c, t)| (c, lw.resolve(t))).collect(),
+            },
+            Op::Prod { coeff, num, den } => Op::Prod {
+                coeff: *coeff,
+                num: num.iter().map(|&t| lw.resolve(t)).collect(),
+                den: den.iter().map(|&t| lw.resolve(t)).collect(),
+            },
+        };
+        lw.ops.insert(k, resolved);
+    }
 
     // Use counts of every value reachable from the outputs.
     let mut uses: FxHashMap<Val, u32> = FxHashMap::default();
     let mut stack: Vec<Val> = Vec::new();
     let mut seen: FxHashSet<Val> = FxHashSet::default();
     for &r in &roots {
-        *uses.entry(Val::Node(r)).or_default() += 1;
-        stack.push(Val::Node(r));
+        let v = lw.resolve(Val::Node(r));
+        *uses.entry(v).or_default() += 1;
+        stack.push(v);
     }
     while let Some(v) = stack.pop() {
         if !seen.insert(v) {
@@ -328,7 +487,7 @@ pub fn lower(g: &Graph, lets: &[(Symbol, Id)], outputs: &[Vec<Id>]) -> Program {
         }
     }
     let mut vals: Vec<Val> = seen.into_iter().collect();
-    vals.sort_unstable_by_key(|v| v.key());
+    vals.sort_unstable_by_key(|&v| lw.key(v));
 
     // Temporaries: shared values, trig pairs, and values whose inline tree is too deep.
     let mut depth: FxHashMap<Val, u32> = FxHashMap::default();
@@ -375,7 +534,7 @@ pub fn lower(g: &Graph, lets: &[(Symbol, Id)], outputs: &[Vec<Id>]) -> Program {
         .collect();
     for (bind, stage_roots) in stages {
         let mut need: Vec<Val> = Vec::new();
-        let mut stack: Vec<Val> = stage_roots.iter().map(|&r| Val::Node(r)).collect();
+        let mut stack: Vec<Val> = stage_roots.iter().map(|&r| lw.resolve(Val::Node(r))).collect();
         let mut visited: FxHashSet<Val> = FxHashSet::default();
         while let Some(v) = stack.pop() {
             if emitted.contains(&v) || !visited.insert(v) {
@@ -386,7 +545,7 @@ pub fn lower(g: &Graph, lets: &[(Symbol, Id)], outputs: &[Vec<Id>]) -> Program {
             }
             stack.extend(lw.operands(v));
         }
-        need.sort_unstable_by_key(|v| v.key());
+        need.sort_unstable_by_key(|&v| lw.key(v));
         for v in need {
             emitted.insert(v);
             if let Val::Trig(a) = v {

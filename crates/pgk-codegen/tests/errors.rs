@@ -59,9 +59,10 @@ fn invalid_and_duplicate_names() {
 }
 
 #[test]
-fn op_counts_match_the_engine() {
-    // The generator's count of its emitted program and the engine's count of the DAG use
-    // one cost model; they must agree on the test models.
+fn op_counts_never_exceed_the_engines() {
+    // The engine counts the DAG with every shared node once; the generator counts its
+    // emitted program, which uses the same cost model and then extracts common pairs of
+    // terms and factors, so it can only be cheaper.
     for model in [
         pgk_codegen::models::pendulum::model(),
         pgk_codegen::models::two_link::model(),
@@ -73,7 +74,8 @@ fn op_counts_match_the_engine() {
             .zip(op_counts(&model.graph, &model.functions))
         {
             let roots: Vec<_> = f.outputs.iter().flat_map(|o| o.values.clone()).collect();
-            assert_eq!(model.graph.count_ops(&roots), ops, "{name}");
+            let dag = model.graph.count_ops(&roots);
+            assert!(ops.total() <= dag.total(), "{name}: program {ops} > DAG {dag}");
         }
     }
 }

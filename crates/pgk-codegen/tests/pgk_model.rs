@@ -30,7 +30,9 @@ fn env(d: &Derived, p: &Params, x: &[f64; 6], xd: &[f64; 6], xdd: &[f64; 6]) -> 
     for (s, v) in param_values(&d.inputs, p) {
         e.set(s, v);
     }
-    e.set_all(&d.inputs.x, x).set_all(&d.inputs.xd, xd).set_all(&d.inputs.xdd, xdd);
+    e.set_all(&d.inputs.x, x)
+        .set_all(&d.inputs.xd, xd)
+        .set_all(&d.inputs.xdd, xdd);
     e.set_all(&d.inputs.wrench, &[0.0; 6]);
     e
 }
@@ -57,23 +59,37 @@ fn zxz_angular_velocity_is_eq_10_and_acceleration_is_corrected_eq_11() {
         let (sps, cps, sth, cth) = (psi.sin(), psi.cos(), th.sin(), th.cos());
         let _ = phi;
         // Eq. 10.
-        let w10 = [phd * sth * sps + thd * cps, -phd * sth * cps + thd * sps, psd + phd * cth];
+        let w10 = [
+            phd * sth * sps + thd * cps,
+            -phd * sth * cps + thd * sps,
+            psd + phd * cth,
+        ];
         // Eq. 11, with ε_y's last term θ̇·ψ̇·cos ψ (MODEL.md section 1).
         let e11 = [
             phdd * sth * sps + thdd * cps + phd * thd * cth * sps + phd * psd * sth * cps
                 - thd * psd * sps,
-            -phdd * sth * cps + thdd * sps - phd * thd * cth * cps + phd * psd * sth * sps
+            -phdd * sth * cps + thdd * sps - phd * thd * cth * cps
+                + phd * psd * sth * sps
                 + thd * psd * cps,
             psdd + phdd * cth - phd * thd * sth,
         ];
         let misprint_y = e11[1] - thd * psd * cps + thd * psd * sps;
         for k in 0..3 {
-            assert!((w[k] - w10[k]).abs() <= TOL * (1.0 + w10[k].abs()), "ω[{k}]");
-            assert!((eps[k] - e11[k]).abs() <= TOL * (1.0 + e11[k].abs()), "ε[{k}]");
+            assert!(
+                (w[k] - w10[k]).abs() <= TOL * (1.0 + w10[k].abs()),
+                "ω[{k}]"
+            );
+            assert!(
+                (eps[k] - e11[k]).abs() <= TOL * (1.0 + e11[k].abs()),
+                "ε[{k}]"
+            );
         }
         misprint_seen |= (eps[1] - misprint_y).abs() > 1e-6;
     }
-    assert!(misprint_seen, "the paper's printed ε_y should disagree with dω/dt");
+    assert!(
+        misprint_seen,
+        "the paper's printed ε_y should disagree with dω/dt"
+    );
 }
 
 #[test]
@@ -116,20 +132,40 @@ fn literal_eq_13_gives_the_same_mass_matrix_when_p_is_zero() {
     let mut differs_with_p = false;
     for trial in 0..40 {
         let mut p = Params::default();
-        p.tool = if trial % 2 == 0 { [0.0; 3] } else { [0.03, -0.02, 0.05] };
-        let x = [rng.range(-0.05, 0.05), rng.range(-0.05, 0.05), rng.range(0.25, 0.35), rng.range(-0.2, 0.2), rng.range(-0.2, 0.2), rng.range(-0.2, 0.2)];
+        p.tool = if trial % 2 == 0 {
+            [0.0; 3]
+        } else {
+            [0.03, -0.02, 0.05]
+        };
+        let x = [
+            rng.range(-0.05, 0.05),
+            rng.range(-0.05, 0.05),
+            rng.range(0.25, 0.35),
+            rng.range(-0.2, 0.2),
+            rng.range(-0.2, 0.2),
+            rng.range(-0.2, 0.2),
+        ];
         let mut e = env(&d, &p, &x, &[0.0; 6], &[0.0; 6]);
         let a = ev(&g, &d, &mut e, &m_lit);
         let b = ev(&g, &d, &mut e, &m_ours);
         let scale = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let maxdiff = a.iter().zip(&b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+        let maxdiff = a
+            .iter()
+            .zip(&b)
+            .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
         if trial % 2 == 0 {
-            assert!(maxdiff <= TOL * scale, "p = 0: eq. 13 and MODEL.md differ by {maxdiff}");
+            assert!(
+                maxdiff <= TOL * scale,
+                "p = 0: eq. 13 and MODEL.md differ by {maxdiff}"
+            );
         } else {
             differs_with_p |= maxdiff > 1e-6 * scale;
         }
     }
-    assert!(differs_with_p, "with p ≠ 0 the literal eq. 13 must differ (MODEL.md section 3)");
+    assert!(
+        differs_with_p,
+        "with p ≠ 0 the literal eq. 13 must differ (MODEL.md section 3)"
+    );
 }
 
 #[test]
@@ -150,7 +186,13 @@ fn closure_and_rest_state() {
     }
     // Far to the side (the guides are lines, so height alone never makes a leg
     // unreachable): every rod is too short.
-    let mut e = env(&d, &p, &[3.0, 0.0, 0.3, 0.0, 0.0, 0.0], &[0.0; 6], &[0.0; 6]);
+    let mut e = env(
+        &d,
+        &p,
+        &[3.0, 0.0, 0.3, 0.0, 0.0, 0.0],
+        &[0.0; 6],
+        &[0.0; 6],
+    );
     let reach = ev(&g, &d, &mut e, &d.reach);
     assert!(reach.iter().all(|r| *r < 0.0));
 }

@@ -2,11 +2,11 @@
 // Snapshot of a test model.
 //
 // Operation counts (shared subexpressions counted once per function):
-//   mass_matrix: 28 ops (10 add, 16 mul, 0 div, 2 call)
-//   coriolis_matrix: 22 ops (6 add, 14 mul, 0 div, 2 call)
-//   coriolis_vector: 53 ops (13 add, 38 mul, 0 div, 2 call)
-//   gravity: 14 ops (3 add, 9 mul, 0 div, 2 call)
-//   inverse_dynamics: 90 ops (27 add, 61 mul, 0 div, 2 call)
+//   mass_matrix: 26 ops (10 add, 14 mul, 0 div, 2 call)
+//   coriolis_matrix: 17 ops (6 add, 9 mul, 0 div, 2 call)
+//   coriolis_vector: 40 ops (13 add, 25 mul, 0 div, 2 call)
+//   gravity: 13 ops (3 add, 8 mul, 0 div, 2 call)
+//   inverse_dynamics: 73 ops (27 add, 44 mul, 0 div, 2 call)
 
 #[inline(always)]
 fn cos(x: f64) -> f64 {
@@ -20,26 +20,28 @@ fn sin_cos(x: f64) -> (f64, f64) {
 ///
 /// - `m` (4 values): M, 2×2 row-major
 ///
-/// Operation count: 28 ops (10 add, 16 mul, 0 div, 2 call).
+/// Operation count: 26 ops (10 add, 14 mul, 0 div, 2 call).
 #[inline]
 pub fn mass_matrix(q: &[f64; 2], p: &[f64; 8], m: &mut [f64; 4]) {
     let [q_0, q_1] = *q;
     let [p_0, p_1, p_2, p_3, p_4, p_5, p_6, _] = *p;
     let (t0, t1) = sin_cos(q_0);
     let (t2, t3) = sin_cos(q_0 + q_1);
-    let t4 = p_0 * t1 + p_2 * t3;
-    let t5 = p_0 * t0 + p_2 * t2;
-    let t6 = p_6 + p_4 * (p_2 * t2 * t5 + p_2 * t3 * t4);
-    m[0] = p_5 + p_6 + p_1 * p_1 * p_3 + p_4 * (t5 * t5 + t4 * t4);
-    m[1] = t6;
-    m[2] = t6;
+    let t4 = p_2 * t3;
+    let t5 = p_2 * t2;
+    let t6 = p_0 * t1 + t4;
+    let t7 = p_0 * t0 + t5;
+    let t8 = p_6 + p_4 * (t7 * t5 + t6 * t4);
+    m[0] = p_5 + p_6 + p_1 * p_1 * p_3 + p_4 * (t7 * t7 + t6 * t6);
+    m[1] = t8;
+    m[2] = t8;
     m[3] = p_6 + p_2 * p_2 * p_4;
 }
 /// Christoffel-form Coriolis matrix C(q, q̇) (kg·m²/s), row-major.
 ///
 /// - `c` (4 values): C, 2×2 row-major
 ///
-/// Operation count: 22 ops (6 add, 14 mul, 0 div, 2 call).
+/// Operation count: 17 ops (6 add, 9 mul, 0 div, 2 call).
 #[inline]
 pub fn coriolis_matrix(q: &[f64; 2], qd: &[f64; 2], p: &[f64; 8], c: &mut [f64; 4]) {
     let [q_0, q_1] = *q;
@@ -47,53 +49,62 @@ pub fn coriolis_matrix(q: &[f64; 2], qd: &[f64; 2], p: &[f64; 8], c: &mut [f64; 
     let [p_0, _, p_2, _, p_4, _, _, _] = *p;
     let (t0, t1) = sin_cos(q_0);
     let (t2, t3) = sin_cos(q_0 + q_1);
-    let t4 = p_2 * t3 * (p_0 * t0 + p_2 * t2) - p_2 * t2 * (p_0 * t1 + p_2 * t3);
-    let t5 = qd_1 * p_4 * t4;
-    c[0] = t5;
-    c[1] = t5 + qd_0 * p_4 * t4;
-    c[2] = -qd_0 * p_4 * t4;
+    let t4 = p_2 * t3;
+    let t5 = p_2 * t2;
+    let t6 = p_4 * ((p_0 * t0 + t5) * t4 - (p_0 * t1 + t4) * t5);
+    let t7 = qd_0 * t6;
+    let t8 = qd_1 * t6;
+    c[0] = t8;
+    c[1] = t8 + t7;
+    c[2] = -t7;
     c[3] = 0.0;
 }
 /// Coriolis and centrifugal torques C·q̇ (N·m).
 ///
 /// - `c` (2 values): C·q̇
 ///
-/// Operation count: 53 ops (13 add, 38 mul, 0 div, 2 call).
+/// Operation count: 40 ops (13 add, 25 mul, 0 div, 2 call).
 #[inline]
 pub fn coriolis_vector(q: &[f64; 2], qd: &[f64; 2], p: &[f64; 8], c: &mut [f64; 2]) {
     let [q_0, q_1] = *q;
     let [qd_0, qd_1] = *qd;
     let [p_0, _, p_2, _, p_4, _, _, _] = *p;
     let (t0, t1) = sin_cos(q_0);
-    let (t2, t3) = sin_cos(q_0 + q_1);
-    let t4 = p_0 * t1 + p_2 * t3;
-    let t5 = p_0 * t0 + p_2 * t2;
-    let t6 = qd_0 + qd_1;
-    let t7 = qd_0 * p_0 * t1 + p_2 * t3 * t6;
-    let t8 = qd_0 * p_0 * t0 + p_2 * t2 * t6;
-    let t9 = p_2 * t3 * t5 * t6 + p_2 * t2 * t7 - p_2 * t2 * t4 * t6 - p_2 * t3 * t8;
-    c[0] = qd_1 * p_4 * t9 + 2.0 * qd_0 * p_4 * (t5 * t7 - t4 * t8);
-    c[1] = qd_0 * p_4 * t9 - p_4 * (p_2 * t3 * t6 * t8 - p_2 * t2 * t6 * t7);
+    let t2 = qd_0 * p_0;
+    let t3 = qd_0 * p_4;
+    let (t4, t5) = sin_cos(q_0 + q_1);
+    let t6 = p_2 * t5;
+    let t7 = p_2 * t4;
+    let t8 = p_0 * t1 + t6;
+    let t9 = p_0 * t0 + t7;
+    let t10 = p_2 * (qd_0 + qd_1);
+    let t11 = t5 * t10;
+    let t12 = t4 * t10;
+    let t13 = t1 * t2 + t11;
+    let t14 = t0 * t2 + t12;
+    let t15 = t9 * t11 + t13 * t7 - t8 * t12 - t14 * t6;
+    c[0] = qd_1 * p_4 * t15 + 2.0 * (t9 * t13 - t8 * t14) * t3;
+    c[1] = t15 * t3 - p_4 * (t14 * t11 - t13 * t12);
 }
 /// Gravity torques G(q) (N·m).
 ///
 /// - `g` (2 values): G
 ///
-/// Operation count: 14 ops (3 add, 9 mul, 0 div, 2 call).
+/// Operation count: 13 ops (3 add, 8 mul, 0 div, 2 call).
 #[inline]
 pub fn gravity(q: &[f64; 2], p: &[f64; 8], g: &mut [f64; 2]) {
     let [q_0, q_1] = *q;
     let [p_0, p_1, p_2, p_3, p_4, _, _, p_7] = *p;
     let t0 = cos(q_0);
-    let t1 = cos(q_0 + q_1);
-    g[0] = p_7 * (p_1 * p_3 * t0 + p_4 * (p_0 * t0 + p_2 * t1));
-    g[1] = p_2 * p_4 * p_7 * t1;
+    let t1 = p_2 * cos(q_0 + q_1);
+    g[0] = p_7 * (p_1 * p_3 * t0 + p_4 * (p_0 * t0 + t1));
+    g[1] = p_4 * p_7 * t1;
 }
 /// Joint torques Q = M·q̈ + C·q̇ + G (N·m).
 ///
 /// - `tau` (2 values): Q
 ///
-/// Operation count: 90 ops (27 add, 61 mul, 0 div, 2 call).
+/// Operation count: 73 ops (27 add, 44 mul, 0 div, 2 call).
 #[inline]
 pub fn inverse_dynamics(
     q: &[f64; 2],
@@ -107,18 +118,24 @@ pub fn inverse_dynamics(
     let [qdd_0, qdd_1] = *qdd;
     let [p_0, p_1, p_2, p_3, p_4, p_5, p_6, p_7] = *p;
     let (t0, t1) = sin_cos(q_0);
-    let (t2, t3) = sin_cos(q_0 + q_1);
-    let t4 = p_0 * t1 + p_2 * t3;
-    let t5 = p_0 * t0 + p_2 * t2;
-    let t6 = qd_0 + qd_1;
-    let t7 = qd_0 * p_0 * t1 + p_2 * t3 * t6;
-    let t8 = qd_0 * p_0 * t0 + p_2 * t2 * t6;
-    let t9 = p_6 + p_4 * (p_2 * t2 * t5 + p_2 * t3 * t4);
-    let t10 = p_2 * t3 * t5 * t6 + p_2 * t2 * t7 - p_2 * t2 * t4 * t6 - p_2 * t3 * t8;
-    tau[0] = p_7 * (p_1 * p_3 * t1 + p_4 * t4) + qd_1 * p_4 * t10
-        + 2.0 * qd_0 * p_4 * (t5 * t7 - t4 * t8)
-        + qdd_0 * (p_5 + p_6 + p_1 * p_1 * p_3 + p_4 * (t5 * t5 + t4 * t4)) + qdd_1 * t9;
-    tau[1] = p_2 * p_4 * p_7 * t3 + qd_0 * p_4 * t10
-        - p_4 * (p_2 * t3 * t6 * t8 - p_2 * t2 * t6 * t7) + qdd_0 * t9
+    let t2 = qd_0 * p_0;
+    let t3 = qd_0 * p_4;
+    let (t4, t5) = sin_cos(q_0 + q_1);
+    let t6 = p_2 * t5;
+    let t7 = p_2 * t4;
+    let t8 = p_0 * t1 + t6;
+    let t9 = p_0 * t0 + t7;
+    let t10 = qd_0 + qd_1;
+    let t11 = t6 * t10;
+    let t12 = t7 * t10;
+    let t13 = t1 * t2 + t11;
+    let t14 = t0 * t2 + t12;
+    let t15 = p_6 + p_4 * (t9 * t7 + t8 * t6);
+    let t16 = t9 * t11 + t13 * t7 - t8 * t12 - t14 * t6;
+    tau[0] = p_7 * (p_1 * p_3 * t1 + p_4 * t8) + qd_1 * p_4 * t16
+        + 2.0 * (t9 * t13 - t8 * t14) * t3
+        + qdd_0 * (p_5 + p_6 + p_1 * p_1 * p_3 + p_4 * (t9 * t9 + t8 * t8))
+        + qdd_1 * t15;
+    tau[1] = p_4 * p_7 * t6 + t16 * t3 - p_4 * (t14 * t11 - t13 * t12) + qdd_0 * t15
         + qdd_1 * (p_6 + p_2 * p_2 * p_4);
 }

@@ -420,7 +420,11 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         rot_terms.push((g.mul(inertia[k], wk2), 0.5));
     }
     let t_rotation = g.linear(0.0, &rot_terms);
-    let tp_terms = vec![(g.mul(m_o, vo2), 0.5), (g.mul(m_p, vp2), 0.5), (t_rotation, 1.0)];
+    let tp_terms = vec![
+        (g.mul(m_o, vo2), 0.5),
+        (g.mul(m_p, vp2), 0.5),
+        (t_rotation, 1.0),
+    ];
     let t_p = g.linear(0.0, &tp_terms);
     let m_s: Vec<Id> = (0..LEGS)
         .map(|i| g.sym(ps(&format!("slider_mass[{i}]"))))
