@@ -34,8 +34,15 @@ enum Val {
 /// Sums and products as editable operand lists.
 #[derive(Clone, Debug)]
 enum Op {
-    Sum { constant: f64, terms: Vec<(f64, Val)> },
-    Prod { coeff: f64, num: Vec<Val>, den: Vec<Val> },
+    Sum {
+        constant: f64,
+        terms: Vec<(f64, Val)>,
+    },
+    Prod {
+        coeff: f64,
+        num: Vec<Val>,
+        den: Vec<Val>,
+    },
 }
 
 /// A variable of the straight-line program.
@@ -168,7 +175,11 @@ impl Lowering<'_> {
         match v {
             Val::Node(id) => match g.node(id) {
                 Node::Sin(a) | Node::Cos(a) => {
-                    vec![if self.pairs.contains(a) { Val::Trig(*a) } else { Val::Node(*a) }]
+                    vec![if self.pairs.contains(a) {
+                        Val::Trig(*a)
+                    } else {
+                        Val::Node(*a)
+                    }]
                 }
                 _ => vec![],
             },
@@ -209,10 +220,14 @@ impl Lowering<'_> {
     fn resolve(&self, mut v: Val) -> Val {
         loop {
             match self.ops.get(&v) {
-                Some(Op::Sum { constant, terms }) if *constant == 0.0 && terms.len() == 1 && terms[0].0 == 1.0 => {
+                Some(Op::Sum { constant, terms })
+                    if *constant == 0.0 && terms.len() == 1 && terms[0].0 == 1.0 =>
+                {
                     v = terms[0].1;
                 }
-                Some(Op::Prod { coeff, num, den }) if *coeff == 1.0 && num.len() == 1 && den.is_empty() => {
+                Some(Op::Prod { coeff, num, den })
+                    if *coeff == 1.0 && num.len() == 1 && den.is_empty() =>
+                {
                     v = num[0];
                 }
                 _ => return v,
@@ -225,8 +240,12 @@ impl Lowering<'_> {
         let v = self.resolve(v);
         if let Val::Node(id) = v {
             match self.g.node(id) {
-                Node::Sin(a) if self.pairs.contains(a) => return Expr::Var(Var::Temp(self.sin_of[a])),
-                Node::Cos(a) if self.pairs.contains(a) => return Expr::Var(Var::Temp(self.cos_of[a])),
+                Node::Sin(a) if self.pairs.contains(a) => {
+                    return Expr::Var(Var::Temp(self.sin_of[a]));
+                }
+                Node::Cos(a) if self.pairs.contains(a) => {
+                    return Expr::Var(Var::Temp(self.cos_of[a]));
+                }
                 _ => {}
             }
         }
@@ -258,19 +277,37 @@ impl Lowering<'_> {
             Val::Node(id) => match self.g.node(id) {
                 Node::Const(c) => Expr::Const(c.get()),
                 Node::Sym(s) => Expr::Var(Var::Sym(*s)),
-                Node::Sin(a) => Expr::Call(MathFn::Sin, Box::new(self.use_expr(Val::Node(*a))), 0.0),
-                Node::Cos(a) => Expr::Call(MathFn::Cos, Box::new(self.use_expr(Val::Node(*a))), 0.0),
-                Node::Add(..) | Node::Mul(..) => unreachable!("sums and products are in the op table"),
+                Node::Sin(a) => {
+                    Expr::Call(MathFn::Sin, Box::new(self.use_expr(Val::Node(*a))), 0.0)
+                }
+                Node::Cos(a) => {
+                    Expr::Call(MathFn::Cos, Box::new(self.use_expr(Val::Node(*a))), 0.0)
+                }
+                Node::Add(..) | Node::Mul(..) => {
+                    unreachable!("sums and products are in the op table")
+                }
             },
             Val::Pow(b, a) => {
                 if a == Rational::HALF {
                     return Expr::Call(MathFn::Sqrt, Box::new(self.use_expr(Val::Node(b))), 0.0);
                 }
                 if !a.is_integer() && a.den() != 2 {
-                    return Expr::Call(MathFn::Powf, Box::new(self.use_expr(Val::Node(b))), a.to_f64());
+                    return Expr::Call(
+                        MathFn::Powf,
+                        Box::new(self.use_expr(Val::Node(b))),
+                        a.to_f64(),
+                    );
                 }
-                let num = self.operands(v).into_iter().map(|o| self.use_expr(o)).collect();
-                Expr::Product { coeff: 1.0, num, den: vec![] }
+                let num = self
+                    .operands(v)
+                    .into_iter()
+                    .map(|o| self.use_expr(o))
+                    .collect();
+                Expr::Product {
+                    coeff: 1.0,
+                    num,
+                    den: vec![],
+                }
             }
             Val::Trig(a) => self.use_expr(Val::Node(a)),
             Val::Virt(_) => unreachable!("extracted values are in the op table"),
@@ -300,7 +337,11 @@ impl Lowering<'_> {
                 for i in 0..items.len() {
                     for j in i + 1..items.len() {
                         let (a, b) = (items[i], items[j]);
-                        let k = if self.key(a.0) <= self.key(b.0) { (a, b) } else { (b, a) };
+                        let k = if self.key(a.0) <= self.key(b.0) {
+                            (a, b)
+                        } else {
+                            (b, a)
+                        };
                         index.entry(k).or_default().push(o);
                     }
                 }
@@ -312,13 +353,23 @@ impl Lowering<'_> {
             }
             cands.sort_unstable_by(|(ka, ua), (kb, ub)| {
                 ub.len().cmp(&ua.len()).then_with(|| {
-                    let f = |k: &PairKey| (self.key(k.0.0), k.0.1.get().to_bits(), self.key(k.1.0), k.1.1.get().to_bits());
+                    let f = |k: &PairKey| {
+                        (
+                            self.key(k.0.0),
+                            k.0.1.get().to_bits(),
+                            self.key(k.1.0),
+                            k.1.1.get().to_bits(),
+                        )
+                    };
                     f(ka).cmp(&f(kb))
                 })
             });
             let mut changed = false;
             for (((a, ka), (b, kb)), users) in cands {
-                let users: Vec<Val> = users.into_iter().filter(|&u| self.contains_pair(u, (a, ka), (b, kb))).collect();
+                let users: Vec<Val> = users
+                    .into_iter()
+                    .filter(|&u| self.contains_pair(u, (a, ka), (b, kb)))
+                    .collect();
                 if users.len() < 2 {
                     continue;
                 }
@@ -326,9 +377,16 @@ impl Lowering<'_> {
                 let v = Val::Virt(n);
                 self.virt_base.push(self.key(a).0.max(self.key(b).0));
                 let op = if sums {
-                    Op::Sum { constant: 0.0, terms: vec![(ka.get(), a), (kb.get(), b)] }
+                    Op::Sum {
+                        constant: 0.0,
+                        terms: vec![(ka.get(), a), (kb.get(), b)],
+                    }
                 } else {
-                    Op::Prod { coeff: 1.0, num: vec![a, b], den: vec![] }
+                    Op::Prod {
+                        coeff: 1.0,
+                        num: vec![a, b],
+                        den: vec![],
+                    }
                 };
                 self.ops.insert(v, op);
                 for u in users {
@@ -361,9 +419,15 @@ impl Lowering<'_> {
     fn replace_pair(&mut self, o: Val, a: (Val, F), b: (Val, F), v: Val) {
         match self.ops.get_mut(&o) {
             Some(Op::Sum { terms, .. }) => {
-                let i = terms.iter().position(|&(k, t)| (t, F::new(k)) == a).unwrap_or(0);
+                let i = terms
+                    .iter()
+                    .position(|&(k, t)| (t, F::new(k)) == a)
+                    .unwrap_or(0);
                 terms.remove(i);
-                let j = terms.iter().position(|&(k, t)| (t, F::new(k)) == b).unwrap_or(0);
+                let j = terms
+                    .iter()
+                    .position(|&(k, t)| (t, F::new(k)) == b)
+                    .unwrap_or(0);
                 terms.remove(j);
                 terms.push((1.0, v));
             }
@@ -430,12 +494,33 @@ pub fn lower(g: &Graph, lets: &[(Symbol, Id)], outputs: &[Vec<Id>]) -> Program {
         match g.node(id) {
             Node::Add(c, ts) => {
                 let terms = ts.iter().map(|&(t, k)| (k.get(), Val::Node(t))).collect();
-                ops.insert(Val::Node(id), Op::Sum { constant: c.get(), terms });
+                ops.insert(
+                    Val::Node(id),
+                    Op::Sum {
+                        constant: c.get(),
+                        terms,
+                    },
+                );
             }
             Node::Mul(c, fs) => {
-                let num = fs.iter().filter(|(_, e)| e.num() > 0).map(|&(b, e)| power_val(b, e)).collect();
-                let den = fs.iter().filter(|(_, e)| e.num() < 0).map(|&(b, e)| power_val(b, e)).collect();
-                ops.insert(Val::Node(id), Op::Prod { coeff: c.get(), num, den });
+                let num = fs
+                    .iter()
+                    .filter(|(_, e)| e.num() > 0)
+                    .map(|&(b, e)| power_val(b, e))
+                    .collect();
+                let den = fs
+                    .iter()
+                    .filter(|(_, e)| e.num() < 0)
+                    .map(|&(b, e)| power_val(b, e))
+                    .collect();
+                ops.insert(
+                    Val::Node(id),
+                    Op::Prod {
+                        coeff: c.get(),
+                        num,
+                        den,
+                    },
+                );
             }
             _ => {}
         }
@@ -534,7 +619,10 @@ pub fn lower(g: &Graph, lets: &[(Symbol, Id)], outputs: &[Vec<Id>]) -> Program {
         .collect();
     for (bind, stage_roots) in stages {
         let mut need: Vec<Val> = Vec::new();
-        let mut stack: Vec<Val> = stage_roots.iter().map(|&r| lw.resolve(Val::Node(r))).collect();
+        let mut stack: Vec<Val> = stage_roots
+            .iter()
+            .map(|&r| lw.resolve(Val::Node(r)))
+            .collect();
         let mut visited: FxHashSet<Val> = FxHashSet::default();
         while let Some(v) = stack.pop() {
             if emitted.contains(&v) || !visited.insert(v) {

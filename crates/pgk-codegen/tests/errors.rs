@@ -75,7 +75,10 @@ fn op_counts_never_exceed_the_engines() {
         {
             let roots: Vec<_> = f.outputs.iter().flat_map(|o| o.values.clone()).collect();
             let dag = model.graph.count_ops(&roots);
-            assert!(ops.total() <= dag.total(), "{name}: program {ops} > DAG {dag}");
+            assert!(
+                ops.total() <= dag.total(),
+                "{name}: program {ops} > DAG {dag}"
+            );
         }
     }
 }

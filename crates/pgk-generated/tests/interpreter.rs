@@ -14,6 +14,10 @@ mod tol {
     /// they differ by rounding: a few ulps of the largest intermediate term. All outputs
     /// (M, C and Q included) stay within 1e-12 of their scale.
     pub const DEFAULT: f64 = 1e-12;
+    /// Two different formulations of one quantity (C·ẋ from the Christoffel matrix, and
+    /// from Ṁ·ẋ − ∂T/∂x with the sliders' share as Lᵀ·diag(m)·q̈): exact in real
+    /// arithmetic, but their rounding differs in whole computation paths.
+    pub const FORMULATIONS: f64 = 1e-11;
 }
 
 pub struct Rng(pub u64);

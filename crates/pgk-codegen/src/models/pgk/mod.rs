@@ -5,9 +5,10 @@
 //!
 //! - `R(a)` for the convention; `ω`, `H` and `ε` from `[ω]× = Ṙ·Rᵀ` by the engine's time
 //!   derivative ([`orientation`]).
-//! - The entries of `R` enter the rest of the model as symbols `r_jk` whose derivatives
-//!   the engine is told: `Ṙ = [ω]×·R` and `∂R/∂a_k = [H_k]×·R` (`H_k` the k-th column of
-//!   `H`), which is what `ω = H·ȧ` means. Each generated function computes `R` once.
+//! - Body-fixed vectors, `R(c_i − p)` for each joint and `R·p`, enter the rest of the model
+//!   as bound symbols whose derivatives the engine is told: `d/dt (R·v) = ω × R·v` and
+//!   `∂(R·v)/∂a_k = H_k × R·v` (`H_k` the k-th column of `H`), which is what `ω = H·ȧ`
+//!   means. Each generated function computes `R` (bound as `r_jk`) and each vector once.
 //! - Leg `i` (eq. 1–6): `C_i = P + R(c_i − p)`, `A_i = B_i + q_i·u_i` and the closure
 //!   `f_i = |C_i − A_i|² − ρ_i² = 0`, which is eq. 5 (`q_i² − 2b_i q_i + c_i`, since
 //!   `|u_i| = 1`). `q_i = b_i + σ_i·√(b_i² − c_i)` is a symbol too, and its derivative in
@@ -26,7 +27,7 @@
 pub mod orientation;
 
 use pgk_params::{FIELDS, LEGS, Params, Shape};
-use pgk_symbolic::{Derivation, Env, Graph, Id, Mat3, Result, Symbol, Vec3};
+use pgk_symbolic::{Derivation, Env, Graph, Id, Result, Symbol, Vec3};
 
 pub use orientation::{Convention, Orientation};
 
@@ -50,7 +51,8 @@ pub struct Inputs {
 }
 
 /// Every quantity of the derivation, as expressions. Those that mention the binding
-/// symbols (`r_jk`, `q_i`, `qd_i`) need [`Derived::lets`] to be evaluated.
+/// symbols (`r_jk`, the body vectors `e`, `s_i`, and `q_i`, `l_ij`, `qd_i`) need
+/// [`Derived::lets`] to be evaluated.
 #[derive(Clone, Debug)]
 pub struct Derived {
     /// The convention.
@@ -59,7 +61,8 @@ pub struct Derived {
     pub inputs: Inputs,
     /// Orientation quantities (explicit in the angles).
     pub orientation: Orientation,
-    /// Bindings in order: `r_jk = R_jk(a)`, `q_i = b_i + σ_i√(b_i² − c_i)`, `qd_i = q̇_i`.
+    /// Bindings in order: `r_jk = R_jk(a)`, `e = R·p`, `s_i = R(c_i − p)`,
+    /// `q_i = b_i + σ_i√(b_i² − c_i)`, `l_ij = ∂q̇_i/∂ẋ_j`, `qd_i = q̇_i`.
     pub lets: Vec<(Symbol, Id)>,
     /// `b_i² − c_i` per leg: negative where the pose is unreachable for leg `i`.
     pub reach: Vec<Id>,
@@ -99,19 +102,6 @@ pub struct Derived {
 
 fn vec3(g: &Graph, s: [Symbol; 3]) -> Vec3 {
     s.map(|x| g.sym(x))
-}
-
-/// `[v]×·M`, column by column `v × M_col`.
-fn cross_mat(g: &mut Graph, v: Vec3, m: &Mat3) -> Mat3 {
-    let mut out = *m;
-    for j in 0..3 {
-        let col = [m[0][j], m[1][j], m[2][j]];
-        let c = g.cross(v, col);
-        for i in 0..3 {
-            out[i][j] = c[i];
-        }
-    }
-    out
 }
 
 /// Creates one symbol per number of [`Params`] read by the generated code.
@@ -253,7 +243,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let add = [xdd[3], xdd[4], xdd[5]];
     let or = orientation::derive(&mut g, conv, a, ad, add)?;
 
-    // R as nine bound symbols.
+    // R as nine bound symbols (computed once; only the body vectors' definitions use them).
     let mut lets: Vec<(Symbol, Id)> = Vec::new();
     let mut rsym = [[g.int(0); 3]; 3];
     for (i, row) in rsym.iter_mut().enumerate() {
@@ -263,17 +253,25 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
             *e = g.sym(s);
         }
     }
-    let r_syms: Vec<Symbol> = lets.iter().map(|&(s, _)| s).collect();
-    let rdot = cross_mat(&mut g, or.omega, &rsym);
     let h_cols: [Vec3; 3] = core::array::from_fn(|k| [or.h[0][k], or.h[1][k], or.h[2][k]]);
-    let dr_da: [Mat3; 3] = [
-        cross_mat(&mut g, h_cols[0], &rsym),
-        cross_mat(&mut g, h_cols[1], &rsym),
-        cross_mat(&mut g, h_cols[2], &rsym),
-    ];
-
+    // Body-fixed vectors R·v as bound symbols: d/dt (R·v) = ω × R·v and
+    // ∂(R·v)/∂a_k = H_k × R·v, which is what ω = H·ȧ means (MODEL.md section 1).
+    let mut body: Vec<[Symbol; 3]> = Vec::new();
+    let mut body_vector =
+        |g: &mut Graph, lets: &mut Vec<(Symbol, Id)>, name: &str, v: Vec3| -> Vec3 {
+            let def = g.mat_vec(&rsym, v);
+            let syms: [Symbol; 3] =
+                core::array::from_fn(|k| g.symbol(&format!("{name}{}", ["x", "y", "z"][k])));
+            for k in 0..3 {
+                lets.push((syms[k], def[k]));
+            }
+            body.push(syms);
+            syms.map(|s| g.sym(s))
+        };
     let pos = vec3(&g, [x[0], x[1], x[2]]);
     let tool = vec3(&g, [ps("tool[0]"), ps("tool[1]"), ps("tool[2]")]);
+    // e = R·p, from o to P in OXYZ.
+    let rp = body_vector(&mut g, &mut lets, "e", tool);
 
     // Legs.
     let mut legs = Vec::with_capacity(LEGS);
@@ -293,7 +291,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         let rho = g.sym(ps(&format!("rod[{i}]")));
         let sigma = g.sym(ps(&format!("branch[{i}]")));
         let w = g.vsub(cj, tool);
-        let rw = g.mat_vec(&rsym, w);
+        let rw = body_vector(&mut g, &mut lets, &format!("s{}", i + 1), w);
         let cpt = g.vadd(pos, rw);
         let d = g.vsub(cpt, bp);
         let b = g.dot(d, u);
@@ -329,8 +327,12 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         tseeds.push((x[k], g.sym(xd[k])));
         tseeds.push((xd[k], g.sym(xdd[k])));
     }
-    for (n, &s) in r_syms.iter().enumerate() {
-        tseeds.push((s, rdot[n / 3][n % 3]));
+    for v in &body {
+        let ve = v.map(|s| g.sym(s));
+        let d = g.cross(or.omega, ve);
+        for k in 0..3 {
+            tseeds.push((v[k], d[k]));
+        }
     }
     let (_, qd_defs) = implicit(&mut g, &tseeds, &legs)?;
     let qd_sym: Vec<Symbol> = (0..LEGS)
@@ -370,8 +372,12 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         let one = g.int(1);
         d.seed(x[j], one);
         if j >= 3 {
-            for (n, &s) in r_syms.iter().enumerate() {
-                d.seed(s, dr_da[j - 3][n / 3][n % 3]);
+            for v in &body {
+                let ve = v.map(|s| g.sym(s));
+                let dv = g.cross(h_cols[j - 3], ve);
+                for k in 0..3 {
+                    d.seed(v[k], dv[k]);
+                }
             }
         }
         for i in 0..LEGS {
@@ -404,7 +410,6 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let m_p = g.sym(ps("payload_mass"));
     let grav = g.sym(ps("gravity"));
     let inertia = vec3(&g, [ps("inertia[0]"), ps("inertia[1]"), ps("inertia[2]")]);
-    let rp = g.mat_vec(&rsym, tool);
     let o = g.vsub(pos, rp);
     let v_o = [
         dt.apply(&mut g, o[0])?,
