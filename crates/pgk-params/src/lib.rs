@@ -72,17 +72,50 @@ pub struct Field {
 /// Every field the generated code may read, in declaration order. (`stroke` and
 /// `max_force` are checked by hand-written code and are not listed.)
 pub const FIELDS: [Field; 11] = [
-    Field { name: "base", shape: Shape::PerLegVec3 },
-    Field { name: "guide", shape: Shape::PerLegVec3 },
-    Field { name: "joint", shape: Shape::PerLegVec3 },
-    Field { name: "rod", shape: Shape::PerLeg },
-    Field { name: "branch", shape: Shape::PerLeg },
-    Field { name: "slider_mass", shape: Shape::PerLeg },
-    Field { name: "tool", shape: Shape::Vec3 },
-    Field { name: "platform_mass", shape: Shape::Scalar },
-    Field { name: "inertia", shape: Shape::Vec3 },
-    Field { name: "payload_mass", shape: Shape::Scalar },
-    Field { name: "gravity", shape: Shape::Scalar },
+    Field {
+        name: "base",
+        shape: Shape::PerLegVec3,
+    },
+    Field {
+        name: "guide",
+        shape: Shape::PerLegVec3,
+    },
+    Field {
+        name: "joint",
+        shape: Shape::PerLegVec3,
+    },
+    Field {
+        name: "rod",
+        shape: Shape::PerLeg,
+    },
+    Field {
+        name: "branch",
+        shape: Shape::PerLeg,
+    },
+    Field {
+        name: "slider_mass",
+        shape: Shape::PerLeg,
+    },
+    Field {
+        name: "tool",
+        shape: Shape::Vec3,
+    },
+    Field {
+        name: "platform_mass",
+        shape: Shape::Scalar,
+    },
+    Field {
+        name: "inertia",
+        shape: Shape::Vec3,
+    },
+    Field {
+        name: "payload_mass",
+        shape: Shape::Scalar,
+    },
+    Field {
+        name: "gravity",
+        shape: Shape::Scalar,
+    },
 ];
 
 /// The robot as a designer describes it (MODEL.md sections 2 and 7): radii and angles.
@@ -130,7 +163,14 @@ impl Design {
     pub const fn default_robot() -> Design {
         Design {
             base_radius: [0.5; LEGS],
-            base_angle: [deg(-5.0), deg(5.0), deg(115.0), deg(125.0), deg(235.0), deg(245.0)],
+            base_angle: [
+                deg(-5.0),
+                deg(5.0),
+                deg(115.0),
+                deg(125.0),
+                deg(235.0),
+                deg(245.0),
+            ],
             platform_radius: [0.3; LEGS],
             platform_angle: [
                 deg(-20.0),
@@ -164,10 +204,17 @@ impl Design {
         for i in 0..LEGS {
             let (sd, cd) = (libm::sin(self.base_angle[i]), libm::cos(self.base_angle[i]));
             let (sl, cl) = (libm::sin(self.tilt[i]), libm::cos(self.tilt[i]));
-            let (sp, cp) = (libm::sin(self.platform_angle[i]), libm::cos(self.platform_angle[i]));
+            let (sp, cp) = (
+                libm::sin(self.platform_angle[i]),
+                libm::cos(self.platform_angle[i]),
+            );
             base[i] = [self.base_radius[i] * cd, self.base_radius[i] * sd, 0.0];
             guide[i] = [sl * sd, -sl * cd, cl];
-            joint[i] = [self.platform_radius[i] * cp, self.platform_radius[i] * sp, 0.0];
+            joint[i] = [
+                self.platform_radius[i] * cp,
+                self.platform_radius[i] * sp,
+                0.0,
+            ];
         }
         Params {
             base,
