@@ -44,3 +44,11 @@ pub mod zxz {
     use pgk_params::Params;
     include!(concat!(env!("OUT_DIR"), "/zxz.rs"));
 }
+
+/// A specialised build: the `rpy` functions with the default robot's numbers (MODEL.md
+/// section 7, `Params::default()`) folded in as constants, so they take no `p`. For
+/// controllers of one robot, and to measure what folding gains (BENCHMARKS.md).
+#[allow(clippy::all, clippy::pedantic, reason = "generated code")]
+pub mod rpy_default {
+    include!(concat!(env!("OUT_DIR"), "/rpy_default.rs"));
+}
