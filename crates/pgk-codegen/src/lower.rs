@@ -400,6 +400,46 @@ impl Lowering<'_> {
         }
     }
 
+    /// Shared reciprocals: a denominator that two or more products divide by is inverted
+    /// once, and those products multiply by its reciprocal (one division and k
+    /// multiplications instead of k divisions, which are many times slower).
+    fn share_reciprocals(&mut self) {
+        let mut owners: Vec<Val> = self
+            .ops
+            .iter()
+            .filter(|(_, op)| matches!(op, Op::Prod { den, .. } if !den.is_empty()))
+            .map(|(&v, _)| v)
+            .collect();
+        owners.sort_unstable_by_key(|&v| self.key(v));
+        let mut users: FxHashMap<Val, Vec<Val>> = FxHashMap::default();
+        for &o in &owners {
+            if let Op::Prod { den, .. } = &self.ops[&o] {
+                for &d in den {
+                    users.entry(self.resolve(d)).or_default().push(o);
+                }
+            }
+        }
+        let mut shared: Vec<(Val, Vec<Val>)> = users.into_iter().filter(|(_, u)| u.len() >= 2).collect();
+        shared.sort_unstable_by_key(|(d, _)| self.key(*d));
+        for (d, us) in shared {
+            let v = Val::Virt(self.virt_base.len() as u32);
+            self.virt_base.push(self.key(d).0);
+            self.ops.insert(v, Op::Prod { coeff: 1.0, num: vec![], den: vec![d] });
+            for u in us {
+                let resolved: Vec<Val> = match &self.ops[&u] {
+                    Op::Prod { den, .. } => den.iter().map(|&x| self.resolve(x)).collect(),
+                    Op::Sum { .. } => continue,
+                };
+                if let Some(Op::Prod { num, den, .. }) = self.ops.get_mut(&u) {
+                    if let Some(i) = resolved.iter().position(|&x| x == d) {
+                        den.remove(i);
+                        num.push(v);
+                    }
+                }
+            }
+        }
+    }
+
     /// The operands of `o` that pair extraction considers: terms with their coefficients
     /// for sums, numerator factors (coefficient 1) for products.
     fn pair_items(&self, o: Val) -> Vec<(Val, F)> {
@@ -534,6 +574,7 @@ pub fn lower(g: &Graph, lets: &[(Symbol, Id)], outputs: &[Vec<Id>]) -> Program {
         sin_of: FxHashMap::default(),
         cos_of: FxHashMap::default(),
     };
+    lw.share_reciprocals();
     lw.extract_pairs(false);
     lw.extract_pairs(true);
     // Operands that extraction reduced to bare copies point at what they copy.
