@@ -419,12 +419,20 @@ impl Lowering<'_> {
                 }
             }
         }
-        let mut shared: Vec<(Val, Vec<Val>)> = users.into_iter().filter(|(_, u)| u.len() >= 2).collect();
+        let mut shared: Vec<(Val, Vec<Val>)> =
+            users.into_iter().filter(|(_, u)| u.len() >= 2).collect();
         shared.sort_unstable_by_key(|(d, _)| self.key(*d));
         for (d, us) in shared {
             let v = Val::Virt(self.virt_base.len() as u32);
             self.virt_base.push(self.key(d).0);
-            self.ops.insert(v, Op::Prod { coeff: 1.0, num: vec![], den: vec![d] });
+            self.ops.insert(
+                v,
+                Op::Prod {
+                    coeff: 1.0,
+                    num: vec![],
+                    den: vec![d],
+                },
+            );
             for u in us {
                 let resolved: Vec<Val> = match &self.ops[&u] {
                     Op::Prod { den, .. } => den.iter().map(|&x| self.resolve(x)).collect(),

@@ -51,6 +51,22 @@ pub enum Error {
     },
     /// The computation overflowed to a non-finite result.
     NonFiniteResult,
+    /// Forward kinematics did not converge.
+    NoConvergence {
+        /// Iterations made.
+        iterations: usize,
+        /// The last residual `max_i |q_i(x) − q_i|` (m).
+        residual: f64,
+    },
+    /// Forward kinematics converged to a pose on another assembly mode of the platform
+    /// (turned upside down, or away from the guess by more than the allowed distance).
+    AssemblyMode {
+        /// Distance of the solution from the guess (m and rad, max norm).
+        distance: f64,
+    },
+    /// The mass matrix is not positive definite (a convention singularity or bad
+    /// parameters), so forward dynamics cannot solve for ẍ.
+    MassNotPositiveDefinite,
 }
 
 impl fmt::Display for Error {
@@ -86,6 +102,18 @@ impl fmt::Display for Error {
                 write!(f, "invalid robot parameter `{field}` for leg {leg}")
             }
             Error::NonFiniteResult => write!(f, "the result is not finite (overflow)"),
+            Error::NoConvergence {
+                iterations,
+                residual,
+            } => write!(
+                f,
+                "forward kinematics did not converge in {iterations} iterations (residual {residual:.3e} m)"
+            ),
+            Error::AssemblyMode { distance } => write!(
+                f,
+                "forward kinematics reached another assembly mode ({distance:.3} from the guess)"
+            ),
+            Error::MassNotPositiveDefinite => write!(f, "the mass matrix is not positive definite"),
         }
     }
 }

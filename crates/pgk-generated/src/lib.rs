@@ -19,9 +19,11 @@
 extern crate std;
 
 mod error;
+mod forward;
 mod robot;
 
 pub use error::Error;
+pub use forward::{FkOptions, FkSolution, State};
 pub use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 pub use pgk_params::{Design, LEGS, Params};
 pub use robot::{Convention, MAX_CONDITION, Robot};

@@ -34,14 +34,15 @@ impl Convention {
 }
 
 /// Calls the generated function `$f` of the robot's convention.
-macro_rules! generated {
+macro_rules! generated_impl {
     ($self:ident, $f:ident($($arg:expr),* $(,)?)) => {
-        match $self.convention {
+        match $self.convention() {
             Convention::Rpy => crate::rpy::$f($($arg),*),
             Convention::Zxz => crate::zxz::$f($($arg),*),
         }
     };
 }
+pub(crate) use generated_impl as generated;
 
 /// A 6-PGK robot: its parameters and the convention of its pose angles.
 ///
@@ -62,7 +63,7 @@ fn finite(argument: &'static str, v: &[f64]) -> Result<(), Error> {
     }
 }
 
-fn arr(argument: &'static str, v: &Vector6<f64>) -> Result<[f64; 6], Error> {
+pub(crate) fn arr(argument: &'static str, v: &Vector6<f64>) -> Result<[f64; 6], Error> {
     let a: [f64; 6] = (*v).into();
     finite(argument, &a)?;
     Ok(a)
@@ -76,7 +77,7 @@ fn out<const N: usize>(v: [f64; N]) -> Result<[f64; N], Error> {
     }
 }
 
-fn mat6(m: &[f64; 36]) -> Matrix6<f64> {
+pub(crate) fn mat6(m: &[f64; 36]) -> Matrix6<f64> {
     Matrix6::from_fn(|i, j| m[6 * i + j])
 }
 
@@ -167,7 +168,7 @@ impl Robot {
         self.convention
     }
 
-    fn check_reach(&self, reach: &[f64; 6]) -> Result<(), Error> {
+    pub(crate) fn check_reach(&self, reach: &[f64; 6]) -> Result<(), Error> {
         match reach.iter().position(|d| !(*d >= 0.0)) {
             Some(i) => Err(Error::Unreachable {
                 leg: i + 1,

@@ -590,6 +590,10 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         d.forces.clone(),
         d.reach.clone(),
     ];
+    // The bias C·ẋ + G − Q_ext: Q at ẍ = 0, for forward dynamics.
+    let zero = g.int(0);
+    let no_acc: Vec<(Symbol, Id)> = d.inputs.xdd.iter().map(|&s| (s, zero)).collect();
+    outs.push(g.substitute(&d.forces, &no_acc)?);
     let with_p = fold.is_none();
     if let Some(params) = fold {
         let vals = param_values(&d.inputs, params);
@@ -606,7 +610,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
             *o = g.substitute(o, &map)?;
         }
     }
-    let [q, qd, qdd, l, w, e, h, m, c, cv, gr, gf, reach]: [Vec<Id>; 13] =
+    let [q, qd, qdd, l, w, e, h, m, c, cv, gr, gf, reach, bias]: [Vec<Id>; 14] =
         outs.try_into().unwrap_or_else(|_| unreachable!());
     let reach_doc =
         "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (MODEL.md section 2)";
@@ -675,7 +679,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
             "Mass matrix M = ∂²T/∂ẋ² (MODEL.md section 4).",
             vec![&x],
         )
-        .output("m", m, "M, 6×6 row-major (kg, kg·m, kg·m²)")
+        .output("m", m.clone(), "M, 6×6 row-major (kg, kg·m, kg·m²)")
         .output("reach", reach.clone(), reach_doc),
         leg_fn(
             "coriolis_matrix",
@@ -704,6 +708,24 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
             vec![&x, &xd, &xdd, &wrench],
         )
         .output("gf", gf.clone(), "Q (N, N·m per rad)")
+        .output("reach", reach.clone(), reach_doc),
+        leg_fn(
+            "kinematics",
+            "Actuator positions and the inverse Jacobian in one pass, for forward kinematics.",
+            vec![&x],
+        )
+        .output("q", q.clone(), "q_i (m)")
+        .output("l", l.clone(), "L, 6×6 row-major")
+        .output("reach", reach.clone(), reach_doc),
+        leg_fn(
+            "dynamics_terms",
+            "What forward dynamics needs in one pass: M, L and the bias C·ẋ + G − Q_ext, so \
+             that M·ẍ = Lᵀ·τ − bias (MODEL.md section 4).",
+            vec![&x, &xd, &wrench],
+        )
+        .output("m", m.clone(), "M, 6×6 row-major")
+        .output("l", l.clone(), "L, 6×6 row-major")
+        .output("bias", bias, "C·ẋ + G − Q_ext")
         .output("reach", reach.clone(), reach_doc),
         leg_fn(
             "inverse_dynamics",

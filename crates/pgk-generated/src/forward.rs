@@ -1,0 +1,256 @@
+//! Forward kinematics (Newton–Raphson on the leg closures with the generated inverse
+//! Jacobian) and forward dynamics (`ẍ = M⁻¹(Lᵀτ + Q_ext − C·ẋ − G)`, MODEL.md section 4)
+//! with a fourth-order Runge–Kutta step.
+
+use nalgebra::{Matrix6, Vector6};
+
+use crate::Error;
+use crate::robot::{Convention, Robot, arr, generated, mat6, solve_checked};
+
+/// Options of [`Robot::forward_kinematics`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FkOptions {
+    /// Convergence: `max_i |q_i(x) − q_i| ≤ tolerance` (m).
+    pub tolerance: f64,
+    /// Iterations before giving up.
+    pub max_iterations: usize,
+    /// Largest accepted distance of the solution from the guess (max norm, m and rad);
+    /// a solution farther away is reported as another assembly mode.
+    pub max_distance: f64,
+}
+
+impl Default for FkOptions {
+    fn default() -> Self {
+        FkOptions {
+            tolerance: 1e-12,
+            max_iterations: 30,
+            max_distance: 0.5,
+        }
+    }
+}
+
+/// A forward kinematics solution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FkSolution {
+    /// The pose `x` (m, rad).
+    pub pose: Vector6<f64>,
+    /// Newton iterations used.
+    pub iterations: usize,
+    /// `max_i |q_i(x) − q_i|` at the solution (m).
+    pub residual: f64,
+}
+
+/// A state of the platform: pose and pose rates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State {
+    /// Pose `x` (m, rad).
+    pub x: Vector6<f64>,
+    /// Pose rates `ẋ` (m/s, rad/s).
+    pub xd: Vector6<f64>,
+}
+
+impl Robot {
+    /// The home pose for forward kinematics guesses: P above the base centre at the height
+    /// where the legs' average stroke is mid-range, zero orientation for `rpy`, a small
+    /// tilt `θ = 0.1` rad for `zxz` (whose home orientation is singular).
+    pub fn home_pose(&self) -> Vector6<f64> {
+        let p = self.params();
+        let mid = (0..6)
+            .map(|i| 0.5 * (p.stroke[i][0] + p.stroke[i][1]))
+            .sum::<f64>()
+            / 6.0;
+        let mut x = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        if self.convention() == Convention::Zxz {
+            x[5] = 0.1;
+        }
+        // Height: the slider sits at `mid` along a vertical-ish guide, the rod hangs below.
+        let rod = p.rod.iter().sum::<f64>() / 6.0;
+        x[2] = (mid - 0.5 * rod).max(0.0);
+        x
+    }
+
+    /// Forward kinematics: the pose whose actuator positions are `q` (m), by
+    /// Newton–Raphson from `guess` (the previous pose in a control loop, or
+    /// [`Robot::home_pose`]). Each step solves `L·Δx = q − q(x)`; where `L` is
+    /// ill-conditioned the step is damped (Levenberg–Marquardt, `(LᵀL + μ²I)Δx = Lᵀr`).
+    pub fn forward_kinematics(
+        &self,
+        q: &Vector6<f64>,
+        guess: &Vector6<f64>,
+        options: &FkOptions,
+    ) -> Result<FkSolution, Error> {
+        let target = arr("q", q)?;
+        let mut x = arr("guess", guess)?;
+        let mut residual = f64::INFINITY;
+        for it in 0..=options.max_iterations {
+            let (mut qx, mut l, mut reach) = ([0.0; 6], [0.0; 36], [0.0; 6]);
+            generated!(
+                self,
+                kinematics(self.params(), &x, &mut qx, &mut l, &mut reach)
+            );
+            let unreachable = reach.iter().any(|d| !(*d >= 0.0));
+            let r = Vector6::from_fn(|i, _| target[i] - qx[i]);
+            let prev = residual;
+            residual = if unreachable { f64::INFINITY } else { r.amax() };
+            if residual <= options.tolerance {
+                let pose = Vector6::from(x);
+                let distance = (pose - guess).amax();
+                let r22 = self.platform_normal_z(&x);
+                if distance > options.max_distance || r22 <= 0.0 {
+                    return Err(Error::AssemblyMode { distance });
+                }
+                return Ok(FkSolution {
+                    pose,
+                    iterations: it,
+                    residual,
+                });
+            }
+            if it == options.max_iterations || unreachable || !(residual < 10.0 * prev.max(1e-3)) {
+                break;
+            }
+            let lm = mat6(&l);
+            let step = match solve_checked(&lm, &r) {
+                Ok(s) => s,
+                Err(_) => {
+                    // Damped least squares near singularities.
+                    let mu2 = 1e-6 * (lm.transpose() * lm).trace() / 6.0;
+                    let a = lm.transpose() * lm + Matrix6::identity() * mu2;
+                    let b = lm.transpose() * r;
+                    a.cholesky()
+                        .ok_or(Error::NoConvergence {
+                            iterations: it,
+                            residual,
+                        })?
+                        .solve(&b)
+                }
+            };
+            for k in 0..6 {
+                x[k] += step[k];
+            }
+        }
+        Err(Error::NoConvergence {
+            iterations: options.max_iterations,
+            residual,
+        })
+    }
+
+    /// `R₂₂`, the OXYZ z component of the platform's z axis: negative when upside down.
+    fn platform_normal_z(&self, x: &[f64; 6]) -> f64 {
+        match self.convention() {
+            // R = Rz(γ)Ry(β)Rx(α): R₂₂ = cos β cos α.
+            Convention::Rpy => libm::cos(x[4]) * libm::cos(x[3]),
+            // R = Rz(ψ)Rx(θ)Rz(φ): R₂₂ = cos θ.
+            Convention::Zxz => libm::cos(x[5]),
+        }
+    }
+
+    /// Forward dynamics: `ẍ` from `M·ẍ = Lᵀ·τ + Q_ext − C·ẋ − G` by a fixed-size Cholesky
+    /// solve, for actuator forces `τ` (N) and the wrench `(F, N)` at P in OXYZ.
+    pub fn forward_dynamics(
+        &self,
+        state: &State,
+        tau: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<Vector6<f64>, Error> {
+        let (x, xd, tau, w) = (
+            arr("x", &state.x)?,
+            arr("xd", &state.xd)?,
+            arr("tau", tau)?,
+            arr("wrench", wrench)?,
+        );
+        let (mut m, mut l, mut bias, mut reach) = ([0.0; 36], [0.0; 36], [0.0; 6], [0.0; 6]);
+        generated!(
+            self,
+            dynamics_terms(
+                self.params(),
+                &x,
+                &xd,
+                &w,
+                &mut m,
+                &mut l,
+                &mut bias,
+                &mut reach
+            )
+        );
+        self.check_reach(&reach)?;
+        let m = mat6(&m);
+        let rhs = mat6(&l).transpose() * Vector6::from(tau) - Vector6::from(bias);
+        let xdd = m
+            .cholesky()
+            .ok_or(Error::MassNotPositiveDefinite)?
+            .solve(&rhs);
+        if xdd.iter().all(|v| v.is_finite()) {
+            Ok(xdd)
+        } else {
+            Err(Error::NonFiniteResult)
+        }
+    }
+
+    /// One classical fourth-order Runge–Kutta step of length `dt` (s) with `τ` and the
+    /// wrench held constant over the step.
+    pub fn rk4_step(
+        &self,
+        s: &State,
+        tau: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+        dt: f64,
+    ) -> Result<State, Error> {
+        let f = |st: &State| -> Result<(Vector6<f64>, Vector6<f64>), Error> {
+            Ok((st.xd, self.forward_dynamics(st, tau, wrench)?))
+        };
+        let add = |st: &State, k: &(Vector6<f64>, Vector6<f64>), h: f64| State {
+            x: st.x + k.0 * h,
+            xd: st.xd + k.1 * h,
+        };
+        let k1 = f(s)?;
+        let k2 = f(&add(s, &k1, 0.5 * dt))?;
+        let k3 = f(&add(s, &k2, 0.5 * dt))?;
+        let k4 = f(&add(s, &k3, dt))?;
+        Ok(State {
+            x: s.x + (k1.0 + k2.0 * 2.0 + k3.0 * 2.0 + k4.0) * (dt / 6.0),
+            xd: s.xd + (k1.1 + k2.1 * 2.0 + k3.1 * 2.0 + k4.1) * (dt / 6.0),
+        })
+    }
+
+    /// Kinetic energy `½ ẋᵀ M ẋ` (J) and potential energy `V` (J, MODEL.md section 3;
+    /// zero at Z = 0 and q = 0) of a state.
+    pub fn energy(&self, s: &State) -> Result<(f64, f64), Error> {
+        let m = self.mass_matrix(&s.x)?;
+        let t = 0.5 * (s.xd.transpose() * m * s.xd)[0];
+        let p = self.params();
+        let x = arr("x", &s.x)?;
+        let q = {
+            let (mut q, mut reach) = ([0.0; 6], [0.0; 6]);
+            generated!(self, actuator_positions(p, &x, &mut q, &mut reach));
+            self.check_reach(&reach)?;
+            q
+        };
+        // Z_o = Z_P − (R·p)_z, with the third row of R.
+        let r2 = match self.convention() {
+            Convention::Rpy => {
+                let (sa, ca, sb, cb) = (
+                    libm::sin(x[3]),
+                    libm::cos(x[3]),
+                    libm::sin(x[4]),
+                    libm::cos(x[4]),
+                );
+                [-sb, cb * sa, cb * ca]
+            }
+            Convention::Zxz => {
+                let (sph, cph, sth, cth) = (
+                    libm::sin(x[4]),
+                    libm::cos(x[4]),
+                    libm::sin(x[5]),
+                    libm::cos(x[5]),
+                );
+                [sth * sph, sth * cph, cth]
+            }
+        };
+        let z_o = x[2] - (r2[0] * p.tool[0] + r2[1] * p.tool[1] + r2[2] * p.tool[2]);
+        let mut v = p.platform_mass * z_o + p.payload_mass * x[2];
+        for i in 0..6 {
+            v += p.slider_mass[i] * q[i] * p.guide[i][2];
+        }
+        Ok((t, p.gravity * v))
+    }
+}

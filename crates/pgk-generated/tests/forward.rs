@@ -1,0 +1,181 @@
+//! Forward kinematics round trips, and forward dynamics: energy conservation, statics,
+//! and inverse followed by forward dynamics.
+
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use pgk_generated::{Convention, Error, FkOptions, Params, Robot, State, Vector6};
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+fn random_pose(rng: &mut Rng, conv: Convention) -> Vector6<f64> {
+    let mut x = Vector6::new(
+        rng.range(-0.1, 0.1),
+        rng.range(-0.1, 0.1),
+        rng.range(0.2, 0.7),
+        rng.range(-0.25, 0.25),
+        rng.range(-0.25, 0.25),
+        rng.range(-0.25, 0.25),
+    );
+    if conv == Convention::Zxz {
+        x[5] = rng.range(0.2, 0.4);
+    }
+    x
+}
+
+#[test]
+fn forward_kinematics_round_trip() {
+    for conv in [Convention::Rpy, Convention::Zxz] {
+        let robot = Robot::new(Params::default(), conv).unwrap();
+        let mut rng = Rng(0x1234_5678_9ABC_DEF1);
+        let (mut ok, mut unreachable, mut max_it, mut max_err) = (0, 0, 0, 0.0_f64);
+        let mut failures = Vec::new();
+        for _ in 0..300 {
+            let x = random_pose(&mut rng, conv);
+            let q = match robot.actuator_positions(&x) {
+                Ok(q) => q,
+                Err(_) => {
+                    unreachable += 1;
+                    continue;
+                }
+            };
+            let guess = robot.home_pose();
+            match robot.forward_kinematics(&q, &guess, &FkOptions::default()) {
+                Ok(sol) => {
+                    let err = (sol.pose - x).amax();
+                    assert!(sol.residual <= 1e-12);
+                    max_it = max_it.max(sol.iterations);
+                    max_err = max_err.max(err);
+                    ok += 1;
+                }
+                Err(e) => failures.push((x, e)),
+            }
+        }
+        // From the home pose, every reachable pose of this range converges, to the pose
+        // it came from, in a handful of iterations.
+        assert!(
+            failures.is_empty(),
+            "{conv:?}: {} failures: {:?}",
+            failures.len(),
+            &failures[..failures.len().min(3)]
+        );
+        assert!(max_err < 1e-9, "{conv:?}: pose error {max_err}");
+        assert!(max_it <= 8, "{conv:?}: {max_it} iterations");
+        println!(
+            "{conv:?}: {ok} round trips, {unreachable} unreachable samples skipped, ≤ {max_it} iterations, max pose error {max_err:.2e}"
+        );
+        // From the previous pose of a control loop it takes one or two iterations.
+        let x = random_pose(&mut rng, conv);
+        if let Ok(q) = robot.actuator_positions(&x) {
+            let near = x + Vector6::from_element(1e-4);
+            let sol = robot
+                .forward_kinematics(&q, &near, &FkOptions::default())
+                .unwrap();
+            assert!(
+                sol.iterations <= 3,
+                "{} iterations from a nearby guess",
+                sol.iterations
+            );
+        }
+    }
+}
+
+#[test]
+fn forward_kinematics_failures_are_reported() {
+    let robot = Robot::new(Params::default(), Convention::Rpy).unwrap();
+    // Leg lengths no pose has: one actuator far beyond the others.
+    let q = Vector6::new(0.9, 0.9, 0.9, 0.9, 0.9, 3.0);
+    let err = robot
+        .forward_kinematics(&q, &robot.home_pose(), &FkOptions::default())
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::NoConvergence { .. } | Error::AssemblyMode { .. }
+        ),
+        "{err:?}"
+    );
+    assert!(matches!(
+        robot.forward_kinematics(
+            &Vector6::from_element(f64::NAN),
+            &robot.home_pose(),
+            &FkOptions::default()
+        ),
+        Err(Error::NonFinite {
+            argument: "q",
+            index: 0
+        })
+    ));
+}
+
+#[test]
+fn energy_is_conserved_without_forces_and_gravity() {
+    let mut p = Params::default();
+    p.gravity = 0.0;
+    let robot = Robot::new(p, Convention::Rpy).unwrap();
+    let mut s = State {
+        x: Vector6::new(0.0, 0.0, 0.35, 0.0, 0.0, 0.0),
+        xd: Vector6::new(0.02, -0.01, 0.015, 0.05, -0.04, 0.06),
+    };
+    let z = Vector6::zeros();
+    let (t0, _) = robot.energy(&s).unwrap();
+    for _ in 0..1000 {
+        s = robot.rk4_step(&s, &z, &z, 1e-3).unwrap();
+    }
+    let (t1, _) = robot.energy(&s).unwrap();
+    let drift = ((t1 - t0) / t0).abs();
+    assert!(
+        drift < 1e-9,
+        "relative energy drift {drift:e} over 1 s at 1 kHz"
+    );
+    assert!(
+        (s.x - Vector6::new(0.0, 0.0, 0.35, 0.0, 0.0, 0.0)).amax() > 1e-3,
+        "it moved"
+    );
+}
+
+#[test]
+fn static_forces_hold_the_platform() {
+    let robot = Robot::new(Params::default(), Convention::Rpy).unwrap();
+    let x = Vector6::new(0.03, -0.02, 0.4, 0.05, -0.03, 0.1);
+    let z = Vector6::zeros();
+    let tau = robot.actuator_forces(&x, &z, &z, &z).unwrap();
+    let mut s = State { x, xd: z };
+    for _ in 0..1000 {
+        s = robot.rk4_step(&s, &tau, &z, 1e-3).unwrap();
+    }
+    assert!((s.x - x).amax() < 1e-9, "drifted by {:e}", (s.x - x).amax());
+    assert!(s.xd.amax() < 1e-9);
+}
+
+#[test]
+fn inverse_then_forward_dynamics_reproduces_the_acceleration() {
+    for conv in [Convention::Rpy, Convention::Zxz] {
+        let robot = Robot::new(Params::default(), conv).unwrap();
+        let mut rng = Rng(77);
+        for _ in 0..100 {
+            let x = random_pose(&mut rng, conv);
+            let xd = Vector6::from_fn(|_, _| rng.range(-0.3, 0.3));
+            let xdd = Vector6::from_fn(|_, _| rng.range(-1.0, 1.0));
+            let w = Vector6::from_fn(|_, _| rng.range(-30.0, 30.0));
+            let Ok(tau) = robot.actuator_forces(&x, &xd, &xdd, &w) else {
+                continue;
+            };
+            let back = robot.forward_dynamics(&State { x, xd }, &tau, &w).unwrap();
+            assert!(
+                (back - xdd).amax() < 1e-9 * (1.0 + xdd.amax()),
+                "{conv:?}: {back} vs {xdd}"
+            );
+        }
+    }
+}
