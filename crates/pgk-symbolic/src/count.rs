@@ -107,7 +107,10 @@ impl Graph {
                     c.mul += ts.iter().filter(|(_, k)| k.get().abs() != 1.0).count();
                     // A sum with no positive term and no positive constant leads with
                     // its first term; a coefficient of −1 there is a negation.
-                    if k0.get() <= 0.0 && ts.iter().all(|(_, k)| k.get() < 0.0) && ts[0].1.get() == -1.0 {
+                    if k0.get() <= 0.0
+                        && ts.iter().all(|(_, k)| k.get() < 0.0)
+                        && ts[0].1.get() == -1.0
+                    {
                         c.add += 1;
                     }
                 }

@@ -51,8 +51,11 @@ impl Derivation {
             return Ok(d);
         }
         // Children first: ascending id order over the nodes not yet differentiated.
-        let todo: Vec<Id> =
-            g.reachable(&[e]).into_iter().filter(|id| !self.memo.contains_key(id)).collect();
+        let todo: Vec<Id> = g
+            .reachable(&[e])
+            .into_iter()
+            .filter(|id| !self.memo.contains_key(id))
+            .collect();
         for id in todo {
             if let Node::Sym(s) = g.node(id) {
                 self.used.insert(*s);
@@ -83,7 +86,11 @@ impl Derivation {
                     }
                     let t = g.power_product(
                         e.to_f64(),
-                        &[(id, Rational::ONE), (b, Rational::int(-1)), (db, Rational::ONE)],
+                        &[
+                            (id, Rational::ONE),
+                            (b, Rational::int(-1)),
+                            (db, Rational::ONE),
+                        ],
                     )?;
                     terms.push((t, 1.0));
                 }

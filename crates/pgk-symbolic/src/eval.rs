@@ -64,15 +64,15 @@ impl Graph {
         for id in order {
             val[id.index()] = match self.node(id) {
                 Node::Const(c) => c.get(),
-                Node::Sym(s) => {
-                    env.get(*s).ok_or_else(|| Error::UnboundSymbol(self.name(*s).to_owned()))?
-                }
-                Node::Add(c, ts) => {
-                    ts.iter().fold(c.get(), |acc, &(t, k)| acc + k.get() * val[t.index()])
-                }
-                Node::Mul(c, fs) => {
-                    fs.iter().fold(c.get(), |acc, &(b, e)| acc * pow_f64(val[b.index()], e))
-                }
+                Node::Sym(s) => env
+                    .get(*s)
+                    .ok_or_else(|| Error::UnboundSymbol(self.name(*s).to_owned()))?,
+                Node::Add(c, ts) => ts
+                    .iter()
+                    .fold(c.get(), |acc, &(t, k)| acc + k.get() * val[t.index()]),
+                Node::Mul(c, fs) => fs
+                    .iter()
+                    .fold(c.get(), |acc, &(b, e)| acc * pow_f64(val[b.index()], e)),
                 Node::Sin(a) => val[a.index()].sin(),
                 Node::Cos(a) => val[a.index()].cos(),
             };

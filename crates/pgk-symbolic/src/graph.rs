@@ -87,7 +87,10 @@ impl Graph {
 
     /// A symbol already known by `name`.
     pub fn lookup(&self, name: &str) -> Result<Symbol> {
-        self.by_name.get(name).copied().ok_or_else(|| Error::UnknownSymbol(name.to_owned()))
+        self.by_name
+            .get(name)
+            .copied()
+            .ok_or_else(|| Error::UnknownSymbol(name.to_owned()))
     }
 
     /// The expression of a symbol.
@@ -256,18 +259,24 @@ impl Graph {
         for (i, &(t, k)) in merged.iter().enumerate() {
             let fs = self.factors_of(t);
             for (n, &(b, e)) in fs.iter().enumerate() {
-                let Node::Sin(a) = *self.node(b) else { continue };
+                let Node::Sin(a) = *self.node(b) else {
+                    continue;
+                };
                 if e != Rational::int(2) {
                     continue;
                 }
-                let Some(&cos_a) = self.index.get(&Node::Cos(a)) else { continue };
+                let Some(&cos_a) = self.index.get(&Node::Cos(a)) else {
+                    continue;
+                };
                 let mut partner = fs.clone();
                 partner[n] = (cos_a, e);
                 partner.sort_by_key(|&(b, _)| b);
                 let pid = if partner.len() == 1 && partner[0].1 == Rational::ONE {
                     Some(partner[0].0)
                 } else {
-                    self.index.get(&Node::Mul(F::new(1.0), partner.into_boxed_slice())).copied()
+                    self.index
+                        .get(&Node::Mul(F::new(1.0), partner.into_boxed_slice()))
+                        .copied()
                 };
                 let Some(pid) = pid else { continue };
                 if let Ok(j) = merged.binary_search_by_key(&pid, |&(t, _)| t) {
@@ -285,16 +294,24 @@ impl Graph {
 
     // ----- products -----------------------------------------------------------------
 
-    /// `a · b`.
+    /// `a · b`. Panics only where [`Graph::product`] does.
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
         self.product(&[a, b])
     }
 
     /// The product of `factors`.
+    ///
+    /// # Panics
+    ///
+    /// If collecting like factors makes an exponent overflow `i64` (`x^(2⁶²)·x^(2⁶²)`);
+    /// [`Graph::power_product`] is the fallible form. Exponent one never divides by zero
+    /// nor leaves the real domain, so that is the only way a product can fail.
     pub fn product(&mut self, factors: &[Id]) -> Id {
         let fs: Vec<(Id, Rational)> = factors.iter().map(|&f| (f, Rational::ONE)).collect();
-        // Exponent one never divides by zero nor leaves the real domain.
-        self.power_product(1.0, &fs).unwrap_or_else(|_| unreachable!())
+        match self.power_product(1.0, &fs) {
+            Ok(id) => id,
+            Err(e) => panic!("product: {e}"),
+        }
     }
 
     /// `a / b`; an error if `b` is the constant zero.
@@ -322,7 +339,10 @@ impl Graph {
     pub fn sqrt(&mut self, a: Id) -> Result<Id> {
         if let Some(v) = self.as_const(a) {
             if v < 0.0 {
-                return Err(Error::Domain { function: "sqrt", argument: v });
+                return Err(Error::Domain {
+                    function: "sqrt",
+                    argument: v,
+                });
             }
         }
         self.pow(a, Rational::HALF)
@@ -347,24 +367,21 @@ impl Graph {
             if e == Rational::ZERO {
                 continue;
             }
+            if e.num() == i64::MIN {
+                // `Rational::int(i64::MIN)` has no negation; refuse it like any overflow.
+                return Err(Error::Shape("exponent overflow".into()));
+            }
             match self.node(b) {
-                Node::Const(v) => coeff *= const_pow(v.get(), e)?,
+                Node::Const(v) => coeff = times_pow(coeff, v.get(), e)?,
                 Node::Mul(m, fs) if e.is_integer() => {
-                    coeff *= const_pow(m.get(), e)?;
+                    coeff = times_pow(coeff, m.get(), e)?;
                     for &(bi, ei) in fs.iter().rev() {
-                        let ee = ei.checked_mul(e).ok_or(Error::Shape("exponent overflow".into()))?;
+                        let ee = ei
+                            .checked_mul(e)
+                            .ok_or(Error::Shape("exponent overflow".into()))?;
                         stack.push((bi, ee));
                     }
                 }
-                Node::Add(..) => match self.primitive(b) {
-                    // A sum as a factor has leading coefficient 1: (k·s)^e = k^e · s^e,
-                    // for integer e or k > 0.
-                    Some((k, s)) if e.is_integer() || k > 0.0 => {
-                        coeff *= const_pow(k, e)?;
-                        acc.push((s, e));
-                    }
-                    _ => acc.push((b, e)),
-                },
                 _ => acc.push((b, e)),
             }
         }
@@ -374,19 +391,27 @@ impl Graph {
             // only for constant denominators, checked above.
             return Ok(self.num(0.0));
         }
-        acc.sort_by_key(|&(b, _)| b);
-        let mut merged: Vec<(Id, Rational)> = Vec::with_capacity(acc.len());
-        let mut i = 0;
-        while i < acc.len() {
-            let (b, mut e) = acc[i];
-            i += 1;
-            while i < acc.len() && acc[i].0 == b {
-                e = e.checked_add(acc[i].1).ok_or(Error::Shape("exponent overflow".into()))?;
-                i += 1;
+        let mut merged = merge_powers(acc)?;
+        // A sum as a factor has leading coefficient 1: (k·s)^e = k^e · s^e, for integer e
+        // or k > 0. Applied once like factors are collected, so that it sees the final
+        // exponent: √s·√s = s gets it, and s^(3/2) for a sum s with k < 0 is one node
+        // however it is built (√s·s would otherwise be −√s·(−s)).
+        let mut changed = false;
+        for (b, e) in &mut merged {
+            if !matches!(self.node(*b), Node::Add(..)) {
+                continue;
             }
-            if e != Rational::ZERO {
-                merged.push((b, e));
+            if let Some((k, s)) = self.primitive(*b) {
+                if e.is_integer() || k > 0.0 {
+                    coeff = times_pow(coeff, k, *e)?;
+                    *b = s;
+                    changed = true;
+                }
             }
+        }
+        if changed {
+            // `(2·x + 2)·(x + 1)`: the new bases may meet old ones.
+            merged = merge_powers(merged)?;
         }
         Ok(self.monomial(coeff, merged))
     }
@@ -395,7 +420,9 @@ impl Graph {
     /// when dividing every coefficient by `k` is exact (`k` a power of two, or every
     /// quotient an integer that multiplies back exactly).
     fn primitive(&mut self, s: Id) -> Option<(f64, Id)> {
-        let Node::Add(c, ts) = self.node(s) else { return None };
+        let Node::Add(c, ts) = self.node(s) else {
+            return None;
+        };
         let k = ts[0].1.get();
         if k == 1.0 {
             return None;
@@ -413,7 +440,10 @@ impl Graph {
         Some((k, s2))
     }
 
-    /// Interns `c · Π bᵢ^eᵢ` whose factors are already merged and sorted.
+    /// Interns `c · Π bᵢ^eᵢ` whose factors are already merged and sorted. A constant times
+    /// a single sum, `c·s¹`, is distributed (`2·(x + y) → 2·x + 2·y`), as [`Graph::linear`]
+    /// does for `scale`, so that `mul(2, s)` and `scale(2, s)` are one node and no sum
+    /// hides inside a term of another sum.
     fn monomial(&mut self, c: f64, fs: Vec<(Id, Rational)>) -> Id {
         if c == 0.0 {
             return self.num(0.0);
@@ -421,6 +451,10 @@ impl Graph {
         match fs.as_slice() {
             [] => self.num(c),
             [(b, e)] if c == 1.0 && *e == Rational::ONE => *b,
+            [(b, e)] if *e == Rational::ONE && matches!(self.node(*b), Node::Add(..)) => {
+                let b = *b;
+                self.linear(0.0, &[(b, c)])
+            }
             _ => self.intern(Node::Mul(F::new(c), fs.into_boxed_slice())),
         }
     }
@@ -450,13 +484,14 @@ impl Graph {
         self.intern(Node::Cos(a))
     }
 
-    /// If `a` has a negative leading coefficient, `−a`.
+    /// If `a` has a negative leading coefficient, `−a`. The leading coefficient of a sum
+    /// is that of its first term (the one printed first, and the one
+    /// [`Graph::power_product`] factors out), whatever the constant: `sin(x − 1)` stays,
+    /// `sin(1 − x)` becomes `−sin(x − 1)`.
     fn negated(&mut self, a: Id) -> Option<Id> {
         match self.node(a) {
             Node::Mul(m, _) if m.get() < 0.0 => Some(self.neg(a)),
-            Node::Add(c, ts) if c.get() < 0.0 || (c.get() == 0.0 && ts[0].1.get() < 0.0) => {
-                Some(self.neg(a))
-            }
+            Node::Add(_, ts) if ts[0].1.get() < 0.0 => Some(self.neg(a)),
             _ => None,
         }
     }
@@ -489,11 +524,47 @@ impl Graph {
 
     /// The symbols that `roots` depend on, in symbol order.
     pub fn free_symbols(&self, roots: &[Id]) -> Vec<Symbol> {
-        let mut s: Vec<Symbol> =
-            self.reachable(roots).into_iter().filter_map(|id| self.as_symbol(id)).collect();
+        let mut s: Vec<Symbol> = self
+            .reachable(roots)
+            .into_iter()
+            .filter_map(|id| self.as_symbol(id))
+            .collect();
         s.sort_unstable();
         s
     }
+}
+
+/// Sorts factors by base and adds the exponents of equal bases, dropping zero exponents.
+fn merge_powers(mut acc: Vec<(Id, Rational)>) -> Result<Vec<(Id, Rational)>> {
+    acc.sort_by_key(|&(b, _)| b);
+    let mut merged: Vec<(Id, Rational)> = Vec::with_capacity(acc.len());
+    for (b, e) in acc {
+        match merged.last_mut() {
+            Some((last, sum)) if *last == b => {
+                *sum = sum
+                    .checked_add(e)
+                    .ok_or(Error::Shape("exponent overflow".into()))?;
+            }
+            _ => merged.push((b, e)),
+        }
+    }
+    merged.retain(|&(_, e)| e != Rational::ZERO);
+    Ok(merged)
+}
+
+/// `c · v^e`. A negative integer power divides (`c / v^|e|`), so that a folded constant
+/// quotient such as `5/6` is the correctly rounded one, the same `f64` as the literal
+/// `5.0 / 6.0` (which the parser needs to read a printed exponent `x^(5/6)` back).
+fn times_pow(c: f64, v: f64, e: Rational) -> Result<f64> {
+    if e.is_integer() && e.num() < 0 {
+        if v == 0.0 {
+            return Err(Error::DivisionByZero);
+        }
+        if let Some(p) = e.num().checked_neg() {
+            return Ok(c / const_pow(v, Rational::int(p))?);
+        }
+    }
+    Ok(c * const_pow(v, e)?)
 }
 
 /// `v^e` for a constant `v`, checking division by zero and the real domain.
@@ -508,7 +579,11 @@ fn const_pow(v: f64, e: Rational) -> Result<f64> {
         });
     }
     if v < 0.0 {
-        return Err(Error::Domain { function: "pow", argument: v });
+        let function = if e == Rational::HALF { "sqrt" } else { "pow" };
+        return Err(Error::Domain {
+            function,
+            argument: v,
+        });
     }
     if e == Rational::HALF {
         return Ok(v.sqrt());

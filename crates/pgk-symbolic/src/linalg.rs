@@ -12,17 +12,29 @@ pub type Mat3 = [[Id; 3]; 3];
 impl Graph {
     /// A 3-vector of constants.
     pub fn vec3_const(&mut self, v: [f64; 3]) -> Result<Vec3> {
-        Ok([self.constant(v[0])?, self.constant(v[1])?, self.constant(v[2])?])
+        Ok([
+            self.constant(v[0])?,
+            self.constant(v[1])?,
+            self.constant(v[2])?,
+        ])
     }
 
     /// `a + b`.
     pub fn vadd(&mut self, a: Vec3, b: Vec3) -> Vec3 {
-        [self.add(a[0], b[0]), self.add(a[1], b[1]), self.add(a[2], b[2])]
+        [
+            self.add(a[0], b[0]),
+            self.add(a[1], b[1]),
+            self.add(a[2], b[2]),
+        ]
     }
 
     /// `a − b`.
     pub fn vsub(&mut self, a: Vec3, b: Vec3) -> Vec3 {
-        [self.sub(a[0], b[0]), self.sub(a[1], b[1]), self.sub(a[2], b[2])]
+        [
+            self.sub(a[0], b[0]),
+            self.sub(a[1], b[1]),
+            self.sub(a[2], b[2]),
+        ]
     }
 
     /// `k·a` for an expression `k`.
@@ -32,7 +44,11 @@ impl Graph {
 
     /// `a·b`.
     pub fn dot(&mut self, a: Vec3, b: Vec3) -> Id {
-        let p = [self.mul(a[0], b[0]), self.mul(a[1], b[1]), self.mul(a[2], b[2])];
+        let p = [
+            self.mul(a[0], b[0]),
+            self.mul(a[1], b[1]),
+            self.mul(a[2], b[2]),
+        ];
         self.sum(&p)
     }
 
@@ -44,11 +60,11 @@ impl Graph {
     /// `a × b`.
     pub fn cross(&mut self, a: Vec3, b: Vec3) -> Vec3 {
         let mut c = [a[0]; 3];
-        for i in 0..3 {
+        for (i, ci) in c.iter_mut().enumerate() {
             let (j, k) = ((i + 1) % 3, (i + 2) % 3);
             let p = self.mul(a[j], b[k]);
             let q = self.mul(a[k], b[j]);
-            c[i] = self.sub(p, q);
+            *ci = self.sub(p, q);
         }
         c
     }

@@ -48,7 +48,8 @@ impl F {
 ///   two or more terms, or one term with `c ≠ 0`.
 /// - `Mul(c, factors)` is `c · Π bᵢ^eᵢ`: bases sorted by id, no two equal, every `eᵢ ≠ 0`,
 ///   no `bᵢ` a constant, and no `bᵢ` a product raised to an integer power (those are
-///   flattened); `c ≠ 0`, and it is not a bare `1·b¹`.
+///   flattened); `c ≠ 0`, and it is neither a bare `1·b¹` nor `c·s¹` for a sum `s`
+///   (that is distributed into the sum).
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub enum Node {
     /// A finite constant.

@@ -14,7 +14,10 @@ struct Parser<'a, 'g> {
 
 impl Parser<'_, '_> {
     fn err<T>(&self, message: impl Into<String>) -> Result<T> {
-        Err(Error::Parse { position: self.pos, message: message.into() })
+        Err(Error::Parse {
+            position: self.pos,
+            message: message.into(),
+        })
     }
 
     fn skip_ws(&mut self) {
@@ -52,17 +55,23 @@ impl Parser<'_, '_> {
         }
     }
 
+    /// A product is read whole: `-a*b/c` is one `power_product(−1, [a, b, c⁻¹])`, and a
+    /// leading `-` negates the whole product, as in `-(a*b)`. That is what the printer
+    /// means by `-(x + y)*z` or `2*(x + y)*z`; reading it as `(-(x + y))*z` instead would
+    /// first distribute the sign into the sum and could give another node.
     fn term(&mut self) -> Result<Id> {
-        let mut acc = self.unary()?;
+        let mut sign = 1.0;
+        while self.eat(b'-') {
+            sign = -sign;
+        }
+        let mut factors = vec![(self.unary()?, Rational::ONE)];
         loop {
             if self.eat(b'*') {
-                let t = self.unary()?;
-                acc = self.g.mul(acc, t);
+                factors.push((self.unary()?, Rational::ONE));
             } else if self.eat(b'/') {
-                let t = self.unary()?;
-                acc = self.g.div(acc, t)?;
+                factors.push((self.unary()?, Rational::int(-1)));
             } else {
-                return Ok(acc);
+                return self.g.power_product(sign, &factors);
             }
         }
     }
@@ -80,6 +89,7 @@ impl Parser<'_, '_> {
         if !self.eat(b'^') {
             return Ok(base);
         }
+        self.skip_ws();
         let at = self.pos;
         let e = self.unary()?;
         let Some(v) = self.g.as_const(e) else {
@@ -105,7 +115,14 @@ impl Parser<'_, '_> {
             }
             Some(c) if c.is_ascii_digit() || c == b'.' => self.number(),
             Some(c) if c.is_ascii_alphabetic() || c == b'_' => self.name(),
-            Some(c) => self.err(format!("unexpected `{}`", c as char)),
+            Some(_) => {
+                // `pos` only ever steps over ASCII, so it is on a character boundary.
+                let c = core::str::from_utf8(&self.src[self.pos..])
+                    .ok()
+                    .and_then(|s| s.chars().next())
+                    .unwrap_or(char::REPLACEMENT_CHARACTER);
+                self.err(format!("unexpected `{c}`"))
+            }
             None => self.err("unexpected end of input"),
         }
     }
@@ -146,7 +163,9 @@ impl Parser<'_, '_> {
         {
             self.pos += 1;
         }
-        let name = core::str::from_utf8(&self.src[start..self.pos]).unwrap_or("").to_owned();
+        let name = core::str::from_utf8(&self.src[start..self.pos])
+            .unwrap_or("")
+            .to_owned();
         if self.eat(b'(') {
             let a = self.expr()?;
             if !self.eat(b')') {
@@ -170,14 +189,20 @@ impl Parser<'_, '_> {
 fn to_rational(v: f64) -> Option<Rational> {
     (1..=64_i64).find_map(|q| {
         let p = (v * q as f64).round();
-        (p.abs() < 1e9 && p / q as f64 == v).then(|| Rational::new(p as i64, q)).flatten()
+        (p.abs() < 1e9 && p / q as f64 == v)
+            .then(|| Rational::new(p as i64, q))
+            .flatten()
     })
 }
 
 impl Graph {
     /// Parses infix text into this graph, creating symbols as they appear.
     pub fn parse(&mut self, text: &str) -> Result<Id> {
-        let mut p = Parser { src: text.as_bytes(), pos: 0, g: self };
+        let mut p = Parser {
+            src: text.as_bytes(),
+            pos: 0,
+            g: self,
+        };
         let e = p.expr()?;
         if p.peek().is_some() {
             return p.err("unexpected trailing input");

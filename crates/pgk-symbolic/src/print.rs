@@ -42,9 +42,17 @@ impl Printer<'_> {
     fn expr(&self, out: &mut String, id: Id, min: Prec) {
         let node = self.g.node(id);
         if prec(node) < min {
-            out.push_str(if self.style == Style::Latex { "\\left(" } else { "(" });
+            out.push_str(if self.style == Style::Latex {
+                "\\left("
+            } else {
+                "("
+            });
             self.bare(out, id);
-            out.push_str(if self.style == Style::Latex { "\\right)" } else { ")" });
+            out.push_str(if self.style == Style::Latex {
+                "\\right)"
+            } else {
+                ")"
+            });
         } else {
             self.bare(out, id);
         }
@@ -77,11 +85,17 @@ impl Printer<'_> {
                         (_, true) => out.push_str(" - "),
                     }
                     let a = k.abs();
-                    if a != 1.0 {
-                        self.number(out, a);
-                        out.push_str(if self.style == Style::Latex { " " } else { "*" });
+                    match self.g.node(t) {
+                        // The coefficient joins the product: `2/x`, not `2*1/x`.
+                        Node::Mul(m, fs) if m.get() == 1.0 => self.product(out, a, fs),
+                        _ => {
+                            if a != 1.0 {
+                                self.number(out, a);
+                                out.push_str(if self.style == Style::Latex { " " } else { "*" });
+                            }
+                            self.expr(out, t, Prec::Product);
+                        }
                     }
-                    self.expr(out, t, Prec::Product);
                 }
                 let c = c.get();
                 if c > 0.0 {
@@ -122,12 +136,20 @@ impl Printer<'_> {
             }
             return;
         }
-        let base_is_power = matches!(self.g.node(b), Node::Mul(..))
-            || self.g.as_const(b).is_some_and(|v| v < 0.0);
+        let base_is_power =
+            matches!(self.g.node(b), Node::Mul(..)) || self.g.as_const(b).is_some_and(|v| v < 0.0);
         if base_is_power && e != Rational::ONE {
-            out.push_str(if self.style == Style::Latex { "\\left(" } else { "(" });
+            out.push_str(if self.style == Style::Latex {
+                "\\left("
+            } else {
+                "("
+            });
             self.bare(out, b);
-            out.push_str(if self.style == Style::Latex { "\\right)" } else { ")" });
+            out.push_str(if self.style == Style::Latex {
+                "\\right)"
+            } else {
+                ")"
+            });
         } else {
             self.expr(out, b, Prec::Atom);
         }
@@ -172,11 +194,20 @@ impl Printer<'_> {
                 out.push('-');
             }
         }
+        // The braces of `\frac{}{}` group already: a lone factor there needs no
+        // parentheses (`\frac{x}{y + 1}`).
+        let lone = |fs: &[(Id, Rational)]| {
+            self.style == Style::Latex && !den.is_empty() && matches!(fs, [(_, Rational::ONE)])
+        };
         if !num.is_empty() {
             if !top.is_empty() {
                 top.push_str(if self.style == Style::Latex { " " } else { "*" });
+                self.factors(&mut top, &num);
+            } else if lone(&num) {
+                self.bare(&mut top, num[0].0);
+            } else {
+                self.factors(&mut top, &num);
             }
-            self.factors(&mut top, &num);
         } else if top.is_empty() {
             top.push('1');
         }
@@ -185,7 +216,11 @@ impl Printer<'_> {
             return;
         }
         let mut bottom = String::new();
-        self.factors(&mut bottom, &den);
+        if lone(&den) {
+            self.bare(&mut bottom, den[0].0);
+        } else {
+            self.factors(&mut bottom, &den);
+        }
         if self.style == Style::Latex {
             let _ = write!(out, "\\frac{{{top}}}{{{bottom}}}");
         } else {
@@ -210,7 +245,11 @@ pub struct Display<'g> {
 impl fmt::Display for Display<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let mut s = String::new();
-        Printer { g: self.g, style: self.style }.bare(&mut s, self.id);
+        Printer {
+            g: self.g,
+            style: self.style,
+        }
+        .bare(&mut s, self.id);
         f.write_str(&s)
     }
 }
@@ -220,12 +259,20 @@ impl Graph {
     /// The output parses back with [`Graph::parse`] to the same expression (up to the
     /// rounding of printed constants, which Rust prints exactly).
     pub fn display(&self, id: Id) -> Display<'_> {
-        Display { g: self, id, style: Style::Plain }
+        Display {
+            g: self,
+            id,
+            style: Style::Plain,
+        }
     }
 
     /// The expression as LaTeX, for example `2 x + \sin\left(y\right)^{2} - 1`.
     pub fn latex(&self, id: Id) -> Display<'_> {
-        Display { g: self, id, style: Style::Latex }
+        Display {
+            g: self,
+            id,
+            style: Style::Latex,
+        }
     }
 
     /// Shorthand for `self.display(id).to_string()`.

@@ -9,9 +9,7 @@ pub struct Rational {
     den: i64,
 }
 
-const fn gcd(mut a: i64, mut b: i64) -> i64 {
-    a = a.abs();
-    b = b.abs();
+const fn gcd(mut a: u64, mut b: u64) -> u64 {
     while b != 0 {
         let t = a % b;
         a = b;
@@ -28,14 +26,22 @@ impl Rational {
     /// One half, the exponent of `sqrt`.
     pub const HALF: Rational = Rational { num: 1, den: 2 };
 
-    /// `num / den`, reduced. Returns `None` when `den == 0`.
+    /// `num / den`, reduced. Returns `None` when `den == 0`, or when the reduced numerator
+    /// or denominator is not in `−i64::MAX..=i64::MAX` (so that negating a rational never
+    /// overflows).
     pub fn new(num: i64, den: i64) -> Option<Rational> {
         if den == 0 {
             return None;
         }
-        let g = gcd(num, den).max(1);
+        // In i128, so that neither `|i64::MIN|` nor the sign flip can overflow.
+        let g = i128::from(gcd(num.unsigned_abs(), den.unsigned_abs()));
         let s = if den < 0 { -1 } else { 1 };
-        Some(Rational { num: s * num / g, den: s * den / g })
+        let (n, d) = (s * i128::from(num) / g, s * i128::from(den) / g);
+        let fits = |v: i128| v.abs() <= i128::from(i64::MAX);
+        (fits(n) && fits(d)).then_some(Rational {
+            num: n as i64,
+            den: d as i64,
+        })
     }
 
     /// The integer `n` as a rational.
@@ -65,7 +71,10 @@ impl Rational {
 
     /// Sum; `None` on overflow.
     pub fn checked_add(self, o: Rational) -> Option<Rational> {
-        let n = self.num.checked_mul(o.den)?.checked_add(o.num.checked_mul(self.den)?)?;
+        let n = self
+            .num
+            .checked_mul(o.den)?
+            .checked_add(o.num.checked_mul(self.den)?)?;
         Rational::new(n, self.den.checked_mul(o.den)?)
     }
 
