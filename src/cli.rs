@@ -1,0 +1,371 @@
+//! The `pgk` command: argument definitions (clap derive) and the four subcommands.
+//! `src/main.rs` parses the arguments and turns every error into one line on stderr.
+
+use std::collections::BTreeMap;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use nalgebra::{Matrix6, Vector3, Vector6};
+use pgk_generated::{Convention, Robot};
+
+use crate::error::{Error, Result};
+use crate::motion::MotionConfig;
+use crate::output::{self, RunSummary};
+use crate::paper;
+use crate::plot::{self, Quantity};
+use crate::robot_file::{self, RobotDescription};
+use crate::simulate::{self, Run};
+
+/// The 6-PGK parallel robot: inverse dynamics of the paper's test motions, single-state
+/// evaluation and code generation. Units are SI (m, kg, s, N, rad) unless a flag's name
+/// says otherwise; legs and actuators are numbered 1–6.
+#[derive(Debug, Parser)]
+#[command(name = "pgk", version, propagate_version = true)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run the paper's six test sets (Fig. 3–8, three variants each) and write, for each
+    /// figure, plots of the actuator forces (N) and the actuator force index (%) against
+    /// time (SVG and PNG), a CSV of every sample and DIR/summary.json; print the summary.
+    Paper(PaperArgs),
+    /// Simulate one test motion (every parameter of MODEL.md section 6 as a flag or a
+    /// motion TOML file) and write its CSV, plots and summary.json.
+    Simulate(SimulateArgs),
+    /// Evaluate the model at one state and print one JSON object: q (m), qd (m/s),
+    /// qdd (m/s²), inverse_jacobian, mass_matrix, coriolis_matrix, coriolis_vector,
+    /// gravity, generalized_forces, actuator_forces (N), afi (%), angular_velocity
+    /// (rad/s), angular_acceleration (rad/s²). Matrices are lists of rows; row i of the
+    /// inverse Jacobian is leg i.
+    Eval(EvalArgs),
+    /// Write a standalone no_std Rust source of the model with one robot's numbers folded
+    /// in (functions without a parameters argument; math from the `libm` crate).
+    Generate(GenerateArgs),
+}
+
+/// Orientation convention of the pose angles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum ConventionArg {
+    /// Roll α, pitch β, yaw γ: R = Rz(γ)·Ry(β)·Rx(α); singular only at β = ±90°.
+    #[default]
+    Rpy,
+    /// The paper's eq. 3, (ψ, φ, θ): R = Rz(ψ)·Rx(θ)·Rz(φ); singular at sin θ = 0,
+    /// including the zero orientation.
+    Zxz,
+}
+
+impl ConventionArg {
+    /// The model's convention.
+    pub fn convention(self) -> Convention {
+        match self {
+            ConventionArg::Rpy => Convention::Rpy,
+            ConventionArg::Zxz => Convention::Zxz,
+        }
+    }
+}
+
+/// `pgk paper`.
+#[derive(Debug, Args)]
+pub struct PaperArgs {
+    /// Robot file (TOML, MODEL.md section 8) [default: the built-in default robot,
+    /// robots/default.toml].
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// `pgk simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Robot file (TOML, MODEL.md section 8) [default: the built-in default robot].
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
+    /// Motion file (TOML with the keys of the motion flags below, `_` for `-`); flags
+    /// given as well override it.
+    #[arg(long, value_name = "FILE")]
+    pub motion: Option<PathBuf>,
+    /// The motion's parameters.
+    #[command(flatten)]
+    pub config: MotionConfig,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// `pgk eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// Robot file (TOML, MODEL.md section 8) [default: the built-in default robot].
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
+    /// Orientation convention of the pose angles.
+    #[arg(long, value_enum, default_value_t = ConventionArg::Rpy)]
+    pub convention: ConventionArg,
+    /// Pose x: position of P in OXYZ (m) and the three angles (rad).
+    #[arg(long, value_name = "X,Y,Z,A1,A2,A3", value_parser = parse_vec6, allow_hyphen_values = true)]
+    pub pose: [f64; 6],
+    /// Pose rates ẋ: velocity of P (m/s) and the angle rates (rad/s) [default: 0].
+    #[arg(long, value_name = "VX,VY,VZ,W1,W2,W3", value_parser = parse_vec6, allow_hyphen_values = true)]
+    pub vel: Option<[f64; 6]>,
+    /// Pose accelerations ẍ (m/s², rad/s²) [default: 0].
+    #[arg(long, value_name = "AX,AY,AZ,E1,E2,E3", value_parser = parse_vec6, allow_hyphen_values = true)]
+    pub acc: Option<[f64; 6]>,
+    /// External wrench at P in OXYZ: force (N) and moment (N·m) [default: 0].
+    #[arg(long, value_name = "FX,FY,FZ,NX,NY,NZ", value_parser = parse_vec6, allow_hyphen_values = true)]
+    pub wrench: Option<[f64; 6]>,
+}
+
+/// `pgk generate`.
+#[derive(Debug, Args)]
+pub struct GenerateArgs {
+    /// Robot file (TOML, MODEL.md section 8) whose numbers are folded in.
+    #[arg(long, value_name = "FILE")]
+    pub robot: PathBuf,
+    /// Orientation convention of the generated functions' pose angles.
+    #[arg(long, value_enum, default_value_t = ConventionArg::Rpy)]
+    pub convention: ConventionArg,
+    /// The Rust source file to write.
+    #[arg(long, value_name = "FILE.rs")]
+    pub out: PathBuf,
+}
+
+/// Parses `n` comma-separated finite numbers.
+pub fn parse_numbers(s: &str, n: usize) -> std::result::Result<Vec<f64>, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != n {
+        return Err(format!(
+            "expected {n} comma-separated numbers, got {}",
+            parts.len()
+        ));
+    }
+    parts
+        .iter()
+        .enumerate()
+        .map(|(k, p)| match p.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            Ok(v) => Err(format!("value {} must be finite, got {v}", k + 1)),
+            Err(_) => Err(format!("value {} is not a number: `{p}`", k + 1)),
+        })
+        .collect()
+}
+
+fn parse_vec6(s: &str) -> std::result::Result<[f64; 6], String> {
+    let v = parse_numbers(s, 6)?;
+    Ok([v[0], v[1], v[2], v[3], v[4], v[5]])
+}
+
+fn load_robot(path: Option<&Path>) -> Result<RobotDescription> {
+    match path {
+        Some(p) => robot_file::load(p),
+        None => Ok(RobotDescription::default_robot()),
+    }
+}
+
+/// Prints to stdout; a closed pipe (`pgk … | head`) is not an error.
+fn print(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::io("<stdout>", e)),
+        _ => Ok(()),
+    }
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Paper(a) => run_paper(&a),
+        Command::Simulate(a) => run_simulate(&a),
+        Command::Eval(a) => run_eval(&a),
+        Command::Generate(a) => run_generate(&a),
+    }
+}
+
+fn plots(runs: &[Run], title: &str, robot: &str, dir: &Path, prefix: &str) -> Result<()> {
+    for (q, what, suffix) in [
+        (Quantity::Force, "actuator forces", "forces"),
+        (Quantity::Afi, "actuator force index", "afi"),
+    ] {
+        let stem = dir.join(format!("{prefix}{suffix}"));
+        plot::plot(runs, q, &format!("{title}: {what} ({robot})"), &stem)?;
+    }
+    Ok(())
+}
+
+fn run_paper(a: &PaperArgs) -> Result<()> {
+    let robot = load_robot(a.robot.as_deref())?;
+    output::create_dir(&a.out)?;
+    let figures = paper::run(&robot.design)?;
+    let mut summary = BTreeMap::new();
+    let mut rows = Vec::new();
+    for fig in &figures {
+        output::write(
+            &a.out.join(format!("{}.csv", fig.id)),
+            &output::csv(&fig.runs),
+        )?;
+        plots(
+            &fig.runs,
+            fig.title,
+            &robot.name,
+            &a.out,
+            &format!("{}_", fig.id),
+        )?;
+        let s: Vec<RunSummary> = fig.runs.iter().map(RunSummary::of).collect();
+        rows.extend(s.iter().map(|r| (fig.id.to_owned(), r.clone())));
+        summary.insert(fig.id.to_owned(), s);
+    }
+    output::write(
+        &a.out.join("summary.json"),
+        &output::summary_json(&summary)?,
+    )?;
+    output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&robot))?;
+    print(&output::table(&rows))
+}
+
+fn run_simulate(a: &SimulateArgs) -> Result<()> {
+    let robot = load_robot(a.robot.as_deref())?;
+    let file = match &a.motion {
+        Some(p) => MotionConfig::load(p)?,
+        None => MotionConfig::default(),
+    };
+    let config = file.overridden_by(a.config.clone());
+    let motion = config.motion()?;
+    let label = config.label_for(&motion);
+    let job = paper::job(&robot.design, &label, &config)?;
+    let run = simulate::simulate(&job.robot, &job.motion, &label)?;
+    output::create_dir(&a.out)?;
+    let runs = [run];
+    output::write(&a.out.join("motion.csv"), &output::csv(&runs))?;
+    plots(&runs, &label, &robot.name, &a.out, "")?;
+    let s = RunSummary::of(&runs[0]);
+    output::write(
+        &a.out.join("summary.json"),
+        &(serde_json::to_string_pretty(&s)? + "\n"),
+    )?;
+    let tilted = RobotDescription {
+        name: robot.name.clone(),
+        design: paper::with_tilt(&robot.design, config.tilt_deg),
+    };
+    output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&tilted))?;
+    print(&output::table(&[("simulate".to_owned(), s)]))
+}
+
+fn v6(v: &Vector6<f64>) -> Vec<f64> {
+    v.iter().copied().collect()
+}
+fn v3(v: &Vector3<f64>) -> Vec<f64> {
+    v.iter().copied().collect()
+}
+fn rows6(m: &Matrix6<f64>) -> Vec<Vec<f64>> {
+    (0..6)
+        .map(|i| (0..6).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
+fn run_eval(a: &EvalArgs) -> Result<()> {
+    let desc = load_robot(a.robot.as_deref())?;
+    let robot = Robot::new(desc.design.params(), a.convention.convention())
+        .map_err(|e| Error::model("the robot", e))?;
+    let x = Vector6::from(a.pose);
+    let xd = Vector6::from(a.vel.unwrap_or([0.0; 6]));
+    let xdd = Vector6::from(a.acc.unwrap_or([0.0; 6]));
+    let w = Vector6::from(a.wrench.unwrap_or([0.0; 6]));
+    let m = |what: &str| {
+        let what = what.to_owned();
+        move |e| Error::model(what, e)
+    };
+    let q = robot
+        .actuator_positions(&x)
+        .map_err(m("actuator positions"))?;
+    let qd = robot
+        .actuator_velocities(&x, &xd)
+        .map_err(m("actuator velocities"))?;
+    let qdd = robot
+        .actuator_accelerations(&x, &xd, &xdd)
+        .map_err(m("actuator accelerations"))?;
+    let l = robot.inverse_jacobian(&x).map_err(m("inverse Jacobian"))?;
+    let mass = robot.mass_matrix(&x).map_err(m("mass matrix"))?;
+    let c = robot
+        .coriolis_matrix(&x, &xd)
+        .map_err(m("Coriolis matrix"))?;
+    let cv = robot
+        .coriolis_vector(&x, &xd)
+        .map_err(m("Coriolis vector"))?;
+    let g = robot.gravity(&x).map_err(m("gravity"))?;
+    let gf = robot
+        .generalized_forces(&x, &xd, &xdd, &w)
+        .map_err(m("generalized forces"))?;
+    let tau = robot
+        .actuator_forces(&x, &xd, &xdd, &w)
+        .map_err(m("actuator forces"))?;
+    let afi = robot.afi(&tau);
+    let omega = robot
+        .angular_velocity(&x, &xd)
+        .map_err(m("angular velocity"))?;
+    let eps = robot
+        .angular_acceleration(&x, &xd, &xdd)
+        .map_err(m("angular acceleration"))?;
+    let json = serde_json::json!({
+        "q": v6(&q),
+        "qd": v6(&qd),
+        "qdd": v6(&qdd),
+        "inverse_jacobian": rows6(&l),
+        "mass_matrix": rows6(&mass),
+        "coriolis_matrix": rows6(&c),
+        "coriolis_vector": v6(&cv),
+        "gravity": v6(&g),
+        "generalized_forces": v6(&gf),
+        "actuator_forces": v6(&tau),
+        "afi": v6(&afi),
+        "angular_velocity": v3(&omega),
+        "angular_acceleration": v3(&eps),
+    });
+    print(&(serde_json::to_string(&json)? + "\n"))
+}
+
+fn run_generate(a: &GenerateArgs) -> Result<()> {
+    use pgk_codegen::models::pgk::Convention as GenConvention;
+    let desc = robot_file::load(&a.robot)?;
+    let params = desc.design.params();
+    Robot::new(params, a.convention.convention()).map_err(|e| Error::model("the robot", e))?;
+    let conv = match a.convention {
+        ConventionArg::Rpy => GenConvention::Rpy,
+        ConventionArg::Zxz => GenConvention::Zxz,
+    };
+    let m = pgk_codegen::models::pgk::model(conv, Some(&params))
+        .map_err(|e| Error::Codegen(e.to_string()))?;
+    let header = vec![
+        format!(
+            "6-PGK dynamics, `{}` convention, robot {:?} ({}) folded in.",
+            conv.name(),
+            desc.name,
+            a.robot.display()
+        ),
+        "Standalone and no_std: no parameters argument, no allocation; math from the `libm` crate.".into(),
+        "Poses x = (X, Y, Z, a1, a2, a3) (m, rad), rates and accelerations likewise; wrench (F, N) at P in OXYZ (N, N·m).".into(),
+        "Written by `pgk generate`; the actuator forces are τ = L⁻ᵀ·Q from `inverse_dynamics`.".into(),
+    ];
+    let text = pgk_codegen::generate(
+        &m.graph,
+        &m.functions,
+        &pgk_codegen::Options {
+            math: pgk_codegen::Math::Libm,
+            header,
+        },
+    )
+    .map_err(|e| Error::Codegen(e.to_string()))?;
+    output::write(&a.out, &text)?;
+    print(&format!(
+        "wrote {} ({} functions, {} lines)\n",
+        a.out.display(),
+        m.functions.len(),
+        text.lines().count()
+    ))
+}

@@ -1,0 +1,493 @@
+//! The paper's test motions (MODEL.md section 6): a path for the tool point P, a
+//! rest-to-rest motion law `s(t)` from 0 to 1 along it, the orientation held at zero
+//! (`rpy` convention), and a cutting force opposing the feed.
+//!
+//! Everything is exact: the path's derivatives and the law's `s`, `ṡ`, `s̈` are closed
+//! forms, so `ẋ = P'(s)·ṡ` and `ẍ = P''(s)·ṡ² + P'(s)·s̈` carry no discretisation error.
+
+use std::f64::consts::PI;
+
+use nalgebra::{Vector3, Vector6};
+use serde::Deserialize;
+
+use crate::error::{Error, Result};
+
+/// A rest-to-rest motion law `s(τ)`, `τ = t/T ∈ [0, 1]`, with `s(0) = 0`, `s(1) = 1` and
+/// `ṡ(0) = ṡ(1) = 0`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Law {
+    /// `s = 10τ³ − 15τ⁴ + 6τ⁵` (the paper's law): zero velocity and acceleration at both
+    /// ends.
+    Quintic,
+    /// `s = τ − sin(2πτ)/(2π)`: zero velocity and acceleration at both ends.
+    Cycloidal,
+    /// Trapezoidal velocity: constant acceleration for the fraction `ramp` of T, constant
+    /// velocity, then constant deceleration for the same fraction (`0 < ramp ≤ ½`). The
+    /// acceleration jumps at the phase boundaries; at a boundary the later phase's value
+    /// is used.
+    Trapezoidal {
+        /// Fraction of T spent accelerating (and again decelerating); default ⅓.
+        ramp: f64,
+    },
+}
+
+impl Law {
+    /// `(s, ds/dτ, d²s/dτ²)` at `τ ∈ [0, 1]` (clamped), dimensionless.
+    pub fn normalized(&self, tau: f64) -> [f64; 3] {
+        let t = tau.clamp(0.0, 1.0);
+        match *self {
+            Law::Quintic => {
+                let (t2, t3) = (t * t, t * t * t);
+                [
+                    t3 * (10.0 - 15.0 * t + 6.0 * t2),
+                    30.0 * t2 * (1.0 - 2.0 * t + t2),
+                    60.0 * t * (1.0 - 3.0 * t + 2.0 * t2),
+                ]
+            }
+            Law::Cycloidal => {
+                let w = 2.0 * PI * t;
+                [t - w.sin() / (2.0 * PI), 1.0 - w.cos(), 2.0 * PI * w.sin()]
+            }
+            Law::Trapezoidal { ramp: a } => {
+                let v = 1.0 / (1.0 - a);
+                let acc = v / a;
+                if t < a {
+                    [0.5 * acc * t * t, acc * t, acc]
+                } else if t < 1.0 - a {
+                    [v * (t - 0.5 * a), v, 0.0]
+                } else {
+                    let r = 1.0 - t;
+                    [1.0 - 0.5 * acc * r * r, acc * r, -acc]
+                }
+            }
+        }
+    }
+
+    /// `(s, ṡ, s̈)` at time `t` of a motion of duration `period` (s): `ṡ` in 1/s, `s̈` in
+    /// 1/s².
+    pub fn at(&self, t: f64, period: f64) -> [f64; 3] {
+        self.at_fraction(t / period, period)
+    }
+
+    /// `(s, ṡ, s̈)` at `τ = t/T`, for a motion of duration `period` (s).
+    pub fn at_fraction(&self, tau: f64, period: f64) -> [f64; 3] {
+        let [s, ds, dds] = self.normalized(tau);
+        [s, ds / period, dds / (period * period)]
+    }
+
+    /// The law's name: `quintic`, `cycloidal` or `trapezoidal`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Law::Quintic => "quintic",
+            Law::Cycloidal => "cycloidal",
+            Law::Trapezoidal { .. } => "trapezoidal",
+        }
+    }
+}
+
+/// The geometric path `P(s)`, `s ∈ [0, 1]`, of the tool point P in OXYZ (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Path {
+    /// `P = start + s·length·w` with the unit direction `w` (MODEL.md section 6).
+    Rectilinear {
+        /// `P_start` (m).
+        start: Vector3<f64>,
+        /// Unit direction `w`.
+        direction: Vector3<f64>,
+        /// Travel `ΔS` (m), > 0.
+        length: f64,
+    },
+    /// Half a turn about OZ: `P = (r cos πs, r sin πs, z_start + (z_stop − z_start)·s)`.
+    Curvilinear {
+        /// Radius `r` (m), > 0 unless the rise is non-zero.
+        radius: f64,
+        /// `Z_start` (m).
+        z_start: f64,
+        /// `Z_stop` (m).
+        z_stop: f64,
+    },
+}
+
+impl Path {
+    /// `(P, dP/ds, d²P/ds²)` at `s` (m).
+    pub fn point(&self, s: f64) -> [Vector3<f64>; 3] {
+        match *self {
+            Path::Rectilinear {
+                start,
+                direction,
+                length,
+            } => [
+                start + direction * (s * length),
+                direction * length,
+                Vector3::zeros(),
+            ],
+            Path::Curvilinear {
+                radius,
+                z_start,
+                z_stop,
+            } => {
+                let (sin, cos) = (PI * s).sin_cos();
+                let rise = z_stop - z_start;
+                [
+                    Vector3::new(radius * cos, radius * sin, z_start + rise * s),
+                    Vector3::new(-radius * PI * sin, radius * PI * cos, rise),
+                    Vector3::new(-radius * PI * PI * cos, -radius * PI * PI * sin, 0.0),
+                ]
+            }
+        }
+    }
+
+    /// The unit tangent `t̂ = P'(s)/|P'(s)|` of the geometric path: the direction of
+    /// travel, defined also where the motion is at rest.
+    pub fn tangent(&self, s: f64) -> Vector3<f64> {
+        let d = self.point(s)[1];
+        d / d.norm()
+    }
+
+    /// `rectilinear` or `curvilinear`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Path::Rectilinear { .. } => "rectilinear",
+            Path::Curvilinear { .. } => "curvilinear",
+        }
+    }
+}
+
+/// One instant of a motion: the pose, its rates and the wrench on P.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State {
+    /// Time `t` (s).
+    pub t: f64,
+    /// `(s, ṡ, s̈)` of the law (1, 1/s, 1/s²).
+    pub s: [f64; 3],
+    /// Pose `x = (X, Y, Z, α, β, γ)` (m, rad), `rpy` convention.
+    pub x: Vector6<f64>,
+    /// `ẋ` (m/s, rad/s).
+    pub xd: Vector6<f64>,
+    /// `ẍ` (m/s², rad/s²).
+    pub xdd: Vector6<f64>,
+    /// Wrench `(F, N)` at P in OXYZ (N, N·m): `F = −F_c·t̂`, `N = 0`.
+    pub wrench: Vector6<f64>,
+}
+
+/// A test motion: path, law, duration, sampling and cutting force. The orientation is
+/// held at zero in the `rpy` convention (MODEL.md section 6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion {
+    /// The path of P.
+    pub path: Path,
+    /// The motion law.
+    pub law: Law,
+    /// Duration `T` (s), > 0.
+    pub period: f64,
+    /// Number of equally spaced samples from `t = 0` to `t = T`, both included (≥ 2).
+    pub samples: usize,
+    /// Cutting force magnitude `F_c` (N), ≥ 0.
+    pub cutting_force: f64,
+}
+
+impl Motion {
+    /// Checks the motion's numbers.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |key: &'static str, message: String| Err(Error::Motion { key, message });
+        if !(self.period.is_finite() && self.period > 0.0) {
+            return bad("period", format!("must be > 0 (s), got {}", self.period));
+        }
+        if self.samples < 2 {
+            return bad(
+                "samples",
+                format!("must be ≥ 2 (both ends are sampled), got {}", self.samples),
+            );
+        }
+        if !(self.cutting_force.is_finite() && self.cutting_force >= 0.0) {
+            return bad(
+                "cutting-force",
+                format!("must be ≥ 0 (N), got {}", self.cutting_force),
+            );
+        }
+        if let Law::Trapezoidal { ramp } = self.law {
+            if !(ramp > 0.0 && ramp <= 0.5) {
+                return bad("ramp", format!("must be in (0, 0.5], got {ramp}"));
+            }
+        }
+        match self.path {
+            Path::Rectilinear {
+                start,
+                direction,
+                length,
+            } => {
+                if start.iter().any(|v| !v.is_finite()) {
+                    return bad("start", "must be finite".into());
+                }
+                if !((direction.norm() - 1.0).abs() < 1e-12) {
+                    return bad("alpha-deg", "the direction must be a unit vector".into());
+                }
+                if !(length.is_finite() && length > 0.0) {
+                    return bad("length", format!("must be > 0 (m), got {length}"));
+                }
+            }
+            Path::Curvilinear {
+                radius,
+                z_start,
+                z_stop,
+            } => {
+                if !(radius.is_finite() && radius >= 0.0) {
+                    return bad("radius", format!("must be ≥ 0 (m), got {radius}"));
+                }
+                if !(z_start.is_finite() && z_stop.is_finite()) {
+                    return bad("height", "the start and stop heights must be finite".into());
+                }
+                if radius == 0.0 && z_start == z_stop {
+                    return bad(
+                        "radius",
+                        "the path has zero length (radius 0 and no rise)".into(),
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// `τ_k = k/(N − 1)` for the N samples; the last is exactly 1.
+    pub fn fractions(&self) -> Vec<f64> {
+        let n = self.samples.max(2);
+        let last = (n - 1) as f64;
+        (0..n)
+            .map(|k| if k == n - 1 { 1.0 } else { k as f64 / last })
+            .collect()
+    }
+
+    /// The state at `τ = t/T ∈ [0, 1]`.
+    pub fn state_at_fraction(&self, tau: f64) -> State {
+        let [s, sd, sdd] = self.law.at_fraction(tau, self.period);
+        let [p, dp, ddp] = self.path.point(s);
+        let v = dp * sd;
+        let a = ddp * (sd * sd) + dp * sdd;
+        let f = -self.path.tangent(s) * self.cutting_force;
+        State {
+            t: if tau >= 1.0 {
+                self.period
+            } else {
+                tau * self.period
+            },
+            s: [s, sd, sdd],
+            x: Vector6::new(p.x, p.y, p.z, 0.0, 0.0, 0.0),
+            xd: Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0),
+            xdd: Vector6::new(a.x, a.y, a.z, 0.0, 0.0, 0.0),
+            wrench: Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0),
+        }
+    }
+
+    /// The state at time `t` (s), clamped to `[0, T]`.
+    pub fn state(&self, t: f64) -> State {
+        self.state_at_fraction(t / self.period)
+    }
+
+    /// Every sample's state, in time order.
+    pub fn states(&self) -> Vec<State> {
+        self.fractions()
+            .into_iter()
+            .map(|tau| self.state_at_fraction(tau))
+            .collect()
+    }
+}
+
+/// Path shape for [`MotionConfig`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum PathKind {
+    /// A straight line parallel to XY at angle α to X.
+    Rectilinear,
+    /// Half a turn about OZ with a rise.
+    Curvilinear,
+}
+
+/// Motion law for [`MotionConfig`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum LawKind {
+    /// 10τ³ − 15τ⁴ + 6τ⁵ (the paper's law).
+    Quintic,
+    /// τ − sin(2πτ)/(2π).
+    Cycloidal,
+    /// Trapezoidal velocity (ramps of `ramp`·T).
+    Trapezoidal,
+}
+
+/// Every parameter of MODEL.md section 6, each optional (unset means the default), as
+/// `pgk simulate` flags and as the keys of a motion TOML file (same names, with `_` for
+/// `-`). Flags override the file.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, clap::Args)]
+#[serde(deny_unknown_fields)]
+pub struct MotionConfig {
+    /// A label for the outputs [default: "<path>, <law>, T = <period> s"].
+    #[arg(long)]
+    pub label: Option<String>,
+    /// Path of P: a straight line or half a turn about OZ [default: rectilinear].
+    #[arg(long, value_enum)]
+    pub path: Option<PathKind>,
+    /// Motion law s(t) [default: quintic].
+    #[arg(long, value_enum)]
+    pub law: Option<LawKind>,
+    /// Trapezoidal law only: fraction of T spent accelerating, and again decelerating,
+    /// in (0, 0.5] [default: 0.3333…].
+    #[arg(long)]
+    pub ramp: Option<f64>,
+    /// Duration T of the motion (s) [default: 20].
+    #[arg(long)]
+    pub period: Option<f64>,
+    /// Number of equally spaced samples from t = 0 to t = T, both ends included
+    /// [default: 401].
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Cutting force F_c (N), applied at P against the direction of travel [default: 50].
+    #[arg(long)]
+    pub cutting_force: Option<f64>,
+    /// Height Z_p of the path (m): the rectilinear path's Z and the curvilinear path's
+    /// Z_start [default: 0.3].
+    #[arg(long)]
+    pub height: Option<f64>,
+    /// Rectilinear: angle α of the direction w to the X axis (degrees) [default: 30].
+    #[arg(long)]
+    pub alpha_deg: Option<f64>,
+    /// Rectilinear: travel ΔS (m) [default: 0.2].
+    #[arg(long)]
+    pub length: Option<f64>,
+    /// Rectilinear: start point X,Y,Z of P (m) [default: centred on OZ,
+    /// (−ΔS/2·cos α, −ΔS/2·sin α, Z_p)].
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub start: Option<[f64; 3]>,
+    /// Curvilinear: radius r of the half turn about OZ (m) [default: 0.1].
+    #[arg(long)]
+    pub radius: Option<f64>,
+    /// Curvilinear: rise Z_stop − Z_start over the half turn (m) [default: 0.05].
+    #[arg(long)]
+    pub rise: Option<f64>,
+    /// Guide tilt λ of every leg (degrees), replacing the robot file's `guide.tilt_deg`
+    /// [default: the robot's].
+    #[arg(long)]
+    pub tilt_deg: Option<f64>,
+}
+
+/// Parses `X,Y,Z` (three comma-separated finite numbers).
+pub fn parse_vec3(s: &str) -> std::result::Result<[f64; 3], String> {
+    let v = crate::cli::parse_numbers(s, 3)?;
+    Ok([v[0], v[1], v[2]])
+}
+
+/// Default duration T (s).
+pub const DEFAULT_PERIOD: f64 = 20.0;
+/// Default number of samples.
+pub const DEFAULT_SAMPLES: usize = 401;
+/// Default cutting force F_c (N).
+pub const DEFAULT_CUTTING_FORCE: f64 = 50.0;
+/// Default height Z_p (m).
+pub const DEFAULT_HEIGHT: f64 = 0.3;
+/// Default rectilinear direction α (degrees).
+pub const DEFAULT_ALPHA_DEG: f64 = 30.0;
+/// Default rectilinear travel ΔS (m).
+pub const DEFAULT_LENGTH: f64 = 0.2;
+/// Default curvilinear radius r (m).
+pub const DEFAULT_RADIUS: f64 = 0.1;
+/// Default curvilinear rise Z_stop − Z_start (m).
+pub const DEFAULT_RISE: f64 = 0.05;
+/// Default trapezoidal ramp fraction.
+pub const DEFAULT_RAMP: f64 = 1.0 / 3.0;
+
+impl MotionConfig {
+    /// Reads a motion TOML file (keys as the fields of [`MotionConfig`]).
+    pub fn load(path: &std::path::Path) -> Result<MotionConfig> {
+        let text = crate::tomlio::read(path)?;
+        crate::tomlio::parse(&text, &path.display().to_string(), &[])
+    }
+
+    /// `self` with every value set in `over` replaced by `over`'s.
+    pub fn overridden_by(self, over: MotionConfig) -> MotionConfig {
+        MotionConfig {
+            label: over.label.or(self.label),
+            path: over.path.or(self.path),
+            law: over.law.or(self.law),
+            ramp: over.ramp.or(self.ramp),
+            period: over.period.or(self.period),
+            samples: over.samples.or(self.samples),
+            cutting_force: over.cutting_force.or(self.cutting_force),
+            height: over.height.or(self.height),
+            alpha_deg: over.alpha_deg.or(self.alpha_deg),
+            length: over.length.or(self.length),
+            start: over.start.or(self.start),
+            radius: over.radius.or(self.radius),
+            rise: over.rise.or(self.rise),
+            tilt_deg: over.tilt_deg.or(self.tilt_deg),
+        }
+    }
+
+    /// The motion, with defaults for unset values, validated.
+    pub fn motion(&self) -> Result<Motion> {
+        let height = self.height.unwrap_or(DEFAULT_HEIGHT);
+        let law = match self.law.unwrap_or(LawKind::Quintic) {
+            LawKind::Quintic => Law::Quintic,
+            LawKind::Cycloidal => Law::Cycloidal,
+            LawKind::Trapezoidal => Law::Trapezoidal {
+                ramp: self.ramp.unwrap_or(DEFAULT_RAMP),
+            },
+        };
+        let path = match self.path.unwrap_or(PathKind::Rectilinear) {
+            PathKind::Rectilinear => {
+                let alpha = self.alpha_deg.unwrap_or(DEFAULT_ALPHA_DEG).to_radians();
+                let length = self.length.unwrap_or(DEFAULT_LENGTH);
+                let direction = Vector3::new(alpha.cos(), alpha.sin(), 0.0);
+                let start = match self.start {
+                    Some([x, y, z]) => Vector3::new(x, y, z),
+                    None => {
+                        let c = direction * (-0.5 * length);
+                        Vector3::new(c.x, c.y, height)
+                    }
+                };
+                Path::Rectilinear {
+                    start,
+                    direction,
+                    length,
+                }
+            }
+            PathKind::Curvilinear => Path::Curvilinear {
+                radius: self.radius.unwrap_or(DEFAULT_RADIUS),
+                z_start: height,
+                z_stop: height + self.rise.unwrap_or(DEFAULT_RISE),
+            },
+        };
+        let motion = Motion {
+            path,
+            law,
+            period: self.period.unwrap_or(DEFAULT_PERIOD),
+            samples: self.samples.unwrap_or(DEFAULT_SAMPLES),
+            cutting_force: self.cutting_force.unwrap_or(DEFAULT_CUTTING_FORCE),
+        };
+        if let Some(a) = self.alpha_deg.filter(|a| !a.is_finite()) {
+            return Err(Error::Motion {
+                key: "alpha-deg",
+                message: format!("must be finite, got {a}"),
+            });
+        }
+        if !height.is_finite() {
+            return Err(Error::Motion {
+                key: "height",
+                message: format!("must be finite, got {height}"),
+            });
+        }
+        if let Some(t) = self.tilt_deg.filter(|t| !t.is_finite()) {
+            return Err(Error::Motion {
+                key: "tilt-deg",
+                message: format!("must be finite, got {t}"),
+            });
+        }
+        motion.validate()?;
+        Ok(motion)
+    }
+
+    /// The label: the configured one or a description of the motion.
+    pub fn label_for(&self, m: &Motion) -> String {
+        self.label
+            .clone()
+            .unwrap_or_else(|| format!("{}, {}, T = {} s", m.path.name(), m.law.name(), m.period))
+    }
+}

@@ -1,0 +1,180 @@
+//! The paper's six test sets (MODEL.md section 6; the paper's Fig. 3–8), three variants
+//! each, in the order section 6 lists them:
+//!
+//! | set | path | varied | values | fixed |
+//! |---|---|---|---|---|
+//! | `fig3` | rectilinear | Z_p | 0.3, 0.5, 0.7 m | λ = 0, T = 20 s |
+//! | `fig4` | curvilinear | Z_p | 0.3, 0.5, 0.7 m | λ = 0, T = 20 s |
+//! | `fig5` | rectilinear | λ (all legs) | 0°, 30°, 60° | Z_p = 0.3 m, T = 20 s |
+//! | `fig6` | curvilinear | λ (all legs) | 0°, 30°, 60° | Z_p = 0.3 m, T = 20 s |
+//! | `fig7` | rectilinear | T | 20, 10, 1 s | Z_p = 0.3 m, λ = 0 |
+//! | `fig8` | curvilinear | T | 20, 10, 1 s | Z_p = 0.3 m, λ = 0 |
+//!
+//! Everything else is section 6's default (quintic law, 401 samples, F_c = 50 N, α = 30°,
+//! ΔS = 0.2 m, r = 0.1 m, rise 0.05 m) on the given robot, `rpy` convention.
+
+use pgk_generated::{Convention, Robot};
+use pgk_params::Design;
+
+use crate::error::{Error, Result};
+use crate::motion::{MotionConfig, PathKind};
+use crate::simulate::{Job, Run, sweep};
+
+/// One variant of a test set.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variant {
+    /// Its label, e.g. `Z_p = 0.5 m`.
+    pub label: String,
+    /// The motion's parameters (the robot's tilt in `tilt_deg` where varied).
+    pub config: MotionConfig,
+}
+
+/// A test set: one figure of the paper.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TestSet {
+    /// `fig3` … `fig8`.
+    pub id: &'static str,
+    /// What the figure shows.
+    pub title: &'static str,
+    /// Its three variants.
+    pub variants: Vec<Variant>,
+}
+
+/// The six test sets, in MODEL.md section 6's order.
+pub fn test_sets() -> Vec<TestSet> {
+    let base = |path: PathKind| MotionConfig {
+        path: Some(path),
+        height: Some(0.3),
+        period: Some(20.0),
+        tilt_deg: Some(0.0),
+        ..MotionConfig::default()
+    };
+    let heights = |path| {
+        [0.3, 0.5, 0.7]
+            .map(|z| Variant {
+                label: format!("Z_p = {z} m"),
+                config: MotionConfig {
+                    height: Some(z),
+                    ..base(path)
+                },
+            })
+            .to_vec()
+    };
+    let tilts = |path| {
+        [0.0, 30.0, 60.0]
+            .map(|l| Variant {
+                label: format!("λ = {l}°"),
+                config: MotionConfig {
+                    tilt_deg: Some(l),
+                    ..base(path)
+                },
+            })
+            .to_vec()
+    };
+    let periods = |path| {
+        [20.0, 10.0, 1.0]
+            .map(|t| Variant {
+                label: format!("T = {t} s"),
+                config: MotionConfig {
+                    period: Some(t),
+                    ..base(path)
+                },
+            })
+            .to_vec()
+    };
+    use PathKind::{Curvilinear as C, Rectilinear as R};
+    vec![
+        TestSet {
+            id: "fig3",
+            title: "Fig. 3: platform height, rectilinear motion",
+            variants: heights(R),
+        },
+        TestSet {
+            id: "fig4",
+            title: "Fig. 4: platform height, curvilinear motion",
+            variants: heights(C),
+        },
+        TestSet {
+            id: "fig5",
+            title: "Fig. 5: guide tilt λ, rectilinear motion",
+            variants: tilts(R),
+        },
+        TestSet {
+            id: "fig6",
+            title: "Fig. 6: guide tilt λ, curvilinear motion",
+            variants: tilts(C),
+        },
+        TestSet {
+            id: "fig7",
+            title: "Fig. 7: period T, rectilinear motion",
+            variants: periods(R),
+        },
+        TestSet {
+            id: "fig8",
+            title: "Fig. 8: period T, curvilinear motion",
+            variants: periods(C),
+        },
+    ]
+}
+
+/// `design` with guide tilt `tilt_deg` (degrees) on every leg, or unchanged.
+pub fn with_tilt(design: &Design, tilt_deg: Option<f64>) -> Design {
+    let mut d = *design;
+    if let Some(t) = tilt_deg {
+        d.tilt = [t * (core::f64::consts::PI / 180.0); 6];
+    }
+    d
+}
+
+/// The robot (`rpy` convention) and motion of a variant.
+pub fn job(design: &Design, label: &str, config: &MotionConfig) -> Result<Job> {
+    let motion = config.motion()?;
+    let design = with_tilt(design, config.tilt_deg);
+    let robot = Robot::new(design.params(), Convention::Rpy)
+        .map_err(|e| Error::model(format!("{label}: the robot"), e))?;
+    Ok(Job {
+        label: label.to_owned(),
+        robot,
+        motion,
+    })
+}
+
+/// A test set's results.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Figure {
+    /// `fig3` … `fig8`.
+    pub id: &'static str,
+    /// What it shows.
+    pub title: &'static str,
+    /// One run per variant, in the set's order.
+    pub runs: Vec<Run>,
+}
+
+/// Runs all six test sets on `design` (18 runs in parallel).
+pub fn run(design: &Design) -> Result<Vec<Figure>> {
+    let sets = test_sets();
+    let mut jobs = Vec::new();
+    for set in &sets {
+        for v in &set.variants {
+            jobs.push(job(design, &format!("{} {}", set.id, v.label), &v.config)?);
+        }
+    }
+    let mut results = sweep(&jobs).into_iter();
+    let mut figures = Vec::with_capacity(sets.len());
+    for set in &sets {
+        let mut runs = Vec::with_capacity(set.variants.len());
+        for v in &set.variants {
+            let mut r = results
+                .next()
+                .ok_or_else(|| Error::Input("internal: a sweep result is missing".into()))??;
+            r.label.clone_from(&v.label);
+            runs.push(r);
+        }
+        figures.push(Figure {
+            id: set.id,
+            title: set.title,
+            runs,
+        });
+    }
+    Ok(figures)
+}

@@ -1,0 +1,254 @@
+//! Plots of runs against time: six panels (actuators 1–6), one curve per run, as SVG and
+//! PNG. Text is drawn with DejaVu Sans embedded in the binary (`assets/fonts/`), so the
+//! plots render on a machine without system fonts.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::error::{Error, Result};
+use crate::simulate::Run;
+
+/// DejaVu Sans (Bitstream Vera license, `assets/fonts/DejaVuSans-LICENSE.txt`).
+static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+
+/// The quantity a plot shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// Actuator forces `τ_i` (N).
+    Force,
+    /// Actuator force index (%).
+    Afi,
+}
+
+impl Quantity {
+    fn axis(self) -> &'static str {
+        match self {
+            Quantity::Force => "actuator force τ (N)",
+            Quantity::Afi => "actuator force index AFI (%)",
+        }
+    }
+
+    fn value(self, run: &Run, sample: usize, leg: usize) -> f64 {
+        let s = &run.samples[sample];
+        match self {
+            Quantity::Force => s.tau[leg],
+            Quantity::Afi => s.afi[leg],
+        }
+    }
+}
+
+/// Registers the embedded font as `sans-serif` (once).
+fn register_font() -> Result<()> {
+    static DONE: OnceLock<bool> = OnceLock::new();
+    let ok = *DONE.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::Plot {
+            path: "assets/fonts/DejaVuSans.ttf".into(),
+            message: "the embedded font is invalid".into(),
+        })
+    }
+}
+
+const COLORS: [RGBColor; 3] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+];
+
+/// Most points drawn per curve.
+const MAX_POINTS: usize = 101;
+
+/// Image size (pixels).
+const SIZE: (u32, u32) = (1500, 960);
+
+/// Writes `<stem>.svg` and `<stem>.png`: `quantity` of each run (at most six runs are
+/// styled distinctly) against time for actuators 1–6. The x axis is `t` (s) when the runs
+/// share one period, else `t/T`.
+pub fn plot(runs: &[Run], quantity: Quantity, title: &str, stem: &Path) -> Result<Vec<PathBuf>> {
+    register_font()?;
+    let svg = stem.with_extension("svg");
+    let png = stem.with_extension("png");
+    {
+        let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
+        draw(&root, runs, quantity, title).map_err(|e| plot_error(&svg, e))?;
+        root.present().map_err(|e| plot_error(&svg, e))?;
+    }
+    {
+        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+        draw(&root, runs, quantity, title).map_err(|e| plot_error(&png, e))?;
+        root.present().map_err(|e| plot_error(&png, e))?;
+    }
+    Ok(vec![svg, png])
+}
+
+fn plot_error<E: std::error::Error + Send + Sync>(
+    path: &Path,
+    e: DrawingAreaErrorKind<E>,
+) -> Error {
+    Error::Plot {
+        path: path.display().to_string(),
+        message: e.to_string().replace('\n', " "),
+    }
+}
+
+type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+fn style(k: usize) -> ShapeStyle {
+    let c = COLORS[k % COLORS.len()];
+    // Wide, then medium, then thin lines: where runs coincide every one stays visible.
+    let width = [6, 3, 2][k % 3];
+    let alpha = [0.4, 0.85, 1.0][k % 3];
+    c.mix(alpha).stroke_width(width)
+}
+
+/// `max |v_k − v_0|` over samples, actuators and runs `k ≥ 1` sampled alike; `None` for
+/// fewer than two runs or different sample counts.
+pub fn largest_difference(runs: &[Run], quantity: Quantity) -> Option<f64> {
+    let first = runs.first()?;
+    let n = first.samples.len();
+    if runs.len() < 2 || runs.iter().any(|r| r.samples.len() != n) {
+        return None;
+    }
+    let mut d: f64 = 0.0;
+    for run in &runs[1..] {
+        for i in 0..n {
+            for leg in 0..6 {
+                d = d.max((quantity.value(run, i, leg) - quantity.value(first, i, leg)).abs());
+            }
+        }
+    }
+    Some(d)
+}
+
+/// Decimals for tick labels over a range of width `span`.
+fn decimals(span: f64) -> usize {
+    if span >= 20.0 {
+        0
+    } else if span >= 2.0 {
+        1
+    } else {
+        2
+    }
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    runs: &[Run],
+    quantity: Quantity,
+    title: &str,
+) -> Drawn<DB> {
+    root.fill(&WHITE)?;
+    let (head, body) = root.split_vertically(110);
+    head.draw(&Text::new(
+        title.to_owned(),
+        (30, 14),
+        ("sans-serif", 30).into_font(),
+    ))?;
+    // Legend: one line sample and label per run.
+    let mut x = 30;
+    for (k, run) in runs.iter().enumerate() {
+        let y = 75;
+        head.draw(&PathElement::new(vec![(x, y), (x + 60, y)], style(k)))?;
+        head.draw(&Text::new(
+            run.label.clone(),
+            (x + 70, y - 11),
+            ("sans-serif", 22).into_font(),
+        ))?;
+        x += 90 + 13 * run.label.chars().count() as i32;
+    }
+    if let Some(d) = largest_difference(runs, quantity) {
+        let unit = match quantity {
+            Quantity::Force => "N",
+            Quantity::Afi => "%",
+        };
+        head.draw(&Text::new(
+            format!("largest difference from the first curve at equal t/T: {d:.3e} {unit}"),
+            (x + 20, 64),
+            ("sans-serif", 20).into_font().color(&BLACK.mix(0.7)),
+        ))?;
+    }
+
+    let same_period = runs
+        .windows(2)
+        .all(|w| w[0].motion.period == w[1].motion.period);
+    let xlabel = if same_period {
+        "time t (s)"
+    } else {
+        "normalised time t / T"
+    };
+    let xmax = if same_period {
+        runs.first().map_or(1.0, |r| r.motion.period)
+    } else {
+        1.0
+    };
+
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for run in runs {
+        for k in 0..run.samples.len() {
+            for leg in 0..6 {
+                let v = quantity.value(run, k, leg);
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        (lo, hi) = (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.06).max(0.5);
+    let (lo, hi) = (lo - pad, hi + pad);
+
+    let ydigits = decimals(hi - lo);
+    let xdigits = decimals(xmax);
+    let yfmt = |v: &f64| format!("{v:.ydigits$}");
+    let xfmt = |v: &f64| format!("{v:.xdigits$}");
+    let panels = body.split_evenly((2, 3));
+    for (leg, panel) in panels.iter().enumerate() {
+        let mut chart = ChartBuilder::on(panel)
+            .caption(format!("actuator {}", leg + 1), ("sans-serif", 22))
+            .margin(12)
+            .margin_right(28)
+            .x_label_area_size(48)
+            .y_label_area_size(72)
+            .build_cartesian_2d(0.0..xmax, lo..hi)?;
+        chart
+            .configure_mesh()
+            .x_desc(if leg >= 3 { xlabel } else { "" })
+            .y_desc(if leg % 3 == 0 { quantity.axis() } else { "" })
+            .x_labels(6)
+            .y_labels(8)
+            .x_label_formatter(&xfmt)
+            .y_label_formatter(&yfmt)
+            .label_style(("sans-serif", 16))
+            .axis_desc_style(("sans-serif", 18))
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(BLACK.mix(0.12))
+            .draw()?;
+        for (k, run) in runs.iter().enumerate() {
+            let period = run.motion.period;
+            // Thick lines are polygonised on integer pixels, where samples closer than a
+            // pixel make spikes: draw at most MAX_POINTS of them (the CSV has them all).
+            let n = run.samples.len();
+            let step = n.div_ceil(MAX_POINTS).max(1);
+            let points = (0..n).filter(|&i| i % step == 0 || i + 1 == n).map(|i| {
+                let s = &run.samples[i];
+                let t = if same_period {
+                    s.state.t
+                } else {
+                    s.state.t / period
+                };
+                (t, quantity.value(run, i, leg))
+            });
+            chart.draw_series(LineSeries::new(points, style(k)))?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,542 @@
+//! Robot files (MODEL.md section 8): TOML, SI units except angles in degrees, every
+//! per-leg value one number (all legs) or an array of six, `stroke` one pair or six pairs.
+//!
+//! Unknown keys, missing keys, wrong shapes and invalid values are [`Error::Key`]s that
+//! name the file, the dotted key and, for per-leg values, the leg (1–6). A valid file
+//! becomes a [`pgk_params::Design`] (degrees converted to radians).
+//!
+//! ```
+//! let robot = pgk::robot_file::parse(pgk::robot_file::DEFAULT_TOML, "robots/default.toml")?;
+//! assert_eq!(robot.design, pgk_params::Design::default_robot());
+//! # Ok::<(), pgk::Error>(())
+//! ```
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use pgk_params::{Design, LEGS};
+use serde::Deserialize;
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+
+use crate::error::{Error, Result};
+
+/// The default robot's file (MODEL.md section 7), `robots/default.toml`.
+pub const DEFAULT_TOML: &str = include_str!("../robots/default.toml");
+
+/// The name given to [`Design::default_robot`] when no file is read.
+pub const DEFAULT_NAME: &str = "6-PGK default";
+
+/// A number or a (possibly nested) array of numbers, as written in a robot file. Shapes
+/// are checked after parsing so that the error can say what was expected.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Numbers {
+    /// One number.
+    One(f64),
+    /// An array.
+    List(Vec<Numbers>),
+}
+
+impl<'de> Deserialize<'de> for Numbers {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Numbers, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Numbers;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number or an array of numbers")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Numbers, E> {
+                Ok(Numbers::One(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<Numbers, E> {
+                Ok(Numbers::One(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Numbers, E> {
+                Ok(Numbers::One(v as f64))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<Numbers, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = seq.next_element::<Numbers>()? {
+                    v.push(x);
+                }
+                Ok(Numbers::List(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    name: Option<String>,
+    gravity: Option<Numbers>,
+    base: Option<RawBase>,
+    guide: Option<RawGuide>,
+    platform: Option<RawPlatform>,
+    rod: Option<RawRod>,
+    slider: Option<RawMass>,
+    payload: Option<RawPayload>,
+    actuator: Option<RawActuator>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBase {
+    radius: Option<Numbers>,
+    angles_deg: Option<Numbers>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGuide {
+    tilt_deg: Option<Numbers>,
+    stroke: Option<Numbers>,
+    branch: Option<Numbers>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlatform {
+    radius: Option<Numbers>,
+    angles_deg: Option<Numbers>,
+    mass: Option<Numbers>,
+    inertia: Option<Numbers>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRod {
+    length: Option<Numbers>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMass {
+    mass: Option<Numbers>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPayload {
+    mass: Option<Numbers>,
+    point: Option<Numbers>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawActuator {
+    max_force: Option<Numbers>,
+}
+
+/// The per-leg keys: an array index in them is a leg.
+pub const PER_LEG_KEYS: [&str; 10] = [
+    "base.radius",
+    "base.angles_deg",
+    "guide.tilt_deg",
+    "guide.stroke",
+    "guide.branch",
+    "platform.radius",
+    "platform.angles_deg",
+    "rod.length",
+    "slider.mass",
+    "actuator.max_force",
+];
+
+/// A robot read from a file: its name and design.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotDescription {
+    /// The file's `name`.
+    pub name: String,
+    /// The design, angles in radians.
+    pub design: Design,
+}
+
+impl RobotDescription {
+    /// The default robot of MODEL.md section 7.
+    pub fn default_robot() -> RobotDescription {
+        RobotDescription {
+            name: DEFAULT_NAME.to_owned(),
+            design: Design::default_robot(),
+        }
+    }
+}
+
+/// Reads and validates the robot file at `path`.
+pub fn load(path: &Path) -> Result<RobotDescription> {
+    let text = crate::tomlio::read(path)?;
+    parse(&text, &path.display().to_string())
+}
+
+/// Parses and validates the text of a robot file; `file` names it in errors.
+pub fn parse(text: &str, file: &str) -> Result<RobotDescription> {
+    let raw: RawRobot = crate::tomlio::parse(text, file, &PER_LEG_KEYS)?;
+    Checker { file }.design(raw)
+}
+
+/// One value failed: key, optional leg, message.
+struct Bad(&'static str, Option<usize>, String);
+
+type Checked<T> = std::result::Result<T, Bad>;
+
+fn required<'a, T>(v: &'a Option<T>, key: &'static str) -> Checked<&'a T> {
+    v.as_ref().ok_or_else(|| {
+        Bad(
+            key,
+            None,
+            "missing (every key of MODEL.md section 8 is required)".into(),
+        )
+    })
+}
+
+fn table<'a, T>(v: &'a Option<T>, key: &'static str, keys: &str) -> Checked<&'a T> {
+    v.as_ref()
+        .ok_or_else(|| Bad(key, None, format!("missing table (with {keys})")))
+}
+
+fn finite(key: &'static str, leg: Option<usize>, v: f64) -> Checked<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Bad(key, leg, format!("must be a finite number, got {v}")))
+    }
+}
+
+fn scalar(n: &Numbers, key: &'static str) -> Checked<f64> {
+    match n {
+        Numbers::One(v) => finite(key, None, *v),
+        Numbers::List(_) => Err(Bad(key, None, "expected one number, got an array".into())),
+    }
+}
+
+fn vec3(n: &Numbers, key: &'static str) -> Checked<[f64; 3]> {
+    let bad = || Bad(key, None, "expected an array of three numbers".into());
+    let Numbers::List(items) = n else {
+        return Err(bad());
+    };
+    if items.len() != 3 {
+        return Err(Bad(
+            key,
+            None,
+            format!("expected an array of three numbers, got {}", items.len()),
+        ));
+    }
+    let mut out = [0.0; 3];
+    for (k, item) in items.iter().enumerate() {
+        match item {
+            Numbers::One(v) if v.is_finite() => out[k] = *v,
+            Numbers::One(v) => {
+                return Err(Bad(
+                    key,
+                    None,
+                    format!("element {}: must be a finite number, got {v}", k + 1),
+                ));
+            }
+            Numbers::List(_) => return Err(bad()),
+        }
+    }
+    Ok(out)
+}
+
+fn per_leg(n: &Numbers, key: &'static str) -> Checked<[f64; LEGS]> {
+    let shape = "expected one number (all legs) or an array of six";
+    match n {
+        Numbers::One(v) => {
+            let v = finite(key, None, *v)?;
+            Ok([v; LEGS])
+        }
+        Numbers::List(items) if items.len() == LEGS => {
+            let mut out = [0.0; LEGS];
+            for (i, item) in items.iter().enumerate() {
+                match item {
+                    Numbers::One(v) => out[i] = finite(key, Some(i + 1), *v)?,
+                    Numbers::List(_) => {
+                        return Err(Bad(
+                            key,
+                            Some(i + 1),
+                            "expected a number, got an array".into(),
+                        ));
+                    }
+                }
+            }
+            Ok(out)
+        }
+        Numbers::List(items) => Err(Bad(
+            key,
+            None,
+            format!("{shape}, got {} values", items.len()),
+        )),
+    }
+}
+
+fn pair(items: &[Numbers], key: &'static str, leg: Option<usize>) -> Checked<[f64; 2]> {
+    match items {
+        [Numbers::One(lo), Numbers::One(hi)] => {
+            let (lo, hi) = (finite(key, leg, *lo)?, finite(key, leg, *hi)?);
+            if lo < hi {
+                Ok([lo, hi])
+            } else {
+                Err(Bad(
+                    key,
+                    leg,
+                    format!("q_min must be < q_max (got [{lo}, {hi}])"),
+                ))
+            }
+        }
+        _ => Err(Bad(key, leg, "expected a pair [q_min, q_max] (m)".into())),
+    }
+}
+
+fn stroke(n: &Numbers, key: &'static str) -> Checked<[[f64; 2]; LEGS]> {
+    let shape = "expected one pair [q_min, q_max] (all legs) or an array of six pairs";
+    let Numbers::List(items) = n else {
+        return Err(Bad(key, None, shape.into()));
+    };
+    if items.iter().all(|i| matches!(i, Numbers::One(_))) {
+        if items.len() != 2 {
+            return Err(Bad(
+                key,
+                None,
+                format!("{shape}, got {} numbers", items.len()),
+            ));
+        }
+        let p = pair(items, key, None)?;
+        return Ok([p; LEGS]);
+    }
+    if items.len() != LEGS {
+        return Err(Bad(
+            key,
+            None,
+            format!("{shape}, got {} entries", items.len()),
+        ));
+    }
+    let mut out = [[0.0; 2]; LEGS];
+    for (i, item) in items.iter().enumerate() {
+        match item {
+            Numbers::List(p) => out[i] = pair(p, key, Some(i + 1))?,
+            Numbers::One(_) => {
+                return Err(Bad(
+                    key,
+                    Some(i + 1),
+                    "expected a pair [q_min, q_max] (m)".into(),
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn each<F: Fn(f64) -> bool>(
+    v: [f64; LEGS],
+    key: &'static str,
+    ok: F,
+    rule: &str,
+) -> Checked<[f64; LEGS]> {
+    match v.iter().position(|&x| !ok(x)) {
+        Some(i) => Err(Bad(key, Some(i + 1), format!("{rule}, got {}", v[i]))),
+        None => Ok(v),
+    }
+}
+
+fn radians(v: [f64; LEGS]) -> [f64; LEGS] {
+    // The same formula as `pgk_params::Design::default_robot`, so that equal degrees
+    // give bit-equal radians.
+    v.map(|d| d * (core::f64::consts::PI / 180.0))
+}
+
+struct Checker<'a> {
+    file: &'a str,
+}
+
+impl Checker<'_> {
+    fn design(&self, raw: RawRobot) -> Result<RobotDescription> {
+        self.checked(raw)
+            .map_err(|Bad(key, leg, message)| Error::Key {
+                file: self.file.to_owned(),
+                line: None,
+                key: key.to_owned(),
+                leg,
+                message,
+            })
+    }
+
+    fn checked(&self, raw: RawRobot) -> Checked<RobotDescription> {
+        let name = required(&raw.name, "name")?.clone();
+        let gravity = scalar(required(&raw.gravity, "gravity")?, "gravity")?;
+        if gravity < 0.0 {
+            return Err(Bad(
+                "gravity",
+                None,
+                format!("must be ≥ 0 (m/s²), got {gravity}"),
+            ));
+        }
+
+        let base = table(&raw.base, "base", "`radius`, `angles_deg`")?;
+        let base_radius = per_leg(required(&base.radius, "base.radius")?, "base.radius")?;
+        let base_radius = each(base_radius, "base.radius", |x| x >= 0.0, "must be ≥ 0 (m)")?;
+        let base_angle = per_leg(
+            required(&base.angles_deg, "base.angles_deg")?,
+            "base.angles_deg",
+        )?;
+
+        let guide = table(&raw.guide, "guide", "`tilt_deg`, `stroke`, `branch`")?;
+        let tilt = per_leg(
+            required(&guide.tilt_deg, "guide.tilt_deg")?,
+            "guide.tilt_deg",
+        )?;
+        let stroke = stroke(required(&guide.stroke, "guide.stroke")?, "guide.stroke")?;
+        let branch = per_leg(required(&guide.branch, "guide.branch")?, "guide.branch")?;
+        let branch = each(
+            branch,
+            "guide.branch",
+            |x| x == 1.0 || x == -1.0,
+            "must be 1 or -1",
+        )?;
+
+        let platform = table(
+            &raw.platform,
+            "platform",
+            "`radius`, `angles_deg`, `mass`, `inertia`",
+        )?;
+        let platform_radius = per_leg(
+            required(&platform.radius, "platform.radius")?,
+            "platform.radius",
+        )?;
+        let platform_radius = each(
+            platform_radius,
+            "platform.radius",
+            |x| x >= 0.0,
+            "must be ≥ 0 (m)",
+        )?;
+        let platform_angle = per_leg(
+            required(&platform.angles_deg, "platform.angles_deg")?,
+            "platform.angles_deg",
+        )?;
+        let platform_mass = scalar(required(&platform.mass, "platform.mass")?, "platform.mass")?;
+        if platform_mass < 0.0 {
+            return Err(Bad(
+                "platform.mass",
+                None,
+                format!("must be ≥ 0 (kg), got {platform_mass}"),
+            ));
+        }
+        let inertia = vec3(
+            required(&platform.inertia, "platform.inertia")?,
+            "platform.inertia",
+        )?;
+        if let Some(k) = inertia.iter().position(|&j| j <= 0.0) {
+            return Err(Bad(
+                "platform.inertia",
+                None,
+                format!("element {}: must be > 0 (kg·m²), got {}", k + 1, inertia[k]),
+            ));
+        }
+        for k in 0..3 {
+            let others = inertia[(k + 1) % 3] + inertia[(k + 2) % 3];
+            if inertia[k] > others {
+                return Err(Bad(
+                    "platform.inertia",
+                    None,
+                    format!(
+                        "physically impossible: element {} = {} exceeds the sum of the other two ({others}) kg·m²",
+                        k + 1,
+                        inertia[k]
+                    ),
+                ));
+            }
+        }
+
+        let rod = table(&raw.rod, "rod", "`length`")?;
+        let rod_length = per_leg(required(&rod.length, "rod.length")?, "rod.length")?;
+        let rod_length = each(rod_length, "rod.length", |x| x > 0.0, "must be > 0 (m)")?;
+
+        let slider = table(&raw.slider, "slider", "`mass`")?;
+        let slider_mass = per_leg(required(&slider.mass, "slider.mass")?, "slider.mass")?;
+        let slider_mass = each(slider_mass, "slider.mass", |x| x >= 0.0, "must be ≥ 0 (kg)")?;
+
+        let payload = table(&raw.payload, "payload", "`mass`, `point`")?;
+        let payload_mass = scalar(required(&payload.mass, "payload.mass")?, "payload.mass")?;
+        if payload_mass < 0.0 {
+            return Err(Bad(
+                "payload.mass",
+                None,
+                format!("must be ≥ 0 (kg), got {payload_mass}"),
+            ));
+        }
+        if platform_mass + payload_mass <= 0.0 {
+            return Err(Bad(
+                "payload.mass",
+                None,
+                "platform.mass + payload.mass must be > 0 (kg)".into(),
+            ));
+        }
+        let tool_point = vec3(required(&payload.point, "payload.point")?, "payload.point")?;
+
+        let actuator = table(&raw.actuator, "actuator", "`max_force`")?;
+        let max_force = per_leg(
+            required(&actuator.max_force, "actuator.max_force")?,
+            "actuator.max_force",
+        )?;
+        let max_force = each(
+            max_force,
+            "actuator.max_force",
+            |x| x > 0.0,
+            "must be > 0 (N)",
+        )?;
+
+        Ok(RobotDescription {
+            name,
+            design: Design {
+                base_radius,
+                base_angle: radians(base_angle),
+                platform_radius,
+                platform_angle: radians(platform_angle),
+                tilt: radians(tilt),
+                rod_length,
+                branch,
+                stroke,
+                tool_point,
+                platform_mass,
+                inertia,
+                payload_mass,
+                slider_mass,
+                gravity,
+                max_force,
+            },
+        })
+    }
+}
+
+/// Writes `robot` as a robot file (per-leg values as arrays of six, angles in degrees).
+/// Reading the text back with [`parse`] gives the same design up to the rounding of the
+/// degree conversion.
+pub fn to_toml(robot: &RobotDescription) -> String {
+    fn list(v: &[f64]) -> String {
+        let items: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+        format!("[{}]", items.join(", "))
+    }
+    let d = &robot.design;
+    let deg = |v: [f64; LEGS]| v.map(f64::to_degrees);
+    let strokes: Vec<String> = d.stroke.iter().map(|p| list(p)).collect();
+    let mut s = String::new();
+    // Writing to a String cannot fail.
+    let _ = writeln!(s, "name = {:?}", robot.name);
+    let _ = writeln!(s, "gravity = {:?}", d.gravity);
+    let _ = writeln!(s, "[base]\nradius = {}", list(&d.base_radius));
+    let _ = writeln!(s, "angles_deg = {}", list(&deg(d.base_angle)));
+    let _ = writeln!(s, "[guide]\ntilt_deg = {}", list(&deg(d.tilt)));
+    let _ = writeln!(s, "stroke = [{}]", strokes.join(", "));
+    let _ = writeln!(s, "branch = {}", list(&d.branch));
+    let _ = writeln!(s, "[platform]\nradius = {}", list(&d.platform_radius));
+    let _ = writeln!(s, "angles_deg = {}", list(&deg(d.platform_angle)));
+    let _ = writeln!(s, "mass = {:?}", d.platform_mass);
+    let _ = writeln!(s, "inertia = {}", list(&d.inertia));
+    let _ = writeln!(s, "[rod]\nlength = {}", list(&d.rod_length));
+    let _ = writeln!(s, "[slider]\nmass = {}", list(&d.slider_mass));
+    let _ = writeln!(s, "[payload]\nmass = {:?}", d.payload_mass);
+    let _ = writeln!(s, "point = {}", list(&d.tool_point));
+    let _ = writeln!(s, "[actuator]\nmax_force = {}", list(&d.max_force));
+    s
+}

@@ -1,0 +1,166 @@
+//! Inverse dynamics along a motion: at every sample the actuator positions, velocities,
+//! accelerations and forces and the actuator force index, with the model's reachability,
+//! stroke and singularity checks. Samples of one run, and the runs of a sweep, are
+//! computed in parallel (rayon); the first failing sample in time order is reported.
+
+use nalgebra::Vector6;
+use pgk_generated::Robot;
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::motion::{Motion, State};
+
+/// One sample of a run. Vectors over actuators are legs 1–6 at indices 0–5.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// 0-based sample index.
+    pub index: usize,
+    /// The motion's state (time, pose, rates, wrench).
+    pub state: State,
+    /// Actuator positions `q` (m).
+    pub q: Vector6<f64>,
+    /// Actuator velocities `q̇` (m/s).
+    pub qd: Vector6<f64>,
+    /// Actuator accelerations `q̈` (m/s²).
+    pub qdd: Vector6<f64>,
+    /// Actuator forces `τ` along the guides (N).
+    pub tau: Vector6<f64>,
+    /// Actuator force index (eq. 19) (%).
+    pub afi: Vector6<f64>,
+}
+
+/// A simulated motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Run {
+    /// The run's label (e.g. `Z_p = 0.3 m`).
+    pub label: String,
+    /// The motion.
+    pub motion: Motion,
+    /// Every sample, in time order.
+    pub samples: Vec<Sample>,
+}
+
+/// Where an extreme value occurs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Extreme {
+    /// The value.
+    pub value: f64,
+    /// 0-based sample index.
+    pub sample: usize,
+    /// Time (s).
+    pub t: f64,
+    /// Actuator, 1–6.
+    pub actuator: usize,
+}
+
+impl Run {
+    /// `max |τ_i(t)|` over time and actuators (N).
+    pub fn max_abs_force(&self) -> Extreme {
+        self.extreme(|s, i| s.tau[i].abs(), |a, b| a > b)
+    }
+
+    /// `min AFI_i(t)` over time and actuators (%).
+    pub fn min_afi(&self) -> Extreme {
+        self.extreme(|s, i| s.afi[i], |a, b| a < b)
+    }
+
+    fn extreme(
+        &self,
+        f: impl Fn(&Sample, usize) -> f64,
+        better: impl Fn(f64, f64) -> bool,
+    ) -> Extreme {
+        let mut best = Extreme {
+            value: f64::NAN,
+            sample: 0,
+            t: 0.0,
+            actuator: 1,
+        };
+        for s in &self.samples {
+            for i in 0..6 {
+                let v = f(s, i);
+                if best.value.is_nan() || better(v, best.value) {
+                    best = Extreme {
+                        value: v,
+                        sample: s.index,
+                        t: s.state.t,
+                        actuator: i + 1,
+                    };
+                }
+            }
+        }
+        best
+    }
+}
+
+/// The inverse dynamics of one state.
+pub fn evaluate(
+    robot: &Robot,
+    index: usize,
+    state: &State,
+) -> Result<Sample, pgk_generated::Error> {
+    let q = robot.actuator_positions(&state.x)?;
+    let qd = robot.actuator_velocities(&state.x, &state.xd)?;
+    let qdd = robot.actuator_accelerations(&state.x, &state.xd, &state.xdd)?;
+    let tau = robot.actuator_forces(&state.x, &state.xd, &state.xdd, &state.wrench)?;
+    let afi = robot.afi(&tau);
+    Ok(Sample {
+        index,
+        state: *state,
+        q,
+        qd,
+        qdd,
+        tau,
+        afi,
+    })
+}
+
+/// Simulates `motion` on `robot` (whose convention must be `rpy`, the test motions'):
+/// every sample, or the first failing sample in time order.
+pub fn simulate(robot: &Robot, motion: &Motion, label: &str) -> Result<Run> {
+    motion.validate()?;
+    let states = motion.states();
+    let last = states.len() - 1;
+    let results: Vec<Result<Sample, (usize, f64, pgk_generated::Error)>> = states
+        .par_iter()
+        .enumerate()
+        .map(|(k, st)| evaluate(robot, k, st).map_err(|e| (k, st.t, e)))
+        .collect();
+    let mut samples = Vec::with_capacity(results.len());
+    for r in results {
+        match r {
+            Ok(s) => samples.push(s),
+            Err((index, t, source)) => {
+                return Err(Error::Sample {
+                    label: label.to_owned(),
+                    index,
+                    last,
+                    t,
+                    source,
+                });
+            }
+        }
+    }
+    Ok(Run {
+        label: label.to_owned(),
+        motion: *motion,
+        samples,
+    })
+}
+
+/// One run of a sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    /// Its label.
+    pub label: String,
+    /// The robot.
+    pub robot: Robot,
+    /// The motion.
+    pub motion: Motion,
+}
+
+/// Runs every job in parallel; results in the jobs' order.
+pub fn sweep(jobs: &[Job]) -> Vec<Result<Run>> {
+    jobs.par_iter()
+        .map(|j| simulate(&j.robot, &j.motion, &j.label))
+        .collect()
+}

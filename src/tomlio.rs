@@ -1,0 +1,78 @@
+//! Reading TOML files into serde structs with errors that name the file, the line and the
+//! dotted key (through `serde_path_to_error`).
+
+use serde::de::DeserializeOwned;
+use serde_path_to_error::Segment;
+
+use crate::error::{Error, Result};
+
+/// 1-based line and column of byte offset `at` in `text`.
+pub(crate) fn line_column(text: &str, at: usize) -> (usize, usize) {
+    let before = text.get(..at.min(text.len())).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// Deserialises `text` (the contents of `file`). `per_leg` lists the dotted keys whose
+/// array index is a leg (so `base.angles_deg[2]` is reported as leg 3).
+pub(crate) fn parse<T: DeserializeOwned>(text: &str, file: &str, per_leg: &[&str]) -> Result<T> {
+    let de = toml::Deserializer::parse(text).map_err(|e| syntax(text, file, &e))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let mut key = Vec::new();
+        let mut indices = Vec::new();
+        for seg in e.path().iter() {
+            match seg {
+                Segment::Map { key: k } => key.push(k.clone()),
+                Segment::Enum { variant } => key.push(variant.clone()),
+                Segment::Seq { index } => indices.push(*index),
+                Segment::Unknown => {}
+            }
+        }
+        let key = key.join(".");
+        let inner = e.into_inner();
+        let line = inner.span().map(|s| line_column(text, s.start).0);
+        let message = inner
+            .message()
+            .trim()
+            .replace("unknown field", "unknown key")
+            .replace("expected one of", "expected one of the keys")
+            .replace("invalid type: ", "");
+        let (leg, message) = match (indices.first(), per_leg.contains(&key.as_str())) {
+            (Some(&i), true) => (Some(i + 1), message),
+            (Some(&i), false) => (None, format!("element {}: {message}", i + 1)),
+            (None, _) => (None, message),
+        };
+        if key.is_empty() {
+            Error::Syntax {
+                file: file.to_owned(),
+                line: line.unwrap_or(1),
+                column: 1,
+                message,
+            }
+        } else {
+            Error::Key {
+                file: file.to_owned(),
+                line,
+                key,
+                leg,
+                message,
+            }
+        }
+    })
+}
+
+fn syntax(text: &str, file: &str, e: &toml::de::Error) -> Error {
+    let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+    Error::Syntax {
+        file: file.to_owned(),
+        line,
+        column,
+        message: e.message().trim().replace('\n', " "),
+    }
+}
+
+/// Reads a file to a string.
+pub(crate) fn read(path: &std::path::Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
+}
