@@ -1,0 +1,145 @@
+//! Generated code against the hand-written reference, function by function, on one
+//! fixed set of reachable states, in one run (the machine is shared: only ratios within a
+//! run mean anything). Run: `cargo bench --bench dynamics`; BENCHMARKS.md has the table.
+//!
+//! Three implementations per function:
+//! - `generated`: the raw generated function (`pgk_generated::rpy::…`), flat arrays in
+//!   and out, no checks; what a controller embeds.
+//! - `api`: the checked `pgk_generated::Robot` call (input checks, reach check, nalgebra
+//!   types); what a Rust user calls.
+//! - `reference`: the hand-written nalgebra reference (`pgk::reference`), which also checks
+//!   reachability.
+
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use pgk::reference::{Convention as RefConv, Reference};
+use pgk_generated::{Convention, Params, Robot, Vector6, rpy, rpy_default, zxz};
+
+/// Number of states per iteration; times are reported per call.
+const STATES: usize = 64;
+
+struct Case {
+    x: [f64; 6],
+    xd: [f64; 6],
+    xdd: [f64; 6],
+    w: [f64; 6],
+}
+
+/// A fixed, deterministic set of reachable states near the workspace centre.
+fn states(conv: Convention) -> Vec<Case> {
+    let mut s = 0x2545_F491_4F6C_DD1D_u64;
+    let mut rnd = |lo: f64, hi: f64| {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        lo + (hi - lo) * ((s >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let robot = Robot::new(Params::default(), conv).unwrap();
+    let mut out = Vec::with_capacity(STATES);
+    while out.len() < STATES {
+        let mut x = [rnd(-0.1, 0.1), rnd(-0.1, 0.1), rnd(0.25, 0.6), rnd(-0.2, 0.2), rnd(-0.2, 0.2), rnd(-0.3, 0.3)];
+        if conv == Convention::Zxz {
+            x[5] = rnd(0.2, 0.4);
+        }
+        let c = Case {
+            x,
+            xd: core::array::from_fn(|_| rnd(-0.3, 0.3)),
+            xdd: core::array::from_fn(|_| rnd(-1.0, 1.0)),
+            w: core::array::from_fn(|_| rnd(-50.0, 50.0)),
+        };
+        let v = Vector6::from;
+        if robot.actuator_forces(&v(c.x), &v(c.xd), &v(c.xdd), &v(c.w)).is_ok() {
+            out.push(c);
+        }
+    }
+    out
+}
+
+fn bench(c: &mut Criterion) {
+    let p = Params::default();
+    for conv in [Convention::Rpy, Convention::Zxz] {
+        let cases = states(conv);
+        let robot = Robot::new(p, conv).unwrap();
+        let reference = Reference::new(&p, if conv == Convention::Rpy { RefConv::Rpy } else { RefConv::Zxz });
+        let v = |a: &[f64; 6]| Vector6::from(*a);
+        let mut group = c.benchmark_group(format!("{}", conv.name()));
+
+        macro_rules! raw {
+            ($name:literal, |$k:ident| $body:expr) => {
+                group.bench_function(BenchmarkId::new($name, "generated"), |b| {
+                    b.iter(|| {
+                        for $k in &cases {
+                            black_box($body);
+                        }
+                    })
+                });
+            };
+        }
+        macro_rules! checked {
+            ($name:literal, $who:literal, |$k:ident| $body:expr) => {
+                group.bench_function(BenchmarkId::new($name, $who), |b| {
+                    b.iter(|| {
+                        for $k in &cases {
+                            black_box($body.unwrap());
+                        }
+                    })
+                });
+            };
+        }
+
+        match conv {
+            Convention::Rpy => {
+                raw!("inverse_kinematics", |k| { let (mut q, mut r) = ([0.0; 6], [0.0; 6]); rpy::actuator_positions(&p, black_box(&k.x), &mut q, &mut r); (q, r) });
+                raw!("inverse_jacobian", |k| { let (mut l, mut r) = ([0.0; 36], [0.0; 6]); rpy::inverse_jacobian(&p, black_box(&k.x), &mut l, &mut r); (l, r) });
+                raw!("mass_matrix", |k| { let (mut m, mut r) = ([0.0; 36], [0.0; 6]); rpy::mass_matrix(&p, black_box(&k.x), &mut m, &mut r); (m, r) });
+                raw!("coriolis_vector", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); rpy::coriolis_vector(&p, black_box(&k.x), &k.xd, &mut o, &mut r); (o, r) });
+                raw!("coriolis_matrix", |k| { let (mut o, mut r) = ([0.0; 36], [0.0; 6]); rpy::coriolis_matrix(&p, black_box(&k.x), &k.xd, &mut o, &mut r); (o, r) });
+                raw!("gravity", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); rpy::gravity(&p, black_box(&k.x), &mut o, &mut r); (o, r) });
+                raw!("generalized_forces", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); rpy::generalized_forces(&p, black_box(&k.x), &k.xd, &k.xdd, &k.w, &mut o, &mut r); (o, r) });
+                // The specialised build, the default robot's numbers folded in.
+                group.bench_function(BenchmarkId::new("mass_matrix", "specialised"), |b| b.iter(|| for k in &cases { let (mut m, mut r) = ([0.0; 36], [0.0; 6]); rpy_default::mass_matrix(black_box(&k.x), &mut m, &mut r); black_box((m, r)); }));
+                group.bench_function(BenchmarkId::new("generalized_forces", "specialised"), |b| b.iter(|| for k in &cases { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); rpy_default::generalized_forces(black_box(&k.x), &k.xd, &k.xdd, &k.w, &mut o, &mut r); black_box((o, r)); }));
+                group.bench_function(BenchmarkId::new("inverse_jacobian", "specialised"), |b| b.iter(|| for k in &cases { let (mut l, mut r) = ([0.0; 36], [0.0; 6]); rpy_default::inverse_jacobian(black_box(&k.x), &mut l, &mut r); black_box((l, r)); }));
+            }
+            Convention::Zxz => {
+                raw!("inverse_kinematics", |k| { let (mut q, mut r) = ([0.0; 6], [0.0; 6]); zxz::actuator_positions(&p, black_box(&k.x), &mut q, &mut r); (q, r) });
+                raw!("inverse_jacobian", |k| { let (mut l, mut r) = ([0.0; 36], [0.0; 6]); zxz::inverse_jacobian(&p, black_box(&k.x), &mut l, &mut r); (l, r) });
+                raw!("mass_matrix", |k| { let (mut m, mut r) = ([0.0; 36], [0.0; 6]); zxz::mass_matrix(&p, black_box(&k.x), &mut m, &mut r); (m, r) });
+                raw!("coriolis_vector", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); zxz::coriolis_vector(&p, black_box(&k.x), &k.xd, &mut o, &mut r); (o, r) });
+                raw!("coriolis_matrix", |k| { let (mut o, mut r) = ([0.0; 36], [0.0; 6]); zxz::coriolis_matrix(&p, black_box(&k.x), &k.xd, &mut o, &mut r); (o, r) });
+                raw!("gravity", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); zxz::gravity(&p, black_box(&k.x), &mut o, &mut r); (o, r) });
+                raw!("generalized_forces", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); zxz::generalized_forces(&p, black_box(&k.x), &k.xd, &k.xdd, &k.w, &mut o, &mut r); (o, r) });
+            }
+        }
+
+        checked!("inverse_kinematics", "api", |k| robot.actuator_positions(&v(black_box(&k.x))));
+        checked!("inverse_kinematics", "reference", |k| reference.actuator_positions(&v(black_box(&k.x))));
+        checked!("inverse_jacobian", "api", |k| robot.inverse_jacobian(&v(black_box(&k.x))));
+        checked!("inverse_jacobian", "reference", |k| reference.inverse_jacobian(&v(black_box(&k.x))));
+        checked!("mass_matrix", "api", |k| robot.mass_matrix(&v(black_box(&k.x))));
+        checked!("mass_matrix", "reference", |k| reference.mass_matrix(&v(black_box(&k.x))));
+        checked!("coriolis_vector", "api", |k| robot.coriolis_vector(&v(black_box(&k.x)), &v(&k.xd)));
+        checked!("coriolis_vector", "reference", |k| reference.coriolis_vector(&v(black_box(&k.x)), &v(&k.xd)));
+        checked!("gravity", "api", |k| robot.gravity(&v(black_box(&k.x))));
+        checked!("gravity", "reference", |k| reference.gravity(&v(black_box(&k.x))));
+        checked!("generalized_forces", "api", |k| robot.generalized_forces(&v(black_box(&k.x)), &v(&k.xd), &v(&k.xdd), &v(&k.w)));
+        checked!("generalized_forces", "reference", |k| reference.generalized_forces(&v(black_box(&k.x)), &v(&k.xd), &v(&k.xdd), &v(&k.w)));
+        checked!("actuator_forces", "api", |k| robot.actuator_forces(&v(black_box(&k.x)), &v(&k.xd), &v(&k.xdd), &v(&k.w)));
+        checked!("actuator_forces", "reference", |k| reference.actuator_forces(&v(black_box(&k.x)), &v(&k.xd), &v(&k.xdd), &v(&k.w)));
+        group.finish();
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(30);
+    targets = bench
+}
+criterion_main!(benches);
