@@ -219,7 +219,9 @@ impl Motion {
                 if start.iter().any(|v| !v.is_finite()) {
                     return bad("start", "must be finite".into());
                 }
-                if !((direction.norm() - 1.0).abs() < 1e-12) {
+                if (direction.norm() - 1.0).abs().is_nan()
+                    || (direction.norm() - 1.0).abs() >= 1e-12
+                {
                     return bad("alpha-deg", "the direction must be a unit vector".into());
                 }
                 if !(length.is_finite() && length > 0.0) {

@@ -186,7 +186,7 @@ fn required<'a, T>(v: &'a Option<T>, key: &'static str) -> Checked<&'a T> {
         Bad(
             key,
             None,
-            "missing (every key of MODEL.md section 8 is required)".into(),
+            "missing (every key of robots/default.toml is required)".into(),
         )
     })
 }

@@ -37,7 +37,7 @@ pub(crate) fn parse<T: DeserializeOwned>(text: &str, file: &str, per_leg: &[&str
             .trim()
             .replace("unknown field", "unknown key")
             .replace("expected one of", "expected one of the keys")
-            .replace("invalid type: ", "");
+            .replace("invalid type: ", "got ");
         let (leg, message) = match (indices.first(), per_leg.contains(&key.as_str())) {
             (Some(&i), true) => (Some(i + 1), message),
             (Some(&i), false) => (None, format!("element {}: {message}", i + 1)),

@@ -1,0 +1,313 @@
+//! The `pgk` binary: eval's JSON, one-line errors without panics, generate, simulate and
+//! a full `pgk paper` run into a temporary directory.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn pgk(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pgk"))
+        .args(args)
+        .output()
+        .expect("the pgk binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Exits non-zero with exactly one line on stderr, `error: …`, and no panic.
+fn assert_one_line_error(o: &Output, wanted: &[&str]) {
+    let err = stderr(o);
+    assert!(!o.status.success(), "succeeded; stderr {err:?}");
+    assert_eq!(err.lines().count(), 1, "not one line: {err:?}");
+    assert!(err.starts_with("error: "), "{err:?}");
+    assert!(
+        !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
+        "{err:?}"
+    );
+    for w in wanted {
+        assert!(err.contains(w), "{err:?} lacks {w:?}");
+    }
+}
+
+fn json(text: &str) -> serde_json::Value {
+    serde_json::from_str(text).expect("valid JSON")
+}
+
+fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .expect("an array")
+        .iter()
+        .map(|x| x.as_f64().expect("a number"))
+        .collect()
+}
+
+#[test]
+fn eval_prints_every_key() {
+    let o = pgk(&["eval", "--pose", "0,0,0.3,0,0,0"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&stdout(&o));
+    let keys = [
+        "q",
+        "qd",
+        "qdd",
+        "inverse_jacobian",
+        "mass_matrix",
+        "coriolis_matrix",
+        "coriolis_vector",
+        "gravity",
+        "generalized_forces",
+        "actuator_forces",
+        "afi",
+        "angular_velocity",
+        "angular_acceleration",
+    ];
+    let obj = v.as_object().expect("an object");
+    for k in keys {
+        assert!(obj.contains_key(k), "missing {k}");
+    }
+    assert_eq!(obj.len(), keys.len());
+    for q in numbers(&v["q"]) {
+        assert!((q - 0.966).abs() < 5e-4, "q = {q}");
+    }
+    for t in numbers(&v["actuator_forces"]) {
+        assert!((t - 31.1).abs() < 0.05, "τ = {t}");
+    }
+    for m in ["inverse_jacobian", "mass_matrix", "coriolis_matrix"] {
+        let rows = v[m].as_array().expect("rows");
+        assert_eq!(rows.len(), 6, "{m}");
+        assert!(rows.iter().all(|r| numbers(r).len() == 6), "{m}");
+    }
+    // Row i of the inverse Jacobian is leg i: vertical guides give ∂q_i/∂Z = 1.
+    for row in v["inverse_jacobian"].as_array().expect("rows") {
+        assert!((numbers(row)[2] - 1.0).abs() < 1e-12);
+    }
+    assert_eq!(numbers(&v["angular_velocity"]).len(), 3);
+}
+
+#[test]
+fn eval_with_rates_and_a_wrench() {
+    let o = pgk(&[
+        "eval",
+        "--convention",
+        "zxz",
+        "--pose",
+        "0.01,-0.02,0.35,0.1,0.2,0.3",
+        "--vel",
+        "0.1,0,0,0,0.5,0",
+        "--acc",
+        "0,0,-1,0,0,0",
+        "--wrench",
+        "10,0,-5,0,0,1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&stdout(&o));
+    assert!(numbers(&v["qd"]).iter().any(|x| x.abs() > 1e-6));
+    assert!(
+        numbers(&v["angular_velocity"])
+            .iter()
+            .any(|x| x.abs() > 1e-6)
+    );
+}
+
+#[test]
+fn bad_input_is_one_line_without_a_panic() {
+    assert_one_line_error(&pgk(&["eval", "--bogus"]), &["--bogus"]);
+    assert_one_line_error(&pgk(&["eval", "--pose", "0,0,0.3"]), &["--pose", "6"]);
+    assert_one_line_error(&pgk(&["eval", "--pose", "0,0,x,0,0,0"]), &["not a number"]);
+    assert_one_line_error(&pgk(&["paper"]), &["--out"]);
+    assert_one_line_error(&pgk(&["frobnicate"]), &["frobnicate"]);
+    assert_one_line_error(
+        &pgk(&["eval", "--pose", "0,0,3,0,0,0"]),
+        &["actuator 1", "stroke"],
+    );
+    assert_one_line_error(
+        &pgk(&["eval", "--pose", "2,0,0.3,0,0,0"]),
+        &["cannot reach"],
+    );
+    assert_one_line_error(
+        &pgk(&["eval", "--convention", "zxz", "--pose", "0,0,0.3,0,0,0"]),
+        &["zxz"],
+    );
+    assert_one_line_error(
+        &pgk(&[
+            "eval",
+            "--robot",
+            "/nonexistent.toml",
+            "--pose",
+            "0,0,0.3,0,0,0",
+        ]),
+        &["/nonexistent.toml"],
+    );
+    let dir = tempfile::tempdir().expect("temp dir");
+    assert_one_line_error(
+        &pgk(&[
+            "simulate",
+            "--period",
+            "0",
+            "--out",
+            &dir.path().display().to_string(),
+        ]),
+        &["period"],
+    );
+    assert_one_line_error(
+        &pgk(&[
+            "simulate",
+            "--length",
+            "2",
+            "--out",
+            &dir.path().display().to_string(),
+        ]),
+        &["sample"],
+    );
+}
+
+#[test]
+fn a_bad_robot_file_names_key_and_leg() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("x.toml");
+    let text = pgk::robot_file::DEFAULT_TOML.replacen(
+        "stroke = [0.1, 1.6]",
+        "stroke = [[0.1, 1.6], [0.1, 1.6], [1.6, 0.1], [0.1, 1.6], [0.1, 1.6], [0.1, 1.6]]",
+        1,
+    );
+    std::fs::write(&path, text).expect("write");
+    let p = path.display().to_string();
+    let o = pgk(&["eval", "--robot", &p, "--pose", "0,0,0.3,0,0,0"]);
+    assert_one_line_error(
+        &o,
+        &[&p, "key `guide.stroke`: leg 3: q_min must be < q_max"],
+    );
+}
+
+#[test]
+fn help_texts_give_units() {
+    for (args, wanted) in [
+        (vec!["--help"], "paper"),
+        (vec!["paper", "--help"], "--robot"),
+        (vec!["simulate", "--help"], "(s)"),
+        (vec!["simulate", "--help"], "(N)"),
+        (vec!["eval", "--help"], "(m)"),
+        (vec!["eval", "--help"], "(N·m)"),
+        (vec!["generate", "--help"], "no_std"),
+    ] {
+        let o = pgk(&args);
+        assert!(o.status.success(), "{args:?}");
+        assert!(stdout(&o).contains(wanted), "{args:?} lacks {wanted:?}");
+    }
+}
+
+#[test]
+fn generate_folds_the_robot_in() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("robot.rs");
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/default.toml");
+    let o = pgk(&[
+        "generate",
+        "--robot",
+        robot,
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).expect("generated file");
+    assert!(!text.contains("p: &Params"), "parameters not folded in");
+    assert!(text.contains("pub fn inverse_dynamics("));
+    assert!(text.contains("libm::"), "no_std math");
+    assert!(text.contains("6-PGK default"), "header names the robot");
+}
+
+fn lines(path: &Path) -> usize {
+    std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .lines()
+        .count()
+}
+
+#[test]
+fn paper_writes_six_figures_and_the_summary() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("paper");
+    let o = pgk(&["paper", "--out", &out.display().to_string()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = stdout(&o);
+    let summary = json(&std::fs::read_to_string(out.join("summary.json")).expect("summary"));
+    let obj = summary.as_object().expect("an object");
+    let ids = ["fig3", "fig4", "fig5", "fig6", "fig7", "fig8"];
+    assert_eq!(obj.len(), ids.len());
+    for id in ids {
+        let variants = summary[id].as_array().expect("a list per figure");
+        assert_eq!(variants.len(), 3, "{id}");
+        for v in variants {
+            let label = v["label"].as_str().expect("label");
+            let f = v["max_abs_force"].as_f64().expect("max_abs_force");
+            let a = v["min_afi"].as_f64().expect("min_afi");
+            assert!(f > 31.0 && f < 400.0, "{id} {label}: {f}");
+            assert!(
+                (a - 100.0 * (400.0 - f) / 400.0).abs() < 1e-9,
+                "{id} {label}"
+            );
+            assert!(table.contains(label), "table lacks {label}");
+        }
+        assert!(table.contains(id));
+        assert_eq!(lines(&out.join(format!("{id}.csv"))), 1 + 3 * 401, "{id}");
+        for p in ["forces", "afi"] {
+            for ext in ["svg", "png"] {
+                let f = out.join(format!("{id}_{p}.{ext}"));
+                let n = std::fs::metadata(&f).map(|m| m.len()).unwrap_or(0);
+                assert!(n > 10_000, "{} missing or empty", f.display());
+            }
+        }
+    }
+    // Section 6's prediction: at λ = 0 the height changes nothing.
+    let f3: Vec<f64> = summary["fig3"]
+        .as_array()
+        .expect("fig3")
+        .iter()
+        .map(|v| v["max_abs_force"].as_f64().expect("number"))
+        .collect();
+    assert!((f3[0] - f3[1]).abs() < 1e-9 && (f3[0] - f3[2]).abs() < 1e-9);
+    // The written robot is the default one.
+    let r = pgk::robot_file::load(&out.join("robot.toml")).expect("robot.toml");
+    assert_eq!(r.design.stroke, pgk_params::Design::default_robot().stroke);
+}
+
+#[test]
+fn simulate_writes_csv_plots_and_summary() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let motion = dir.path().join("m.toml");
+    std::fs::write(&motion, "path = \"curvilinear\"\nlaw = \"cycloidal\"\n").expect("write");
+    let out = dir.path().join("sim");
+    let o = pgk(&[
+        "simulate",
+        "--motion",
+        &motion.display().to_string(),
+        "--law",
+        "trapezoidal",
+        "--period",
+        "5",
+        "--samples",
+        "51",
+        "--tilt-deg",
+        "20",
+        "--label",
+        "my run",
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("my run"));
+    assert_eq!(lines(&out.join("motion.csv")), 52);
+    let s = json(&std::fs::read_to_string(out.join("summary.json")).expect("summary"));
+    assert_eq!(s["label"], "my run");
+    assert!(s["max_abs_force"].as_f64().expect("number") > 0.0);
+    for f in ["forces.svg", "forces.png", "afi.svg", "afi.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let r = pgk::robot_file::load(&out.join("robot.toml")).expect("robot.toml");
+    assert!((r.design.tilt[0] - 20f64.to_radians()).abs() < 1e-15);
+}
