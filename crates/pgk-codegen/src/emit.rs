@@ -311,8 +311,7 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
                     .enumerate()
                     .map(|(i, s)| {
                         prog.used_symbols.contains(s)
-                            && provided[s].to_string()
-                                == format_ident!("{}_{}", name, i).to_string()
+                            && provided[s].to_string() == format!("{name}_{i}")
                     })
                     .collect();
                 if used.iter().any(|&u| u) {

@@ -84,6 +84,13 @@ fn pendulum_matches_interpreter() {
             "M",
         );
         let mut tau = [0.0; 1];
+        let mut gr = [0.0; 1];
+        pendulum::gravity(&x, &p, &mut gr);
+        assert_close(&gr, &interp(&model, "gravity", &[(&q, &x), (&ps, &p)]), "G");
+        assert!((gr[0] - p[0] * p[2] * p[1] * x[0].sin()).abs() <= 1e-12 * gr[0].abs().max(1.0));
+        let mut cv = [1.0; 1];
+        pendulum::coriolis_vector(&x, &v, &p, &mut cv);
+        assert_eq!(cv[0], 0.0, "one degree of freedom has no Coriolis term");
         pendulum::inverse_dynamics(&x, &v, &a, &p, &mut tau);
         let want = interp(
             &model,

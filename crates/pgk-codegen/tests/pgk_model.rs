@@ -131,11 +131,14 @@ fn literal_eq_13_gives_the_same_mass_matrix_when_p_is_zero() {
     let mut rng = Rng(5);
     let mut differs_with_p = false;
     for trial in 0..40 {
-        let mut p = Params::default();
-        p.tool = if trial % 2 == 0 {
+        let tool = if trial % 2 == 0 {
             [0.0; 3]
         } else {
             [0.03, -0.02, 0.05]
+        };
+        let p = Params {
+            tool,
+            ..Params::default()
         };
         let x = [
             rng.range(-0.05, 0.05),

@@ -88,7 +88,7 @@ impl Robot {
                 self,
                 kinematics(self.params(), &x, &mut qx, &mut l, &mut reach)
             );
-            let unreachable = reach.iter().any(|d| !(*d >= 0.0));
+            let unreachable = reach.iter().any(|d| d.is_nan() || *d < 0.0);
             let r = Vector6::from_fn(|i, _| target[i] - qx[i]);
             let prev = residual;
             residual = if unreachable { f64::INFINITY } else { r.amax() };
@@ -105,7 +105,8 @@ impl Robot {
                     residual,
                 });
             }
-            if it == options.max_iterations || unreachable || !(residual < 10.0 * prev.max(1e-3)) {
+            let diverging = residual.is_nan() || residual >= 10.0 * prev.max(1e-3);
+            if it == options.max_iterations || unreachable || diverging {
                 break;
             }
             let lm = mat6(&l);
@@ -248,8 +249,8 @@ impl Robot {
         };
         let z_o = x[2] - (r2[0] * p.tool[0] + r2[1] * p.tool[1] + r2[2] * p.tool[2]);
         let mut v = p.platform_mass * z_o + p.payload_mass * x[2];
-        for i in 0..6 {
-            v += p.slider_mass[i] * q[i] * p.guide[i][2];
+        for ((m, qi), u) in p.slider_mass.iter().zip(&q).zip(&p.guide) {
+            v += m * qi * u[2];
         }
         Ok((t, p.gravity * v))
     }

@@ -169,7 +169,7 @@ impl Robot {
     }
 
     pub(crate) fn check_reach(&self, reach: &[f64; 6]) -> Result<(), Error> {
-        match reach.iter().position(|d| !(*d >= 0.0)) {
+        match reach.iter().position(|d| d.is_nan() || *d < 0.0) {
             Some(i) => Err(Error::Unreachable {
                 leg: i + 1,
                 discriminant: reach[i],
@@ -427,7 +427,7 @@ pub(crate) fn solve_checked(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector
         condition: f64::INFINITY,
     })?;
     let condition = norm1(a) * norm1(&inv);
-    if !(condition <= MAX_CONDITION) {
+    if condition.is_nan() || condition > MAX_CONDITION {
         return Err(Error::Singular { condition });
     }
     let y = lu.solve(b).ok_or(Error::Singular {

@@ -109,8 +109,10 @@ fn invalid_parameters_name_the_field() {
             leg: 3
         })
     );
-    let mut p = Params::default();
-    p.inertia = [0.1, 0.1, 0.5];
+    let p = Params {
+        inertia: [0.1, 0.1, 0.5],
+        ..Params::default()
+    };
     assert_eq!(
         Robot::new(p, Convention::Rpy),
         Err(Error::InvalidParams {

@@ -120,8 +120,10 @@ fn forward_kinematics_failures_are_reported() {
 
 #[test]
 fn energy_is_conserved_without_forces_and_gravity() {
-    let mut p = Params::default();
-    p.gravity = 0.0;
+    let p = Params {
+        gravity: 0.0,
+        ..Params::default()
+    };
     let robot = Robot::new(p, Convention::Rpy).unwrap();
     let mut s = State {
         x: Vector6::new(0.0, 0.0, 0.35, 0.0, 0.0, 0.0),

@@ -22,14 +22,14 @@ mod tol {
 
 pub struct Rng(pub u64);
 impl Rng {
-    pub fn next(&mut self) -> f64 {
+    pub fn next_f64(&mut self) -> f64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
         (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
     }
     pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
+        lo + (hi - lo) * self.next_f64()
     }
 }
 
@@ -159,12 +159,16 @@ fn check(conv: Convention, seed: u64) {
             &c.ev(&flat(&d.coriolis)),
             tol::DEFAULT,
         );
-        close(
-            "Cxd",
-            &run!(coriolis_vector(&x, &xd) -> 6).0,
-            &c.ev(&d.coriolis_vector),
-            tol::DEFAULT,
-        );
+        let cv = run!(coriolis_vector(&x, &xd) -> 6).0;
+        close("Cxd", &cv, &c.ev(&d.coriolis_vector), tol::DEFAULT);
+        // The Christoffel matrix (from the full Hessian M) times ẋ equals the Coriolis
+        // vector (platform: Ṁ_p·ẋ − ∂T_p/∂x, sliders: Lᵀ·diag(m)·q̈ at ẍ = 0): two
+        // different derivations of the same quantity.
+        let cm = run!(coriolis_matrix(&x, &xd) -> 36).0;
+        let cxd: Vec<f64> = (0..6)
+            .map(|j| (0..6).map(|k| cm[6 * j + k] * xd[k]).sum())
+            .collect();
+        close("C·ẋ vs coriolis_vector", &cxd, &cv, tol::FORMULATIONS);
         close(
             "G",
             &run!(gravity(&x) -> 6).0,

@@ -420,9 +420,9 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let vo2 = g.norm2(v_o);
     let vp2 = g.norm2(v_p);
     let mut rot_terms = Vec::new();
-    for k in 0..3 {
-        let wk2 = g.powi(or.omega_body[k], 2)?;
-        rot_terms.push((g.mul(inertia[k], wk2), 0.5));
+    for (&wk, &jk) in or.omega_body.iter().zip(&inertia) {
+        let wk2 = g.powi(wk, 2)?;
+        rot_terms.push((g.mul(jk, wk2), 0.5));
     }
     let t_rotation = g.linear(0.0, &rot_terms);
     let tp_terms = vec![
@@ -572,7 +572,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     let wrench = Input::array("wrench", &d.inputs.wrench);
     let p = Input::fields("p", "Params", d.inputs.params.clone());
     let q_e: Vec<Id> = d.q_sym.iter().map(|&s| g.sym(s)).collect();
-    let h = flatten(&d.orientation.h.map(|r| r.to_vec()).to_vec());
+    let h: Vec<Id> = d.orientation.h.iter().flatten().copied().collect();
 
     let mut lets = d.lets.clone();
     let mut outs: Vec<Vec<Id>> = vec![
