@@ -20,6 +20,7 @@ extern crate std;
 
 mod error;
 mod forward;
+mod lu;
 mod robot;
 
 pub use error::Error;

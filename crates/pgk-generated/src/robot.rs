@@ -6,6 +6,7 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use pgk_params::{LEGS, Params};
 
 use crate::Error;
+use crate::lu::{Lu, norm1};
 
 /// Largest 1-norm condition estimate of the inverse Jacobian `L` for which
 /// [`Robot::actuator_forces`] answers. The relative error of `τ = L⁻ᵀ·Q` grows like
@@ -79,12 +80,6 @@ fn out<const N: usize>(v: [f64; N]) -> Result<[f64; N], Error> {
 
 pub(crate) fn mat6(m: &[f64; 36]) -> Matrix6<f64> {
     Matrix6::from_fn(|i, j| m[6 * i + j])
-}
-
-fn norm1(m: &Matrix6<f64>) -> f64 {
-    m.column_iter()
-        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
-        .fold(0.0, f64::max)
 }
 
 fn bad(field: &'static str, leg: usize) -> Error {
@@ -420,21 +415,20 @@ impl Robot {
     }
 }
 
-/// Solves `a·y = b`, refusing singular or ill-conditioned `a`.
+/// Solves `a·y = b`, refusing singular or ill-conditioned `a` (1-norm condition estimate
+/// above [`MAX_CONDITION`]).
 pub(crate) fn solve_checked(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector6<f64>, Error> {
-    let lu = a.lu();
-    let inv = lu.try_inverse().ok_or(Error::Singular {
+    let rows: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|j| a[(i, j)]));
+    let lu = Lu::new(&rows).ok_or(Error::Singular {
         condition: f64::INFINITY,
     })?;
-    let condition = norm1(a) * norm1(&inv);
+    let condition = norm1(&rows) * lu.inverse_norm1_estimate();
     if condition.is_nan() || condition > MAX_CONDITION {
         return Err(Error::Singular { condition });
     }
-    let y = lu.solve(b).ok_or(Error::Singular {
-        condition: f64::INFINITY,
-    })?;
+    let y = lu.solve(&(*b).into());
     if y.iter().all(|v| v.is_finite()) {
-        Ok(y)
+        Ok(y.into())
     } else {
         Err(Error::NonFiniteResult)
     }
