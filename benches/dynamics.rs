@@ -41,7 +41,14 @@ fn states(conv: Convention) -> Vec<Case> {
     let robot = Robot::new(Params::default(), conv).unwrap();
     let mut out = Vec::with_capacity(STATES);
     while out.len() < STATES {
-        let mut x = [rnd(-0.1, 0.1), rnd(-0.1, 0.1), rnd(0.25, 0.6), rnd(-0.2, 0.2), rnd(-0.2, 0.2), rnd(-0.3, 0.3)];
+        let mut x = [
+            rnd(-0.1, 0.1),
+            rnd(-0.1, 0.1),
+            rnd(0.25, 0.6),
+            rnd(-0.2, 0.2),
+            rnd(-0.2, 0.2),
+            rnd(-0.3, 0.3),
+        ];
         if conv == Convention::Zxz {
             x[5] = rnd(0.2, 0.4);
         }
@@ -52,7 +59,10 @@ fn states(conv: Convention) -> Vec<Case> {
             w: core::array::from_fn(|_| rnd(-50.0, 50.0)),
         };
         let v = Vector6::from;
-        if robot.actuator_forces(&v(c.x), &v(c.xd), &v(c.xdd), &v(c.w)).is_ok() {
+        if robot
+            .actuator_forces(&v(c.x), &v(c.xd), &v(c.xdd), &v(c.w))
+            .is_ok()
+        {
             out.push(c);
         }
     }
@@ -64,7 +74,14 @@ fn bench(c: &mut Criterion) {
     for conv in [Convention::Rpy, Convention::Zxz] {
         let cases = states(conv);
         let robot = Robot::new(p, conv).unwrap();
-        let reference = Reference::new(&p, if conv == Convention::Rpy { RefConv::Rpy } else { RefConv::Zxz });
+        let reference = Reference::new(
+            &p,
+            if conv == Convention::Rpy {
+                RefConv::Rpy
+            } else {
+                RefConv::Zxz
+            },
+        );
         let v = |a: &[f64; 6]| Vector6::from(*a);
         let mut group = c.benchmark_group(format!("{}", conv.name()));
 
@@ -93,43 +110,192 @@ fn bench(c: &mut Criterion) {
 
         match conv {
             Convention::Rpy => {
-                raw!("inverse_kinematics", |k| { let (mut q, mut r) = ([0.0; 6], [0.0; 6]); rpy::actuator_positions(&p, black_box(&k.x), &mut q, &mut r); (q, r) });
-                raw!("inverse_jacobian", |k| { let (mut l, mut r) = ([0.0; 36], [0.0; 6]); rpy::inverse_jacobian(&p, black_box(&k.x), &mut l, &mut r); (l, r) });
-                raw!("mass_matrix", |k| { let (mut m, mut r) = ([0.0; 36], [0.0; 6]); rpy::mass_matrix(&p, black_box(&k.x), &mut m, &mut r); (m, r) });
-                raw!("coriolis_vector", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); rpy::coriolis_vector(&p, black_box(&k.x), &k.xd, &mut o, &mut r); (o, r) });
-                raw!("coriolis_matrix", |k| { let (mut o, mut r) = ([0.0; 36], [0.0; 6]); rpy::coriolis_matrix(&p, black_box(&k.x), &k.xd, &mut o, &mut r); (o, r) });
-                raw!("gravity", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); rpy::gravity(&p, black_box(&k.x), &mut o, &mut r); (o, r) });
-                raw!("generalized_forces", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); rpy::generalized_forces(&p, black_box(&k.x), &k.xd, &k.xdd, &k.w, &mut o, &mut r); (o, r) });
+                raw!("inverse_kinematics", |k| {
+                    let (mut q, mut r) = ([0.0; 6], [0.0; 6]);
+                    rpy::actuator_positions(&p, black_box(&k.x), &mut q, &mut r);
+                    (q, r)
+                });
+                raw!("inverse_jacobian", |k| {
+                    let (mut l, mut r) = ([0.0; 36], [0.0; 6]);
+                    rpy::inverse_jacobian(&p, black_box(&k.x), &mut l, &mut r);
+                    (l, r)
+                });
+                raw!("mass_matrix", |k| {
+                    let (mut m, mut r) = ([0.0; 36], [0.0; 6]);
+                    rpy::mass_matrix(&p, black_box(&k.x), &mut m, &mut r);
+                    (m, r)
+                });
+                raw!("coriolis_vector", |k| {
+                    let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
+                    rpy::coriolis_vector(&p, black_box(&k.x), &k.xd, &mut o, &mut r);
+                    (o, r)
+                });
+                raw!("coriolis_matrix", |k| {
+                    let (mut o, mut r) = ([0.0; 36], [0.0; 6]);
+                    rpy::coriolis_matrix(&p, black_box(&k.x), &k.xd, &mut o, &mut r);
+                    (o, r)
+                });
+                raw!("gravity", |k| {
+                    let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
+                    rpy::gravity(&p, black_box(&k.x), &mut o, &mut r);
+                    (o, r)
+                });
+                raw!("generalized_forces", |k| {
+                    let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
+                    rpy::generalized_forces(
+                        &p,
+                        black_box(&k.x),
+                        &k.xd,
+                        &k.xdd,
+                        &k.w,
+                        &mut o,
+                        &mut r,
+                    );
+                    (o, r)
+                });
+                raw!("actuator_forces", |k| {
+                    let (mut q, mut l, mut gf, mut r) = ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6]);
+                    rpy::inverse_dynamics(
+                        &p,
+                        black_box(&k.x),
+                        &k.xd,
+                        &k.xdd,
+                        &k.w,
+                        &mut q,
+                        &mut l,
+                        &mut gf,
+                        &mut r,
+                    );
+                    (q, l, gf, r)
+                });
                 // The specialised build, the default robot's numbers folded in.
-                group.bench_function(BenchmarkId::new("mass_matrix", "specialised"), |b| b.iter(|| for k in &cases { let (mut m, mut r) = ([0.0; 36], [0.0; 6]); rpy_default::mass_matrix(black_box(&k.x), &mut m, &mut r); black_box((m, r)); }));
-                group.bench_function(BenchmarkId::new("generalized_forces", "specialised"), |b| b.iter(|| for k in &cases { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); rpy_default::generalized_forces(black_box(&k.x), &k.xd, &k.xdd, &k.w, &mut o, &mut r); black_box((o, r)); }));
-                group.bench_function(BenchmarkId::new("inverse_jacobian", "specialised"), |b| b.iter(|| for k in &cases { let (mut l, mut r) = ([0.0; 36], [0.0; 6]); rpy_default::inverse_jacobian(black_box(&k.x), &mut l, &mut r); black_box((l, r)); }));
+                group.bench_function(BenchmarkId::new("mass_matrix", "specialised"), |b| {
+                    b.iter(|| {
+                        for k in &cases {
+                            let (mut m, mut r) = ([0.0; 36], [0.0; 6]);
+                            rpy_default::mass_matrix(black_box(&k.x), &mut m, &mut r);
+                            black_box((m, r));
+                        }
+                    })
+                });
+                group.bench_function(BenchmarkId::new("generalized_forces", "specialised"), |b| {
+                    b.iter(|| {
+                        for k in &cases {
+                            let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
+                            rpy_default::generalized_forces(
+                                black_box(&k.x),
+                                &k.xd,
+                                &k.xdd,
+                                &k.w,
+                                &mut o,
+                                &mut r,
+                            );
+                            black_box((o, r));
+                        }
+                    })
+                });
+                group.bench_function(BenchmarkId::new("inverse_jacobian", "specialised"), |b| {
+                    b.iter(|| {
+                        for k in &cases {
+                            let (mut l, mut r) = ([0.0; 36], [0.0; 6]);
+                            rpy_default::inverse_jacobian(black_box(&k.x), &mut l, &mut r);
+                            black_box((l, r));
+                        }
+                    })
+                });
             }
             Convention::Zxz => {
-                raw!("inverse_kinematics", |k| { let (mut q, mut r) = ([0.0; 6], [0.0; 6]); zxz::actuator_positions(&p, black_box(&k.x), &mut q, &mut r); (q, r) });
-                raw!("inverse_jacobian", |k| { let (mut l, mut r) = ([0.0; 36], [0.0; 6]); zxz::inverse_jacobian(&p, black_box(&k.x), &mut l, &mut r); (l, r) });
-                raw!("mass_matrix", |k| { let (mut m, mut r) = ([0.0; 36], [0.0; 6]); zxz::mass_matrix(&p, black_box(&k.x), &mut m, &mut r); (m, r) });
-                raw!("coriolis_vector", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); zxz::coriolis_vector(&p, black_box(&k.x), &k.xd, &mut o, &mut r); (o, r) });
-                raw!("coriolis_matrix", |k| { let (mut o, mut r) = ([0.0; 36], [0.0; 6]); zxz::coriolis_matrix(&p, black_box(&k.x), &k.xd, &mut o, &mut r); (o, r) });
-                raw!("gravity", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); zxz::gravity(&p, black_box(&k.x), &mut o, &mut r); (o, r) });
-                raw!("generalized_forces", |k| { let (mut o, mut r) = ([0.0; 6], [0.0; 6]); zxz::generalized_forces(&p, black_box(&k.x), &k.xd, &k.xdd, &k.w, &mut o, &mut r); (o, r) });
+                raw!("inverse_kinematics", |k| {
+                    let (mut q, mut r) = ([0.0; 6], [0.0; 6]);
+                    zxz::actuator_positions(&p, black_box(&k.x), &mut q, &mut r);
+                    (q, r)
+                });
+                raw!("inverse_jacobian", |k| {
+                    let (mut l, mut r) = ([0.0; 36], [0.0; 6]);
+                    zxz::inverse_jacobian(&p, black_box(&k.x), &mut l, &mut r);
+                    (l, r)
+                });
+                raw!("mass_matrix", |k| {
+                    let (mut m, mut r) = ([0.0; 36], [0.0; 6]);
+                    zxz::mass_matrix(&p, black_box(&k.x), &mut m, &mut r);
+                    (m, r)
+                });
+                raw!("coriolis_vector", |k| {
+                    let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
+                    zxz::coriolis_vector(&p, black_box(&k.x), &k.xd, &mut o, &mut r);
+                    (o, r)
+                });
+                raw!("coriolis_matrix", |k| {
+                    let (mut o, mut r) = ([0.0; 36], [0.0; 6]);
+                    zxz::coriolis_matrix(&p, black_box(&k.x), &k.xd, &mut o, &mut r);
+                    (o, r)
+                });
+                raw!("gravity", |k| {
+                    let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
+                    zxz::gravity(&p, black_box(&k.x), &mut o, &mut r);
+                    (o, r)
+                });
+                raw!("generalized_forces", |k| {
+                    let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
+                    zxz::generalized_forces(
+                        &p,
+                        black_box(&k.x),
+                        &k.xd,
+                        &k.xdd,
+                        &k.w,
+                        &mut o,
+                        &mut r,
+                    );
+                    (o, r)
+                });
             }
         }
 
-        checked!("inverse_kinematics", "api", |k| robot.actuator_positions(&v(black_box(&k.x))));
-        checked!("inverse_kinematics", "reference", |k| reference.actuator_positions(&v(black_box(&k.x))));
-        checked!("inverse_jacobian", "api", |k| robot.inverse_jacobian(&v(black_box(&k.x))));
-        checked!("inverse_jacobian", "reference", |k| reference.inverse_jacobian(&v(black_box(&k.x))));
-        checked!("mass_matrix", "api", |k| robot.mass_matrix(&v(black_box(&k.x))));
-        checked!("mass_matrix", "reference", |k| reference.mass_matrix(&v(black_box(&k.x))));
-        checked!("coriolis_vector", "api", |k| robot.coriolis_vector(&v(black_box(&k.x)), &v(&k.xd)));
-        checked!("coriolis_vector", "reference", |k| reference.coriolis_vector(&v(black_box(&k.x)), &v(&k.xd)));
+        checked!("inverse_kinematics", "api", |k| robot
+            .actuator_positions(&v(black_box(&k.x))));
+        checked!("inverse_kinematics", "reference", |k| reference
+            .actuator_positions(&v(black_box(&k.x))));
+        checked!("inverse_jacobian", "api", |k| robot
+            .inverse_jacobian(&v(black_box(&k.x))));
+        checked!("inverse_jacobian", "reference", |k| reference
+            .inverse_jacobian(&v(black_box(&k.x))));
+        checked!("mass_matrix", "api", |k| robot
+            .mass_matrix(&v(black_box(&k.x))));
+        checked!("mass_matrix", "reference", |k| reference
+            .mass_matrix(&v(black_box(&k.x))));
+        checked!("coriolis_vector", "api", |k| robot
+            .coriolis_vector(&v(black_box(&k.x)), &v(&k.xd)));
+        checked!("coriolis_vector", "reference", |k| reference
+            .coriolis_vector(&v(black_box(&k.x)), &v(&k.xd)));
         checked!("gravity", "api", |k| robot.gravity(&v(black_box(&k.x))));
-        checked!("gravity", "reference", |k| reference.gravity(&v(black_box(&k.x))));
-        checked!("generalized_forces", "api", |k| robot.generalized_forces(&v(black_box(&k.x)), &v(&k.xd), &v(&k.xdd), &v(&k.w)));
-        checked!("generalized_forces", "reference", |k| reference.generalized_forces(&v(black_box(&k.x)), &v(&k.xd), &v(&k.xdd), &v(&k.w)));
-        checked!("actuator_forces", "api", |k| robot.actuator_forces(&v(black_box(&k.x)), &v(&k.xd), &v(&k.xdd), &v(&k.w)));
-        checked!("actuator_forces", "reference", |k| reference.actuator_forces(&v(black_box(&k.x)), &v(&k.xd), &v(&k.xdd), &v(&k.w)));
+        checked!("gravity", "reference", |k| reference
+            .gravity(&v(black_box(&k.x))));
+        checked!("generalized_forces", "api", |k| robot.generalized_forces(
+            &v(black_box(&k.x)),
+            &v(&k.xd),
+            &v(&k.xdd),
+            &v(&k.w)
+        ));
+        checked!("generalized_forces", "reference", |k| reference
+            .generalized_forces(
+                &v(black_box(&k.x)),
+                &v(&k.xd),
+                &v(&k.xdd),
+                &v(&k.w)
+            ));
+        checked!("actuator_forces", "api", |k| robot.actuator_forces(
+            &v(black_box(&k.x)),
+            &v(&k.xd),
+            &v(&k.xdd),
+            &v(&k.w)
+        ));
+        checked!("actuator_forces", "reference", |k| reference
+            .actuator_forces(
+                &v(black_box(&k.x)),
+                &v(&k.xd),
+                &v(&k.xdd),
+                &v(&k.w)
+            ));
         group.finish();
     }
 }

@@ -1,3 +1,7 @@
+#![allow(
+    clippy::needless_range_loop,
+    reason = "index loops mirror the textbook LU and triangular solves"
+)]
 //! A fixed-size 6×6 LU factorisation with partial pivoting and a 1-norm condition
 //! estimate (Hager's method, as LAPACK's `dlacon`), written by hand because nalgebra's LU
 //! offers no condition estimate and inverting the matrix to get one costs more than the
@@ -8,6 +12,8 @@
 pub(crate) struct Lu {
     lu: [[f64; 6]; 6],
     perm: [usize; 6],
+    /// `1 / U_ii`, so that solves multiply instead of divide.
+    inv_diag: [f64; 6],
 }
 
 impl Lu {
@@ -15,6 +21,7 @@ impl Lu {
     pub(crate) fn new(a: &[[f64; 6]; 6]) -> Option<Lu> {
         let mut lu = *a;
         let mut perm = [0, 1, 2, 3, 4, 5];
+        let mut inv_diag = [0.0; 6];
         for k in 0..6 {
             let mut p = k;
             for i in k + 1..6 {
@@ -28,6 +35,7 @@ impl Lu {
             lu.swap(k, p);
             perm.swap(k, p);
             let inv = 1.0 / lu[k][k];
+            inv_diag[k] = inv;
             for i in k + 1..6 {
                 let f = lu[i][k] * inv;
                 lu[i][k] = f;
@@ -36,7 +44,7 @@ impl Lu {
                 }
             }
         }
-        Some(Lu { lu, perm })
+        Some(Lu { lu, perm, inv_diag })
     }
 
     /// `A⁻¹·b`.
@@ -54,7 +62,7 @@ impl Lu {
             for j in i + 1..6 {
                 s -= self.lu[i][j] * y[j];
             }
-            y[i] = s / self.lu[i][i];
+            y[i] = s * self.inv_diag[i];
         }
         y
     }
@@ -67,7 +75,7 @@ impl Lu {
             for j in 0..i {
                 s -= self.lu[j][i] * w[j];
             }
-            w[i] = s / self.lu[i][i];
+            w[i] = s * self.inv_diag[i];
         }
         for i in (0..6).rev() {
             let mut s = w[i];
@@ -86,28 +94,33 @@ impl Lu {
     /// An estimate of `‖A⁻¹‖₁` from below, usually exact (Hager 1984, Higham 1988):
     /// at most five pairs of solves.
     pub(crate) fn inverse_norm1_estimate(&self) -> f64 {
-        let mut x = [1.0 / 6.0; 6];
-        let mut est = 0.0;
+        // Start from x = (1/n, …, 1/n): y = A⁻¹x and ‖y‖₁ is the first estimate.
+        let mut y = self.solve(&[1.0 / 6.0; 6]);
+        let mut est = y.iter().map(|v| v.abs()).sum::<f64>();
         let mut last = usize::MAX;
-        for _ in 0..5 {
-            let y = self.solve(&x);
-            est = y.iter().map(|v| v.abs()).sum::<f64>();
-            let xi = y.map(|v| if v >= 0.0 { 1.0 } else { -1.0 });
-            let z = self.solve_transposed(&xi);
-            let (mut j, mut zmax) = (0, 0.0);
-            for (i, v) in z.iter().enumerate() {
-                if v.abs() > zmax {
-                    zmax = v.abs();
-                    j = i;
-                }
-            }
-            let ztx: f64 = z.iter().zip(&x).map(|(a, b)| a * b).sum();
-            if zmax <= ztx || j == last {
+        for _ in 0..4 {
+            // z = A⁻ᵀ·sign(y): the gradient of ‖A⁻¹x‖₁ at x.
+            let z = self.solve_transposed(&y.map(|v| if v >= 0.0 { 1.0 } else { -1.0 }));
+            let j = (0..6).fold(0, |m, i| if z[i].abs() > z[m].abs() { i } else { m });
+            // Stop when no unit vector e_j improves on the current x (zᵀx is z[last] for
+            // x = e_last, and Σz/6 for the start).
+            let ztx = if last == usize::MAX {
+                z.iter().sum::<f64>() / 6.0
+            } else {
+                z[last]
+            };
+            if j == last || z[j].abs() <= ztx {
                 break;
             }
             last = j;
-            x = [0.0; 6];
-            x[j] = 1.0;
+            let mut e = [0.0; 6];
+            e[j] = 1.0;
+            y = self.solve(&e);
+            let new = y.iter().map(|v| v.abs()).sum::<f64>();
+            if new <= est {
+                break;
+            }
+            est = new;
         }
         est
     }

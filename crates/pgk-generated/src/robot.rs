@@ -401,9 +401,10 @@ impl Robot {
         );
         self.check_reach(&reach)?;
         self.check_stroke(&q)?;
-        let lt = mat6(&out(l)?).transpose();
-        let tau = solve_checked(&lt, &Vector6::from(out(gf)?))?;
-        Ok(tau)
+        let (l, gf) = (out(l)?, out(gf)?);
+        // Lᵀ·τ = Q.
+        let lt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|j| l[6 * j + i]));
+        Ok(solve_rows(&lt, &gf)?.into())
     }
 
     /// Actuator force index (eq. 19): `100·(Q_max,i − |τ_i|)/Q_max,i` per actuator (%).
@@ -419,16 +420,21 @@ impl Robot {
 /// above [`MAX_CONDITION`]).
 pub(crate) fn solve_checked(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector6<f64>, Error> {
     let rows: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|j| a[(i, j)]));
-    let lu = Lu::new(&rows).ok_or(Error::Singular {
+    Ok(solve_rows(&rows, &(*b).into())?.into())
+}
+
+/// [`solve_checked`] on row arrays.
+fn solve_rows(rows: &[[f64; 6]; 6], b: &[f64; 6]) -> Result<[f64; 6], Error> {
+    let lu = Lu::new(rows).ok_or(Error::Singular {
         condition: f64::INFINITY,
     })?;
-    let condition = norm1(&rows) * lu.inverse_norm1_estimate();
+    let condition = norm1(rows) * lu.inverse_norm1_estimate();
     if condition.is_nan() || condition > MAX_CONDITION {
         return Err(Error::Singular { condition });
     }
-    let y = lu.solve(&(*b).into());
+    let y = lu.solve(b);
     if y.iter().all(|v| v.is_finite()) {
-        Ok(y.into())
+        Ok(y)
     } else {
         Err(Error::NonFiniteResult)
     }
