@@ -128,6 +128,17 @@ pub fn largest_difference(runs: &[Run], quantity: Quantity) -> Option<f64> {
     Some(d)
 }
 
+/// `12.34`, `0.0123` or `1.2e-13`.
+fn readable(v: f64) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else if v.abs() >= 0.01 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.1e}")
+    }
+}
+
 /// Decimals for tick labels over a range of width `span`.
 fn decimals(span: f64) -> usize {
     if span >= 20.0 {
@@ -170,7 +181,10 @@ fn draw<DB: DrawingBackend>(
             Quantity::Afi => "%",
         };
         head.draw(&Text::new(
-            format!("largest difference from the first curve at equal t/T: {d:.3e} {unit}"),
+            format!(
+                "largest difference from the first curve at equal t/T: {} {unit}",
+                readable(d)
+            ),
             (x + 20, 64),
             ("sans-serif", 20).into_font().color(&BLACK.mix(0.7)),
         ))?;
