@@ -84,6 +84,7 @@ pub struct PaperArgs {
 
 /// `pgk simulate`.
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct SimulateArgs {
     /// Robot file (TOML, MODEL.md section 8) [default: the built-in default robot].
     #[arg(long, value_name = "FILE")]

@@ -322,7 +322,7 @@ pub enum LawKind {
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, clap::Args)]
 #[serde(deny_unknown_fields)]
 pub struct MotionConfig {
-    /// A label for the outputs [default: "<path>, <law>, T = <period> s"].
+    /// A label for the outputs [default: `PATH, LAW, T = PERIOD s`].
     #[arg(long)]
     pub label: Option<String>,
     /// Path of P: a straight line or half a turn about OZ [default: rectilinear].
@@ -357,7 +357,7 @@ pub struct MotionConfig {
     pub length: Option<f64>,
     /// Rectilinear: start point X,Y,Z of P (m) [default: centred on OZ,
     /// (−ΔS/2·cos α, −ΔS/2·sin α, Z_p)].
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub start: Option<[f64; 3]>,
     /// Curvilinear: radius r of the half turn about OZ (m) [default: 0.1].
     #[arg(long)]

@@ -311,3 +311,22 @@ fn simulate_writes_csv_plots_and_summary() {
     let r = pgk::robot_file::load(&out.join("robot.toml")).expect("robot.toml");
     assert!((r.design.tilt[0] - 20f64.to_radians()).abs() < 1e-15);
 }
+
+#[test]
+fn negative_values_are_values_not_flags() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let o = pgk(&[
+        "simulate",
+        "--alpha-deg",
+        "-45",
+        "--start",
+        "-0.05,0.05,0.3",
+        "--samples",
+        "11",
+        "--out",
+        &dir.path().display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = pgk(&["eval", "--pose", "-0.01,0,0.3,0,0,-0.1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
