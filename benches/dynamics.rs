@@ -83,7 +83,7 @@ fn bench(c: &mut Criterion) {
             },
         );
         let v = |a: &[f64; 6]| Vector6::from(*a);
-        let mut group = c.benchmark_group(format!("{}", conv.name()));
+        let mut group = c.benchmark_group(conv.name());
 
         macro_rules! raw {
             ($name:literal, |$k:ident| $body:expr) => {

@@ -266,3 +266,101 @@ fn draw<DB: DrawingBackend>(
     }
     Ok(())
 }
+
+/// One panel of [`time_series`]: a y-axis label and named curves `(t, y)`.
+#[derive(Clone, Debug)]
+pub struct Panel {
+    /// Y-axis label, with units.
+    pub y_label: String,
+    /// `(name, points)` per curve.
+    pub series: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+/// Writes `<stem>.svg` and `<stem>.png`: the panels stacked vertically against time t (s),
+/// one legend per panel.
+pub fn time_series(stem: &Path, title: &str, panels: &[Panel]) -> Result<Vec<PathBuf>> {
+    register_font()?;
+    let svg = stem.with_extension("svg");
+    let png = stem.with_extension("png");
+    {
+        let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
+        draw_series(&root, title, panels).map_err(|e| plot_error(&svg, e))?;
+        root.present().map_err(|e| plot_error(&svg, e))?;
+    }
+    {
+        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+        draw_series(&root, title, panels).map_err(|e| plot_error(&png, e))?;
+        root.present().map_err(|e| plot_error(&png, e))?;
+    }
+    Ok(vec![svg, png])
+}
+
+fn draw_series<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    panels: &[Panel],
+) -> Drawn<DB> {
+    const PALETTE: [RGBColor; 6] = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(148, 103, 189),
+        RGBColor(255, 127, 14),
+        RGBColor(23, 190, 207),
+    ];
+    root.fill(&WHITE)?;
+    let (head, body) = root.split_vertically(60);
+    head.draw(&Text::new(
+        title.to_owned(),
+        (30, 14),
+        ("sans-serif", 30).into_font(),
+    ))?;
+    for (panel, area) in panels
+        .iter()
+        .zip(body.split_evenly((panels.len().max(1), 1)))
+    {
+        let pts = panel.series.iter().flat_map(|(_, p)| p.iter());
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for &(x, y) in pts {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        if x0 > x1 {
+            continue;
+        }
+        let pad = ((y1 - y0) * 0.05).max(1e-9);
+        let mut chart = ChartBuilder::on(&area)
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(90)
+            .build_cartesian_2d(x0..x1.max(x0 + 1e-9), (y0 - pad)..(y1 + pad))?;
+        chart
+            .configure_mesh()
+            .x_desc("time t (s)")
+            .y_desc(panel.y_label.as_str())
+            .label_style(("sans-serif", 20))
+            .axis_desc_style(("sans-serif", 22))
+            .draw()?;
+        for (k, (name, points)) in panel.series.iter().enumerate() {
+            let color = PALETTE[k % PALETTE.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().copied(),
+                    color.stroke_width(2),
+                ))?
+                .label(name.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 30, y)], color.stroke_width(3))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .label_font(("sans-serif", 18))
+            .draw()?;
+    }
+    Ok(())
+}

@@ -10,6 +10,9 @@ use pgk_symbolic::{Graph, Node, OpCount, Symbol};
 use crate::lower::{Def, Expr, MathFn, Program, Var, lower, needed_lets, sum_lead};
 use crate::{Error, Function, Input, Math, Options, Result};
 
+/// Functions of at most this many operations are marked `#[inline]`.
+const INLINE_MAX_OPS: usize = 100;
+
 /// Operator precedence of an emitted expression, lowest first.
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Prec {
@@ -392,9 +395,16 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
     docs.push(String::new());
     docs.push(format!(" Operation count: {}.", prog.ops));
     let docs = docs.iter().map(|d| quote!(#[doc = #d]));
+    // Small functions may be inlined into their callers; large ones are better called,
+    // so that a caller dispatching over several of them stays small.
+    let inline = if prog.ops.total() <= INLINE_MAX_OPS {
+        quote!(#[inline])
+    } else {
+        quote!()
+    };
     let tokens = quote! {
         #(#docs)*
-        #[inline]
+        #inline
         pub fn #fname(#(#sig),*) {
             #(#prologue)*
             #(#body)*
