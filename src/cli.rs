@@ -47,6 +47,27 @@ pub enum Command {
     /// Write a standalone no_std Rust source of the model with one robot's numbers folded
     /// in (functions without a parameters argument; math from the `libm` crate).
     Generate(GenerateArgs),
+    /// Forward kinematics: the pose (m, rad) whose actuator positions are Q1..Q6 (m), by
+    /// Newton–Raphson on the leg closures; prints JSON {"pose": [...], "iterations": n,
+    /// "residual": r} with the residual max_i |q_i(pose) − Q_i| in m.
+    Fk(FkArgs),
+}
+
+/// `pgk fk`.
+#[derive(Debug, Args)]
+pub struct FkArgs {
+    /// Robot file (TOML, MODEL.md section 8) [default: the built-in default robot].
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
+    /// Orientation convention of the pose angles.
+    #[arg(long, value_enum, default_value_t = ConventionArg::Rpy)]
+    pub convention: ConventionArg,
+    /// Actuator positions q (m), legs 1–6.
+    #[arg(long, value_name = "Q1,Q2,Q3,Q4,Q5,Q6", value_parser = parse_vec6, allow_hyphen_values = true)]
+    pub q: [f64; 6],
+    /// Initial guess of the pose (m, rad) [default: the home pose above the base centre].
+    #[arg(long, value_name = "X,Y,Z,A1,A2,A3", value_parser = parse_vec6, allow_hyphen_values = true)]
+    pub guess: Option<[f64; 6]>,
 }
 
 /// Orientation convention of the pose angles.
@@ -186,6 +207,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => run_simulate(&a),
         Command::Eval(a) => run_eval(&a),
         Command::Generate(a) => run_generate(&a),
+        Command::Fk(a) => run_fk(&a),
     }
 }
 
@@ -327,6 +349,29 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
         "afi": v6(&afi),
         "angular_velocity": v3(&omega),
         "angular_acceleration": v3(&eps),
+    });
+    print(&(serde_json::to_string(&json)? + "\n"))
+}
+
+fn run_fk(a: &FkArgs) -> Result<()> {
+    let desc = load_robot(a.robot.as_deref())?;
+    let robot = Robot::new(desc.design.params(), a.convention.convention())
+        .map_err(|e| Error::model("the robot", e))?;
+    let guess = a
+        .guess
+        .map(Vector6::from)
+        .unwrap_or_else(|| robot.home_pose());
+    let sol = robot
+        .forward_kinematics(
+            &Vector6::from(a.q),
+            &guess,
+            &pgk_generated::FkOptions::default(),
+        )
+        .map_err(|e| Error::model("forward kinematics", e))?;
+    let json = serde_json::json!({
+        "pose": v6(&sol.pose),
+        "iterations": sol.iterations,
+        "residual": sol.residual,
     });
     print(&(serde_json::to_string(&json)? + "\n"))
 }

@@ -330,3 +330,26 @@ fn negative_values_are_values_not_flags() {
     let o = pgk(&["eval", "--pose", "-0.01,0,0.3,0,0,-0.1"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn fk_round_trips_eval() {
+    // eval's q at a pose, fed to fk, gives the pose back.
+    let pose = "0.03,-0.02,0.4,0.05,-0.04,0.1";
+    let out = pgk(&["eval", "--pose", pose]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let q = numbers(&json(&stdout(&out))["q"]);
+    let qs: Vec<String> = q.iter().map(|v| format!("{v:.17}")).collect();
+    let out = pgk(&["fk", "--q", &qs.join(",")]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json(&stdout(&out));
+    let got = numbers(&v["pose"]);
+    let want: Vec<f64> = pose.split(',').map(|s| s.parse().unwrap()).collect();
+    for (g, w) in got.iter().zip(&want) {
+        assert!((g - w).abs() < 1e-9, "{got:?} vs {want:?}");
+    }
+    assert!(v["residual"].as_f64().unwrap() <= 1e-12);
+    assert!(v["iterations"].as_u64().unwrap() <= 8);
+    // Leg lengths no pose has: one line, non-zero exit.
+    let bad = pgk(&["fk", "--q", "0.9,0.9,0.9,0.9,0.9,3"]);
+    assert_one_line_error(&bad, &["forward kinematics"]);
+}

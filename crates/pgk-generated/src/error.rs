@@ -55,7 +55,8 @@ pub enum Error {
     NoConvergence {
         /// Iterations made.
         iterations: usize,
-        /// The last residual `max_i |q_i(x) − q_i|` (m).
+        /// The smallest residual `max_i |q_i(x) − q_i|` reached (m); infinite when no
+        /// iterate was a pose every leg can reach.
         residual: f64,
     },
     /// Forward kinematics converged to a pose on another assembly mode of the platform

@@ -82,7 +82,10 @@ impl Robot {
         let target = arr("q", q)?;
         let mut x = arr("guess", guess)?;
         let mut residual = f64::INFINITY;
+        let mut best = f64::INFINITY;
+        let mut iterations = 0;
         for it in 0..=options.max_iterations {
+            iterations = it;
             let (mut qx, mut l, mut reach) = ([0.0; 6], [0.0; 36], [0.0; 6]);
             generated!(
                 self,
@@ -92,6 +95,7 @@ impl Robot {
             let r = Vector6::from_fn(|i, _| target[i] - qx[i]);
             let prev = residual;
             residual = if unreachable { f64::INFINITY } else { r.amax() };
+            best = best.min(residual);
             if residual <= options.tolerance {
                 let pose = Vector6::from(x);
                 let distance = (pose - guess).amax();
@@ -129,9 +133,10 @@ impl Robot {
                 x[k] += step[k];
             }
         }
+        // `best` is infinite only when no iterate was a pose every leg can reach.
         Err(Error::NoConvergence {
-            iterations: options.max_iterations,
-            residual,
+            iterations,
+            residual: best,
         })
     }
 
