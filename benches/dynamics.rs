@@ -108,41 +108,42 @@ fn bench(c: &mut Criterion) {
             };
         }
 
-        match conv {
-            Convention::Rpy => {
+        // The raw generated functions of one convention's module.
+        macro_rules! raw_all {
+            ($m:ident) => {
                 raw!("inverse_kinematics", |k| {
                     let (mut q, mut r) = ([0.0; 6], [0.0; 6]);
-                    rpy::actuator_positions(&p, black_box(&k.x), &mut q, &mut r);
+                    $m::actuator_positions(&p, black_box(&k.x), &mut q, &mut r);
                     (q, r)
                 });
                 raw!("inverse_jacobian", |k| {
                     let (mut l, mut r) = ([0.0; 36], [0.0; 6]);
-                    rpy::inverse_jacobian(&p, black_box(&k.x), &mut l, &mut r);
+                    $m::inverse_jacobian(&p, black_box(&k.x), &mut l, &mut r);
                     (l, r)
                 });
                 raw!("mass_matrix", |k| {
                     let (mut m, mut r) = ([0.0; 36], [0.0; 6]);
-                    rpy::mass_matrix(&p, black_box(&k.x), &mut m, &mut r);
+                    $m::mass_matrix(&p, black_box(&k.x), &mut m, &mut r);
                     (m, r)
                 });
                 raw!("coriolis_vector", |k| {
                     let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
-                    rpy::coriolis_vector(&p, black_box(&k.x), &k.xd, &mut o, &mut r);
+                    $m::coriolis_vector(&p, black_box(&k.x), &k.xd, &mut o, &mut r);
                     (o, r)
                 });
                 raw!("coriolis_matrix", |k| {
                     let (mut o, mut r) = ([0.0; 36], [0.0; 6]);
-                    rpy::coriolis_matrix(&p, black_box(&k.x), &k.xd, &mut o, &mut r);
+                    $m::coriolis_matrix(&p, black_box(&k.x), &k.xd, &mut o, &mut r);
                     (o, r)
                 });
                 raw!("gravity", |k| {
                     let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
-                    rpy::gravity(&p, black_box(&k.x), &mut o, &mut r);
+                    $m::gravity(&p, black_box(&k.x), &mut o, &mut r);
                     (o, r)
                 });
                 raw!("generalized_forces", |k| {
                     let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
-                    rpy::generalized_forces(
+                    $m::generalized_forces(
                         &p,
                         black_box(&k.x),
                         &k.xd,
@@ -153,6 +154,12 @@ fn bench(c: &mut Criterion) {
                     );
                     (o, r)
                 });
+            };
+        }
+
+        match conv {
+            Convention::Rpy => {
+                raw_all!(rpy);
                 raw!("actuator_forces", |k| {
                     let (mut q, mut l, mut gf, mut r) = ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6]);
                     rpy::inverse_dynamics(
@@ -204,51 +211,7 @@ fn bench(c: &mut Criterion) {
                     })
                 });
             }
-            Convention::Zxz => {
-                raw!("inverse_kinematics", |k| {
-                    let (mut q, mut r) = ([0.0; 6], [0.0; 6]);
-                    zxz::actuator_positions(&p, black_box(&k.x), &mut q, &mut r);
-                    (q, r)
-                });
-                raw!("inverse_jacobian", |k| {
-                    let (mut l, mut r) = ([0.0; 36], [0.0; 6]);
-                    zxz::inverse_jacobian(&p, black_box(&k.x), &mut l, &mut r);
-                    (l, r)
-                });
-                raw!("mass_matrix", |k| {
-                    let (mut m, mut r) = ([0.0; 36], [0.0; 6]);
-                    zxz::mass_matrix(&p, black_box(&k.x), &mut m, &mut r);
-                    (m, r)
-                });
-                raw!("coriolis_vector", |k| {
-                    let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
-                    zxz::coriolis_vector(&p, black_box(&k.x), &k.xd, &mut o, &mut r);
-                    (o, r)
-                });
-                raw!("coriolis_matrix", |k| {
-                    let (mut o, mut r) = ([0.0; 36], [0.0; 6]);
-                    zxz::coriolis_matrix(&p, black_box(&k.x), &k.xd, &mut o, &mut r);
-                    (o, r)
-                });
-                raw!("gravity", |k| {
-                    let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
-                    zxz::gravity(&p, black_box(&k.x), &mut o, &mut r);
-                    (o, r)
-                });
-                raw!("generalized_forces", |k| {
-                    let (mut o, mut r) = ([0.0; 6], [0.0; 6]);
-                    zxz::generalized_forces(
-                        &p,
-                        black_box(&k.x),
-                        &k.xd,
-                        &k.xdd,
-                        &k.w,
-                        &mut o,
-                        &mut r,
-                    );
-                    (o, r)
-                });
-            }
+            Convention::Zxz => raw_all!(zxz),
         }
 
         checked!("inverse_kinematics", "api", |k| robot
