@@ -211,7 +211,9 @@ fn bench(c: &mut Criterion) {
                     })
                 });
             }
-            Convention::Zxz => raw_all!(zxz),
+            Convention::Zxz => {
+                raw_all!(zxz);
+            }
         }
 
         checked!("inverse_kinematics", "api", |k| robot
