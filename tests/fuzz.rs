@@ -1,0 +1,138 @@
+//! Bounded fuzzing (proptest) of everything a user can feed the tool: robot files as
+//! arbitrary bytes and as mutations of a valid file, command lines, and the checked API
+//! with arbitrary f64 inputs. The property is always the same: no panic, and every `Ok`
+//! is finite (and, for robot files, valid). Case counts are in `CASES`; the whole file runs
+//! in a few seconds in release.
+
+use clap::Parser;
+use pgk::cli::Cli;
+use pgk::robot_file;
+use pgk_generated::{Convention, Robot, Vector6};
+use proptest::prelude::*;
+
+/// Cases per property: enough to cover every key and error path of the robot file many
+/// times over while keeping CI fast.
+const CASES: u32 = 10_000;
+
+const DEFAULT_TOML: &str = include_str!("../robots/default.toml");
+
+/// Values that break naive code: NaN, infinities, huge, tiny, negative zero.
+fn nasty_f64() -> impl Strategy<Value = f64> + Clone {
+    prop_oneof![
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+        Just(1e308),
+        Just(-1e308),
+        Just(1e-320),
+        Just(-0.0),
+        -2.0..2.0_f64,
+        any::<f64>(),
+    ]
+}
+
+fn vec6(s: impl Strategy<Value = f64> + Clone) -> impl Strategy<Value = Vector6<f64>> {
+    proptest::array::uniform6(s).prop_map(Vector6::from)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: CASES, ..ProptestConfig::default() })]
+
+    #[test]
+    fn robot_file_from_arbitrary_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+        let text = String::from_utf8_lossy(&bytes);
+        if let Ok(r) = robot_file::parse(&text, "fuzz.toml") {
+            prop_assert!(Robot::new(r.design.params(), Convention::Rpy).is_ok());
+        }
+    }
+
+    #[test]
+    fn robot_file_mutations(line in 0usize..40, kind in 0u8..5, value in nasty_f64(), cut in 0usize..1200) {
+        // One line of the valid file deleted, duplicated, given a bad value, or the file
+        // truncated: an error naming the key, or a valid robot.
+        let lines: Vec<&str> = DEFAULT_TOML.lines().collect();
+        let i = line % lines.len();
+        let mut out: Vec<String> = lines.iter().map(|l| (*l).to_owned()).collect();
+        match kind {
+            0 => { out.remove(i); }
+            1 => { let l = out[i].clone(); out.insert(i, l); }
+            2 => {
+                if let Some((k, _)) = out[i].split_once('=') {
+                    out[i] = format!("{k}= {value}");
+                }
+            }
+            3 => {
+                if let Some((k, _)) = out[i].split_once('=') {
+                    out[i] = format!("{k}= [{value}, {value}]");
+                }
+            }
+            _ => {}
+        }
+        let mut text = out.join("\n");
+        if kind == 4 {
+            let mut at = cut.min(text.len());
+            while !text.is_char_boundary(at) { at -= 1; }
+            text.truncate(at);
+        }
+        match robot_file::parse(&text, "fuzz.toml") {
+            Ok(r) => prop_assert!(Robot::new(r.design.params(), Convention::Rpy).is_ok(), "accepted an invalid robot:\n{text}"),
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(msg.starts_with("fuzz.toml"), "{msg}");
+                prop_assert!(!msg.contains('\n'), "{msg}");
+            }
+        }
+    }
+
+    #[test]
+    fn command_lines(args in proptest::collection::vec(
+        prop_oneof![
+            Just("paper".to_owned()), Just("eval".to_owned()), Just("fk".to_owned()),
+            Just("simulate".to_owned()), Just("generate".to_owned()), Just("--pose".to_owned()),
+            Just("--q".to_owned()), Just("--robot".to_owned()), Just("--convention".to_owned()),
+            Just("zxz".to_owned()), Just("--period".to_owned()), Just("1,2,3,4,5,6".to_owned()),
+            Just("nan,1,1,1,1,1".to_owned()), Just("-1e400".to_owned()), Just("--".to_owned()),
+            "[ -~]{0,12}",
+        ], 0..6)) {
+        // Parsing never panics; what it accepts is checked by the subcommands themselves.
+        let mut argv = vec!["pgk".to_owned()];
+        argv.extend(args);
+        let _ = Cli::try_parse_from(argv);
+    }
+
+    #[test]
+    fn checked_api_with_arbitrary_inputs(
+        rpy in any::<bool>(),
+        x in vec6(nasty_f64()), xd in vec6(nasty_f64()), xdd in vec6(nasty_f64()), w in vec6(nasty_f64()),
+        near in vec6(-0.3..0.3_f64),
+    ) {
+        let conv = if rpy { Convention::Rpy } else { Convention::Zxz };
+        let robot = Robot::new(pgk_generated::Params::default(), conv).unwrap();
+        // Half the cases near the workspace, where the computations succeed.
+        let home = Vector6::new(0.0, 0.0, 0.4, 0.0, 0.0, 0.3);
+        for x in [x, home + near] {
+            let finite6 = |v: &Vector6<f64>| v.iter().all(|c| c.is_finite());
+            if let Ok(v) = robot.actuator_positions(&x) { prop_assert!(finite6(&v)); }
+            if let Ok(v) = robot.actuator_velocities(&x, &xd) { prop_assert!(finite6(&v)); }
+            if let Ok(v) = robot.actuator_accelerations(&x, &xd, &xdd) { prop_assert!(finite6(&v)); }
+            if let Ok(m) = robot.inverse_jacobian(&x) { prop_assert!(m.iter().all(|c| c.is_finite())); }
+            if let Ok(m) = robot.mass_matrix(&x) { prop_assert!(m.iter().all(|c| c.is_finite())); }
+            if let Ok(m) = robot.coriolis_matrix(&x, &xd) { prop_assert!(m.iter().all(|c| c.is_finite())); }
+            if let Ok(v) = robot.coriolis_vector(&x, &xd) { prop_assert!(finite6(&v)); }
+            if let Ok(v) = robot.gravity(&x) { prop_assert!(finite6(&v)); }
+            if let Ok(v) = robot.generalized_forces(&x, &xd, &xdd, &w) { prop_assert!(finite6(&v)); }
+            if let Ok(v) = robot.actuator_forces(&x, &xd, &xdd, &w) {
+                prop_assert!(finite6(&v));
+                prop_assert!(finite6(&robot.afi(&v)));
+            }
+            if let Ok(v) = robot.angular_velocity(&x, &xd) { prop_assert!(v.iter().all(|c| c.is_finite())); }
+            if let Ok(v) = robot.angular_acceleration(&x, &xd, &xdd) { prop_assert!(v.iter().all(|c| c.is_finite())); }
+            let q = Vector6::from_element(0.9) + near * 0.1;
+            if let Ok(s) = robot.forward_kinematics(&q, &x, &pgk_generated::FkOptions::default()) {
+                prop_assert!(finite6(&s.pose) && s.residual <= 1e-12);
+            }
+            let st = pgk_generated::State { x, xd };
+            if let Ok(v) = robot.forward_dynamics(&st, &w, &w) { prop_assert!(finite6(&v)); }
+        }
+    }
+}
