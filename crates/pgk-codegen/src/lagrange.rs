@@ -85,29 +85,42 @@ pub fn christoffel_coriolis(
     c: &Coordinates,
     mass: &[Vec<Id>],
 ) -> Result<Vec<Vec<Id>>> {
-    let n = c.len();
-    let qd = c.rates(g);
+    let rates = c.rates(g);
+    christoffel(g, mass, &rates, |g, l, e| g.diff(e, c.q[l]))
+}
+
+/// The Christoffel-form Coriolis matrix of `mass` for rates `rates`, with the partial
+/// derivative `∂e/∂q_l` given by `partial(g, l, e)`, so that coordinates whose derivatives
+/// involve bound symbols (the 6-PGK's leg lengths) use their own derivations.
+pub fn christoffel(
+    g: &mut Graph,
+    mass: &[Vec<Id>],
+    rates: &[Id],
+    mut partial: impl FnMut(&mut Graph, usize, Id) -> Result<Id>,
+) -> Result<Vec<Vec<Id>>> {
+    let n = rates.len();
+    let zero = g.int(0);
     // dm[l][j][k] = ∂M_jk/∂q_l
-    let mut dm = vec![vec![vec![qd[0]; n]; n]; n];
-    for (l, &ql) in c.q.iter().enumerate() {
+    let mut dm = vec![vec![vec![zero; n]; n]; n];
+    for (l, dml) in dm.iter_mut().enumerate() {
         for j in 0..n {
             for k in j..n {
-                let d = g.diff(mass[j][k], ql)?;
-                dm[l][j][k] = d;
-                dm[l][k][j] = d;
+                let d = partial(g, l, mass[j][k])?;
+                dml[j][k] = d;
+                dml[k][j] = d;
             }
         }
     }
-    let mut cm = vec![vec![qd[0]; n]; n];
+    let mut cm = vec![vec![zero; n]; n];
     for j in 0..n {
         for k in 0..n {
-            let mut terms = Vec::with_capacity(3 * n);
+            let mut terms = Vec::with_capacity(n);
             for l in 0..n {
                 let s = g.linear(
                     0.0,
                     &[(dm[l][j][k], 0.5), (dm[k][j][l], 0.5), (dm[j][k][l], -0.5)],
                 );
-                terms.push(g.mul(s, qd[l]));
+                terms.push(g.mul(s, rates[l]));
             }
             cm[j][k] = g.sum(&terms);
         }

@@ -31,7 +31,7 @@ use pgk_symbolic::{Derivation, Env, Graph, Id, Result, Symbol, Vec3};
 
 pub use orientation::{Convention, Orientation};
 
-use crate::lagrange::{dot, flatten, mat_vec};
+use crate::lagrange::{christoffel, dot, flatten, mat_vec};
 use crate::models::Model;
 use crate::{Function, Input};
 
@@ -507,34 +507,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     }
 
     // Christoffel C from ∂M/∂x.
-    let mut dm = vec![vec![vec![zero; 6]; 6]; 6];
-    for (l_, d) in partial.iter_mut().enumerate() {
-        for j in 0..6 {
-            for k in j..6 {
-                let e = d.apply(&mut g, mass[j][k])?;
-                dm[l_][j][k] = e;
-                dm[l_][k][j] = e;
-            }
-        }
-    }
-    let mut coriolis = vec![vec![zero; 6]; 6];
-    for j in 0..6 {
-        for k in 0..6 {
-            let mut terms = Vec::with_capacity(6);
-            for l_ in 0..6 {
-                let s = g.linear(
-                    0.0,
-                    &[
-                        (dm[l_][j][k], 0.5),
-                        (dm[k][j][l_], 0.5),
-                        (dm[j][k][l_], -0.5),
-                    ],
-                );
-                terms.push(g.mul(s, xd_e[l_]));
-            }
-            coriolis[j][k] = g.sum(&terms);
-        }
-    }
+    let coriolis = christoffel(&mut g, &mass, &xd_e, |g, l, e| partial[l].apply(g, e))?;
 
     let derived = Derived {
         convention: conv,
