@@ -9,11 +9,10 @@ use crate::{Error, Function, Math, Options, Result, generate};
 /// Where and how to write generated code.
 ///
 /// ```no_run
-/// # fn model() -> (pgk_symbolic::Graph, Vec<pgk_codegen::Function>) { unimplemented!() }
-/// let (g, functions) = model();
+/// let m = pgk_codegen::models::pendulum::model().unwrap();
 /// pgk_codegen::Config::new()
 ///     .out_dir("target/generated")
-///     .compile(&g, &functions, "model.rs")
+///     .compile(&m.graph, &m.functions, "pendulum.rs")
 ///     .unwrap();
 /// ```
 #[derive(Clone, Debug, Default)]
