@@ -184,27 +184,21 @@ pub fn param_values(inputs: &Inputs, params: &Params) -> Vec<(Symbol, f64)> {
         .collect()
 }
 
-/// A derivation with `seeds` for the independent symbols, extended by the implicit rule
-/// of eq. 9 to the leg symbols: `dq_i = −(df_i with q_i held)/(∂f_i/∂q_i)`.
-fn implicit(
-    g: &mut Graph,
-    seeds: &[(Symbol, Id)],
-    legs: &[(Symbol, Id, Id)],
-) -> Result<(Derivation, Vec<Id>)> {
-    let mut d0 = Derivation::new();
+/// The implicit rule of eq. 9 in the direction given by `seeds` (the independent
+/// symbols' derivatives): for each leg `(q_i, f_i, ∂f_i/∂q_i)`,
+/// `dq_i = −(df_i with q_i held)/(∂f_i/∂q_i)`.
+fn implicit(g: &mut Graph, seeds: &[(Symbol, Id)], legs: &[(Symbol, Id, Id)]) -> Result<Vec<Id>> {
+    let mut held = Derivation::new();
     for &(s, v) in seeds {
-        d0.seed(s, v);
+        held.seed(s, v);
     }
-    let mut d1 = d0.clone();
-    let mut dq = Vec::with_capacity(legs.len());
-    for &(q, f, fq) in legs {
-        let df = d0.apply(g, f)?;
-        let ratio = g.div(df, fq)?;
-        let v = g.neg(ratio);
-        dq.push(v);
-        d1.seed(q, v);
-    }
-    Ok((d1, dq))
+    legs.iter()
+        .map(|&(_, f, fq)| {
+            let df = held.apply(g, f)?;
+            let ratio = g.div(df, fq)?;
+            Ok(g.neg(ratio))
+        })
+        .collect()
 }
 
 /// Evaluates `roots` with the interpreter: the bindings `lets` first, in order, each
@@ -334,7 +328,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
             tseeds.push((v[k], d[k]));
         }
     }
-    let (_, qd_defs) = implicit(&mut g, &tseeds, &legs)?;
+    let qd_defs = implicit(&mut g, &tseeds, &legs)?;
     let qd_sym: Vec<Symbol> = (0..LEGS)
         .map(|i| g.symbol(&format!("qd{}", i + 1)))
         .collect();
