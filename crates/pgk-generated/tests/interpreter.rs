@@ -15,8 +15,9 @@ mod tol {
     /// (M, C and Q included) stay within 1e-12 of their scale.
     pub const DEFAULT: f64 = 1e-12;
     /// Two different formulations of one quantity (C·ẋ from the Christoffel matrix, and
-    /// from Ṁ·ẋ − ∂T/∂x with the sliders' share as Lᵀ·diag(m)·q̈): exact in real
-    /// arithmetic, but their rounding differs in whole computation paths.
+    /// from Ṁ·ẋ − ∂T/∂x with the sliders' share as Lᵀ·diag(m)·q̈; the pose-coordinate and
+    /// the twist-coordinate derivations): exact in real arithmetic, but their rounding
+    /// differs in whole computation paths.
     pub const FORMULATIONS: f64 = 1e-11;
 }
 
@@ -132,13 +133,13 @@ fn check(conv: Convention, seed: u64) {
         close(
             "qd",
             &run!(actuator_velocities(&x, &xd) -> 6).0,
-            &c.ev(&d.qd),
+            &c.ev(&d.twist.qd),
             tol::DEFAULT,
         );
         close(
             "qdd",
             &run!(actuator_accelerations(&x, &xd, &xdd) -> 6).0,
-            &c.ev(&d.qdd),
+            &c.ev(&d.twist.qdd),
             tol::DEFAULT,
         );
         close(
@@ -160,7 +161,7 @@ fn check(conv: Convention, seed: u64) {
             tol::DEFAULT,
         );
         let cv = run!(coriolis_vector(&x, &xd) -> 6).0;
-        close("Cxd", &cv, &c.ev(&d.coriolis_vector), tol::DEFAULT);
+        close("Cxd", &cv, &c.ev(&d.twist.coriolis_vector), tol::DEFAULT);
         // The Christoffel matrix (from the full Hessian M) times ẋ equals the Coriolis
         // vector (platform: Ṁ_p·ẋ − ∂T_p/∂x, sliders: Lᵀ·diag(m)·q̈ at ẍ = 0): two
         // different derivations of the same quantity.
@@ -172,13 +173,13 @@ fn check(conv: Convention, seed: u64) {
         close(
             "G",
             &run!(gravity(&x) -> 6).0,
-            &c.ev(&d.gravity),
+            &c.ev(&d.twist.gravity),
             tol::DEFAULT,
         );
         close(
             "Q",
             &run!(generalized_forces(&x, &xd, &xdd, &w) -> 6).0,
-            &c.ev(&d.forces),
+            &c.ev(&d.twist.forces),
             tol::DEFAULT,
         );
 
@@ -210,7 +211,27 @@ fn check(conv: Convention, seed: u64) {
             }
         }
         close("id.q", &q2, &q, tol::DEFAULT);
-        close("id.Q", &gf2, &c.ev(&d.forces), tol::DEFAULT);
+        close("id.Q", &gf2, &c.ev(&d.twist.forces), tol::DEFAULT);
+
+        // Two derivations of the same dynamics from the same energies: Lagrange's
+        // equations in pose coordinates, and the twist (Euler–Poincaré) form the generated
+        // code uses.
+        for (what, pose, twist) in [
+            ("q̇", &d.qd, &d.twist.qd),
+            ("q̈", &d.qdd, &d.twist.qdd),
+            ("C·ẋ", &d.coriolis_vector, &d.twist.coriolis_vector),
+            ("G", &d.gravity, &d.twist.gravity),
+            ("Q", &d.forces, &d.twist.forces),
+        ] {
+            let a = c.ev(pose);
+            let b = c.ev(twist);
+            close(
+                &format!("{what}: twist vs pose form"),
+                &b,
+                &a,
+                tol::FORMULATIONS,
+            );
+        }
     }
 }
 

@@ -25,6 +25,7 @@
 //! - `Q = M·ẍ + C·ẋ + G − Q_ext`, `Q_ext = (F, Hᵀ·N)` (MODEL.md section 4).
 
 pub mod orientation;
+pub mod twist;
 
 use pgk_params::{FIELDS, LEGS, Params, Shape};
 use pgk_symbolic::{Derivation, Env, Graph, Id, Result, Symbol, Vec3};
@@ -98,6 +99,9 @@ pub struct Derived {
     pub external: Vec<Id>,
     /// Generalized forces `Q = M·ẍ + C·ẋ + G − Q_ext`.
     pub forces: Vec<Id>,
+    /// The same dynamics differentiated in twist coordinates ([`twist`]), which the
+    /// generated code uses for `q̇`, `q̈`, `C·ẋ`, `G`, `Q` and `τ`.
+    pub twist: twist::Twist,
 }
 
 fn vec3(g: &Graph, s: [Symbol; 3]) -> Vec3 {
@@ -240,10 +244,12 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     // R as nine bound symbols (computed once; only the body vectors' definitions use them).
     let mut lets: Vec<(Symbol, Id)> = Vec::new();
     let mut rsym = [[g.int(0); 3]; 3];
+    let mut r_symbols = [[x[0]; 3]; 3];
     for (i, row) in rsym.iter_mut().enumerate() {
         for (j, e) in row.iter_mut().enumerate() {
             let s = g.symbol(&format!("r{i}{j}"));
             lets.push((s, or.r[i][j]));
+            r_symbols[i][j] = s;
             *e = g.sym(s);
         }
     }
@@ -503,6 +509,23 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     // Christoffel C from ∂M/∂x.
     let coriolis = christoffel(&mut g, &mass, &xd_e, |g, l, e| partial[l].apply(g, e))?;
 
+    // The twist form.
+    let no_ang_acc: Vec<(Symbol, Id)> = add.iter().map(|&s| (s, zero)).collect();
+    let eps0 = g.substitute(&or.epsilon, &no_ang_acc)?;
+    let setup = twist::Setup {
+        inputs: &inputs,
+        omega: or.omega,
+        epsilon: or.epsilon,
+        epsilon_no_acc: [eps0[0], eps0[1], eps0[2]],
+        h: or.h,
+        r: r_symbols,
+        e: body[0],
+        s: body[1..].to_vec(),
+        legs: legs.clone(),
+        v,
+    };
+    let twist = twist::derive(&mut g, &setup, &mut lets)?;
+
     let derived = Derived {
         convention: conv,
         inputs,
@@ -525,6 +548,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         gravity,
         external,
         forces,
+        twist,
     };
     Ok((g, derived))
 }
@@ -544,23 +568,21 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     let mut lets = d.lets.clone();
     let mut outs: Vec<Vec<Id>> = vec![
         q_e.clone(),
-        d.qd.clone(),
-        d.qdd.clone(),
+        d.twist.qd.clone(),
+        d.twist.qdd.clone(),
         flatten(&d.l),
         d.orientation.omega.to_vec(),
         d.orientation.epsilon.to_vec(),
         h,
         flatten(&d.mass),
         flatten(&d.coriolis),
-        d.coriolis_vector.clone(),
-        d.gravity.clone(),
-        d.forces.clone(),
+        d.twist.coriolis_vector.clone(),
+        d.twist.gravity.clone(),
+        d.twist.forces.clone(),
         d.reach.clone(),
     ];
     // The bias C·ẋ + G − Q_ext: Q at ẍ = 0, for forward dynamics.
-    let zero = g.int(0);
-    let no_acc: Vec<(Symbol, Id)> = d.inputs.xdd.iter().map(|&s| (s, zero)).collect();
-    outs.push(g.substitute(&d.forces, &no_acc)?);
+    outs.push(g.substitute(&d.twist.forces, &d.twist.no_acceleration)?);
     let with_p = fold.is_none();
     if let Some(params) = fold {
         let vals = param_values(&d.inputs, params);
