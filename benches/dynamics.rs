@@ -160,8 +160,11 @@ fn bench(c: &mut Criterion) {
         match conv {
             Convention::Rpy => {
                 raw_all!(rpy);
+                // The generated terms and one unchecked nalgebra LU solve, as the reference
+                // does: τ = J⁻ᵀ·(W − W_ext) + f_s.
                 raw!("actuator_forces", |k| {
-                    let (mut q, mut l, mut gf, mut r) = ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6]);
+                    let (mut q, mut j, mut w, mut fs, mut r) =
+                        ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
                     rpy::inverse_dynamics(
                         &p,
                         black_box(&k.x),
@@ -169,11 +172,14 @@ fn bench(c: &mut Criterion) {
                         &k.xdd,
                         &k.w,
                         &mut q,
-                        &mut l,
-                        &mut gf,
+                        &mut j,
+                        &mut w,
+                        &mut fs,
                         &mut r,
                     );
-                    (q, l, gf, r)
+                    let jt = nalgebra::Matrix6::from_column_slice(&j);
+                    let y = jt.lu().solve(&nalgebra::Vector6::from(w));
+                    (y.map(|y| y + nalgebra::Vector6::from(fs)), r)
                 });
                 // The specialised build, the default robot's numbers folded in.
                 group.bench_function(BenchmarkId::new("mass_matrix", "specialised"), |b| {

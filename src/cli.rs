@@ -396,7 +396,7 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
         ),
         "Standalone and no_std: no parameters argument, no allocation; math from the `libm` crate.".into(),
         "Poses x = (X, Y, Z, a1, a2, a3) (m, rad), rates and accelerations likewise; wrench (F, N) at P in OXYZ (N, N·m).".into(),
-        "Written by `pgk generate`; the actuator forces are τ = L⁻ᵀ·Q from `inverse_dynamics`.".into(),
+        "Written by `pgk generate`; the actuator forces are τ = J⁻ᵀ·w + fs from `inverse_dynamics`.".into(),
     ];
     let text = pgk_codegen::generate(
         &m.graph,

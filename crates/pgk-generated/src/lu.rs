@@ -16,9 +16,67 @@ pub(crate) struct Lu {
     inv_diag: [f64; 6],
 }
 
+/// Largest multiplier `|L_ij|` accepted from the factorisation without row exchanges
+/// (threshold pivoting with threshold 1/8, as sparse direct solvers use 1/10).
+const MAX_MULTIPLIER: f64 = 8.0;
+/// Largest growth `max|U_ij| / max|A_ij|` accepted from the factorisation without row
+/// exchanges: the worst case of partial pivoting itself, `2ⁿ⁻¹`.
+const MAX_GROWTH: f64 = 32.0;
+
 impl Lu {
     /// Factorises `a`; `None` when a pivot is exactly zero (singular).
+    ///
+    /// First without row exchanges, which has no pivot search on the critical path and
+    /// is about three times faster on this machine; that factorisation is kept only if
+    /// its multipliers and growth are within [`MAX_MULTIPLIER`] and [`MAX_GROWTH`], so
+    /// its backward error stays within partial pivoting's worst case. Otherwise, and
+    /// for the rows it cannot handle, partial pivoting.
     pub(crate) fn new(a: &[[f64; 6]; 6]) -> Option<Lu> {
+        Lu::unpivoted(a).or_else(|| Lu::pivoted(a))
+    }
+
+    fn unpivoted(a: &[[f64; 6]; 6]) -> Option<Lu> {
+        let mut lu = *a;
+        let mut inv_diag = [0.0; 6];
+        let mut max_l = 0.0_f64;
+        for k in 0..6 {
+            let pivot = lu[k];
+            let inv = 1.0 / pivot[k];
+            inv_diag[k] = inv;
+            for i in k + 1..6 {
+                let f = lu[i][k] * inv;
+                max_l = max_l.max(f.abs());
+                lu[i][k] = f;
+                for j in k + 1..6 {
+                    lu[i][j] -= f * pivot[j];
+                }
+            }
+        }
+        let max_abs = |m: &[[f64; 6]; 6], upper: bool| {
+            let mut v = 0.0_f64;
+            for (i, row) in m.iter().enumerate() {
+                let from = if upper { i } else { 0 };
+                for x in &row[from..] {
+                    v = v.max(x.abs());
+                }
+            }
+            v
+        };
+        let growth_ok = max_abs(&lu, true) <= MAX_GROWTH * max_abs(a, false);
+        // NaN anywhere fails these comparisons and falls back.
+        let finite = inv_diag.iter().all(|d| d.is_finite());
+        if finite && max_l <= MAX_MULTIPLIER && growth_ok {
+            Some(Lu {
+                lu,
+                perm: [0, 1, 2, 3, 4, 5],
+                inv_diag,
+            })
+        } else {
+            None
+        }
+    }
+
+    fn pivoted(a: &[[f64; 6]; 6]) -> Option<Lu> {
         let mut lu = *a;
         let mut perm = [0, 1, 2, 3, 4, 5];
         let mut inv_diag = [0.0; 6];
@@ -126,6 +184,36 @@ impl Lu {
     }
 }
 
+impl Lu {
+    /// An upper bound on `‖A⁻¹‖₁` from two triangular solves (Higham, "Accuracy and
+    /// Stability of Numerical Algorithms", 2nd ed., section 8.3): `A⁻¹ = U⁻¹·L⁻¹·P`, and
+    /// for a triangular `T`, `‖T⁻¹‖₁ ≤ ‖M(T)⁻ᵀ·e‖∞` with `M(T)` the comparison matrix
+    /// (`|t_ii|` on the diagonal, `−|t_ij|` off it) and `e` all ones. Never below the true
+    /// norm; can exceed it by up to `2ⁿ⁻¹` for `L`.
+    pub(crate) fn inverse_norm1_bound(&self) -> f64 {
+        // M(U)ᵀ·z = e: forward substitution over the columns of U.
+        let mut zu = [0.0; 6];
+        for i in 0..6 {
+            let mut s = 1.0;
+            for j in 0..i {
+                s += self.lu[j][i].abs() * zu[j];
+            }
+            zu[i] = s * self.inv_diag[i].abs();
+        }
+        // M(L)ᵀ·z = e, L unit lower triangular: back substitution over the rows below.
+        let mut zl = [0.0; 6];
+        for i in (0..6).rev() {
+            let mut s = 1.0;
+            for j in i + 1..6 {
+                s += self.lu[j][i].abs() * zl[j];
+            }
+            zl[i] = s;
+        }
+        let max = |z: &[f64; 6]| z.iter().fold(0.0_f64, |m, &v| m.max(v));
+        max(&zu) * max(&zl)
+    }
+}
+
 /// `‖A‖₁`, the largest column sum.
 pub(crate) fn norm1(a: &[[f64; 6]; 6]) -> f64 {
     (0..6)
@@ -147,7 +235,7 @@ mod tests {
             s ^= s << 17;
             (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
-        let (mut exact_hits, trials) = (0, 200);
+        let (mut exact_hits, mut unpivoted, trials) = (0, 0, 200);
         for t in 0..trials {
             let mut a: [[f64; 6]; 6] = core::array::from_fn(|_| core::array::from_fn(|_| rnd()));
             // Some nearly singular ones: a row close to another.
@@ -161,12 +249,35 @@ mod tests {
             let exact = (0..6)
                 .map(|j| (0..6).map(|i| inv[(i, j)].abs()).sum::<f64>())
                 .fold(0.0, f64::max);
+            // Both `exact` (nalgebra's inverse) and the estimate (solves with the LU
+            // factors) carry a relative rounding error of order cond(A)·ε.
+            let cond = norm1(&a) * exact;
+            let rel = 1e-12 + 64.0 * f64::EPSILON * cond;
+            for lu in [Lu::new(&a).unwrap(), Lu::pivoted(&a).unwrap()] {
+                let est = lu.inverse_norm1_estimate();
+                assert!(
+                    est <= exact * (1.0 + rel),
+                    "estimate {est} above the norm {exact} (cond {cond:e})"
+                );
+                let bound = lu.inverse_norm1_bound();
+                assert!(
+                    bound >= exact * (1.0 - rel),
+                    "bound {bound} below the norm {exact}"
+                );
+                let b: [f64; 6] = core::array::from_fn(|i| (i as f64 - 2.5) / 3.0);
+                let y = lu.solve(&b);
+                let r = m * nalgebra::Vector6::from(y) - nalgebra::Vector6::from(b);
+                // Backward stable: residual of order ε·‖A‖·‖y‖.
+                let ynorm = y.iter().fold(0.0_f64, |v, x| v.max(x.abs()));
+                assert!(
+                    r.amax() <= 1e-13 * ynorm.max(1.0),
+                    "residual {} (‖y‖ {ynorm:e})",
+                    r.amax()
+                );
+            }
+            unpivoted += usize::from(Lu::unpivoted(&a).is_some());
             let lu = Lu::new(&a).unwrap();
             let est = lu.inverse_norm1_estimate();
-            assert!(
-                est <= exact * (1.0 + 1e-9),
-                "estimate {est} above the norm {exact}"
-            );
             assert!(
                 est >= exact / 6.0,
                 "estimate {est} far below the norm {exact}"
@@ -179,6 +290,11 @@ mod tests {
             let r = m * nalgebra::Vector6::from(y) - nalgebra::Vector6::from(b);
             assert!(r.amax() <= 1e-9 * exact.max(1.0), "residual {}", r.amax());
         }
+        // Both factorisations were exercised.
+        assert!(
+            unpivoted > 0 && unpivoted < trials,
+            "unpivoted {unpivoted} of {trials}"
+        );
         // Hager's estimate is usually exact.
         assert!(
             exact_hits * 10 >= trials * 8,

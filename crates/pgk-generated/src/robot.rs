@@ -8,8 +8,8 @@ use pgk_params::{LEGS, Params};
 use crate::Error;
 use crate::lu::{Lu, norm1};
 
-/// Largest 1-norm condition estimate of the inverse Jacobian `L` for which
-/// [`Robot::actuator_forces`] answers. The relative error of `τ = L⁻ᵀ·Q` grows like
+/// Largest 1-norm condition estimate of the matrix [`Robot::actuator_forces`] solves
+/// (`Jᵀ`, the transposed twist Jacobian) for which it answers. The relative error of `τ` grows like
 /// `cond(L)·ε` (ε = 2.2e-16), so at this bound the forces still carry about seven
 /// correct digits; above it they are refused as [`Error::Singular`].
 pub const MAX_CONDITION: f64 = 1e8;
@@ -367,9 +367,13 @@ impl Robot {
         Ok(out(gf)?.into())
     }
 
-    /// Actuator forces `τ = L⁻ᵀ·Q` (N, along each guide; MODEL.md section 4, eq. 18), by a
-    /// fixed-size LU solve. Checks reachability, the strokes, the orientation
-    /// convention's singularity and the conditioning of `L` ([`MAX_CONDITION`]).
+    /// Actuator forces `τ = L⁻ᵀ·Q` (N, along each guide; MODEL.md section 4, eq. 18).
+    ///
+    /// Computed as `τ = J⁻ᵀ·(W − W_ext) + f_s` from the generated twist-coordinate terms
+    /// (`L = J·blockdiag(I, H)`, so the two are equal wherever `H` is regular), by a
+    /// fixed-size LU solve of `Jᵀ`. Checks reachability, the strokes, the orientation
+    /// convention's singularity (where MODEL.md section 1 leaves `τ = L⁻ᵀ·Q` undetermined)
+    /// and the conditioning of `Jᵀ` ([`MAX_CONDITION`]).
     pub fn actuator_forces(
         &self,
         x: &Vector6<f64>,
@@ -384,7 +388,8 @@ impl Robot {
             arr("wrench", wrench)?,
         );
         self.check_orientation(&x)?;
-        let (mut q, mut l, mut gf, mut reach) = ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6]);
+        let (mut q, mut j, mut pw, mut fs, mut reach) =
+            ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
         generated!(
             self,
             inverse_dynamics(
@@ -394,17 +399,19 @@ impl Robot {
                 &xdd,
                 &w,
                 &mut q,
-                &mut l,
-                &mut gf,
+                &mut j,
+                &mut pw,
+                &mut fs,
                 &mut reach
             )
         );
         self.check_reach(&reach)?;
         self.check_stroke(&q)?;
-        let (l, gf) = (out(l)?, out(gf)?);
-        // Lᵀ·τ = Q.
-        let lt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|j| l[6 * j + i]));
-        Ok(solve_rows(&lt, &gf)?.into())
+        let (j, pw, fs) = (out(j)?, out(pw)?, out(fs)?);
+        // Jᵀ·(τ − f_s) = W − W_ext.
+        let jt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| j[6 * k + i]));
+        let y = solve_rows(&jt, &pw)?;
+        Ok(out(core::array::from_fn(|i| y[i] + fs[i]))?.into())
     }
 
     /// Actuator force index (eq. 19): `100·(Q_max,i − |τ_i|)/Q_max,i` per actuator (%).
@@ -428,9 +435,14 @@ fn solve_rows(rows: &[[f64; 6]; 6], b: &[f64; 6]) -> Result<[f64; 6], Error> {
     let lu = Lu::new(rows).ok_or(Error::Singular {
         condition: f64::INFINITY,
     })?;
-    let condition = norm1(rows) * lu.inverse_norm1_estimate();
-    if condition.is_nan() || condition > MAX_CONDITION {
-        return Err(Error::Singular { condition });
+    let norm = norm1(rows);
+    // A cheap upper bound first; Hager's estimate only where the bound is inconclusive,
+    // so the decision is the estimate's either way.
+    if !(norm * lu.inverse_norm1_bound() <= MAX_CONDITION) {
+        let condition = norm * lu.inverse_norm1_estimate();
+        if condition.is_nan() || condition > MAX_CONDITION {
+            return Err(Error::Singular { condition });
+        }
     }
     let y = lu.solve(b);
     if y.iter().all(|v| v.is_finite()) {

@@ -76,11 +76,20 @@ fn zxz_home_orientation_is_singular() {
         r.actuator_forces(&Vector6::from(REST), &z, &z, &z),
         Err(Error::OrientationSingular { convention: "zxz" })
     );
-    // Close to it, the condition check refuses instead of returning garbage.
-    let near = Vector6::new(0.0, 0.0, 0.3, 0.0, 0.0, 1e-9);
-    assert!(
-        matches!(r.actuator_forces(&near, &z, &z, &z), Err(Error::Singular { condition }) if condition > 1e8)
-    );
+    // Close to it τ = L⁻ᵀ·Q is still determined, and since it is computed in twist
+    // coordinates (J⁻ᵀ·W + f_s, no H⁻¹) it comes out right: the same forces as the rpy
+    // robot in the same physical pose (θ about x ⇔ roll α = θ).
+    let rpy = robot(Convention::Rpy);
+    for theta in [1e-9, 1e-6, 1e-3] {
+        let near = Vector6::new(0.0, 0.0, 0.3, 0.0, 0.0, theta);
+        let same = Vector6::new(0.0, 0.0, 0.3, theta, 0.0, 0.0);
+        let a = r.actuator_forces(&near, &z, &z, &z).unwrap();
+        let b = rpy.actuator_forces(&same, &z, &z, &z).unwrap();
+        assert!(
+            (a - b).amax() <= 1e-12 * b.amax(),
+            "θ = {theta}: zxz {a} vs rpy {b}"
+        );
+    }
     // The positions themselves are well defined there.
     assert!(r.actuator_positions(&Vector6::from(REST)).is_ok());
 }

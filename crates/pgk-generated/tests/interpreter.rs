@@ -200,18 +200,30 @@ fn check(conv: Convention, seed: u64) {
         close("epsilon", &ev, &c.ev(&d.orientation.epsilon), tol::DEFAULT);
         close("H", &h, &c.ev(&h_e), tol::DEFAULT);
 
-        // The one-pass inverse dynamics writes the same q, L and Q.
-        let (mut q2, mut l2, mut gf2, mut r2) = ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6]);
+        // The one-pass inverse dynamics: q, the twist Jacobian J, the platform's net
+        // wrench and the sliders' forces; and Lᵀ·(J⁻ᵀ·W + f_s) = Q, which ties the twist
+        // terms to the pose-coordinate Q (with L and Q of the other generated functions).
+        let (mut q2, mut j2, mut w2, mut f2, mut r2) =
+            ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
         match conv {
-            Convention::Rpy => {
-                rpy::inverse_dynamics(&p, &x, &xd, &xdd, &w, &mut q2, &mut l2, &mut gf2, &mut r2)
-            }
-            Convention::Zxz => {
-                zxz::inverse_dynamics(&p, &x, &xd, &xdd, &w, &mut q2, &mut l2, &mut gf2, &mut r2)
-            }
+            Convention::Rpy => rpy::inverse_dynamics(
+                &p, &x, &xd, &xdd, &w, &mut q2, &mut j2, &mut w2, &mut f2, &mut r2,
+            ),
+            Convention::Zxz => zxz::inverse_dynamics(
+                &p, &x, &xd, &xdd, &w, &mut q2, &mut j2, &mut w2, &mut f2, &mut r2,
+            ),
         }
         close("id.q", &q2, &q, tol::DEFAULT);
-        close("id.Q", &gf2, &c.ev(&d.twist.forces), tol::DEFAULT);
+        close("id.J", &j2, &c.ev(&flat(&d.twist.jacobian)), tol::DEFAULT);
+        close("id.W", &w2, &c.ev(&d.twist.platform_wrench), tol::DEFAULT);
+        close("id.fs", &f2, &c.ev(&d.twist.slider_forces), tol::DEFAULT);
+        let jt = nalgebra::Matrix6::from_fn(|i, k| j2[6 * k + i]);
+        let tau =
+            jt.lu().solve(&nalgebra::Vector6::from(w2)).unwrap() + nalgebra::Vector6::from(f2);
+        let l = nalgebra::Matrix6::from_row_slice(&run!(inverse_jacobian(&x) -> 36).0);
+        let q_from_tau = l.transpose() * tau;
+        let q_pose = c.ev(&d.forces);
+        close("Lᵀ·τ vs Q", q_from_tau.as_slice(), &q_pose, 1e-9);
 
         // Two derivations of the same dynamics from the same energies: Lagrange's
         // equations in pose coordinates, and the twist (Euler–Poincaré) form the generated

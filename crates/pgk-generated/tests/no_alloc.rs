@@ -59,7 +59,7 @@ fn nothing_allocates() {
     for _ in 0..3 {
         let (mut o6, mut o36, mut o3, mut o9, mut r) =
             ([0.0; 6], [0.0; 36], [0.0; 3], [0.0; 9], [0.0; 6]);
-        let mut o6b = [0.0; 6];
+        let (mut o6b, mut o6c) = ([0.0; 6], [0.0; 6]);
         rpy::actuator_positions(&p, &x, &mut o6, &mut r);
         rpy::actuator_velocities(&p, &x, &xd, &mut o6, &mut r);
         rpy::actuator_accelerations(&p, &x, &xd, &xdd, &mut o6, &mut r);
@@ -72,12 +72,16 @@ fn nothing_allocates() {
         rpy::coriolis_vector(&p, &x, &xd, &mut o6, &mut r);
         rpy::gravity(&p, &x, &mut o6, &mut r);
         rpy::generalized_forces(&p, &x, &xd, &xdd, &w, &mut o6, &mut r);
-        rpy::inverse_dynamics(&p, &x, &xd, &xdd, &w, &mut o6, &mut o36, &mut o6b, &mut r);
+        rpy::inverse_dynamics(
+            &p, &x, &xd, &xdd, &w, &mut o6, &mut o36, &mut o6b, &mut o6c, &mut r,
+        );
         zxz::actuator_positions(&p, &x, &mut o6, &mut r);
         zxz::mass_matrix(&p, &x, &mut o36, &mut r);
         zxz::coriolis_matrix(&p, &x, &xd, &mut o36, &mut r);
-        zxz::inverse_dynamics(&p, &x, &xd, &xdd, &w, &mut o6, &mut o36, &mut o6b, &mut r);
-        sink += o6[0] + o36[0] + o3[0] + o9[0] + o6b[0];
+        zxz::inverse_dynamics(
+            &p, &x, &xd, &xdd, &w, &mut o6, &mut o36, &mut o6b, &mut o6c, &mut r,
+        );
+        sink += o6[0] + o36[0] + o3[0] + o9[0] + o6b[0] + o6c[0];
         for robot in &robots {
             sink += robot.actuator_positions(&xv).unwrap()[0];
             sink += robot.actuator_velocities(&xv, &xdv).unwrap()[0];

@@ -11,8 +11,10 @@
 
 use pgk_generated::{Convention, Params, Robot, Vector6, rpy, rpy_default};
 
-/// Inverse dynamics of the default robot (numbers folded in): actuator positions `q` (m),
-/// inverse Jacobian `l` (row-major), generalized forces `gf` and the reach margins.
+/// Inverse dynamics of the default robot (numbers folded in), in twist coordinates:
+/// actuator positions `q` (m), the twist Jacobian `j` (row-major, `q̇ = J·(v_P, ω)`), the
+/// platform's net wrench `w` about P and the sliders' forces `fs`, so that
+/// `τ = J⁻ᵀ·w + fs`; and the reach margins.
 #[unsafe(no_mangle)]
 pub extern "C" fn pgk_default_inverse_dynamics(
     x: &[f64; 6],
@@ -20,11 +22,12 @@ pub extern "C" fn pgk_default_inverse_dynamics(
     xdd: &[f64; 6],
     wrench: &[f64; 6],
     q: &mut [f64; 6],
-    l: &mut [f64; 36],
-    gf: &mut [f64; 6],
+    j: &mut [f64; 36],
+    w: &mut [f64; 6],
+    fs: &mut [f64; 6],
     reach: &mut [f64; 6],
 ) {
-    rpy_default::inverse_dynamics(x, xd, xdd, wrench, q, l, gf, reach);
+    rpy_default::inverse_dynamics(x, xd, xdd, wrench, q, j, w, fs, reach);
 }
 
 /// Mass matrix of the default robot (row-major) and the reach margins.

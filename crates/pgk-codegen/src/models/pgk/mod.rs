@@ -580,6 +580,9 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         d.twist.gravity.clone(),
         d.twist.forces.clone(),
         d.reach.clone(),
+        flatten(&d.twist.jacobian),
+        d.twist.platform_wrench.clone(),
+        d.twist.slider_forces.clone(),
     ];
     // The bias C·ẋ + G − Q_ext: Q at ẍ = 0, for forward dynamics.
     outs.push(g.substitute(&d.twist.forces, &d.twist.no_acceleration)?);
@@ -599,8 +602,25 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
             *o = g.substitute(o, &map)?;
         }
     }
-    let [q, qd, qdd, l, w, e, h, m, c, cv, gr, gf, reach, bias]: [Vec<Id>; 14] =
-        outs.try_into().unwrap_or_else(|_| unreachable!());
+    let [
+        q,
+        qd,
+        qdd,
+        l,
+        w,
+        e,
+        h,
+        m,
+        c,
+        cv,
+        gr,
+        gf,
+        reach,
+        jac,
+        pw,
+        fs,
+        bias,
+    ]: [Vec<Id>; 17] = outs.try_into().unwrap_or_else(|_| unreachable!());
     let reach_doc =
         "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (MODEL.md section 2)";
     let leg_fn = |name: &str, doc: &str, ins: Vec<&Input>| {
@@ -718,12 +738,24 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         .output("reach", reach.clone(), reach_doc),
         leg_fn(
             "inverse_dynamics",
-            "Everything the actuator forces τ = L⁻ᵀ·Q need, in one pass: q, L and Q.",
+            "Everything the actuator forces need, in one pass, in twist coordinates: q, the \
+             twist Jacobian J (q̇ = J·(v_P, ω)), the wrench W − W_ext about P that the rods \
+             must apply to platform and payload, and the sliders' own forces f_s, so that \
+             τ = L⁻ᵀ·Q = J⁻ᵀ·(W − W_ext) + f_s (MODEL.md section 4, eq. 18).",
             vec![&x, &xd, &xdd, &wrench],
         )
         .output("q", q, "q_i (m)")
-        .output("l", l, "L, 6×6 row-major")
-        .output("gf", gf, "Q")
+        .output(
+            "j",
+            jac,
+            "J, 6×6 row-major: row i is ∂q̇_i/∂(v_P, ω) (m/m, m/rad)",
+        )
+        .output(
+            "w",
+            pw,
+            "W − W_ext: force (N) and moment about P (N·m), OXYZ",
+        )
+        .output("fs", fs, "f_s,i = m_i q̈_i + m_i g u_i,z (N)")
         .output("reach", reach, reach_doc),
     ];
     Ok(Model {
