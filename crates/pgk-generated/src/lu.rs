@@ -38,34 +38,37 @@ impl Lu {
     fn unpivoted(a: &[[f64; 6]; 6]) -> Option<Lu> {
         let mut lu = *a;
         let mut inv_diag = [0.0; 6];
-        let mut max_l = 0.0_f64;
+        let mut max_l = [0.0_f64; 6];
         for k in 0..6 {
             let pivot = lu[k];
             let inv = 1.0 / pivot[k];
             inv_diag[k] = inv;
             for i in k + 1..6 {
                 let f = lu[i][k] * inv;
-                max_l = max_l.max(f.abs());
+                max_l[i] = larger(max_l[i], f.abs());
                 lu[i][k] = f;
                 for j in k + 1..6 {
                     lu[i][j] -= f * pivot[j];
                 }
             }
         }
-        let max_abs = |m: &[[f64; 6]; 6], upper: bool| {
-            let mut v = 0.0_f64;
-            for (i, row) in m.iter().enumerate() {
-                let from = if upper { i } else { 0 };
-                for x in &row[from..] {
-                    v = v.max(x.abs());
+        // Column-wise maxima: six independent chains instead of one long one. NaN
+        // compares false and is skipped here; it cannot hide, since a NaN in U reaches
+        // a later pivot and fails `finite`.
+        let (mut max_u, mut max_a) = ([0.0_f64; 6], [0.0_f64; 6]);
+        for i in 0..6 {
+            for j in 0..6 {
+                max_a[j] = larger(max_a[j], a[i][j].abs());
+                if j >= i {
+                    max_u[j] = larger(max_u[j], lu[i][j].abs());
                 }
             }
-            v
-        };
-        let growth_ok = max_abs(&lu, true) <= MAX_GROWTH * max_abs(a, false);
-        // NaN anywhere fails these comparisons and falls back.
+        }
+        let growth_ok =
+            max_u.into_iter().fold(0.0, larger) <= MAX_GROWTH * max_a.into_iter().fold(0.0, larger);
         let finite = inv_diag.iter().all(|d| d.is_finite());
-        if finite && max_l <= MAX_MULTIPLIER && growth_ok {
+        let small_l = max_l.into_iter().fold(0.0, larger) <= MAX_MULTIPLIER;
+        if finite && small_l && growth_ok {
             Some(Lu {
                 lu,
                 perm: [0, 1, 2, 3, 4, 5],
@@ -209,16 +212,29 @@ impl Lu {
             }
             zl[i] = s;
         }
-        let max = |z: &[f64; 6]| z.iter().fold(0.0_f64, |m, &v| m.max(v));
-        max(&zu) * max(&zl)
+        let max = |z: &[f64; 6]| z.iter().fold(0.0_f64, |m, &v| larger(m, v));
+        // A NaN or infinity anywhere makes the bound infinite (inconclusive).
+        let all = zu.iter().chain(&zl).sum::<f64>();
+        if all.is_finite() {
+            max(&zu) * max(&zl)
+        } else {
+            f64::INFINITY
+        }
     }
+}
+
+/// `max(a, b)` without `f64::max`'s NaN handling, which costs a dependent chain of
+/// extra instructions; callers make sure NaN cannot matter.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
 }
 
 /// `‖A‖₁`, the largest column sum.
 pub(crate) fn norm1(a: &[[f64; 6]; 6]) -> f64 {
     (0..6)
         .map(|j| (0..6).map(|i| a[i][j].abs()).sum::<f64>())
-        .fold(0.0, f64::max)
+        .fold(0.0, larger)
 }
 
 #[cfg(test)]
