@@ -411,6 +411,33 @@ impl Lowering<'_> {
             .map(|(&v, _)| v)
             .collect();
         owners.sort_unstable_by_key(|&v| self.key(v));
+        // A divisor b^k (small integer k) where b itself divides elsewhere becomes k
+        // factors b, so that it shares b's reciprocal: 1/b² = (1/b)·(1/b), one
+        // multiplication instead of a division.
+        let mut plain: FxHashSet<Val> = FxHashSet::default();
+        for &o in &owners {
+            if let Op::Prod { den, .. } = &self.ops[&o] {
+                plain.extend(den.iter().map(|&d| self.resolve(d)));
+            }
+        }
+        for &o in &owners {
+            if let Some(Op::Prod { den, .. }) = self.ops.get_mut(&o) {
+                let mut split = Vec::with_capacity(den.len());
+                for &d in den.iter() {
+                    match d {
+                        Val::Pow(b, k)
+                            if k.is_integer()
+                                && (2..=4).contains(&k.num())
+                                && plain.contains(&Val::Node(b)) =>
+                        {
+                            split.extend(core::iter::repeat_n(Val::Node(b), k.num() as usize));
+                        }
+                        _ => split.push(d),
+                    }
+                }
+                *den = split;
+            }
+        }
         let mut users: FxHashMap<Val, Vec<Val>> = FxHashMap::default();
         for &o in &owners {
             if let Op::Prod { den, .. } = &self.ops[&o] {
