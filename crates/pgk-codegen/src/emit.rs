@@ -225,19 +225,34 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
     }
     // Every symbol the outputs depend on must come from an input, every constant be finite.
     let mut provided: FxHashMap<Symbol, TokenStream> = FxHashMap::default();
+    // One symbol, one input slot: two slots for the same symbol would leave the generated
+    // code reading one of them and silently ignoring the other.
+    let mut provide = |s: Symbol, t: TokenStream| {
+        if provided.insert(s, t).is_some() {
+            Err(Error::Model(format!(
+                "`{}` of `{}` is given by two inputs",
+                g.name(s),
+                f.name
+            )))
+        } else {
+            Ok(())
+        }
+    };
     for inp in &f.inputs {
         match inp {
             Input::Array { name, symbols } => {
                 for (i, &s) in symbols.iter().enumerate() {
+                    g.get_symbol(s)?;
                     let v = format_ident!("{}_{}", name, i);
-                    provided.entry(s).or_insert_with(|| quote!(#v));
+                    provide(s, quote!(#v))?;
                 }
             }
             Input::Struct { name, fields, .. } => {
                 for (field, s) in fields {
+                    g.get_symbol(*s)?;
                     let e: syn::Expr = syn::parse_str(&format!("{name}.{field}"))
                         .map_err(|_| Error::InvalidName(format!("field `{field}` of `{name}`")))?;
-                    provided.entry(*s).or_insert_with(|| quote!(#e));
+                    provide(*s, quote!(#e))?;
                 }
             }
         }

@@ -109,6 +109,14 @@ impl Graph {
         &self.names[s.index()]
     }
 
+    /// The name of a symbol, or an error if `s` is not from this graph.
+    pub fn get_symbol(&self, s: Symbol) -> Result<&str> {
+        self.names
+            .get(s.index())
+            .map(String::as_str)
+            .ok_or_else(|| Error::UnknownSymbol(format!("#{} (not from this graph)", s.index())))
+    }
+
     /// Number of symbols.
     pub fn symbol_count(&self) -> usize {
         self.names.len()
@@ -494,6 +502,27 @@ impl Graph {
             Node::Add(_, ts) if ts[0].1.get() < 0.0 => Some(self.neg(a)),
             _ => None,
         }
+    }
+
+    /// The first non-finite number (constant, coefficient or term weight) reachable from
+    /// `roots`, as an error. The infallible constructors fold constants, so `1e200·1e200`
+    /// or `x/1e-320` can produce infinities; fallible consumers (the parser, the code
+    /// generator) refuse them with this check.
+    pub fn check_finite(&self, roots: &[Id]) -> Result<()> {
+        for id in self.reachable(roots) {
+            let bad = match self.node(id) {
+                Node::Const(c) | Node::Mul(c, _) => (!c.get().is_finite()).then(|| c.get()),
+                Node::Add(c, ts) => core::iter::once(c)
+                    .chain(ts.iter().map(|(_, k)| k))
+                    .map(|k| k.get())
+                    .find(|k| !k.is_finite()),
+                _ => None,
+            };
+            if let Some(v) = bad {
+                return Err(Error::NonFiniteConstant(v));
+            }
+        }
+        Ok(())
     }
 
     /// Nodes reachable from `roots`, in ascending id order (children first).

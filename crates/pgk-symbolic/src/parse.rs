@@ -6,9 +6,15 @@
 
 use crate::{Error, Graph, Id, Rational, Result};
 
+/// Deepest nesting of parentheses, function calls and unary minus the parser accepts: it
+/// descends recursively, and text nested deeper than this gets an error instead of
+/// exhausting the stack.
+const MAX_NESTING: usize = 200;
+
 struct Parser<'a, 'g> {
     src: &'a [u8],
     pos: usize,
+    depth: usize,
     g: &'g mut Graph,
 }
 
@@ -77,11 +83,17 @@ impl Parser<'_, '_> {
     }
 
     fn unary(&mut self) -> Result<Id> {
-        if self.eat(b'-') {
-            let u = self.unary()?;
-            return Ok(self.g.neg(u));
+        if self.depth >= MAX_NESTING {
+            return self.err(format!("nested deeper than {MAX_NESTING} levels"));
         }
-        self.power()
+        self.depth += 1;
+        let r = if self.eat(b'-') {
+            self.unary().map(|u| self.g.neg(u))
+        } else {
+            self.power()
+        };
+        self.depth -= 1;
+        r
     }
 
     fn power(&mut self) -> Result<Id> {
@@ -196,17 +208,21 @@ fn to_rational(v: f64) -> Option<Rational> {
 }
 
 impl Graph {
-    /// Parses infix text into this graph, creating symbols as they appear.
+    /// Parses infix text into this graph, creating symbols as they appear. Text whose
+    /// numbers fold into an infinity is refused with [`Error::NonFiniteConstant`].
     pub fn parse(&mut self, text: &str) -> Result<Id> {
         let mut p = Parser {
             src: text.as_bytes(),
             pos: 0,
+            depth: 0,
             g: self,
         };
         let e = p.expr()?;
         if p.peek().is_some() {
             return p.err("unexpected trailing input");
         }
+        // Finite numbers can fold into infinite ones (`1e308*10`, `x/1e-320`).
+        self.check_finite(&[e])?;
         Ok(e)
     }
 }
