@@ -389,8 +389,12 @@ impl Lowering<'_> {
                     }
                 };
                 self.ops.insert(v, op);
+                // A user holding the pair twice (`a·a·b·b`) is listed twice; check again
+                // before each replacement, since the first may have used its operands.
                 for u in users {
-                    self.replace_pair(u, (a, ka), (b, kb), v);
+                    if self.contains_pair(u, (a, ka), (b, kb)) {
+                        self.replace_pair(u, (a, ka), (b, kb), v);
+                    }
                 }
                 changed = true;
             }
@@ -493,25 +497,29 @@ impl Lowering<'_> {
 
     fn replace_pair(&mut self, o: Val, a: (Val, F), b: (Val, F), v: Val) {
         match self.ops.get_mut(&o) {
+            // Both positions first (the caller checked `contains_pair`): nothing is
+            // removed unless the whole pair is there.
             Some(Op::Sum { terms, .. }) => {
-                let i = terms
-                    .iter()
-                    .position(|&(k, t)| (t, F::new(k)) == a)
-                    .unwrap_or(0);
-                terms.remove(i);
-                let j = terms
-                    .iter()
-                    .position(|&(k, t)| (t, F::new(k)) == b)
-                    .unwrap_or(0);
-                terms.remove(j);
-                terms.push((1.0, v));
+                let i = terms.iter().position(|&(k, t)| (t, F::new(k)) == a);
+                let j = terms.iter().rposition(|&(k, t)| (t, F::new(k)) == b);
+                if let (Some(i), Some(j)) = (i, j)
+                    && i != j
+                {
+                    terms.remove(i.max(j));
+                    terms.remove(i.min(j));
+                    terms.push((1.0, v));
+                }
             }
             Some(Op::Prod { num, .. }) => {
-                let i = num.iter().position(|&t| t == a.0).unwrap_or(0);
-                num.remove(i);
-                let j = num.iter().position(|&t| t == b.0).unwrap_or(0);
-                num.remove(j);
-                num.push(v);
+                let i = num.iter().position(|&t| t == a.0);
+                let j = num.iter().rposition(|&t| t == b.0);
+                if let (Some(i), Some(j)) = (i, j)
+                    && i != j
+                {
+                    num.remove(i.max(j));
+                    num.remove(i.min(j));
+                    num.push(v);
+                }
             }
             None => {}
         }

@@ -11,6 +11,11 @@ mod pendulum {
 mod two_link {
     include!("snapshots/two_link.rs");
 }
+mod sharing {
+    include!("snapshots/sharing.rs");
+}
+#[path = "sharing_model.rs"]
+mod sharing_model;
 
 use pgk_codegen::models::{self, Model};
 use pgk_symbolic::Env;
@@ -175,5 +180,18 @@ fn two_link_matches_interpreter_and_closed_form() {
             n[0].abs() < 1e-6 && n[3].abs() < 1e-6 && (n[1] + n[2]).abs() < 1e-6,
             "Ṁ − 2C = {n:?}"
         );
+    }
+}
+
+#[test]
+fn repeated_reciprocals_and_pairs_match_the_interpreter() {
+    let model = sharing_model::model();
+    let v_syms = syms(&model, &["m", "x", "y", "n", "a", "b"]);
+    let mut rng = Rng(11);
+    for _ in 0..100 {
+        let v: [f64; 6] = core::array::from_fn(|_| rng.range(0.5, 2.0));
+        let mut o = [0.0; 4];
+        sharing::sharing(&v, &mut o);
+        assert_close(&o, &interp(&model, "sharing", &[(&v_syms, &v)]), "sharing");
     }
 }

@@ -47,6 +47,14 @@ fn two_link_snapshot() {
     );
 }
 
+#[path = "sharing_model.rs"]
+mod sharing_model;
+
+#[test]
+fn sharing_snapshot() {
+    check("sharing.rs", sharing_model::model());
+}
+
 #[test]
 fn output_is_deterministic() {
     let a = models::two_link::model().expect("derivation");

@@ -352,10 +352,32 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
 
     // L = ∂q̇/∂ẋ, bound as symbols l_ij (so each entry is computed once), and the partial
     // derivations ∂/∂x_j with ∂q_i/∂x_j = l_ij and ∂l_ij/∂x_k from its definition.
-    let l_defs: Vec<Vec<Id>> = qd_defs
-        .iter()
-        .map(|&e| g.gradient(e, &xd))
-        .collect::<Result<_>>()?;
+    // The entries come from the twist Jacobian J = ∂q̇/∂(v, ω) (the implicit rule with
+    // d/dt b = ω × b for the body vectors and ω as symbols `om_k`) and the chain rule
+    // through ω = H·ȧ: L = J·blockdiag(I, H). This is ∂q̇/∂ẋ of `qd_defs`, in fewer
+    // operations (tests compare the two).
+    let om: [Symbol; 3] = ["om_x", "om_y", "om_z"].map(|n| g.symbol(n));
+    let om_e = vec3(&g, om);
+    let mut jseeds: Vec<(Symbol, Id)> = (0..3).map(|k| (x[k], g.sym(xd[k]))).collect();
+    for v in &body {
+        let ve = v.map(|s| g.sym(s));
+        let d = g.cross(om_e, ve);
+        for k in 0..3 {
+            jseeds.push((v[k], d[k]));
+        }
+    }
+    let qd_twist = implicit(&mut g, &jseeds, &legs)?;
+    let nu = [xd[0], xd[1], xd[2], om[0], om[1], om[2]];
+    let mut l_defs: Vec<Vec<Id>> = Vec::with_capacity(LEGS);
+    for &q in &qd_twist {
+        let j = g.gradient(q, &nu)?;
+        let mut row = j[..3].to_vec();
+        for k in 0..3 {
+            let terms: Vec<Id> = (0..3).map(|m| g.mul(j[3 + m], or.h[m][k])).collect();
+            row.push(g.sum(&terms));
+        }
+        l_defs.push(row);
+    }
     let mut l_sym = vec![vec![x[0]; 6]; LEGS];
     let mut l = vec![vec![g.int(0); 6]; LEGS];
     for i in 0..LEGS {
