@@ -88,7 +88,15 @@ fn flat(m: &[Vec<Id>]) -> Vec<Id> {
 }
 
 fn check(conv: Convention, seed: u64) {
-    let (g, d) = derive(conv).unwrap();
+    let (mut g, d) = derive(conv).unwrap();
+    // L as the plain gradient ∂q̇/∂ẋ of the pose-form q̇, against the generated
+    // L = J·blockdiag(I, H).
+    let l_gradient: Vec<Id> =
+        d.qd.iter()
+            .map(|&q| g.gradient(q, &d.inputs.xd).unwrap())
+            .collect::<Vec<_>>()
+            .concat();
+    let g = g;
     let mut rng = Rng(seed);
     let q_e: Vec<Id> = d.q_sym.iter().map(|&s| g.sym(s)).collect();
     let h_e: Vec<Id> = d.orientation.h.iter().flatten().copied().collect();
@@ -230,6 +238,7 @@ fn check(conv: Convention, seed: u64) {
         // code uses.
         for (what, pose, twist) in [
             ("q̇", &d.qd, &d.twist.qd),
+            ("L", &l_gradient, &flat(&d.l)),
             ("q̈", &d.qdd, &d.twist.qdd),
             ("C·ẋ", &d.coriolis_vector, &d.twist.coriolis_vector),
             ("G", &d.gravity, &d.twist.gravity),
