@@ -22,7 +22,7 @@ pub enum Law {
     /// `s = τ − sin(2πτ)/(2π)`: zero velocity and acceleration at both ends.
     Cycloidal,
     /// Trapezoidal velocity: constant acceleration for the fraction `ramp` of T, constant
-    /// velocity, then constant deceleration for the same fraction (`0 < ramp ≤ ½`). The
+    /// velocity, then constant deceleration for the same fraction (`1e-6 ≤ ramp ≤ ½`). The
     /// acceleration jumps at the phase boundaries; at a boundary the later phase's value
     /// is used.
     Trapezoidal {
@@ -199,6 +199,12 @@ impl Motion {
                 format!("must be ≥ 2 (both ends are sampled), got {}", self.samples),
             );
         }
+        if self.samples > MAX_SAMPLES {
+            return bad(
+                "samples",
+                format!("must be ≤ {MAX_SAMPLES}, got {}", self.samples),
+            );
+        }
         if !(self.cutting_force.is_finite() && self.cutting_force >= 0.0) {
             return bad(
                 "cutting-force",
@@ -206,8 +212,11 @@ impl Motion {
             );
         }
         if let Law::Trapezoidal { ramp } = self.law {
-            if !(ramp > 0.0 && ramp <= 0.5) {
-                return bad("ramp", format!("must be in (0, 0.5], got {ramp}"));
+            if !(MIN_RAMP..=0.5).contains(&ramp) {
+                return bad(
+                    "ramp",
+                    format!("must be in [{MIN_RAMP:e}, 0.5], got {ramp}"),
+                );
             }
         }
         match self.path {
@@ -245,6 +254,27 @@ impl Motion {
                         "the path has zero length (radius 0 and no rise)".into(),
                     );
                 }
+            }
+        }
+        // Finite numbers can still overflow on the way (a very short period): the laws'
+        // extremes lie on this grid or at the trapezoidal ramp's ends.
+        let mut probes: Vec<f64> = (0..=100).map(|k| f64::from(k) / 100.0).collect();
+        if let Law::Trapezoidal { ramp } = self.law {
+            probes.extend([ramp, 1.0 - ramp]);
+        }
+        for tau in probes {
+            let st = self.state_at_fraction(tau);
+            let all = st.x.iter().chain(&st.xd).chain(&st.xdd).chain(&st.wrench);
+            if !all.into_iter().all(|v| v.is_finite()) {
+                return bad(
+                    "period",
+                    format!(
+                        "the motion is too fast to compute: velocities or accelerations \
+                         overflow at t = {:e} s (T = {} s)",
+                        tau * self.period,
+                        self.period
+                    ),
+                );
             }
         }
         Ok(())
@@ -332,7 +362,7 @@ pub struct MotionConfig {
     #[arg(long, value_enum)]
     pub law: Option<LawKind>,
     /// Trapezoidal law only: fraction of T spent accelerating, and again decelerating,
-    /// in (0, 0.5] [default: 0.3333…].
+    /// in [1e-6, 0.5] [default: 0.3333…].
     #[arg(long)]
     pub ramp: Option<f64>,
     /// Duration T of the motion (s) [default: 20].
@@ -379,6 +409,10 @@ pub fn parse_vec3(s: &str) -> std::result::Result<[f64; 3], String> {
 
 /// Default duration T (s).
 pub const DEFAULT_PERIOD: f64 = 20.0;
+/// Largest number of samples a motion may have: every sample is kept in memory and
+/// written to the CSV (about 0.5 kB each), so this bounds a run at a few hundred MB
+/// instead of letting a typo exhaust the machine.
+pub const MAX_SAMPLES: usize = 1_000_000;
 /// Default number of samples.
 pub const DEFAULT_SAMPLES: usize = 401;
 /// Default cutting force F_c (N).
@@ -393,6 +427,9 @@ pub const DEFAULT_LENGTH: f64 = 0.2;
 pub const DEFAULT_RADIUS: f64 = 0.1;
 /// Default curvilinear rise Z_stop − Z_start (m).
 pub const DEFAULT_RISE: f64 = 0.05;
+/// Shortest trapezoidal ramp fraction accepted: the peak of `d²s/dτ²` is about `1/ramp`,
+/// so shorter ramps are a typo rather than a motion (and `1e-320` would overflow).
+pub const MIN_RAMP: f64 = 1e-6;
 /// Default trapezoidal ramp fraction.
 pub const DEFAULT_RAMP: f64 = 1.0 / 3.0;
 
@@ -400,7 +437,12 @@ impl MotionConfig {
     /// Reads a motion TOML file (keys as the fields of [`MotionConfig`]).
     pub fn load(path: &std::path::Path) -> Result<MotionConfig> {
         let text = crate::tomlio::read(path)?;
-        crate::tomlio::parse(&text, &path.display().to_string(), &[])
+        MotionConfig::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses the text of a motion file; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<MotionConfig> {
+        crate::tomlio::parse(text, file, &[])
     }
 
     /// `self` with every value set in `over` replaced by `over`'s.

@@ -6,6 +6,7 @@
 
 use clap::Parser;
 use pgk::cli::Cli;
+use pgk::motion::MotionConfig;
 use pgk::robot_file;
 use pgk_generated::{Convention, Robot, Vector6};
 use proptest::prelude::*;
@@ -76,6 +77,36 @@ proptest! {
         }
         match robot_file::parse(&text, "fuzz.toml") {
             Ok(r) => prop_assert!(Robot::new(r.design.params(), Convention::Rpy).is_ok(), "accepted an invalid robot:\n{text}"),
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(msg.starts_with("fuzz.toml"), "{msg}");
+                prop_assert!(!msg.contains('\n'), "{msg}");
+            }
+        }
+    }
+
+    #[test]
+    fn motion_files(bytes in proptest::collection::vec(any::<u8>(), 0..200), key in 0usize..14, value in nasty_f64(), kind in 0u8..3) {
+        // Arbitrary bytes, and a valid motion file with one key given a bad value.
+        const KEYS: [&str; 14] = ["label", "path", "law", "ramp", "period", "samples", "cutting_force",
+            "height", "alpha_deg", "length", "start", "radius", "rise", "tilt_deg"];
+        let valid = "path = \"curvilinear\"\nlaw = \"trapezoidal\"\nperiod = 2.0\nsamples = 11\n";
+        let text = match kind {
+            0 => String::from_utf8_lossy(&bytes).into_owned(),
+            1 => format!("{valid}{} = {value}\n", KEYS[key]),
+            _ => format!("{valid}{} = [{value}, 1, 2]\n", KEYS[key]),
+        };
+        match MotionConfig::parse(&text, "fuzz.toml") {
+            Ok(config) => {
+                if let Ok(m) = config.motion() {
+                    prop_assert!(m.samples <= pgk::motion::MAX_SAMPLES);
+                    for s in m.states() {
+                        prop_assert!(s.x.iter().chain(&s.xd).chain(&s.xdd).all(|v| v.is_finite()), "{text}");
+                    }
+                } else if let Err(e) = config.motion() {
+                    prop_assert!(!e.to_string().contains('\n'), "{e}");
+                }
+            }
             Err(e) => {
                 let msg = e.to_string();
                 prop_assert!(msg.starts_with("fuzz.toml"), "{msg}");

@@ -9,6 +9,8 @@
 //! linearly dependent and the forces grow like the condition number. Strokes are widened
 //! so that only the singularity decides. Run with `--nocapture` for the table.
 
+#![allow(clippy::unwrap_used, missing_docs)]
+
 use nalgebra::{Matrix6, Vector6};
 use pgk::reference::{self, Reference};
 use pgk_generated::{Convention, Design, Error, MAX_CONDITION, Params, Robot};

@@ -47,10 +47,10 @@ const TOLERANCES: &[Tol] = &[
     Tol { name: "Cxd", max: 1e-9, reason: "Christoffel form (generated) vs Newton–Euler velocity terms (reference); rounding only" },
     Tol { name: "G", max: 1e-9, reason: "∂V/∂x (generated) vs virtual power of gravity (reference); rounding only" },
     Tol { name: "Q", max: 1e-9, reason: "sum of the above with the external wrench" },
-    Tol { name: "tau", max: 1e-9, reason: "LU solve; rounding ≲ cond(L)·1e-16 ≤ 1e-10 with cond(L) ≤ MAX_COND" },
+    Tol { name: "tau", max: 1e-9, reason: "both solve Jᵀ in twist space; rounding ≲ cond(J)·1e-16, small at the states kept (cond(L) ≤ MAX_COND)" },
     Tol { name: "L_twist", max: 1e-9, reason: "reference J_twist·blockdiag(I, H) vs generated L; rounding only" },
     Tol { name: "Q_decomposition", max: 1e-12, reason: "reference M·ẍ + C·ẋ + G − (F, HᵀN) vs its direct Newton–Euler Q: rounding only" },
-    Tol { name: "Q_residual", max: 1e-9, reason: "‖Lᵀτ − Q‖∞/‖Q‖∞ of each code's τ: backward-stable solve, ≲ cond(L)·1e-16" },
+    Tol { name: "Q_residual", max: 1e-9, reason: "‖Lᵀτ − Q‖∞/‖Q‖∞ of each code's τ: backward-stable solve of Jᵀ, ≲ cond(J)·cond(H)·1e-16" },
     Tol { name: "C_matrix_x_xd", max: 1e-9, reason: "generated coriolis_matrix·ẋ vs the reference's C·ẋ; rounding only" },
     // --- finite differences (4th-order central stencils; steps: see MAX_LEG_FACTOR_FD) ---
     Tol { name: "fd_L", max: 1e-8, reason: "∂q/∂x, h = 1e-4/k²: truncation ~h⁴, rounding ~1e-16·|q|/h ≲ 3e-11 (k ≤ 5)" },

@@ -30,8 +30,9 @@ pub enum Error {
         /// Stroke maximum (m).
         max: f64,
     },
-    /// The inverse Jacobian is singular or too ill-conditioned for the actuator forces
-    /// to mean anything (1-norm condition estimate above [`crate::MAX_CONDITION`]).
+    /// The matrix solved for the actuator forces (`Jᵀ`, the transposed twist Jacobian;
+    /// `L = J·blockdiag(I, H)`) is singular or too ill-conditioned for the forces to mean
+    /// anything (1-norm condition estimate above [`crate::MAX_CONDITION`]).
     Singular {
         /// The condition estimate (`f64::INFINITY` when exactly singular).
         condition: f64,
@@ -88,7 +89,7 @@ impl fmt::Display for Error {
             ),
             Error::Singular { condition } => write!(
                 f,
-                "the inverse Jacobian is singular or ill-conditioned (condition estimate {condition:.3e})"
+                "the pose is at or near a singularity: the rods' Jacobian is singular or ill-conditioned (condition estimate {condition:.3e})"
             ),
             Error::OrientationSingular { convention } => {
                 write!(

@@ -414,11 +414,19 @@ impl Robot {
         Ok(out(core::array::from_fn(|i| y[i] + fs[i]))?.into())
     }
 
-    /// Actuator force index (eq. 19): `100·(Q_max,i − |τ_i|)/Q_max,i` per actuator (%).
+    /// Actuator force index (eq. 19): `100·(Q_max,i − |τ_i|)/Q_max,i` per actuator (%),
+    /// computed as `100·(1 − |τ_i|/Q_max,i)` so that it stays finite for every finite τ:
+    /// forces so far beyond capacity that the index would overflow give `f64::MIN`.
     pub fn afi(&self, tau: &Vector6<f64>) -> Vector6<f64> {
         Vector6::from_fn(|i, _| {
             let qmax = self.params.max_force[i];
-            100.0 * (qmax - tau[i].abs()) / qmax
+            let afi = 100.0 * (1.0 - tau[i].abs() / qmax);
+            // Saturate the overflow; a NaN τ stays NaN.
+            if afi == f64::NEG_INFINITY {
+                f64::MIN
+            } else {
+                afi
+            }
         })
     }
 }
@@ -438,7 +446,9 @@ fn solve_rows(rows: &[[f64; 6]; 6], b: &[f64; 6]) -> Result<[f64; 6], Error> {
     let norm = norm1(rows);
     // A cheap upper bound first; Hager's estimate only where the bound is inconclusive,
     // so the decision is the estimate's either way.
-    if !(norm * lu.inverse_norm1_bound() <= MAX_CONDITION) {
+    let bound = norm * lu.inverse_norm1_bound();
+    let conclusive = bound <= MAX_CONDITION; // false for NaN
+    if !conclusive {
         let condition = norm * lu.inverse_norm1_estimate();
         if condition.is_nan() || condition > MAX_CONDITION {
             return Err(Error::Singular { condition });

@@ -23,6 +23,13 @@
 //!   their share of `C·ẋ` is `Lᵀ·diag(m)·(q̈ at ẍ = 0)` and of `M·ẍ + C·ẋ` is
 //!   `Lᵀ·diag(m)·q̈`. Tests check both against the Christoffel form.
 //! - `Q = M·ẍ + C·ẋ + G − Q_ext`, `Q_ext = (F, Hᵀ·N)` (MODEL.md section 4).
+//!
+//! That is the pose-coordinate derivation, kept whole for `M`, the Christoffel `C` and as
+//! the check of the second one: [`twist`] differentiates the same energies in twist
+//! coordinates (`ν = (v_P, ω)`, Euler–Poincaré for the rotation, the closures
+//! differentiated twice for `q̈`), which needs far fewer operations. The generated `q̇`,
+//! `q̈`, `C·ẋ`, `G`, `Q` and the actuator-force terms come from it; `L = J·blockdiag(I, H)`
+//! from its twist Jacobian `J`. Tests compare every one of them with the pose form above.
 
 pub mod orientation;
 pub mod twist;

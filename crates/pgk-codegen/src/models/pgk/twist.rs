@@ -267,10 +267,10 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
     let mut slider_forces = Vec::with_capacity(LEGS);
     let mut slider_inertia = Vec::with_capacity(LEGS);
     let mut slider_gravity = Vec::with_capacity(LEGS);
-    for i in 0..LEGS {
+    for (i, (&a, leg)) in qdd.iter().zip(&s.legs).enumerate() {
         let m = g.sym(ps(&format!("slider_mass[{i}]")));
-        let mq = g.mul(m, qdd[i]);
-        let vq = g.diff(s.v, s.legs[i].0)?;
+        let mq = g.mul(m, a);
+        let vq = g.diff(s.v, leg.0)?;
         slider_forces.push(g.add(mq, vq));
         slider_inertia.push(mq);
         slider_gravity.push(vq);
