@@ -199,3 +199,23 @@ fn closure_and_rest_state() {
     let reach = ev(&g, &d, &mut e, &d.reach);
     assert!(reach.iter().all(|r| *r < 0.0));
 }
+
+#[test]
+fn generated_source_is_deterministic() {
+    // Two derivations in one process (fresh graphs, fresh hash maps) give the same text,
+    // for both conventions and the specialised build.
+    use pgk_codegen::models::pgk::model;
+    use pgk_codegen::{Options, generate};
+    let text = |conv, fold: Option<&Params>| {
+        let m = model(conv, fold).unwrap();
+        generate(&m.graph, &m.functions, &Options::default()).unwrap()
+    };
+    for conv in Convention::ALL {
+        assert_eq!(text(conv, None), text(conv, None), "{}", conv.name());
+    }
+    let p = Params::default();
+    assert_eq!(
+        text(Convention::Rpy, Some(&p)),
+        text(Convention::Rpy, Some(&p))
+    );
+}

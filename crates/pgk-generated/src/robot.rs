@@ -189,7 +189,8 @@ impl Robot {
     }
 
     fn check_orientation(&self, x: &[f64; 6]) -> Result<(), Error> {
-        // Exactly singular orientations; near them the condition check takes over.
+        // Exactly singular orientations only: near them τ is computed in twist coordinates
+        // and stays accurate (tests/errors.rs of this crate).
         let singular = match self.convention {
             Convention::Rpy => libm::cos(x[4]).abs() < 1e-12,
             Convention::Zxz => libm::sin(x[5]).abs() < 1e-12,
