@@ -19,55 +19,8 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use pgk::reference::{Convention as RefConv, Reference};
 use pgk_generated::{Convention, Params, Robot, Vector6, rpy, rpy_default, zxz};
 
-/// Number of states per iteration; times are reported per call.
-const STATES: usize = 64;
-
-struct Case {
-    x: [f64; 6],
-    xd: [f64; 6],
-    xdd: [f64; 6],
-    w: [f64; 6],
-}
-
-/// A fixed, deterministic set of reachable states near the workspace centre.
-fn states(conv: Convention) -> Vec<Case> {
-    let mut s = 0x2545_F491_4F6C_DD1D_u64;
-    let mut rnd = |lo: f64, hi: f64| {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        lo + (hi - lo) * ((s >> 11) as f64 / (1u64 << 53) as f64)
-    };
-    let robot = Robot::new(Params::default(), conv).unwrap();
-    let mut out = Vec::with_capacity(STATES);
-    while out.len() < STATES {
-        let mut x = [
-            rnd(-0.1, 0.1),
-            rnd(-0.1, 0.1),
-            rnd(0.25, 0.6),
-            rnd(-0.2, 0.2),
-            rnd(-0.2, 0.2),
-            rnd(-0.3, 0.3),
-        ];
-        if conv == Convention::Zxz {
-            x[5] = rnd(0.2, 0.4);
-        }
-        let c = Case {
-            x,
-            xd: core::array::from_fn(|_| rnd(-0.3, 0.3)),
-            xdd: core::array::from_fn(|_| rnd(-1.0, 1.0)),
-            w: core::array::from_fn(|_| rnd(-50.0, 50.0)),
-        };
-        let v = Vector6::from;
-        if robot
-            .actuator_forces(&v(c.x), &v(c.xd), &v(c.xdd), &v(c.w))
-            .is_ok()
-        {
-            out.push(c);
-        }
-    }
-    out
-}
+mod common;
+use common::states;
 
 fn bench(c: &mut Criterion) {
     let p = Params::default();
@@ -154,18 +107,12 @@ fn bench(c: &mut Criterion) {
                     );
                     (o, r)
                 });
-            };
-        }
-
-        match conv {
-            Convention::Rpy => {
-                raw_all!(rpy);
                 // The generated terms and one unchecked nalgebra LU solve, as the reference
                 // does: τ = J⁻ᵀ·(W − W_ext) + f_s.
                 raw!("actuator_forces", |k| {
                     let (mut q, mut j, mut w, mut fs, mut r) =
                         ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
-                    rpy::inverse_dynamics(
+                    $m::inverse_dynamics(
                         &p,
                         black_box(&k.x),
                         &k.xd,
@@ -181,6 +128,12 @@ fn bench(c: &mut Criterion) {
                     let y = jt.lu().solve(&nalgebra::Vector6::from(w));
                     (y.map(|y| y + nalgebra::Vector6::from(fs)), r)
                 });
+            };
+        }
+
+        match conv {
+            Convention::Rpy => {
+                raw_all!(rpy);
                 // The specialised build, the default robot's numbers folded in.
                 group.bench_function(BenchmarkId::new("mass_matrix", "specialised"), |b| {
                     b.iter(|| {

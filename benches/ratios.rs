@@ -1,0 +1,197 @@
+//! Paired speed ratios, robust to a shared and noisy machine: for each function, the
+//! generated code (and the checked API) and the reference run in alternating blocks over
+//! the same 64 states, and the ratio is taken block by block, so a change of clock speed
+//! or a neighbour's load hits both sides of each ratio alike. Reported: the median
+//! ratio with its quartiles, and median times per call. Run: `cargo bench --bench
+//! ratios` (about a minute); BENCHMARKS.md has the table.
+
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use pgk::reference::{Convention as RefConv, Reference};
+use pgk_generated::{Convention, Params, Robot, Vector6, rpy, zxz};
+
+mod common;
+use common::{Case, STATES, states};
+
+/// Blocks per pair (each block runs every state once per side).
+const BLOCKS: usize = 4_000;
+const WARM_UP: usize = 200;
+
+fn time_block(f: &mut dyn FnMut(&Case), cases: &[Case]) -> f64 {
+    let t = Instant::now();
+    for k in cases {
+        f(black_box(k));
+    }
+    t.elapsed().as_secs_f64() * 1e9 / STATES as f64
+}
+
+fn quartiles(mut v: Vec<f64>) -> [f64; 3] {
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    [at(0.25), at(0.5), at(0.75)]
+}
+
+/// Median time per call of `a` and `b`, and the quartiles of the block ratios `b/a`.
+fn paired(
+    cases: &[Case],
+    a: &mut dyn FnMut(&Case),
+    b: &mut dyn FnMut(&Case),
+) -> (f64, f64, [f64; 3]) {
+    for _ in 0..WARM_UP {
+        time_block(a, cases);
+        time_block(b, cases);
+    }
+    let (mut ta, mut tb, mut r) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 0..BLOCKS {
+        // Alternate which side goes first.
+        let (x, y) = if i % 2 == 0 {
+            let x = time_block(a, cases);
+            (x, time_block(b, cases))
+        } else {
+            let y = time_block(b, cases);
+            (time_block(a, cases), y)
+        };
+        ta.push(x);
+        tb.push(y);
+        r.push(y / x);
+    }
+    (quartiles(ta)[1], quartiles(tb)[1], quartiles(r))
+}
+
+fn main() {
+    let p = Params::default();
+    println!(
+        "| convention | function | generated (ns) | checked API (ns) | reference (ns) | reference / generated (median, quartiles) | reference / API (median, quartiles) |"
+    );
+    println!("|---|---|---:|---:|---:|---:|---:|");
+    for conv in [Convention::Rpy, Convention::Zxz] {
+        let cases = states(conv);
+        let robot = Robot::new(p, conv).unwrap();
+        let rc = if conv == Convention::Rpy {
+            RefConv::Rpy
+        } else {
+            RefConv::Zxz
+        };
+        let reference = Reference::new(&p, rc);
+        let v = |a: &[f64; 6]| Vector6::from(*a);
+        macro_rules! gen_call {
+            ($f:ident($($arg:expr),*) -> $n:literal) => {{
+                let mut o = [0.0; $n];
+                let mut r = [0.0; 6];
+                match conv {
+                    Convention::Rpy => rpy::$f(&p, $($arg,)* &mut o, &mut r),
+                    Convention::Zxz => zxz::$f(&p, $($arg,)* &mut o, &mut r),
+                }
+                black_box((o, r));
+            }};
+        }
+        let row = |name: &str,
+                   g: &mut dyn FnMut(&Case),
+                   api: &mut dyn FnMut(&Case),
+                   re: &mut dyn FnMut(&Case)| {
+            let (tg, tr1, rg) = paired(&cases, g, re);
+            let (ta, tr2, ra) = paired(&cases, api, re);
+            println!(
+                "| {} | {name} | {tg:.0} | {ta:.0} | {:.0} | {:.2}× ({:.2}–{:.2}) | {:.2}× ({:.2}–{:.2}) |",
+                conv.name(),
+                0.5 * (tr1 + tr2),
+                rg[1],
+                rg[0],
+                rg[2],
+                ra[1],
+                ra[0],
+                ra[2]
+            );
+        };
+        row(
+            "inverse_kinematics",
+            &mut |k| gen_call!(actuator_positions(&k.x) -> 6),
+            &mut |k| {
+                black_box(robot.actuator_positions(&v(&k.x))).ok();
+            },
+            &mut |k| {
+                black_box(reference.actuator_positions(&v(&k.x))).ok();
+            },
+        );
+        row(
+            "inverse_jacobian",
+            &mut |k| gen_call!(inverse_jacobian(&k.x) -> 36),
+            &mut |k| {
+                black_box(robot.inverse_jacobian(&v(&k.x))).ok();
+            },
+            &mut |k| {
+                black_box(reference.inverse_jacobian(&v(&k.x))).ok();
+            },
+        );
+        row(
+            "mass_matrix",
+            &mut |k| gen_call!(mass_matrix(&k.x) -> 36),
+            &mut |k| {
+                black_box(robot.mass_matrix(&v(&k.x))).ok();
+            },
+            &mut |k| {
+                black_box(reference.mass_matrix(&v(&k.x))).ok();
+            },
+        );
+        row(
+            "coriolis_vector",
+            &mut |k| gen_call!(coriolis_vector(&k.x, &k.xd) -> 6),
+            &mut |k| {
+                black_box(robot.coriolis_vector(&v(&k.x), &v(&k.xd))).ok();
+            },
+            &mut |k| {
+                black_box(reference.coriolis_vector(&v(&k.x), &v(&k.xd))).ok();
+            },
+        );
+        row(
+            "gravity",
+            &mut |k| gen_call!(gravity(&k.x) -> 6),
+            &mut |k| {
+                black_box(robot.gravity(&v(&k.x))).ok();
+            },
+            &mut |k| {
+                black_box(reference.gravity(&v(&k.x))).ok();
+            },
+        );
+        row(
+            "generalized_forces",
+            &mut |k| gen_call!(generalized_forces(&k.x, &k.xd, &k.xdd, &k.w) -> 6),
+            &mut |k| {
+                black_box(robot.generalized_forces(&v(&k.x), &v(&k.xd), &v(&k.xdd), &v(&k.w))).ok();
+            },
+            &mut |k| {
+                black_box(reference.generalized_forces(&v(&k.x), &v(&k.xd), &v(&k.xdd), &v(&k.w)))
+                    .ok();
+            },
+        );
+        // Generated terms plus one unchecked nalgebra LU solve, as the reference does.
+        row(
+            "actuator_forces",
+            &mut |k| {
+                let (mut q, mut j, mut w, mut fs, mut r) =
+                    ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
+                match conv {
+                    Convention::Rpy => rpy::inverse_dynamics(
+                        &p, &k.x, &k.xd, &k.xdd, &k.w, &mut q, &mut j, &mut w, &mut fs, &mut r,
+                    ),
+                    Convention::Zxz => zxz::inverse_dynamics(
+                        &p, &k.x, &k.xd, &k.xdd, &k.w, &mut q, &mut j, &mut w, &mut fs, &mut r,
+                    ),
+                }
+                let jt = nalgebra::Matrix6::from_column_slice(&j);
+                let y = jt.lu().solve(&Vector6::from(w));
+                black_box((y.map(|y| y + Vector6::from(fs)), q, r));
+            },
+            &mut |k| {
+                black_box(robot.actuator_forces(&v(&k.x), &v(&k.xd), &v(&k.xdd), &v(&k.w))).ok();
+            },
+            &mut |k| {
+                black_box(reference.actuator_forces(&v(&k.x), &v(&k.xd), &v(&k.xdd), &v(&k.w)))
+                    .ok();
+            },
+        );
+    }
+}
