@@ -1,25 +1,26 @@
-//! The same Lagrangian differentiated in twist coordinates (Euler–Poincaré form).
+//! The same Lagrangian differentiated in twist coordinates.
 //!
 //! The pose-coordinate derivation in [`super`] differentiates `T` and `V` in `x`, so every
 //! angle derivative of the platform's energy carries `H(a)`'s trigonometry through the
-//! product and quotient rules. Here the same energies are written in the twist
-//! `ν = (v, ω)` (`v = Ṗ`, `ω` in OXYZ, MODEL.md section 1) and the rotation enters only
-//! through body-fixed vectors `b` (`R·p`, `R(c_i − p)` and the columns of `R`), whose
-//! variation under a small rotation `δθ` is `δθ × b`. With `δω = δθ̇ + δθ × ω` (from
-//! `[ω]× = Ṙ·Rᵀ`), Hamilton's principle gives the wrench about P that moves platform and
-//! payload:
+//! product and quotient rules. Here the same energies (MODEL.md section 3) are written in
+//! the twist `ν = (v, ω)` (`v = Ṗ`, `ω` in OXYZ, MODEL.md section 1), and the rotation
+//! enters through body-fixed vectors `b` (`R·p`, `R(c_i − p)`) with `ḃ = ω × b`:
 //!
-//! ```text
-//! F = d/dt (∂T_p/∂v)
-//! N = d/dt (∂T_p/∂ω) − ω × ∂T_p/∂ω − Σ_b b × ∂T_p/∂b
-//! ```
+//! - each point mass `m` at `r = P + b` (the platform's mass at `o = P − R·p`, the payload
+//!   at P): `T = ½ m |ṙ|²`, `V = g m r_z`; `F = d/dt (∂T/∂ṙ) + ∂V/∂r` with
+//!   `ṙ = v + ω × b` substituted, and since a small motion `(δP, δθ)` moves it by
+//!   `δP + δθ × b` it loads P with `(F, b × F)`;
+//! - the platform's rotation: `T_rot = ½ Σ J_k Ω_k²` in the body angular velocity
+//!   `Ω = Rᵀω` (with `Ω̇ = Rᵀε`); with the inertia constant in the body frame
+//!   Euler–Poincaré gives `N_b = d/dt (∂T_rot/∂Ω) + Ω × ∂T_rot/∂Ω`, in OXYZ `R·N_b`.
+//!   (Euler–Poincaré in OXYZ, with `R`'s columns as body vectors, was the first try: it
+//!   needs cancellations between `ḣ` and `ω × h` that the engine cannot see.)
 //!
-//! plus gravity `(∂V_p/∂P, Σ_b b × ∂V_p/∂b)`. The sliders, `T_s = ½ Σ m_i q̇_i²` with
-//! `q̇ = J·ν`, contribute `Jᵀ·f_s` with `f_s,i = m_i q̈_i + ∂V/∂q_i` (the same reduction
-//! as in pose coordinates: `L = J·blockdiag(I, H)` is a gradient there). Virtual power
-//! maps everything to pose coordinates, `Q = blockdiag(I, H)ᵀ·(W − W_ext + Jᵀ·f_s)`,
-//! which is MODEL.md section 4's `Q` wherever `H` is regular, and
-//! `τ = L⁻ᵀ·Q = J⁻ᵀ·(W − W_ext) + f_s` (eq. 18).
+//! The sliders, `T_s = ½ Σ m_i q̇_i²` with `q̇ = J·ν`, contribute `Jᵀ·f_s` with
+//! `f_s,i = m_i q̈_i + ∂V/∂q_i` (the same reduction as in pose coordinates:
+//! `L = J·blockdiag(I, H)` is a gradient there). Virtual power maps everything to pose
+//! coordinates, `Q = blockdiag(I, H)ᵀ·(W − W_ext + Jᵀ·f_s)`, which is MODEL.md section 4's
+//! `Q` wherever `H` is regular, and `τ = L⁻ᵀ·Q = J⁻ᵀ·(W − W_ext) + f_s` (eq. 18).
 //!
 //! The leg rates are implicit functions of the closures `f_i = 0` (eq. 9):
 //! `q̇_i = −ḟ_i|q/∂f_i/∂q_i`, `J_ij = ∂q̇_i/∂ν_j`, and `q̈_i = −f̈_i|q̈/∂f_i/∂q_i`, the
@@ -142,12 +143,9 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
     let ve = vec3(g, v);
     let nu: [Symbol; 6] = [v[0], v[1], v[2], w[0], w[1], w[2]];
 
-    // Body vectors: e, the legs' s_i, and the columns of R.
+    // Body vectors: e and the legs' s_i.
     let mut body: Vec<[Symbol; 3]> = vec![s.e];
     body.extend(s.s.iter().copied());
-    for k in 0..3 {
-        body.push([s.r[0][k], s.r[1][k], s.r[2][k]]);
-    }
 
     // d/dt in twist form: P → v, v → a_P, ω → ε, b → ω × b; q_i get theirs below.
     let mut seeds: Vec<(Symbol, Id)> = Vec::new();
