@@ -375,9 +375,12 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     }
     let qd_twist = implicit(&mut g, &jseeds, &legs)?;
     let nu = [xd[0], xd[1], xd[2], om[0], om[1], om[2]];
+    let twist_jacobian: Vec<Vec<Id>> = qd_twist
+        .iter()
+        .map(|&q| g.gradient(q, &nu))
+        .collect::<Result<_>>()?;
     let mut l_defs: Vec<Vec<Id>> = Vec::with_capacity(LEGS);
-    for &q in &qd_twist {
-        let j = g.gradient(q, &nu)?;
+    for j in &twist_jacobian {
         let mut row = j[..3].to_vec();
         for k in 0..3 {
             let terms: Vec<Id> = (0..3).map(|m| g.mul(j[3 + m], or.h[m][k])).collect();
@@ -544,6 +547,9 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let setup = twist::Setup {
         inputs: &inputs,
         omega: or.omega,
+        omega_symbols: om,
+        qd: qd_twist,
+        jacobian: twist_jacobian,
         epsilon: or.epsilon,
         epsilon_no_acc: [eps0[0], eps0[1], eps0[2]],
         h: or.h,

@@ -32,7 +32,7 @@
 use pgk_params::LEGS;
 use pgk_symbolic::{Derivation, Graph, Id, Result, Symbol, Vec3};
 
-use super::{Inputs, implicit, param, vec3};
+use super::{Inputs, param, vec3};
 
 /// What the twist derivation needs from the pose derivation.
 pub(super) struct Setup<'a> {
@@ -40,6 +40,12 @@ pub(super) struct Setup<'a> {
     pub inputs: &'a Inputs,
     /// `ω(a, ȧ)` in OXYZ.
     pub omega: Vec3,
+    /// The symbols standing for `ω` in `qd` and `jacobian` (bound here to `omega`).
+    pub omega_symbols: [Symbol; 3],
+    /// `q̇_i` by the implicit rule in twist form (`Ṗ = v`, `ḃ = ω × b`).
+    pub qd: Vec<Id>,
+    /// The twist Jacobian `∂q̇/∂(v, ω)` of `qd`.
+    pub jacobian: Vec<Vec<Id>>,
     /// `ε(a, ȧ, ä)` in OXYZ.
     pub epsilon: Vec3,
     /// `ε` with `ä = 0`.
@@ -135,13 +141,13 @@ fn point_mass(
 pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>) -> Result<Twist> {
     let inp = s.inputs;
     let ps = |f: &str| param(inp, f);
-    let w = bind3(g, lets, "om", s.omega);
+    let w = s.omega_symbols;
+    lets.extend(w.into_iter().zip(s.omega));
     let eps = bind3(g, lets, "eps", s.epsilon);
     let eps0 = bind3(g, lets, "eps0", s.epsilon_no_acc);
     let we = vec3(g, w);
     let v = [inp.xd[0], inp.xd[1], inp.xd[2]];
     let ve = vec3(g, v);
-    let nu: [Symbol; 6] = [v[0], v[1], v[2], w[0], w[1], w[2]];
 
     // Body vectors: e and the legs' s_i.
     let mut body: Vec<[Symbol; 3]> = vec![s.e];
@@ -162,16 +168,12 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
         }
     }
 
-    // Leg rates (eq. 9), the twist Jacobian, q̇_i bound as qw_i.
-    let qd_defs = implicit(g, &seeds, &s.legs)?;
-    let jacobian: Vec<Vec<Id>> = qd_defs
-        .iter()
-        .map(|&q| g.gradient(q, &nu))
-        .collect::<Result<_>>()?;
+    // Leg rates (eq. 9) bound as qw_i.
+    let jacobian = s.jacobian.clone();
     let qw: Vec<Symbol> = (0..LEGS)
         .map(|i| g.symbol(&format!("qw{}", i + 1)))
         .collect();
-    for (&sym, &def) in qw.iter().zip(&qd_defs) {
+    for (&sym, &def) in qw.iter().zip(&s.qd) {
         lets.push((sym, def));
     }
     let mut dt = Derivation::new();
@@ -277,9 +279,9 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
         let terms: Vec<Id> = (0..LEGS).map(|i| g.mul(jacobian[i][k], f[i])).collect();
         g.sum(&terms)
     };
+    let ht = g.transpose(&s.h);
     let to_pose = |g: &mut Graph, wr: [Id; 6]| -> Vec<Id> {
         let n = [wr[3], wr[4], wr[5]];
-        let ht = g.transpose(&s.h);
         let hn = g.mat_vec(&ht, n);
         vec![wr[0], wr[1], wr[2], hn[0], hn[1], hn[2]]
     };
