@@ -107,27 +107,7 @@ fn bench(c: &mut Criterion) {
                     );
                     (o, r)
                 });
-                // The generated terms and one unchecked nalgebra LU solve, as the reference
-                // does: τ = J⁻ᵀ·(W − W_ext) + f_s.
-                raw!("actuator_forces", |k| {
-                    let (mut q, mut j, mut w, mut fs, mut r) =
-                        ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
-                    $m::inverse_dynamics(
-                        &p,
-                        black_box(&k.x),
-                        &k.xd,
-                        &k.xdd,
-                        &k.w,
-                        &mut q,
-                        &mut j,
-                        &mut w,
-                        &mut fs,
-                        &mut r,
-                    );
-                    let jt = nalgebra::Matrix6::from_column_slice(&j);
-                    let y = jt.lu().solve(&nalgebra::Vector6::from(w));
-                    (y.map(|y| y + nalgebra::Vector6::from(fs)), r)
-                });
+                raw!("actuator_forces", |k| common::generated_tau(&p, conv, k));
             };
         }
 

@@ -167,23 +167,10 @@ fn main() {
                     .ok();
             },
         );
-        // Generated terms plus one unchecked nalgebra LU solve, as the reference does.
         row(
             "actuator_forces",
             &mut |k| {
-                let (mut q, mut j, mut w, mut fs, mut r) =
-                    ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
-                match conv {
-                    Convention::Rpy => rpy::inverse_dynamics(
-                        &p, &k.x, &k.xd, &k.xdd, &k.w, &mut q, &mut j, &mut w, &mut fs, &mut r,
-                    ),
-                    Convention::Zxz => zxz::inverse_dynamics(
-                        &p, &k.x, &k.xd, &k.xdd, &k.w, &mut q, &mut j, &mut w, &mut fs, &mut r,
-                    ),
-                }
-                let jt = nalgebra::Matrix6::from_column_slice(&j);
-                let y = jt.lu().solve(&Vector6::from(w));
-                black_box((y.map(|y| y + Vector6::from(fs)), q, r));
+                black_box(common::generated_tau(&p, conv, k));
             },
             &mut |k| {
                 black_box(robot.actuator_forces(&v(&k.x), &v(&k.xd), &v(&k.xdd), &v(&k.w))).ok();

@@ -1,6 +1,6 @@
 //! The fixed set of states both benchmark targets use.
 
-use pgk_generated::{Convention, Params, Robot, Vector6};
+use pgk_generated::{Convention, Params, Robot, Vector6, rpy, zxz};
 
 /// Number of states per iteration; times are reported per call.
 pub const STATES: usize = 64;
@@ -51,4 +51,24 @@ pub fn states(conv: Convention) -> Vec<Case> {
         }
     }
     out
+}
+
+/// The actuator forces from the generated terms and one unchecked nalgebra LU solve, as
+/// the reference computes them: `τ = J⁻ᵀ·(W − W_ext) + f_s` (no strokes, no condition
+/// check). `None` where the LU finds `Jᵀ` singular; also returns the reach margins.
+pub fn generated_tau(p: &Params, conv: Convention, k: &Case) -> (Option<Vector6<f64>>, [f64; 6]) {
+    let (mut q, mut j, mut w, mut fs, mut r) = ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
+    let x = std::hint::black_box(&k.x);
+    match conv {
+        Convention::Rpy => rpy::inverse_dynamics(
+            p, x, &k.xd, &k.xdd, &k.w, &mut q, &mut j, &mut w, &mut fs, &mut r,
+        ),
+        Convention::Zxz => zxz::inverse_dynamics(
+            p, x, &k.xd, &k.xdd, &k.w, &mut q, &mut j, &mut w, &mut fs, &mut r,
+        ),
+    }
+    // `j` is row-major J, so read column-major it is Jᵀ.
+    let jt = nalgebra::Matrix6::from_column_slice(&j);
+    let y = jt.lu().solve(&Vector6::from(w));
+    (y.map(|y| y + Vector6::from(fs)), r)
 }
