@@ -377,7 +377,7 @@ fn run_fk(a: &FkArgs) -> Result<()> {
 }
 
 fn run_generate(a: &GenerateArgs) -> Result<()> {
-    use pgk_codegen::models::pgk::Convention as GenConvention;
+    use pgk_models::pgk::Convention as GenConvention;
     let desc = robot_file::load(&a.robot)?;
     let params = desc.design.params();
     Robot::new(params, a.convention.convention()).map_err(|e| Error::model("the robot", e))?;
@@ -385,8 +385,8 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
         ConventionArg::Rpy => GenConvention::Rpy,
         ConventionArg::Zxz => GenConvention::Zxz,
     };
-    let m = pgk_codegen::models::pgk::model(conv, Some(&params))
-        .map_err(|e| Error::Codegen(e.to_string()))?;
+    let m =
+        pgk_models::pgk::model(conv, Some(&params)).map_err(|e| Error::Codegen(e.to_string()))?;
     let header = vec![
         format!(
             "6-PGK dynamics, `{}` convention, robot {:?} ({}) folded in.",

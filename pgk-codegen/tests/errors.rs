@@ -1,6 +1,6 @@
 //! The generator rejects bad models with errors, never panics.
 
-use pgk_codegen::{Error, Function, Input, Options, generate, op_counts};
+use pgk_codegen::{Error, Function, Input, Options, generate};
 use pgk_symbolic::Graph;
 
 fn gen_err(g: &Graph, f: Function) -> Error {
@@ -56,31 +56,6 @@ fn invalid_and_duplicate_names() {
         .output("o", vec![x], "");
     let twice = generate(&g, &[f.clone(), f], &Options::default()).expect_err("duplicate fn");
     assert!(matches!(twice, Error::InvalidName(_)));
-}
-
-#[test]
-fn op_counts_never_exceed_the_engines() {
-    // The engine counts the DAG with every shared node once; the generator counts its
-    // emitted program, which uses the same cost model and then extracts common pairs of
-    // terms and factors, so it can only be cheaper.
-    for model in [
-        pgk_codegen::models::pendulum::model(),
-        pgk_codegen::models::two_link::model(),
-    ] {
-        let model = model.unwrap();
-        for (f, (name, ops)) in model
-            .functions
-            .iter()
-            .zip(op_counts(&model.graph, &model.functions))
-        {
-            let roots: Vec<_> = f.outputs.iter().flat_map(|o| o.values.clone()).collect();
-            let dag = model.graph.count_ops(&roots);
-            assert!(
-                ops.total() <= dag.total(),
-                "{name}: program {ops} > DAG {dag}"
-            );
-        }
-    }
 }
 
 #[test]

@@ -1,10 +1,10 @@
 //! Times derivation and, per function, lowering and emission of the 6-PGK model:
-//! `cargo run --release -p pgk-codegen --example timing`.
+//! `cargo run --release -p pgk-models --example timing`.
 
 use std::time::Instant;
 
-use pgk_codegen::models::pgk::{Convention, model};
 use pgk_codegen::{Options, generate};
+use pgk_models::pgk::{Convention, model};
 
 fn main() {
     for conv in Convention::ALL {

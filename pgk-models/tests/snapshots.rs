@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
-use pgk_codegen::models::{self, Model};
 use pgk_codegen::{Math, Options, generate};
+use pgk_models::{self as models, Model};
 
 fn options() -> Options {
     Options {

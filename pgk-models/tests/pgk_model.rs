@@ -5,7 +5,7 @@
 
 #![allow(clippy::unwrap_used, missing_docs)]
 
-use pgk_codegen::models::pgk::{Convention, Derived, derive, eval, param_values};
+use pgk_models::pgk::{Convention, Derived, derive, eval, param_values};
 use pgk_params::Params;
 use pgk_symbolic::{Env, Graph, Id};
 
@@ -121,7 +121,7 @@ fn literal_eq_13_gives_the_same_mass_matrix_when_p_is_zero() {
     let m_o = g.sym(find("platform_mass"));
     let m_p = g.sym(find("payload_mass"));
     let vp: Vec<Id> = d.inputs.xd[..3].iter().map(|&s| g.sym(s)).collect();
-    let v2 = pgk_codegen::lagrange::dot(&mut g, &vp, &vp);
+    let v2 = pgk_models::lagrange::dot(&mut g, &vp, &vp);
     let mtot = g.add(m_o, m_p);
     let kin = g.mul(mtot, v2);
     let t_lit = g.linear(0.0, &[(kin, 0.5), (d.t_rotation, 1.0), (d.t_sliders, 1.0)]);
@@ -204,8 +204,8 @@ fn closure_and_rest_state() {
 fn generated_source_is_deterministic() {
     // Two derivations in one process (fresh graphs, fresh hash maps) give the same text,
     // for both conventions and the specialised build.
-    use pgk_codegen::models::pgk::model;
     use pgk_codegen::{Options, generate};
+    use pgk_models::pgk::model;
     let text = |conv, fold: Option<&Params>| {
         let m = model(conv, fold).unwrap();
         generate(&m.graph, &m.functions, &Options::default()).unwrap()

@@ -1,6 +1,6 @@
 //! What to generate: functions with named, fixed-size inputs and outputs.
 
-use pgk_symbolic::{Id, Symbol};
+use pgk_symbolic::{Graph, Id, Symbol};
 
 /// One input of a generated function.
 #[derive(Clone, Debug)]
@@ -141,4 +141,14 @@ pub struct Options {
     pub math: Math,
     /// Extra lines for the file header (for example what model and parameters it holds).
     pub header: Vec<String>,
+}
+
+/// What the generator takes: an expression graph and the functions to emit from it.
+/// A model crate (pgk-models) builds one; a build script hands it to [`crate::Config`].
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The expression graph.
+    pub graph: Graph,
+    /// The functions to generate.
+    pub functions: Vec<Function>,
 }

@@ -1,9 +1,10 @@
-//! Prints the generated source of a built-in model: `cargo run -p pgk-codegen --example
+//! Prints the generated source of a built-in model: `cargo run -p pgk-models --example
 //! emit -- two_link` (or `pendulum`), and times derivation plus emission.
 
 use std::time::Instant;
 
-use pgk_codegen::{Options, generate, models};
+use pgk_codegen::{Options, generate};
+use pgk_models as models;
 
 fn main() {
     let which = std::env::args().nth(1).unwrap_or_else(|| "two_link".into());

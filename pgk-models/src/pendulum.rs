@@ -6,8 +6,8 @@
 use pgk_symbolic::{Graph, Result};
 
 use crate::lagrange::{Coordinates, derive, flatten};
-use crate::models::Model;
-use crate::{Function, Input};
+use pgk_codegen::Model;
+use pgk_codegen::{Function, Input};
 
 /// Parameter order of the `p` input: mass (kg), rod length (m), gravity (m/s²).
 pub const PARAMS: [&str; 3] = ["m", "l", "g"];

@@ -9,8 +9,8 @@
 use pgk_symbolic::{Graph, Id, Result};
 
 use crate::lagrange::{Coordinates, derive, flatten};
-use crate::models::Model;
-use crate::{Function, Input};
+use pgk_codegen::Model;
+use pgk_codegen::{Function, Input};
 
 /// Parameter order of the `p` input (SI units).
 pub const PARAMS: [&str; 8] = ["l1", "lc1", "lc2", "m1", "m2", "i1", "i2", "g"];

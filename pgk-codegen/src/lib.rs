@@ -14,12 +14,10 @@
 mod config;
 mod emit;
 mod error;
-pub mod lagrange;
 pub mod lower;
-pub mod models;
 mod spec;
 
 pub use config::{Config, write_if_changed};
 pub use emit::{generate, op_counts};
 pub use error::{Error, Result};
-pub use spec::{Function, Input, Math, Options, Output};
+pub use spec::{Function, Input, Math, Model, Options, Output};

@@ -2,8 +2,8 @@
 //! (`1/b²` becomes `(1/b)·(1/b)`) and then share pairs of them: the case that once made
 //! common-pair extraction drop factors. Used by `snapshots.rs` and `generated_code.rs`.
 
-use pgk_codegen::models::Model;
 use pgk_codegen::{Function, Input};
+use pgk_models::Model;
 use pgk_symbolic::Graph;
 
 /// Inputs `v = (m, x, y, n, a, b)`; outputs with `1/(a + b)` and `1/(a + b)²` mixed.

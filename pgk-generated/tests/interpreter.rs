@@ -3,8 +3,8 @@
 
 #![allow(clippy::unwrap_used, missing_docs)]
 
-use pgk_codegen::models::pgk::{Convention, Derived, derive, eval, param_values};
 use pgk_generated::{Design, Params, rpy, zxz};
+use pgk_models::pgk::{Convention, Derived, derive, eval, param_values};
 use pgk_symbolic::{Env, Graph, Id};
 
 /// Tolerances, relative to the largest magnitude in each output, with their reasons.

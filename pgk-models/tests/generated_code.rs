@@ -17,7 +17,7 @@ mod sharing {
 #[path = "sharing_model.rs"]
 mod sharing_model;
 
-use pgk_codegen::models::{self, Model};
+use pgk_models::{self as models, Model};
 use pgk_symbolic::Env;
 
 /// Interpreter and generated code evaluate the same expressions in different orders, so

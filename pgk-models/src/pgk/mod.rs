@@ -40,8 +40,8 @@ use pgk_symbolic::{Derivation, Env, Graph, Id, Result, Symbol, Vec3};
 pub use orientation::{Convention, Orientation};
 
 use crate::lagrange::{christoffel, dot, flatten, mat_vec};
-use crate::models::Model;
-use crate::{Function, Input};
+use pgk_codegen::Model;
+use pgk_codegen::{Function, Input};
 
 /// The symbols of the model's inputs.
 #[derive(Clone, Debug)]
@@ -216,7 +216,7 @@ fn implicit(g: &mut Graph, seeds: &[(Symbol, Id)], legs: &[(Symbol, Id, Id)]) ->
 /// bound into `env`, then the roots. This is how the engine's own evaluator computes the
 /// model, independently of the generated code.
 pub fn eval(g: &Graph, lets: &[(Symbol, Id)], env: &mut Env, roots: &[Id]) -> Result<Vec<f64>> {
-    let lets = crate::lower::needed_lets(g, lets, &[roots.to_vec()]);
+    let lets = pgk_codegen::lower::needed_lets(g, lets, &[roots.to_vec()]);
     for (s, e) in lets {
         let v = g.eval1(e, env)?;
         env.set(s, v);

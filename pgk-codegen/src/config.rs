@@ -1,0 +1,130 @@
+//! The build-script entry point, in the style of prost-build: one [`Config`] that
+//! pgk-generated's own build script and a user's build script both use.
+
+use std::path::{Path, PathBuf};
+
+use crate::{Error, Math, Model, Options, Result, generate};
+
+/// Where and how to write generated code.
+///
+/// A build script builds a [`Model`] (pgk-models has the 6-PGK, a pendulum and a
+/// two-link arm; any graph with functions will do), then compiles it into a file:
+///
+/// ```
+/// use pgk_codegen::{Config, Function, Input, Model};
+/// use pgk_symbolic::Graph;
+///
+/// // A model: the gravity torque of a pendulum, τ = m·g·l·sin θ.
+/// let mut g = Graph::new();
+/// let vars = ["theta", "m", "g", "l"].map(|n| g.symbol(n));
+/// let tau = g.parse("m*g*l*sin(theta)").unwrap();
+/// let f = Function::new("gravity_torque", "Gravity torque (N·m).")
+///     .input(Input::array("v", &vars))
+///     .output("tau", vec![tau], "τ (N·m)");
+/// let model = Model { graph: g, functions: vec![f] };
+///
+/// // In build.rs, `Config::new()` writes to `$OUT_DIR`; here a directory of our own.
+/// let dir = std::env::temp_dir().join(format!("pgk-codegen-doc-{}", std::process::id()));
+/// let path = Config::new()
+///     .out_dir(&dir)
+///     .header_line("A pendulum.")
+///     .compile(&model, "pendulum.rs")
+///     .unwrap();
+/// let text = std::fs::read_to_string(&path).unwrap();
+/// assert!(text.contains("pub fn gravity_torque(v: &[f64; 4], tau: &mut [f64; 1])"));
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
+///
+/// The generated file is then `include!`d by the crate that owns the build script
+/// (pgk-generated's `src/lib.rs` shows the wrapper module and its attributes).
+#[derive(Clone, Debug, Default)]
+pub struct Config {
+    out_dir: Option<PathBuf>,
+    mirror_dir: Option<PathBuf>,
+    options: Options,
+}
+
+impl Config {
+    /// Defaults: output to `$OUT_DIR`, math functions by the `std` feature, no mirror.
+    pub fn new() -> Config {
+        Config::default()
+    }
+
+    /// Writes into `dir` instead of `$OUT_DIR`.
+    pub fn out_dir(&mut self, dir: impl Into<PathBuf>) -> &mut Self {
+        self.out_dir = Some(dir.into());
+        self
+    }
+
+    /// Also writes a copy of every file into `dir`, for people to read.
+    pub fn mirror_dir(&mut self, dir: impl Into<PathBuf>) -> &mut Self {
+        self.mirror_dir = Some(dir.into());
+        self
+    }
+
+    /// Mirrors into the directory named by the environment variable `var`, when it is
+    /// set, and tells Cargo to rerun the build script when it changes (so call this from
+    /// a build script only).
+    pub fn mirror_dir_from_env(&mut self, var: &str) -> &mut Self {
+        println!("cargo:rerun-if-env-changed={var}");
+        if let Some(dir) = std::env::var_os(var) {
+            self.mirror_dir = Some(PathBuf::from(dir));
+        }
+        self
+    }
+
+    /// Chooses the math functions of the generated code.
+    pub fn math(&mut self, math: Math) -> &mut Self {
+        self.options.math = math;
+        self
+    }
+
+    /// Adds a line to the generated file's header.
+    pub fn header_line(&mut self, line: impl Into<String>) -> &mut Self {
+        self.options.header.push(line.into());
+        self
+    }
+
+    /// The emitter options this configuration passes to [`generate`].
+    pub fn options(&self) -> &Options {
+        &self.options
+    }
+
+    /// Generates `model`'s functions into `file_name` in the output directory (and the
+    /// mirror, if any), writing only when the content changed, so that dependants do not
+    /// rebuild needlessly. Returns the path in the output directory.
+    pub fn compile(&self, model: &Model, file_name: &str) -> Result<PathBuf> {
+        let dir = match &self.out_dir {
+            Some(d) => d.clone(),
+            None => std::env::var_os("OUT_DIR")
+                .map(PathBuf::from)
+                .ok_or_else(|| {
+                    Error::Model("OUT_DIR is not set and no out_dir was given".into())
+                })?,
+        };
+        let text = generate(&model.graph, &model.functions, &self.options)?;
+        let path = dir.join(file_name);
+        write_if_changed(&path, &text)?;
+        if let Some(mirror) = &self.mirror_dir {
+            write_if_changed(&mirror.join(file_name), &text)?;
+        }
+        Ok(path)
+    }
+}
+
+/// Writes `text` to `path` unless the file already holds exactly that.
+pub fn write_if_changed(path: &Path, text: &str) -> Result<()> {
+    if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
+        return Ok(());
+    }
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).map_err(|source| Error::Io {
+            path: parent.to_owned(),
+            source,
+        })?;
+    }
+    std::fs::write(path, text).map_err(|source| Error::Io {
+        path: path.to_owned(),
+        source,
+    })
+}

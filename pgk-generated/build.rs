@@ -1,0 +1,44 @@
+//! A shim, in cranelift's manner: pgk-models derives the 6-PGK functions, pgk-codegen
+//! writes them into OUT_DIR through the same `Config` a user's build script would use.
+//! One file per orientation convention with every robot parameter symbolic, plus a
+//! specialised `rpy` build with the default robot's numbers folded in. Set
+//! `PGK_GENERATED_DIR` to also write a copy there for people to read. Errors are reported
+//! as one line and a non-zero exit, never a panic.
+
+use pgk_codegen::Config;
+use pgk_models::pgk::{Convention, model};
+
+fn run() -> Result<(), String> {
+    let mut config = Config::new();
+    config.mirror_dir_from_env("PGK_GENERATED_DIR");
+    let default_robot = pgk_params::Params::default();
+    let builds = [
+        (Convention::Rpy, None, "rpy"),
+        (Convention::Zxz, None, "zxz"),
+        (Convention::Rpy, Some(&default_robot), "rpy_default"),
+    ];
+    for (conv, fold, name) in builds {
+        let m = model(conv, fold).map_err(|e| format!("deriving the {name} model: {e}"))?;
+        let what = match fold {
+            None => "all robot parameters symbolic",
+            Some(_) => "the default robot's numbers (MODEL.md section 7) folded in",
+        };
+        config
+            .clone()
+            .header_line(format!(
+                "6-PGK dynamics, `{}` convention, {what}.",
+                conv.name()
+            ))
+            .compile(&m, &format!("{name}.rs"))
+            .map_err(|e| format!("generating {name}.rs: {e}"))?;
+    }
+    Ok(())
+}
+
+fn main() {
+    println!("cargo:rerun-if-changed=build.rs");
+    if let Err(e) = run() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
