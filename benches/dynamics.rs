@@ -7,7 +7,7 @@
 //!   and out, no checks; what a controller embeds.
 //! - `api`: the checked `pgk_generated::Robot` call (input checks, reach check, nalgebra
 //!   types); what a Rust user calls.
-//! - `reference`: the hand-written nalgebra reference (`pgk::reference`), which also checks
+//! - `reference`: the hand-written nalgebra reference (`pgk_reference`), which also checks
 //!   reachability.
 
 #![allow(missing_docs, clippy::unwrap_used)]
@@ -16,8 +16,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use pgk::reference::{Convention as RefConv, Reference};
 use pgk_generated::{Convention, Params, Robot, Vector6, rpy, rpy_default, zxz};
+use pgk_reference::Reference;
 
 mod common;
 use common::states;
@@ -27,14 +27,7 @@ fn bench(c: &mut Criterion) {
     for conv in [Convention::Rpy, Convention::Zxz] {
         let cases = states(conv);
         let robot = Robot::new(p, conv).unwrap();
-        let reference = Reference::new(
-            &p,
-            if conv == Convention::Rpy {
-                RefConv::Rpy
-            } else {
-                RefConv::Zxz
-            },
-        );
+        let reference = Reference::new(&p, conv);
         let v = |a: &[f64; 6]| Vector6::from(*a);
         let mut group = c.benchmark_group(conv.name());
 

@@ -10,8 +10,8 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use pgk::reference::{Convention as RefConv, Reference};
 use pgk_generated::{Convention, Params, Robot, Vector6, rpy, zxz};
+use pgk_reference::Reference;
 
 mod common;
 use common::{Case, STATES, states};
@@ -70,12 +70,7 @@ fn main() {
     for conv in [Convention::Rpy, Convention::Zxz] {
         let cases = states(conv);
         let robot = Robot::new(p, conv).unwrap();
-        let rc = if conv == Convention::Rpy {
-            RefConv::Rpy
-        } else {
-            RefConv::Zxz
-        };
-        let reference = Reference::new(&p, rc);
+        let reference = Reference::new(&p, conv);
         let v = |a: &[f64; 6]| Vector6::from(*a);
         macro_rules! gen_call {
             ($f:ident($($arg:expr),*) -> $n:literal) => {{

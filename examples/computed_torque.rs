@@ -16,9 +16,9 @@
 use std::io::Write;
 use std::time::Instant;
 
-use pgk::motion::{Law, Motion, Path};
 use pgk::plot::{Panel, time_series};
 use pgk_generated::{Convention, FkOptions, Params, Robot, State};
+use pgk_sim::motion::{Law, Motion, Path};
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
     let out_dir = std::env::args()

@@ -1,21 +1,23 @@
-//! The `pgk` command: argument definitions (clap derive) and the four subcommands.
-//! `src/main.rs` parses the arguments and turns every error into one line on stderr.
+//! The `pgk` command: argument definitions (clap derive) and the subcommands. This module
+//! belongs to the binary: the libraries (pgk-sim, pgk-generated) take plain values, and
+//! the flags are turned into them here. `src/main.rs` parses the arguments and turns
+//! every error into one line on stderr.
 
 use std::collections::BTreeMap;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+use clap::{Args, Parser, Subcommand};
 use nalgebra::{Matrix6, Vector3, Vector6};
+use pgk::error::{Error, Result};
+use pgk::output::{self, RunSummary};
+use pgk::plot::{self, Quantity};
 use pgk_generated::{Convention, Robot};
-
-use crate::error::{Error, Result};
-use crate::motion::MotionConfig;
-use crate::output::{self, RunSummary};
-use crate::paper;
-use crate::plot::{self, Quantity};
-use crate::robot_file::{self, RobotDescription};
-use crate::simulate::{self, Run};
+use pgk_sim::motion::{LawKind, MotionConfig, PathKind};
+use pgk_sim::paper;
+use pgk_sim::robot_file::{self, RobotDescription};
+use pgk_sim::simulate::{self, Run};
 
 /// The 6-PGK parallel robot: inverse dynamics of the paper's test motions, single-state
 /// evaluation and code generation. Units are SI (m, kg, s, N, rad) unless a flag's name
@@ -60,8 +62,8 @@ pub struct FkArgs {
     #[arg(long, value_name = "FILE")]
     pub robot: Option<PathBuf>,
     /// Orientation convention of the pose angles.
-    #[arg(long, value_enum, default_value_t = ConventionArg::Rpy)]
-    pub convention: ConventionArg,
+    #[arg(long, value_parser = convention(), default_value_t = Convention::Rpy)]
+    pub convention: Convention,
     /// Actuator positions q (m), legs 1–6.
     #[arg(long, value_name = "Q1,Q2,Q3,Q4,Q5,Q6", value_parser = parse_vec6, allow_hyphen_values = true)]
     pub q: [f64; 6],
@@ -70,25 +72,25 @@ pub struct FkArgs {
     pub guess: Option<[f64; 6]>,
 }
 
-/// Orientation convention of the pose angles.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
-pub enum ConventionArg {
-    /// Roll α, pitch β, yaw γ: R = Rz(γ)·Ry(β)·Rx(α); singular only at β = ±90°.
-    #[default]
-    Rpy,
-    /// The paper's eq. 3, (ψ, φ, θ): R = Rz(ψ)·Rx(θ)·Rz(φ); singular at sin θ = 0,
-    /// including the zero orientation.
-    Zxz,
+/// A value parser for a closed set of named values (`ALL` and `name` of one of the
+/// libraries' enums): clap lists the names in the help and refuses any other.
+fn choice<T: Copy + Send + Sync + 'static, const N: usize>(
+    all: [T; N],
+    name: fn(T) -> &'static str,
+) -> impl TypedValueParser<Value = T> {
+    PossibleValuesParser::new(all.map(name)).try_map(move |s: String| {
+        all.into_iter()
+            .find(|&v| name(v) == s)
+            .ok_or("not one of the possible values")
+    })
 }
 
-impl ConventionArg {
-    /// The model's convention.
-    pub fn convention(self) -> Convention {
-        match self {
-            ConventionArg::Rpy => Convention::Rpy,
-            ConventionArg::Zxz => Convention::Zxz,
-        }
-    }
+/// The orientation convention flag's parser: `rpy` (roll α, pitch β, yaw γ:
+/// R = Rz(γ)·Ry(β)·Rx(α), singular only at β = ±90°) or `zxz` (the paper's eq. 3,
+/// (ψ, φ, θ): R = Rz(ψ)·Rx(θ)·Rz(φ), singular at sin θ = 0, including the zero
+/// orientation).
+fn convention() -> impl TypedValueParser<Value = Convention> {
+    choice(Convention::ALL, Convention::name)
 }
 
 /// `pgk paper`.
@@ -116,10 +118,86 @@ pub struct SimulateArgs {
     pub motion: Option<PathBuf>,
     /// The motion's parameters.
     #[command(flatten)]
-    pub config: MotionConfig,
+    pub config: MotionArgs,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+}
+
+/// The motion flags of `pgk simulate`: every parameter of docs/model.md section 6, each
+/// optional (unset means the motion file's value, else the default). They become a
+/// [`MotionConfig`], whose keys are the same names with `_` for `-`.
+#[derive(Clone, Debug, Default, Args)]
+pub struct MotionArgs {
+    /// A label for the outputs [default: `PATH, LAW, T = PERIOD s`].
+    #[arg(long)]
+    pub label: Option<String>,
+    /// Path of P: a straight line or half a turn about OZ [default: rectilinear].
+    #[arg(long, value_parser = choice(PathKind::ALL, PathKind::name))]
+    pub path: Option<PathKind>,
+    /// Motion law s(t) [default: quintic].
+    #[arg(long, value_parser = choice(LawKind::ALL, LawKind::name))]
+    pub law: Option<LawKind>,
+    /// Trapezoidal law only: fraction of T spent accelerating, and again decelerating,
+    /// in [1e-6, 0.5] [default: 0.3333…].
+    #[arg(long)]
+    pub ramp: Option<f64>,
+    /// Duration T of the motion (s) [default: 20].
+    #[arg(long)]
+    pub period: Option<f64>,
+    /// Number of equally spaced samples from t = 0 to t = T, both ends included
+    /// [default: 401].
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Cutting force F_c (N), applied at P against the direction of travel [default: 50].
+    #[arg(long)]
+    pub cutting_force: Option<f64>,
+    /// Height Z_p of the path (m): the rectilinear path's Z and the curvilinear path's
+    /// Z_start [default: 0.3].
+    #[arg(long)]
+    pub height: Option<f64>,
+    /// Rectilinear: angle α of the direction w to the X axis (degrees) [default: 30].
+    #[arg(long)]
+    pub alpha_deg: Option<f64>,
+    /// Rectilinear: travel ΔS (m) [default: 0.2].
+    #[arg(long)]
+    pub length: Option<f64>,
+    /// Rectilinear: start point X,Y,Z of P (m) [default: centred on OZ,
+    /// (−ΔS/2·cos α, −ΔS/2·sin α, Z_p)].
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub start: Option<[f64; 3]>,
+    /// Curvilinear: radius r of the half turn about OZ (m) [default: 0.1].
+    #[arg(long)]
+    pub radius: Option<f64>,
+    /// Curvilinear: rise Z_stop − Z_start over the half turn (m) [default: 0.05].
+    #[arg(long)]
+    pub rise: Option<f64>,
+    /// Guide tilt λ of every leg (degrees), replacing the robot file's `guide.tilt_deg`
+    /// [default: the robot's].
+    #[arg(long)]
+    pub tilt_deg: Option<f64>,
+}
+
+impl MotionArgs {
+    /// The motion parameters the flags give (unset flags stay unset).
+    pub fn config(&self) -> MotionConfig {
+        MotionConfig {
+            label: self.label.clone(),
+            path: self.path,
+            law: self.law,
+            ramp: self.ramp,
+            period: self.period,
+            samples: self.samples,
+            cutting_force: self.cutting_force,
+            height: self.height,
+            alpha_deg: self.alpha_deg,
+            length: self.length,
+            start: self.start,
+            radius: self.radius,
+            rise: self.rise,
+            tilt_deg: self.tilt_deg,
+        }
+    }
 }
 
 /// `pgk eval`.
@@ -129,8 +207,8 @@ pub struct EvalArgs {
     #[arg(long, value_name = "FILE")]
     pub robot: Option<PathBuf>,
     /// Orientation convention of the pose angles.
-    #[arg(long, value_enum, default_value_t = ConventionArg::Rpy)]
-    pub convention: ConventionArg,
+    #[arg(long, value_parser = convention(), default_value_t = Convention::Rpy)]
+    pub convention: Convention,
     /// Pose x: position of P in OXYZ (m) and the three angles (rad).
     #[arg(long, value_name = "X,Y,Z,A1,A2,A3", value_parser = parse_vec6, allow_hyphen_values = true)]
     pub pose: [f64; 6],
@@ -152,8 +230,8 @@ pub struct GenerateArgs {
     #[arg(long, value_name = "FILE")]
     pub robot: PathBuf,
     /// Orientation convention of the generated functions' pose angles.
-    #[arg(long, value_enum, default_value_t = ConventionArg::Rpy)]
-    pub convention: ConventionArg,
+    #[arg(long, value_parser = convention(), default_value_t = Convention::Rpy)]
+    pub convention: Convention,
     /// The Rust source file to write.
     #[arg(long, value_name = "FILE.rs")]
     pub out: PathBuf,
@@ -179,6 +257,11 @@ pub fn parse_numbers(s: &str, n: usize) -> std::result::Result<Vec<f64>, String>
         .collect()
 }
 
+fn parse_vec3(s: &str) -> std::result::Result<[f64; 3], String> {
+    let v = parse_numbers(s, 3)?;
+    Ok([v[0], v[1], v[2]])
+}
+
 fn parse_vec6(s: &str) -> std::result::Result<[f64; 6], String> {
     let v = parse_numbers(s, 6)?;
     Ok([v[0], v[1], v[2], v[3], v[4], v[5]])
@@ -186,7 +269,7 @@ fn parse_vec6(s: &str) -> std::result::Result<[f64; 6], String> {
 
 fn load_robot(path: Option<&Path>) -> Result<RobotDescription> {
     match path {
-        Some(p) => robot_file::load(p),
+        Some(p) => Ok(robot_file::load(p)?),
         None => Ok(RobotDescription::default_robot()),
     }
 }
@@ -258,7 +341,7 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
         Some(p) => MotionConfig::load(p)?,
         None => MotionConfig::default(),
     };
-    let config = file.overridden_by(a.config.clone());
+    let config = file.overridden_by(a.config.config());
     let motion = config.motion()?;
     let label = config.label_for(&motion);
     let job = paper::job(&robot.design, &label, &config)?;
@@ -294,8 +377,8 @@ fn rows6(m: &Matrix6<f64>) -> Vec<Vec<f64>> {
 
 fn run_eval(a: &EvalArgs) -> Result<()> {
     let desc = load_robot(a.robot.as_deref())?;
-    let robot = Robot::new(desc.design.params(), a.convention.convention())
-        .map_err(|e| Error::model("the robot", e))?;
+    let robot =
+        Robot::new(desc.design.params(), a.convention).map_err(|e| Error::model("the robot", e))?;
     let x = Vector6::from(a.pose);
     let xd = Vector6::from(a.vel.unwrap_or([0.0; 6]));
     let xdd = Vector6::from(a.acc.unwrap_or([0.0; 6]));
@@ -355,8 +438,8 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
 
 fn run_fk(a: &FkArgs) -> Result<()> {
     let desc = load_robot(a.robot.as_deref())?;
-    let robot = Robot::new(desc.design.params(), a.convention.convention())
-        .map_err(|e| Error::model("the robot", e))?;
+    let robot =
+        Robot::new(desc.design.params(), a.convention).map_err(|e| Error::model("the robot", e))?;
     let guess = a
         .guess
         .map(Vector6::from)
@@ -377,14 +460,10 @@ fn run_fk(a: &FkArgs) -> Result<()> {
 }
 
 fn run_generate(a: &GenerateArgs) -> Result<()> {
-    use pgk_models::pgk::Convention as GenConvention;
     let desc = robot_file::load(&a.robot)?;
     let params = desc.design.params();
-    Robot::new(params, a.convention.convention()).map_err(|e| Error::model("the robot", e))?;
-    let conv = match a.convention {
-        ConventionArg::Rpy => GenConvention::Rpy,
-        ConventionArg::Zxz => GenConvention::Zxz,
-    };
+    Robot::new(params, a.convention).map_err(|e| Error::model("the robot", e))?;
+    let conv = a.convention;
     let m =
         pgk_models::pgk::model(conv, Some(&params)).map_err(|e| Error::Codegen(e.to_string()))?;
     let header = vec![
@@ -414,4 +493,32 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
         m.functions.len(),
         text.lines().count()
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser as _;
+    use proptest::prelude::*;
+
+    use super::Cli;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 10_000, ..ProptestConfig::default() })]
+
+        #[test]
+        fn command_lines(args in proptest::collection::vec(
+            prop_oneof![
+                Just("paper".to_owned()), Just("eval".to_owned()), Just("fk".to_owned()),
+                Just("simulate".to_owned()), Just("generate".to_owned()), Just("--pose".to_owned()),
+                Just("--q".to_owned()), Just("--robot".to_owned()), Just("--convention".to_owned()),
+                Just("zxz".to_owned()), Just("--period".to_owned()), Just("1,2,3,4,5,6".to_owned()),
+                Just("nan,1,1,1,1,1".to_owned()), Just("-1e400".to_owned()), Just("--".to_owned()),
+                "[ -~]{0,12}",
+            ], 0..6)) {
+            // Parsing never panics; what it accepts is checked by the subcommands themselves.
+            let mut argv = vec!["pgk".to_owned()];
+            argv.extend(args);
+            let _ = Cli::try_parse_from(argv);
+        }
+    }
 }

@@ -1,39 +1,14 @@
-//! The one error type of the root package: every failure of a robot file, a motion, a
-//! simulation or the `pgk` command, each rendered as one readable line.
+//! The one error type of the root package: every failure of the `pgk` command, each
+//! rendered as one readable line (those of robot files, motions and simulations come
+//! from pgk-sim and are shown as they are).
 
-use std::fmt;
-
-/// Why a robot file, a motion, a simulation or a command was refused. `Display` gives one
+/// Why a command was refused. `Display` gives one
 /// line naming the cause (the file and key, the sample and leg, …); legs are numbered 1–6.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A key of a robot or motion file is missing, unknown, of the wrong type or shape, or
-    /// holds an invalid value (MODEL.md section 8).
-    #[error("{file}: {}key `{key}`: {}{message}", line_prefix(*.line), leg_prefix(*.leg))]
-    Key {
-        /// The file (as given on the command line), or `<robot>` / `<motion>`.
-        file: String,
-        /// The 1-based line of the file, when known.
-        line: Option<usize>,
-        /// The dotted key, e.g. `guide.stroke`.
-        key: String,
-        /// The leg (1–6) for per-leg values.
-        leg: Option<usize>,
-        /// What is wrong.
-        message: String,
-    },
-    /// A file is not valid TOML.
-    #[error("{file}: line {line}, column {column}: {message}")]
-    Syntax {
-        /// The file.
-        file: String,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// The parser's message.
-        message: String,
-    },
+    /// A robot file, a motion or a simulation was refused (pgk-sim's message).
+    #[error(transparent)]
+    Sim(#[from] pgk_sim::Error),
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
@@ -42,29 +17,6 @@ pub enum Error {
         /// The operating system's error.
         #[source]
         source: std::io::Error,
-    },
-    /// A motion parameter is invalid (named as its command-line flag / file key).
-    #[error("motion parameter `{key}`: {message}")]
-    Motion {
-        /// The parameter.
-        key: &'static str,
-        /// What is wrong.
-        message: String,
-    },
-    /// The model refused a sample of a motion: the first failing sample in time order.
-    #[error("{label}: sample {index} of 0..{last} (t = {t:.6} s): {source}")]
-    Sample {
-        /// The motion's label.
-        label: String,
-        /// 0-based sample index (the CSV's `sample` column).
-        index: usize,
-        /// Index of the last sample.
-        last: usize,
-        /// The sample's time (s).
-        t: f64,
-        /// The model's reason (it names the leg where one is at fault).
-        #[source]
-        source: pgk_generated::Error,
     },
     /// The model refused a single evaluation (`pgk eval`) or a robot.
     #[error("{context}: {source}")]
@@ -92,26 +44,6 @@ pub enum Error {
     /// Serialising JSON failed.
     #[error("writing JSON: {0}")]
     Json(#[from] serde_json::Error),
-}
-
-fn line_prefix(line: Option<usize>) -> Prefix {
-    Prefix(line.map(|l| ("line ", l)))
-}
-
-fn leg_prefix(leg: Option<usize>) -> Prefix {
-    Prefix(leg.map(|l| ("leg ", l)))
-}
-
-/// `"line 4: "`, `"leg 3: "` or nothing.
-struct Prefix(Option<(&'static str, usize)>);
-
-impl fmt::Display for Prefix {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.0 {
-            Some((what, n)) => write!(f, "{what}{n}: "),
-            None => Ok(()),
-        }
-    }
 }
 
 impl Error {

@@ -1,25 +1,15 @@
-//! The 6-PGK parallel robot: the hand-written reference model, the paper's
-//! simulations and the `pgk` command line.
-//!
-//! - [`robot_file`]: robot files (TOML, MODEL.md section 8) → [`pgk_params::Design`].
-//! - [`motion`]: the paper's test motions (MODEL.md section 6): paths, laws, cutting force.
-//! - [`simulate`]: inverse dynamics along a motion, and parallel sweeps.
-//! - [`paper`]: the six test sets of the paper's Fig. 3–8.
-//! - [`plot`], [`output`]: plots (SVG, PNG), CSV, summary.json and the summary table.
-//! - [`cli`]: the `pgk` command.
+//! The presentation side of the `pgk` command, as a library so that the examples draw
+//! and write the same way the command does: plots with the embedded font ([`plot`]) and
+//! the result files (CSV, `summary.json`, the summary table: [`output`]). The command
+//! line itself is the binary's (`src/main.rs`, `src/cli.rs`) and is not library API; the
+//! robot files, motions and simulations it runs are pgk-sim's.
 //!
 //! Units are SI (m, kg, s, N, rad) unless a name says otherwise; legs are numbered 1–6.
+#![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
-pub mod reference;
-
-pub mod cli;
 pub mod error;
-pub mod motion;
 pub mod output;
-pub mod paper;
 pub mod plot;
-pub mod robot_file;
-pub mod simulate;
-mod tomlio;
 
 pub use error::{Error, Result};

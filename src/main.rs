@@ -5,7 +5,9 @@ use std::process::ExitCode;
 
 use clap::Parser as _;
 use clap::error::ErrorKind;
-use pgk::cli::{Cli, run};
+use cli::{Cli, run};
+
+mod cli;
 
 fn main() -> ExitCode {
     // A last resort: a bug must still end as one line, not a panic message and backtrace.

@@ -7,7 +7,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::simulate::Run;
+use pgk_sim::simulate::Run;
 
 /// One run's summary (`summary.json`).
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -170,7 +170,7 @@ fn bad_input_is_one_line_without_a_panic() {
 fn a_bad_robot_file_names_key_and_leg() {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("x.toml");
-    let text = pgk::robot_file::DEFAULT_TOML.replacen(
+    let text = pgk_sim::robot_file::DEFAULT_TOML.replacen(
         "stroke = [0.1, 1.6]",
         "stroke = [[0.1, 1.6], [0.1, 1.6], [1.6, 0.1], [0.1, 1.6], [0.1, 1.6], [0.1, 1.6]]",
         1,
@@ -272,7 +272,7 @@ fn paper_writes_six_figures_and_the_summary() {
         .collect();
     assert!((f3[0] - f3[1]).abs() < 1e-9 && (f3[0] - f3[2]).abs() < 1e-9);
     // The written robot is the default one.
-    let r = pgk::robot_file::load(&out.join("robot.toml")).expect("robot.toml");
+    let r = pgk_sim::robot_file::load(&out.join("robot.toml")).expect("robot.toml");
     assert_eq!(r.design.stroke, pgk_params::Design::default_robot().stroke);
 }
 
@@ -308,7 +308,7 @@ fn simulate_writes_csv_plots_and_summary() {
     for f in ["forces.svg", "forces.png", "afi.svg", "afi.png"] {
         assert!(out.join(f).exists(), "{f}");
     }
-    let r = pgk::robot_file::load(&out.join("robot.toml")).expect("robot.toml");
+    let r = pgk_sim::robot_file::load(&out.join("robot.toml")).expect("robot.toml");
     assert!((r.design.tilt[0] - 20f64.to_radians()).abs() < 1e-15);
 }
 

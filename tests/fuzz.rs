@@ -1,14 +1,13 @@
 //! Bounded fuzzing (proptest) of everything a user can feed the tool: robot files as
-//! arbitrary bytes and as mutations of a valid file, command lines, and the checked API
+//! arbitrary bytes and as mutations of a valid file, motion files, and the checked API
 //! with arbitrary f64 inputs. The property is always the same: no panic, and every `Ok`
 //! is finite (and, for robot files, valid). Case counts are in `CASES`; the whole file runs
-//! in a few seconds in release.
+//! in a few seconds in release. (Command lines are fuzzed where the parser lives, in the
+//! binary's `src/cli.rs`.)
 
-use clap::Parser;
-use pgk::cli::Cli;
-use pgk::motion::MotionConfig;
-use pgk::robot_file;
 use pgk_generated::{Convention, Robot, Vector6};
+use pgk_sim::motion::MotionConfig;
+use pgk_sim::robot_file;
 use proptest::prelude::*;
 
 /// Cases per property: enough to cover every key and error path of the robot file many
@@ -99,7 +98,7 @@ proptest! {
         match MotionConfig::parse(&text, "fuzz.toml") {
             Ok(config) => {
                 if let Ok(m) = config.motion() {
-                    prop_assert!(m.samples <= pgk::motion::MAX_SAMPLES);
+                    prop_assert!(m.samples <= pgk_sim::motion::MAX_SAMPLES);
                     for s in m.states() {
                         prop_assert!(s.x.iter().chain(&s.xd).chain(&s.xdd).all(|v| v.is_finite()), "{text}");
                     }
@@ -113,22 +112,6 @@ proptest! {
                 prop_assert!(!msg.contains('\n'), "{msg}");
             }
         }
-    }
-
-    #[test]
-    fn command_lines(args in proptest::collection::vec(
-        prop_oneof![
-            Just("paper".to_owned()), Just("eval".to_owned()), Just("fk".to_owned()),
-            Just("simulate".to_owned()), Just("generate".to_owned()), Just("--pose".to_owned()),
-            Just("--q".to_owned()), Just("--robot".to_owned()), Just("--convention".to_owned()),
-            Just("zxz".to_owned()), Just("--period".to_owned()), Just("1,2,3,4,5,6".to_owned()),
-            Just("nan,1,1,1,1,1".to_owned()), Just("-1e400".to_owned()), Just("--".to_owned()),
-            "[ -~]{0,12}",
-        ], 0..6)) {
-        // Parsing never panics; what it accepts is checked by the subcommands themselves.
-        let mut argv = vec!["pgk".to_owned()];
-        argv.extend(args);
-        let _ = Cli::try_parse_from(argv);
     }
 
     #[test]

@@ -2,9 +2,9 @@
 //! default robot at rest (section 7), simulation errors and the six test sets.
 
 use nalgebra::{Vector3, Vector6};
-use pgk::motion::{Law, LawKind, Motion, MotionConfig, Path, PathKind};
-use pgk::simulate::{evaluate, simulate};
 use pgk_generated::{Convention, Design, Robot};
+use pgk_sim::motion::{Law, LawKind, Motion, MotionConfig, Path, PathKind};
+use pgk_sim::simulate::{evaluate, simulate};
 
 const LAWS: [Law; 4] = [
     Law::Quintic,
@@ -280,7 +280,7 @@ fn the_first_failing_sample_and_leg_are_reported() {
     .motion()
     .expect("motion");
     let e = simulate(&r, &m, "too far").expect_err("leaves the workspace");
-    let pgk::Error::Sample {
+    let pgk_sim::Error::Sample {
         index, source, t, ..
     } = &e
     else {
@@ -380,7 +380,7 @@ fn motion_files_and_flags_merge() {
 
 #[test]
 fn six_test_sets_in_section_6_order() {
-    let sets = pgk::paper::test_sets();
+    let sets = pgk_sim::paper::test_sets();
     let ids: Vec<&str> = sets.iter().map(|s| s.id).collect();
     assert_eq!(ids, ["fig3", "fig4", "fig5", "fig6", "fig7", "fig8"]);
     let labels: Vec<Vec<String>> = sets

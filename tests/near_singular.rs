@@ -12,8 +12,8 @@
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use nalgebra::{Matrix6, Vector6};
-use pgk::reference::{self, Reference};
 use pgk_generated::{Convention, Design, Error, MAX_CONDITION, Params, Robot};
+use pgk_reference::Reference;
 
 /// Relative error allowed per unit of condition number: a backward-stable solve has a
 /// forward error of order cond·ε (ε = 2.2e-16); 16ε leaves room for the two codes'
@@ -81,10 +81,10 @@ fn zxz_pose(alpha: f64) -> Vector6<f64> {
 #[test]
 fn forces_stay_right_up_to_cond_1e6_and_are_refused_beyond_the_threshold() {
     let p = params();
-    let r = Reference::new(&p, reference::Convention::Rpy);
+    let r = Reference::new(&p, Convention::Rpy);
     let robot = Robot::new(p, Convention::Rpy).unwrap();
     let robot_zxz = Robot::new(p, Convention::Zxz).unwrap();
-    let r_zxz = Reference::new(&p, reference::Convention::Zxz);
+    let r_zxz = Reference::new(&p, Convention::Zxz);
     let star = peak(&r, 1.45, 1.62);
     let start = 1.0;
     assert!(cond(&r, start) < 1e2);

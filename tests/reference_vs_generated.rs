@@ -1,5 +1,5 @@
 //! The generated 6-PGK code (pgk-generated, derived symbolically from the Lagrangian)
-//! against the hand-written reference (`pgk::reference`, twist / Newton–Euler / virtual
+//! against the hand-written reference (`pgk_reference`, twist / Newton–Euler / virtual
 //! power), over random robots and random reachable states in both orientation conventions;
 //! then finite-difference checks and physics identities that hold whatever the model.
 //!
@@ -12,8 +12,8 @@ use std::collections::BTreeMap;
 use std::f64::consts::PI;
 
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
-use pgk::reference::{self, Reference};
 use pgk_generated::{Convention, Design, Error as GenError, LEGS, Params, Robot};
+use pgk_reference::{self as reference, Reference};
 
 // ---------------------------------------------------------------------------------------
 // The tolerance table.
@@ -238,7 +238,7 @@ impl State {
         Robot::new(self.params, self.convention).expect("valid random robot")
     }
     fn reference(&self) -> Reference {
-        Reference::new(&self.params, ref_convention(self.convention))
+        Reference::new(&self.params, self.convention)
     }
     fn describe(&self) -> String {
         format!(
@@ -251,13 +251,6 @@ impl State {
             self.wrench.as_slice(),
             self.params
         )
-    }
-}
-
-fn ref_convention(c: Convention) -> reference::Convention {
-    match c {
-        Convention::Rpy => reference::Convention::Rpy,
-        Convention::Zxz => reference::Convention::Zxz,
     }
 }
 
@@ -1151,8 +1144,8 @@ fn default_robot_at_rest() {
     let params = Params::default();
     let x = Vector6::new(0.0, 0.0, 0.3, 0.0, 0.0, 0.0);
     let zero = Vector6::zeros();
-    let rpy = Reference::new(&params, reference::Convention::Rpy);
-    let zxz = Reference::new(&params, reference::Convention::Zxz);
+    let rpy = Reference::new(&params, Convention::Rpy);
+    let zxz = Reference::new(&params, Convention::Zxz);
     let q = rpy.actuator_positions(&x).expect("home reachable");
     let tau = rpy
         .actuator_forces(&x, &zero, &zero, &zero)
@@ -1199,7 +1192,7 @@ fn default_robot_at_rest() {
 #[test]
 fn reference_errors() {
     let params = Params::default();
-    let r = Reference::new(&params, reference::Convention::Rpy);
+    let r = Reference::new(&params, Convention::Rpy);
     let g = Robot::new(params, Convention::Rpy).expect("valid");
     // Far to +X: the legs on the −X side (3–6) cannot reach; the first of them is named.
     let x = Vector6::new(1.0, 0.0, 0.3, 0.0, 0.0, 0.0);

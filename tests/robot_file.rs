@@ -1,12 +1,12 @@
 //! Robot files (MODEL.md section 8): the shipped default robot, the accepted shapes, and
 //! one bad case per rule, each of which must name its key (and leg) in one line.
 
-use pgk::robot_file::{self, DEFAULT_TOML, RobotDescription};
 use pgk_params::Design;
+use pgk_sim::robot_file::{self, DEFAULT_TOML, RobotDescription};
 
 const FILE: &str = "robots/x.toml";
 
-fn parse(text: &str) -> Result<RobotDescription, pgk::Error> {
+fn parse(text: &str) -> Result<RobotDescription, pgk_sim::Error> {
     robot_file::parse(text, FILE)
 }
 

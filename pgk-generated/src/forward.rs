@@ -4,8 +4,9 @@
 
 use nalgebra::{Matrix6, Vector6};
 
+use crate::Convention;
 use crate::Error;
-use crate::robot::{Convention, Robot, arr, generated, mat6, solve_checked};
+use crate::robot::{Robot, arr, generated, mat6, solve_checked};
 
 /// Options of [`Robot::forward_kinematics`].
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -3,7 +3,7 @@
 //! fixed-size solve.
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-use pgk_params::{LEGS, Params};
+use pgk_params::{Convention, LEGS, Params};
 
 use crate::Error;
 use crate::lu::{Lu, norm1};
@@ -13,26 +13,6 @@ use crate::lu::{Lu, norm1};
 /// `cond(L)·ε` (ε = 2.2e-16), so at this bound the forces still carry about seven
 /// correct digits; above it they are refused as [`Error::Singular`].
 pub const MAX_CONDITION: f64 = 1e8;
-
-/// The orientation convention of the pose angles (MODEL.md section 1).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Convention {
-    /// Roll, pitch, yaw; singular only at β = ±90°. The default.
-    #[default]
-    Rpy,
-    /// The paper's eq. 3 (ψ, φ, θ); singular at sin θ = 0, including the home orientation.
-    Zxz,
-}
-
-impl Convention {
-    /// `"rpy"` or `"zxz"`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Convention::Rpy => "rpy",
-            Convention::Zxz => "zxz",
-        }
-    }
-}
 
 /// Calls the generated function `$f` of the robot's convention.
 macro_rules! generated_impl {

@@ -14,6 +14,66 @@
 /// Number of legs.
 pub const LEGS: usize = 6;
 
+/// The orientation convention of the pose angles `(a1, a2, a3)` (docs/model.md section 1).
+/// The one definition: the generator, the generated code's API, the reference and the
+/// command line all use this enum.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Convention {
+    /// Roll α, pitch β, yaw γ: `R = Rz(γ)·Ry(β)·Rx(α)`; singular only at cos β = 0.
+    /// The default.
+    #[default]
+    Rpy,
+    /// The paper's eq. 3, `(a1, a2, a3) = (ψ, φ, θ)`: `R = Rz(ψ)·Rx(θ)·Rz(φ)`; singular
+    /// wherever sin θ = 0, including the home orientation.
+    Zxz,
+}
+
+impl Convention {
+    /// Both conventions, `rpy` first.
+    pub const ALL: [Convention; 2] = [Convention::Rpy, Convention::Zxz];
+
+    /// The lower-case names, in the order of [`Convention::ALL`].
+    pub const NAMES: [&'static str; 2] = ["rpy", "zxz"];
+
+    /// The lower-case name (`"rpy"`, `"zxz"`): the generated module's name and the
+    /// command line's spelling.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Convention::Rpy => "rpy",
+            Convention::Zxz => "zxz",
+        }
+    }
+}
+
+impl core::fmt::Display for Convention {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A name that is not one of [`Convention::NAMES`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct UnknownConvention;
+
+impl core::fmt::Display for UnknownConvention {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("unknown orientation convention (expected `rpy` or `zxz`)")
+    }
+}
+
+impl core::error::Error for UnknownConvention {}
+
+impl core::str::FromStr for Convention {
+    type Err = UnknownConvention;
+
+    fn from_str(s: &str) -> Result<Convention, UnknownConvention> {
+        Convention::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or(UnknownConvention)
+    }
+}
+
 /// Parameters of the 6-PGK model in the layout the generated functions read.
 /// Units SI; vectors in the frame named on each field; legs in order 1…6 (index 0…5).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -3,28 +3,7 @@
 
 use pgk_symbolic::{Graph, Id, Mat3, Result, Symbol, TimeDerivative, Vec3};
 
-/// An orientation convention for the angles `(a1, a2, a3)` of the pose.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Convention {
-    /// Roll, pitch, yaw: `R = Rz(a3)·Ry(a2)·Rx(a1)`; singular at `cos a2 = 0`. The default.
-    Rpy,
-    /// The paper's eq. 3: `(a1, a2, a3) = (ψ, φ, θ)`, `R = Rz(ψ)·Rx(θ)·Rz(φ)`; singular at
-    /// `sin θ = 0`.
-    Zxz,
-}
-
-impl Convention {
-    /// Both conventions, `rpy` first.
-    pub const ALL: [Convention; 2] = [Convention::Rpy, Convention::Zxz];
-
-    /// The lower-case name (`"rpy"`, `"zxz"`), used as a module name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Convention::Rpy => "rpy",
-            Convention::Zxz => "zxz",
-        }
-    }
-}
+pub use pgk_params::Convention;
 
 /// The orientation quantities of one convention, as explicit expressions of the angles
 /// `a`, their rates `ȧ` and accelerations `ä`.

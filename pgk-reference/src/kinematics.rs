@@ -63,8 +63,8 @@ impl Reference {
         Ok(Frame {
             p: position(x),
             a,
-            rot: self.convention.rotation(&a),
-            h: self.convention.h(&a),
+            rot: crate::orientation::rotation(self.convention, &a),
+            h: crate::orientation::h(self.convention, &a),
         })
     }
 
@@ -170,7 +170,8 @@ impl Reference {
         let legs = self.legs(&f)?;
         legs.regular()?;
         let t = self.twist(&f, &legs, xd);
-        let eps = f.h * angles(xdd) + self.convention.h_dot(&f.a, &angles(xd)) * angles(xd);
+        let eps = f.h * angles(xdd)
+            + crate::orientation::h_dot(self.convention, &f.a, &angles(xd)) * angles(xd);
         Ok(self.slider_accelerations(&legs, &t, &position(xdd), &eps))
     }
 

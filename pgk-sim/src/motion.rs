@@ -325,7 +325,7 @@ impl Motion {
 }
 
 /// Path shape for [`MotionConfig`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PathKind {
     /// A straight line parallel to XY at angle α to X.
@@ -335,7 +335,7 @@ pub enum PathKind {
 }
 
 /// Motion law for [`MotionConfig`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LawKind {
     /// 10τ³ − 15τ⁴ + 6τ⁵ (the paper's law).
@@ -346,65 +346,72 @@ pub enum LawKind {
     Trapezoidal,
 }
 
-/// Every parameter of MODEL.md section 6, each optional (unset means the default), as
-/// `pgk simulate` flags and as the keys of a motion TOML file (same names, with `_` for
-/// `-`). Flags override the file.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize, clap::Args)]
+impl PathKind {
+    /// Every path shape.
+    pub const ALL: [PathKind; 2] = [PathKind::Rectilinear, PathKind::Curvilinear];
+
+    /// The lower-case name, as in a motion file and on the command line.
+    pub const fn name(self) -> &'static str {
+        match self {
+            PathKind::Rectilinear => "rectilinear",
+            PathKind::Curvilinear => "curvilinear",
+        }
+    }
+}
+
+impl LawKind {
+    /// Every motion law.
+    pub const ALL: [LawKind; 3] = [LawKind::Quintic, LawKind::Cycloidal, LawKind::Trapezoidal];
+
+    /// The lower-case name, as in a motion file and on the command line.
+    pub const fn name(self) -> &'static str {
+        match self {
+            LawKind::Quintic => "quintic",
+            LawKind::Cycloidal => "cycloidal",
+            LawKind::Trapezoidal => "trapezoidal",
+        }
+    }
+}
+
+/// Every parameter of MODEL.md section 6, each optional (unset means the default): the
+/// keys of a motion TOML file, and what `pgk simulate`'s flags fill in (same names, with
+/// `-` for `_`; flags override the file).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MotionConfig {
     /// A label for the outputs [default: `PATH, LAW, T = PERIOD s`].
-    #[arg(long)]
     pub label: Option<String>,
     /// Path of P: a straight line or half a turn about OZ [default: rectilinear].
-    #[arg(long, value_enum)]
     pub path: Option<PathKind>,
     /// Motion law s(t) [default: quintic].
-    #[arg(long, value_enum)]
     pub law: Option<LawKind>,
     /// Trapezoidal law only: fraction of T spent accelerating, and again decelerating,
     /// in [1e-6, 0.5] [default: 0.3333…].
-    #[arg(long)]
     pub ramp: Option<f64>,
     /// Duration T of the motion (s) [default: 20].
-    #[arg(long)]
     pub period: Option<f64>,
     /// Number of equally spaced samples from t = 0 to t = T, both ends included
     /// [default: 401].
-    #[arg(long)]
     pub samples: Option<usize>,
     /// Cutting force F_c (N), applied at P against the direction of travel [default: 50].
-    #[arg(long)]
     pub cutting_force: Option<f64>,
     /// Height Z_p of the path (m): the rectilinear path's Z and the curvilinear path's
     /// Z_start [default: 0.3].
-    #[arg(long)]
     pub height: Option<f64>,
     /// Rectilinear: angle α of the direction w to the X axis (degrees) [default: 30].
-    #[arg(long)]
     pub alpha_deg: Option<f64>,
     /// Rectilinear: travel ΔS (m) [default: 0.2].
-    #[arg(long)]
     pub length: Option<f64>,
     /// Rectilinear: start point X,Y,Z of P (m) [default: centred on OZ,
     /// (−ΔS/2·cos α, −ΔS/2·sin α, Z_p)].
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub start: Option<[f64; 3]>,
     /// Curvilinear: radius r of the half turn about OZ (m) [default: 0.1].
-    #[arg(long)]
     pub radius: Option<f64>,
     /// Curvilinear: rise Z_stop − Z_start over the half turn (m) [default: 0.05].
-    #[arg(long)]
     pub rise: Option<f64>,
     /// Guide tilt λ of every leg (degrees), replacing the robot file's `guide.tilt_deg`
     /// [default: the robot's].
-    #[arg(long)]
     pub tilt_deg: Option<f64>,
-}
-
-/// Parses `X,Y,Z` (three comma-separated finite numbers).
-pub fn parse_vec3(s: &str) -> std::result::Result<[f64; 3], String> {
-    let v = crate::cli::parse_numbers(s, 3)?;
-    Ok([v[0], v[1], v[2]])
 }
 
 /// Default duration T (s).

@@ -162,14 +162,18 @@ pub fn run(design: &Design) -> Result<Vec<Figure>> {
     let mut results = sweep(&jobs).into_iter();
     let mut figures = Vec::with_capacity(sets.len());
     for set in &sets {
-        let mut runs = Vec::with_capacity(set.variants.len());
-        for v in &set.variants {
-            let mut r = results
-                .next()
-                .ok_or_else(|| Error::Input("internal: a sweep result is missing".into()))??;
-            r.label.clone_from(&v.label);
-            runs.push(r);
-        }
+        // `sweep` returns one result per job, in order: the variants of each set in turn.
+        let runs = set
+            .variants
+            .iter()
+            .zip(results.by_ref())
+            .map(|(v, r)| {
+                r.map(|mut r| {
+                    r.label.clone_from(&v.label);
+                    r
+                })
+            })
+            .collect::<Result<Vec<Run>>>()?;
         figures.push(Figure {
             id: set.id,
             title: set.title,

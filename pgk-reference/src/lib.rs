@@ -1,4 +1,7 @@
-//! The hand-written reference model of the 6-PGK robot, independent of the generated code.
+//! pgk-reference: the hand-written reference model of the 6-PGK robot, independent of the
+//! generated code. Only tests and benches depend on it, and it depends on nothing
+//! generated (nalgebra and pgk-params only), so Cargo itself enforces that it never calls
+//! or copies generated code.
 //!
 //! **Key design decision:** where the generated code (pgk-generated) differentiates the
 //! Lagrangian symbolically (MODEL.md section 4: `M = ∂²T/∂ẋ²`, Christoffel symbols,
@@ -22,6 +25,9 @@
 //! rates, not angular velocity); wrenches `(F, N)` act at P, both in OXYZ (N, N·m). Vectors
 //! indexed by leg have leg `i` (1–6) at index `i − 1`.
 
+#![deny(missing_docs)]
+#![forbid(unsafe_code)]
+
 mod dynamics;
 mod kinematics;
 mod orientation;
@@ -32,7 +38,7 @@ use nalgebra::{Matrix3, Vector3, Vector6};
 use pgk_params::{LEGS, Params};
 
 pub use dynamics::BodyVelocities;
-pub use orientation::Convention;
+pub use pgk_params::Convention;
 
 /// Why the reference model refused a computation. Legs are numbered 1–6.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -144,13 +150,13 @@ impl Reference {
 
     /// Rotation matrix `R` (oxyz → OXYZ) at pose `x`.
     pub fn rotation(&self, x: &Vector6<f64>) -> Matrix3<f64> {
-        self.convention.rotation(&angles(x))
+        orientation::rotation(self.convention, &angles(x))
     }
 
     /// `H(a)` with `ω = H·ȧ` at pose `x` (MODEL.md section 1; eq. 10 for `zxz`).
     pub fn angular_velocity_matrix(&self, x: &Vector6<f64>) -> Result<Matrix3<f64>, Error> {
         finite("x", x)?;
-        Ok(self.convention.h(&angles(x)))
+        Ok(orientation::h(self.convention, &angles(x)))
     }
 
     /// Angular velocity `ω = H·ȧ` of the platform in OXYZ (rad/s).
@@ -161,7 +167,7 @@ impl Reference {
     ) -> Result<Vector3<f64>, Error> {
         finite("x", x)?;
         finite("xd", xd)?;
-        Ok(self.convention.h(&angles(x)) * angles(xd))
+        Ok(orientation::h(self.convention, &angles(x)) * angles(xd))
     }
 
     /// Angular acceleration `ε = H·ä + Ḣ·ȧ` in OXYZ (rad/s²; eq. 11 for `zxz`).
@@ -175,7 +181,8 @@ impl Reference {
         finite("xd", xd)?;
         finite("xdd", xdd)?;
         let (a, ad) = (angles(x), angles(xd));
-        Ok(self.convention.h(&a) * angles(xdd) + self.convention.h_dot(&a, &ad) * ad)
+        Ok(orientation::h(self.convention, &a) * angles(xdd)
+            + orientation::h_dot(self.convention, &a, &ad) * ad)
     }
 }
 

@@ -6,9 +6,9 @@
 //! becomes a [`pgk_params::Design`] (degrees converted to radians).
 //!
 //! ```
-//! let robot = pgk::robot_file::parse(pgk::robot_file::DEFAULT_TOML, "robots/default.toml")?;
+//! let robot = pgk_sim::robot_file::parse(pgk_sim::robot_file::DEFAULT_TOML, "robots/default.toml")?;
 //! assert_eq!(robot.design, pgk_params::Design::default_robot());
-//! # Ok::<(), pgk::Error>(())
+//! # Ok::<(), pgk_sim::Error>(())
 //! ```
 
 use std::fmt::Write as _;
@@ -21,7 +21,7 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use crate::error::{Error, Result};
 
 /// The default robot's file (MODEL.md section 7), `robots/default.toml`.
-pub const DEFAULT_TOML: &str = include_str!("../robots/default.toml");
+pub const DEFAULT_TOML: &str = include_str!("../../robots/default.toml");
 
 /// The name given to [`Design::default_robot`] when no file is read.
 pub const DEFAULT_NAME: &str = "6-PGK default";

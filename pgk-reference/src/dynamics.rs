@@ -88,7 +88,8 @@ impl Reference {
     ) -> (Vector3<f64>, Vector3<f64>, Vector6<f64>) {
         let t: Twist = self.twist(f, legs, xd);
         let a_p = position(xdd);
-        let eps = f.h * angles(xdd) + self.convention.h_dot(&f.a, &angles(xd)) * angles(xd);
+        let eps = f.h * angles(xdd)
+            + crate::orientation::h_dot(self.convention, &f.a, &angles(xd)) * angles(xd);
         let qdd = self.slider_accelerations(legs, &t, &a_p, &eps);
         let body = self.body(f);
         let (force, moment) = self.platform_wrench(&body, &t.w, &a_p, &eps, g);

@@ -1,0 +1,29 @@
+//! pgk-sim: the 6-PGK robot as a designer runs it: robot files, the test motions, and
+//! inverse dynamics along them, as a library without a command line or plots.
+//!
+//! **Key design decision:** this crate takes and returns plain values (a
+//! [`robot_file::RobotDescription`], a [`motion::MotionConfig`], [`simulate::Run`]s), so
+//! any program can use it; the `pgk` command (the root package) owns the flags, the plots
+//! and the files it writes. The dynamics come from pgk-generated's checked [`Robot`]
+//! API; nothing here differentiates or solves anything by hand.
+//!
+//! - [`robot_file`]: robot files (TOML, docs/model.md section 8) → [`pgk_params::Design`],
+//!   errors naming the file, line, key and leg.
+//! - [`motion`]: the test motions of docs/model.md section 6: paths, laws, cutting force.
+//! - [`simulate`]: inverse dynamics at every sample, and parallel sweeps (rayon).
+//! - [`paper`]: the six test sets of the paper's Fig. 3–8.
+//!
+//! Units are SI (m, kg, s, N, rad) unless a name says otherwise; legs are numbered 1–6.
+//!
+//! [`Robot`]: pgk_generated::Robot
+#![deny(missing_docs)]
+#![forbid(unsafe_code)]
+
+pub mod error;
+pub mod motion;
+pub mod paper;
+pub mod robot_file;
+pub mod simulate;
+mod tomlio;
+
+pub use error::{Error, Result};
