@@ -248,11 +248,13 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
                 }
             }
             Input::Struct { name, fields, .. } => {
-                for (field, s) in fields {
+                let base = ident(name)?;
+                for (path, s) in fields {
                     g.get_symbol(*s)?;
-                    let e: syn::Expr = syn::parse_str(&format!("{name}.{field}"))
-                        .map_err(|_| Error::InvalidName(format!("field `{field}` of `{name}`")))?;
-                    provide(*s, quote!(#e))?;
+                    let field = ident(&path.field)
+                        .map_err(|_| Error::InvalidName(format!("field `{path}` of `{name}`")))?;
+                    let idx = path.indices.iter().map(|&i| Literal::usize_unsuffixed(i));
+                    provide(*s, quote!(#base.#field #([#idx])*))?;
                 }
             }
         }

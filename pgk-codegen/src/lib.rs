@@ -20,4 +20,4 @@ mod spec;
 pub use config::{Config, write_if_changed};
 pub use emit::{generate, op_counts};
 pub use error::{Error, Result};
-pub use spec::{Function, Input, Math, Model, Options, Output};
+pub use spec::{FieldPath, Function, Input, Math, Model, Options, Output};

@@ -12,15 +12,46 @@ pub enum Input {
         /// The symbol carried by each element.
         symbols: Vec<Symbol>,
     },
-    /// `name: &Ty`, each symbol read from a field expression such as `rod_length[2]`.
+    /// `name: &Ty`, each symbol read from one number inside the struct.
     Struct {
         /// Parameter name (a Rust identifier).
         name: String,
-        /// The type, as Rust source (for example `crate::Params`).
+        /// The type's name (a Rust identifier in scope where the code is included, for
+        /// example `Params`).
         ty: String,
-        /// `(field expression, symbol)`; the expression is appended to `name.`.
-        fields: Vec<(String, Symbol)>,
+        /// Where each symbol is read from.
+        fields: Vec<(FieldPath, Symbol)>,
     },
+}
+
+/// One number inside a struct input: a field and the array indices after it
+/// (`name.base[0][1]` is field `base`, indices `[0, 1]`).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct FieldPath {
+    /// The field's name (a Rust identifier).
+    pub field: String,
+    /// Array indices, outermost first.
+    pub indices: Vec<usize>,
+}
+
+impl FieldPath {
+    /// The path `field[indices[0]][indices[1]]…`.
+    pub fn new(field: &str, indices: impl IntoIterator<Item = usize>) -> FieldPath {
+        FieldPath {
+            field: field.to_owned(),
+            indices: indices.into_iter().collect(),
+        }
+    }
+}
+
+impl core::fmt::Display for FieldPath {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(&self.field)?;
+        for i in &self.indices {
+            write!(f, "[{i}]")?;
+        }
+        Ok(())
+    }
 }
 
 impl Input {
@@ -33,7 +64,7 @@ impl Input {
     }
 
     /// A struct input.
-    pub fn fields(name: &str, ty: &str, fields: Vec<(String, Symbol)>) -> Input {
+    pub fn fields(name: &str, ty: &str, fields: Vec<(FieldPath, Symbol)>) -> Input {
         Input::Struct {
             name: name.to_owned(),
             ty: ty.to_owned(),

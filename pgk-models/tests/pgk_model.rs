@@ -6,6 +6,7 @@
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use pgk_models::pgk::{Convention, Derived, derive, eval, param_values};
+use pgk_params::Field;
 use pgk_params::Params;
 use pgk_symbolic::{Env, Graph, Id};
 
@@ -117,9 +118,8 @@ fn zxz_angular_velocity_is_eq_10_symbolically() {
 fn literal_eq_13_gives_the_same_mass_matrix_when_p_is_zero() {
     let (mut g, d) = derive(Convention::Rpy).unwrap();
     // Eq. 13: ½(m_o + m_p)|v_P|² + ½ ωᵀ(R J Rᵀ)ω + ½ Σ m_i q̇_i².
-    let find = |f: &str| d.inputs.params.iter().find(|(n, _)| n == f).unwrap().1;
-    let m_o = g.sym(find("platform_mass"));
-    let m_p = g.sym(find("payload_mass"));
+    let m_o = g.sym(d.inputs.params.scalar(Field::PlatformMass));
+    let m_p = g.sym(d.inputs.params.scalar(Field::PayloadMass));
     let vp: Vec<Id> = d.inputs.xd[..3].iter().map(|&s| g.sym(s)).collect();
     let v2 = pgk_models::lagrange::dot(&mut g, &vp, &vp);
     let mtot = g.add(m_o, m_p);

@@ -1,5 +1,6 @@
-//! pgk-params: the parameter layout of the 6-PGK model, shared by the generator
-//! (pgk-codegen, which reads [`FIELDS`] to make one symbol per number) and the generated
+//! pgk-params: the parameter layout of the 6-PGK model, shared by the derivation
+//! (pgk-models, which makes one symbol per [`Element`]), the emitter (which reads each as
+//! `p.<field>[leg][axis]`) and the generated
 //! code (pgk-generated, whose functions take `&Params`).
 //!
 //! **Key design decision:** the generated code reads the geometry in the form the model
@@ -112,7 +113,7 @@ pub struct Params {
 pub enum Shape {
     /// One number.
     Scalar,
-    /// `[f64; 3]`.
+    /// `[f64; 3]`, one number per axis.
     Vec3,
     /// `[f64; LEGS]`, one number per leg.
     PerLeg,
@@ -120,63 +121,214 @@ pub enum Shape {
     PerLegVec3,
 }
 
-/// A field of [`Params`] that the generated code reads.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Field {
-    /// The field's name in [`Params`].
-    pub name: &'static str,
-    /// Its layout.
-    pub shape: Shape,
+impl Shape {
+    /// How many numbers a field of this shape holds.
+    pub const fn len(self) -> usize {
+        match self {
+            Shape::Scalar => 1,
+            Shape::Vec3 => 3,
+            Shape::PerLeg => LEGS,
+            Shape::PerLegVec3 => 3 * LEGS,
+        }
+    }
+
+    /// Whether the field is indexed by leg.
+    pub const fn per_leg(self) -> bool {
+        matches!(self, Shape::PerLeg | Shape::PerLegVec3)
+    }
+
+    /// Whether the field is indexed by axis.
+    pub const fn per_axis(self) -> bool {
+        matches!(self, Shape::Vec3 | Shape::PerLegVec3)
+    }
 }
 
-/// Every field the generated code may read, in declaration order. (`stroke` and
-/// `max_force` are checked by hand-written code and are not listed.)
+/// A field of [`Params`] that the generated code reads: the typed description the
+/// derivation (one symbol per number) and the emitter (`p.<field>[leg][axis]`) both use.
+/// (`stroke` and `max_force` are checked by hand-written code and are not fields here.)
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Field {
+    /// [`Params::base`].
+    Base,
+    /// [`Params::guide`].
+    Guide,
+    /// [`Params::joint`].
+    Joint,
+    /// [`Params::rod`].
+    Rod,
+    /// [`Params::branch`].
+    Branch,
+    /// [`Params::slider_mass`].
+    SliderMass,
+    /// [`Params::tool`].
+    Tool,
+    /// [`Params::platform_mass`].
+    PlatformMass,
+    /// [`Params::inertia`].
+    Inertia,
+    /// [`Params::payload_mass`].
+    PayloadMass,
+    /// [`Params::gravity`].
+    Gravity,
+}
+
+/// Every field the generated code may read, in declaration order.
 pub const FIELDS: [Field; 11] = [
-    Field {
-        name: "base",
-        shape: Shape::PerLegVec3,
-    },
-    Field {
-        name: "guide",
-        shape: Shape::PerLegVec3,
-    },
-    Field {
-        name: "joint",
-        shape: Shape::PerLegVec3,
-    },
-    Field {
-        name: "rod",
-        shape: Shape::PerLeg,
-    },
-    Field {
-        name: "branch",
-        shape: Shape::PerLeg,
-    },
-    Field {
-        name: "slider_mass",
-        shape: Shape::PerLeg,
-    },
-    Field {
-        name: "tool",
-        shape: Shape::Vec3,
-    },
-    Field {
-        name: "platform_mass",
-        shape: Shape::Scalar,
-    },
-    Field {
-        name: "inertia",
-        shape: Shape::Vec3,
-    },
-    Field {
-        name: "payload_mass",
-        shape: Shape::Scalar,
-    },
-    Field {
-        name: "gravity",
-        shape: Shape::Scalar,
-    },
+    Field::Base,
+    Field::Guide,
+    Field::Joint,
+    Field::Rod,
+    Field::Branch,
+    Field::SliderMass,
+    Field::Tool,
+    Field::PlatformMass,
+    Field::Inertia,
+    Field::PayloadMass,
+    Field::Gravity,
 ];
+
+impl Field {
+    /// The field's name in [`Params`] (a Rust identifier).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Field::Base => "base",
+            Field::Guide => "guide",
+            Field::Joint => "joint",
+            Field::Rod => "rod",
+            Field::Branch => "branch",
+            Field::SliderMass => "slider_mass",
+            Field::Tool => "tool",
+            Field::PlatformMass => "platform_mass",
+            Field::Inertia => "inertia",
+            Field::PayloadMass => "payload_mass",
+            Field::Gravity => "gravity",
+        }
+    }
+
+    /// Its layout.
+    pub const fn shape(self) -> Shape {
+        match self {
+            Field::Base | Field::Guide | Field::Joint => Shape::PerLegVec3,
+            Field::Rod | Field::Branch | Field::SliderMass => Shape::PerLeg,
+            Field::Tool | Field::Inertia => Shape::Vec3,
+            Field::PlatformMass | Field::PayloadMass | Field::Gravity => Shape::Scalar,
+        }
+    }
+
+    /// Position of the field's first number in [`Element::all`]'s order.
+    const fn first(self) -> usize {
+        let mut n = 0;
+        let mut k = 0;
+        while k < FIELDS.len() {
+            if FIELDS[k] as u8 == self as u8 {
+                return n;
+            }
+            n += FIELDS[k].shape().len();
+            k += 1;
+        }
+        n
+    }
+}
+
+/// How many numbers the generated code reads from [`Params`]: the length of
+/// [`Element::all`].
+pub const ELEMENTS: usize = {
+    let mut n = 0;
+    let mut k = 0;
+    while k < FIELDS.len() {
+        n += FIELDS[k].shape().len();
+        k += 1;
+    }
+    n
+};
+
+/// One number of [`Params`] that the generated code reads: a field, and the leg and axis
+/// where the field's shape has them (`base[leg][axis]`, `rod[leg]`, `tool[axis]`,
+/// `gravity`). Legs and axes are 0-based here (leg 1 is `Some(0)`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Element {
+    /// The field.
+    pub field: Field,
+    /// The leg, 0…5, for per-leg fields.
+    pub leg: Option<usize>,
+    /// The axis, 0…2 (x, y, z), for vector fields.
+    pub axis: Option<usize>,
+}
+
+impl Element {
+    /// Every number the generated code reads, in the order of [`FIELDS`], legs before
+    /// axes: `base[0][0], base[0][1], …, gravity`.
+    pub const fn all() -> [Element; ELEMENTS] {
+        let mut out = [Element {
+            field: Field::Base,
+            leg: None,
+            axis: None,
+        }; ELEMENTS];
+        let mut n = 0;
+        let mut k = 0;
+        while k < FIELDS.len() {
+            let field = FIELDS[k];
+            let shape = field.shape();
+            let legs = if shape.per_leg() { LEGS } else { 1 };
+            let axes = if shape.per_axis() { 3 } else { 1 };
+            let mut i = 0;
+            while i < legs {
+                let mut a = 0;
+                while a < axes {
+                    out[n] = Element {
+                        field,
+                        leg: if shape.per_leg() { Some(i) } else { None },
+                        axis: if shape.per_axis() { Some(a) } else { None },
+                    };
+                    n += 1;
+                    a += 1;
+                }
+                i += 1;
+            }
+            k += 1;
+        }
+        out
+    }
+
+    /// The array indices after the field name: `[leg][axis]`, `[leg]`, `[axis]` or none.
+    pub fn indices(self) -> impl Iterator<Item = usize> {
+        self.leg.into_iter().chain(self.axis)
+    }
+
+    /// Position in [`Element::all`] (`< ELEMENTS`), for tables indexed by element.
+    pub fn position(self) -> usize {
+        let shape = self.field.shape();
+        let leg = self.leg.unwrap_or(0);
+        let axis = self.axis.unwrap_or(0);
+        let within = if shape.per_axis() {
+            3 * leg + axis
+        } else {
+            leg
+        };
+        self.field.first() + within
+    }
+
+    /// The number in `p`. A leg or axis beyond the field's shape reads `NaN`.
+    pub fn get(self, p: &Params) -> f64 {
+        let leg = self.leg.unwrap_or(0);
+        let axis = self.axis.unwrap_or(0);
+        let v3 = |a: &[[f64; 3]; LEGS]| a.get(leg).and_then(|v| v.get(axis)).copied();
+        let v = match self.field {
+            Field::Base => v3(&p.base),
+            Field::Guide => v3(&p.guide),
+            Field::Joint => v3(&p.joint),
+            Field::Rod => p.rod.get(leg).copied(),
+            Field::Branch => p.branch.get(leg).copied(),
+            Field::SliderMass => p.slider_mass.get(leg).copied(),
+            Field::Tool => p.tool.get(axis).copied(),
+            Field::PlatformMass => Some(p.platform_mass),
+            Field::Inertia => p.inertia.get(axis).copied(),
+            Field::PayloadMass => Some(p.payload_mass),
+            Field::Gravity => Some(p.gravity),
+        };
+        v.unwrap_or(f64::NAN)
+    }
+}
 
 /// The robot as a designer describes it (MODEL.md sections 2 and 7): radii and angles.
 /// Angles in radians here (the robot file has degrees).

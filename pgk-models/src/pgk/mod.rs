@@ -34,14 +34,14 @@
 pub mod orientation;
 pub mod twist;
 
-use pgk_params::{FIELDS, LEGS, Params, Shape};
+use pgk_params::{ELEMENTS, Element, Field, LEGS, Params};
 use pgk_symbolic::{Derivation, Env, Graph, Id, Result, Symbol, Vec3};
 
 pub use orientation::{Convention, Orientation};
 
 use crate::lagrange::{christoffel, dot, flatten, mat_vec};
 use pgk_codegen::Model;
-use pgk_codegen::{Function, Input};
+use pgk_codegen::{FieldPath, Function, Input};
 
 /// The symbols of the model's inputs.
 #[derive(Clone, Debug)]
@@ -54,8 +54,8 @@ pub struct Inputs {
     pub xdd: [Symbol; 6],
     /// External wrench at P in OXYZ: `(F_x, F_y, F_z, N_x, N_y, N_z)` (N, N·m).
     pub wrench: [Symbol; 6],
-    /// Every parameter symbol with its field expression in [`Params`] (`base[0][1]`).
-    pub params: Vec<(String, Symbol)>,
+    /// One symbol per number of [`Params`] that the generated code reads.
+    pub params: ParamSymbols,
 }
 
 /// Every quantity of the derivation, as expressions. Those that mention the binding
@@ -115,52 +115,87 @@ fn vec3(g: &Graph, s: [Symbol; 3]) -> Vec3 {
     s.map(|x| g.sym(x))
 }
 
-/// Creates one symbol per number of [`Params`] read by the generated code.
-fn param_symbols(g: &mut Graph) -> Vec<(String, Symbol)> {
-    let mut out = Vec::new();
-    const AXES: [&str; 3] = ["x", "y", "z"];
-    for f in FIELDS {
-        match f.shape {
-            Shape::Scalar => out.push((f.name.to_owned(), g.symbol(f.name))),
-            Shape::Vec3 => {
-                for (k, ax) in AXES.iter().enumerate() {
-                    out.push((
-                        format!("{}[{k}]", f.name),
-                        g.symbol(&format!("{}_{ax}", f.name)),
-                    ));
-                }
-            }
-            Shape::PerLeg => {
-                for i in 0..LEGS {
-                    out.push((
-                        format!("{}[{i}]", f.name),
-                        g.symbol(&format!("{}_{}", f.name, i + 1)),
-                    ));
-                }
-            }
-            Shape::PerLegVec3 => {
-                for i in 0..LEGS {
-                    for (k, ax) in AXES.iter().enumerate() {
-                        out.push((
-                            format!("{}[{i}][{k}]", f.name),
-                            g.symbol(&format!("{}_{}{ax}", f.name, i + 1)),
-                        ));
-                    }
-                }
-            }
-        }
-    }
-    out
+/// One symbol per [`Element`] of [`Params`], indexed by [`Element::position`]. Named
+/// `base_1x`, `rod_1`, `tool_x`, `gravity`: field, leg 1–6, axis.
+#[derive(Clone, Debug)]
+pub struct ParamSymbols {
+    symbols: [Symbol; ELEMENTS],
 }
 
-/// Looks a parameter symbol up by its field expression.
-fn param(inputs: &Inputs, field: &str) -> Symbol {
-    inputs
-        .params
-        .iter()
-        .find(|(f, _)| f == field)
-        .map(|&(_, s)| s)
-        .unwrap_or_else(|| unreachable!("pgk_params::FIELDS has no `{field}`"))
+impl ParamSymbols {
+    /// Creates the symbols in [`Element::all`]'s order.
+    fn new(g: &mut Graph) -> ParamSymbols {
+        const AXES: [&str; 3] = ["x", "y", "z"];
+        let symbols = Element::all().map(|e| {
+            let name = e.field.name();
+            let leg = e.leg.map(|i| (i + 1).to_string()).unwrap_or_default();
+            match e.axis {
+                Some(k) => g.symbol(&format!("{name}_{leg}{}", AXES[k])),
+                None if e.leg.is_some() => g.symbol(&format!("{name}_{leg}")),
+                None => g.symbol(name),
+            }
+        });
+        ParamSymbols { symbols }
+    }
+
+    /// The symbol of one number.
+    pub fn get(&self, e: Element) -> Symbol {
+        self.symbols[e.position()]
+    }
+
+    /// A scalar field's symbol.
+    pub fn scalar(&self, field: Field) -> Symbol {
+        self.get(Element {
+            field,
+            leg: None,
+            axis: None,
+        })
+    }
+
+    /// A 3-vector field's symbols.
+    pub fn vec3(&self, field: Field) -> [Symbol; 3] {
+        core::array::from_fn(|k| {
+            self.get(Element {
+                field,
+                leg: None,
+                axis: Some(k),
+            })
+        })
+    }
+
+    /// A per-leg field's symbol for leg `i` (0-based).
+    pub fn leg(&self, field: Field, i: usize) -> Symbol {
+        self.get(Element {
+            field,
+            leg: Some(i),
+            axis: None,
+        })
+    }
+
+    /// A per-leg 3-vector field's symbols for leg `i` (0-based).
+    pub fn leg_vec3(&self, field: Field, i: usize) -> [Symbol; 3] {
+        core::array::from_fn(|k| {
+            self.get(Element {
+                field,
+                leg: Some(i),
+                axis: Some(k),
+            })
+        })
+    }
+
+    /// Every element with its symbol, in [`Element::all`]'s order.
+    pub fn iter(&self) -> impl Iterator<Item = (Element, Symbol)> + '_ {
+        Element::all().into_iter().zip(self.symbols)
+    }
+
+    /// The struct input `p: &Params` that provides them.
+    pub fn input(&self) -> Input {
+        let fields = self
+            .iter()
+            .map(|(e, s)| (FieldPath::new(e.field.name(), e.indices()), s))
+            .collect();
+        Input::fields("p", "Params", fields)
+    }
 }
 
 /// The numeric value of each parameter symbol for `params`, for folding a robot's numbers
@@ -169,29 +204,7 @@ pub fn param_values(inputs: &Inputs, params: &Params) -> Vec<(Symbol, f64)> {
     inputs
         .params
         .iter()
-        .map(|(field, s)| {
-            let (name, idx) = field.split_once('[').unwrap_or((field.as_str(), ""));
-            let idx: Vec<usize> = idx
-                .split(['[', ']'])
-                .filter(|t| !t.is_empty())
-                .filter_map(|t| t.parse().ok())
-                .collect();
-            let v = match (name, idx.as_slice()) {
-                ("base", [i, k]) => params.base[*i][*k],
-                ("guide", [i, k]) => params.guide[*i][*k],
-                ("joint", [i, k]) => params.joint[*i][*k],
-                ("rod", [i]) => params.rod[*i],
-                ("branch", [i]) => params.branch[*i],
-                ("slider_mass", [i]) => params.slider_mass[*i],
-                ("tool", [k]) => params.tool[*k],
-                ("platform_mass", []) => params.platform_mass,
-                ("inertia", [k]) => params.inertia[*k],
-                ("payload_mass", []) => params.payload_mass,
-                ("gravity", []) => params.gravity,
-                _ => unreachable!("unknown parameter field `{field}`"),
-            };
-            (*s, v)
-        })
+        .map(|(e, s)| (s, e.get(params)))
         .collect()
 }
 
@@ -233,7 +246,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let xd: [Symbol; 6] = names.map(|n| g.symbol(&format!("{n}_d")));
     let xdd: [Symbol; 6] = names.map(|n| g.symbol(&format!("{n}_dd")));
     let wrench: [Symbol; 6] = ["Fx", "Fy", "Fz", "Nx", "Ny", "Nz"].map(|n| g.symbol(n));
-    let params = param_symbols(&mut g);
+    let params = ParamSymbols::new(&mut g);
     let inputs = Inputs {
         x,
         xd,
@@ -241,7 +254,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         wrench,
         params,
     };
-    let ps = |f: &str| param(&inputs, f);
+    let ps = &inputs.params;
 
     let a = [x[3], x[4], x[5]];
     let ad = [xd[3], xd[4], xd[5]];
@@ -276,7 +289,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
             syms.map(|s| g.sym(s))
         };
     let pos = vec3(&g, [x[0], x[1], x[2]]);
-    let tool = vec3(&g, [ps("tool[0]"), ps("tool[1]"), ps("tool[2]")]);
+    let tool = vec3(&g, ps.vec3(Field::Tool));
     // e = R·p, from o to P in OXYZ.
     let rp = body_vector(&mut g, &mut lets, "e", tool);
 
@@ -286,17 +299,11 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let (mut reach, mut bs, mut cs) = (Vec::new(), Vec::new(), Vec::new());
     let mut q_defs = Vec::new();
     for i in 0..LEGS {
-        let bp = vec3(&g, core::array::from_fn(|k| ps(&format!("base[{i}][{k}]"))));
-        let u = vec3(
-            &g,
-            core::array::from_fn(|k| ps(&format!("guide[{i}][{k}]"))),
-        );
-        let cj = vec3(
-            &g,
-            core::array::from_fn(|k| ps(&format!("joint[{i}][{k}]"))),
-        );
-        let rho = g.sym(ps(&format!("rod[{i}]")));
-        let sigma = g.sym(ps(&format!("branch[{i}]")));
+        let bp = vec3(&g, ps.leg_vec3(Field::Base, i));
+        let u = vec3(&g, ps.leg_vec3(Field::Guide, i));
+        let cj = vec3(&g, ps.leg_vec3(Field::Joint, i));
+        let rho = g.sym(ps.leg(Field::Rod, i));
+        let sigma = g.sym(ps.leg(Field::Branch, i));
         let w = g.vsub(cj, tool);
         let rw = body_vector(&mut g, &mut lets, &format!("s{}", i + 1), w);
         let cpt = g.vadd(pos, rw);
@@ -438,10 +445,10 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         .collect::<Result<_>>()?;
 
     // Energies (MODEL.md section 3).
-    let m_o = g.sym(ps("platform_mass"));
-    let m_p = g.sym(ps("payload_mass"));
-    let grav = g.sym(ps("gravity"));
-    let inertia = vec3(&g, [ps("inertia[0]"), ps("inertia[1]"), ps("inertia[2]")]);
+    let m_o = g.sym(ps.scalar(Field::PlatformMass));
+    let m_p = g.sym(ps.scalar(Field::PayloadMass));
+    let grav = g.sym(ps.scalar(Field::Gravity));
+    let inertia = vec3(&g, ps.vec3(Field::Inertia));
     let o = g.vsub(pos, rp);
     let v_o = [
         dt.apply(&mut g, o[0])?,
@@ -464,7 +471,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     ];
     let t_p = g.linear(0.0, &tp_terms);
     let m_s: Vec<Id> = (0..LEGS)
-        .map(|i| g.sym(ps(&format!("slider_mass[{i}]"))))
+        .map(|i| g.sym(ps.leg(Field::SliderMass, i)))
         .collect();
     let mut ts_terms = Vec::new();
     let xd_v: Vec<Id> = xd.iter().map(|&s| g.sym(s)).collect();
@@ -479,7 +486,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let z_o = o[2];
     let mut v_terms = vec![g.mul(m_o, z_o), g.mul(m_p, pos[2])];
     for i in 0..LEGS {
-        let uz = g.sym(ps(&format!("guide[{i}][2]")));
+        let uz = g.sym(ps.leg_vec3(Field::Guide, i)[2]);
         let qe = g.sym(q_sym[i]);
         v_terms.push(g.product(&[m_s[i], qe, uz]));
     }
@@ -588,6 +595,115 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     Ok((g, derived))
 }
 
+/// What the generated functions output, as expressions; matrices flattened row by row.
+struct Outputs {
+    /// `q_i` (the bound symbols).
+    q: Vec<Id>,
+    /// `q̇` (twist form).
+    qd: Vec<Id>,
+    /// `q̈` (twist form).
+    qdd: Vec<Id>,
+    /// `L`.
+    l: Vec<Id>,
+    /// `ω`.
+    omega: Vec<Id>,
+    /// `ε`.
+    epsilon: Vec<Id>,
+    /// `H`.
+    h: Vec<Id>,
+    /// `M`.
+    mass: Vec<Id>,
+    /// Christoffel `C`.
+    coriolis: Vec<Id>,
+    /// `C·ẋ` (twist form).
+    coriolis_vector: Vec<Id>,
+    /// `G` (twist form).
+    gravity: Vec<Id>,
+    /// `Q` (twist form).
+    forces: Vec<Id>,
+    /// `b_i² − c_i`.
+    reach: Vec<Id>,
+    /// The twist Jacobian `J`.
+    jacobian: Vec<Id>,
+    /// `W − W_ext` about P.
+    platform_wrench: Vec<Id>,
+    /// The sliders' own forces `f_s`.
+    slider_forces: Vec<Id>,
+    /// The bias `C·ẋ + G − Q_ext`: `Q` at `ẍ = 0`, for forward dynamics.
+    bias: Vec<Id>,
+}
+
+impl Outputs {
+    fn of(g: &mut Graph, d: &Derived) -> Result<Outputs> {
+        Ok(Outputs {
+            q: d.q_sym.iter().map(|&s| g.sym(s)).collect(),
+            qd: d.twist.qd.clone(),
+            qdd: d.twist.qdd.clone(),
+            l: flatten(&d.l),
+            omega: d.orientation.omega.to_vec(),
+            epsilon: d.orientation.epsilon.to_vec(),
+            h: d.orientation.h.iter().flatten().copied().collect(),
+            mass: flatten(&d.mass),
+            coriolis: flatten(&d.coriolis),
+            coriolis_vector: d.twist.coriolis_vector.clone(),
+            gravity: d.twist.gravity.clone(),
+            forces: d.twist.forces.clone(),
+            reach: d.reach.clone(),
+            jacobian: flatten(&d.twist.jacobian),
+            platform_wrench: d.twist.platform_wrench.clone(),
+            slider_forces: d.twist.slider_forces.clone(),
+            bias: g.substitute(&d.twist.forces, &d.twist.no_acceleration)?,
+        })
+    }
+
+    /// Every output, in declaration order.
+    fn each_mut(&mut self) -> [&mut Vec<Id>; 17] {
+        [
+            &mut self.q,
+            &mut self.qd,
+            &mut self.qdd,
+            &mut self.l,
+            &mut self.omega,
+            &mut self.epsilon,
+            &mut self.h,
+            &mut self.mass,
+            &mut self.coriolis,
+            &mut self.coriolis_vector,
+            &mut self.gravity,
+            &mut self.forces,
+            &mut self.reach,
+            &mut self.jacobian,
+            &mut self.platform_wrench,
+            &mut self.slider_forces,
+            &mut self.bias,
+        ]
+    }
+}
+
+/// Substitutes `params`' numbers for the parameter symbols in the bindings and the
+/// outputs (a specialised build).
+fn fold_params(
+    g: &mut Graph,
+    inputs: &Inputs,
+    params: &Params,
+    lets: &mut [(Symbol, Id)],
+    outs: &mut Outputs,
+) -> Result<()> {
+    let map: Vec<(Symbol, Id)> = param_values(inputs, params)
+        .iter()
+        .map(|&(s, v)| g.constant(v).map(|c| (s, c)))
+        .collect::<Result<_>>()?;
+    let let_exprs: Vec<Id> = lets.iter().map(|&(_, e)| e).collect();
+    let new_lets = g.substitute(&let_exprs, &map)?;
+    for (l, e) in lets.iter_mut().zip(new_lets) {
+        l.1 = e;
+    }
+    for o in outs.each_mut() {
+        *o = g.substitute(o, &map)?;
+    }
+    Ok(())
+}
+
 /// The functions to generate for one convention. With `fold`, that robot's numbers are
 /// substituted for the parameter symbols (a specialised build without a `p` input).
 pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
@@ -596,66 +712,32 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     let xd = Input::array("xd", &d.inputs.xd);
     let xdd = Input::array("xdd", &d.inputs.xdd);
     let wrench = Input::array("wrench", &d.inputs.wrench);
-    let p = Input::fields("p", "Params", d.inputs.params.clone());
-    let q_e: Vec<Id> = d.q_sym.iter().map(|&s| g.sym(s)).collect();
-    let h: Vec<Id> = d.orientation.h.iter().flatten().copied().collect();
-
+    let p = d.inputs.params.input();
     let mut lets = d.lets.clone();
-    let mut outs: Vec<Vec<Id>> = vec![
-        q_e.clone(),
-        d.twist.qd.clone(),
-        d.twist.qdd.clone(),
-        flatten(&d.l),
-        d.orientation.omega.to_vec(),
-        d.orientation.epsilon.to_vec(),
-        h,
-        flatten(&d.mass),
-        flatten(&d.coriolis),
-        d.twist.coriolis_vector.clone(),
-        d.twist.gravity.clone(),
-        d.twist.forces.clone(),
-        d.reach.clone(),
-        flatten(&d.twist.jacobian),
-        d.twist.platform_wrench.clone(),
-        d.twist.slider_forces.clone(),
-    ];
-    // The bias C·ẋ + G − Q_ext: Q at ẍ = 0, for forward dynamics.
-    outs.push(g.substitute(&d.twist.forces, &d.twist.no_acceleration)?);
+    let mut outs = Outputs::of(&mut g, &d)?;
     let with_p = fold.is_none();
     if let Some(params) = fold {
-        let vals = param_values(&d.inputs, params);
-        let map: Vec<(Symbol, Id)> = vals
-            .iter()
-            .map(|&(s, v)| g.constant(v).map(|c| (s, c)))
-            .collect::<Result<_>>()?;
-        let let_exprs: Vec<Id> = lets.iter().map(|&(_, e)| e).collect();
-        let new_lets = g.substitute(&let_exprs, &map)?;
-        for (l, e) in lets.iter_mut().zip(new_lets) {
-            l.1 = e;
-        }
-        for o in outs.iter_mut() {
-            *o = g.substitute(o, &map)?;
-        }
+        fold_params(&mut g, &d.inputs, params, &mut lets, &mut outs)?;
     }
-    let [
+    let Outputs {
         q,
         qd,
         qdd,
         l,
-        w,
-        e,
+        omega: w,
+        epsilon: e,
         h,
-        m,
-        c,
-        cv,
-        gr,
-        gf,
+        mass: m,
+        coriolis: c,
+        coriolis_vector: cv,
+        gravity: gr,
+        forces: gf,
         reach,
-        jac,
-        pw,
-        fs,
+        jacobian: jac,
+        platform_wrench: pw,
+        slider_forces: fs,
         bias,
-    ]: [Vec<Id>; 17] = outs.try_into().unwrap_or_else(|_| unreachable!());
+    } = outs;
     let reach_doc =
         "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (MODEL.md section 2)";
     let leg_fn = |name: &str, doc: &str, ins: Vec<&Input>| {

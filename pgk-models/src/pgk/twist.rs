@@ -32,7 +32,9 @@
 use pgk_params::LEGS;
 use pgk_symbolic::{Derivation, Graph, Id, Result, Symbol, Vec3};
 
-use super::{Inputs, param, vec3};
+use pgk_params::Field;
+
+use super::{Inputs, vec3};
 
 /// What the twist derivation needs from the pose derivation.
 pub(super) struct Setup<'a> {
@@ -140,7 +142,7 @@ fn point_mass(
 /// to `lets`, after everything they use.
 pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>) -> Result<Twist> {
     let inp = s.inputs;
-    let ps = |f: &str| param(inp, f);
+    let ps = &inp.params;
     let w = s.omega_symbols;
     lets.extend(w.into_iter().zip(s.omega));
     let eps = bind3(g, lets, "eps", s.epsilon);
@@ -201,9 +203,9 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
     // F = d/dt (∂T/∂ṙ) + ∂V/∂r with ṙ = v + ω × b, and a small motion (δP, δθ) moves it by
     // δP + δθ × b, so it loads P with (F, b × F). The platform's mass sits at o = P − e,
     // the payload's at P.
-    let m_o = g.sym(ps("platform_mass"));
-    let m_p = g.sym(ps("payload_mass"));
-    let grav = g.sym(ps("gravity"));
+    let m_o = g.sym(ps.scalar(Field::PlatformMass));
+    let m_p = g.sym(ps.scalar(Field::PayloadMass));
+    let grav = g.sym(ps.scalar(Field::Gravity));
     let ee = vec3(g, s.e);
     let minus = g.int(-1);
     let neg_e = g.vscale(minus, ee);
@@ -238,7 +240,7 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
     let omb_e = vec3(g, omb);
     let mut rot_terms = Vec::new();
     for (k, &om) in omb_e.iter().enumerate() {
-        let jk = g.sym(ps(&format!("inertia[{k}]")));
+        let jk = g.sym(ps.vec3(Field::Inertia)[k]);
         let w2 = g.powi(om, 2)?;
         rot_terms.push((g.mul(jk, w2), 0.5));
     }
@@ -268,7 +270,7 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
     let mut slider_inertia = Vec::with_capacity(LEGS);
     let mut slider_gravity = Vec::with_capacity(LEGS);
     for (i, (&a, leg)) in qdd.iter().zip(&s.legs).enumerate() {
-        let m = g.sym(ps(&format!("slider_mass[{i}]")));
+        let m = g.sym(ps.leg(Field::SliderMass, i));
         let mq = g.mul(m, a);
         let vq = g.diff(s.v, leg.0)?;
         slider_forces.push(g.add(mq, vq));
