@@ -123,7 +123,7 @@ pub enum Shape {
 
 impl Shape {
     /// How many numbers a field of this shape holds.
-    pub const fn len(self) -> usize {
+    pub const fn count(self) -> usize {
         match self {
             Shape::Scalar => 1,
             Shape::Vec3 => 3,
@@ -223,7 +223,7 @@ impl Field {
             if FIELDS[k] as u8 == self as u8 {
                 return n;
             }
-            n += FIELDS[k].shape().len();
+            n += FIELDS[k].shape().count();
             k += 1;
         }
         n
@@ -236,7 +236,7 @@ pub const ELEMENTS: usize = {
     let mut n = 0;
     let mut k = 0;
     while k < FIELDS.len() {
-        n += FIELDS[k].shape().len();
+        n += FIELDS[k].shape().count();
         k += 1;
     }
     n

@@ -35,7 +35,7 @@ pub mod orientation;
 pub mod twist;
 
 use pgk_params::{ELEMENTS, Element, Field, LEGS, Params};
-use pgk_symbolic::{Derivation, Env, Graph, Id, Result, Symbol, Vec3};
+use pgk_symbolic::{Derivation, Env, Graph, Id, Mat3, Result, Symbol, Vec3};
 
 pub use orientation::{Convention, Orientation};
 
@@ -238,74 +238,220 @@ pub fn eval(g: &Graph, lets: &[(Symbol, Id)], env: &mut Env, roots: &[Id]) -> Re
 }
 
 /// Derives every quantity of the model for one convention, with all robot parameters
-/// symbolic.
+/// symbolic: a driver over the named steps below, in the order their results are needed.
 pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let mut g = Graph::new();
+    let inputs = input_symbols(&mut g);
+    let (x, xd, xdd) = (inputs.x, inputs.xd, inputs.xdd);
+    let or = orientation::derive(&mut g, conv, angles(x), angles(xd), angles(xdd))?;
+
+    let mut bind = Bindings::rotation(&mut g, &or);
+    let pos = vec3(&g, [x[0], x[1], x[2]]);
+    let tool = vec3(&g, inputs.params.vec3(Field::Tool));
+    // e = R·p, from o to P in OXYZ.
+    let rp = bind.body_vector(&mut g, "e", tool);
+    let cl = leg_closures(&mut g, &inputs.params, pos, tool, &mut bind)?;
+    for (&q, &qd) in cl.q_sym.iter().zip(&cl.q_defs) {
+        bind.lets.push((q, qd));
+    }
+    let mut td = time_derivative(&mut g, &inputs, or.omega, &mut bind, &cl)?;
+    let ij = inverse_jacobian(&mut g, &inputs, &or.h, &mut bind, &cl)?;
+    let mut partial = partial_derivations(&mut g, &x, &or.h, &bind.body, &cl.q_sym, &ij)?;
+    // d/dt of l_ij from its definition (for Ṁ of the slider part, used by the tests).
+    for (syms, defs) in ij.l_sym.iter().zip(&ij.l_defs) {
+        for (&s, &def) in syms.iter().zip(defs) {
+            let dl = td.dt.apply(&mut g, def)?;
+            td.dt.seed(s, dl);
+        }
+    }
+    // q̈ = d(q̇)/dt.
+    let qdd: Vec<Id> = td
+        .qd_defs
+        .iter()
+        .map(|&e| td.dt.apply(&mut g, e))
+        .collect::<Result<_>>()?;
+
+    let en = energies(&mut g, &inputs, &or, pos, rp, &cl.q_sym, &ij.l, &mut td.dt)?;
+    let mass = g.hessian(en.t, &xd)?;
+    let mass_p = g.hessian(en.t_p, &xd)?;
+    let gravity: Vec<Id> = (0..6)
+        .map(|j| partial[j].apply(&mut g, en.v))
+        .collect::<Result<_>>()?;
+    let mut dynamics = Dynamics {
+        mass_p: &mass_p,
+        gravity: &gravity,
+        partial: &mut partial,
+        qdd: &qdd,
+        l: &ij.l,
+    };
+    let (coriolis_vector, external, forces) =
+        coriolis_and_forces(&mut g, &inputs, &or, &en, &mut dynamics, &mut td.dt)?;
+    // Christoffel C from ∂M/∂x.
+    let xd_e: Vec<Id> = xd.iter().map(|&s| g.sym(s)).collect();
+    let coriolis = christoffel(&mut g, &mass, &xd_e, |g, l, e| partial[l].apply(g, e))?;
+
+    // The twist form.
+    let zero = g.int(0);
+    let no_ang_acc: Vec<(Symbol, Id)> = angles(xdd).iter().map(|&s| (s, zero)).collect();
+    let eps0 = g.substitute(&or.epsilon, &no_ang_acc)?;
+    let setup = twist::Setup {
+        inputs: &inputs,
+        omega: or.omega,
+        omega_symbols: ij.om,
+        qd: ij.qd_twist,
+        jacobian: ij.twist_jacobian,
+        epsilon: or.epsilon,
+        epsilon_no_acc: [eps0[0], eps0[1], eps0[2]],
+        h: or.h,
+        r: bind.r_symbols,
+        e: bind.body[0],
+        s: bind.body[1..].to_vec(),
+        legs: cl.legs.clone(),
+        v: en.v,
+    };
+    let mut lets = bind.lets;
+    let twist = twist::derive(&mut g, &setup, &mut lets)?;
+
+    let derived = Derived {
+        convention: conv,
+        inputs,
+        orientation: or,
+        lets,
+        reach: cl.reach,
+        b: cl.b,
+        c: cl.c,
+        q_sym: cl.q_sym,
+        qd: td.qd_defs,
+        qdd,
+        l: ij.l,
+        t: en.t,
+        t_sliders: en.t_s,
+        t_rotation: en.t_rotation,
+        v: en.v,
+        mass,
+        coriolis,
+        coriolis_vector,
+        gravity,
+        external,
+        forces,
+        twist,
+    };
+    Ok((g, derived))
+}
+
+/// The columns of a 3×3 matrix (`H_k`, the k-th column of `H`).
+fn columns(m: &Mat3) -> [Vec3; 3] {
+    core::array::from_fn(|k| [m[0][k], m[1][k], m[2][k]])
+}
+
+/// The angles `(a1, a2, a3)` of a pose-like array.
+fn angles(x: [Symbol; 6]) -> [Symbol; 3] {
+    [x[3], x[4], x[5]]
+}
+
+/// The input symbols: pose `x = (X, Y, Z, a1, a2, a3)`, its rates `_d` and accelerations
+/// `_dd`, the wrench `(Fx … Nz)` and one symbol per parameter.
+fn input_symbols(g: &mut Graph) -> Inputs {
     let names = ["X", "Y", "Z", "a1", "a2", "a3"];
     let x: [Symbol; 6] = names.map(|n| g.symbol(n));
     let xd: [Symbol; 6] = names.map(|n| g.symbol(&format!("{n}_d")));
     let xdd: [Symbol; 6] = names.map(|n| g.symbol(&format!("{n}_dd")));
     let wrench: [Symbol; 6] = ["Fx", "Fy", "Fz", "Nx", "Ny", "Nz"].map(|n| g.symbol(n));
-    let params = ParamSymbols::new(&mut g);
-    let inputs = Inputs {
+    let params = ParamSymbols::new(g);
+    Inputs {
         x,
         xd,
         xdd,
         wrench,
         params,
-    };
-    let ps = &inputs.params;
+    }
+}
 
-    let a = [x[3], x[4], x[5]];
-    let ad = [xd[3], xd[4], xd[5]];
-    let add = [xdd[3], xdd[4], xdd[5]];
-    let or = orientation::derive(&mut g, conv, a, ad, add)?;
+/// The bindings of the derivation, in order, and the body-fixed vectors among them.
+struct Bindings {
+    lets: Vec<(Symbol, Id)>,
+    /// `R` as the expressions of its bound symbols.
+    rsym: Mat3,
+    /// The bound symbols `r_jk`.
+    r_symbols: [[Symbol; 3]; 3],
+    /// The body-fixed vectors `R·v` bound so far (`e` first, then `s_1 … s_6`).
+    body: Vec<[Symbol; 3]>,
+}
 
-    // R as nine bound symbols (computed once; only the body vectors' definitions use them).
-    let mut lets: Vec<(Symbol, Id)> = Vec::new();
-    let mut rsym = [[g.int(0); 3]; 3];
-    let mut r_symbols = [[x[0]; 3]; 3];
-    for (i, row) in rsym.iter_mut().enumerate() {
-        for (j, e) in row.iter_mut().enumerate() {
-            let s = g.symbol(&format!("r{i}{j}"));
-            lets.push((s, or.r[i][j]));
-            r_symbols[i][j] = s;
-            *e = g.sym(s);
+impl Bindings {
+    /// `R` as nine bound symbols (computed once; only the body vectors' definitions use
+    /// them).
+    fn rotation(g: &mut Graph, or: &Orientation) -> Bindings {
+        let mut lets: Vec<(Symbol, Id)> = Vec::new();
+        let mut rsym = [[g.int(0); 3]; 3];
+        let r_symbols: [[Symbol; 3]; 3] = core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                let s = g.symbol(&format!("r{i}{j}"));
+                lets.push((s, or.r[i][j]));
+                rsym[i][j] = g.sym(s);
+                s
+            })
+        });
+        Bindings {
+            lets,
+            rsym,
+            r_symbols,
+            body: Vec::new(),
         }
     }
-    let h_cols: [Vec3; 3] = core::array::from_fn(|k| [or.h[0][k], or.h[1][k], or.h[2][k]]);
-    // Body-fixed vectors R·v as bound symbols: d/dt (R·v) = ω × R·v and
-    // ∂(R·v)/∂a_k = H_k × R·v, which is what ω = H·ȧ means (MODEL.md section 1).
-    let mut body: Vec<[Symbol; 3]> = Vec::new();
-    let mut body_vector =
-        |g: &mut Graph, lets: &mut Vec<(Symbol, Id)>, name: &str, v: Vec3| -> Vec3 {
-            let def = g.mat_vec(&rsym, v);
-            let syms: [Symbol; 3] =
-                core::array::from_fn(|k| g.symbol(&format!("{name}{}", ["x", "y", "z"][k])));
-            for k in 0..3 {
-                lets.push((syms[k], def[k]));
-            }
-            body.push(syms);
-            syms.map(|s| g.sym(s))
-        };
-    let pos = vec3(&g, [x[0], x[1], x[2]]);
-    let tool = vec3(&g, ps.vec3(Field::Tool));
-    // e = R·p, from o to P in OXYZ.
-    let rp = body_vector(&mut g, &mut lets, "e", tool);
 
-    // Legs.
-    let mut legs = Vec::with_capacity(LEGS);
-    let mut q_sym = Vec::with_capacity(LEGS);
-    let (mut reach, mut bs, mut cs) = (Vec::new(), Vec::new(), Vec::new());
-    let mut q_defs = Vec::new();
+    /// A body-fixed vector `R·v` as three bound symbols `name{x,y,z}`, whose derivatives
+    /// the derivations are told: `d/dt (R·v) = ω × R·v` and `∂(R·v)/∂a_k = H_k × R·v`,
+    /// which is what `ω = H·ȧ` means (docs/model.md section 1).
+    fn body_vector(&mut self, g: &mut Graph, name: &str, v: Vec3) -> Vec3 {
+        let def = g.mat_vec(&self.rsym, v);
+        let syms: [Symbol; 3] =
+            core::array::from_fn(|k| g.symbol(&format!("{name}{}", ["x", "y", "z"][k])));
+        for k in 0..3 {
+            self.lets.push((syms[k], def[k]));
+        }
+        self.body.push(syms);
+        syms.map(|s| g.sym(s))
+    }
+}
+
+/// The legs' closures (eq. 1–6).
+struct Closures {
+    /// Per leg: `q_i`, the closure `f_i`, `∂f_i/∂q_i`.
+    legs: Vec<(Symbol, Id, Id)>,
+    q_sym: Vec<Symbol>,
+    reach: Vec<Id>,
+    b: Vec<Id>,
+    c: Vec<Id>,
+    /// `q_i = b_i + σ_i√(b_i² − c_i)`.
+    q_defs: Vec<Id>,
+}
+
+/// Leg `i` (eq. 1–6): `C_i = P + R(c_i − p)`, `A_i = B_i + q_i·u_i`, the closure
+/// `f_i = |C_i − A_i|² − ρ_i²` and its solution `q_i = b_i + σ_i√(b_i² − c_i)`.
+fn leg_closures(
+    g: &mut Graph,
+    ps: &ParamSymbols,
+    pos: Vec3,
+    tool: Vec3,
+    bind: &mut Bindings,
+) -> Result<Closures> {
+    let mut cl = Closures {
+        legs: Vec::with_capacity(LEGS),
+        q_sym: Vec::with_capacity(LEGS),
+        reach: Vec::new(),
+        b: Vec::new(),
+        c: Vec::new(),
+        q_defs: Vec::new(),
+    };
     for i in 0..LEGS {
-        let bp = vec3(&g, ps.leg_vec3(Field::Base, i));
-        let u = vec3(&g, ps.leg_vec3(Field::Guide, i));
-        let cj = vec3(&g, ps.leg_vec3(Field::Joint, i));
+        let bp = vec3(g, ps.leg_vec3(Field::Base, i));
+        let u = vec3(g, ps.leg_vec3(Field::Guide, i));
+        let cj = vec3(g, ps.leg_vec3(Field::Joint, i));
         let rho = g.sym(ps.leg(Field::Rod, i));
         let sigma = g.sym(ps.leg(Field::Branch, i));
         let w = g.vsub(cj, tool);
-        let rw = body_vector(&mut g, &mut lets, &format!("s{}", i + 1), w);
+        let rw = bind.body_vector(g, &format!("s{}", i + 1), w);
         let cpt = g.vadd(pos, rw);
         let d = g.vsub(cpt, bp);
         let b = g.dot(d, u);
@@ -324,31 +470,46 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         let n2 = g.norm2(n);
         let f = g.sub(n2, rho2);
         let fq = g.diff(f, q)?;
-        legs.push((q, f, fq));
-        q_sym.push(q);
-        reach.push(disc);
-        bs.push(b);
-        cs.push(c);
-        q_defs.push(q_def);
+        cl.legs.push((q, f, fq));
+        cl.q_sym.push(q);
+        cl.reach.push(disc);
+        cl.b.push(b);
+        cl.c.push(c);
+        cl.q_defs.push(q_def);
     }
-    for (&q, &qd) in q_sym.iter().zip(&q_defs) {
-        lets.push((q, qd));
-    }
+    Ok(cl)
+}
 
-    // d/dt: x → ẋ → ẍ, R → [ω]×R, and q_i by eq. 9 (as the bound symbols qd_i).
+/// The time derivative and what it gives the legs.
+struct TimeDerivatives {
+    /// `q̇_i` by eq. 9, bound as `qd_i`.
+    qd_defs: Vec<Id>,
+    /// `d/dt`, seeded for every symbol (`q_i` by `qd_i`).
+    dt: Derivation,
+}
+
+/// d/dt: `x → ẋ → ẍ`, `R·v → ω × R·v`, and `q_i` by eq. 9 (bound as the symbols `qd_i`).
+fn time_derivative(
+    g: &mut Graph,
+    inputs: &Inputs,
+    omega: Vec3,
+    bind: &mut Bindings,
+    cl: &Closures,
+) -> Result<TimeDerivatives> {
+    let (x, xd, xdd) = (inputs.x, inputs.xd, inputs.xdd);
     let mut tseeds: Vec<(Symbol, Id)> = Vec::new();
     for k in 0..6 {
         tseeds.push((x[k], g.sym(xd[k])));
         tseeds.push((xd[k], g.sym(xdd[k])));
     }
-    for v in &body {
+    for v in &bind.body {
         let ve = v.map(|s| g.sym(s));
-        let d = g.cross(or.omega, ve);
+        let d = g.cross(omega, ve);
         for k in 0..3 {
             tseeds.push((v[k], d[k]));
         }
     }
-    let qd_defs = implicit(&mut g, &tseeds, &legs)?;
+    let qd_defs = implicit(g, &tseeds, &cl.legs)?;
     let qd_sym: Vec<Symbol> = (0..LEGS)
         .map(|i| g.symbol(&format!("qd{}", i + 1)))
         .collect();
@@ -356,31 +517,56 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     for &(s, v) in &tseeds {
         dt.seed(s, v);
     }
-    for (&q, &qd) in q_sym.iter().zip(&qd_sym) {
+    for (&q, &qd) in cl.q_sym.iter().zip(&qd_sym) {
         let e = g.sym(qd);
         dt.seed(q, e);
     }
     for (&s, &e) in qd_sym.iter().zip(&qd_defs) {
-        lets.push((s, e));
+        bind.lets.push((s, e));
     }
+    Ok(TimeDerivatives { qd_defs, dt })
+}
 
-    // L = ∂q̇/∂ẋ, bound as symbols l_ij (so each entry is computed once), and the partial
-    // derivations ∂/∂x_j with ∂q_i/∂x_j = l_ij and ∂l_ij/∂x_k from its definition.
-    // The entries come from the twist Jacobian J = ∂q̇/∂(v, ω) (the implicit rule with
-    // d/dt b = ω × b for the body vectors and ω as symbols `om_k`) and the chain rule
-    // through ω = H·ȧ: L = J·blockdiag(I, H). This is ∂q̇/∂ẋ of `qd_defs`, in fewer
-    // operations (tests compare the two).
+/// The inverse Jacobian and the twist Jacobian it comes from.
+struct InverseJacobian {
+    /// The symbols `om_k` standing for `ω` in the twist form.
+    om: [Symbol; 3],
+    /// `q̇_i` in twist form (`Ṗ = v`, `ḃ = ω × b`).
+    qd_twist: Vec<Id>,
+    /// `J = ∂q̇/∂(v, ω)`.
+    twist_jacobian: Vec<Vec<Id>>,
+    /// `L = J·blockdiag(I, H)`, entry by entry.
+    l_defs: Vec<Vec<Id>>,
+    /// The bound symbols `l_ij`.
+    l_sym: Vec<Vec<Symbol>>,
+    /// `L` as the expressions of its bound symbols.
+    l: Vec<Vec<Id>>,
+}
+
+/// `L = ∂q̇/∂ẋ`, bound as symbols `l_ij` (so each entry is computed once). The entries
+/// come from the twist Jacobian `J = ∂q̇/∂(v, ω)` (the implicit rule with
+/// `d/dt b = ω × b` for the body vectors and `ω` as symbols `om_k`) and the chain rule
+/// through `ω = H·ȧ`: `L = J·blockdiag(I, H)` (eq. 8–9). This is `∂q̇/∂ẋ` of the pose
+/// form's `q̇`, in fewer operations (tests compare the two).
+fn inverse_jacobian(
+    g: &mut Graph,
+    inputs: &Inputs,
+    h: &Mat3,
+    bind: &mut Bindings,
+    cl: &Closures,
+) -> Result<InverseJacobian> {
+    let (x, xd) = (inputs.x, inputs.xd);
     let om: [Symbol; 3] = ["om_x", "om_y", "om_z"].map(|n| g.symbol(n));
-    let om_e = vec3(&g, om);
+    let om_e = vec3(g, om);
     let mut jseeds: Vec<(Symbol, Id)> = (0..3).map(|k| (x[k], g.sym(xd[k]))).collect();
-    for v in &body {
+    for v in &bind.body {
         let ve = v.map(|s| g.sym(s));
         let d = g.cross(om_e, ve);
         for k in 0..3 {
             jseeds.push((v[k], d[k]));
         }
     }
-    let qd_twist = implicit(&mut g, &jseeds, &legs)?;
+    let qd_twist = implicit(g, &jseeds, &cl.legs)?;
     let nu = [xd[0], xd[1], xd[2], om[0], om[1], om[2]];
     let twist_jacobian: Vec<Vec<Id>> = qd_twist
         .iter()
@@ -389,29 +575,52 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let mut l_defs: Vec<Vec<Id>> = Vec::with_capacity(LEGS);
     for j in &twist_jacobian {
         let mut row = j[..3].to_vec();
-        for k in 0..3 {
-            let terms: Vec<Id> = (0..3).map(|m| g.mul(j[3 + m], or.h[m][k])).collect();
+        for col in columns(h) {
+            let terms: Vec<Id> = (0..3).map(|m| g.mul(j[3 + m], col[m])).collect();
             row.push(g.sum(&terms));
         }
         l_defs.push(row);
     }
     let mut l_sym = vec![vec![x[0]; 6]; LEGS];
     let mut l = vec![vec![g.int(0); 6]; LEGS];
+    // The l_ij bindings go before the qd_i ones, which use them.
     for i in 0..LEGS {
         for j in 0..6 {
             let s = g.symbol(&format!("l{}{}", i + 1, j + 1));
             l_sym[i][j] = s;
             l[i][j] = g.sym(s);
-            lets.insert(lets.len() - LEGS, (s, l_defs[i][j]));
+            let at = bind.lets.len() - LEGS;
+            bind.lets.insert(at, (s, l_defs[i][j]));
         }
     }
+    Ok(InverseJacobian {
+        om,
+        qd_twist,
+        twist_jacobian,
+        l_defs,
+        l_sym,
+        l,
+    })
+}
+
+/// The partial derivations `∂/∂x_j`: `∂q_i/∂x_j = l_ij`, `∂(R·v)/∂a_k = H_k × R·v`, and
+/// `∂l_ik/∂x_j` from `l_ik`'s definition.
+fn partial_derivations(
+    g: &mut Graph,
+    x: &[Symbol; 6],
+    h: &Mat3,
+    body: &[[Symbol; 3]],
+    q_sym: &[Symbol],
+    ij: &InverseJacobian,
+) -> Result<Vec<Derivation>> {
+    let h_cols = columns(h);
     let mut partial: Vec<Derivation> = Vec::with_capacity(6);
     for j in 0..6 {
         let mut d = Derivation::new();
         let one = g.int(1);
         d.seed(x[j], one);
         if j >= 3 {
-            for v in &body {
+            for v in body {
                 let ve = v.map(|s| g.sym(s));
                 let dv = g.cross(h_cols[j - 3], ve);
                 for k in 0..3 {
@@ -419,43 +628,61 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
                 }
             }
         }
-        for i in 0..LEGS {
-            d.seed(q_sym[i], l[i][j]);
+        for (&q, row) in q_sym.iter().zip(&ij.l) {
+            d.seed(q, row[j]);
         }
         for i in 0..LEGS {
             for k in 0..6 {
-                let dl = d.apply(&mut g, l_defs[i][k])?;
-                d.seed(l_sym[i][k], dl);
+                let dl = d.apply(g, ij.l_defs[i][k])?;
+                d.seed(ij.l_sym[i][k], dl);
             }
         }
         partial.push(d);
     }
-    // d/dt of l_ij from its definition (for Ṁ of the slider part, used by the tests).
-    for i in 0..LEGS {
-        for k in 0..6 {
-            let dl = dt.apply(&mut g, l_defs[i][k])?;
-            dt.seed(l_sym[i][k], dl);
-        }
-    }
+    Ok(partial)
+}
 
-    // q̈ = d(q̇)/dt.
-    let qdd: Vec<Id> = qd_defs
-        .iter()
-        .map(|&e| dt.apply(&mut g, e))
-        .collect::<Result<_>>()?;
+/// The energies of docs/model.md section 3.
+struct Energies {
+    /// `T`.
+    t: Id,
+    /// The platform's and payload's share of `T`.
+    t_p: Id,
+    /// The sliders' share `½ Σ m_i q̇_i²`.
+    t_s: Id,
+    /// The platform's rotational energy.
+    t_rotation: Id,
+    /// `V`.
+    v: Id,
+    /// The slider masses `m_i`.
+    m_s: Vec<Id>,
+}
 
-    // Energies (MODEL.md section 3).
+/// `T` and `V` (docs/model.md section 3, eq. 13–15): platform mass at o, payload at P,
+/// rotation `½ Σ J_k ω_b,k²`, sliders `½ Σ m_i q̇_i²` with `q̇ = L·ẋ` (eq. 8).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the step reads seven earlier results; a struct would only rename them"
+)]
+fn energies(
+    g: &mut Graph,
+    inputs: &Inputs,
+    or: &Orientation,
+    pos: Vec3,
+    rp: Vec3,
+    q_sym: &[Symbol],
+    l: &[Vec<Id>],
+    dt: &mut Derivation,
+) -> Result<Energies> {
+    let ps = &inputs.params;
+    let xd = inputs.xd;
     let m_o = g.sym(ps.scalar(Field::PlatformMass));
     let m_p = g.sym(ps.scalar(Field::PayloadMass));
     let grav = g.sym(ps.scalar(Field::Gravity));
-    let inertia = vec3(&g, ps.vec3(Field::Inertia));
+    let inertia = vec3(g, ps.vec3(Field::Inertia));
     let o = g.vsub(pos, rp);
-    let v_o = [
-        dt.apply(&mut g, o[0])?,
-        dt.apply(&mut g, o[1])?,
-        dt.apply(&mut g, o[2])?,
-    ];
-    let v_p = vec3(&g, [xd[0], xd[1], xd[2]]);
+    let v_o = [dt.apply(g, o[0])?, dt.apply(g, o[1])?, dt.apply(g, o[2])?];
+    let v_p = vec3(g, [xd[0], xd[1], xd[2]]);
     let vo2 = g.norm2(v_o);
     let vp2 = g.norm2(v_p);
     let mut rot_terms = Vec::new();
@@ -477,7 +704,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     let xd_v: Vec<Id> = xd.iter().map(|&s| g.sym(s)).collect();
     for i in 0..LEGS {
         // Eq. 8: q̇_i = Σ_j l_ij ẋ_j.
-        let qdi = dot(&mut g, &l[i], &xd_v);
+        let qdi = dot(g, &l[i], &xd_v);
         let q2 = g.powi(qdi, 2)?;
         ts_terms.push((g.mul(m_s[i], q2), 0.5));
     }
@@ -492,23 +719,50 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
     }
     let vsum = g.sum(&v_terms);
     let v = g.mul(grav, vsum);
+    Ok(Energies {
+        t,
+        t_p,
+        t_s,
+        t_rotation,
+        v,
+        m_s,
+    })
+}
 
-    // M, G.
-    let mass = g.hessian(t, &xd)?;
-    let mass_p = g.hessian(t_p, &xd)?;
-    let gravity: Vec<Id> = (0..6)
-        .map(|j| partial[j].apply(&mut g, v))
-        .collect::<Result<_>>()?;
+/// What [`coriolis_and_forces`] needs of the earlier steps.
+struct Dynamics<'a> {
+    /// The platform's mass matrix `M_p = ∂²T_p/∂ẋ²`.
+    mass_p: &'a [Vec<Id>],
+    /// `G = ∂V/∂x`.
+    gravity: &'a [Id],
+    /// The partial derivations `∂/∂x_j`.
+    partial: &'a mut [Derivation],
+    /// `q̈`.
+    qdd: &'a [Id],
+    /// `L`.
+    l: &'a [Vec<Id>],
+}
 
-    // C·ẋ: platform Ṁ_p·ẋ − ∂T_p/∂x, sliders Lᵀ·diag(m)·(q̈ at ẍ = 0).
+/// `C·ẋ`, `Q_ext = (F, Hᵀ·N)` and `Q = M·ẍ + C·ẋ + G − Q_ext` (docs/model.md section 4):
+/// for the platform `Ṁ_p·ẋ − ∂T_p/∂x`, for the sliders `Lᵀ·diag(m)·(q̈ at ẍ = 0)` in
+/// `C·ẋ` and `Lᵀ·diag(m)·q̈` in `M·ẍ + C·ẋ`.
+fn coriolis_and_forces(
+    g: &mut Graph,
+    inputs: &Inputs,
+    or: &Orientation,
+    en: &Energies,
+    dy: &mut Dynamics<'_>,
+    dt: &mut Derivation,
+) -> Result<(Vec<Id>, Vec<Id>, Vec<Id>)> {
+    let (xd, xdd, wrench) = (inputs.xd, inputs.xdd, inputs.wrench);
     let xd_e: Vec<Id> = xd.iter().map(|&s| g.sym(s)).collect();
     let xdd_e: Vec<Id> = xdd.iter().map(|&s| g.sym(s)).collect();
     let zero = g.int(0);
     let no_acc: Vec<(Symbol, Id)> = xdd.iter().map(|&s| (s, zero)).collect();
-    let qdd0 = g.substitute(&qdd, &no_acc)?;
+    let qdd0 = g.substitute(dy.qdd, &no_acc)?;
     let mut coriolis_vector = Vec::with_capacity(6);
     let mut forces = Vec::with_capacity(6);
-    let f_n = vec3(&g, [wrench[3], wrench[4], wrench[5]]);
+    let f_n = vec3(g, [wrench[3], wrench[4], wrench[5]]);
     let ht = g.transpose(&or.h);
     let htn = g.mat_vec(&ht, f_n);
     let external: Vec<Id> = vec![
@@ -519,18 +773,18 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         htn[1],
         htn[2],
     ];
-    let mp_xdd = mat_vec(&mut g, &mass_p, &xdd_e);
+    let mp_xdd = mat_vec(g, dy.mass_p, &xdd_e);
     for j in 0..6 {
-        let mdot: Vec<Id> = mass_p[j]
+        let mdot: Vec<Id> = dy.mass_p[j]
             .iter()
-            .map(|&m| dt.apply(&mut g, m))
+            .map(|&m| dt.apply(g, m))
             .collect::<Result<_>>()?;
-        let a1 = dot(&mut g, &mdot, &xd_e);
-        let a2 = partial[j].apply(&mut g, t_p)?;
+        let a1 = dot(g, &mdot, &xd_e);
+        let a2 = dy.partial[j].apply(g, en.t_p)?;
         let cp = g.sub(a1, a2);
-        let lj: Vec<Id> = (0..LEGS).map(|i| g.mul(m_s[i], l[i][j])).collect();
-        let s0 = dot(&mut g, &lj, &qdd0);
-        let s1 = dot(&mut g, &lj, &qdd);
+        let lj: Vec<Id> = (0..LEGS).map(|i| g.mul(en.m_s[i], dy.l[i][j])).collect();
+        let s0 = dot(g, &lj, &qdd0);
+        let s1 = dot(g, &lj, dy.qdd);
         coriolis_vector.push(g.add(cp, s0));
         let qj = g.linear(
             0.0,
@@ -538,61 +792,13 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
                 (mp_xdd[j], 1.0),
                 (cp, 1.0),
                 (s1, 1.0),
-                (gravity[j], 1.0),
+                (dy.gravity[j], 1.0),
                 (external[j], -1.0),
             ],
         );
         forces.push(qj);
     }
-
-    // Christoffel C from ∂M/∂x.
-    let coriolis = christoffel(&mut g, &mass, &xd_e, |g, l, e| partial[l].apply(g, e))?;
-
-    // The twist form.
-    let no_ang_acc: Vec<(Symbol, Id)> = add.iter().map(|&s| (s, zero)).collect();
-    let eps0 = g.substitute(&or.epsilon, &no_ang_acc)?;
-    let setup = twist::Setup {
-        inputs: &inputs,
-        omega: or.omega,
-        omega_symbols: om,
-        qd: qd_twist,
-        jacobian: twist_jacobian,
-        epsilon: or.epsilon,
-        epsilon_no_acc: [eps0[0], eps0[1], eps0[2]],
-        h: or.h,
-        r: r_symbols,
-        e: body[0],
-        s: body[1..].to_vec(),
-        legs: legs.clone(),
-        v,
-    };
-    let twist = twist::derive(&mut g, &setup, &mut lets)?;
-
-    let derived = Derived {
-        convention: conv,
-        inputs,
-        orientation: or,
-        lets,
-        reach,
-        b: bs,
-        c: cs,
-        q_sym,
-        qd: qd_defs,
-        qdd,
-        l,
-        t,
-        t_sliders: t_s,
-        t_rotation,
-        v,
-        mass,
-        coriolis,
-        coriolis_vector,
-        gravity,
-        external,
-        forces,
-        twist,
-    };
-    Ok((g, derived))
+    Ok((coriolis_vector, external, forces))
 }
 
 /// What the generated functions output, as expressions; matrices flattened row by row.
