@@ -7,7 +7,10 @@ use rustc_hash::{FxHashMap, FxHashSet};
 
 use pgk_symbolic::{Graph, Node, OpCount, Symbol};
 
-use crate::lower::{Def, Expr, MathFn, Program, Var, lower, needed_lets, sum_lead};
+use crate::lower::{lower, needed_lets};
+use crate::program::{
+    Def, Expr, Lead, MathFn, Numerator, ProductForm, Program, Sign, SumForm, Unary, Var,
+};
 use crate::{Error, Function, Input, Math, Options, Result};
 
 /// Functions of at most this many operations are marked `#[inline]`.
@@ -61,19 +64,19 @@ impl Emitter<'_> {
             Expr::Var(v) => (self.var(*v), Prec::Atom),
             Expr::Sum { terms, constant } => self.sum(terms, *constant),
             Expr::Product { coeff, num, den } => self.product(*coeff, num, den),
-            Expr::Call(f, a, p) => {
+            Expr::Call(f, a) => {
                 let a = self.expr(a).0;
                 let t = match f {
-                    MathFn::Sqrt => quote!(sqrt(#a)),
-                    MathFn::Sin => quote!(sin(#a)),
-                    MathFn::Cos => quote!(cos(#a)),
-                    MathFn::SinCos => quote!(sin_cos(#a)),
-                    MathFn::Powf => {
-                        let p = lit(*p);
-                        quote!(powf(#a, #p))
-                    }
+                    Unary::Sqrt => quote!(sqrt(#a)),
+                    Unary::Sin => quote!(sin(#a)),
+                    Unary::Cos => quote!(cos(#a)),
                 };
                 (t, Prec::Atom)
+            }
+            Expr::Powf { base, exponent } => {
+                let a = self.expr(base).0;
+                let p = lit(*exponent);
+                (quote!(powf(#a, #p)), Prec::Atom)
             }
         }
     }
@@ -88,42 +91,31 @@ impl Emitter<'_> {
         quote!(#l * #t)
     }
 
+    /// A sum, written as its [`SumForm`].
     fn sum(&self, terms: &[(f64, Expr)], constant: f64) -> (TokenStream, Prec) {
-        let lead = sum_lead(terms, constant);
-        let mut out = match lead {
-            Some(i) => {
-                let (k, e) = &terms[i];
-                if *k > 0.0 {
-                    self.scaled(*k, e)
-                } else if *k == -1.0 {
-                    let t = paren(self.expr(e), Prec::Unary);
-                    quote!(-#t)
-                } else {
-                    let l = lit(*k);
-                    let t = self.factor(e);
-                    quote!(#l * #t)
-                }
+        let form = SumForm::of(terms, constant);
+        let mut out = match form.lead {
+            Lead::Positive(t) => self.scaled(t.k, t.expr),
+            Lead::Negated(e) => {
+                let t = paren(self.expr(e), Prec::Unary);
+                quote!(-#t)
             }
-            None => lit(constant),
+            Lead::Negative(k, e) => {
+                let l = lit(k);
+                let t = self.factor(e);
+                quote!(#l * #t)
+            }
+            Lead::Constant(c) => lit(c),
         };
-        for (i, (k, e)) in terms.iter().enumerate() {
-            if Some(i) == lead {
-                continue;
-            }
-            let t = self.scaled(k.abs(), e);
-            out = if *k > 0.0 {
-                quote!(#out + #t)
-            } else {
-                quote!(#out - #t)
-            };
+        let join = |out: TokenStream, sign: Sign, t: TokenStream| match sign {
+            Sign::Plus => quote!(#out + #t),
+            Sign::Minus => quote!(#out - #t),
+        };
+        for (sign, t) in &form.rest {
+            out = join(out, *sign, self.scaled(t.k, t.expr));
         }
-        if lead.is_some() && constant != 0.0 {
-            let l = lit(constant.abs());
-            out = if constant > 0.0 {
-                quote!(#out + #l)
-            } else {
-                quote!(#out - #l)
-            };
+        if let Some((sign, c)) = form.constant {
+            out = join(out, sign, lit(c));
         }
         (out, Prec::Sum)
     }
@@ -146,47 +138,45 @@ impl Emitter<'_> {
         out
     }
 
+    /// A product, written as its [`ProductForm`].
     fn product(&self, coeff: f64, num: &[Expr], den: &[Expr]) -> (TokenStream, Prec) {
-        let mut top = if num.is_empty() {
-            lit(coeff)
-        } else {
-            let f = self.factor_list(num);
-            if coeff == 1.0 {
-                f
-            } else if coeff == -1.0 {
-                // −(a·b) is written (−a)·b: the same value, sign flips being exact.
-                let first = paren(self.expr(&num[0]), Prec::Unary);
-                let rest = self.factor_list(&num[1..]);
-                if num.len() == 1 {
+        let form = ProductForm::of(coeff, num, den);
+        let top = match form.numerator {
+            Numerator::Coefficient(c) => lit(c),
+            Numerator::Factors(f) => self.factor_list(f),
+            Numerator::Negated(f) => {
+                let first = paren(self.expr(&f[0]), Prec::Unary);
+                if f.len() == 1 {
                     quote!(-#first)
                 } else {
+                    let rest = self.factor_list(&f[1..]);
                     quote!(-#first * #rest)
                 }
-            } else {
-                let l = lit(coeff);
+            }
+            Numerator::Scaled(k, f) => {
+                let l = lit(k);
+                let f = self.factor_list(f);
                 quote!(#l * #f)
             }
         };
-        if den.is_empty() {
-            let prec = if num.len() == 1 && coeff == 1.0 {
-                self.expr(&num[0]).1
-            } else if num.len() == 1 && coeff == -1.0 || num.is_empty() && coeff < 0.0 {
-                Prec::Unary
-            } else if num.is_empty() {
-                Prec::Atom
-            } else {
-                Prec::Product
+        if form.denominator.is_empty() {
+            let prec = match form.numerator {
+                Numerator::Factors([one]) => self.expr(one).1,
+                Numerator::Negated([_]) => Prec::Unary,
+                Numerator::Coefficient(c) if c < 0.0 => Prec::Unary,
+                Numerator::Coefficient(_) => Prec::Atom,
+                _ => Prec::Product,
             };
             return (top, prec);
         }
-        let bottom = if den.len() == 1 {
-            paren(self.expr(&den[0]), Prec::Unary)
-        } else {
-            let d = self.factor_list(den);
-            quote!((#d))
+        let bottom = match form.denominator {
+            [one] => paren(self.expr(one), Prec::Unary),
+            many => {
+                let d = self.factor_list(many);
+                quote!((#d))
+            }
         };
-        top = quote!(#top / #bottom);
-        (top, Prec::Product)
+        (quote!(#top / #bottom), Prec::Product)
     }
 }
 

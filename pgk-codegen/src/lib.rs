@@ -15,6 +15,7 @@ mod config;
 mod emit;
 mod error;
 pub mod lower;
+pub mod program;
 mod spec;
 
 pub use config::{Config, write_if_changed};
