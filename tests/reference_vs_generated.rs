@@ -4,7 +4,7 @@
 //! then finite-difference checks and physics identities that hold whatever the model.
 //!
 //! Every tolerance of this file is in [`TOLERANCES`], with its reason. States are drawn by a
-//! small deterministic RNG ([`Rng`]), so every run sees the same states; rejected states are
+//! seeded generator (`pgk_testkit::Rng`), so every run sees the same states; rejected states are
 //! counted by reason and printed (`cargo test --release --test reference_vs_generated --
 //! --nocapture` shows the tables).
 
@@ -14,6 +14,7 @@ use std::f64::consts::PI;
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use pgk_generated::{Convention, Design, Error as GenError, LEGS, Params, Robot};
 use pgk_reference::{self as reference, Reference};
+use pgk_testkit::Rng;
 
 // ---------------------------------------------------------------------------------------
 // The tolerance table.
@@ -128,35 +129,6 @@ fn tolerance(name: &str) -> &'static Tol {
 // ---------------------------------------------------------------------------------------
 // Deterministic RNG (splitmix64).
 // ---------------------------------------------------------------------------------------
-
-/// splitmix64: small, fast, good enough for test states.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-    /// Uniform in [a, b).
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.unit()
-    }
-    /// ±1 with equal probability.
-    fn sign(&mut self) -> f64 {
-        if self.next_u64() & 1 == 0 { 1.0 } else { -1.0 }
-    }
-    /// Magnitude in [a, b), random sign.
-    fn signed(&mut self, a: f64, b: f64) -> f64 {
-        self.sign() * self.range(a, b)
-    }
-}
 
 fn deg(d: f64) -> f64 {
     d * PI / 180.0
@@ -379,7 +351,7 @@ fn random_states(
     robots: usize,
     per_robot: usize,
 ) -> (Vec<State>, Rejections) {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut rej = Rejections::default();
     let mut states = Vec::with_capacity(robots * per_robot);
     let mut robot = 0;
@@ -842,7 +814,7 @@ fn physics_identities() {
         let (states, rej) = random_states(seed, convention, 100, 5);
         rej.print(&title);
         let mut st = Stats::default();
-        let mut rng = Rng(seed + 1000);
+        let mut rng = Rng::new(seed + 1000);
         let mut near_singular = 0;
         for s in &states {
             let (g, r) = (s.generated(), s.reference());

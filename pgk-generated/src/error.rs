@@ -47,8 +47,8 @@ pub enum Error {
     InvalidParams {
         /// The field of [`crate::Params`].
         field: &'static str,
-        /// Leg number, 1–6, for per-leg fields; 0 otherwise.
-        leg: usize,
+        /// Leg number, 1–6, for per-leg fields.
+        leg: Option<usize>,
     },
     /// The computation overflowed to a non-finite result.
     NonFiniteResult,
@@ -97,10 +97,13 @@ impl fmt::Display for Error {
                     "the orientation is on the `{convention}` convention's singularity"
                 )
             }
-            Error::InvalidParams { field, leg: 0 } => {
+            Error::InvalidParams { field, leg: None } => {
                 write!(f, "invalid robot parameter `{field}`")
             }
-            Error::InvalidParams { field, leg } => {
+            Error::InvalidParams {
+                field,
+                leg: Some(leg),
+            } => {
                 write!(f, "invalid robot parameter `{field}` for leg {leg}")
             }
             Error::NonFiniteResult => write!(f, "the result is not finite (overflow)"),

@@ -3,7 +3,7 @@
 //! fixed-size solve.
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-use pgk_params::{Convention, LEGS, Params};
+use pgk_params::{Convention, LEGS, Params, rules};
 
 use crate::Error;
 use crate::lu::{Lu, norm1};
@@ -62,14 +62,16 @@ pub(crate) fn mat6(m: &[f64; 36]) -> Matrix6<f64> {
     Matrix6::from_fn(|i, j| m[6 * i + j])
 }
 
-fn bad(field: &'static str, leg: usize) -> Error {
+fn bad(field: &'static str, leg: Option<usize>) -> Error {
     Error::InvalidParams { field, leg }
 }
 
-/// Checks the physical validity of `p` (MODEL.md section 8's rules, in model terms).
+/// Checks the physical validity of `p`: the rules of docs/model.md section 8
+/// ([`pgk_params::rules`], the same the robot-file reader applies), and what a robot file
+/// cannot get wrong but a hand-made [`Params`] can (finite geometry, unit guides).
 fn validate(p: &Params) -> Result<(), Error> {
     for i in 0..LEGS {
-        let leg = i + 1;
+        let leg = Some(i + 1);
         let vecs: [(&'static str, &[f64]); 3] = [
             ("base", &p.base[i]),
             ("guide", &p.guide[i]),
@@ -84,44 +86,32 @@ fn validate(p: &Params) -> Result<(), Error> {
         if ((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) - 1.0).abs() > 1e-9 {
             return Err(bad("guide", leg));
         }
-        if !(p.rod[i].is_finite() && p.rod[i] > 0.0) {
-            return Err(bad("rod", leg));
+        let per_leg: [(&'static str, f64, rules::Rule); 4] = [
+            ("rod", p.rod[i], rules::ROD_LENGTH),
+            ("branch", p.branch[i], rules::BRANCH),
+            ("slider_mass", p.slider_mass[i], rules::MASS),
+            ("max_force", p.max_force[i], rules::MAX_FORCE),
+        ];
+        for (field, x, rule) in per_leg {
+            if !(rule.holds)(x) {
+                return Err(bad(field, leg));
+            }
         }
-        if p.branch[i] != 1.0 && p.branch[i] != -1.0 {
-            return Err(bad("branch", leg));
-        }
-        if !(p.slider_mass[i].is_finite() && p.slider_mass[i] >= 0.0) {
-            return Err(bad("slider_mass", leg));
-        }
-        let [lo, hi] = p.stroke[i];
-        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        if !rules::stroke(p.stroke[i]) {
             return Err(bad("stroke", leg));
-        }
-        if !(p.max_force[i].is_finite() && p.max_force[i] > 0.0) {
-            return Err(bad("max_force", leg));
         }
     }
     if p.tool.iter().any(|x| !x.is_finite()) {
-        return Err(bad("tool", 0));
+        return Err(bad("tool", None));
     }
-    let masses_ok = p.platform_mass.is_finite()
-        && p.payload_mass.is_finite()
-        && p.platform_mass >= 0.0
-        && p.payload_mass >= 0.0
-        && p.platform_mass + p.payload_mass > 0.0;
-    if !masses_ok {
-        return Err(bad("platform_mass", 0));
+    if !rules::masses(p.platform_mass, p.payload_mass) {
+        return Err(bad("platform_mass", None));
     }
-    let j = p.inertia;
-    let inertia_ok = j.iter().all(|x| x.is_finite() && *x > 0.0)
-        && j[0] <= j[1] + j[2]
-        && j[1] <= j[0] + j[2]
-        && j[2] <= j[0] + j[1];
-    if !inertia_ok {
-        return Err(bad("inertia", 0));
+    if rules::inertia(p.inertia).is_some() {
+        return Err(bad("inertia", None));
     }
-    if !(p.gravity.is_finite() && p.gravity >= 0.0) {
-        return Err(bad("gravity", 0));
+    if !(rules::GRAVITY.holds)(p.gravity) {
+        return Err(bad("gravity", None));
     }
     Ok(())
 }

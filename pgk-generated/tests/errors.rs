@@ -115,7 +115,7 @@ fn invalid_parameters_name_the_field() {
         Robot::new(p, Convention::Rpy),
         Err(Error::InvalidParams {
             field: "rod",
-            leg: 3
+            leg: Some(3)
         })
     );
     let p = Params {
@@ -126,7 +126,7 @@ fn invalid_parameters_name_the_field() {
         Robot::new(p, Convention::Rpy),
         Err(Error::InvalidParams {
             field: "inertia",
-            leg: 0
+            leg: None
         })
     );
     let mut p = Params::default();
@@ -135,7 +135,7 @@ fn invalid_parameters_name_the_field() {
         Robot::new(p, Convention::Rpy),
         Err(Error::InvalidParams {
             field: "guide",
-            leg: 1
+            leg: Some(1)
         })
     );
     let mut p = Params::default();
@@ -144,7 +144,7 @@ fn invalid_parameters_name_the_field() {
         Robot::new(p, Convention::Rpy),
         Err(Error::InvalidParams {
             field: "stroke",
-            leg: 6
+            leg: Some(6)
         })
     );
 }

@@ -4,19 +4,7 @@
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use pgk_generated::{Convention, Error, FkOptions, Params, Robot, State, Vector6};
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+use pgk_testkit::Rng;
 
 fn random_pose(rng: &mut Rng, conv: Convention) -> Vector6<f64> {
     let mut x = Vector6::new(
@@ -37,7 +25,7 @@ fn random_pose(rng: &mut Rng, conv: Convention) -> Vector6<f64> {
 fn forward_kinematics_round_trip() {
     for conv in [Convention::Rpy, Convention::Zxz] {
         let robot = Robot::new(Params::default(), conv).unwrap();
-        let mut rng = Rng(0x1234_5678_9ABC_DEF1);
+        let mut rng = Rng::new(0x1234_5678_9ABC_DEF1);
         let (mut ok, mut unreachable, mut max_it, mut max_err) = (0, 0, 0, 0.0_f64);
         let mut failures = Vec::new();
         for _ in 0..300 {
@@ -164,7 +152,7 @@ fn static_forces_hold_the_platform() {
 fn inverse_then_forward_dynamics_reproduces_the_acceleration() {
     for conv in [Convention::Rpy, Convention::Zxz] {
         let robot = Robot::new(Params::default(), conv).unwrap();
-        let mut rng = Rng(77);
+        let mut rng = Rng::new(77);
         for _ in 0..100 {
             let x = random_pose(&mut rng, conv);
             let xd = Vector6::from_fn(|_, _| rng.range(-0.3, 0.3));

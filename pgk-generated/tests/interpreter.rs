@@ -6,6 +6,7 @@
 use pgk_generated::{Design, Params, rpy, zxz};
 use pgk_models::pgk::{Convention, Derived, derive, eval, param_values};
 use pgk_symbolic::{Env, Graph, Id};
+use pgk_testkit::Rng;
 
 /// Tolerances, relative to the largest magnitude in each output, with their reasons.
 mod tol {
@@ -19,19 +20,6 @@ mod tol {
     /// the twist-coordinate derivations): exact in real arithmetic, but their rounding
     /// differs in whole computation paths.
     pub const FORMULATIONS: f64 = 1e-11;
-}
-
-pub struct Rng(pub u64);
-impl Rng {
-    pub fn next_f64(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
 }
 
 /// A random robot near the default one, every parameter perturbed.
@@ -97,7 +85,7 @@ fn check(conv: Convention, seed: u64) {
             .collect::<Vec<_>>()
             .concat();
     let g = g;
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let q_e: Vec<Id> = d.q_sym.iter().map(|&s| g.sym(s)).collect();
     let h_e: Vec<Id> = d.orientation.h.iter().flatten().copied().collect();
     for _ in 0..60 {

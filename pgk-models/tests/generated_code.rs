@@ -19,24 +19,11 @@ mod sharing_model;
 
 use pgk_models::{self as models, Model};
 use pgk_symbolic::Env;
+use pgk_testkit::Rng;
 
 /// Interpreter and generated code evaluate the same expressions in different orders, so
 /// they agree to a few ulps of the largest term; 1e-12 relative leaves room for that.
 const INTERP_TOL: f64 = 1e-12;
-
-/// A deterministic pseudo-random generator (xorshift64*), so failures reproduce.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
 
 /// Evaluates the model's function `name` with the interpreter.
 fn interp(model: &Model, name: &str, inputs: &[(&[pgk_symbolic::Symbol], &[f64])]) -> Vec<f64> {
@@ -75,7 +62,7 @@ fn pendulum_matches_interpreter() {
         syms(&model, &["theta_dd"]),
     );
     let ps = syms(&model, &models::pendulum::PARAMS);
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     for _ in 0..200 {
         let x = [rng.range(-3.0, 3.0)];
         let v = [rng.range(-5.0, 5.0)];
@@ -116,7 +103,7 @@ fn two_link_matches_interpreter_and_closed_form() {
     let qd = syms(&model, &["q1_d", "q2_d"]);
     let qdd = syms(&model, &["q1_dd", "q2_dd"]);
     let ps = syms(&model, &models::two_link::PARAMS);
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     for _ in 0..300 {
         let x = [rng.range(-3.0, 3.0), rng.range(-3.0, 3.0)];
         let v = [rng.range(-4.0, 4.0), rng.range(-4.0, 4.0)];
@@ -187,7 +174,7 @@ fn two_link_matches_interpreter_and_closed_form() {
 fn repeated_reciprocals_and_pairs_match_the_interpreter() {
     let model = sharing_model::model();
     let v_syms = syms(&model, &["m", "x", "y", "n", "a", "b"]);
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     for _ in 0..100 {
         let v: [f64; 6] = core::array::from_fn(|_| rng.range(0.5, 2.0));
         let mut o = [0.0; 4];

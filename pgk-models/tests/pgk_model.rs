@@ -9,22 +9,10 @@ use pgk_models::pgk::{Convention, Derived, derive, eval, param_values};
 use pgk_params::Field;
 use pgk_params::Params;
 use pgk_symbolic::{Env, Graph, Id};
+use pgk_testkit::Rng;
 
 /// Interpreter against closed forms of moderate size: a few ulps of the largest term.
 const TOL: f64 = 1e-12;
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
 
 fn env(d: &Derived, p: &Params, x: &[f64; 6], xd: &[f64; 6], xdd: &[f64; 6]) -> Env {
     let mut e = Env::new();
@@ -45,7 +33,7 @@ fn ev(g: &Graph, d: &Derived, e: &mut Env, roots: &[Id]) -> Vec<f64> {
 #[test]
 fn zxz_angular_velocity_is_eq_10_and_acceleration_is_corrected_eq_11() {
     let (g, d) = derive(Convention::Zxz).unwrap();
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let mut misprint_seen = false;
     for _ in 0..200 {
         let x: [f64; 6] = core::array::from_fn(|i| if i < 3 { 0.0 } else { rng.range(-3.0, 3.0) });
@@ -128,7 +116,7 @@ fn literal_eq_13_gives_the_same_mass_matrix_when_p_is_zero() {
     let m_lit = g.hessian(t_lit, &d.inputs.xd).unwrap();
     let m_lit: Vec<Id> = m_lit.into_iter().flatten().collect();
     let m_ours: Vec<Id> = d.mass.iter().flatten().copied().collect();
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     let mut differs_with_p = false;
     for trial in 0..40 {
         let tool = if trial % 2 == 0 {

@@ -330,6 +330,102 @@ impl Element {
     }
 }
 
+/// The physical rules a robot's numbers obey (docs/model.md section 8), each stated
+/// once: the robot-file reader (pgk-sim) and the checked API (pgk-generated's `Robot`)
+/// both test these, and the file reader's messages are the rules' own words.
+pub mod rules {
+    /// A rule on one number, with how an error message says it.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Rule {
+        /// Whether `x` obeys the rule (`false` for NaN and infinities).
+        pub holds: fn(f64) -> bool,
+        /// The rule in words, with its unit: `must be > 0 (m)`.
+        pub says: &'static str,
+    }
+
+    /// Rod lengths `ρ_i`.
+    pub const ROD_LENGTH: Rule = Rule {
+        holds: |x| x.is_finite() && x > 0.0,
+        says: "must be > 0 (m)",
+    };
+    /// Assembly branches `σ_i`.
+    pub const BRANCH: Rule = Rule {
+        holds: |x| x == 1.0 || x == -1.0,
+        says: "must be 1 or -1",
+    };
+    /// Every mass: sliders, platform, payload.
+    pub const MASS: Rule = Rule {
+        holds: |x| x.is_finite() && x >= 0.0,
+        says: "must be ≥ 0 (kg)",
+    };
+    /// Actuator capacities `Q_max,i`.
+    pub const MAX_FORCE: Rule = Rule {
+        holds: |x| x.is_finite() && x > 0.0,
+        says: "must be > 0 (N)",
+    };
+    /// Gravity `g`.
+    pub const GRAVITY: Rule = Rule {
+        holds: |x| x.is_finite() && x >= 0.0,
+        says: "must be ≥ 0 (m/s²)",
+    };
+    /// The radii `L_i`, `l_i` of a robot file.
+    pub const RADIUS: Rule = Rule {
+        holds: |x| x.is_finite() && x >= 0.0,
+        says: "must be ≥ 0 (m)",
+    };
+    /// Each principal moment of inertia.
+    pub const INERTIA: Rule = Rule {
+        holds: |x| x.is_finite() && x > 0.0,
+        says: "must be > 0 (kg·m²)",
+    };
+
+    /// The platform and payload together must have mass, or `M` is singular.
+    pub const TOTAL_MASS_SAYS: &str = "platform.mass + payload.mass must be > 0 (kg)";
+
+    /// Whether the platform and payload masses (kg) obey [`MASS`] and together
+    /// [`TOTAL_MASS_SAYS`].
+    pub fn masses(platform: f64, payload: f64) -> bool {
+        (MASS.holds)(platform) && (MASS.holds)(payload) && platform + payload > 0.0
+    }
+
+    /// Why principal moments of inertia are not those of a body.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub enum InertiaFault {
+        /// Moment `axis` (0-based) breaks [`INERTIA`].
+        NotPositive {
+            /// The axis, 0…2.
+            axis: usize,
+        },
+        /// Moment `axis` exceeds the sum of the other two (the triangle inequality of
+        /// principal moments).
+        Impossible {
+            /// The axis, 0…2.
+            axis: usize,
+            /// The sum of the other two (kg·m²).
+            others: f64,
+        },
+    }
+
+    /// The first fault of principal moments `j` (kg·m²), if any.
+    pub fn inertia(j: [f64; 3]) -> Option<InertiaFault> {
+        if let Some(axis) = j.iter().position(|&x| !(INERTIA.holds)(x)) {
+            return Some(InertiaFault::NotPositive { axis });
+        }
+        (0..3).find_map(|axis| {
+            let others = j[(axis + 1) % 3] + j[(axis + 2) % 3];
+            (j[axis] > others).then_some(InertiaFault::Impossible { axis, others })
+        })
+    }
+
+    /// A stroke `[q_min, q_max]` (m): finite, `q_min < q_max`.
+    pub const STROKE_SAYS: &str = "q_min must be < q_max";
+
+    /// Whether a stroke obeys [`STROKE_SAYS`].
+    pub fn stroke([lo, hi]: [f64; 2]) -> bool {
+        lo.is_finite() && hi.is_finite() && lo < hi
+    }
+}
+
 /// The robot as a designer describes it (MODEL.md sections 2 and 7): radii and angles.
 /// Angles in radians here (the robot file has degrees).
 #[derive(Clone, Copy, Debug, PartialEq)]

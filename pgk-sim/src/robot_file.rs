@@ -14,6 +14,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use pgk_params::rules::{self, InertiaFault, Rule};
 use pgk_params::{Design, LEGS};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
@@ -275,13 +276,13 @@ fn pair(items: &[Numbers], key: &'static str, leg: Option<usize>) -> Checked<[f6
     match items {
         [Numbers::One(lo), Numbers::One(hi)] => {
             let (lo, hi) = (finite(key, leg, *lo)?, finite(key, leg, *hi)?);
-            if lo < hi {
+            if rules::stroke([lo, hi]) {
                 Ok([lo, hi])
             } else {
                 Err(Bad(
                     key,
                     leg,
-                    format!("q_min must be < q_max (got [{lo}, {hi}])"),
+                    format!("{} (got [{lo}, {hi}])", rules::STROKE_SAYS),
                 ))
             }
         }
@@ -328,15 +329,24 @@ fn stroke(n: &Numbers, key: &'static str) -> Checked<[[f64; 2]; LEGS]> {
     Ok(out)
 }
 
-fn each<F: Fn(f64) -> bool>(
-    v: [f64; LEGS],
-    key: &'static str,
-    ok: F,
-    rule: &str,
-) -> Checked<[f64; LEGS]> {
-    match v.iter().position(|&x| !ok(x)) {
-        Some(i) => Err(Bad(key, Some(i + 1), format!("{rule}, got {}", v[i]))),
+/// `v`, if every leg's value obeys `rule`.
+fn each(v: [f64; LEGS], key: &'static str, rule: Rule) -> Checked<[f64; LEGS]> {
+    match v.iter().position(|&x| !(rule.holds)(x)) {
+        Some(i) => Err(Bad(
+            key,
+            Some(i + 1),
+            format!("{}, got {}", rule.says, v[i]),
+        )),
         None => Ok(v),
+    }
+}
+
+/// `x`, if it obeys `rule`.
+fn one(x: f64, key: &'static str, rule: Rule) -> Checked<f64> {
+    if (rule.holds)(x) {
+        Ok(x)
+    } else {
+        Err(Bad(key, None, format!("{}, got {x}", rule.says)))
     }
 }
 
@@ -365,17 +375,11 @@ impl Checker<'_> {
     fn checked(&self, raw: RawRobot) -> Checked<RobotDescription> {
         let name = required(&raw.name, "name")?.clone();
         let gravity = scalar(required(&raw.gravity, "gravity")?, "gravity")?;
-        if gravity < 0.0 {
-            return Err(Bad(
-                "gravity",
-                None,
-                format!("must be ≥ 0 (m/s²), got {gravity}"),
-            ));
-        }
+        let gravity = one(gravity, "gravity", rules::GRAVITY)?;
 
         let base = table(&raw.base, "base", "`radius`, `angles_deg`")?;
         let base_radius = per_leg(required(&base.radius, "base.radius")?, "base.radius")?;
-        let base_radius = each(base_radius, "base.radius", |x| x >= 0.0, "must be ≥ 0 (m)")?;
+        let base_radius = each(base_radius, "base.radius", rules::RADIUS)?;
         let base_angle = per_leg(
             required(&base.angles_deg, "base.angles_deg")?,
             "base.angles_deg",
@@ -388,12 +392,7 @@ impl Checker<'_> {
         )?;
         let stroke = stroke(required(&guide.stroke, "guide.stroke")?, "guide.stroke")?;
         let branch = per_leg(required(&guide.branch, "guide.branch")?, "guide.branch")?;
-        let branch = each(
-            branch,
-            "guide.branch",
-            |x| x == 1.0 || x == -1.0,
-            "must be 1 or -1",
-        )?;
+        let branch = each(branch, "guide.branch", rules::BRANCH)?;
 
         let platform = table(
             &raw.platform,
@@ -404,45 +403,39 @@ impl Checker<'_> {
             required(&platform.radius, "platform.radius")?,
             "platform.radius",
         )?;
-        let platform_radius = each(
-            platform_radius,
-            "platform.radius",
-            |x| x >= 0.0,
-            "must be ≥ 0 (m)",
-        )?;
+        let platform_radius = each(platform_radius, "platform.radius", rules::RADIUS)?;
         let platform_angle = per_leg(
             required(&platform.angles_deg, "platform.angles_deg")?,
             "platform.angles_deg",
         )?;
         let platform_mass = scalar(required(&platform.mass, "platform.mass")?, "platform.mass")?;
-        if platform_mass < 0.0 {
-            return Err(Bad(
-                "platform.mass",
-                None,
-                format!("must be ≥ 0 (kg), got {platform_mass}"),
-            ));
-        }
+        let platform_mass = one(platform_mass, "platform.mass", rules::MASS)?;
         let inertia = vec3(
             required(&platform.inertia, "platform.inertia")?,
             "platform.inertia",
         )?;
-        if let Some(k) = inertia.iter().position(|&j| j <= 0.0) {
-            return Err(Bad(
-                "platform.inertia",
-                None,
-                format!("element {}: must be > 0 (kg·m²), got {}", k + 1, inertia[k]),
-            ));
-        }
-        for k in 0..3 {
-            let others = inertia[(k + 1) % 3] + inertia[(k + 2) % 3];
-            if inertia[k] > others {
+        match rules::inertia(inertia) {
+            None => {}
+            Some(InertiaFault::NotPositive { axis }) => {
+                return Err(Bad(
+                    "platform.inertia",
+                    None,
+                    format!(
+                        "element {}: {}, got {}",
+                        axis + 1,
+                        rules::INERTIA.says,
+                        inertia[axis]
+                    ),
+                ));
+            }
+            Some(InertiaFault::Impossible { axis, others }) => {
                 return Err(Bad(
                     "platform.inertia",
                     None,
                     format!(
                         "physically impossible: element {} = {} exceeds the sum of the other two ({others}) kg·m²",
-                        k + 1,
-                        inertia[k]
+                        axis + 1,
+                        inertia[axis]
                     ),
                 ));
             }
@@ -450,27 +443,17 @@ impl Checker<'_> {
 
         let rod = table(&raw.rod, "rod", "`length`")?;
         let rod_length = per_leg(required(&rod.length, "rod.length")?, "rod.length")?;
-        let rod_length = each(rod_length, "rod.length", |x| x > 0.0, "must be > 0 (m)")?;
+        let rod_length = each(rod_length, "rod.length", rules::ROD_LENGTH)?;
 
         let slider = table(&raw.slider, "slider", "`mass`")?;
         let slider_mass = per_leg(required(&slider.mass, "slider.mass")?, "slider.mass")?;
-        let slider_mass = each(slider_mass, "slider.mass", |x| x >= 0.0, "must be ≥ 0 (kg)")?;
+        let slider_mass = each(slider_mass, "slider.mass", rules::MASS)?;
 
         let payload = table(&raw.payload, "payload", "`mass`, `point`")?;
         let payload_mass = scalar(required(&payload.mass, "payload.mass")?, "payload.mass")?;
-        if payload_mass < 0.0 {
-            return Err(Bad(
-                "payload.mass",
-                None,
-                format!("must be ≥ 0 (kg), got {payload_mass}"),
-            ));
-        }
-        if platform_mass + payload_mass <= 0.0 {
-            return Err(Bad(
-                "payload.mass",
-                None,
-                "platform.mass + payload.mass must be > 0 (kg)".into(),
-            ));
+        let payload_mass = one(payload_mass, "payload.mass", rules::MASS)?;
+        if !rules::masses(platform_mass, payload_mass) {
+            return Err(Bad("payload.mass", None, rules::TOTAL_MASS_SAYS.into()));
         }
         let tool_point = vec3(required(&payload.point, "payload.point")?, "payload.point")?;
 
@@ -479,12 +462,7 @@ impl Checker<'_> {
             required(&actuator.max_force, "actuator.max_force")?,
             "actuator.max_force",
         )?;
-        let max_force = each(
-            max_force,
-            "actuator.max_force",
-            |x| x > 0.0,
-            "must be > 0 (N)",
-        )?;
+        let max_force = each(max_force, "actuator.max_force", rules::MAX_FORCE)?;
 
         Ok(RobotDescription {
             name,
