@@ -1,5 +1,5 @@
 //! Computed-torque control of the simulated 6-PGK tracking the paper's curvilinear
-//! machining motion (MODEL.md section 6), with the controller's model given masses and
+//! machining motion (docs/model.md section 6), with the controller's model given masses and
 //! inertias 10 % too large.
 //!
 //! Run: `cargo run --release --example computed_torque [-- OUT_DIR]` (default

@@ -21,7 +21,7 @@ fn run() -> Result<(), String> {
         let m = model(conv, fold).map_err(|e| format!("deriving the {name} model: {e}"))?;
         let what = match fold {
             None => "all robot parameters symbolic",
-            Some(_) => "the default robot's numbers (MODEL.md section 7) folded in",
+            Some(_) => "the default robot's numbers (docs/model.md section 7) folded in",
         };
         config
             .clone()

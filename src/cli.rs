@@ -37,7 +37,7 @@ pub enum Command {
     /// figure, plots of the actuator forces (N) and the actuator force index (%) against
     /// time (SVG and PNG), a CSV of every sample and DIR/summary.json; print the summary.
     Paper(PaperArgs),
-    /// Simulate one test motion (every parameter of MODEL.md section 6 as a flag or a
+    /// Simulate one test motion (every parameter of docs/model.md section 6 as a flag or a
     /// motion TOML file) and write its CSV, plots and summary.json.
     Simulate(SimulateArgs),
     /// Evaluate the model at one state and print one JSON object: q (m), qd (m/s),
@@ -58,7 +58,7 @@ pub enum Command {
 /// `pgk fk`.
 #[derive(Debug, Args)]
 pub struct FkArgs {
-    /// Robot file (TOML, MODEL.md section 8) [default: the built-in default robot].
+    /// Robot file (TOML, docs/model.md section 8) [default: the built-in default robot].
     #[arg(long, value_name = "FILE")]
     pub robot: Option<PathBuf>,
     /// Orientation convention of the pose angles.
@@ -96,7 +96,7 @@ fn convention() -> impl TypedValueParser<Value = Convention> {
 /// `pgk paper`.
 #[derive(Debug, Args)]
 pub struct PaperArgs {
-    /// Robot file (TOML, MODEL.md section 8) [default: the built-in default robot,
+    /// Robot file (TOML, docs/model.md section 8) [default: the built-in default robot,
     /// robots/default.toml].
     #[arg(long, value_name = "FILE")]
     pub robot: Option<PathBuf>,
@@ -109,7 +109,7 @@ pub struct PaperArgs {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct SimulateArgs {
-    /// Robot file (TOML, MODEL.md section 8) [default: the built-in default robot].
+    /// Robot file (TOML, docs/model.md section 8) [default: the built-in default robot].
     #[arg(long, value_name = "FILE")]
     pub robot: Option<PathBuf>,
     /// Motion file (TOML with the keys of the motion flags below, `_` for `-`); flags
@@ -203,7 +203,7 @@ impl MotionArgs {
 /// `pgk eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Robot file (TOML, MODEL.md section 8) [default: the built-in default robot].
+    /// Robot file (TOML, docs/model.md section 8) [default: the built-in default robot].
     #[arg(long, value_name = "FILE")]
     pub robot: Option<PathBuf>,
     /// Orientation convention of the pose angles.
@@ -226,7 +226,7 @@ pub struct EvalArgs {
 /// `pgk generate`.
 #[derive(Debug, Args)]
 pub struct GenerateArgs {
-    /// Robot file (TOML, MODEL.md section 8) whose numbers are folded in.
+    /// Robot file (TOML, docs/model.md section 8) whose numbers are folded in.
     #[arg(long, value_name = "FILE")]
     pub robot: PathBuf,
     /// Orientation convention of the generated functions' pose angles.

@@ -1,4 +1,4 @@
-//! Test motions (MODEL.md section 6): motion laws, paths, sampling, the cutting force, the
+//! Test motions (docs/model.md section 6): motion laws, paths, sampling, the cutting force, the
 //! default robot at rest (section 7), simulation errors and the six test sets.
 
 use nalgebra::{Vector3, Vector6};
@@ -246,7 +246,7 @@ fn default_robot_at_rest_matches_section_7() {
 
 #[test]
 fn height_changes_nothing_with_vertical_guides() {
-    // MODEL.md section 6: at λ = 0 lifting the platform shifts every q_i alike.
+    // docs/model.md section 6: at λ = 0 lifting the platform shifts every q_i alike.
     let r = robot();
     let run = |z: f64| {
         let m = MotionConfig {

@@ -73,9 +73,9 @@ const TOLERANCES: &[Tol] = &[
     Tol { name: "conv_qdd", max: 1e-9, reason: "ä converted by a 3×3 solve with H_rpy" },
     Tol { name: "conv_tau", max: 1e-9, reason: "forces of one physical state; rounding ≲ cond(L)·1e-16" },
     Tol { name: "conv_omega_eps", max: 1e-12, reason: "ω, ε from the convention's H vs the test's axis composition" },
-    // --- the default robot at rest (MODEL.md section 7); absolute ---
-    Tol { name: "home_q", max: 5e-4, reason: "MODEL.md quotes q ≈ 0.966 m: half a unit of its last digit (m, absolute)" },
-    Tol { name: "home_tau", max: 0.05, reason: "MODEL.md quotes τ ≈ 31.1 N: half a unit of its last digit (N, absolute)" },
+    // --- the default robot at rest (docs/model.md section 7); absolute ---
+    Tol { name: "home_q", max: 5e-4, reason: "docs/model.md quotes q ≈ 0.966 m: half a unit of its last digit (m, absolute)" },
+    Tol { name: "home_tau", max: 0.05, reason: "docs/model.md quotes τ ≈ 31.1 N: half a unit of its last digit (N, absolute)" },
 ];
 
 /// States whose inverse Jacobian has a 2-norm condition number above this are skipped
@@ -1107,7 +1107,7 @@ fn conventions_agree() {
     st.finish(title);
 }
 
-/// MODEL.md section 7: the default robot at rest at (0, 0, 0.3) with zero orientation has
+/// docs/model.md section 7: the default robot at rest at (0, 0, 0.3) with zero orientation has
 /// every q_i ≈ 0.966 m and every τ_i ≈ 31.1 N. The reference's twist-space forces also exist
 /// at the zxz home orientation (sin θ = 0), where the generated code refuses, and equal the
 /// rpy ones there.

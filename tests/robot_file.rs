@@ -1,4 +1,4 @@
-//! Robot files (MODEL.md section 8): the shipped default robot, the accepted shapes, and
+//! Robot files (docs/model.md section 8): the shipped default robot, the accepted shapes, and
 //! one bad case per rule, each of which must name its key (and leg) in one line.
 
 use pgk_params::Design;

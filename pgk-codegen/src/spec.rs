@@ -115,7 +115,7 @@ pub struct Function {
     /// Intermediate values bound to symbols, in order: `let s = e;` where `e` depends on
     /// the inputs and on earlier bindings only. This is how a model keeps a quantity such
     /// as a leg length `q_i` (defined by a closure equation) or a rotation matrix entry as
-    /// one named value whose derivatives are known to the engine (MODEL.md section 2).
+    /// one named value whose derivatives are known to the engine (docs/model.md section 2).
     /// Bindings that no output needs are left out.
     pub lets: Vec<(Symbol, Id)>,
     /// Outputs, in parameter order after the inputs.

@@ -12,7 +12,7 @@ pub enum Error {
         /// Index of the offending element.
         index: usize,
     },
-    /// Leg `leg` cannot reach the pose: `b² − c < 0` (MODEL.md section 2).
+    /// Leg `leg` cannot reach the pose: `b² − c < 0` (docs/model.md section 2).
     Unreachable {
         /// Leg number, 1–6.
         leg: usize,

@@ -1,5 +1,5 @@
 //! Forward kinematics (Newton–Raphson on the leg closures with the generated inverse
-//! Jacobian) and forward dynamics (`ẍ = M⁻¹(Lᵀτ + Q_ext − C·ẋ − G)`, MODEL.md section 4)
+//! Jacobian) and forward dynamics (`ẍ = M⁻¹(Lᵀτ + Q_ext − C·ẋ − G)`, docs/model.md section 4)
 //! with a fourth-order Runge–Kutta step.
 
 use nalgebra::{Matrix6, Vector6};
@@ -219,7 +219,7 @@ impl Robot {
         })
     }
 
-    /// Kinetic energy `½ ẋᵀ M ẋ` (J) and potential energy `V` (J, MODEL.md section 3;
+    /// Kinetic energy `½ ẋᵀ M ẋ` (J) and potential energy `V` (J, docs/model.md section 3;
     /// zero at Z = 0 and q = 0) of a state.
     pub fn energy(&self, s: &State) -> Result<(f64, f64), Error> {
         let m = self.mass_matrix(&s.x)?;

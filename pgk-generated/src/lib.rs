@@ -30,7 +30,7 @@ pub use pgk_params::{Convention, Design, LEGS, Params};
 pub use robot::{MAX_CONDITION, Robot};
 
 /// Generated functions for the `rpy` convention (roll α, pitch β, yaw γ;
-/// `R = Rz(γ)·Ry(β)·Rx(α)`; MODEL.md section 1). Inputs: `p` robot parameters, `x` pose
+/// `R = Rz(γ)·Ry(β)·Rx(α)`; docs/model.md section 1). Inputs: `p` robot parameters, `x` pose
 /// `(X, Y, Z, α, β, γ)` (m, rad), `xd` its rates, `xdd` its accelerations, `wrench`
 /// `(F, N)` at P in OXYZ (N, N·m). Matrices are written row-major. Every leg function also
 /// writes `reach`, `b_i² − c_i` per leg, negative where leg i cannot reach the pose.
@@ -48,7 +48,7 @@ pub mod zxz {
     include!(concat!(env!("OUT_DIR"), "/zxz.rs"));
 }
 
-/// A specialised build: the `rpy` functions with the default robot's numbers (MODEL.md
+/// A specialised build: the `rpy` functions with the default robot's numbers (docs/model.md
 /// section 7, `Params::default()`) folded in as constants, so they take no `p`. For
 /// controllers of one robot, and to measure what folding gains (BENCHMARKS.md).
 #[allow(clippy::all, clippy::pedantic, reason = "generated code")]

@@ -174,7 +174,7 @@ impl Robot {
         }
     }
 
-    /// Actuator positions `q` (m) by the inverse kinematics (MODEL.md section 2), checking
+    /// Actuator positions `q` (m) by the inverse kinematics (docs/model.md section 2), checking
     /// reachability and the strokes.
     pub fn actuator_positions(&self, x: &Vector6<f64>) -> Result<Vector6<f64>, Error> {
         let x = arr("x", x)?;
@@ -265,7 +265,7 @@ impl Robot {
         Ok(Matrix3::from_fn(|i, j| h[3 * i + j]))
     }
 
-    /// Mass matrix `M(x)` (MODEL.md section 4), symmetric.
+    /// Mass matrix `M(x)` (docs/model.md section 4), symmetric.
     pub fn mass_matrix(&self, x: &Vector6<f64>) -> Result<Matrix6<f64>, Error> {
         let x = arr("x", x)?;
         let (mut m, mut reach) = ([0.0; 36], [0.0; 6]);
@@ -338,12 +338,12 @@ impl Robot {
         Ok(out(gf)?.into())
     }
 
-    /// Actuator forces `τ = L⁻ᵀ·Q` (N, along each guide; MODEL.md section 4, eq. 18).
+    /// Actuator forces `τ = L⁻ᵀ·Q` (N, along each guide; docs/model.md section 4, eq. 18).
     ///
     /// Computed as `τ = J⁻ᵀ·(W − W_ext) + f_s` from the generated twist-coordinate terms
     /// (`L = J·blockdiag(I, H)`, so the two are equal wherever `H` is regular), by a
     /// fixed-size LU solve of `Jᵀ`. Checks reachability, the strokes, the orientation
-    /// convention's singularity (where MODEL.md section 1 leaves `τ = L⁻ᵀ·Q` undetermined)
+    /// convention's singularity (where docs/model.md section 1 leaves `τ = L⁻ᵀ·Q` undetermined)
     /// and the conditioning of `Jᵀ` ([`MAX_CONDITION`]).
     pub fn actuator_forces(
         &self,

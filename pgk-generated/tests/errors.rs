@@ -68,7 +68,7 @@ fn non_finite_inputs_are_named() {
 
 #[test]
 fn zxz_home_orientation_is_singular() {
-    // MODEL.md section 1: at θ = 0 the ψ and φ columns of L coincide; the forces are not
+    // docs/model.md section 1: at θ = 0 the ψ and φ columns of L coincide; the forces are not
     // determined and must not be returned.
     let r = robot(Convention::Zxz);
     let z = Vector6::zeros();

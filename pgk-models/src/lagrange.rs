@@ -1,6 +1,6 @@
 //! Lagrangian mechanics on the symbolic engine: from kinetic and potential energy to the
 //! mass matrix, the Christoffel-form Coriolis matrix, the Coriolis vector and gravity
-//! (the forms of MODEL.md section 4: `M·q̈ + C·q̇ + G = Q`).
+//! (the forms of docs/model.md section 4: `M·q̈ + C·q̇ + G = Q`).
 
 use pgk_symbolic::{Graph, Id, Result, Symbol, TimeDerivative};
 
@@ -78,7 +78,7 @@ pub fn mat_vec(g: &mut Graph, a: &[Vec<Id>], v: &[Id]) -> Vec<Id> {
     a.iter().map(|row| dot(g, row, v)).collect()
 }
 
-/// The Christoffel-form Coriolis matrix of a mass matrix `M(q)` (MODEL.md section 4):
+/// The Christoffel-form Coriolis matrix of a mass matrix `M(q)` (docs/model.md section 4):
 /// `C_jk = Σ_l ½ (∂M_jk/∂q_l + ∂M_jl/∂q_k − ∂M_kl/∂q_j) q̇_l`.
 pub fn christoffel_coriolis(
     g: &mut Graph,

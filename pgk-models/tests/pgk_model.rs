@@ -1,7 +1,7 @@
 //! The 6-PGK derivation checked against the paper's own formulas, where they are right,
 //! with the engine's interpreter: eq. 10 (ω, zxz), eq. 11 with its misprint corrected (ε),
 //! eq. 13 (the literal kinetic energy gives the same mass matrix when p = 0), eq. 5–6
-//! (the closure), and MODEL.md section 7's rest state.
+//! (the closure), and docs/model.md section 7's rest state.
 
 #![allow(clippy::unwrap_used, missing_docs)]
 
@@ -53,7 +53,7 @@ fn zxz_angular_velocity_is_eq_10_and_acceleration_is_corrected_eq_11() {
             -phd * sth * cps + thd * sps,
             psd + phd * cth,
         ];
-        // Eq. 11, with ε_y's last term θ̇·ψ̇·cos ψ (MODEL.md section 1).
+        // Eq. 11, with ε_y's last term θ̇·ψ̇·cos ψ (docs/model.md section 1).
         let e11 = [
             phdd * sth * sps + thdd * cps + phd * thd * cth * sps + phd * psd * sth * cps
                 - thd * psd * sps,
@@ -147,7 +147,7 @@ fn literal_eq_13_gives_the_same_mass_matrix_when_p_is_zero() {
         if trial % 2 == 0 {
             assert!(
                 maxdiff <= TOL * scale,
-                "p = 0: eq. 13 and MODEL.md differ by {maxdiff}"
+                "p = 0: eq. 13 and docs/model.md differ by {maxdiff}"
             );
         } else {
             differs_with_p |= maxdiff > 1e-6 * scale;
@@ -155,7 +155,7 @@ fn literal_eq_13_gives_the_same_mass_matrix_when_p_is_zero() {
     }
     assert!(
         differs_with_p,
-        "with p ≠ 0 the literal eq. 13 must differ (MODEL.md section 3)"
+        "with p ≠ 0 the literal eq. 13 must differ (docs/model.md section 3)"
     );
 }
 
@@ -170,7 +170,7 @@ fn closure_and_rest_state() {
     let b = ev(&g, &d, &mut e, &d.b);
     let c = ev(&g, &d, &mut e, &d.c);
     for i in 0..6 {
-        // MODEL.md section 7: every q_i ≈ 0.966 m at rest.
+        // docs/model.md section 7: every q_i ≈ 0.966 m at rest.
         assert!((q[i] - 0.966).abs() < 5e-4, "q{} = {}", i + 1, q[i]);
         // Eq. 6.
         assert!((q[i] * q[i] - 2.0 * b[i] * q[i] + c[i]).abs() < 1e-12);

@@ -5,9 +5,9 @@
 //!
 //! **Key design decision:** the generated code reads the geometry in the form the model
 //! uses it (guide base points `B_i`, guide directions `u_i`, platform joint points `c_i`;
-//! MODEL.md section 2), not the radii and angles of the robot file, so no trigonometry of
+//! docs/model.md section 2), not the radii and angles of the robot file, so no trigonometry of
 //! constant angles is repeated on every call. [`Design`] holds the robot-file quantities
-//! (MODEL.md section 7) and [`Design::params`] turns them into a [`Params`].
+//! (docs/model.md section 7) and [`Design::params`] turns them into a [`Params`].
 #![no_std]
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
@@ -426,7 +426,7 @@ pub mod rules {
     }
 }
 
-/// The robot as a designer describes it (MODEL.md sections 2 and 7): radii and angles.
+/// The robot as a designer describes it (docs/model.md sections 2 and 7): radii and angles.
 /// Angles in radians here (the robot file has degrees).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Design {
@@ -467,7 +467,7 @@ const fn deg(d: f64) -> f64 {
 }
 
 impl Design {
-    /// The default robot of MODEL.md section 7.
+    /// The default robot of docs/model.md section 7.
     pub const fn default_robot() -> Design {
         Design {
             base_radius: [0.5; LEGS],
@@ -504,7 +504,7 @@ impl Design {
 
     /// The model parameters: `B_i = (L_i cos Δ_i, L_i sin Δ_i, 0)`,
     /// `u_i = (sin λ_i sin Δ_i, −sin λ_i cos Δ_i, cos λ_i)`, `c_i = (l_i cos δ_i, l_i sin δ_i, 0)`
-    /// (MODEL.md section 2, eq. 4).
+    /// (docs/model.md section 2, eq. 4).
     pub fn params(&self) -> Params {
         let mut base = [[0.0; 3]; LEGS];
         let mut guide = [[0.0; 3]; LEGS];

@@ -1,4 +1,4 @@
-//! Dynamics by Newton–Euler and virtual power (MODEL.md sections 3–4, eq. 12–18).
+//! Dynamics by Newton–Euler and virtual power (docs/model.md sections 3–4, eq. 12–18).
 //!
 //! The rods are massless and the joints ideal, so the rods' forces are internal: the
 //! virtual power of the actuator forces along virtual actuator velocities `δq̇ = J_twist·δν`
@@ -23,7 +23,7 @@ use pgk_params::LEGS;
 use super::kinematics::{Frame, Legs, Twist};
 use super::{Error, Reference, angles, finite, position};
 
-/// The velocities of the model's bodies at one state, all in OXYZ (MODEL.md section 3).
+/// The velocities of the model's bodies at one state, all in OXYZ (docs/model.md section 3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BodyVelocities {
     /// Velocity of P, where the payload sits (m/s).
@@ -55,7 +55,7 @@ impl Reference {
 
     /// Newton–Euler wrench `(F, N)` about P (OXYZ) that rods and environment must apply to
     /// platform and payload for them to move with `(v_P, ω)`, `(a_P, ε)` under gravity
-    /// `g` (MODEL.md section 3: platform mass at o, payload a point mass at P):
+    /// `g` (docs/model.md section 3: platform mass at o, payload a point mass at P):
     /// `a_o = a_P + ε×s + ω×(ω×s)`, `f_o = m_o (a_o + g e_z)`,
     /// `F = f_o + m_p (a_P + g e_z)`, `N = s×f_o + I_w ε + ω×(I_w ω)`.
     fn platform_wrench(
@@ -130,7 +130,7 @@ impl Reference {
         Ok(Self::to_pose(&f, &legs, force, moment, &slider))
     }
 
-    /// Mass matrix `M(x)` (MODEL.md section 4; kg, kg·m, kg·m² by block), symmetric:
+    /// Mass matrix `M(x)` (docs/model.md section 4; kg, kg·m, kg·m² by block), symmetric:
     /// `M = Tᵀ·M_twist·T + Σ_i m_i·L_iᵀ·L_i`, with the twist-space inertia of platform and
     /// payload about P, `M_twist = [[(m_o + m_p) I, −m_o [s]×], [m_o [s]×, I_w − m_o [s]×²]]`,
     /// `s = o − P`, `I_w = R·J·Rᵀ` (eq. 13–14, platform mass at o).
@@ -186,7 +186,7 @@ impl Reference {
         Ok(Self::to_pose(&f, &legs, force, moment, &slider))
     }
 
-    /// Generalized forces `Q = M·ẍ + C·ẋ + G − Q_ext`, `Q_ext = (F, Hᵀ·N)` (MODEL.md
+    /// Generalized forces `Q = M·ẍ + C·ẋ + G − Q_ext`, `Q_ext = (F, Hᵀ·N)` (docs/model.md
     /// section 4, eq. 16–18), for the external wrench `wrench = (F, N)` at P (OXYZ).
     pub fn generalized_forces(
         &self,
@@ -260,7 +260,7 @@ impl Reference {
         })
     }
 
-    /// Kinetic energy (J), MODEL.md section 3 (eq. 13 with the platform's mass at o):
+    /// Kinetic energy (J), docs/model.md section 3 (eq. 13 with the platform's mass at o):
     /// `T = ½ m_o |v_o|² + ½ ωᵀ (R J Rᵀ) ω + ½ m_p |v_P|² + ½ Σ m_i q̇_i²`, computed directly
     /// from [`Reference::body_velocities`].
     pub fn kinetic_energy(&self, x: &Vector6<f64>, xd: &Vector6<f64>) -> Result<f64, Error> {
@@ -278,7 +278,7 @@ impl Reference {
                 + slider))
     }
 
-    /// Potential energy (J), MODEL.md section 3 (eq. 15):
+    /// Potential energy (J), docs/model.md section 3 (eq. 15):
     /// `V = g (m_o Z_o + m_p Z_P + Σ m_i q_i u_i,z)` (`u_i,z = cos λ_i`).
     pub fn potential_energy(&self, x: &Vector6<f64>) -> Result<f64, Error> {
         let f = self.frame(x)?;

@@ -1,4 +1,4 @@
-//! Inverse kinematics (MODEL.md section 2, eq. 1–9): actuator positions leg by leg, the
+//! Inverse kinematics (docs/model.md section 2, eq. 1–9): actuator positions leg by leg, the
 //! twist Jacobian from the rod directions, and actuator velocities and accelerations from
 //! differentiating each leg's loop closure `|C_i − A_i|² = ρ_i²`.
 
@@ -68,7 +68,7 @@ impl Reference {
         })
     }
 
-    /// Inverse kinematics of every leg (MODEL.md section 2, eq. 5–6): `C = P + R(c − p)`,
+    /// Inverse kinematics of every leg (docs/model.md section 2, eq. 5–6): `C = P + R(c − p)`,
     /// `d = C − B`, `b = d·u`, `c = |d|² − ρ²`, `q = b + σ√(b² − c)`.
     pub(super) fn legs(&self, f: &Frame) -> Result<Legs, Error> {
         let mut legs = Legs {
@@ -136,7 +136,7 @@ impl Reference {
         })
     }
 
-    /// Actuator positions `q` (m) at pose `x` (MODEL.md section 2, eq. 5–6). The strokes
+    /// Actuator positions `q` (m) at pose `x` (docs/model.md section 2, eq. 5–6). The strokes
     /// are not checked.
     pub fn actuator_positions(&self, x: &Vector6<f64>) -> Result<Vector6<f64>, Error> {
         let f = self.frame(x)?;

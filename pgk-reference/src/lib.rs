@@ -4,11 +4,11 @@
 //! or copies generated code.
 //!
 //! **Key design decision:** where the generated code (pgk-generated) differentiates the
-//! Lagrangian symbolically (MODEL.md section 4: `M = ∂²T/∂ẋ²`, Christoffel symbols,
+//! Lagrangian symbolically (docs/model.md section 4: `M = ∂²T/∂ẋ²`, Christoffel symbols,
 //! `G = ∂V/∂x`), this model never differentiates an energy. It works with the platform's
 //! *twist* `(v_P, ω)` (P's velocity and the angular velocity, both in OXYZ):
 //!
-//! - inverse kinematics leg by leg (MODEL.md section 2, eq. 5–6);
+//! - inverse kinematics leg by leg (docs/model.md section 2, eq. 5–6);
 //! - the twist Jacobian from the rod directions, `q̇_i = n_i·(v_P + ω×r_i)/(n_i·u_i)`,
 //!   and `L = J_twist·blockdiag(I, H)` (eq. 8–9);
 //! - actuator accelerations from differentiating the loop closure `|C_i − A_i|² = ρ_i²`
@@ -48,7 +48,7 @@ pub enum Error {
         /// Which argument: `"x"`, `"xd"`, `"xdd"` or `"wrench"`.
         argument: &'static str,
     },
-    /// Leg `leg` cannot reach the pose: `b² − c < 0` (MODEL.md section 2, eq. 6).
+    /// Leg `leg` cannot reach the pose: `b² − c < 0` (docs/model.md section 2, eq. 6).
     Unreachable {
         /// Leg number, 1–6.
         leg: usize,
@@ -56,7 +56,7 @@ pub enum Error {
         discriminant: f64,
     },
     /// Leg `leg` is singular: `b² − c = 0`, its rod perpendicular to its guide
-    /// (`n·u = 0`), so its velocity is not determined by the platform's (MODEL.md
+    /// (`n·u = 0`), so its velocity is not determined by the platform's (docs/model.md
     /// section 2).
     LegSingular {
         /// Leg number, 1–6.
@@ -153,7 +153,7 @@ impl Reference {
         orientation::rotation(self.convention, &angles(x))
     }
 
-    /// `H(a)` with `ω = H·ȧ` at pose `x` (MODEL.md section 1; eq. 10 for `zxz`).
+    /// `H(a)` with `ω = H·ȧ` at pose `x` (docs/model.md section 1; eq. 10 for `zxz`).
     pub fn angular_velocity_matrix(&self, x: &Vector6<f64>) -> Result<Matrix3<f64>, Error> {
         finite("x", x)?;
         Ok(orientation::h(self.convention, &angles(x)))

@@ -1,4 +1,4 @@
-//! Orientation conventions (MODEL.md section 1): the rotation matrix `R(a)` (oxyz → OXYZ),
+//! Orientation conventions (docs/model.md section 1): the rotation matrix `R(a)` (oxyz → OXYZ),
 //! the matrix `H(a)` with `ω = H·ȧ` (eq. 10 for `zxz`) and its time derivative `Ḣ(a, ȧ)`, so
 //! that `ε = H·ä + Ḣ·ȧ` (eq. 11). Written out by hand from the elementary rotations.
 
@@ -6,7 +6,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use pgk_params::Convention;
 
-/// Rotation matrix `R(a)` mapping oxyz coordinates to OXYZ (MODEL.md section 1, eq. 3).
+/// Rotation matrix `R(a)` mapping oxyz coordinates to OXYZ (docs/model.md section 1, eq. 3).
 /// `a` in rad.
 pub fn rotation(convention: Convention, a: &Vector3<f64>) -> Matrix3<f64> {
     match convention {
@@ -67,7 +67,7 @@ pub fn h(convention: Convention, a: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// `Ḣ = dH/dt` along the angle rates `ad` (rad/s), so that the angular acceleration is
-/// `ε = H·ä + Ḣ·ȧ` (MODEL.md section 1; eq. 11 for `zxz`, with ε_y's last term
+/// `ε = H·ä + Ḣ·ȧ` (docs/model.md section 1; eq. 11 for `zxz`, with ε_y's last term
 /// θ̇·ψ̇·cos ψ).
 pub fn h_dot(convention: Convention, a: &Vector3<f64>, ad: &Vector3<f64>) -> Matrix3<f64> {
     match convention {

@@ -8,7 +8,7 @@ use std::fmt;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A key of a robot or motion file is missing, unknown, of the wrong type or shape, or
-    /// holds an invalid value (MODEL.md section 8).
+    /// holds an invalid value (docs/model.md section 8).
     #[error("{file}: {}key `{key}`: {}{message}", line_prefix(*.line), leg_prefix(*.leg))]
     Key {
         /// The file (as given on the command line), or `<robot>` / `<motion>`.

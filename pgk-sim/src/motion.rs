@@ -1,4 +1,4 @@
-//! The paper's test motions (MODEL.md section 6): a path for the tool point P, a
+//! The paper's test motions (docs/model.md section 6): a path for the tool point P, a
 //! rest-to-rest motion law `s(t)` from 0 to 1 along it, the orientation held at zero
 //! (`rpy` convention), and a cutting force opposing the feed.
 //!
@@ -88,7 +88,7 @@ impl Law {
 /// The geometric path `P(s)`, `s ∈ [0, 1]`, of the tool point P in OXYZ (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Path {
-    /// `P = start + s·length·w` with the unit direction `w` (MODEL.md section 6).
+    /// `P = start + s·length·w` with the unit direction `w` (docs/model.md section 6).
     Rectilinear {
         /// `P_start` (m).
         start: Vector3<f64>,
@@ -171,7 +171,7 @@ pub struct State {
 }
 
 /// A test motion: path, law, duration, sampling and cutting force. The orientation is
-/// held at zero in the `rpy` convention (MODEL.md section 6).
+/// held at zero in the `rpy` convention (docs/model.md section 6).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Motion {
     /// The path of P.
@@ -373,7 +373,7 @@ impl LawKind {
     }
 }
 
-/// Every parameter of MODEL.md section 6, each optional (unset means the default): the
+/// Every parameter of docs/model.md section 6, each optional (unset means the default): the
 /// keys of a motion TOML file, and what `pgk simulate`'s flags fill in (same names, with
 /// `-` for `_`; flags override the file).
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]

@@ -1,4 +1,4 @@
-//! The paper's six test sets (MODEL.md section 6; the paper's Fig. 3–8), three variants
+//! The paper's six test sets (docs/model.md section 6; the paper's Fig. 3–8), three variants
 //! each, in the order section 6 lists them:
 //!
 //! | set | path | varied | values | fixed |
@@ -40,7 +40,7 @@ pub struct TestSet {
     pub variants: Vec<Variant>,
 }
 
-/// The six test sets, in MODEL.md section 6's order.
+/// The six test sets, in docs/model.md section 6's order.
 pub fn test_sets() -> Vec<TestSet> {
     let base = |path: PathKind| MotionConfig {
         path: Some(path),

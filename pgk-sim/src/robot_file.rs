@@ -1,4 +1,4 @@
-//! Robot files (MODEL.md section 8): TOML, SI units except angles in degrees, every
+//! Robot files (docs/model.md section 8): TOML, SI units except angles in degrees, every
 //! per-leg value one number (all legs) or an array of six, `stroke` one pair or six pairs.
 //!
 //! Unknown keys, missing keys, wrong shapes and invalid values are [`Error::Key`]s that
@@ -21,7 +21,7 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 
 use crate::error::{Error, Result};
 
-/// The default robot's file (MODEL.md section 7), `robots/default.toml`.
+/// The default robot's file (docs/model.md section 7), `robots/default.toml`.
 pub const DEFAULT_TOML: &str = include_str!("../../robots/default.toml");
 
 /// The name given to [`Design::default_robot`] when no file is read.
@@ -156,7 +156,7 @@ pub struct RobotDescription {
 }
 
 impl RobotDescription {
-    /// The default robot of MODEL.md section 7.
+    /// The default robot of docs/model.md section 7.
     pub fn default_robot() -> RobotDescription {
         RobotDescription {
             name: DEFAULT_NAME.to_owned(),

@@ -10,7 +10,7 @@ use crate::{Graph, Id, Node, Rational, Result, Symbol};
 ///
 /// With the seed `x ↦ 1` this is `∂/∂x`; with seeds `qᵢ ↦ q̇ᵢ`, `q̇ᵢ ↦ q̈ᵢ` it is the total
 /// time derivative `d/dt`. A seed may be any expression, which is how an implicit function
-/// `q(x)` gets its derivative from its defining equation (MODEL.md section 2, eq. 9).
+/// `q(x)` gets its derivative from its defining equation (docs/model.md section 2, eq. 9).
 /// Results are memoised in the `Derivation`, so one value differentiates every node
 /// once, however many outputs share it.
 #[derive(Clone, Debug, Default)]

@@ -1,4 +1,4 @@
-//! The 6-PGK robot (MODEL.md), derived from its Lagrangian by the engine.
+//! The 6-PGK robot (docs/model.md), derived from its Lagrangian by the engine.
 //!
 //! The derivation starts from the geometry and the energies, not from the paper's expanded
 //! formulas:
@@ -15,14 +15,14 @@
 //!   any direction is the implicit-function rule of eq. 9:
 //!   `dq_i = −(df_i with q_i held)/(∂f_i/∂q_i)`. So `q̇_i`, the inverse Jacobian
 //!   `L_ij = ∂q̇_i/∂ẋ_j` and `q̈_i = dq̇_i/dt` never differentiate the square root.
-//! - `T` and `V` of MODEL.md section 3; `M` = Hessian of `T` in `ẋ`; `G = ∂V/∂x`; the
+//! - `T` and `V` of docs/model.md section 3; `M` = Hessian of `T` in `ẋ`; `G = ∂V/∂x`; the
 //!   Christoffel matrix `C` from `∂M/∂x`.
 //! - `C·ẋ` without the Christoffel tensor: for the platform and payload,
 //!   `Ṁ_p·ẋ − ∂T_p/∂x`; for the sliders, whose `T_s = ½ Σ m_i q̇_i²` with `q̇ = L·ẋ` and
 //!   `L = ∂q/∂x` a gradient, Lagrange's equations reduce exactly to `Lᵀ·diag(m)·q̈`, so
 //!   their share of `C·ẋ` is `Lᵀ·diag(m)·(q̈ at ẍ = 0)` and of `M·ẍ + C·ẋ` is
 //!   `Lᵀ·diag(m)·q̈`. Tests check both against the Christoffel form.
-//! - `Q = M·ẍ + C·ẋ + G − Q_ext`, `Q_ext = (F, Hᵀ·N)` (MODEL.md section 4).
+//! - `Q = M·ẍ + C·ẋ + G − Q_ext`, `Q_ext = (F, Hᵀ·N)` (docs/model.md section 4).
 //!
 //! That is the pose-coordinate derivation, kept whole for `M`, the Christoffel `C` and as
 //! the check of the second one: [`twist`] differentiates the same energies in twist
@@ -945,7 +945,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         bias,
     } = outs;
     let reach_doc =
-        "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (MODEL.md section 2)";
+        "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)";
     let leg_fn = |name: &str, doc: &str, ins: Vec<&Input>| {
         let mut f = Function::new(name, doc);
         if with_p {
@@ -959,7 +959,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     let functions = vec![
         leg_fn(
             "actuator_positions",
-            "Actuator positions q (m) by the inverse kinematics (MODEL.md section 2, eq. 5–6).",
+            "Actuator positions q (m) by the inverse kinematics (docs/model.md section 2, eq. 5–6).",
             vec![&x],
         )
         .output("q", q.clone(), "q_i (m)")
@@ -980,7 +980,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         .output("reach", reach.clone(), reach_doc),
         leg_fn(
             "inverse_jacobian",
-            "Inverse Jacobian L = ∂q/∂x (MODEL.md section 2, eq. 9); row i is leg i.",
+            "Inverse Jacobian L = ∂q/∂x (docs/model.md section 2, eq. 9); row i is leg i.",
             vec![&x],
         )
         .output("l", l.clone(), "L, 6×6 row-major (m/m, m/rad)")
@@ -1002,20 +1002,20 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         .output("e", e, "ε (rad/s²), OXYZ"),
         Function::new(
             "angular_velocity_matrix",
-            "H(a) with ω = H·ȧ (MODEL.md section 1).",
+            "H(a) with ω = H·ȧ (docs/model.md section 1).",
         )
         .input(x.clone())
         .output("h", h, "H, 3×3 row-major"),
         leg_fn(
             "mass_matrix",
-            "Mass matrix M = ∂²T/∂ẋ² (MODEL.md section 4).",
+            "Mass matrix M = ∂²T/∂ẋ² (docs/model.md section 4).",
             vec![&x],
         )
         .output("m", m.clone(), "M, 6×6 row-major (kg, kg·m, kg·m²)")
         .output("reach", reach.clone(), reach_doc),
         leg_fn(
             "coriolis_matrix",
-            "Christoffel-form Coriolis matrix C (MODEL.md section 4); Ṁ − 2C is skew-symmetric.",
+            "Christoffel-form Coriolis matrix C (docs/model.md section 4); Ṁ − 2C is skew-symmetric.",
             vec![&x, &xd],
         )
         .output("c", c, "C, 6×6 row-major")
@@ -1036,7 +1036,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         .output("reach", reach.clone(), reach_doc),
         leg_fn(
             "generalized_forces",
-            "Generalized forces Q = M·ẍ + C·ẋ + G − Q_ext (MODEL.md section 4).",
+            "Generalized forces Q = M·ẍ + C·ẋ + G − Q_ext (docs/model.md section 4).",
             vec![&x, &xd, &xdd, &wrench],
         )
         .output("gf", gf.clone(), "Q (N, N·m per rad)")
@@ -1052,7 +1052,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         leg_fn(
             "dynamics_terms",
             "What forward dynamics needs in one pass: M, L and the bias C·ẋ + G − Q_ext, so \
-             that M·ẍ = Lᵀ·τ − bias (MODEL.md section 4).",
+             that M·ẍ = Lᵀ·τ − bias (docs/model.md section 4).",
             vec![&x, &xd, &wrench],
         )
         .output("m", m.clone(), "M, 6×6 row-major")
@@ -1064,7 +1064,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
             "Everything the actuator forces need, in one pass, in twist coordinates: q, the \
              twist Jacobian J (q̇ = J·(v_P, ω)), the wrench W − W_ext about P that the rods \
              must apply to platform and payload, and the sliders' own forces f_s, so that \
-             τ = L⁻ᵀ·Q = J⁻ᵀ·(W − W_ext) + f_s (MODEL.md section 4, eq. 18).",
+             τ = L⁻ᵀ·Q = J⁻ᵀ·(W − W_ext) + f_s (docs/model.md section 4, eq. 18).",
             vec![&x, &xd, &xdd, &wrench],
         )
         .output("q", q, "q_i (m)")

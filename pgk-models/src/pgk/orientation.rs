@@ -1,4 +1,4 @@
-//! The orientation conventions (MODEL.md section 1): the rotation matrix, and the angular
+//! The orientation conventions (docs/model.md section 1): the rotation matrix, and the angular
 //! velocity and acceleration derived from it by the engine.
 
 use pgk_symbolic::{Graph, Id, Mat3, Result, Symbol, TimeDerivative, Vec3};
@@ -23,7 +23,7 @@ pub struct Orientation {
     pub epsilon: Vec3,
 }
 
-/// The rotation matrix of `conv` at angles `a` (MODEL.md section 1).
+/// The rotation matrix of `conv` at angles `a` (docs/model.md section 1).
 pub fn rotation(g: &mut Graph, conv: Convention, a: [Id; 3]) -> Mat3 {
     match conv {
         Convention::Rpy => {

@@ -2,8 +2,8 @@
 //!
 //! The pose-coordinate derivation in [`super`] differentiates `T` and `V` in `x`, so every
 //! angle derivative of the platform's energy carries `H(a)`'s trigonometry through the
-//! product and quotient rules. Here the same energies (MODEL.md section 3) are written in
-//! the twist `ν = (v, ω)` (`v = Ṗ`, `ω` in OXYZ, MODEL.md section 1), and the rotation
+//! product and quotient rules. Here the same energies (docs/model.md section 3) are written in
+//! the twist `ν = (v, ω)` (`v = Ṗ`, `ω` in OXYZ, docs/model.md section 1), and the rotation
 //! enters through body-fixed vectors `b` (`R·p`, `R(c_i − p)`) with `ḃ = ω × b`:
 //!
 //! - each point mass `m` at `r = P + b` (the platform's mass at `o = P − R·p`, the payload
@@ -19,7 +19,7 @@
 //! The sliders, `T_s = ½ Σ m_i q̇_i²` with `q̇ = J·ν`, contribute `Jᵀ·f_s` with
 //! `f_s,i = m_i q̈_i + ∂V/∂q_i` (the same reduction as in pose coordinates:
 //! `L = J·blockdiag(I, H)` is a gradient there). Virtual power maps everything to pose
-//! coordinates, `Q = blockdiag(I, H)ᵀ·(W − W_ext + Jᵀ·f_s)`, which is MODEL.md section 4's
+//! coordinates, `Q = blockdiag(I, H)ᵀ·(W − W_ext + Jᵀ·f_s)`, which is docs/model.md section 4's
 //! `Q` wherever `H` is regular, and `τ = L⁻ᵀ·Q = J⁻ᵀ·(W − W_ext) + f_s` (eq. 18).
 //!
 //! The leg rates are implicit functions of the closures `f_i = 0` (eq. 9):
@@ -62,7 +62,7 @@ pub(super) struct Setup<'a> {
     pub s: Vec<[Symbol; 3]>,
     /// Per leg: `q_i`, the closure `f_i`, `∂f_i/∂q_i`.
     pub legs: Vec<(Symbol, Id, Id)>,
-    /// Potential energy `V` (MODEL.md section 3).
+    /// Potential energy `V` (docs/model.md section 3).
     pub v: Id,
 }
 
@@ -99,7 +99,7 @@ fn bind3(g: &mut Graph, lets: &mut Vec<(Symbol, Id)>, name: &str, def: Vec3) -> 
     })
 }
 
-/// A point mass `m` at `r = P + b` (MODEL.md section 3): its kinetic and potential
+/// A point mass `m` at `r = P + b` (docs/model.md section 3): its kinetic and potential
 /// energies `T = ½ m |ṙ|²`, `V = g m r_z` are differentiated in the point's own velocity
 /// and position (`∂T/∂ṙ`, `∂V/∂r`), `ṙ = v + ω × b` is substituted and `d/dt` applied.
 /// Returns the inertial wrench `(F, b × F)` and the gravity wrench about P.
@@ -198,7 +198,7 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
         qdd.push(g.neg(r));
     }
 
-    // Platform and payload (MODEL.md section 3), body by body. A point mass m at
+    // Platform and payload (docs/model.md section 3), body by body. A point mass m at
     // r = P + b (b body-fixed or zero) has T = ½ m |ṙ|² and V = g m r_z: its force is
     // F = d/dt (∂T/∂ṙ) + ∂V/∂r with ṙ = v + ω × b, and a small motion (δP, δθ) moves it by
     // δP + δθ × b, so it loads P with (F, b × F). The platform's mass sits at o = P − e,
