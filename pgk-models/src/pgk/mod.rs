@@ -944,8 +944,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         slider_forces: fs,
         bias,
     } = outs;
-    let reach_doc =
-        "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)";
+    let reach_doc = "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)";
     let leg_fn = |name: &str, doc: &str, ins: Vec<&Input>| {
         let mut f = Function::new(name, doc);
         if with_p {
