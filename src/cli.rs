@@ -103,6 +103,10 @@ pub struct PaperArgs {
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Exit with an error (status 1) when an actuator exceeds its capacity in any run,
+    /// after writing the outputs [default: a warning on stderr, status 0].
+    #[arg(long)]
+    pub fail_on_saturation: bool,
 }
 
 /// `pgk simulate`.
@@ -122,6 +126,10 @@ pub struct SimulateArgs {
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Exit with an error (status 1) when an actuator exceeds its capacity, after writing
+    /// the outputs [default: a warning on stderr, status 0].
+    #[arg(long)]
+    pub fail_on_saturation: bool,
 }
 
 /// The motion flags of `pgk simulate`: every parameter of docs/model.md section 6, each
@@ -332,7 +340,25 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
         &output::summary_json(&summary)?,
     )?;
     output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&robot))?;
-    print(&output::table(&rows))
+    print(&output::table(&rows))?;
+    let runs: Vec<&Run> = figures.iter().flat_map(|f| &f.runs).collect();
+    saturation(&runs, a.fail_on_saturation)
+}
+
+/// Warns on stderr of every run that saturates; with `fail`, saturation is an error.
+fn saturation(runs: &[&Run], fail: bool) -> Result<()> {
+    let warnings: Vec<String> = runs
+        .iter()
+        .filter_map(|r| output::saturation_warning(r))
+        .collect();
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    match warnings.len() {
+        0 => Ok(()),
+        n if fail => Err(Error::Saturated(n)),
+        _ => Ok(()),
+    }
 }
 
 fn run_simulate(a: &SimulateArgs) -> Result<()> {
@@ -360,7 +386,9 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
         design: paper::with_tilt(&robot.design, config.tilt_deg),
     };
     output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&tilted))?;
-    print(&output::table(&[("simulate".to_owned(), s)]))
+    print(&output::table(&[("simulate".to_owned(), s)]))?;
+    print(&output::sizing_table(&runs[0]))?;
+    saturation(&[&runs[0]], a.fail_on_saturation)
 }
 
 fn v6(v: &Vector6<f64>) -> Vec<f64> {

@@ -6,27 +6,10 @@
 /// line naming the cause (the file and key, the sample and leg, …); legs are numbered 1–6.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A robot file, a motion or a simulation was refused (pgk-sim's message).
+    /// A robot file, a motion or a simulation was refused, a file could not be read or
+    /// written, or the model refused a state or a robot (pgk-sim's message).
     #[error(transparent)]
     Sim(#[from] pgk_sim::Error),
-    /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file or directory.
-        path: String,
-        /// The operating system's error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// The model refused a single evaluation (`pgk eval`) or a robot.
-    #[error("{context}: {source}")]
-    Model {
-        /// What was being computed.
-        context: String,
-        /// The model's reason.
-        #[source]
-        source: pgk_generated::Error,
-    },
     /// A command-line value is malformed.
     #[error("{0}")]
     Input(String),
@@ -41,6 +24,9 @@ pub enum Error {
     /// Deriving or emitting the specialised source failed.
     #[error("generating code: {0}")]
     Codegen(String),
+    /// Runs saturated and the command was asked to fail on saturation.
+    #[error("{0} run(s) exceed an actuator's capacity (see the warnings above)")]
+    Saturated(usize),
     /// Serialising JSON failed.
     #[error("writing JSON: {0}")]
     Json(#[from] serde_json::Error),
@@ -49,18 +35,12 @@ pub enum Error {
 impl Error {
     /// An I/O error on `path`.
     pub fn io(path: impl AsRef<std::path::Path>, source: std::io::Error) -> Error {
-        Error::Io {
-            path: path.as_ref().display().to_string(),
-            source,
-        }
+        Error::Sim(pgk_sim::Error::io(path, source))
     }
 
     /// The model refused `context`.
     pub fn model(context: impl Into<String>, source: pgk_generated::Error) -> Error {
-        Error::Model {
-            context: context.into(),
-            source,
-        }
+        Error::Sim(pgk_sim::Error::model(context, source))
     }
 }
 

@@ -7,9 +7,12 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use pgk_sim::motion::{self, Law, Motion};
 use pgk_sim::simulate::Run;
+use pgk_sim::sizing::ActuatorSizing;
 
-/// One run's summary (`summary.json`).
+/// One run's summary (`summary.json`): the headline numbers, the sizing metrics of
+/// every actuator (docs/model.md section 9) and the run's inputs.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RunSummary {
     /// The run's label.
@@ -18,17 +21,225 @@ pub struct RunSummary {
     pub max_abs_force: f64,
     /// `min AFI_i(t)` over time and actuators (%).
     pub min_afi: f64,
+    /// Whether any actuator's force exceeds its capacity for some time.
+    pub saturated: bool,
+    /// `min_t min_i AFI_i(t)` (%).
+    pub all_actuator_min_afi_percent: f64,
+    /// `min_t 1/cond₂(J)` of the rods' twist Jacobian.
+    pub min_inverse_condition: f64,
+    /// Legs 1–6 in order.
+    pub actuators: Vec<ActuatorSummary>,
+    /// The motion that was simulated.
+    pub inputs: MotionSummary,
+}
+
+/// One actuator's sizing metrics, SI units in the key names.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[allow(non_snake_case, reason = "the keys carry their units: `peak_force_N`")]
+pub struct ActuatorSummary {
+    /// 1…6.
+    pub leg: usize,
+    /// `max_t |τ_i|` (N).
+    pub peak_force_N: f64,
+    /// When (s).
+    pub peak_force_time_s: f64,
+    /// `sqrt((1/T)·∫ τ_i² dt)` (N).
+    pub rms_force_N: f64,
+    /// `max_t |q̇_i|` (m/s).
+    pub peak_speed_m_s: f64,
+    /// `max_t |τ_i·q̇_i|` (W).
+    pub peak_power_W: f64,
+    /// `∫ max(τ_i·q̇_i, 0) dt` (J).
+    pub positive_work_J: f64,
+    /// The capacity the force index uses (N).
+    pub capacity_N: f64,
+    /// How long `|τ_i|` exceeds the capacity (s).
+    pub time_over_capacity_s: f64,
+    /// `min_t AFI_i` (%).
+    pub min_afi_percent: f64,
+    /// When (s).
+    pub min_afi_time_s: f64,
+    /// `min_t` distance from `q_i` to the nearer stroke limit (m).
+    pub stroke_margin_m: f64,
+}
+
+/// The motion of a run, as simulated (every default resolved).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[allow(non_snake_case, reason = "the keys carry their units: `period_s`")]
+pub struct MotionSummary {
+    /// `rectilinear` or `curvilinear`.
+    pub path: &'static str,
+    /// Rectilinear: the start point of P (m, OXYZ).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_m: Option<[f64; 3]>,
+    /// Rectilinear: the unit direction of travel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub direction: Option<[f64; 3]>,
+    /// Rectilinear: the travel (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub length_m: Option<f64>,
+    /// Curvilinear: the radius (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius_m: Option<f64>,
+    /// Curvilinear: the start and stop heights (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub z_start_stop_m: Option<[f64; 2]>,
+    /// `quintic`, `cycloidal` or `trapezoidal`.
+    pub law: &'static str,
+    /// Trapezoidal: the fraction of T spent accelerating.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ramp: Option<f64>,
+    /// Duration T (s).
+    pub period_s: f64,
+    /// Number of samples.
+    pub samples: usize,
+    /// Cutting force F_c (N).
+    pub cutting_force_N: f64,
+}
+
+impl MotionSummary {
+    /// The summary of `m`.
+    pub fn of(m: &Motion) -> MotionSummary {
+        let (mut start_m, mut direction, mut length_m, mut radius_m, mut z) =
+            (None, None, None, None, None);
+        match m.path {
+            motion::Path::Rectilinear {
+                start,
+                direction: d,
+                length,
+            } => {
+                start_m = Some(start.into());
+                direction = Some(d.into());
+                length_m = Some(length);
+            }
+            motion::Path::Curvilinear {
+                radius,
+                z_start,
+                z_stop,
+            } => {
+                radius_m = Some(radius);
+                z = Some([z_start, z_stop]);
+            }
+        }
+        MotionSummary {
+            path: m.path.name(),
+            start_m,
+            direction,
+            length_m,
+            radius_m,
+            z_start_stop_m: z,
+            law: m.law.name(),
+            ramp: match m.law {
+                Law::Trapezoidal { ramp } => Some(ramp),
+                _ => None,
+            },
+            period_s: m.period,
+            samples: m.samples,
+            cutting_force_N: m.cutting_force,
+        }
+    }
+}
+
+impl ActuatorSummary {
+    /// The summary of one actuator's metrics.
+    pub fn of(a: &ActuatorSizing) -> ActuatorSummary {
+        ActuatorSummary {
+            leg: a.leg,
+            peak_force_N: a.peak_force,
+            peak_force_time_s: a.peak_force_time,
+            rms_force_N: a.rms_force,
+            peak_speed_m_s: a.peak_speed,
+            peak_power_W: a.peak_power,
+            positive_work_J: a.positive_work,
+            capacity_N: a.capacity,
+            time_over_capacity_s: a.time_over_capacity,
+            min_afi_percent: a.min_afi,
+            min_afi_time_s: a.min_afi_time,
+            stroke_margin_m: a.stroke_margin,
+        }
+    }
 }
 
 impl RunSummary {
     /// The summary of `run`.
     pub fn of(run: &Run) -> RunSummary {
+        let z = &run.sizing;
         RunSummary {
             label: run.label.clone(),
             max_abs_force: run.max_abs_force().value,
             min_afi: run.min_afi().value,
+            saturated: z.saturated,
+            all_actuator_min_afi_percent: z.all_actuator_min_afi,
+            min_inverse_condition: z.min_inverse_condition,
+            actuators: z.actuators.iter().map(ActuatorSummary::of).collect(),
+            inputs: MotionSummary::of(&run.motion),
         }
     }
+}
+
+/// One line on the saturation of `run`, naming the worst actuator, or `None` when no
+/// actuator exceeds its capacity.
+pub fn saturation_warning(run: &Run) -> Option<String> {
+    let over = run.sizing.saturating();
+    let worst = over.first()?;
+    let others = match over.len() - 1 {
+        0 => String::new(),
+        1 => " (and 1 more actuator)".to_owned(),
+        n => format!(" (and {n} more actuators)"),
+    };
+    Some(format!(
+        "{}: actuator {} exceeds its capacity of {} N for {:.4} s, peak {:.1} N at t = {:.4} s{others}",
+        run.label,
+        worst.leg,
+        worst.capacity,
+        worst.time_over_capacity,
+        worst.peak_force,
+        worst.peak_force_time
+    ))
+}
+
+/// The per-actuator sizing table of one run.
+pub fn sizing_table(run: &Run) -> String {
+    let mut s = format!(
+        "{:>3}  {:>11}  {:>8}  {:>9}  {:>10}  {:>10}  {:>9}  {:>8}  {:>9}  {:>8}  {:>8}\n",
+        "leg",
+        "peak|τ| N",
+        "at t s",
+        "RMS τ N",
+        "peak|q̇| m/s",
+        "peak P W",
+        "work+ J",
+        "cap. N",
+        "over s",
+        "min AFI%",
+        "stroke m"
+    );
+    for a in &run.sizing.actuators {
+        let _ = writeln!(
+            s,
+            "{:>3}  {:>11.3}  {:>8.4}  {:>9.3}  {:>10.4}  {:>10.3}  {:>9.3}  {:>8.1}  {:>9.4}  {:>8.2}  {:>8.4}",
+            a.leg,
+            a.peak_force,
+            a.peak_force_time,
+            a.rms_force,
+            a.peak_speed,
+            a.peak_power,
+            a.positive_work,
+            a.capacity,
+            a.time_over_capacity,
+            a.min_afi,
+            a.stroke_margin
+        );
+    }
+    let z = &run.sizing;
+    let _ = writeln!(
+        s,
+        "saturated: {}; all-actuator min AFI {:.2} %; min 1/cond(J) {:.4}",
+        if z.saturated { "yes" } else { "no" },
+        z.all_actuator_min_afi,
+        z.min_inverse_condition
+    );
+    s
 }
 
 /// The CSV header (units in the column names; legs 1–6).
@@ -119,7 +330,8 @@ pub fn summary_json(figures: &BTreeMap<String, Vec<RunSummary>>) -> Result<Strin
     Ok(serde_json::to_string_pretty(figures)? + "\n")
 }
 
-/// The summary as a text table (one row per run).
+/// The summary as a text table (one row per run): the headline numbers and the worst
+/// actuator's time over capacity.
 pub fn table(rows: &[(String, RunSummary)]) -> String {
     let w = rows
         .iter()
@@ -134,14 +346,19 @@ pub fn table(rows: &[(String, RunSummary)]) -> String {
         .max()
         .unwrap_or(6);
     let mut s = format!(
-        "{:<g$}  {:<w$}  {:>14}  {:>12}\n",
-        "figure", "variant", "max |τ| (N)", "min AFI (%)"
+        "{:<g$}  {:<w$}  {:>14}  {:>12}  {:>15}  {:>13}\n",
+        "figure", "variant", "max |τ| (N)", "min AFI (%)", "over cap. (s)", "min 1/cond(J)"
     );
     for (fig, r) in rows {
+        let over = r
+            .actuators
+            .iter()
+            .map(|a| a.time_over_capacity_s)
+            .fold(0.0, f64::max);
         let _ = writeln!(
             s,
-            "{fig:<g$}  {:<w$}  {:>14.3}  {:>12.3}",
-            r.label, r.max_abs_force, r.min_afi
+            "{fig:<g$}  {:<w$}  {:>14.3}  {:>12.3}  {:>15.4}  {:>13.4}",
+            r.label, r.max_abs_force, r.min_afi, over, r.min_inverse_condition
         );
     }
     s

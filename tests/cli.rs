@@ -353,3 +353,95 @@ fn fk_round_trips_eval() {
     let bad = pgk(&["fk", "--q", "0.9,0.9,0.9,0.9,0.9,3"]);
     assert_one_line_error(&bad, &["forward kinematics"]);
 }
+
+#[test]
+fn saturation_warns_and_fails_only_when_asked() {
+    // The sizing issue's example: about 550 N against 400 N on the default robot.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("sat");
+    let args = |extra: &[&'static str]| {
+        let mut a = vec![
+            "simulate",
+            "--path",
+            "curvilinear",
+            "--tilt-deg",
+            "45",
+            "--period",
+            "0.5",
+            "--cutting-force",
+            "200",
+        ];
+        a.extend_from_slice(extra);
+        a.push("--out");
+        a
+    };
+    let out_s = out.display().to_string();
+    let mut a = args(&[]);
+    a.push(&out_s);
+    let o = pgk(&a);
+    assert!(o.status.success(), "saturation alone is not an error");
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err:?}");
+    assert!(
+        err.starts_with("warning: ") && err.contains("actuator 2 exceeds its capacity of 400 N"),
+        "{err:?}"
+    );
+    assert!(stdout(&o).contains("saturated: yes"), "{}", stdout(&o));
+    let s = json(&std::fs::read_to_string(out.join("summary.json")).expect("summary"));
+    assert_eq!(s["saturated"], true);
+    let actuators = s["actuators"].as_array().expect("actuators");
+    assert_eq!(actuators.len(), 6);
+    for (i, a) in actuators.iter().enumerate() {
+        assert_eq!(a["leg"], i + 1);
+        for key in [
+            "peak_force_N",
+            "peak_force_time_s",
+            "rms_force_N",
+            "peak_speed_m_s",
+            "peak_power_W",
+            "positive_work_J",
+            "capacity_N",
+            "time_over_capacity_s",
+            "min_afi_percent",
+            "min_afi_time_s",
+            "stroke_margin_m",
+        ] {
+            assert!(
+                a[key].as_f64().is_some_and(f64::is_finite),
+                "{key}: {}",
+                a[key]
+            );
+        }
+    }
+    assert!(
+        actuators[1]["time_over_capacity_s"]
+            .as_f64()
+            .expect("number")
+            > 0.1
+    );
+    assert_eq!(s["inputs"]["path"], "curvilinear");
+    assert_eq!(s["inputs"]["period_s"], 0.5);
+    assert_eq!(s["inputs"]["cutting_force_N"], 200.0);
+
+    let mut a = args(&["--fail-on-saturation"]);
+    a.push(&out_s);
+    let o = pgk(&a);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.lines()
+            .next()
+            .is_some_and(|l| l.starts_with("warning: ")),
+        "{err:?}"
+    );
+    assert!(
+        err.lines()
+            .last()
+            .is_some_and(|l| l.starts_with("error: 1 run(s) exceed")),
+        "{err:?}"
+    );
+    assert!(
+        out.join("summary.json").exists(),
+        "the outputs are written first"
+    );
+}

@@ -231,6 +231,35 @@ impl Robot {
         Ok(mat6(&out(l)?))
     }
 
+    /// The rods' twist Jacobian `J` (row i is leg i): `q̇ = J·(v_P, ω)` with `v_P` the
+    /// velocity of P and `ω` the angular velocity, both in OXYZ (m/m in the first three
+    /// columns, m/rad in the last three). Unlike `L`, it does not depend on the angle
+    /// convention, so its conditioning measures how close the pose is to a parallel
+    /// singularity (docs/model.md section 9).
+    pub fn twist_jacobian(&self, x: &Vector6<f64>) -> Result<Matrix6<f64>, Error> {
+        let x = arr("x", x)?;
+        let zero = [0.0; 6];
+        let (mut q, mut j, mut pw, mut fs, mut reach) =
+            ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
+        generated!(
+            self,
+            inverse_dynamics(
+                &self.params,
+                &x,
+                &zero,
+                &zero,
+                &zero,
+                &mut q,
+                &mut j,
+                &mut pw,
+                &mut fs,
+                &mut reach
+            )
+        );
+        self.check_reach(&reach)?;
+        Ok(mat6(&out(j)?))
+    }
+
     /// Angular velocity `ω` of the platform in OXYZ (rad/s).
     pub fn angular_velocity(
         &self,

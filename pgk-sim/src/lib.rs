@@ -11,6 +11,7 @@
 //!   errors naming the file, line, key and leg.
 //! - [`motion`]: the test motions of docs/model.md section 6: paths, laws, cutting force.
 //! - [`simulate`]: inverse dynamics at every sample, and parallel sweeps (rayon).
+//! - [`sizing`]: the sizing metrics of a run (peaks, RMS force, time over capacity, …).
 //! - [`paper`]: the six test sets of the paper's Fig. 3–8.
 //!
 //! Units are SI (m, kg, s, N, rad) unless a name says otherwise; legs are numbered 1–6.
@@ -24,6 +25,7 @@ pub mod motion;
 pub mod paper;
 pub mod robot_file;
 pub mod simulate;
+pub mod sizing;
 mod tomlio;
 
 pub use error::{Error, Result};

@@ -3,12 +3,13 @@
 //! stroke and singularity checks. Samples of one run, and the runs of a sweep, are
 //! computed in parallel (rayon); the first failing sample in time order is reported.
 
-use nalgebra::Vector6;
+use nalgebra::{Matrix6, Vector6};
 use pgk_generated::Robot;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::motion::{Motion, State};
+use crate::sizing::{self, RunSizing};
 
 /// One sample of a run. Vectors over actuators are legs 1–6 at indices 0–5.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,6 +28,9 @@ pub struct Sample {
     pub tau: Vector6<f64>,
     /// Actuator force index (eq. 19) (%).
     pub afi: Vector6<f64>,
+    /// `1/cond₂(J)` of the rods' twist Jacobian: 1 for a perfectly conditioned pose, 0 at
+    /// a parallel singularity (docs/model.md section 9).
+    pub inverse_condition: f64,
 }
 
 /// A simulated motion.
@@ -38,6 +42,8 @@ pub struct Run {
     pub motion: Motion,
     /// Every sample, in time order.
     pub samples: Vec<Sample>,
+    /// The sizing metrics of the samples, on the robot simulated.
+    pub sizing: RunSizing,
 }
 
 /// Where an extreme value occurs.
@@ -103,6 +109,7 @@ pub fn evaluate(
     let qdd = robot.actuator_accelerations(&state.x, &state.xd, &state.xdd)?;
     let tau = robot.actuator_forces(&state.x, &state.xd, &state.xdd, &state.wrench)?;
     let afi = robot.afi(&tau);
+    let inverse_condition = inverse_condition(&robot.twist_jacobian(&state.x)?);
     Ok(Sample {
         index,
         state: *state,
@@ -111,7 +118,20 @@ pub fn evaluate(
         qdd,
         tau,
         afi,
+        inverse_condition,
     })
+}
+
+/// `1/cond₂(j) = σ_min/σ_max` from the singular values (0 for a singular or non-finite
+/// matrix).
+pub fn inverse_condition(j: &Matrix6<f64>) -> f64 {
+    let sv = j.singular_values();
+    let (lo, hi) = (sv.min(), sv.max());
+    if hi > 0.0 && lo.is_finite() {
+        lo / hi
+    } else {
+        0.0
+    }
 }
 
 /// Simulates `motion` on `robot` (whose convention must be `rpy`, the test motions'):
@@ -140,10 +160,12 @@ pub fn simulate(robot: &Robot, motion: &Motion, label: &str) -> Result<Run> {
             }
         }
     }
+    let sizing = sizing::of(&samples, robot.params());
     Ok(Run {
         label: label.to_owned(),
         motion: *motion,
         samples,
+        sizing,
     })
 }
 

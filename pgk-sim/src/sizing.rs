@@ -1,0 +1,158 @@
+//! Sizing metrics of a run (docs/model.md section 9): what each actuator must deliver
+//! over a motion, the numbers an actuator is selected with. Peaks, the RMS force (the
+//! continuous or thermal rating), speed, power and positive work, how long the force
+//! exceeds the capacity, the smallest force index, the stroke margin; and for the run,
+//! whether any actuator saturates, the all-actuator minimum index and how close the motion
+//! came to a singularity.
+//!
+//! Integrals use the trapezoidal rule over the samples; the time over capacity takes `τ_i`
+//! linear between samples and is exact for that interpolation.
+
+use pgk_params::{LEGS, Params};
+
+use crate::simulate::Sample;
+
+/// One actuator's metrics over a run. SI units; times from the start of the motion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActuatorSizing {
+    /// The leg, 1–6.
+    pub leg: usize,
+    /// `max_t |τ_i|` (N).
+    pub peak_force: f64,
+    /// When the peak force first occurs (s).
+    pub peak_force_time: f64,
+    /// `sqrt((1/T)·∫ τ_i² dt)` (N).
+    pub rms_force: f64,
+    /// `max_t |q̇_i|` (m/s).
+    pub peak_speed: f64,
+    /// `max_t |τ_i·q̇_i|` (W).
+    pub peak_power: f64,
+    /// `∫ max(τ_i·q̇_i, 0) dt` (J): the work the actuator delivers.
+    pub positive_work: f64,
+    /// The capacity the force index uses, `Q_max,i` (N).
+    pub capacity: f64,
+    /// The measure of `{t : |τ_i(t)| > capacity}` (s).
+    pub time_over_capacity: f64,
+    /// `min_t AFI_i` (%).
+    pub min_afi: f64,
+    /// When the minimum force index first occurs (s).
+    pub min_afi_time: f64,
+    /// `min_t min(q_i − q_min,i, q_max,i − q_i)` (m): how close the slider came to a
+    /// stroke end.
+    pub stroke_margin: f64,
+}
+
+/// A run's sizing metrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSizing {
+    /// Per actuator, legs 1–6 in order.
+    pub actuators: [ActuatorSizing; LEGS],
+    /// Whether any actuator's force exceeds its capacity for some time.
+    pub saturated: bool,
+    /// `min_t min_i AFI_i(t)` (%): the index that accounts for every actuator at once.
+    pub all_actuator_min_afi: f64,
+    /// `min_t 1/cond₂(J)`, `J` the rods' twist Jacobian: 1 for a perfectly conditioned
+    /// pose, 0 at a parallel singularity.
+    pub min_inverse_condition: f64,
+}
+
+impl RunSizing {
+    /// The actuators that saturate, worst (longest over capacity) first.
+    pub fn saturating(&self) -> Vec<&ActuatorSizing> {
+        let mut over: Vec<&ActuatorSizing> = self
+            .actuators
+            .iter()
+            .filter(|a| a.time_over_capacity > 0.0)
+            .collect();
+        over.sort_by(|a, b| b.time_over_capacity.total_cmp(&a.time_over_capacity));
+        over
+    }
+}
+
+/// The sizing metrics of a run's `samples` (in time order, at least two), simulated on a
+/// robot with parameters `params` (its strokes and capacities).
+pub fn of(samples: &[Sample], params: &Params) -> RunSizing {
+    let actuators = core::array::from_fn(|i| actuator(samples, i, params));
+    let all_actuator_min_afi = actuators
+        .iter()
+        .map(|a: &ActuatorSizing| a.min_afi)
+        .fold(f64::INFINITY, f64::min);
+    let min_inverse_condition = samples
+        .iter()
+        .map(|s| s.inverse_condition)
+        .fold(f64::INFINITY, f64::min);
+    RunSizing {
+        actuators,
+        saturated: actuators.iter().any(|a| a.time_over_capacity > 0.0),
+        all_actuator_min_afi,
+        min_inverse_condition,
+    }
+}
+
+/// The first sample maximising `f`, with its time.
+fn first_max(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> (f64, f64) {
+    samples.iter().fold((f64::NEG_INFINITY, 0.0), |best, s| {
+        let v = f(s);
+        if v > best.0 { (v, s.state.t) } else { best }
+    })
+}
+
+/// `∫ f dt` by the trapezoidal rule over the samples.
+fn trapezoid(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> f64 {
+    samples
+        .windows(2)
+        .map(|w| 0.5 * (f(&w[0]) + f(&w[1])) * (w[1].state.t - w[0].state.t))
+        .sum()
+}
+
+/// The measure of `{s ∈ [0, 1] : g(s) > 0}` for `g` linear from `a` at 0 to `b` at 1.
+fn positive_fraction(a: f64, b: f64) -> f64 {
+    match (a > 0.0, b > 0.0) {
+        (true, true) => 1.0,
+        (false, false) => 0.0,
+        (true, false) => a / (a - b),
+        (false, true) => b / (b - a),
+    }
+}
+
+/// The measure of `{t : |τ(t)| > c}` for `τ` linear between the samples and `c ≥ 0`: the
+/// parts above `c` and below `−c`, which are disjoint.
+fn time_over(samples: &[Sample], i: usize, c: f64) -> f64 {
+    samples
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (w[0].tau[i], w[1].tau[i]);
+            let dt = w[1].state.t - w[0].state.t;
+            dt * (positive_fraction(a - c, b - c) + positive_fraction(-a - c, -b - c))
+        })
+        .sum()
+}
+
+fn actuator(samples: &[Sample], i: usize, params: &Params) -> ActuatorSizing {
+    let capacity = params.max_force[i];
+    let [q_min, q_max] = params.stroke[i];
+    let (peak_force, peak_force_time) = first_max(samples, |s| s.tau[i].abs());
+    let (neg_min_afi, min_afi_time) = first_max(samples, |s| -s.afi[i]);
+    let duration = match (samples.first(), samples.last()) {
+        (Some(a), Some(b)) => b.state.t - a.state.t,
+        _ => f64::NAN,
+    };
+    let mean_square = trapezoid(samples, |s| s.tau[i] * s.tau[i]) / duration;
+    ActuatorSizing {
+        leg: i + 1,
+        peak_force,
+        peak_force_time,
+        rms_force: mean_square.sqrt(),
+        peak_speed: first_max(samples, |s| s.qd[i].abs()).0,
+        peak_power: first_max(samples, |s| (s.tau[i] * s.qd[i]).abs()).0,
+        positive_work: trapezoid(samples, |s| (s.tau[i] * s.qd[i]).max(0.0)),
+        capacity,
+        time_over_capacity: time_over(samples, i, capacity),
+        min_afi: -neg_min_afi,
+        min_afi_time,
+        stroke_margin: samples
+            .iter()
+            .map(|s| (s.q[i] - q_min).min(q_max - s.q[i]))
+            .fold(f64::INFINITY, f64::min),
+    }
+}

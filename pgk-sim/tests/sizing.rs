@@ -1,0 +1,249 @@
+//! The sizing metrics against direct computations on runs with known answers: a
+//! sinusoidal actuator force at constant speed (closed forms for the RMS force, the work,
+//! the time over capacity), a constant force (a static pose), and a real simulation that
+//! saturates.
+
+use nalgebra::Vector6;
+use pgk_generated::{Convention, Robot};
+use pgk_params::Params;
+use pgk_sim::motion::{LawKind, MotionConfig, PathKind, State};
+use pgk_sim::paper;
+use pgk_sim::robot_file::RobotDescription;
+use pgk_sim::simulate::{Sample, simulate};
+use pgk_sim::sizing;
+
+/// Tolerances, each with its reason.
+/// The trapezoidal rule on a smooth periodic integrand over whole periods: spectrally
+/// accurate, so rounding only (relative).
+const PERIODIC_TOL: f64 = 1e-12;
+
+/// Samples at `n` equal steps over `[0, t_end]` with `τ_i(t)`, `q̇_i(t)`, `q_i(t)` given.
+fn samples(
+    n: usize,
+    t_end: f64,
+    tau: impl Fn(usize, f64) -> f64,
+    qd: impl Fn(usize, f64) -> f64,
+    q: impl Fn(usize, f64) -> f64,
+    capacity: f64,
+) -> Vec<Sample> {
+    (0..=n)
+        .map(|k| {
+            let t = t_end * k as f64 / n as f64;
+            let tau = Vector6::from_fn(|i, _| tau(i, t));
+            Sample {
+                index: k,
+                state: State {
+                    t,
+                    s: [0.0; 3],
+                    x: Vector6::zeros(),
+                    xd: Vector6::zeros(),
+                    xdd: Vector6::zeros(),
+                    wrench: Vector6::zeros(),
+                },
+                q: Vector6::from_fn(|i, _| q(i, t)),
+                qd: Vector6::from_fn(|i, _| qd(i, t)),
+                qdd: Vector6::zeros(),
+                tau,
+                afi: tau.map(|x| 100.0 * (1.0 - x.abs() / capacity)),
+                inverse_condition: 0.5 + 0.25 * (t / t_end - 0.5).abs(),
+            }
+        })
+        .collect()
+}
+
+fn close(got: f64, want: f64, rel: f64, what: &str) {
+    assert!(
+        (got - want).abs() <= rel * want.abs().max(1.0),
+        "{what}: got {got}, want {want}"
+    );
+}
+
+#[test]
+fn sinusoidal_force_at_constant_speed() {
+    // τ_i = A_i sin(2πt/P) over two periods P = 0.5 s, q̇_i = v, capacity C = 400 N.
+    let (period, t_end, v, c) = (0.5, 1.0, 0.2, 400.0);
+    let amp = |i: usize| 300.0 + 50.0 * i as f64; // 300 … 550 N
+    let w = 2.0 * std::f64::consts::PI / period;
+    let params = Params::default();
+    let s = samples(
+        4000,
+        t_end,
+        |i, t| amp(i) * (w * t).sin(),
+        |_, _| v,
+        |_, t| 0.5 + 0.1 * t,
+        c,
+    );
+    let z = sizing::of(&s, &params);
+    for a in &z.actuators {
+        let i = a.leg - 1;
+        let amp = amp(i);
+        close(a.peak_force, amp, 1e-6, "peak force");
+        // The first peak is at P/4.
+        close(a.peak_force_time, period / 4.0, 1e-3, "peak time");
+        close(a.rms_force, amp / 2f64.sqrt(), PERIODIC_TOL, "RMS force");
+        close(a.peak_speed, v, 1e-15, "peak speed");
+        close(a.peak_power, amp * v, 1e-6, "peak power");
+        // ∫ max(A v sin, 0) dt over two periods = 2·A·v·P/π; the kink at each zero makes
+        // the trapezoid's error O(Δt²).
+        close(
+            a.positive_work,
+            2.0 * amp * v * period / std::f64::consts::PI,
+            1e-6,
+            "positive work",
+        );
+        // |sin| > c/A for the fraction 1 − (2/π)·asin(c/A) of the time.
+        let over = if amp > c {
+            t_end * (1.0 - 2.0 / std::f64::consts::PI * (c / amp).asin())
+        } else {
+            0.0
+        };
+        // Linear interpolation between samples moves each crossing of ±C by at most
+        // (Δt²/8)·max|τ''|/|τ'| ≤ (Δt²/8)·A·ω²/(A·ω·cos θ*) with sin θ* = C/A; eight
+        // crossings in two periods.
+        let dt = t_end / 4000.0;
+        let cos = (1.0 - (c / amp).powi(2)).max(0.0).sqrt();
+        let bound = if amp > c { dt * dt * w / cos } else { 0.0 };
+        assert!(
+            (a.time_over_capacity - over).abs() <= bound,
+            "time over capacity: got {}, want {over} ± {bound}",
+            a.time_over_capacity
+        );
+        close(a.min_afi, 100.0 * (1.0 - amp / c), 1e-6, "min AFI");
+        assert_eq!(a.capacity, c);
+        // q from 0.5 to 0.6 m in a stroke of [0.1, 1.6]: nearest end 0.4 m away, at t = 0.
+        close(a.stroke_margin, 0.4, 1e-12, "stroke margin");
+    }
+    assert!(z.saturated, "amplitudes above 400 N saturate");
+    assert_eq!(
+        z.saturating().iter().map(|a| a.leg).collect::<Vec<_>>(),
+        vec![6, 5, 4],
+        "worst (longest) first: 550, 500, 450 N; leg 3 at 400 N only touches its capacity"
+    );
+    close(
+        z.all_actuator_min_afi,
+        100.0 * (1.0 - 550.0 / c),
+        1e-6,
+        "all-actuator AFI",
+    );
+    close(z.min_inverse_condition, 0.5, 1e-12, "min 1/cond");
+}
+
+#[test]
+fn constant_force_of_a_static_pose() {
+    // A pose held still: τ constant, q̇ = 0; below capacity nothing saturates.
+    let params = Params::default();
+    let s = samples(
+        10,
+        2.0,
+        |i, _| -31.1 - i as f64,
+        |_, _| 0.0,
+        |_, _| 0.966,
+        400.0,
+    );
+    let z = sizing::of(&s, &params);
+    for a in &z.actuators {
+        let f = 31.1 + (a.leg - 1) as f64;
+        close(a.peak_force, f, 1e-15, "peak");
+        assert_eq!(a.peak_force_time, 0.0, "the first sample holds the peak");
+        close(a.rms_force, f, 1e-14, "RMS of a constant");
+        assert_eq!(
+            (a.peak_speed, a.peak_power, a.positive_work),
+            (0.0, 0.0, 0.0)
+        );
+        assert_eq!(a.time_over_capacity, 0.0);
+        // The nearer stroke end of [0.1, 1.6] m is the top.
+        close(a.stroke_margin, 1.6 - 0.966, 1e-12, "stroke margin");
+    }
+    assert!(!z.saturated);
+}
+
+#[test]
+fn time_over_capacity_is_exact_for_linear_force() {
+    // τ from −600 to 600 N linearly over 1 s in one step: above 400 N for 1/6 s, below
+    // −400 N for 1/6 s.
+    let params = Params::default();
+    let s = samples(
+        1,
+        1.0,
+        |_, t| -600.0 + 1200.0 * t,
+        |_, _| 1.0,
+        |_, _| 0.5,
+        400.0,
+    );
+    let z = sizing::of(&s, &params);
+    close(
+        z.actuators[0].time_over_capacity,
+        1.0 / 3.0,
+        1e-15,
+        "two crossings",
+    );
+}
+
+#[test]
+fn a_saturating_simulation_reports_its_worst_actuator() {
+    // The example: curvilinear, λ = 45°, T = 0.5 s, F_c = 200 N on the default
+    // robot reaches about 550 N against 400 N.
+    let config = MotionConfig {
+        path: Some(PathKind::Curvilinear),
+        law: Some(LawKind::Quintic),
+        period: Some(0.5),
+        cutting_force: Some(200.0),
+        tilt_deg: Some(45.0),
+        ..MotionConfig::default()
+    };
+    let design = RobotDescription::default_robot().design;
+    let job = paper::job(&design, "saturating", &config).expect("job");
+    let run = simulate(&job.robot, &job.motion, "saturating").expect("run");
+    let z = &run.sizing;
+    assert!(z.saturated);
+    let worst = z.saturating()[0];
+    // Each metric against a direct computation on the run's own samples.
+    let i = worst.leg - 1;
+    let peak = run
+        .samples
+        .iter()
+        .map(|s| s.tau[i].abs())
+        .fold(0.0, f64::max);
+    assert_eq!(worst.peak_force, peak);
+    assert_eq!(
+        run.max_abs_force().value,
+        peak,
+        "the worst actuator holds the run's peak"
+    );
+    let over_samples = run
+        .samples
+        .iter()
+        .filter(|s| s.tau[i].abs() > 400.0)
+        .count();
+    let dt = run.motion.period / (run.motion.samples - 1) as f64;
+    assert!(
+        (worst.time_over_capacity - over_samples as f64 * dt).abs() <= 2.0 * dt,
+        "time over capacity {} s vs {} samples of {dt} s",
+        worst.time_over_capacity,
+        over_samples
+    );
+    assert!(z.min_inverse_condition > 0.0 && z.min_inverse_condition < 1.0);
+}
+
+#[test]
+fn inverse_condition_of_known_matrices() {
+    use nalgebra::Matrix6;
+    use pgk_sim::simulate::inverse_condition;
+    assert_eq!(inverse_condition(&Matrix6::identity()), 1.0);
+    let d = Matrix6::from_diagonal(&Vector6::new(1.0, 2.0, 4.0, 8.0, 0.5, 3.0));
+    close(inverse_condition(&d), 0.5 / 8.0, 1e-15, "diagonal");
+    assert_eq!(inverse_condition(&Matrix6::zeros()), 0.0);
+}
+
+#[test]
+fn the_paper_runs_do_not_saturate_the_default_robot() {
+    let robot = Robot::new(Params::default(), Convention::Rpy).expect("robot");
+    assert_eq!(robot.params().max_force, [400.0; 6]);
+    let figures = paper::run(&RobotDescription::default_robot().design).expect("paper");
+    for f in &figures {
+        for r in &f.runs {
+            assert!(!r.sizing.saturated, "{} {}", f.id, r.label);
+            assert!(r.sizing.min_inverse_condition > 0.0);
+        }
+    }
+}
