@@ -316,7 +316,7 @@ fn plots(runs: &[Run], title: &str, robot: &str, dir: &Path, prefix: &str) -> Re
 fn run_paper(a: &PaperArgs) -> Result<()> {
     let robot = load_robot(a.robot.as_deref())?;
     output::create_dir(&a.out)?;
-    let figures = paper::run(&robot.design)?;
+    let figures = paper::run(&robot)?;
     let mut summary = BTreeMap::new();
     let mut rows = Vec::new();
     for fig in &figures {
@@ -370,8 +370,8 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
     let config = file.overridden_by(a.config.config());
     let motion = config.motion()?;
     let label = config.label_for(&motion);
-    let job = paper::job(&robot.design, &label, &config)?;
-    let run = simulate::simulate(&job.robot, &job.motion, &label)?;
+    let job = paper::job(&robot, &label, &config)?;
+    let run = simulate::simulate_with(&job.robot, &job.capacities, &job.motion, &label)?;
     output::create_dir(&a.out)?;
     let runs = [run];
     output::write(&a.out.join("motion.csv"), &output::csv(&runs))?;
@@ -384,6 +384,7 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
     let tilted = RobotDescription {
         name: robot.name.clone(),
         design: paper::with_tilt(&robot.design, config.tilt_deg),
+        drive: robot.drive.clone(),
     };
     output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&tilted))?;
     print(&output::table(&[("simulate".to_owned(), s)]))?;

@@ -3,6 +3,7 @@
 
 use nalgebra::{Vector3, Vector6};
 use pgk_generated::{Convention, Design, Robot};
+use pgk_sim::drive::Capacities;
 use pgk_sim::motion::{Law, LawKind, Motion, MotionConfig, Path, PathKind};
 use pgk_sim::simulate::{evaluate, simulate};
 
@@ -235,7 +236,7 @@ fn default_robot_at_rest_matches_section_7() {
         cutting_force: 0.0,
     }
     .state(0.0);
-    let s = evaluate(&robot(), 0, &rest).expect("rest state");
+    let s = evaluate(&robot(), &Capacities::constant(), 0, &rest).expect("rest state");
     for i in 0..6 {
         assert!((s.q[i] - 0.966).abs() < 5e-4, "q{} = {}", i + 1, s.q[i]);
         assert!((s.tau[i] - 31.1).abs() < 0.05, "τ{} = {}", i + 1, s.tau[i]);
@@ -290,7 +291,7 @@ fn the_first_failing_sample_and_leg_are_reported() {
     let states = m.states();
     assert_eq!(*t, states[*index].t);
     assert!(
-        evaluate(&r, index - 1, &states[index - 1]).is_ok(),
+        evaluate(&r, &Capacities::constant(), index - 1, &states[index - 1]).is_ok(),
         "not the first"
     );
     assert!(

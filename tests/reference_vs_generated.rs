@@ -166,6 +166,9 @@ fn random_design(rng: &mut Rng) -> (Design, f64) {
             [rng.range(-1.8, -1.5), rng.range(0.0, 0.15)]
         };
         d.slider_mass[i] = rng.range(0.5, 3.0);
+        // A drive's reflected rotor mass J_r·(2π/ℓ)²: 0 to 20 kg (1e-4 kg·m² on a 10 mm
+        // lead reflects about 40 kg), so the derived rotor term is checked too.
+        d.rotor_mass[i] = rng.range(0.0, 20.0);
         d.max_force[i] = rng.range(300.0, 500.0);
     }
     d.tool_point = [

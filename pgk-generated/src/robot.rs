@@ -86,11 +86,14 @@ fn validate(p: &Params) -> Result<(), Error> {
         if ((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) - 1.0).abs() > 1e-9 {
             return Err(bad("guide", leg));
         }
-        let per_leg: [(&'static str, f64, rules::Rule); 4] = [
+        let per_leg: [(&'static str, f64, rules::Rule); 7] = [
             ("rod", p.rod[i], rules::ROD_LENGTH),
             ("branch", p.branch[i], rules::BRANCH),
             ("slider_mass", p.slider_mass[i], rules::MASS),
             ("max_force", p.max_force[i], rules::MAX_FORCE),
+            ("rotor_mass", p.rotor_mass[i], rules::MASS),
+            ("viscous", p.viscous[i], rules::VISCOUS),
+            ("coulomb", p.coulomb[i], rules::COULOMB),
         ];
         for (field, x, rule) in per_leg {
             if !(rule.holds)(x) {

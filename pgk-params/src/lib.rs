@@ -106,6 +106,40 @@ pub struct Params {
     pub stroke: [[f64; 2]; LEGS],
     /// Actuator capacities `Q_max,i` (N), for the actuator force index (eq. 19).
     pub max_force: [f64; LEGS],
+    /// Reflected rotor masses `m_r,i = J_r,i·(2π/ℓ_i)²` of the drives (kg, docs/model.md
+    /// section 9): kinetic only, `T` gains `½ Σ m_r,i q̇_i²`. Zero without a drive model.
+    pub rotor_mass: [f64; LEGS],
+    /// Viscous friction coefficients `c_v,i` at the actuators (N·s/m); not read by the
+    /// generated functions ([`Params::friction`]).
+    pub viscous: [f64; LEGS],
+    /// Coulomb friction forces `F_c,i` at the actuators (N); not read by the generated
+    /// functions ([`Params::friction`]).
+    pub coulomb: [f64; LEGS],
+}
+
+impl Params {
+    /// The drives' friction forces at actuator velocities `qd` (m/s):
+    /// `c_v,i·q̇_i + F_c,i·sign(q̇_i)` with `sign(0) = 0` (N, docs/model.md section 9).
+    pub fn friction(&self, qd: &[f64; LEGS]) -> [f64; LEGS] {
+        core::array::from_fn(|i| {
+            let v = qd[i];
+            let sign = if v > 0.0 {
+                1.0
+            } else if v < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
+            self.viscous[i] * v + self.coulomb[i] * sign
+        })
+    }
+}
+
+/// The reflected mass of a rotor of inertia `rotor_inertia` (kg·m²) driving a screw of
+/// `lead` (m per revolution): `J_r·(2π/ℓ)²` (kg, docs/model.md section 9).
+pub fn reflected_mass(rotor_inertia: f64, lead: f64) -> f64 {
+    let k = 2.0 * core::f64::consts::PI / lead;
+    rotor_inertia * k * k
 }
 
 /// How a field of [`Params`] is laid out.
@@ -145,7 +179,8 @@ impl Shape {
 
 /// A field of [`Params`] that the generated code reads: the typed description the
 /// derivation (one symbol per number) and the emitter (`p.<field>[leg][axis]`) both use.
-/// (`stroke` and `max_force` are checked by hand-written code and are not fields here.)
+/// (`stroke`, `max_force`, `viscous` and `coulomb` are used by hand-written code and are not
+/// fields here.)
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Field {
     /// [`Params::base`].
@@ -170,10 +205,12 @@ pub enum Field {
     PayloadMass,
     /// [`Params::gravity`].
     Gravity,
+    /// [`Params::rotor_mass`].
+    RotorMass,
 }
 
 /// Every field the generated code may read, in declaration order.
-pub const FIELDS: [Field; 11] = [
+pub const FIELDS: [Field; 12] = [
     Field::Base,
     Field::Guide,
     Field::Joint,
@@ -185,6 +222,7 @@ pub const FIELDS: [Field; 11] = [
     Field::Inertia,
     Field::PayloadMass,
     Field::Gravity,
+    Field::RotorMass,
 ];
 
 impl Field {
@@ -202,6 +240,7 @@ impl Field {
             Field::Inertia => "inertia",
             Field::PayloadMass => "payload_mass",
             Field::Gravity => "gravity",
+            Field::RotorMass => "rotor_mass",
         }
     }
 
@@ -209,7 +248,7 @@ impl Field {
     pub const fn shape(self) -> Shape {
         match self {
             Field::Base | Field::Guide | Field::Joint => Shape::PerLegVec3,
-            Field::Rod | Field::Branch | Field::SliderMass => Shape::PerLeg,
+            Field::Rod | Field::Branch | Field::SliderMass | Field::RotorMass => Shape::PerLeg,
             Field::Tool | Field::Inertia => Shape::Vec3,
             Field::PlatformMass | Field::PayloadMass | Field::Gravity => Shape::Scalar,
         }
@@ -325,6 +364,7 @@ impl Element {
             Field::Inertia => p.inertia.get(axis).copied(),
             Field::PayloadMass => Some(p.payload_mass),
             Field::Gravity => Some(p.gravity),
+            Field::RotorMass => p.rotor_mass.get(leg).copied(),
         };
         v.unwrap_or(f64::NAN)
     }
@@ -372,6 +412,26 @@ pub mod rules {
     pub const RADIUS: Rule = Rule {
         holds: |x| x.is_finite() && x >= 0.0,
         says: "must be ≥ 0 (m)",
+    };
+    /// Viscous friction coefficients `c_v,i`.
+    pub const VISCOUS: Rule = Rule {
+        holds: |x| x.is_finite() && x >= 0.0,
+        says: "must be ≥ 0 (N·s/m)",
+    };
+    /// Coulomb friction forces `F_c,i`.
+    pub const COULOMB: Rule = Rule {
+        holds: |x| x.is_finite() && x >= 0.0,
+        says: "must be ≥ 0 (N)",
+    };
+    /// Rotor inertias `J_r,i`.
+    pub const ROTOR_INERTIA: Rule = Rule {
+        holds: |x| x.is_finite() && x >= 0.0,
+        says: "must be ≥ 0 (kg·m²)",
+    };
+    /// A screw lead (m per revolution).
+    pub const LEAD: Rule = Rule {
+        holds: |x| x.is_finite() && x > 0.0,
+        says: "must be > 0 (m per revolution)",
     };
     /// Each principal moment of inertia.
     pub const INERTIA: Rule = Rule {
@@ -460,6 +520,13 @@ pub struct Design {
     pub gravity: f64,
     /// Actuator capacities `Q_max,i` (N).
     pub max_force: [f64; LEGS],
+    /// Reflected rotor masses `m_r,i` (kg; [`reflected_mass`] of the robot file's
+    /// `drive.rotor_inertia` and `drive.lead`), zero without a drive.
+    pub rotor_mass: [f64; LEGS],
+    /// Viscous friction `c_v,i` (N·s/m), zero without a drive.
+    pub viscous: [f64; LEGS],
+    /// Coulomb friction `F_c,i` (N), zero without a drive.
+    pub coulomb: [f64; LEGS],
 }
 
 const fn deg(d: f64) -> f64 {
@@ -499,6 +566,9 @@ impl Design {
             slider_mass: [1.5; LEGS],
             gravity: 9.81,
             max_force: [400.0; LEGS],
+            rotor_mass: [0.0; LEGS],
+            viscous: [0.0; LEGS],
+            coulomb: [0.0; LEGS],
         }
     }
 
@@ -538,6 +608,9 @@ impl Design {
             gravity: self.gravity,
             stroke: self.stroke,
             max_force: self.max_force,
+            rotor_mass: self.rotor_mass,
+            viscous: self.viscous,
+            coulomb: self.coulomb,
         }
     }
 }

@@ -93,7 +93,12 @@ impl Reference {
         let qdd = self.slider_accelerations(legs, &t, &a_p, &eps);
         let body = self.body(f);
         let (force, moment) = self.platform_wrench(&body, &t.w, &a_p, &eps, g);
-        let slider = Vector6::from_fn(|i, _| self.slider_mass[i] * (qdd[i] + g * self.guide[i][2]));
+        // The slider and the drive's reflected rotor mass are accelerated; only the slider
+        // weighs (docs/model.md section 9).
+        let slider = Vector6::from_fn(|i, _| {
+            (self.slider_mass[i] + self.rotor_mass[i]) * qdd[i]
+                + self.slider_mass[i] * g * self.guide[i][2]
+        });
         (force - position(wrench), moment - angles(wrench), slider)
     }
 
@@ -143,7 +148,7 @@ impl Reference {
         let m_vw = -self.platform_mass * sx;
         let m_ww = body.iw - self.platform_mass * sx * sx;
         let l = Self::inverse_jacobian_of(&f, &legs);
-        let ml = Matrix6::from_fn(|i, j| self.slider_mass[i] * l[(i, j)]);
+        let ml = Matrix6::from_fn(|i, j| (self.slider_mass[i] + self.rotor_mass[i]) * l[(i, j)]);
         let mut m = l.tr_mul(&ml);
         let top_right = m_vw * f.h;
         let bottom_right = f.h.tr_mul(&(m_ww * f.h));
@@ -269,7 +274,7 @@ impl Reference {
         // ωᵀ R J Rᵀ ω = (Rᵀω)ᵀ J (Rᵀω).
         let wb = rot.tr_mul(&b.omega);
         let slider: f64 = (0..LEGS)
-            .map(|i| self.slider_mass[i] * b.qd[i] * b.qd[i])
+            .map(|i| (self.slider_mass[i] + self.rotor_mass[i]) * b.qd[i] * b.qd[i])
             .sum();
         Ok(0.5
             * (self.platform_mass * b.v_o.norm_squared()

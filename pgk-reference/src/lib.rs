@@ -106,6 +106,9 @@ pub struct Reference {
     branch: [f64; LEGS],
     /// Slider masses `m_i` (kg).
     slider_mass: Vector6<f64>,
+    /// Reflected rotor masses `m_r,i` (kg): they move with the sliders but weigh nothing
+    /// (docs/model.md section 9).
+    rotor_mass: Vector6<f64>,
     /// Tool point `p` in oxyz (m).
     tool: Vector3<f64>,
     /// Platform mass `m_o` (kg).
@@ -134,6 +137,7 @@ impl Reference {
             rod_sq: params.rod.map(|r| r * r),
             branch: params.branch,
             slider_mass: Vector6::from(params.slider_mass),
+            rotor_mass: Vector6::from(params.rotor_mass),
             tool,
             platform_mass: params.platform_mass,
             inertia: Matrix3::from_diagonal(&v(params.inertia)),

@@ -9,6 +9,7 @@
 //!
 //! - [`robot_file`]: robot files (TOML, docs/model.md section 8) → [`pgk_params::Design`],
 //!   errors naming the file, line, key and leg.
+//! - [`drive`]: actuator capacity against speed (docs/model.md section 9).
 //! - [`motion`]: the test motions of docs/model.md section 6: paths, laws, cutting force.
 //! - [`simulate`]: inverse dynamics at every sample, and parallel sweeps (rayon).
 //! - [`sizing`]: the sizing metrics of a run (peaks, RMS force, time over capacity, …).
@@ -20,6 +21,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod drive;
 pub mod error;
 pub mod motion;
 pub mod paper;

@@ -18,6 +18,7 @@ use pgk_params::Design;
 
 use crate::error::{Error, Result};
 use crate::motion::{MotionConfig, PathKind};
+use crate::robot_file::RobotDescription;
 use crate::simulate::{Job, Run, sweep};
 
 /// One variant of a test set.
@@ -126,15 +127,16 @@ pub fn with_tilt(design: &Design, tilt_deg: Option<f64>) -> Design {
     d
 }
 
-/// The robot (`rpy` convention) and motion of a variant.
-pub fn job(design: &Design, label: &str, config: &MotionConfig) -> Result<Job> {
+/// The robot (`rpy` convention), its actuators' capacities and the motion of a variant.
+pub fn job(robot: &RobotDescription, label: &str, config: &MotionConfig) -> Result<Job> {
     let motion = config.motion()?;
-    let design = with_tilt(design, config.tilt_deg);
-    let robot = Robot::new(design.params(), Convention::Rpy)
+    let design = with_tilt(&robot.design, config.tilt_deg);
+    let model = Robot::new(design.params(), Convention::Rpy)
         .map_err(|e| Error::model(format!("{label}: the robot"), e))?;
     Ok(Job {
         label: label.to_owned(),
-        robot,
+        robot: model,
+        capacities: robot.capacities(),
         motion,
     })
 }
@@ -150,13 +152,13 @@ pub struct Figure {
     pub runs: Vec<Run>,
 }
 
-/// Runs all six test sets on `design` (18 runs in parallel).
-pub fn run(design: &Design) -> Result<Vec<Figure>> {
+/// Runs all six test sets on `robot` (18 runs in parallel).
+pub fn run(robot: &RobotDescription) -> Result<Vec<Figure>> {
     let sets = test_sets();
     let mut jobs = Vec::new();
     for set in &sets {
         for v in &set.variants {
-            jobs.push(job(design, &format!("{} {}", set.id, v.label), &v.config)?);
+            jobs.push(job(robot, &format!("{} {}", set.id, v.label), &v.config)?);
         }
     }
     let mut results = sweep(&jobs).into_iter();

@@ -19,6 +19,7 @@ use pgk_params::{Design, LEGS};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 
+use crate::drive::{Capacities, Capacity};
 use crate::error::{Error, Result};
 
 /// The default robot's file (docs/model.md section 7), `robots/default.toml`.
@@ -81,6 +82,7 @@ struct RawRobot {
     slider: Option<RawMass>,
     payload: Option<RawPayload>,
     actuator: Option<RawActuator>,
+    drive: Option<RawDrive>,
 }
 
 #[derive(Deserialize)]
@@ -132,8 +134,18 @@ struct RawActuator {
     max_force: Option<Numbers>,
 }
 
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawDrive {
+    lead: Option<Numbers>,
+    rotor_inertia: Option<Numbers>,
+    viscous: Option<Numbers>,
+    coulomb: Option<Numbers>,
+    capacity: Option<Numbers>,
+}
+
 /// The per-leg keys: an array index in them is a leg.
-pub const PER_LEG_KEYS: [&str; 10] = [
+pub const PER_LEG_KEYS: [&str; 14] = [
     "base.radius",
     "base.angles_deg",
     "guide.tilt_deg",
@@ -144,15 +156,38 @@ pub const PER_LEG_KEYS: [&str; 10] = [
     "rod.length",
     "slider.mass",
     "actuator.max_force",
+    "drive.lead",
+    "drive.rotor_inertia",
+    "drive.viscous",
+    "drive.coulomb",
 ];
 
-/// A robot read from a file: its name and design.
+/// A robot read from a file: its name, design and drive model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotDescription {
     /// The file's `name`.
     pub name: String,
-    /// The design, angles in radians.
+    /// The design, angles in radians (with the drive's reflected rotor masses and
+    /// friction, zero without a `[drive]` table).
     pub design: Design,
+    /// The `[drive]` table as written, if the file has one.
+    pub drive: Option<Drive>,
+}
+
+/// A robot file's `[drive]` table (docs/model.md section 9), every key optional and per
+/// leg (legs 1–6 at indices 0–5).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Drive {
+    /// Screw leads `ℓ_i` (m per motor revolution).
+    pub lead: Option<[f64; LEGS]>,
+    /// Rotor inertias `J_r,i` (kg·m²).
+    pub rotor_inertia: Option<[f64; LEGS]>,
+    /// Viscous friction `c_v,i` (N·s/m).
+    pub viscous: Option<[f64; LEGS]>,
+    /// Coulomb friction `F_c,i` (N).
+    pub coulomb: Option<[f64; LEGS]>,
+    /// Force capacity against speed, one curve per leg.
+    pub capacity: Option<[Capacity; LEGS]>,
 }
 
 impl RobotDescription {
@@ -161,6 +196,16 @@ impl RobotDescription {
         RobotDescription {
             name: DEFAULT_NAME.to_owned(),
             design: Design::default_robot(),
+            drive: None,
+        }
+    }
+
+    /// What the actuators' force index is measured against: the drive's capacity
+    /// curves, or `actuator.max_force` at every speed.
+    pub fn capacities(&self) -> Capacities {
+        match self.drive.as_ref().and_then(|d| d.capacity.clone()) {
+            Some(c) => Capacities::curves(c),
+            None => Capacities::constant(),
         }
     }
 }
@@ -464,8 +509,24 @@ impl Checker<'_> {
         )?;
         let max_force = each(max_force, "actuator.max_force", rules::MAX_FORCE)?;
 
+        let drive = raw.drive.as_ref().map(drive_table).transpose()?;
+        let zero = [0.0; LEGS];
+        let rotor_mass = match drive.as_ref().map(|d| (d.rotor_inertia, d.lead)) {
+            Some((Some(j), Some(lead))) => core::array::from_fn(|i| {
+                if j[i] == 0.0 {
+                    0.0
+                } else {
+                    pgk_params::reflected_mass(j[i], lead[i])
+                }
+            }),
+            _ => zero,
+        };
+        let viscous = drive.as_ref().and_then(|d| d.viscous).unwrap_or(zero);
+        let coulomb = drive.as_ref().and_then(|d| d.coulomb).unwrap_or(zero);
+
         Ok(RobotDescription {
             name,
+            drive,
             design: Design {
                 base_radius,
                 base_angle: radians(base_angle),
@@ -482,9 +543,84 @@ impl Checker<'_> {
                 slider_mass,
                 gravity,
                 max_force,
+                rotor_mass,
+                viscous,
+                coulomb,
             },
         })
     }
+}
+
+/// The `[drive]` table: each key per leg; a rotor inertia needs its lead.
+fn drive_table(raw: &RawDrive) -> Checked<Drive> {
+    let opt =
+        |v: &Option<Numbers>, key: &'static str, rule: Rule| -> Checked<Option<[f64; LEGS]>> {
+            v.as_ref()
+                .map(|n| per_leg(n, key).and_then(|x| each(x, key, rule)))
+                .transpose()
+        };
+    let lead = opt(&raw.lead, "drive.lead", rules::LEAD)?;
+    let rotor_inertia = opt(
+        &raw.rotor_inertia,
+        "drive.rotor_inertia",
+        rules::ROTOR_INERTIA,
+    )?;
+    if rotor_inertia.is_some_and(|j| j.iter().any(|&x| x != 0.0)) && lead.is_none() {
+        return Err(Bad(
+            "drive.rotor_inertia",
+            None,
+            "needs `drive.lead` (m per revolution) to give the reflected mass J_r·(2π/ℓ)²".into(),
+        ));
+    }
+    Ok(Drive {
+        lead,
+        rotor_inertia,
+        viscous: opt(&raw.viscous, "drive.viscous", rules::VISCOUS)?,
+        coulomb: opt(&raw.coulomb, "drive.coulomb", rules::COULOMB)?,
+        capacity: raw.capacity.as_ref().map(capacity_curves).transpose()?,
+    })
+}
+
+/// `drive.capacity`: one curve `[[speed, force], …]` for every leg, or six curves.
+fn capacity_curves(n: &Numbers) -> Checked<[Capacity; LEGS]> {
+    const KEY: &str = "drive.capacity";
+    let shape =
+        "expected points [[speed m/s, force N], …] (all legs) or an array of six such curves";
+    let Numbers::List(items) = n else {
+        return Err(Bad(KEY, None, shape.into()));
+    };
+    let pair = |p: &Numbers| match p {
+        Numbers::List(v) => match v.as_slice() {
+            [Numbers::One(a), Numbers::One(b)] => Some([*a, *b]),
+            _ => None,
+        },
+        Numbers::One(_) => None,
+    };
+    let curve = |items: &[Numbers], leg: Option<usize>| -> Checked<Capacity> {
+        let points: Option<Vec<[f64; 2]>> = items.iter().map(pair).collect();
+        let points = points.ok_or_else(|| Bad(KEY, leg, shape.into()))?;
+        Capacity::new(points).map_err(|m| Bad(KEY, leg, m))
+    };
+    if items.iter().all(|p| pair(p).is_some()) {
+        let c = curve(items, None)?;
+        return Ok(core::array::from_fn(|_| c.clone()));
+    }
+    if items.len() != LEGS {
+        return Err(Bad(
+            KEY,
+            None,
+            format!("{shape}, got {} entries", items.len()),
+        ));
+    }
+    let mut out: Vec<Capacity> = Vec::with_capacity(LEGS);
+    for (i, item) in items.iter().enumerate() {
+        match item {
+            Numbers::List(points) => out.push(curve(points, Some(i + 1))?),
+            Numbers::One(_) => return Err(Bad(KEY, Some(i + 1), shape.into())),
+        }
+    }
+    out.try_into()
+        .map_err(|_| Bad(KEY, None, format!("{shape}, got {} entries", items.len())))
 }
 
 /// Writes `robot` as a robot file (per-leg values as arrays of six, angles in degrees).
@@ -516,5 +652,28 @@ pub fn to_toml(robot: &RobotDescription) -> String {
     let _ = writeln!(s, "[payload]\nmass = {:?}", d.payload_mass);
     let _ = writeln!(s, "point = {}", list(&d.tool_point));
     let _ = writeln!(s, "[actuator]\nmax_force = {}", list(&d.max_force));
+    if let Some(drive) = &robot.drive {
+        let _ = writeln!(s, "[drive]");
+        for (key, v) in [
+            ("lead", drive.lead),
+            ("rotor_inertia", drive.rotor_inertia),
+            ("viscous", drive.viscous),
+            ("coulomb", drive.coulomb),
+        ] {
+            if let Some(v) = v {
+                let _ = writeln!(s, "{key} = {}", list(&v));
+            }
+        }
+        if let Some(c) = &drive.capacity {
+            let curves: Vec<String> = c
+                .iter()
+                .map(|c| {
+                    let points: Vec<String> = c.points().iter().map(|p| list(p)).collect();
+                    format!("[{}]", points.join(", "))
+                })
+                .collect();
+            let _ = writeln!(s, "capacity = [{}]", curves.join(", "));
+        }
+    }
     s
 }

@@ -7,6 +7,7 @@ use nalgebra::{Matrix6, Vector6};
 use pgk_generated::Robot;
 use rayon::prelude::*;
 
+use crate::drive::{Capacities, force_index};
 use crate::error::{Error, Result};
 use crate::motion::{Motion, State};
 use crate::sizing::{self, RunSizing};
@@ -24,9 +25,12 @@ pub struct Sample {
     pub qd: Vector6<f64>,
     /// Actuator accelerations `q̈` (m/s²).
     pub qdd: Vector6<f64>,
-    /// Actuator forces `τ` along the guides (N).
+    /// Actuator forces `τ` along the guides (N), the drives' friction included
+    /// (docs/model.md section 9).
     pub tau: Vector6<f64>,
-    /// Actuator force index (eq. 19) (%).
+    /// The capacity each force is measured against at this sample's speed (N).
+    pub capacity: Vector6<f64>,
+    /// Actuator force index (eq. 19) against that capacity (%).
     pub afi: Vector6<f64>,
     /// `1/cond₂(J)` of the rods' twist Jacobian: 1 for a perfectly conditioned pose, 0 at
     /// a parallel singularity (docs/model.md section 9).
@@ -98,17 +102,29 @@ impl Run {
     }
 }
 
-/// The inverse dynamics of one state.
+/// The inverse dynamics of one state: the rigid-body forces of the checked API (the
+/// reflected rotor masses included), plus the drives' friction, and the force index
+/// against the capacity at the actuator's speed.
 pub fn evaluate(
     robot: &Robot,
+    capacities: &Capacities,
     index: usize,
     state: &State,
 ) -> Result<Sample, pgk_generated::Error> {
+    let p = robot.params();
     let q = robot.actuator_positions(&state.x)?;
     let qd = robot.actuator_velocities(&state.x, &state.xd)?;
     let qdd = robot.actuator_accelerations(&state.x, &state.xd, &state.xdd)?;
-    let tau = robot.actuator_forces(&state.x, &state.xd, &state.xdd, &state.wrench)?;
-    let afi = robot.afi(&tau);
+    let mut tau = robot.actuator_forces(&state.x, &state.xd, &state.xdd, &state.wrench)?;
+    let friction = p.friction(&qd.into());
+    for i in 0..6 {
+        // Without friction the force is left exactly as computed (no `+ 0.0`).
+        if p.viscous[i] != 0.0 || p.coulomb[i] != 0.0 {
+            tau[i] += friction[i];
+        }
+    }
+    let capacity = Vector6::from_fn(|i, _| capacities.at(p, i, qd[i]));
+    let afi = Vector6::from_fn(|i, _| force_index(tau[i], capacity[i]));
     let inverse_condition = inverse_condition(&robot.twist_jacobian(&state.x)?);
     Ok(Sample {
         index,
@@ -117,6 +133,7 @@ pub fn evaluate(
         qd,
         qdd,
         tau,
+        capacity,
         afi,
         inverse_condition,
     })
@@ -134,16 +151,27 @@ pub fn inverse_condition(j: &Matrix6<f64>) -> f64 {
     }
 }
 
-/// Simulates `motion` on `robot` (whose convention must be `rpy`, the test motions'):
-/// every sample, or the first failing sample in time order.
+/// Simulates `motion` on `robot` (whose convention must be `rpy`, the test motions') with
+/// the constant capacities `Q_max,i`: every sample, or the first failing sample in time
+/// order.
 pub fn simulate(robot: &Robot, motion: &Motion, label: &str) -> Result<Run> {
+    simulate_with(robot, &Capacities::constant(), motion, label)
+}
+
+/// [`simulate`] with the force index against `capacities`.
+pub fn simulate_with(
+    robot: &Robot,
+    capacities: &Capacities,
+    motion: &Motion,
+    label: &str,
+) -> Result<Run> {
     motion.validate()?;
     let states = motion.states();
     let last = states.len() - 1;
     let results: Vec<Result<Sample, (usize, f64, pgk_generated::Error)>> = states
         .par_iter()
         .enumerate()
-        .map(|(k, st)| evaluate(robot, k, st).map_err(|e| (k, st.t, e)))
+        .map(|(k, st)| evaluate(robot, capacities, k, st).map_err(|e| (k, st.t, e)))
         .collect();
     let mut samples = Vec::with_capacity(results.len());
     for r in results {
@@ -176,6 +204,8 @@ pub struct Job {
     pub label: String,
     /// The robot.
     pub robot: Robot,
+    /// Its actuators' capacities.
+    pub capacities: Capacities,
     /// The motion.
     pub motion: Motion,
 }
@@ -183,6 +213,6 @@ pub struct Job {
 /// Runs every job in parallel; results in the jobs' order.
 pub fn sweep(jobs: &[Job]) -> Vec<Result<Run>> {
     jobs.par_iter()
-        .map(|j| simulate(&j.robot, &j.motion, &j.label))
+        .map(|j| simulate_with(&j.robot, &j.capacities, &j.motion, &j.label))
         .collect()
 }

@@ -29,9 +29,10 @@ pub struct ActuatorSizing {
     pub peak_power: f64,
     /// `∫ max(τ_i·q̇_i, 0) dt` (J): the work the actuator delivers.
     pub positive_work: f64,
-    /// The capacity the force index uses, `Q_max,i` (N).
+    /// The capacity the force index uses at the peak force's speed (N; `Q_max,i` without
+    /// a speed-dependent capacity).
     pub capacity: f64,
-    /// The measure of `{t : |τ_i(t)| > capacity}` (s).
+    /// The measure of `{t : |τ_i(t)| > C_i(t)}` (s).
     pub time_over_capacity: f64,
     /// `min_t AFI_i` (%).
     pub min_afi: f64,
@@ -115,23 +116,28 @@ fn positive_fraction(a: f64, b: f64) -> f64 {
     }
 }
 
-/// The measure of `{t : |τ(t)| > c}` for `τ` linear between the samples and `c ≥ 0`: the
-/// parts above `c` and below `−c`, which are disjoint.
-fn time_over(samples: &[Sample], i: usize, c: f64) -> f64 {
+/// The measure of `{t : |τ(t)| > c(t)}` for `τ` and `c ≥ 0` linear between the samples:
+/// the parts above `c` and below `−c`, which are disjoint.
+fn time_over(samples: &[Sample], i: usize) -> f64 {
     samples
         .windows(2)
         .map(|w| {
             let (a, b) = (w[0].tau[i], w[1].tau[i]);
+            let (ca, cb) = (w[0].capacity[i], w[1].capacity[i]);
             let dt = w[1].state.t - w[0].state.t;
-            dt * (positive_fraction(a - c, b - c) + positive_fraction(-a - c, -b - c))
+            dt * (positive_fraction(a - ca, b - cb) + positive_fraction(-a - ca, -b - cb))
         })
         .sum()
 }
 
 fn actuator(samples: &[Sample], i: usize, params: &Params) -> ActuatorSizing {
-    let capacity = params.max_force[i];
     let [q_min, q_max] = params.stroke[i];
     let (peak_force, peak_force_time) = first_max(samples, |s| s.tau[i].abs());
+    // The capacity at the peak's sample (its speed, when the capacity depends on speed).
+    let capacity = samples
+        .iter()
+        .find(|s| s.state.t == peak_force_time)
+        .map_or(params.max_force[i], |s| s.capacity[i]);
     let (neg_min_afi, min_afi_time) = first_max(samples, |s| -s.afi[i]);
     let duration = match (samples.first(), samples.last()) {
         (Some(a), Some(b)) => b.state.t - a.state.t,
@@ -147,7 +153,7 @@ fn actuator(samples: &[Sample], i: usize, params: &Params) -> ActuatorSizing {
         peak_power: first_max(samples, |s| (s.tau[i] * s.qd[i]).abs()).0,
         positive_work: trapezoid(samples, |s| (s.tau[i] * s.qd[i]).max(0.0)),
         capacity,
-        time_over_capacity: time_over(samples, i, capacity),
+        time_over_capacity: time_over(samples, i),
         min_afi: -neg_min_afi,
         min_afi_time,
         stroke_margin: samples

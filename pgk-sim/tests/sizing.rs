@@ -44,6 +44,7 @@ fn samples(
                 qd: Vector6::from_fn(|i, _| qd(i, t)),
                 qdd: Vector6::zeros(),
                 tau,
+                capacity: Vector6::repeat(capacity),
                 afi: tau.map(|x| 100.0 * (1.0 - x.abs() / capacity)),
                 inverse_condition: 0.5 + 0.25 * (t / t_end - 0.5).abs(),
             }
@@ -191,8 +192,7 @@ fn a_saturating_simulation_reports_its_worst_actuator() {
         tilt_deg: Some(45.0),
         ..MotionConfig::default()
     };
-    let design = RobotDescription::default_robot().design;
-    let job = paper::job(&design, "saturating", &config).expect("job");
+    let job = paper::job(&RobotDescription::default_robot(), "saturating", &config).expect("job");
     let run = simulate(&job.robot, &job.motion, "saturating").expect("run");
     let z = &run.sizing;
     assert!(z.saturated);
@@ -239,7 +239,7 @@ fn inverse_condition_of_known_matrices() {
 fn the_paper_runs_do_not_saturate_the_default_robot() {
     let robot = Robot::new(Params::default(), Convention::Rpy).expect("robot");
     assert_eq!(robot.params().max_force, [400.0; 6]);
-    let figures = paper::run(&RobotDescription::default_robot().design).expect("paper");
+    let figures = paper::run(&RobotDescription::default_robot()).expect("paper");
     for f in &figures {
         for r in &f.runs {
             assert!(!r.sizing.saturated, "{} {}", f.id, r.label);

@@ -654,12 +654,14 @@ struct Energies {
     t_rotation: Id,
     /// `V`.
     v: Id,
-    /// The slider masses `m_i`.
-    m_s: Vec<Id>,
+    /// The sliders' inertial masses `m_i + m_r,i` (the reflected rotor mass moves with
+    /// the slider; docs/model.md section 9).
+    m_inertial: Vec<Id>,
 }
 
 /// `T` and `V` (docs/model.md section 3, eq. 13–15): platform mass at o, payload at P,
-/// rotation `½ Σ J_k ω_b,k²`, sliders `½ Σ m_i q̇_i²` with `q̇ = L·ẋ` (eq. 8).
+/// rotation `½ Σ J_k ω_b,k²`, sliders `½ Σ (m_i + m_r,i) q̇_i²` with `q̇ = L·ẋ` (eq. 8;
+/// the reflected rotor mass `m_r,i` of section 9 is kinetic only: `V` has `m_i` alone).
 #[expect(
     clippy::too_many_arguments,
     reason = "the step reads seven earlier results; a struct would only rename them"
@@ -700,13 +702,19 @@ fn energies(
     let m_s: Vec<Id> = (0..LEGS)
         .map(|i| g.sym(ps.leg(Field::SliderMass, i)))
         .collect();
+    let m_inertial: Vec<Id> = (0..LEGS)
+        .map(|i| {
+            let m_r = g.sym(ps.leg(Field::RotorMass, i));
+            g.add(m_s[i], m_r)
+        })
+        .collect();
     let mut ts_terms = Vec::new();
     let xd_v: Vec<Id> = xd.iter().map(|&s| g.sym(s)).collect();
     for i in 0..LEGS {
         // Eq. 8: q̇_i = Σ_j l_ij ẋ_j.
         let qdi = dot(g, &l[i], &xd_v);
         let q2 = g.powi(qdi, 2)?;
-        ts_terms.push((g.mul(m_s[i], q2), 0.5));
+        ts_terms.push((g.mul(m_inertial[i], q2), 0.5));
     }
     let t_s = g.linear(0.0, &ts_terms);
     let t = g.add(t_p, t_s);
@@ -725,7 +733,7 @@ fn energies(
         t_s,
         t_rotation,
         v,
-        m_s,
+        m_inertial,
     })
 }
 
@@ -782,7 +790,9 @@ fn coriolis_and_forces(
         let a1 = dot(g, &mdot, &xd_e);
         let a2 = dy.partial[j].apply(g, en.t_p)?;
         let cp = g.sub(a1, a2);
-        let lj: Vec<Id> = (0..LEGS).map(|i| g.mul(en.m_s[i], dy.l[i][j])).collect();
+        let lj: Vec<Id> = (0..LEGS)
+            .map(|i| g.mul(en.m_inertial[i], dy.l[i][j]))
+            .collect();
         let s0 = dot(g, &lj, &qdd0);
         let s1 = dot(g, &lj, dy.qdd);
         coriolis_vector.push(g.add(cp, s0));
@@ -1077,7 +1087,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
             pw,
             "W − W_ext: force (N) and moment about P (N·m), OXYZ",
         )
-        .output("fs", fs, "f_s,i = m_i q̈_i + m_i g u_i,z (N)")
+        .output("fs", fs, "f_s,i = (m_i + m_r,i) q̈_i + m_i g u_i,z (N)")
         .output("reach", reach, reach_doc),
     ];
     Ok(Model {

@@ -16,8 +16,9 @@
 //!   (Euler–Poincaré in OXYZ, with `R`'s columns as body vectors, was the first try: it
 //!   needs cancellations between `ḣ` and `ω × h` that the engine cannot see.)
 //!
-//! The sliders, `T_s = ½ Σ m_i q̇_i²` with `q̇ = J·ν`, contribute `Jᵀ·f_s` with
-//! `f_s,i = m_i q̈_i + ∂V/∂q_i` (the same reduction as in pose coordinates:
+//! The sliders, `T_s = ½ Σ (m_i + m_r,i) q̇_i²` with `q̇ = J·ν` (`m_r,i` the reflected
+//! rotor mass, docs/model.md section 9), contribute `Jᵀ·f_s` with
+//! `f_s,i = (m_i + m_r,i) q̈_i + ∂V/∂q_i` (the same reduction as in pose coordinates:
 //! `L = J·blockdiag(I, H)` is a gradient there). Virtual power maps everything to pose
 //! coordinates, `Q = blockdiag(I, H)ᵀ·(W − W_ext + Jᵀ·f_s)`, which is docs/model.md section 4's
 //! `Q` wherever `H` is regular, and `τ = L⁻ᵀ·Q = J⁻ᵀ·(W − W_ext) + f_s` (eq. 18).
@@ -78,7 +79,7 @@ pub struct Twist {
     /// `W − W_ext`: the wrench about P (OXYZ) that the rods must apply to platform and
     /// payload, net of the external wrench, `(F, N)`.
     pub platform_wrench: Vec<Id>,
-    /// `f_s,i = m_i q̈_i + ∂V/∂q_i`: what slider `i` needs along its guide (N).
+    /// `f_s,i = (m_i + m_r,i) q̈_i + ∂V/∂q_i`: what slider `i` needs along its guide (N).
     pub slider_forces: Vec<Id>,
     /// Generalized forces `Q` (pose coordinates).
     pub forces: Vec<Id>,
@@ -265,13 +266,16 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
     let g_force = [g_wrench[0], g_wrench[1], g_wrench[2]];
     let g_moment = [g_wrench[3], g_wrench[4], g_wrench[5]];
 
-    // Sliders: f_s,i = m_i q̈_i + ∂V/∂q_i, and their gravity share ∂V/∂q_i alone.
+    // Sliders: f_s,i = (m_i + m_r,i) q̈_i + ∂V/∂q_i (the reflected rotor mass of
+    // docs/model.md section 9 is kinetic only), and their gravity share ∂V/∂q_i alone.
     let mut slider_forces = Vec::with_capacity(LEGS);
     let mut slider_inertia = Vec::with_capacity(LEGS);
     let mut slider_gravity = Vec::with_capacity(LEGS);
     for (i, (&a, leg)) in qdd.iter().zip(&s.legs).enumerate() {
         let m = g.sym(ps.leg(Field::SliderMass, i));
-        let mq = g.mul(m, a);
+        let m_r = g.sym(ps.leg(Field::RotorMass, i));
+        let m_inertial = g.add(m, m_r);
+        let mq = g.mul(m_inertial, a);
         let vq = g.diff(s.v, leg.0)?;
         slider_forces.push(g.add(mq, vq));
         slider_inertia.push(mq);
