@@ -276,3 +276,116 @@ fn valid_file_builds_a_robot() {
     let u = robot.params().guide[0];
     assert!((u[2] - 30f64.to_radians().cos()).abs() < 1e-15);
 }
+
+const BALLSCREW: &str = include_str!("../robots/ballscrew.toml");
+
+#[test]
+fn a_drive_table_gives_reflected_mass_friction_and_capacity() {
+    let r = parse(BALLSCREW).expect("robots/ballscrew.toml is valid");
+    let d = &r.design;
+    // J_r·(2π/ℓ)² = 5e-5·(2π/0.02)².
+    let m_r = 5.0e-5 * (2.0 * std::f64::consts::PI / 0.02_f64).powi(2);
+    for i in 0..6 {
+        assert!(
+            (d.rotor_mass[i] - m_r).abs() <= 1e-12 * m_r,
+            "{}",
+            d.rotor_mass[i]
+        );
+        assert_eq!((d.viscous[i], d.coulomb[i]), (20.0, 15.0));
+    }
+    let caps = r.capacities();
+    let c = caps.as_curves().expect("a capacity curve");
+    assert_eq!(c.len(), 6);
+    let p = d.params();
+    for (speed, want) in [
+        (0.0, 600.0),
+        (0.25, 600.0),
+        (0.75, 500.0),
+        (1.25, 200.0),
+        (1.5, 0.0),
+        (2.0, 0.0),
+        (-0.75, 500.0),
+    ] {
+        assert!(
+            (caps.at(&p, 2, speed) - want).abs() < 1e-12,
+            "C({speed}) = {}",
+            caps.at(&p, 2, speed)
+        );
+    }
+    // Everything else is the default robot.
+    let mut plain = *d;
+    plain.rotor_mass = [0.0; 6];
+    plain.viscous = [0.0; 6];
+    plain.coulomb = [0.0; 6];
+    assert_eq!(plain, Design::default_robot());
+}
+
+#[test]
+fn a_drive_table_round_trips_through_to_toml() {
+    let r = parse(BALLSCREW).expect("valid");
+    let back = parse(&robot_file::to_toml(&r)).expect("written file parses");
+    assert_eq!(back.drive, r.drive);
+    assert_eq!(back.design.rotor_mass, r.design.rotor_mass);
+    assert_eq!(back.design.viscous, r.design.viscous);
+}
+
+#[test]
+fn per_leg_drive_values_and_six_capacity_curves() {
+    let text = BALLSCREW.replacen("viscous = 20.0 ", "viscous = [20, 20, 20, 20, 20, 0] ", 1).replacen(
+        "capacity = [[0.0, 600.0], [0.5, 600.0], [1.0, 400.0], [1.5, 0.0]]",
+        "capacity = [[[0, 600], [1, 300]], [[0, 600], [1, 300]], [[0, 600], [1, 300]], [[0, 600], [1, 300]], [[0, 600], [1, 300]], [[0, 500], [2, 100]]]",
+        1,
+    );
+    let r = parse(&text).expect("valid");
+    assert_eq!(r.design.viscous[5], 0.0);
+    let caps = r.capacities();
+    let p = r.design.params();
+    assert!((caps.at(&p, 0, 0.5) - 450.0).abs() < 1e-12);
+    assert!((caps.at(&p, 5, 1.0) - 300.0).abs() < 1e-12);
+}
+
+#[test]
+fn bad_drive_tables_name_key_and_leg() {
+    let cases: [(&str, &str, &[&str]); 6] = [
+        (
+            "lead = 0.02 ",
+            "lead = [0.02, 0.02, 0.0, 0.02, 0.02, 0.02] ",
+            &["drive.lead", "leg 3", "> 0"],
+        ),
+        (
+            "lead = 0.02 ",
+            "",
+            &["drive.rotor_inertia", "needs `drive.lead`"],
+        ),
+        (
+            "coulomb = 15.0 ",
+            "coulomb = -1 ",
+            &["drive.coulomb", "leg 1", "≥ 0 (N)"],
+        ),
+        (
+            "capacity = [[0.0, 600.0], [0.5, 600.0], [1.0, 400.0], [1.5, 0.0]]",
+            "capacity = [[0.1, 600.0], [1.5, 0.0]]",
+            &["drive.capacity", "first speed must be 0"],
+        ),
+        (
+            "capacity = [[0.0, 600.0], [0.5, 600.0], [1.0, 400.0], [1.5, 0.0]]",
+            "capacity = [[0.0, 600.0], [1.0, 400.0], [0.5, 300.0]]",
+            &["drive.capacity", "point 3", "speeds must ascend"],
+        ),
+        (
+            "viscous = 20.0 ",
+            "viscous = 20.0\nspeed = 3 ",
+            &["drive", "unknown key", "speed"],
+        ),
+    ];
+    for (old, new, wanted) in cases {
+        assert!(BALLSCREW.contains(old), "{old:?}");
+        let e = parse(&BALLSCREW.replacen(old, new, 1))
+            .expect_err(new)
+            .to_string();
+        assert!(!e.contains('\n'), "{e}");
+        for w in wanted {
+            assert!(e.contains(w), "{e:?} lacks {w:?}");
+        }
+    }
+}
