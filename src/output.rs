@@ -61,6 +61,10 @@ pub struct ActuatorSummary {
     pub min_afi_time_s: f64,
     /// `min_t` distance from `q_i` to the nearer stroke limit (m).
     pub stroke_margin_m: f64,
+    /// The rod's smallest axial force over the run (N, tension positive).
+    pub rod_force_min_N: f64,
+    /// The rod's largest axial force over the run (N, tension positive).
+    pub rod_force_max_N: f64,
 }
 
 /// The motion of a run, as simulated (every default resolved).
@@ -156,6 +160,8 @@ impl ActuatorSummary {
             min_afi_percent: a.min_afi,
             min_afi_time_s: a.min_afi_time,
             stroke_margin_m: a.stroke_margin,
+            rod_force_min_N: a.rod_force_min,
+            rod_force_max_N: a.rod_force_max,
         }
     }
 }
@@ -275,6 +281,8 @@ pub fn csv_header() -> String {
         ("qdd", "m_s2"),
         ("tau", "N"),
         ("afi", "pct"),
+        ("rod", "N"),
+        ("cap", "N"),
     ] {
         cols.extend((1..=6).map(|i| format!("{name}{i}_{unit}")));
     }
@@ -302,7 +310,15 @@ pub fn csv(runs: &[Run]) -> String {
             v.extend(st.xd.iter().take(3));
             v.extend(st.xdd.iter().take(3));
             v.extend(st.wrench.iter().take(3));
-            for vec in [&s.q, &s.qd, &s.qdd, &s.tau, &s.afi] {
+            for vec in [
+                &s.q,
+                &s.qd,
+                &s.qdd,
+                &s.tau,
+                &s.afi,
+                &s.rod_force,
+                &s.capacity,
+            ] {
                 v.extend(vec.iter());
             }
             let _ = write!(out, "{label},{}", s.index);

@@ -384,6 +384,42 @@ impl Robot {
         xdd: &Vector6<f64>,
         wrench: &Vector6<f64>,
     ) -> Result<Vector6<f64>, Error> {
+        let t = self.twist_forces(x, xd, xdd, wrench)?;
+        Ok(out(core::array::from_fn(|i| t.rods[i] + t.sliders[i]))?.into())
+    }
+
+    /// The rods' axial forces (N, tension positive) in the same state: rod `i` applies
+    /// `(τ_i − f_s,i)·J_v,i` to the platform (`J_v,i` the first three entries of row `i`
+    /// of the twist Jacobian, `J_v,i = e_i/(e_i·u_i)` for the rod's unit direction `e_i`
+    /// from joint to slider), and `e_i·u_i` has the sign of the branch `σ_i`
+    /// (docs/model.md section 2), so the tension is `σ_i·(τ_i − f_s,i)·|J_v,i|`. The
+    /// force bearings and joints are sized by; the drive's friction acts on the guide and
+    /// not on the rod. Refuses what [`Robot::actuator_forces`] refuses.
+    pub fn rod_forces(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<Vector6<f64>, Error> {
+        let t = self.twist_forces(x, xd, xdd, wrench)?;
+        let tension: [f64; 6] = core::array::from_fn(|i| {
+            let jv = &t.jacobian[6 * i..6 * i + 3];
+            let norm = libm::sqrt(jv[0] * jv[0] + jv[1] * jv[1] + jv[2] * jv[2]);
+            self.params.branch[i] * t.rods[i] * norm
+        });
+        Ok(out(tension)?.into())
+    }
+
+    /// `τ − f_s = J⁻ᵀ·(W − W_ext)` and `f_s` from the generated twist terms, with every
+    /// check of [`Robot::actuator_forces`].
+    fn twist_forces(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<TwistForces, Error> {
         let (x, xd, xdd, w) = (
             arr("x", x)?,
             arr("xd", xd)?,
@@ -413,8 +449,12 @@ impl Robot {
         let (j, pw, fs) = (out(j)?, out(pw)?, out(fs)?);
         // Jᵀ·(τ − f_s) = W − W_ext.
         let jt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| j[6 * k + i]));
-        let y = solve_rows(&jt, &pw)?;
-        Ok(out(core::array::from_fn(|i| y[i] + fs[i]))?.into())
+        let rods = solve_rows(&jt, &pw)?;
+        Ok(TwistForces {
+            jacobian: j,
+            rods,
+            sliders: fs,
+        })
     }
 
     /// Actuator force index (eq. 19): `100·(Q_max,i − |τ_i|)/Q_max,i` per actuator (%),
@@ -432,6 +472,16 @@ impl Robot {
             }
         })
     }
+}
+
+/// What the actuator and rod forces are made of.
+struct TwistForces {
+    /// The twist Jacobian `J`, row-major.
+    jacobian: [f64; 36],
+    /// `τ − f_s = J⁻ᵀ·(W − W_ext)`: the rods' share of each actuator force (N).
+    rods: [f64; 6],
+    /// The sliders' own forces `f_s` (N).
+    sliders: [f64; 6],
 }
 
 /// Solves `a·y = b`, refusing singular or ill-conditioned `a` (1-norm condition estimate

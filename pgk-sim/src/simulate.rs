@@ -28,6 +28,8 @@ pub struct Sample {
     /// Actuator forces `τ` along the guides (N), the drives' friction included
     /// (docs/model.md section 9).
     pub tau: Vector6<f64>,
+    /// The rods' axial forces (N, tension positive; `Robot::rod_forces`).
+    pub rod_force: Vector6<f64>,
     /// The capacity each force is measured against at this sample's speed (N).
     pub capacity: Vector6<f64>,
     /// Actuator force index (eq. 19) against that capacity (%).
@@ -116,6 +118,7 @@ pub fn evaluate(
     let qd = robot.actuator_velocities(&state.x, &state.xd)?;
     let qdd = robot.actuator_accelerations(&state.x, &state.xd, &state.xdd)?;
     let mut tau = robot.actuator_forces(&state.x, &state.xd, &state.xdd, &state.wrench)?;
+    let rod_force = robot.rod_forces(&state.x, &state.xd, &state.xdd, &state.wrench)?;
     let friction = p.friction(&qd.into());
     for i in 0..6 {
         // Without friction the force is left exactly as computed (no `+ 0.0`).
@@ -133,6 +136,7 @@ pub fn evaluate(
         qd,
         qdd,
         tau,
+        rod_force,
         capacity,
         afi,
         inverse_condition,

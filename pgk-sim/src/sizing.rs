@@ -41,6 +41,10 @@ pub struct ActuatorSizing {
     /// `min_t min(q_i − q_min,i, q_max,i − q_i)` (m): how close the slider came to a
     /// stroke end.
     pub stroke_margin: f64,
+    /// The rod's smallest axial force (N, tension positive).
+    pub rod_force_min: f64,
+    /// The rod's largest axial force (N, tension positive).
+    pub rod_force_max: f64,
 }
 
 /// A run's sizing metrics.
@@ -160,5 +164,13 @@ fn actuator(samples: &[Sample], i: usize, params: &Params) -> ActuatorSizing {
             .iter()
             .map(|s| (s.q[i] - q_min).min(q_max - s.q[i]))
             .fold(f64::INFINITY, f64::min),
+        rod_force_min: samples
+            .iter()
+            .map(|s| s.rod_force[i])
+            .fold(f64::INFINITY, f64::min),
+        rod_force_max: samples
+            .iter()
+            .map(|s| s.rod_force[i])
+            .fold(f64::NEG_INFINITY, f64::max),
     }
 }

@@ -106,8 +106,8 @@ fn force_index_uses_the_capacity_at_the_actuators_speed() {
     let r = run(&drive, &curvilinear(0.5));
     let mut fastest = 0.0_f64;
     for s in &r.samples {
-        for i in 0..6 {
-            let c = curves[i].at(s.qd[i]);
+        for (i, curve) in curves.iter().enumerate() {
+            let c = curve.at(s.qd[i]);
             assert_eq!(s.capacity[i], c);
             assert_eq!(s.afi[i], force_index(s.tau[i], c));
             fastest = fastest.max(s.qd[i].abs());

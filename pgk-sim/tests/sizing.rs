@@ -44,6 +44,7 @@ fn samples(
                 qd: Vector6::from_fn(|i, _| qd(i, t)),
                 qdd: Vector6::zeros(),
                 tau,
+                rod_force: tau,
                 capacity: Vector6::repeat(capacity),
                 afi: tau.map(|x| 100.0 * (1.0 - x.abs() / capacity)),
                 inverse_condition: 0.5 + 0.25 * (t / t_end - 0.5).abs(),
