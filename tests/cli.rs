@@ -263,6 +263,20 @@ fn paper_writes_six_figures_and_the_summary() {
             }
         }
     }
+    // The committed figures are this binary's: docs/figures cannot go stale (regenerate
+    // with `pgk paper --out out/paper` and copy the summary and the PNGs when this fails).
+    let docs = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/figures");
+    let committed = std::fs::read(format!("{docs}/summary.json")).expect("docs summary");
+    let fresh = std::fs::read(out.join("summary.json")).expect("summary");
+    assert!(committed == fresh, "docs/figures/summary.json is stale");
+    for id in ids {
+        for p in ["forces", "afi"] {
+            let name = format!("{id}_{p}.png");
+            let committed = std::fs::read(format!("{docs}/{name}")).expect("docs png");
+            let fresh = std::fs::read(out.join(&name)).expect("png");
+            assert!(committed == fresh, "docs/figures/{name} is stale");
+        }
+    }
     // Section 6's prediction: at λ = 0 the height changes nothing.
     let f3: Vec<f64> = summary["fig3"]
         .as_array()
