@@ -248,10 +248,21 @@ pub fn sizing_table(run: &Run) -> String {
     s
 }
 
-/// The CSV header (units in the column names; legs 1–6).
+/// The CSV header (units in the column names; legs 1–6): the run, its parameters as
+/// numbers, then the sample.
 pub fn csv_header() -> String {
     let mut cols: Vec<String> = [
         "run",
+        "period_s",
+        "samples",
+        "cutting_force_N",
+        "start_Z_m",
+        "tilt1_deg",
+        "tilt2_deg",
+        "tilt3_deg",
+        "tilt4_deg",
+        "tilt5_deg",
+        "tilt6_deg",
         "sample",
         "t_s",
         "s",
@@ -297,12 +308,37 @@ fn csv_field(s: &str) -> String {
     }
 }
 
-/// Every sample of `runs` as CSV text (one header line, one line per sample).
+/// `x` in plain decimal notation that reads back as the same `f64` (`0.05`, not `5e-2`;
+/// `0`, not `-0`): Rust's shortest round-trip form, which never uses an exponent.
+pub fn decimal(x: f64) -> String {
+    if x == 0.0 {
+        "0".to_owned()
+    } else {
+        format!("{x}")
+    }
+}
+
+/// Every sample of `runs` as CSV text (one header line, one line per sample), numbers in
+/// [`decimal`] notation.
 pub fn csv(runs: &[Run]) -> String {
     let mut out = csv_header();
     out.push('\n');
     for run in runs {
         let label = csv_field(&run.label);
+        let m = &run.motion;
+        let start_z = match m.path {
+            motion::Path::Rectilinear { start, .. } => start.z,
+            motion::Path::Curvilinear { z_start, .. } => z_start,
+        };
+        let mut params = vec![m.period, m.samples as f64, m.cutting_force, start_z];
+        params.extend(
+            run.params
+                .guide
+                .iter()
+                .map(|u| u[2].clamp(-1.0, 1.0).acos().to_degrees()),
+        );
+        let params: Vec<String> = params.into_iter().map(decimal).collect();
+        let params = params.join(",");
         for s in &run.samples {
             let st = &s.state;
             let mut v: Vec<f64> = vec![st.t, st.s[0], st.s[1], st.s[2]];
@@ -321,9 +357,9 @@ pub fn csv(runs: &[Run]) -> String {
             ] {
                 v.extend(vec.iter());
             }
-            let _ = write!(out, "{label},{}", s.index);
+            let _ = write!(out, "{label},{params},{}", s.index);
             for x in v {
-                let _ = write!(out, ",{x:e}");
+                let _ = write!(out, ",{}", decimal(x));
             }
             out.push('\n');
         }
@@ -378,4 +414,32 @@ pub fn table(rows: &[(String, RunSummary)]) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::decimal;
+
+    #[test]
+    fn decimal_is_plain() {
+        assert_eq!(decimal(0.05), "0.05");
+        assert_eq!(decimal(-0.0), "0");
+        assert_eq!(decimal(0.0), "0");
+        assert_eq!(decimal(20.0), "20");
+        assert_eq!(decimal(-43.30127018922194), "-43.30127018922194");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 10_000, ..ProptestConfig::default() })]
+
+        #[test]
+        fn decimal_reads_back_as_the_same_number(x in any::<f64>().prop_filter("finite", |x| x.is_finite())) {
+            let text = decimal(x);
+            prop_assert!(!text.contains(['e', 'E']), "{text}");
+            let back: f64 = text.parse().expect("a number");
+            prop_assert!(back == x, "{x:?} → {text} → {back:?}");
+        }
+    }
 }

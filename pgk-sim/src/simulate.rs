@@ -4,7 +4,7 @@
 //! computed in parallel (rayon); the first failing sample in time order is reported.
 
 use nalgebra::{Matrix6, Vector6};
-use pgk_generated::Robot;
+use pgk_generated::{Params, Robot};
 use rayon::prelude::*;
 
 use crate::drive::{Capacities, force_index};
@@ -50,6 +50,8 @@ pub struct Run {
     pub samples: Vec<Sample>,
     /// The sizing metrics of the samples, on the robot simulated.
     pub sizing: RunSizing,
+    /// The parameters of the robot simulated.
+    pub params: Params,
 }
 
 /// Where an extreme value occurs.
@@ -198,6 +200,7 @@ pub fn simulate_with(
         motion: *motion,
         samples,
         sizing,
+        params: *robot.params(),
     })
 }
 
