@@ -340,6 +340,7 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
         &output::summary_json(&summary)?,
     )?;
     output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&robot))?;
+    output::write(&a.out.join("run.json"), &output::provenance()?)?;
     print(&output::table(&rows))?;
     let runs: Vec<&Run> = figures.iter().flat_map(|f| &f.runs).collect();
     saturation(&runs, a.fail_on_saturation)
@@ -387,6 +388,8 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
         drive: robot.drive.clone(),
     };
     output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&tilted))?;
+    output::write(&a.out.join("motion.toml"), &config.resolved().to_toml())?;
+    output::write(&a.out.join("run.json"), &output::provenance()?)?;
     print(&output::table(&[("simulate".to_owned(), s)]))?;
     print(&output::sizing_table(&runs[0]))?;
     saturation(&[&runs[0]], a.fail_on_saturation)

@@ -367,6 +367,19 @@ pub fn csv(runs: &[Run]) -> String {
     out
 }
 
+/// `run.json`: what reproduces an output directory besides its robot and motion files,
+/// the pgk version and the command line as given.
+pub fn provenance() -> Result<String> {
+    let command: Vec<String> = std::env::args_os()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    let v = serde_json::json!({
+        "pgk_version": env!("CARGO_PKG_VERSION"),
+        "command": command,
+    });
+    Ok(serde_json::to_string_pretty(&v)? + "\n")
+}
+
 /// Writes `text` to `path`.
 pub fn write(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| Error::io(path, e))

@@ -324,6 +324,26 @@ fn simulate_writes_csv_plots_and_summary() {
     }
     let r = pgk_sim::robot_file::load(&out.join("robot.toml")).expect("robot.toml");
     assert!((r.design.tilt[0] - 20f64.to_radians()).abs() < 1e-15);
+    // The directory reproduces itself: its robot and motion files give the same samples.
+    let run = json(&std::fs::read_to_string(out.join("run.json")).expect("run.json"));
+    assert_eq!(run["pgk_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(run["command"][1], "simulate");
+    let again = dir.path().join("again");
+    let o = pgk(&[
+        "simulate",
+        "--robot",
+        &out.join("robot.toml").display().to_string(),
+        "--motion",
+        &out.join("motion.toml").display().to_string(),
+        "--out",
+        &again.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = |d: &Path| std::fs::read_to_string(d.join("motion.csv")).expect("csv");
+    assert!(
+        csv(&out) == csv(&again),
+        "the written robot and motion reproduce the run"
+    );
 }
 
 #[test]

@@ -6,7 +6,7 @@
 //! binary's `src/cli.rs`.)
 
 use pgk_generated::{Convention, Robot, Vector6};
-use pgk_sim::motion::MotionConfig;
+use pgk_sim::motion::{MotionConfig, PathKind};
 use pgk_sim::robot_file;
 use proptest::prelude::*;
 
@@ -29,6 +29,11 @@ fn nasty_f64() -> impl Strategy<Value = f64> + Clone {
         -2.0..2.0_f64,
         any::<f64>(),
     ]
+}
+
+/// Any text of up to 40 characters: control characters, quotes, backslashes, newlines.
+fn any_text() -> impl Strategy<Value = String> {
+    proptest::collection::vec(any::<char>(), 0..40).prop_map(String::from_iter)
 }
 
 fn vec6(s: impl Strategy<Value = f64> + Clone) -> impl Strategy<Value = Vector6<f64>> {
@@ -148,5 +153,44 @@ proptest! {
             let st = pgk_generated::State { x, xd };
             if let Ok(v) = robot.forward_dynamics(&st, &w, &w) { prop_assert!(finite6(&v)); }
         }
+    }
+
+    #[test]
+    fn written_robot_files_read_back(name in any_text(), k in 0.5..2.0_f64) {
+        // Any name, any scaled design: the robot.toml pgk writes is read back as the same
+        // robot (angles through degrees, so to rounding).
+        let mut r = robot_file::RobotDescription::default_robot();
+        r.name = name;
+        r.design.rod_length = r.design.rod_length.map(|x| x * k);
+        let back = robot_file::parse(&robot_file::to_toml(&r), "written.toml");
+        let back = back.map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert_eq!(&back.name, &r.name);
+        prop_assert_eq!(back.design.rod_length, r.design.rod_length);
+        for i in 0..6 {
+            prop_assert!((back.design.base_angle[i] - r.design.base_angle[i]).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn written_motion_files_read_back(
+        label in proptest::option::of(any_text()),
+        period in proptest::option::of(1e-3..1e3_f64),
+        samples in proptest::option::of(2usize..2000),
+        curvilinear in any::<bool>(),
+        height in proptest::option::of(0.1..0.8_f64),
+    ) {
+        let c = MotionConfig {
+            label,
+            path: Some(if curvilinear { PathKind::Curvilinear } else { PathKind::Rectilinear }),
+            period,
+            samples,
+            height,
+            ..MotionConfig::default()
+        }
+        .resolved();
+        let back = MotionConfig::parse(&c.to_toml(), "motion.toml")
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert_eq!(&back, &c);
+        prop_assert_eq!(back.motion().ok(), c.motion().ok());
     }
 }

@@ -8,7 +8,7 @@
 use std::f64::consts::PI;
 
 use nalgebra::{Vector3, Vector6};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
@@ -325,7 +325,7 @@ impl Motion {
 }
 
 /// Path shape for [`MotionConfig`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PathKind {
     /// A straight line parallel to XY at angle α to X.
@@ -335,7 +335,7 @@ pub enum PathKind {
 }
 
 /// Motion law for [`MotionConfig`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LawKind {
     /// 10τ³ − 15τ⁴ + 6τ⁵ (the paper's law).
@@ -376,7 +376,7 @@ impl LawKind {
 /// Every parameter of docs/model.md section 6, each optional (unset means the default): the
 /// keys of a motion TOML file, and what `pgk simulate`'s flags fill in (same names, with
 /// `-` for `_`; flags override the file).
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MotionConfig {
     /// A label for the outputs [default: `PATH, LAW, T = PERIOD s`].
@@ -450,6 +450,38 @@ impl MotionConfig {
     /// Parses the text of a motion file; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<MotionConfig> {
         crate::tomlio::parse(text, file, &[])
+    }
+
+    /// The motion file of `self` (only the keys that are set; strings escaped as TOML
+    /// requires), which [`MotionConfig::parse`] reads back as `self`.
+    pub fn to_toml(&self) -> String {
+        // Serialising a struct of numbers, strings and enums into TOML cannot fail.
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// `self` with every value the motion uses set explicitly (the defaults filled in),
+    /// so that a file of it reproduces the motion whatever the defaults become.
+    pub fn resolved(&self) -> MotionConfig {
+        let path = self.path.unwrap_or(PathKind::Rectilinear);
+        let law = self.law.unwrap_or(LawKind::Quintic);
+        let rect = path == PathKind::Rectilinear;
+        let curv = path == PathKind::Curvilinear;
+        MotionConfig {
+            label: self.label.clone(),
+            path: Some(path),
+            law: Some(law),
+            ramp: (law == LawKind::Trapezoidal).then(|| self.ramp.unwrap_or(DEFAULT_RAMP)),
+            period: Some(self.period.unwrap_or(DEFAULT_PERIOD)),
+            samples: Some(self.samples.unwrap_or(DEFAULT_SAMPLES)),
+            cutting_force: Some(self.cutting_force.unwrap_or(DEFAULT_CUTTING_FORCE)),
+            height: Some(self.height.unwrap_or(DEFAULT_HEIGHT)),
+            alpha_deg: rect.then(|| self.alpha_deg.unwrap_or(DEFAULT_ALPHA_DEG)),
+            length: rect.then(|| self.length.unwrap_or(DEFAULT_LENGTH)),
+            start: if rect { self.start } else { None },
+            radius: curv.then(|| self.radius.unwrap_or(DEFAULT_RADIUS)),
+            rise: curv.then(|| self.rise.unwrap_or(DEFAULT_RISE)),
+            tilt_deg: self.tilt_deg,
+        }
     }
 
     /// `self` with every value set in `over` replaced by `over`'s.

@@ -636,7 +636,8 @@ pub fn to_toml(robot: &RobotDescription) -> String {
     let strokes: Vec<String> = d.stroke.iter().map(|p| list(p)).collect();
     let mut s = String::new();
     // Writing to a String cannot fail.
-    let _ = writeln!(s, "name = {:?}", robot.name);
+    // A TOML basic string with TOML's escapes (Rust's `{:?}` escapes differ).
+    let _ = writeln!(s, "name = {}", toml::Value::String(robot.name.clone()));
     let _ = writeln!(s, "gravity = {:?}", d.gravity);
     let _ = writeln!(s, "[base]\nradius = {}", list(&d.base_radius));
     let _ = writeln!(s, "angles_deg = {}", list(&deg(d.base_angle)));
