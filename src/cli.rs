@@ -14,7 +14,7 @@ use pgk::error::{Error, Result};
 use pgk::output::{self, RunSummary};
 use pgk::plot::{self, Quantity};
 use pgk_generated::{Convention, Robot};
-use pgk_sim::motion::{LawKind, MotionConfig, PathKind};
+use pgk_sim::motion::{LawKind, MotionConfig, PathKind, TiltPattern};
 use pgk_sim::paper;
 use pgk_sim::robot_file::{self, RobotDescription};
 use pgk_sim::simulate::{self, Run};
@@ -184,6 +184,10 @@ pub struct MotionArgs {
     /// [default: the robot's].
     #[arg(long)]
     pub tilt_deg: Option<f64>,
+    /// How `--tilt-deg` is laid on the legs: `uniform` (λ on every leg, the paper's) or
+    /// `mirrored` (+λ, −λ on each pair of neighbouring legs) [default: uniform].
+    #[arg(long, value_parser = choice(TiltPattern::ALL, TiltPattern::name))]
+    pub tilt_pattern: Option<TiltPattern>,
 }
 
 impl MotionArgs {
@@ -204,6 +208,7 @@ impl MotionArgs {
             radius: self.radius,
             rise: self.rise,
             tilt_deg: self.tilt_deg,
+            tilt_pattern: self.tilt_pattern,
         }
     }
 }
@@ -384,7 +389,7 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
     )?;
     let tilted = RobotDescription {
         name: robot.name.clone(),
-        design: paper::with_tilt(&robot.design, config.tilt_deg),
+        design: paper::with_tilt(&robot.design, &config),
         drive: robot.drive.clone(),
     };
     output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&tilted))?;

@@ -7,6 +7,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use pgk_params::Params;
 use pgk_sim::motion::{self, Law, Motion};
 use pgk_sim::simulate::Run;
 use pgk_sim::sizing::ActuatorSizing;
@@ -99,11 +100,13 @@ pub struct MotionSummary {
     pub samples: usize,
     /// Cutting force F_c (N).
     pub cutting_force_N: f64,
+    /// Each guide's tilt λ_i from the vertical in the robot simulated (degrees).
+    pub guide_tilt_deg: [f64; 6],
 }
 
 impl MotionSummary {
-    /// The summary of `m`.
-    pub fn of(m: &Motion) -> MotionSummary {
+    /// The summary of `m`, run on a robot with parameters `p`.
+    pub fn of(m: &Motion, p: &Params) -> MotionSummary {
         let (mut start_m, mut direction, mut length_m, mut radius_m, mut z) =
             (None, None, None, None, None);
         match m.path {
@@ -140,6 +143,7 @@ impl MotionSummary {
             period_s: m.period,
             samples: m.samples,
             cutting_force_N: m.cutting_force,
+            guide_tilt_deg: tilts_deg(p),
         }
     }
 }
@@ -178,7 +182,7 @@ impl RunSummary {
             all_actuator_min_afi_percent: z.all_actuator_min_afi,
             min_inverse_condition: z.min_inverse_condition,
             actuators: z.actuators.iter().map(ActuatorSummary::of).collect(),
-            inputs: MotionSummary::of(&run.motion),
+            inputs: MotionSummary::of(&run.motion, &run.params),
         }
     }
 }
@@ -306,6 +310,22 @@ fn csv_field(s: &str) -> String {
     } else {
         s.to_owned()
     }
+}
+
+/// Each guide's tilt λ_i from the vertical (degrees), signed as in the robot file: from
+/// `u_i = (sin λ sin Δ, −sin λ cos Δ, cos λ)` with the base angle `Δ_i` of
+/// `B_i = L_i (cos Δ, sin Δ, 0)` (docs/model.md section 2); unsigned where `L_i = 0`.
+fn tilts_deg(p: &Params) -> [f64; 6] {
+    core::array::from_fn(|i| {
+        let (b, u) = (p.base[i], p.guide[i]);
+        let r = b[0].hypot(b[1]);
+        let sin = if r > 0.0 {
+            (u[0] * b[1] - u[1] * b[0]) / r
+        } else {
+            u[0].hypot(u[1])
+        };
+        sin.atan2(u[2]).to_degrees()
+    })
 }
 
 /// `x` in plain decimal notation that reads back as the same `f64` (`0.05`, not `5e-2`;

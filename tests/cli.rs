@@ -237,7 +237,16 @@ fn paper_writes_six_figures_and_the_summary() {
     let table = stdout(&o);
     let summary = json(&std::fs::read_to_string(out.join("summary.json")).expect("summary"));
     let obj = summary.as_object().expect("an object");
-    let ids = ["fig3", "fig4", "fig5", "fig6", "fig7", "fig8"];
+    let ids = [
+        "fig3",
+        "fig4",
+        "fig5",
+        "fig6",
+        "fig7",
+        "fig8",
+        "fig5_mirrored",
+        "fig6_mirrored",
+    ];
     assert_eq!(obj.len(), ids.len());
     for id in ids {
         let variants = summary[id].as_array().expect("a list per figure");

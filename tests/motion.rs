@@ -380,10 +380,22 @@ fn motion_files_and_flags_merge() {
 }
 
 #[test]
-fn six_test_sets_in_section_6_order() {
+fn six_test_sets_in_section_6_order_then_the_mirrored_tilts() {
     let sets = pgk_sim::paper::test_sets();
     let ids: Vec<&str> = sets.iter().map(|s| s.id).collect();
-    assert_eq!(ids, ["fig3", "fig4", "fig5", "fig6", "fig7", "fig8"]);
+    assert_eq!(
+        ids,
+        [
+            "fig3",
+            "fig4",
+            "fig5",
+            "fig6",
+            "fig7",
+            "fig8",
+            "fig5_mirrored",
+            "fig6_mirrored"
+        ]
+    );
     let labels: Vec<Vec<String>> = sets
         .iter()
         .map(|s| s.variants.iter().map(|v| v.label.clone()).collect())
@@ -391,6 +403,14 @@ fn six_test_sets_in_section_6_order() {
     assert_eq!(labels[0], ["Z_p = 0.3 m", "Z_p = 0.5 m", "Z_p = 0.7 m"]);
     assert_eq!(labels[2], ["λ = 0°", "λ = 30°", "λ = 60°"]);
     assert_eq!(labels[4], ["T = 20 s", "T = 10 s", "T = 1 s"]);
+    assert_eq!(labels[6], ["λ = ±0°", "λ = ±30°", "λ = ±60°"]);
+    // Only the tilt sets replace the robot's tilt.
+    for s in &sets {
+        let tilted = s.id.starts_with("fig5") || s.id.starts_with("fig6");
+        for v in &s.variants {
+            assert_eq!(v.config.tilt_deg.is_some(), tilted, "{} {}", s.id, v.label);
+        }
+    }
     for (k, s) in sets.iter().enumerate() {
         let path = if k % 2 == 0 {
             PathKind::Rectilinear

@@ -346,6 +346,41 @@ pub enum LawKind {
     Trapezoidal,
 }
 
+/// How a replacement guide tilt λ is laid on the six legs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TiltPattern {
+    /// λ on every leg (the paper's Fig. 5–6): every guide leans the same way round the
+    /// base, so paired legs push against each other.
+    Uniform,
+    /// `+λ, −λ` on each pair of neighbouring legs (1–2, 3–4, 5–6): each pair's guides
+    /// mirror each other about the pair's mid-plane.
+    Mirrored,
+}
+
+impl TiltPattern {
+    /// Both patterns.
+    pub const ALL: [TiltPattern; 2] = [TiltPattern::Uniform, TiltPattern::Mirrored];
+
+    /// The lower-case name, as in a motion file and on the command line.
+    pub const fn name(self) -> &'static str {
+        match self {
+            TiltPattern::Uniform => "uniform",
+            TiltPattern::Mirrored => "mirrored",
+        }
+    }
+
+    /// The tilt of each leg (degrees) for `lambda_deg`.
+    pub fn tilts_deg(self, lambda_deg: f64) -> [f64; 6] {
+        match self {
+            TiltPattern::Uniform => [lambda_deg; 6],
+            TiltPattern::Mirrored => {
+                core::array::from_fn(|i| if i % 2 == 0 { lambda_deg } else { -lambda_deg })
+            }
+        }
+    }
+}
+
 impl PathKind {
     /// Every path shape.
     pub const ALL: [PathKind; 2] = [PathKind::Rectilinear, PathKind::Curvilinear];
@@ -412,6 +447,8 @@ pub struct MotionConfig {
     /// Guide tilt λ of every leg (degrees), replacing the robot file's `guide.tilt_deg`
     /// [default: the robot's].
     pub tilt_deg: Option<f64>,
+    /// How `tilt_deg` is laid on the legs [default: uniform].
+    pub tilt_pattern: Option<TiltPattern>,
 }
 
 /// Default duration T (s).
@@ -481,6 +518,9 @@ impl MotionConfig {
             radius: curv.then(|| self.radius.unwrap_or(DEFAULT_RADIUS)),
             rise: curv.then(|| self.rise.unwrap_or(DEFAULT_RISE)),
             tilt_deg: self.tilt_deg,
+            tilt_pattern: self
+                .tilt_deg
+                .map(|_| self.tilt_pattern.unwrap_or(TiltPattern::Uniform)),
         }
     }
 
@@ -501,6 +541,7 @@ impl MotionConfig {
             radius: over.radius.or(self.radius),
             rise: over.rise.or(self.rise),
             tilt_deg: over.tilt_deg.or(self.tilt_deg),
+            tilt_pattern: over.tilt_pattern.or(self.tilt_pattern),
         }
     }
 

@@ -17,7 +17,7 @@ use pgk_generated::{Convention, Robot};
 use pgk_params::Design;
 
 use crate::error::{Error, Result};
-use crate::motion::{MotionConfig, PathKind};
+use crate::motion::{MotionConfig, PathKind, TiltPattern};
 use crate::robot_file::RobotDescription;
 use crate::simulate::{Job, Run, sweep};
 
@@ -41,13 +41,14 @@ pub struct TestSet {
     pub variants: Vec<Variant>,
 }
 
-/// The six test sets, in docs/model.md section 6's order.
+/// The six test sets, in docs/model.md section 6's order, then the tilt sets with the
+/// mirrored pattern (`fig5_mirrored`, `fig6_mirrored`) beside the paper's uniform one.
 pub fn test_sets() -> Vec<TestSet> {
+    // The robot as given, except where a set varies its tilt.
     let base = |path: PathKind| MotionConfig {
         path: Some(path),
         height: Some(0.3),
         period: Some(20.0),
-        tilt_deg: Some(0.0),
         ..MotionConfig::default()
     };
     let heights = |path| {
@@ -61,12 +62,16 @@ pub fn test_sets() -> Vec<TestSet> {
             })
             .to_vec()
     };
-    let tilts = |path| {
+    let tilts = |path, pattern: TiltPattern| {
         [0.0, 30.0, 60.0]
             .map(|l| Variant {
-                label: format!("λ = {l}°"),
+                label: match pattern {
+                    TiltPattern::Uniform => format!("λ = {l}°"),
+                    TiltPattern::Mirrored => format!("λ = ±{l}°"),
+                },
                 config: MotionConfig {
                     tilt_deg: Some(l),
+                    tilt_pattern: Some(pattern),
                     ..base(path)
                 },
             })
@@ -97,13 +102,13 @@ pub fn test_sets() -> Vec<TestSet> {
         },
         TestSet {
             id: "fig5",
-            title: "Fig. 5: guide tilt λ, rectilinear motion",
-            variants: tilts(R),
+            title: "Fig. 5: guide tilt λ on every leg (replacing the robot's), rectilinear motion",
+            variants: tilts(R, TiltPattern::Uniform),
         },
         TestSet {
             id: "fig6",
-            title: "Fig. 6: guide tilt λ, curvilinear motion",
-            variants: tilts(C),
+            title: "Fig. 6: guide tilt λ on every leg (replacing the robot's), curvilinear motion",
+            variants: tilts(C, TiltPattern::Uniform),
         },
         TestSet {
             id: "fig7",
@@ -115,14 +120,28 @@ pub fn test_sets() -> Vec<TestSet> {
             title: "Fig. 8: period T, curvilinear motion",
             variants: periods(C),
         },
+        TestSet {
+            id: "fig5_mirrored",
+            title: "Fig. 5, mirrored: paired guides tilted ±λ (replacing the robot's), rectilinear motion",
+            variants: tilts(R, TiltPattern::Mirrored),
+        },
+        TestSet {
+            id: "fig6_mirrored",
+            title: "Fig. 6, mirrored: paired guides tilted ±λ (replacing the robot's), curvilinear motion",
+            variants: tilts(C, TiltPattern::Mirrored),
+        },
     ]
 }
 
-/// `design` with guide tilt `tilt_deg` (degrees) on every leg, or unchanged.
-pub fn with_tilt(design: &Design, tilt_deg: Option<f64>) -> Design {
+/// `design` with the guide tilt of `config` (`tilt_deg` laid on the legs by
+/// `tilt_pattern`), or unchanged when `config` sets no tilt.
+pub fn with_tilt(design: &Design, config: &MotionConfig) -> Design {
     let mut d = *design;
-    if let Some(t) = tilt_deg {
-        d.tilt = [t * (core::f64::consts::PI / 180.0); 6];
+    if let Some(t) = config.tilt_deg {
+        let pattern = config.tilt_pattern.unwrap_or(TiltPattern::Uniform);
+        d.tilt = pattern
+            .tilts_deg(t)
+            .map(|t| t * (core::f64::consts::PI / 180.0));
     }
     d
 }
@@ -130,7 +149,7 @@ pub fn with_tilt(design: &Design, tilt_deg: Option<f64>) -> Design {
 /// The robot (`rpy` convention), its actuators' capacities and the motion of a variant.
 pub fn job(robot: &RobotDescription, label: &str, config: &MotionConfig) -> Result<Job> {
     let motion = config.motion()?;
-    let design = with_tilt(&robot.design, config.tilt_deg);
+    let design = with_tilt(&robot.design, config);
     let model = Robot::new(design.params(), Convention::Rpy)
         .map_err(|e| Error::model(format!("{label}: the robot"), e))?;
     Ok(Job {
