@@ -33,7 +33,8 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run the paper's six test sets (Fig. 3–8, three variants each) and write, for each
+    /// Run the paper's six test sets (Fig. 3–8, three variants each) and the two tilt sets
+    /// with mirrored guides, and write, for each
     /// figure, plots of the actuator forces (N) and the actuator force index (%) against
     /// time (SVG and PNG), a CSV of every sample and DIR/summary.json; print the summary.
     Paper(PaperArgs),

@@ -1,4 +1,5 @@
-//! The paper's six test sets (docs/model.md section 6; the paper's Fig. 3–8), three variants
+//! The paper's six test sets (docs/model.md section 6; the paper's Fig. 3–8), and the tilt
+//! sets again with mirrored guides (`fig5_mirrored`, `fig6_mirrored`); three variants
 //! each, in the order section 6 lists them:
 //!
 //! | set | path | varied | values | fixed |
@@ -171,7 +172,8 @@ pub struct Figure {
     pub runs: Vec<Run>,
 }
 
-/// Runs all six test sets on `robot` (18 runs in parallel).
+/// Runs every test set on `robot` (the six of the paper and the two mirrored tilt sets,
+/// 24 runs, in parallel).
 pub fn run(robot: &RobotDescription) -> Result<Vec<Figure>> {
     let sets = test_sets();
     let mut jobs = Vec::new();
