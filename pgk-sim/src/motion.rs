@@ -608,10 +608,28 @@ impl MotionConfig {
         Ok(motion)
     }
 
-    /// The label: the configured one or a description of the motion.
+    /// The label: the configured one or a description of the run: path, law, T, the start
+    /// height, F_c and, when set, the guide tilt.
     pub fn label_for(&self, m: &Motion) -> String {
-        self.label
-            .clone()
-            .unwrap_or_else(|| format!("{}, {}, T = {} s", m.path.name(), m.law.name(), m.period))
+        self.label.clone().unwrap_or_else(|| {
+            let z = match m.path {
+                Path::Rectilinear { start, .. } => start.z,
+                Path::Curvilinear { z_start, .. } => z_start,
+            };
+            let mut label = format!(
+                "{}, {}, T = {} s, Z = {z} m, F_c = {} N",
+                m.path.name(),
+                m.law.name(),
+                m.period,
+                m.cutting_force
+            );
+            if let Some(t) = self.tilt_deg {
+                match self.tilt_pattern.unwrap_or(TiltPattern::Uniform) {
+                    TiltPattern::Uniform => label.push_str(&format!(", λ = {t}°")),
+                    TiltPattern::Mirrored => label.push_str(&format!(", λ = ±{t}°")),
+                }
+            }
+            label
+        })
     }
 }
