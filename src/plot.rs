@@ -1,11 +1,16 @@
-//! Plots of runs against time: six panels (actuators 1–6), one curve per run, as SVG and
-//! PNG. Text is drawn with DejaVu Sans embedded in the binary (`assets/fonts/`), so the
-//! plots render on a machine without system fonts.
+//! Plots of runs: against time, six panels (actuators 1–6) with one curve per run, the
+//! capacity drawn as limits and saturation shaded; force against speed with the capacity
+//! curve; the all-actuator minimum force index; a top view of the robot. Each is drawn as
+//! SVG by plotters and rendered to an anti-aliased PNG by resvg. Text is DejaVu Sans,
+//! embedded in the binary (`assets/fonts/`), so the plots render the same on a machine
+//! without system fonts.
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
@@ -73,20 +78,47 @@ const SIZE: (u32, u32) = (1500, 960);
 /// styled distinctly) against time for actuators 1–6. The x axis is `t` (s) when the runs
 /// share one period, else `t/T`.
 pub fn plot(runs: &[Run], quantity: Quantity, title: &str, stem: &Path) -> Result<Vec<PathBuf>> {
+    figure(stem, SIZE, |root| draw(root, runs, quantity, title))
+}
+
+/// Draws `f` into `<stem>.svg` and renders that to `<stem>.png`.
+fn figure(
+    stem: &Path,
+    size: (u32, u32),
+    f: impl for<'a> Fn(&DrawingArea<SVGBackend<'a>, Shift>) -> Drawn<SVGBackend<'a>>,
+) -> Result<Vec<PathBuf>> {
     register_font()?;
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
+    let mut text = String::new();
     {
-        let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
-        draw(&root, runs, quantity, title).map_err(|e| plot_error(&svg, e))?;
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        f(&root).map_err(|e| plot_error(&svg, e))?;
         root.present().map_err(|e| plot_error(&svg, e))?;
     }
-    {
-        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
-        draw(&root, runs, quantity, title).map_err(|e| plot_error(&png, e))?;
-        root.present().map_err(|e| plot_error(&png, e))?;
-    }
+    std::fs::write(&svg, &text).map_err(|e| Error::io(&svg, e))?;
+    render_png(&text, &png)?;
     Ok(vec![svg, png])
+}
+
+/// Renders SVG `text` to the PNG file `png`, anti-aliased, with the embedded font as the
+/// only font (so the result does not depend on the machine).
+fn render_png(text: &str, png: &Path) -> Result<()> {
+    let fail = |message: String| Error::Plot {
+        path: png.display().to_string(),
+        message,
+    };
+    let mut opt = resvg::usvg::Options::default();
+    let db = opt.fontdb_mut();
+    db.load_font_data(FONT.to_vec());
+    db.set_sans_serif_family("DejaVu Sans");
+    let tree = resvg::usvg::Tree::from_str(text, &opt).map_err(|e| fail(e.to_string()))?;
+    let size = tree.size().to_int_size();
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height())
+        .ok_or_else(|| fail("empty image".into()))?;
+    resvg::render(&tree, resvg::tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    let bytes = pixmap.encode_png().map_err(|e| fail(e.to_string()))?;
+    std::fs::write(png, bytes).map_err(|e| Error::io(png, e))
 }
 
 fn plot_error<E: std::error::Error + Send + Sync>(
@@ -107,6 +139,47 @@ fn style(k: usize) -> ShapeStyle {
     let width = [6, 3, 2][k % 3];
     let alpha = [0.4, 0.85, 1.0][k % 3];
     c.mix(alpha).stroke_width(width)
+}
+
+/// Dash and gap (pixels) of run `k`: solid, dashed, dotted, so that the runs differ by
+/// line style as well as colour (and print in grey).
+fn dashes(k: usize) -> Option<(u32, u32)> {
+    [None, Some((14, 7)), Some((4, 5))][k % 3]
+}
+
+/// Draws `points` in run `k`'s colour, width and dash pattern.
+fn draw_curve<DB: DrawingBackend, I>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    points: I,
+    k: usize,
+) -> Drawn<DB>
+where
+    I: Iterator<Item = (f64, f64)> + Clone,
+{
+    match dashes(k) {
+        None => chart.draw_series(LineSeries::new(points, style(k)))?,
+        Some((dash, gap)) => chart.draw_series(DashedLineSeries::new(points, dash, gap, style(k)))?,
+    };
+    Ok(())
+}
+
+/// Run `k`'s legend sample, `width` pixels long from `(x, y)`.
+fn legend_sample<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    (x, y): (i32, i32),
+    width: i32,
+    k: usize,
+) -> Drawn<DB> {
+    let path = vec![(x, y), (x + width, y)];
+    match dashes(k) {
+        None => area.draw(&PathElement::new(path, style(k))),
+        Some((dash, gap)) => area.draw(&DashedPathElement::new(path, dash, gap, style(k))),
+    }
+}
+
+/// The capacity limits' line: dark grey, dashed.
+fn limit_style() -> ShapeStyle {
+    BLACK.mix(0.55).stroke_width(2)
 }
 
 /// `max |v_k − v_0|` over samples, actuators and runs `k ≥ 1` sampled alike; `None` for
@@ -163,11 +236,11 @@ fn draw<DB: DrawingBackend>(
         (30, 14),
         ("sans-serif", 30).into_font(),
     ))?;
-    // Legend: one line sample and label per run.
+    // Legend: one line sample and label per run, then the limits.
     let mut x = 30;
     for (k, run) in runs.iter().enumerate() {
         let y = 75;
-        head.draw(&PathElement::new(vec![(x, y), (x + 60, y)], style(k)))?;
+        legend_sample(&head, (x, y), 60, k)?;
         head.draw(&Text::new(
             run.label.clone(),
             (x + 70, y - 11),
@@ -175,6 +248,28 @@ fn draw<DB: DrawingBackend>(
         ))?;
         x += 90 + 13 * run.label.chars().count() as i32;
     }
+    let limit = match quantity {
+        Quantity::Force => "± capacity",
+        Quantity::Afi => "AFI < 0: saturated",
+    };
+    match quantity {
+        Quantity::Force => head.draw(&DashedPathElement::new(
+            vec![(x, 75), (x + 60, 75)],
+            10,
+            6,
+            limit_style(),
+        ))?,
+        Quantity::Afi => head.draw(&Rectangle::new(
+            [(x, 64), (x + 60, 86)],
+            RED.mix(0.12).filled(),
+        ))?,
+    }
+    head.draw(&Text::new(
+        limit,
+        (x + 70, 64),
+        ("sans-serif", 22).into_font(),
+    ))?;
+    x += 90 + 13 * limit.chars().count() as i32;
     if let Some(d) = largest_difference(runs, quantity) {
         let unit = match quantity {
             Quantity::Force => "N",
@@ -205,21 +300,33 @@ fn draw<DB: DrawingBackend>(
     };
 
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut capacity: f64 = 0.0;
     for run in runs {
-        for k in 0..run.samples.len() {
+        for (k, s) in run.samples.iter().enumerate() {
             for leg in 0..6 {
                 let v = quantity.value(run, k, leg);
                 lo = lo.min(v);
                 hi = hi.max(v);
+                capacity = capacity.max(s.capacity[leg]);
             }
         }
     }
     if !(lo.is_finite() && hi.is_finite()) {
         (lo, hi) = (0.0, 1.0);
     }
-    let pad = ((hi - lo) * 0.06).max(0.5);
-    let (lo, hi) = (lo - pad, hi + pad);
-
+    // Fixed, comparable scales: the forces always show ± the largest capacity, the index
+    // always 0 and 100 (and down to −25 %, where saturation begins to show). A force index
+    // far below that (a zero capacity reads as the most negative number) is clipped at
+    // −500 %: the summary has the exact value.
+    let (lo, hi) = match quantity {
+        Quantity::Force => {
+            let c = if capacity.is_finite() { capacity } else { 0.0 };
+            let (lo, hi) = (lo.min(-c), hi.max(c));
+            let pad = ((hi - lo) * 0.06).max(0.5);
+            (lo - pad, hi + pad)
+        }
+        Quantity::Afi => (lo.clamp(-500.0, -25.0) - 5.0, hi.max(100.0) + 5.0),
+    };
     let ydigits = decimals(hi - lo);
     let xdigits = decimals(xmax);
     let yfmt = |v: &f64| format!("{v:.ydigits$}");
@@ -246,22 +353,59 @@ fn draw<DB: DrawingBackend>(
             .light_line_style(WHITE.mix(0.0))
             .bold_line_style(BLACK.mix(0.12))
             .draw()?;
+        let time = |run: &Run, t: f64| {
+            if same_period {
+                t
+            } else {
+                t / run.motion.period
+            }
+        };
+        // The zero line, and the limits: ± the capacity of the first run, or the
+        // saturated region of the force index with each run's time over capacity.
+        chart.draw_series(LineSeries::new(
+            [(0.0, 0.0), (xmax, 0.0)],
+            BLACK.mix(0.6).stroke_width(1),
+        ))?;
+        match quantity {
+            Quantity::Force => {
+                if let Some(run) = runs.first() {
+                    for sign in [1.0, -1.0] {
+                        let points: Vec<(f64, f64)> = run
+                            .samples
+                            .iter()
+                            .map(|s| (time(run, s.state.t), sign * s.capacity[leg]))
+                            .collect();
+                        chart.draw_series(DashedLineSeries::new(points, 10, 6, limit_style()))?;
+                    }
+                }
+            }
+            Quantity::Afi => {
+                chart.draw_series(std::iter::once(Rectangle::new(
+                    [(0.0, lo), (xmax, 0.0)],
+                    RED.mix(0.06).filled(),
+                )))?;
+                for (k, run) in runs.iter().enumerate() {
+                    let c = COLORS[k % COLORS.len()].mix(0.18).filled();
+                    let spans = run.samples.windows(2).filter(|w| {
+                        w[0].afi[leg] < 0.0 || w[1].afi[leg] < 0.0
+                    });
+                    chart.draw_series(spans.map(|w| {
+                        let (t0, t1) = (time(run, w[0].state.t), time(run, w[1].state.t));
+                        Rectangle::new([(t0, lo), (t1, 0.0)], c)
+                    }))?;
+                }
+            }
+        }
         for (k, run) in runs.iter().enumerate() {
-            let period = run.motion.period;
             // Thick lines are polygonised on integer pixels, where samples closer than a
             // pixel make spikes: draw at most MAX_POINTS of them (the CSV has them all).
             let n = run.samples.len();
             let step = n.div_ceil(MAX_POINTS).max(1);
             let points = (0..n).filter(|&i| i % step == 0 || i + 1 == n).map(|i| {
                 let s = &run.samples[i];
-                let t = if same_period {
-                    s.state.t
-                } else {
-                    s.state.t / period
-                };
-                (t, quantity.value(run, i, leg))
+                (time(run, s.state.t), quantity.value(run, i, leg).max(lo))
             });
-            chart.draw_series(LineSeries::new(points, style(k)))?;
+            draw_curve(&mut chart, points, k)?;
         }
     }
     Ok(())
@@ -279,20 +423,7 @@ pub struct Panel {
 /// Writes `<stem>.svg` and `<stem>.png`: the panels stacked vertically against time t (s),
 /// one legend per panel.
 pub fn time_series(stem: &Path, title: &str, panels: &[Panel]) -> Result<Vec<PathBuf>> {
-    register_font()?;
-    let svg = stem.with_extension("svg");
-    let png = stem.with_extension("png");
-    {
-        let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
-        draw_series(&root, title, panels).map_err(|e| plot_error(&svg, e))?;
-        root.present().map_err(|e| plot_error(&svg, e))?;
-    }
-    {
-        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
-        draw_series(&root, title, panels).map_err(|e| plot_error(&png, e))?;
-        root.present().map_err(|e| plot_error(&png, e))?;
-    }
-    Ok(vec![svg, png])
+    figure(stem, SIZE, |root| draw_series(root, title, panels))
 }
 
 fn draw_series<DB: DrawingBackend>(
