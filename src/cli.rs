@@ -308,14 +308,52 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
-fn plots(runs: &[Run], title: &str, robot: &str, dir: &Path, prefix: &str) -> Result<()> {
+/// The plots of one set of runs: forces and force index against time, force against
+/// speed, and the all-actuator minimum force index.
+fn plots(
+    runs: &[Run],
+    title: &str,
+    robot: &RobotDescription,
+    dir: &Path,
+    prefix: &str,
+) -> Result<()> {
+    let name = &robot.name;
     for (q, what, suffix) in [
         (Quantity::Force, "actuator forces", "forces"),
         (Quantity::Afi, "actuator force index", "afi"),
     ] {
         let stem = dir.join(format!("{prefix}{suffix}"));
-        plot::plot(runs, q, &format!("{title}: {what} ({robot})"), &stem)?;
+        plot::plot(runs, q, &format!("{title}: {what} ({name})"), &stem)?;
     }
+    if let Some(first) = runs.first() {
+        let caps = robot.capacities();
+        let capacity = |i: usize, v: f64| caps.at(&first.params, i, v);
+        plot::force_speed(
+            runs,
+            &capacity,
+            &format!("{title}: force against speed ({name})"),
+            &dir.join(format!("{prefix}force_speed")),
+        )?;
+    }
+    plot::min_afi(
+        runs,
+        &format!("{title}: all-actuator minimum force index ({name})"),
+        &dir.join(format!("{prefix}min_afi")),
+    )?;
+    Ok(())
+}
+
+/// `layout.svg`/`.png`: the robot from above at pose `x` (its actuator positions when it
+/// reaches it).
+fn layout(robot: &Robot, x: &Vector6<f64>, title: &str, dir: &Path) -> Result<()> {
+    let q: Option<[f64; 6]> = robot.actuator_positions(x).ok().map(Into::into);
+    plot::layout(
+        robot.params(),
+        &(*x).into(),
+        q.as_ref(),
+        title,
+        &dir.join("layout"),
+    )?;
     Ok(())
 }
 
@@ -333,7 +371,7 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
         plots(
             &fig.runs,
             fig.title,
-            &robot.name,
+            &robot,
             &a.out,
             &format!("{}_", fig.id),
         )?;
@@ -347,6 +385,17 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
     )?;
     output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&robot))?;
     output::write(&a.out.join("run.json"), &output::provenance()?)?;
+    let given = Robot::new(robot.design.params(), Convention::Rpy)
+        .map_err(|e| Error::model("the robot", e))?;
+    layout(
+        &given,
+        &given.home_pose(),
+        &format!(
+            "{} from above, home pose, as given (the tilt sets replace its tilt)",
+            robot.name
+        ),
+        &a.out,
+    )?;
     print(&output::table(&rows))?;
     let runs: Vec<&Run> = figures.iter().flat_map(|f| &f.runs).collect();
     saturation(&runs, a.fail_on_saturation)
@@ -382,7 +431,15 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
     output::create_dir(&a.out)?;
     let runs = [run];
     output::write(&a.out.join("motion.csv"), &output::csv(&runs))?;
-    plots(&runs, &label, &robot.name, &a.out, "")?;
+    plots(&runs, &label, &robot, &a.out, "")?;
+    let simulated =
+        Robot::new(runs[0].params, Convention::Rpy).map_err(|e| Error::model("the robot", e))?;
+    layout(
+        &simulated,
+        &runs[0].samples[0].state.x,
+        &format!("{} from above at the motion's start (t = 0)", robot.name),
+        &a.out,
+    )?;
     let s = RunSummary::of(&runs[0]);
     output::write(
         &a.out.join("summary.json"),

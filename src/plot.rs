@@ -15,6 +15,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use crate::error::{Error, Result};
+use pgk_params::Params;
 use pgk_sim::simulate::Run;
 
 /// DejaVu Sans (Bitstream Vera license, `assets/fonts/DejaVuSans-LICENSE.txt`).
@@ -116,7 +117,11 @@ fn render_png(text: &str, png: &Path) -> Result<()> {
     let size = tree.size().to_int_size();
     let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height())
         .ok_or_else(|| fail("empty image".into()))?;
-    resvg::render(&tree, resvg::tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::default(),
+        &mut pixmap.as_mut(),
+    );
     let bytes = pixmap.encode_png().map_err(|e| fail(e.to_string()))?;
     std::fs::write(png, bytes).map_err(|e| Error::io(png, e))
 }
@@ -158,7 +163,9 @@ where
 {
     match dashes(k) {
         None => chart.draw_series(LineSeries::new(points, style(k)))?,
-        Some((dash, gap)) => chart.draw_series(DashedLineSeries::new(points, dash, gap, style(k)))?,
+        Some((dash, gap)) => {
+            chart.draw_series(DashedLineSeries::new(points, dash, gap, style(k)))?
+        }
     };
     Ok(())
 }
@@ -386,9 +393,10 @@ fn draw<DB: DrawingBackend>(
                 )))?;
                 for (k, run) in runs.iter().enumerate() {
                     let c = COLORS[k % COLORS.len()].mix(0.18).filled();
-                    let spans = run.samples.windows(2).filter(|w| {
-                        w[0].afi[leg] < 0.0 || w[1].afi[leg] < 0.0
-                    });
+                    let spans = run
+                        .samples
+                        .windows(2)
+                        .filter(|w| w[0].afi[leg] < 0.0 || w[1].afi[leg] < 0.0);
                     chart.draw_series(spans.map(|w| {
                         let (t0, t1) = (time(run, w[0].state.t), time(run, w[1].state.t));
                         Rectangle::new([(t0, lo), (t1, 0.0)], c)
@@ -431,6 +439,17 @@ fn draw_series<DB: DrawingBackend>(
     title: &str,
     panels: &[Panel],
 ) -> Drawn<DB> {
+    draw_series_with(root, title, panels, None)
+}
+
+/// [`draw_series`], with a fixed y range (which then also shows the zero line and shades
+/// the negative region).
+fn draw_series_with<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    panels: &[Panel],
+    fixed: Option<(f64, f64)>,
+) -> Drawn<DB> {
     const PALETTE: [RGBColor; 6] = [
         RGBColor(31, 119, 180),
         RGBColor(214, 39, 40),
@@ -462,11 +481,15 @@ fn draw_series<DB: DrawingBackend>(
             continue;
         }
         let pad = ((y1 - y0) * 0.05).max(1e-9);
+        let (ylo, yhi) = match fixed {
+            Some((lo, hi)) => (lo.min(y0 - pad), hi.max(y1 + pad)),
+            None => (y0 - pad, y1 + pad),
+        };
         let mut chart = ChartBuilder::on(&area)
             .margin(20)
             .x_label_area_size(50)
             .y_label_area_size(90)
-            .build_cartesian_2d(x0..x1.max(x0 + 1e-9), (y0 - pad)..(y1 + pad))?;
+            .build_cartesian_2d(x0..x1.max(x0 + 1e-9), ylo..yhi)?;
         chart
             .configure_mesh()
             .x_desc("time t (s)")
@@ -474,6 +497,16 @@ fn draw_series<DB: DrawingBackend>(
             .label_style(("sans-serif", 20))
             .axis_desc_style(("sans-serif", 22))
             .draw()?;
+        if fixed.is_some() {
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(x0, ylo), (x1, 0.0)],
+                RED.mix(0.06).filled(),
+            )))?;
+            chart.draw_series(LineSeries::new(
+                [(x0, 0.0), (x1, 0.0)],
+                BLACK.mix(0.6).stroke_width(1),
+            ))?;
+        }
         for (k, (name, points)) in panel.series.iter().enumerate() {
             let color = PALETTE[k % PALETTE.len()];
             chart
@@ -492,6 +525,306 @@ fn draw_series<DB: DrawingBackend>(
             .border_style(BLACK.mix(0.4))
             .label_font(("sans-serif", 18))
             .draw()?;
+    }
+    Ok(())
+}
+
+/// Writes `<stem>.svg` and `<stem>.png`: per actuator, the operating points `(q̇_i, τ_i)`
+/// of each run over its motion, against the capacity `±C_i(|q̇|)` (`capacity(i, speed)`,
+/// N): the picture a motor is chosen from. One scale for all six panels.
+pub fn force_speed(
+    runs: &[Run],
+    capacity: &dyn Fn(usize, f64) -> f64,
+    title: &str,
+    stem: &Path,
+) -> Result<Vec<PathBuf>> {
+    figure(stem, SIZE, |root| {
+        draw_force_speed(root, runs, capacity, title)
+    })
+}
+
+fn draw_force_speed<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    runs: &[Run],
+    capacity: &dyn Fn(usize, f64) -> f64,
+    title: &str,
+) -> Drawn<DB> {
+    root.fill(&WHITE)?;
+    let (head, body) = root.split_vertically(110);
+    head.draw(&Text::new(
+        title.to_owned(),
+        (30, 14),
+        ("sans-serif", 30).into_font(),
+    ))?;
+    let mut x = 30;
+    for (k, run) in runs.iter().enumerate() {
+        legend_sample(&head, (x, 75), 60, k)?;
+        head.draw(&Text::new(
+            run.label.clone(),
+            (x + 70, 64),
+            ("sans-serif", 22).into_font(),
+        ))?;
+        x += 90 + 13 * run.label.chars().count() as i32;
+    }
+    head.draw(&DashedPathElement::new(
+        vec![(x, 75), (x + 60, 75)],
+        10,
+        6,
+        limit_style(),
+    ))?;
+    head.draw(&Text::new(
+        "± capacity C(|q̇|)",
+        (x + 70, 64),
+        ("sans-serif", 22).into_font(),
+    ))?;
+
+    let (mut vmax, mut fmax) = (0.0_f64, 0.0_f64);
+    for run in runs {
+        for s in &run.samples {
+            for leg in 0..6 {
+                vmax = vmax.max(s.qd[leg].abs());
+                fmax = fmax.max(s.tau[leg].abs()).max(s.capacity[leg]);
+            }
+        }
+    }
+    let vmax = if vmax > 0.0 && vmax.is_finite() {
+        1.15 * vmax
+    } else {
+        1.0
+    };
+    let fmax = if fmax > 0.0 && fmax.is_finite() {
+        1.1 * fmax
+    } else {
+        1.0
+    };
+    let (vfmt, ffmt) = (decimals(2.0 * vmax) + 1, decimals(2.0 * fmax));
+    let xfmt = |v: &f64| format!("{v:.vfmt$}");
+    let yfmt = |v: &f64| format!("{v:.ffmt$}");
+    for (leg, panel) in body.split_evenly((2, 3)).iter().enumerate() {
+        let mut chart = ChartBuilder::on(panel)
+            .caption(format!("actuator {}", leg + 1), ("sans-serif", 22))
+            .margin(12)
+            .margin_right(28)
+            .x_label_area_size(48)
+            .y_label_area_size(72)
+            .build_cartesian_2d(-vmax..vmax, -fmax..fmax)?;
+        chart
+            .configure_mesh()
+            .x_desc(if leg >= 3 {
+                "actuator velocity q̇ (m/s)"
+            } else {
+                ""
+            })
+            .y_desc(if leg % 3 == 0 {
+                "actuator force τ (N)"
+            } else {
+                ""
+            })
+            .x_labels(7)
+            .y_labels(8)
+            .x_label_formatter(&xfmt)
+            .y_label_formatter(&yfmt)
+            .label_style(("sans-serif", 16))
+            .axis_desc_style(("sans-serif", 18))
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(BLACK.mix(0.12))
+            .draw()?;
+        for axis in [[(-vmax, 0.0), (vmax, 0.0)], [(0.0, -fmax), (0.0, fmax)]] {
+            chart.draw_series(LineSeries::new(axis, BLACK.mix(0.6).stroke_width(1)))?;
+        }
+        let n = 200;
+        for sign in [1.0, -1.0] {
+            let points: Vec<(f64, f64)> = (0..=n)
+                .map(|k| {
+                    let v = -vmax + 2.0 * vmax * k as f64 / n as f64;
+                    (v, sign * capacity(leg, v))
+                })
+                .collect();
+            chart.draw_series(DashedLineSeries::new(points, 10, 6, limit_style()))?;
+        }
+        for (k, run) in runs.iter().enumerate() {
+            let n = run.samples.len();
+            let step = n.div_ceil(MAX_POINTS).max(1);
+            let points = (0..n)
+                .filter(|&i| i % step == 0 || i + 1 == n)
+                .map(|i| (run.samples[i].qd[leg], run.samples[i].tau[leg]));
+            draw_curve(&mut chart, points, k)?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes `<stem>.svg` and `<stem>.png`: the all-actuator minimum force index
+/// `min_i AFI_i(t)` of each run, the index that accounts for every actuator at once, on the
+/// force index's fixed scale with the saturated region shaded.
+pub fn min_afi(runs: &[Run], title: &str, stem: &Path) -> Result<Vec<PathBuf>> {
+    let panels = [Panel {
+        y_label: "min over actuators of AFI (%)".into(),
+        series: runs
+            .iter()
+            .map(|r| {
+                let points = r
+                    .samples
+                    .iter()
+                    .map(|s| (s.state.t, s.afi.min().max(-500.0)))
+                    .collect();
+                (r.label.clone(), points)
+            })
+            .collect(),
+    }];
+    figure(stem, (1500, 700), |root| {
+        draw_series_with(root, title, &panels, Some((-30.0, 105.0)))
+    })
+}
+
+/// Writes `<stem>.svg` and `<stem>.png`: the robot seen from above at pose `x` (m, rad;
+/// `rpy`): the guides' base points `B_i` numbered 1–6 with the horizontal lean of each
+/// guide and its tilt, the sliders `A_i`, the rods to the platform joints `C_i` and the
+/// platform, so that "actuator 3" means something to the reader.
+pub fn layout(
+    params: &Params,
+    x: &[f64; 6],
+    q: Option<&[f64; 6]>,
+    title: &str,
+    stem: &Path,
+) -> Result<Vec<PathBuf>> {
+    figure(stem, (1000, 1000), |root| {
+        draw_layout(root, params, x, q, title)
+    })
+}
+
+fn draw_layout<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    p: &Params,
+    x: &[f64; 6],
+    q: Option<&[f64; 6]>,
+    title: &str,
+) -> Drawn<DB> {
+    root.fill(&WHITE)?;
+    let (head, body) = root.split_vertically(70);
+    head.draw(&Text::new(
+        title.to_owned(),
+        (30, 20),
+        ("sans-serif", 26).into_font(),
+    ))?;
+    // The platform at x: C_i = P + R(c_i − p), R = Rz(γ)·Ry(β)·Rx(α).
+    let (sa, ca) = x[3].sin_cos();
+    let (sb, cb) = x[4].sin_cos();
+    let (sg, cg) = x[5].sin_cos();
+    let r = [
+        [cg * cb, cg * sb * sa - sg * ca, cg * sb * ca + sg * sa],
+        [sg * cb, sg * sb * sa + cg * ca, sg * sb * ca - cg * sa],
+    ];
+    let joint = |i: usize| {
+        let v = [0, 1, 2].map(|k| p.joint[i][k] - p.tool[k]);
+        let at = |row: [f64; 3]| row[0] * v[0] + row[1] * v[1] + row[2] * v[2];
+        (x[0] + at(r[0]), x[1] + at(r[1]))
+    };
+    let slider = |i: usize, q: f64| {
+        (
+            p.base[i][0] + q * p.guide[i][0],
+            p.base[i][1] + q * p.guide[i][1],
+        )
+    };
+    let extent = (0..6)
+        .flat_map(|i| {
+            let mut pts = vec![(p.base[i][0], p.base[i][1]), joint(i)];
+            if let Some(q) = q {
+                pts.push(slider(i, q[i]));
+            }
+            pts
+        })
+        .map(|(a, b)| a.abs().max(b.abs()))
+        .fold(0.1_f64, f64::max)
+        * 1.25;
+    let mut chart = ChartBuilder::on(&body)
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d(-extent..extent, -extent..extent)?;
+    let tick = |v: &f64| format!("{:.1}", if v.abs() < 1e-9 { 0.0 } else { *v });
+    chart
+        .configure_mesh()
+        .x_desc("X (m), base frame OXYZ")
+        .y_desc("Y (m)")
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.1))
+        .draw()?;
+    let grey = BLACK.mix(0.5);
+    // The platform outline through its joints, and the tool point P.
+    let outline: Vec<(f64, f64)> = (0..=6).map(|i| joint(i % 6)).collect();
+    chart.draw_series(std::iter::once(Polygon::new(
+        outline.clone(),
+        COLORS[0].mix(0.12).filled(),
+    )))?;
+    chart.draw_series(LineSeries::new(outline, COLORS[0].stroke_width(2)))?;
+    chart.draw_series(std::iter::once(Cross::new(
+        (x[0], x[1]),
+        8,
+        BLACK.stroke_width(2),
+    )))?;
+    chart.draw_series(std::iter::once(Text::new(
+        "P",
+        (x[0] + 0.01 * extent, x[1] + 0.05 * extent),
+        ("sans-serif", 20).into_font(),
+    )))?;
+    for i in 0..6 {
+        let b = (p.base[i][0], p.base[i][1]);
+        let u = p.guide[i];
+        let lean = u[0].hypot(u[1]);
+        if let Some(q) = q {
+            let a = slider(i, q[i]);
+            // The guide's footprint from B_i to the slider, and the rod to the joint.
+            chart.draw_series(LineSeries::new([b, a], grey.stroke_width(3)))?;
+            chart.draw_series(LineSeries::new([a, joint(i)], COLORS[1].stroke_width(2)))?;
+            chart.draw_series(std::iter::once(Circle::new(a, 6, COLORS[1].filled())))?;
+        }
+        chart.draw_series(std::iter::once(Circle::new(b, 9, BLACK.filled())))?;
+        chart.draw_series(std::iter::once(Circle::new(
+            joint(i),
+            5,
+            COLORS[0].filled(),
+        )))?;
+        let out = (b.0.hypot(b.1)).max(1e-9);
+        // Outwards from the base point, and along the circle away from the pair's other
+        // leg, so that neighbouring labels do not overlap.
+        let (radial, tangent) = ((b.0 / out, b.1 / out), (-b.1 / out, b.0 / out));
+        let side = if i % 2 == 0 { -1.0 } else { 1.0 };
+        let (dr, dt) = (0.06 * extent, 0.05 * extent * side);
+        let label = (
+            b.0 + dr * radial.0 + dt * tangent.0 - 0.02 * extent,
+            b.1 + dr * radial.1 + dt * tangent.1 + 0.02 * extent,
+        );
+        let tilt = u[2].clamp(-1.0, 1.0).acos().to_degrees();
+        let text = if lean > 1e-12 {
+            format!("{} (λ = {tilt:.0}°)", i + 1)
+        } else {
+            format!("{}", i + 1)
+        };
+        chart.draw_series(std::iter::once(Text::new(
+            text,
+            label,
+            ("sans-serif", 22).into_font(),
+        )))?;
+    }
+    // Legend.
+    let items: [(&str, RGBColor); 3] = [
+        ("guide base point B_i, numbered", RGBColor(0, 0, 0)),
+        ("slider A_i and rod (at this pose)", COLORS[1]),
+        ("platform joints C_i", COLORS[0]),
+    ];
+    for (k, (name, c)) in items.iter().enumerate() {
+        let y = 95 + 28 * k as i32;
+        root.draw(&Circle::new((110, y), 7, c.filled()))?;
+        root.draw(&Text::new(
+            *name,
+            (125, y - 10),
+            ("sans-serif", 18).into_font(),
+        ))?;
     }
     Ok(())
 }

@@ -264,7 +264,7 @@ fn paper_writes_six_figures_and_the_summary() {
         }
         assert!(table.contains(id));
         assert_eq!(lines(&out.join(format!("{id}.csv"))), 1 + 3 * 401, "{id}");
-        for p in ["forces", "afi"] {
+        for p in ["forces", "afi", "force_speed", "min_afi"] {
             for ext in ["svg", "png"] {
                 let f = out.join(format!("{id}_{p}.{ext}"));
                 let n = std::fs::metadata(&f).map(|m| m.len()).unwrap_or(0);
@@ -278,13 +278,15 @@ fn paper_writes_six_figures_and_the_summary() {
     let committed = std::fs::read(format!("{docs}/summary.json")).expect("docs summary");
     let fresh = std::fs::read(out.join("summary.json")).expect("summary");
     assert!(committed == fresh, "docs/figures/summary.json is stale");
-    for id in ids {
-        for p in ["forces", "afi"] {
-            let name = format!("{id}_{p}.png");
-            let committed = std::fs::read(format!("{docs}/{name}")).expect("docs png");
-            let fresh = std::fs::read(out.join(&name)).expect("png");
-            assert!(committed == fresh, "docs/figures/{name} is stale");
-        }
+    let mut names: Vec<String> = ids
+        .iter()
+        .flat_map(|id| ["forces", "afi"].map(|p| format!("{id}_{p}.png")))
+        .collect();
+    names.extend(["layout.png", "fig8_force_speed.png", "fig8_min_afi.png"].map(String::from));
+    for name in names {
+        let committed = std::fs::read(format!("{docs}/{name}")).expect("docs png");
+        let fresh = std::fs::read(out.join(&name)).expect("png");
+        assert!(committed == fresh, "docs/figures/{name} is stale");
     }
     // Section 6's prediction: at λ = 0 the height changes nothing.
     let f3: Vec<f64> = summary["fig3"]
