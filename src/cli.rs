@@ -384,6 +384,22 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
         &output::summary_json(&summary)?,
     )?;
     output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&robot))?;
+    // Each variant's motion as a motion file (`pgk simulate --robot robot.toml --motion
+    // motions/fig5_2.toml` reruns it).
+    let motions = a.out.join("motions");
+    output::create_dir(&motions)?;
+    for set in paper::test_sets() {
+        for (k, v) in set.variants.iter().enumerate() {
+            let config = pgk_sim::motion::MotionConfig {
+                label: Some(v.label.clone()),
+                ..v.config.clone()
+            };
+            output::write(
+                &motions.join(format!("{}_{}.toml", set.id, k + 1)),
+                &config.resolved().to_toml(),
+            )?;
+        }
+    }
     output::write(&a.out.join("run.json"), &output::provenance()?)?;
     let given = Robot::new(robot.design.params(), Convention::Rpy)
         .map_err(|e| Error::model("the robot", e))?;

@@ -288,6 +288,22 @@ fn paper_writes_six_figures_and_the_summary() {
         let fresh = std::fs::read(out.join(&name)).expect("png");
         assert!(committed == fresh, "docs/figures/{name} is stale");
     }
+    // Every variant's motion file reruns it: fig5's λ = 30° through `simulate`.
+    let rerun = dir.path().join("rerun");
+    let o = pgk(&[
+        "simulate",
+        "--robot",
+        &out.join("robot.toml").display().to_string(),
+        "--motion",
+        &out.join("motions/fig5_2.toml").display().to_string(),
+        "--out",
+        &rerun.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let again = json(&std::fs::read_to_string(rerun.join("summary.json")).expect("summary"));
+    assert_eq!(again["label"], "λ = 30°");
+    assert_eq!(again["max_abs_force"], summary["fig5"][1]["max_abs_force"]);
+    assert_eq!(again["actuators"], summary["fig5"][1]["actuators"]);
     // Section 6's prediction: at λ = 0 the height changes nothing.
     let f3: Vec<f64> = summary["fig3"]
         .as_array()
@@ -489,4 +505,76 @@ fn saturation_warns_and_fails_only_when_asked() {
         out.join("summary.json").exists(),
         "the outputs are written first"
     );
+}
+
+#[test]
+fn a_drive_table_of_zeros_changes_nothing() {
+    // Without a drive's effect, the outputs are those of the robot without `[drive]`,
+    // byte for byte (the rotor term, the friction and the capacity all vanish exactly).
+    let dir = tempfile::tempdir().expect("temp dir");
+    let zero = dir.path().join("zero.toml");
+    let text = format!(
+        "{}\n[drive]\nlead = 0.01\nrotor_inertia = 0\nviscous = 0\ncoulomb = 0\n",
+        pgk_sim::robot_file::DEFAULT_TOML
+    );
+    std::fs::write(&zero, text).expect("write");
+    let run = |robot: Option<&Path>, out: &Path| {
+        let mut args = vec!["simulate", "--path", "curvilinear", "--period", "2"];
+        let r = robot.map(|r| r.display().to_string());
+        if let Some(r) = &r {
+            args.extend(["--robot", r.as_str()]);
+        }
+        let o = out.display().to_string();
+        args.extend(["--out", o.as_str()]);
+        let result = pgk(&args);
+        assert!(result.status.success(), "{}", stderr(&result));
+        std::fs::read(out.join("motion.csv")).expect("csv")
+    };
+    let plain = run(None, &dir.path().join("plain"));
+    let with_zeros = run(Some(&zero), &dir.path().join("zeros"));
+    assert!(plain == with_zeros, "a zero drive changed the CSV");
+}
+
+#[test]
+fn the_readme_quotes_the_committed_figures() {
+    // The docs' tables of the paper's numbers against docs/figures/summary.json (which the
+    // paper test keeps equal to fresh output), to the three decimals they print.
+    let root = env!("CARGO_MANIFEST_DIR");
+    let summary = json(
+        &std::fs::read_to_string(format!("{root}/docs/figures/summary.json")).expect("summary"),
+    );
+    for doc in ["README.md", "docs/reproducing.md"] {
+        let text = std::fs::read_to_string(format!("{root}/{doc}")).expect("doc");
+        assert_eq!(
+            quoted_runs(&text, &summary),
+            24,
+            "{doc}: every run of the paper"
+        );
+    }
+}
+
+/// Checks every row `| figN … | label | max | min |` of `text` against `summary`; returns
+/// how many there were.
+fn quoted_runs(text: &str, summary: &serde_json::Value) -> usize {
+    let mut checked = 0;
+    for line in text.lines() {
+        let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
+        if cells.len() != 4 || !cells[0].starts_with("fig") {
+            continue;
+        }
+        let figure = cells[0].split_whitespace().next().expect("id");
+        let variants = summary[figure]
+            .as_array()
+            .unwrap_or_else(|| panic!("{figure}"));
+        let v = variants
+            .iter()
+            .find(|v| v["label"] == cells[1])
+            .unwrap_or_else(|| panic!("{figure} {}", cells[1]));
+        let f = v["max_abs_force"].as_f64().expect("number");
+        let a = v["min_afi"].as_f64().expect("number");
+        assert_eq!(cells[2], format!("{f:.3}"), "{figure} {}", cells[1]);
+        assert_eq!(cells[3], format!("{a:.3}"), "{figure} {}", cells[1]);
+        checked += 1;
+    }
+    checked
 }
