@@ -11,6 +11,7 @@ use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
 use nalgebra::{Matrix6, Vector3, Vector6};
 use pgk::error::{Error, Result};
+use pgk::outdir::OutputDir;
 use pgk::output::{self, RunSummary};
 use pgk::plot::{self, Quantity};
 use pgk_generated::{Convention, Robot};
@@ -108,6 +109,10 @@ pub struct PaperArgs {
     /// after writing the outputs [default: a warning on stderr, status 0].
     #[arg(long)]
     pub fail_on_saturation: bool,
+    /// Write into an existing directory that pgk did not write (file by file, never over
+    /// an input) [default: refuse].
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `pgk simulate`.
@@ -131,6 +136,10 @@ pub struct SimulateArgs {
     /// the outputs [default: a warning on stderr, status 0].
     #[arg(long)]
     pub fail_on_saturation: bool,
+    /// Write into an existing directory that pgk did not write (file by file, never over
+    /// an input) [default: refuse].
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// The motion flags of `pgk simulate`: every parameter of docs/model.md section 6, each
@@ -249,6 +258,9 @@ pub struct GenerateArgs {
     /// The Rust source file to write.
     #[arg(long, value_name = "FILE.rs")]
     pub out: PathBuf,
+    /// Replace a file pgk did not write [default: refuse].
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Parses `n` comma-separated finite numbers.
@@ -359,34 +371,27 @@ fn layout(robot: &Robot, x: &Vector6<f64>, title: &str, dir: &Path) -> Result<()
 
 fn run_paper(a: &PaperArgs) -> Result<()> {
     let robot = load_robot(a.robot.as_deref())?;
-    output::create_dir(&a.out)?;
+    let inputs: Vec<&Path> = a.robot.iter().map(PathBuf::as_path).collect();
+    let dir = OutputDir::create(&a.out, &inputs, a.force)?;
+    let out = dir.staging().to_owned();
     let figures = paper::run(&robot)?;
     let mut summary = BTreeMap::new();
     let mut rows = Vec::new();
     for fig in &figures {
         output::write(
-            &a.out.join(format!("{}.csv", fig.id)),
+            &out.join(format!("{}.csv", fig.id)),
             &output::csv(&fig.runs),
         )?;
-        plots(
-            &fig.runs,
-            fig.title,
-            &robot,
-            &a.out,
-            &format!("{}_", fig.id),
-        )?;
+        plots(&fig.runs, fig.title, &robot, &out, &format!("{}_", fig.id))?;
         let s: Vec<RunSummary> = fig.runs.iter().map(RunSummary::of).collect();
         rows.extend(s.iter().map(|r| (fig.id.to_owned(), r.clone())));
         summary.insert(fig.id.to_owned(), s);
     }
-    output::write(
-        &a.out.join("summary.json"),
-        &output::summary_json(&summary)?,
-    )?;
-    output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&robot))?;
+    output::write(&out.join("summary.json"), &output::summary_json(&summary)?)?;
+    output::write(&out.join("robot.toml"), &robot_file::to_toml(&robot))?;
     // Each variant's motion as a motion file (`pgk simulate --robot robot.toml --motion
     // motions/fig5_2.toml` reruns it).
-    let motions = a.out.join("motions");
+    let motions = out.join("motions");
     output::create_dir(&motions)?;
     for set in paper::test_sets() {
         for (k, v) in set.variants.iter().enumerate() {
@@ -400,7 +405,7 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
             )?;
         }
     }
-    output::write(&a.out.join("run.json"), &output::provenance()?)?;
+    output::write(&out.join("run.json"), &output::provenance()?)?;
     let given = Robot::new(robot.design.params(), Convention::Rpy)
         .map_err(|e| Error::model("the robot", e))?;
     layout(
@@ -410,8 +415,9 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
             "{} from above, home pose, as given (the tilt sets replace its tilt)",
             robot.name
         ),
-        &a.out,
+        &out,
     )?;
+    dir.commit()?;
     print(&output::table(&rows))?;
     let runs: Vec<&Run> = figures.iter().flat_map(|f| &f.runs).collect();
     saturation(&runs, a.fail_on_saturation)
@@ -444,21 +450,24 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
     let label = config.label_for(&motion);
     let job = paper::job(&robot, &label, &config)?;
     let run = simulate::simulate_with(&job.robot, &job.capacities, &job.motion, &label)?;
-    output::create_dir(&a.out)?;
+    let mut inputs: Vec<&Path> = a.robot.iter().map(PathBuf::as_path).collect();
+    inputs.extend(a.motion.as_deref());
+    let dir = OutputDir::create(&a.out, &inputs, a.force)?;
+    let out = dir.staging().to_owned();
     let runs = [run];
-    output::write(&a.out.join("motion.csv"), &output::csv(&runs))?;
-    plots(&runs, &label, &robot, &a.out, "")?;
+    output::write(&out.join("motion.csv"), &output::csv(&runs))?;
+    plots(&runs, &label, &robot, &out, "")?;
     let simulated =
         Robot::new(runs[0].params, Convention::Rpy).map_err(|e| Error::model("the robot", e))?;
     layout(
         &simulated,
         &runs[0].samples[0].state.x,
         &format!("{} from above at the motion's start (t = 0)", robot.name),
-        &a.out,
+        &out,
     )?;
     let s = RunSummary::of(&runs[0]);
     output::write(
-        &a.out.join("summary.json"),
+        &out.join("summary.json"),
         &(serde_json::to_string_pretty(&s)? + "\n"),
     )?;
     let tilted = RobotDescription {
@@ -466,9 +475,10 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
         design: paper::with_tilt(&robot.design, &config),
         drive: robot.drive.clone(),
     };
-    output::write(&a.out.join("robot.toml"), &robot_file::to_toml(&tilted))?;
-    output::write(&a.out.join("motion.toml"), &config.resolved().to_toml())?;
-    output::write(&a.out.join("run.json"), &output::provenance()?)?;
+    output::write(&out.join("robot.toml"), &robot_file::to_toml(&tilted))?;
+    output::write(&out.join("motion.toml"), &config.resolved().to_toml())?;
+    output::write(&out.join("run.json"), &output::provenance()?)?;
+    dir.commit()?;
     print(&output::table(&[("simulate".to_owned(), s)]))?;
     print(&output::sizing_table(&runs[0]))?;
     saturation(&[&runs[0]], a.fail_on_saturation)
@@ -597,7 +607,13 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
         },
     )
     .map_err(|e| Error::Codegen(e.to_string()))?;
-    output::write(&a.out, &text)?;
+    output::write_owned_file(
+        &a.out,
+        &text,
+        "// @generated by pgk-codegen",
+        &[a.robot.as_path()],
+        a.force,
+    )?;
     print(&format!(
         "wrote {} ({} functions, {} lines)\n",
         a.out.display(),

@@ -1,6 +1,7 @@
 //! The presentation side of the `pgk` command, as a library so that the examples draw
 //! and write the same way the command does: plots with the embedded font ([`plot`]) and
-//! the result files (CSV, `summary.json`, the summary table: [`output`]). The command
+//! the result files (CSV, `summary.json`, the summary table: [`output`]), written so that
+//! an output directory is complete or absent ([`outdir`]). The command
 //! line itself is the binary's (`src/main.rs`, `src/cli.rs`) and is not library API; the
 //! robot files, motions and simulations it runs are pgk-sim's.
 //!
@@ -9,6 +10,7 @@
 #![forbid(unsafe_code)]
 
 pub mod error;
+pub mod outdir;
 pub mod output;
 pub mod plot;
 

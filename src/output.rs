@@ -400,9 +400,69 @@ pub fn provenance() -> Result<String> {
     Ok(serde_json::to_string_pretty(&v)? + "\n")
 }
 
-/// Writes `text` to `path`.
+/// Writes `text` to `path` (in a staging directory of [`crate::outdir::OutputDir`]).
+///
+/// Fault injection for tests: with `PGK_INJECT_WRITE_FAILURE=N` in the environment, the
+/// N-th write of the process (1-based) fails as a full disk would.
 pub fn write(path: &Path, text: &str) -> Result<()> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static WRITES: AtomicUsize = AtomicUsize::new(0);
+    let n = WRITES.fetch_add(1, Ordering::Relaxed) + 1;
+    let fail_at = std::env::var("PGK_INJECT_WRITE_FAILURE")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok());
+    if fail_at == Some(n) {
+        let e =
+            std::io::Error::other("no space left on device (injected by PGK_INJECT_WRITE_FAILURE)");
+        return Err(Error::io(path, e));
+    }
     std::fs::write(path, text).map_err(|e| Error::io(path, e))
+}
+
+/// Writes one file that pgk owns (a generated source): refuses a directory, a symlink, an
+/// input of the command, and a file pgk did not write (its first line is not `marker`)
+/// unless `force`; writes a temporary file in the same directory and renames it over, so
+/// the file is the old one or the new one, never a truncated mix.
+pub fn write_owned_file(
+    path: &Path,
+    text: &str,
+    marker: &str,
+    inputs: &[&Path],
+    force: bool,
+) -> Result<()> {
+    let refuse = |why: &str| Err(Error::Input(format!("--out {}: {why}", path.display())));
+    if let Ok(m) = std::fs::symlink_metadata(path) {
+        if m.file_type().is_symlink() {
+            return refuse("is a symbolic link; pgk does not follow it");
+        }
+        if m.is_dir() {
+            return refuse("is a directory");
+        }
+        let canonical = std::fs::canonicalize(path).map_err(|e| Error::io(path, e))?;
+        if inputs
+            .iter()
+            .any(|i| std::fs::canonicalize(i).is_ok_and(|i| i == canonical))
+        {
+            return refuse("is an input of this command; pgk does not write over it");
+        }
+        let mine = std::fs::read_to_string(path).is_ok_and(|old| old.starts_with(marker));
+        if !mine && !force {
+            return refuse("exists and was not written by pgk; pass --force to replace it");
+        }
+    }
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.pgk-partial-{}", std::process::id()));
+    if let Err(e) = write(&tmp, text) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::io(path, e)
+    })
 }
 
 /// Creates directory `dir` (and parents).

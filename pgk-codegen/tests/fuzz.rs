@@ -71,4 +71,39 @@ proptest! {
             Err(e) => prop_assert!(false, "unexpected error {e:?}"),
         }
     }
+
+    #[test]
+    fn header_text_stays_in_its_comments(
+        lines in proptest::collection::vec(
+            proptest::collection::vec(any::<char>(), 0..60).prop_map(String::from_iter),
+            0..4,
+        ),
+    ) {
+        // Any text in the header (a robot name, a file path, …) stays comment: the file
+        // parses to exactly the generated items.
+        let mut g = Graph::new();
+        let x = g.symbol("x");
+        let e = g.parse("x*x + 1").expect("parses");
+        let f = Function::new("f", "doc").input(Input::array("v", &[x])).output("out", vec![e], "");
+        let options = Options { header: lines, ..Options::default() };
+        let text = generate(&g, &[f], &options).expect("generates");
+        let file = syn::parse_file(&text).map_err(|e| TestCaseError::fail(format!("{e}: {text}")))?;
+        let names: Vec<String> = file
+            .items
+            .iter()
+            .filter_map(|i| match i {
+                syn::Item::Fn(f) => Some(f.sig.ident.to_string()),
+                _ => None,
+            })
+            .collect();
+        prop_assert!(names.contains(&"f".to_owned()), "{names:?}");
+        prop_assert_eq!(
+            file.items.iter().filter(|i| matches!(i, syn::Item::Fn(_))).count(),
+            names.len()
+        );
+        prop_assert!(
+            names.iter().all(|n| n == "f" || ["sqrt", "sin", "cos", "sin_cos", "powf"].contains(&n.as_str())),
+            "{names:?}"
+        );
+    }
 }

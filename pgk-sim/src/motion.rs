@@ -451,6 +451,8 @@ pub struct MotionConfig {
     pub tilt_pattern: Option<TiltPattern>,
 }
 
+/// Longest label (characters): it titles the plots and rows of the tables.
+pub const MAX_LABEL_CHARS: usize = 200;
 /// Default duration T (s).
 pub const DEFAULT_PERIOD: f64 = 20.0;
 /// Largest number of samples a motion may have: every sample is kept in memory and
@@ -586,6 +588,19 @@ impl MotionConfig {
             samples: self.samples.unwrap_or(DEFAULT_SAMPLES),
             cutting_force: self.cutting_force.unwrap_or(DEFAULT_CUTTING_FORCE),
         };
+        if let Some(l) = self
+            .label
+            .as_ref()
+            .filter(|l| l.chars().count() > MAX_LABEL_CHARS)
+        {
+            return Err(Error::Motion {
+                key: "label",
+                message: format!(
+                    "longer than {MAX_LABEL_CHARS} characters ({}); it titles the plots",
+                    l.chars().count()
+                ),
+            });
+        }
         if let Some(a) = self.alpha_deg.filter(|a| !a.is_finite()) {
             return Err(Error::Motion {
                 key: "alpha-deg",

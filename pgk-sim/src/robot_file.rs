@@ -21,9 +21,13 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 
 use crate::drive::{Capacities, Capacity};
 use crate::error::{Error, Result};
+pub use crate::tomlio::MAX_FILE_BYTES;
 
 /// The default robot's file (docs/model.md section 7), `robots/default.toml`.
 pub const DEFAULT_TOML: &str = include_str!("../../robots/default.toml");
+
+/// Longest robot name (characters): it is drawn in every plot's title.
+pub const MAX_NAME_CHARS: usize = 200;
 
 /// The name given to [`Design::default_robot`] when no file is read.
 pub const DEFAULT_NAME: &str = "6-PGK default";
@@ -419,6 +423,16 @@ impl Checker<'_> {
 
     fn checked(&self, raw: RawRobot) -> Checked<RobotDescription> {
         let name = required(&raw.name, "name")?.clone();
+        if name.chars().count() > MAX_NAME_CHARS {
+            return Err(Bad(
+                "name",
+                None,
+                format!(
+                    "longer than {MAX_NAME_CHARS} characters ({}); it titles every plot",
+                    name.chars().count()
+                ),
+            ));
+        }
         let gravity = scalar(required(&raw.gravity, "gravity")?, "gravity")?;
         let gravity = one(gravity, "gravity", rules::GRAVITY)?;
 

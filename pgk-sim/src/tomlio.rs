@@ -73,6 +73,38 @@ fn syntax(text: &str, file: &str, e: &toml::de::Error) -> Error {
 }
 
 /// Reads a file to a string.
+/// Largest robot or motion file read (bytes): a real one is a few hundred bytes, and the
+/// limit keeps `/dev/zero` or a mistyped path to a large file from taking the machine's
+/// memory and minutes before an error.
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+/// Reads a robot or motion file, refusing one larger than [`MAX_FILE_BYTES`] (without
+/// reading more than that) and one that is not UTF-8.
 pub(crate) fn read(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
+    use std::io::Read as _;
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(path, e))?;
+    let file_name = path.display().to_string();
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(Error::Key {
+            file: file_name,
+            line: None,
+            key: "(file)".into(),
+            leg: None,
+            message: format!(
+                "larger than {} bytes, the limit for robot and motion files",
+                MAX_FILE_BYTES
+            ),
+        });
+    }
+    String::from_utf8(bytes).map_err(|_| Error::Key {
+        file: file_name,
+        line: None,
+        key: "(file)".into(),
+        leg: None,
+        message: "not UTF-8 text".into(),
+    })
 }

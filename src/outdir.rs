@@ -1,0 +1,299 @@
+//! Output directories that are complete or absent, never a mix.
+//!
+//! **Key design decision:** a command writes every file into a fresh staging directory
+//! beside the target (`.NAME.pgk-partial-PID`), writes `manifest.json` (every file with
+//! its size and SHA-256) last, and only then moves the staging directory into place: a
+//! directory rename is atomic, so a reader of the target sees the previous complete
+//! result or the new complete one. An interrupted or failed run leaves the target as it
+//! was (a killed one also leaves its clearly named staging directory, which the next run
+//! removes). Because the staging directory is new, nothing planted in the target (a
+//! symlink, say) is ever followed.
+//!
+//! The target is replaced only when it is absent, empty or pgk's own (it has a
+//! `manifest.json`). A directory of the user's is refused unless `--force`, and then pgk
+//! writes into it file by file, each by rename (which replaces a symlink instead of
+//! following it), and never over an input file.
+
+use std::path::{Path, PathBuf};
+
+use sha2::{Digest, Sha256};
+
+use crate::error::{Error, Result};
+
+/// The manifest's file name.
+pub const MANIFEST: &str = "manifest.json";
+
+/// How the staged files reach the target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Mode {
+    /// The target is absent, empty or pgk's: the staging directory replaces it.
+    Replace,
+    /// `--force` into a directory pgk did not write: file by file.
+    Into,
+}
+
+/// An output directory being written. Files go into [`OutputDir::staging`]; nothing
+/// reaches the target before [`OutputDir::commit`]; dropping it uncommitted removes the
+/// staging directory.
+#[derive(Debug)]
+pub struct OutputDir {
+    target: PathBuf,
+    staging: PathBuf,
+    mode: Mode,
+    inputs: Vec<PathBuf>,
+    committed: bool,
+}
+
+fn refuse(message: String) -> Error {
+    Error::Input(message)
+}
+
+/// `path` made absolute and, where it exists, canonical (symlinks resolved).
+fn resolved(path: &Path) -> PathBuf {
+    std::fs::canonicalize(path).unwrap_or_else(|_| {
+        std::env::current_dir()
+            .map(|d| d.join(path))
+            .unwrap_or_else(|_| path.to_owned())
+    })
+}
+
+fn is_alive(pid: u32) -> bool {
+    Path::new(&format!("/proc/{pid}")).exists()
+}
+
+impl OutputDir {
+    /// Prepares to write `target`, refusing what would lose a file: a target that is a
+    /// file, a directory of the user's (without `force`), an input inside a directory that
+    /// would be replaced.
+    pub fn create(target: &Path, inputs: &[&Path], force: bool) -> Result<OutputDir> {
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .filter(|n| n != "." && n != "..")
+            .ok_or_else(|| {
+                refuse(format!(
+                    "--out {}: name a directory (not `.`, `..` or a root)",
+                    target.display()
+                ))
+            })?;
+        let parent = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+            _ => PathBuf::from("."),
+        };
+        let meta = std::fs::symlink_metadata(target);
+        let mode = match &meta {
+            Err(_) => Mode::Replace,
+            Ok(m) if m.file_type().is_symlink() => {
+                return Err(refuse(format!(
+                    "--out {} is a symbolic link; pgk does not follow it: name the directory itself",
+                    target.display()
+                )));
+            }
+            Ok(m) if !m.is_dir() => {
+                return Err(refuse(format!(
+                    "--out {} is a file, not a directory; pgk does not overwrite it",
+                    target.display()
+                )));
+            }
+            Ok(_) => {
+                let empty = std::fs::read_dir(target)
+                    .map_err(|e| Error::io(target, e))?
+                    .next()
+                    .is_none();
+                if empty || target.join(MANIFEST).is_file() {
+                    Mode::Replace
+                } else if force {
+                    Mode::Into
+                } else {
+                    return Err(refuse(format!(
+                        "--out {} holds files pgk did not write (it has no {MANIFEST}); \
+                         choose a new directory, or pass --force to write into it",
+                        target.display()
+                    )));
+                }
+            }
+        };
+        let inputs: Vec<PathBuf> = inputs.iter().map(|p| resolved(p)).collect();
+        let abs_target = resolved(target);
+        if mode == Mode::Replace && meta.is_ok() {
+            if let Some(i) = inputs.iter().find(|i| i.starts_with(&abs_target)) {
+                return Err(refuse(format!(
+                    "the input {} is inside --out {}, which pgk would replace; \
+                     write to another directory",
+                    i.display(),
+                    target.display()
+                )));
+            }
+        }
+        // Staging directories of runs that were killed.
+        let prefix = format!(".{name}.pgk-partial-");
+        if let Ok(entries) = std::fs::read_dir(&parent) {
+            for e in entries.flatten() {
+                let n = e.file_name().to_string_lossy().into_owned();
+                let stale = n
+                    .strip_prefix(&prefix)
+                    .and_then(|pid| pid.parse::<u32>().ok())
+                    .is_some_and(|pid| !is_alive(pid));
+                if stale {
+                    let _ = std::fs::remove_dir_all(e.path());
+                }
+            }
+        }
+        let staging = parent.join(format!("{prefix}{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&staging);
+        std::fs::create_dir_all(&staging).map_err(|e| Error::io(&staging, e))?;
+        Ok(OutputDir {
+            target: target.to_owned(),
+            staging,
+            mode,
+            inputs,
+            committed: false,
+        })
+    }
+
+    /// The directory files are written into until [`OutputDir::commit`].
+    pub fn staging(&self) -> &Path {
+        &self.staging
+    }
+
+    /// Writes the manifest and moves the files into place.
+    pub fn commit(mut self) -> Result<()> {
+        let files = list(&self.staging, &self.staging)?;
+        let manifest = manifest(&self.staging, &files)?;
+        crate::output::write(&self.staging.join(MANIFEST), &manifest)?;
+        match self.mode {
+            Mode::Replace => self.replace()?,
+            Mode::Into => self.write_into_existing(&files)?,
+        }
+        self.committed = true;
+        Ok(())
+    }
+
+    /// The staging directory becomes the target; the previous target, if any, is moved
+    /// aside first and removed after.
+    fn replace(&self) -> Result<()> {
+        let old = self.staging.with_file_name(
+            self.staging
+                .file_name()
+                .map(|n| n.to_string_lossy().replace("pgk-partial", "pgk-old"))
+                .unwrap_or_default(),
+        );
+        let existed = self.target.exists();
+        if existed {
+            std::fs::rename(&self.target, &old).map_err(|e| Error::io(&self.target, e))?;
+        }
+        if let Err(e) = std::fs::rename(&self.staging, &self.target) {
+            if existed {
+                let _ = std::fs::rename(&old, &self.target);
+            }
+            return Err(Error::io(&self.target, e));
+        }
+        if existed {
+            let _ = std::fs::remove_dir_all(&old);
+        }
+        Ok(())
+    }
+
+    /// File by file into a directory of the user's (`--force`), never over an input, the
+    /// manifest last.
+    fn write_into_existing(&self, files: &[String]) -> Result<()> {
+        let abs_target = resolved(&self.target);
+        for f in files {
+            if self.inputs.contains(&abs_target.join(f)) {
+                return Err(refuse(format!(
+                    "{} is an input of this command; pgk does not write over it",
+                    self.target.join(f).display()
+                )));
+            }
+        }
+        for f in files.iter().map(String::as_str).chain([MANIFEST]) {
+            let (from, to) = (self.staging.join(f), self.target.join(f));
+            if let Some(dir) = to.parent() {
+                std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+            }
+            std::fs::rename(&from, &to).map_err(|e| Error::io(&to, e))?;
+        }
+        let _ = std::fs::remove_dir_all(&self.staging);
+        Ok(())
+    }
+}
+
+impl Drop for OutputDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.staging);
+        }
+    }
+}
+
+/// Every file below `dir`, as paths relative to `root` with `/`, sorted.
+fn list(root: &Path, dir: &Path) -> Result<Vec<String>> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {
+        let e = e.map_err(|e| Error::io(dir, e))?;
+        let path = e.path();
+        if path.is_dir() {
+            out.extend(list(root, &path)?);
+        } else if let Ok(rel) = path.strip_prefix(root) {
+            let parts: Vec<String> = rel
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                .collect();
+            out.push(parts.join("/"));
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// `manifest.json`: the version and every file with its size and SHA-256, sorted by name.
+fn manifest(root: &Path, files: &[String]) -> Result<String> {
+    let mut entries = Vec::with_capacity(files.len());
+    for f in files {
+        let path = root.join(f);
+        let bytes = std::fs::read(&path).map_err(|e| Error::io(&path, e))?;
+        let hash = Sha256::digest(&bytes);
+        let hex: String = hash.iter().map(|b| format!("{b:02x}")).collect();
+        entries.push(serde_json::json!({ "name": f, "bytes": bytes.len(), "sha256": hex }));
+    }
+    let v = serde_json::json!({
+        "written_by": format!("pgk {}", env!("CARGO_PKG_VERSION")),
+        "files": entries,
+    });
+    Ok(serde_json::to_string_pretty(&v)? + "\n")
+}
+
+/// Checks that `dir` is a complete pgk result: its manifest lists exactly its files, with
+/// their sizes and hashes. `Err` says what differs.
+pub fn verify(dir: &Path) -> std::result::Result<(), String> {
+    let text =
+        std::fs::read_to_string(dir.join(MANIFEST)).map_err(|e| format!("{MANIFEST}: {e}"))?;
+    let m: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{MANIFEST}: {e}"))?;
+    let listed = m["files"].as_array().ok_or("manifest without files")?;
+    let mut names = Vec::new();
+    for f in listed {
+        let name = f["name"].as_str().ok_or("a file without a name")?;
+        let bytes = std::fs::read(dir.join(name)).map_err(|e| format!("{name}: {e}"))?;
+        if f["bytes"].as_u64() != Some(bytes.len() as u64) {
+            return Err(format!("{name}: size differs"));
+        }
+        let hex: String = Sha256::digest(&bytes)
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        if f["sha256"].as_str() != Some(hex.as_str()) {
+            return Err(format!("{name}: content differs"));
+        }
+        names.push(name.to_owned());
+    }
+    let mut present = list(dir, dir).map_err(|e| e.to_string())?;
+    present.retain(|n| n != MANIFEST);
+    names.sort();
+    if present != names {
+        return Err(format!(
+            "files {present:?} but the manifest lists {names:?}"
+        ));
+    }
+    Ok(())
+}
