@@ -60,6 +60,12 @@ pub enum Error {
         /// iterate was a pose every leg can reach.
         residual: f64,
     },
+    /// Forward kinematics was given a guess that actuator `leg` cannot reach, so there is
+    /// no assembly mode to follow from it.
+    GuessUnreachable {
+        /// Leg number, 1–6.
+        leg: usize,
+    },
     /// Forward kinematics converged to a pose on another assembly mode of the platform
     /// (turned upside down, or away from the guess by more than the allowed distance).
     AssemblyMode {
@@ -112,11 +118,15 @@ impl fmt::Display for Error {
                 residual,
             } => write!(
                 f,
-                "forward kinematics did not converge in {iterations} iterations (residual {residual:.3e} m)"
+                "forward kinematics found no pose with these actuator positions in the guess's assembly mode ({iterations} iterations; closest residual {residual:.3e} m)"
+            ),
+            Error::GuessUnreachable { leg } => write!(
+                f,
+                "actuator {leg} cannot reach the initial guess of forward kinematics, so it gives no assembly mode to start from; give a reachable guess"
             ),
             Error::AssemblyMode { distance } => write!(
                 f,
-                "forward kinematics reached another assembly mode ({distance:.3} from the guess)"
+                "forward kinematics found these actuator positions only in another assembly mode of the platform ({distance:.3} from the guess, also after following the guess's mode step by step)"
             ),
             Error::MassNotPositiveDefinite => write!(f, "the mass matrix is not positive definite"),
         }

@@ -70,10 +70,16 @@ impl Robot {
         x
     }
 
-    /// Forward kinematics: the pose whose actuator positions are `q` (m), by
-    /// Newton–Raphson from `guess` (the previous pose in a control loop, or
-    /// [`Robot::home_pose`]). Each step solves `L·Δx = q − q(x)`; where `L` is
-    /// ill-conditioned the step is damped (Levenberg–Marquardt, `(LᵀL + μ²I)Δx = Lᵀr`).
+    /// Forward kinematics: the pose whose actuator positions are `q` (m), in the assembly
+    /// mode of `guess` (the previous pose in a control loop, or [`Robot::home_pose`]).
+    ///
+    /// Refuses positions outside the strokes ([`Error::Stroke`]) and an unreachable guess
+    /// ([`Error::GuessUnreachable`]). Newton–Raphson from the guess first (each step solves
+    /// `L·Δx = q − q(x)`; where `L` is ill-conditioned the step is damped,
+    /// Levenberg–Marquardt); when that fails or lands farther than `max_distance` from the
+    /// guess, continuation: the actuator positions are moved from the guess's to `q` in
+    /// 4, 16 and then 64 equal steps, each solved from the last, which follows the guess's
+    /// assembly mode however far `q` is.
     pub fn forward_kinematics(
         &self,
         q: &Vector6<f64>,
@@ -81,7 +87,67 @@ impl Robot {
         options: &FkOptions,
     ) -> Result<FkSolution, Error> {
         let target = arr("q", q)?;
-        let mut x = arr("guess", guess)?;
+        let x0 = arr("guess", guess)?;
+        self.check_stroke(&target)?;
+        let (mut q0, mut l, mut reach) = ([0.0; 6], [0.0; 36], [0.0; 6]);
+        generated!(
+            self,
+            kinematics(self.params(), &x0, &mut q0, &mut l, &mut reach)
+        );
+        if let Some(i) = reach.iter().position(|d| d.is_nan() || *d < 0.0) {
+            return Err(Error::GuessUnreachable { leg: i + 1 });
+        }
+        let direct = self.newton(&target, x0, options);
+        let first_error = match direct {
+            Ok(sol) if self.same_mode(&sol, guess, options) => return Ok(sol),
+            Ok(sol) => Error::AssemblyMode {
+                distance: (sol.pose - guess).amax(),
+            },
+            Err(e) => e,
+        };
+        let mut iterations = 0;
+        for steps in [4usize, 16, 64] {
+            let mut x = x0;
+            let mut ok = true;
+            for k in 1..=steps {
+                let f = k as f64 / steps as f64;
+                let qk: [f64; 6] = core::array::from_fn(|i| q0[i] + f * (target[i] - q0[i]));
+                match self.newton(&qk, x, options) {
+                    Ok(sol) => {
+                        iterations += sol.iterations;
+                        x = sol.pose.into();
+                    }
+                    Err(_) => {
+                        ok = false;
+                        break;
+                    }
+                }
+            }
+            if ok && self.platform_normal_z(&x) > 0.0 {
+                let sol = self.newton(&target, x, options)?;
+                return Ok(FkSolution {
+                    iterations: iterations + sol.iterations,
+                    ..sol
+                });
+            }
+        }
+        Err(first_error)
+    }
+
+    /// Whether `sol` is in `guess`'s assembly mode: near it and upright.
+    fn same_mode(&self, sol: &FkSolution, guess: &Vector6<f64>, options: &FkOptions) -> bool {
+        (sol.pose - guess).amax() <= options.max_distance
+            && self.platform_normal_z(&sol.pose.into()) > 0.0
+    }
+
+    /// Newton–Raphson (damped near singularities) for the pose with actuator positions
+    /// `target`, from `x`.
+    fn newton(
+        &self,
+        target: &[f64; 6],
+        mut x: [f64; 6],
+        options: &FkOptions,
+    ) -> Result<FkSolution, Error> {
         let mut residual = f64::INFINITY;
         let mut best = f64::INFINITY;
         let mut iterations = 0;
@@ -98,14 +164,8 @@ impl Robot {
             residual = if unreachable { f64::INFINITY } else { r.amax() };
             best = best.min(residual);
             if residual <= options.tolerance {
-                let pose = Vector6::from(x);
-                let distance = (pose - guess).amax();
-                let r22 = self.platform_normal_z(&x);
-                if distance > options.max_distance || r22 <= 0.0 {
-                    return Err(Error::AssemblyMode { distance });
-                }
                 return Ok(FkSolution {
-                    pose,
+                    pose: Vector6::from(x),
                     iterations: it,
                     residual,
                 });

@@ -146,7 +146,7 @@ impl Robot {
         }
     }
 
-    fn check_stroke(&self, q: &[f64; 6]) -> Result<(), Error> {
+    pub(crate) fn check_stroke(&self, q: &[f64; 6]) -> Result<(), Error> {
         for (i, &qi) in q.iter().enumerate() {
             let [min, max] = self.params.stroke[i];
             if !(min..=max).contains(&qi) {

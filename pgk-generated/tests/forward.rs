@@ -81,8 +81,14 @@ fn forward_kinematics_round_trip() {
 #[test]
 fn forward_kinematics_failures_are_reported() {
     let robot = Robot::new(Params::default(), Convention::Rpy).unwrap();
-    // Leg lengths no pose has: one actuator far beyond the others.
+    // Beyond a stroke: refused before solving.
     let q = Vector6::new(0.9, 0.9, 0.9, 0.9, 0.9, 3.0);
+    assert!(matches!(
+        robot.forward_kinematics(&q, &robot.home_pose(), &FkOptions::default()),
+        Err(Error::Stroke { leg: 6, .. })
+    ));
+    // Leg lengths in stroke that no pose has: one actuator far beyond the others.
+    let q = Vector6::new(0.2, 0.2, 0.2, 0.2, 0.2, 1.55);
     let err = robot
         .forward_kinematics(&q, &robot.home_pose(), &FkOptions::default())
         .unwrap_err();
@@ -168,4 +174,36 @@ fn inverse_then_forward_dynamics_reproduces_the_acceleration() {
             );
         }
     }
+}
+
+#[test]
+fn forward_kinematics_checks_strokes_follows_the_guess_and_says_why() {
+    let robot = Robot::new(Params::default(), Convention::Rpy).expect("robot");
+    let home = robot.home_pose();
+    let options = FkOptions::default();
+    // Outside the strokes [0.1, 1.6] m: refused, whatever the guess.
+    let far = Vector6::repeat(1.7);
+    let guess = Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
+    assert!(matches!(
+        robot.forward_kinematics(&far, &guess, &options),
+        Err(Error::Stroke { leg: 1, .. })
+    ));
+    // Reachable, in stroke, far from the home pose: found from the home guess by following
+    // its assembly mode, and it reproduces the positions.
+    let q = Vector6::repeat(0.5);
+    let sol = robot
+        .forward_kinematics(&q, &home, &options)
+        .expect("a pose");
+    let back = robot.actuator_positions(&sol.pose).expect("reachable");
+    assert!((back - q).amax() < 1e-12, "{back}");
+    assert!(
+        sol.pose[2] < home[2] - 0.5,
+        "the platform moved down with the sliders"
+    );
+    // An unreachable guess is said to be one.
+    let lost = Vector6::new(5.0, 0.0, 0.3, 0.0, 0.0, 0.0);
+    assert!(matches!(
+        robot.forward_kinematics(&Vector6::repeat(0.9), &lost, &options),
+        Err(Error::GuessUnreachable { .. })
+    ));
 }
