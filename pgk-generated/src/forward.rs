@@ -89,14 +89,7 @@ impl Robot {
         let target = arr("q", q)?;
         let x0 = arr("guess", guess)?;
         self.check_stroke(&target)?;
-        let (mut q0, mut l, mut reach) = ([0.0; 6], [0.0; 36], [0.0; 6]);
-        generated!(
-            self,
-            kinematics(self.params(), &x0, &mut q0, &mut l, &mut reach)
-        );
-        if let Some(i) = reach.iter().position(|d| d.is_nan() || *d < 0.0) {
-            return Err(Error::GuessUnreachable { leg: i + 1 });
-        }
+        // The common case (a controller's previous pose) converges directly.
         let direct = self.newton(&target, x0, options);
         let first_error = match direct {
             Ok(sol) if self.same_mode(&sol, guess, options) => return Ok(sol),
@@ -105,6 +98,14 @@ impl Robot {
             },
             Err(e) => e,
         };
+        let (mut q0, mut l, mut reach) = ([0.0; 6], [0.0; 36], [0.0; 6]);
+        generated!(
+            self,
+            kinematics(self.params(), &x0, &mut q0, &mut l, &mut reach)
+        );
+        if let Some(i) = reach.iter().position(|d| d.is_nan() || *d < 0.0) {
+            return Err(Error::GuessUnreachable { leg: i + 1 });
+        }
         let mut iterations = 0;
         for steps in [4usize, 16, 64] {
             let mut x = x0;
