@@ -378,10 +378,7 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
     let mut summary = BTreeMap::new();
     let mut rows = Vec::new();
     for fig in &figures {
-        output::write(
-            &out.join(format!("{}.csv", fig.id)),
-            &output::csv(&fig.runs),
-        )?;
+        output::write_csv(&out.join(format!("{}.csv", fig.id)), &fig.runs)?;
         plots(&fig.runs, fig.title, &robot, &out, &format!("{}_", fig.id))?;
         let s: Vec<RunSummary> = fig.runs.iter().map(RunSummary::of).collect();
         rows.extend(s.iter().map(|r| (fig.id.to_owned(), r.clone())));
@@ -442,7 +439,7 @@ fn saturation(runs: &[&Run], fail: bool) -> Result<()> {
 fn run_simulate(a: &SimulateArgs) -> Result<()> {
     let robot = load_robot(a.robot.as_deref())?;
     let file = match &a.motion {
-        Some(p) => MotionConfig::load(p)?,
+        Some(p) => MotionConfig::load_checked(p)?,
         None => MotionConfig::default(),
     };
     let config = file.overridden_by(a.config.config());
@@ -455,7 +452,7 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
     let dir = OutputDir::create(&a.out, &inputs, a.force)?;
     let out = dir.staging().to_owned();
     let runs = [run];
-    output::write(&out.join("motion.csv"), &output::csv(&runs))?;
+    output::write_csv(&out.join("motion.csv"), &runs)?;
     plots(&runs, &label, &robot, &out, "")?;
     let simulated =
         Robot::new(runs[0].params, Convention::Rpy).map_err(|e| Error::model("the robot", e))?;

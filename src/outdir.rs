@@ -246,15 +246,27 @@ fn list(root: &Path, dir: &Path) -> Result<Vec<String>> {
     Ok(out)
 }
 
+/// The size and SHA-256 (hex) of the file at `path`, read in blocks (a CSV of a million
+/// samples is a gigabyte).
+fn sha256(path: &Path) -> std::io::Result<(u64, String)> {
+    let mut hasher = Sha256::new();
+    let mut file = std::fs::File::open(path)?;
+    let bytes = std::io::copy(&mut file, &mut hasher)?;
+    let hex: String = hasher
+        .finalize()
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    Ok((bytes, hex))
+}
+
 /// `manifest.json`: the version and every file with its size and SHA-256, sorted by name.
 fn manifest(root: &Path, files: &[String]) -> Result<String> {
     let mut entries = Vec::with_capacity(files.len());
     for f in files {
         let path = root.join(f);
-        let bytes = std::fs::read(&path).map_err(|e| Error::io(&path, e))?;
-        let hash = Sha256::digest(&bytes);
-        let hex: String = hash.iter().map(|b| format!("{b:02x}")).collect();
-        entries.push(serde_json::json!({ "name": f, "bytes": bytes.len(), "sha256": hex }));
+        let (bytes, hex) = sha256(&path).map_err(|e| Error::io(&path, e))?;
+        entries.push(serde_json::json!({ "name": f, "bytes": bytes, "sha256": hex }));
     }
     let v = serde_json::json!({
         "written_by": format!("pgk {}", env!("CARGO_PKG_VERSION")),
@@ -274,14 +286,10 @@ pub fn verify(dir: &Path) -> std::result::Result<(), String> {
     let mut names = Vec::new();
     for f in listed {
         let name = f["name"].as_str().ok_or("a file without a name")?;
-        let bytes = std::fs::read(dir.join(name)).map_err(|e| format!("{name}: {e}"))?;
-        if f["bytes"].as_u64() != Some(bytes.len() as u64) {
+        let (bytes, hex) = sha256(&dir.join(name)).map_err(|e| format!("{name}: {e}"))?;
+        if f["bytes"].as_u64() != Some(bytes) {
             return Err(format!("{name}: size differs"));
         }
-        let hex: String = Sha256::digest(&bytes)
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect();
         if f["sha256"].as_str() != Some(hex.as_str()) {
             return Err(format!("{name}: content differs"));
         }

@@ -341,8 +341,24 @@ pub fn decimal(x: f64) -> String {
 /// Every sample of `runs` as CSV text (one header line, one line per sample), numbers in
 /// [`decimal`] notation.
 pub fn csv(runs: &[Run]) -> String {
-    let mut out = csv_header();
-    out.push('\n');
+    let mut out = Vec::new();
+    // Writing into a Vec cannot fail, and the text is UTF-8.
+    let _ = write_csv_to(&mut out, runs);
+    String::from_utf8(out).unwrap_or_default()
+}
+
+/// Writes [`csv`] of `runs` to `path` line by line, without holding the text in memory.
+pub fn write_csv(path: &Path, runs: &[Run]) -> Result<()> {
+    injected_failure(path)?;
+    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    let mut w = std::io::BufWriter::new(file);
+    write_csv_to(&mut w, runs).map_err(|e| Error::io(path, e))?;
+    std::io::Write::flush(&mut w).map_err(|e| Error::io(path, e))
+}
+
+fn write_csv_to(out: &mut impl std::io::Write, runs: &[Run]) -> std::io::Result<()> {
+    writeln!(out, "{}", csv_header())?;
+    let mut line = String::new();
     for run in runs {
         let label = csv_field(&run.label);
         let m = &run.motion;
@@ -351,12 +367,7 @@ pub fn csv(runs: &[Run]) -> String {
             motion::Path::Curvilinear { z_start, .. } => z_start,
         };
         let mut params = vec![m.period, m.samples as f64, m.cutting_force, start_z];
-        params.extend(
-            run.params
-                .guide
-                .iter()
-                .map(|u| u[2].clamp(-1.0, 1.0).acos().to_degrees()),
-        );
+        params.extend(tilts_deg(&run.params));
         let params: Vec<String> = params.into_iter().map(decimal).collect();
         let params = params.join(",");
         for s in &run.samples {
@@ -377,14 +388,16 @@ pub fn csv(runs: &[Run]) -> String {
             ] {
                 v.extend(vec.iter());
             }
-            let _ = write!(out, "{label},{params},{}", s.index);
+            line.clear();
+            let _ = write!(line, "{label},{params},{}", s.index);
             for x in v {
-                let _ = write!(out, ",{}", decimal(x));
+                let _ = write!(line, ",{}", decimal(x));
             }
-            out.push('\n');
+            line.push('\n');
+            out.write_all(line.as_bytes())?;
         }
     }
-    out
+    Ok(())
 }
 
 /// `run.json`: what reproduces an output directory besides its robot and motion files,
@@ -405,6 +418,12 @@ pub fn provenance() -> Result<String> {
 /// Fault injection for tests: with `PGK_INJECT_WRITE_FAILURE=N` in the environment, the
 /// N-th write of the process (1-based) fails as a full disk would.
 pub fn write(path: &Path, text: &str) -> Result<()> {
+    injected_failure(path)?;
+    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+}
+
+/// The fault injection of [`write`]: counts the process's writes and fails the N-th.
+fn injected_failure(path: &Path) -> Result<()> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     static WRITES: AtomicUsize = AtomicUsize::new(0);
     let n = WRITES.fetch_add(1, Ordering::Relaxed) + 1;
@@ -416,9 +435,8 @@ pub fn write(path: &Path, text: &str) -> Result<()> {
             std::io::Error::other("no space left on device (injected by PGK_INJECT_WRITE_FAILURE)");
         return Err(Error::io(path, e));
     }
-    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+    Ok(())
 }
-
 /// Writes one file that pgk owns (a generated source): refuses a directory, a symlink, an
 /// input of the command, and a file pgk did not write (its first line is not `marker`)
 /// unless `force`; writes a temporary file in the same directory and renames it over, so

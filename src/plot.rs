@@ -393,14 +393,22 @@ fn draw<DB: DrawingBackend>(
                 )))?;
                 for (k, run) in runs.iter().enumerate() {
                     let c = COLORS[k % COLORS.len()].mix(0.18).filled();
-                    let spans = run
-                        .samples
-                        .windows(2)
-                        .filter(|w| w[0].afi[leg] < 0.0 || w[1].afi[leg] < 0.0);
-                    chart.draw_series(spans.map(|w| {
-                        let (t0, t1) = (time(run, w[0].state.t), time(run, w[1].state.t));
-                        Rectangle::new([(t0, lo), (t1, 0.0)], c)
-                    }))?;
+                    // Consecutive saturated sample intervals merged into one span each.
+                    let mut spans: Vec<(f64, f64)> = Vec::new();
+                    for w in run.samples.windows(2) {
+                        if w[0].afi[leg] < 0.0 || w[1].afi[leg] < 0.0 {
+                            let (t0, t1) = (time(run, w[0].state.t), time(run, w[1].state.t));
+                            match spans.last_mut() {
+                                Some(last) if last.1 == t0 => last.1 = t1,
+                                _ => spans.push((t0, t1)),
+                            }
+                        }
+                    }
+                    chart.draw_series(
+                        spans
+                            .into_iter()
+                            .map(|(t0, t1)| Rectangle::new([(t0, lo), (t1, 0.0)], c)),
+                    )?;
                 }
             }
         }
@@ -663,10 +671,18 @@ pub fn min_afi(runs: &[Run], title: &str, stem: &Path) -> Result<Vec<PathBuf>> {
         series: runs
             .iter()
             .map(|r| {
+                // At most MAX_BUCKETS buckets of samples, each drawn at its smallest
+                // index, so a long run is drawn cheaply and no dip is lost.
+                const MAX_BUCKETS: usize = 1000;
+                let step = r.samples.len().div_ceil(MAX_BUCKETS).max(1);
                 let points = r
                     .samples
-                    .iter()
-                    .map(|s| (s.state.t, s.afi.min().max(-500.0)))
+                    .chunks(step)
+                    .filter_map(|c| {
+                        c.iter()
+                            .map(|s| (s.state.t, s.afi.min().max(-500.0)))
+                            .min_by(|a, b| a.1.total_cmp(&b.1))
+                    })
                     .collect();
                 (r.label.clone(), points)
             })

@@ -292,9 +292,14 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
             Node::Add(c, ts)
                 if !c.get().is_finite() || ts.iter().any(|(_, k)| !k.get().is_finite()) =>
             {
+                // The offending number: the constant, or the first non-finite coefficient.
+                let value = std::iter::once(c.get())
+                    .chain(ts.iter().map(|(_, k)| k.get()))
+                    .find(|v| !v.is_finite())
+                    .unwrap_or(f64::NAN);
                 return Err(Error::NonFiniteConstant {
                     function: f.name.clone(),
-                    value: c.get(),
+                    value,
                 });
             }
             Node::Mul(c, _) if !c.get().is_finite() => {

@@ -451,13 +451,27 @@ pub struct MotionConfig {
     pub tilt_pattern: Option<TiltPattern>,
 }
 
+/// `x` for a label: the shortest decimal that reads back as `x` between 1e-3 and 1e6,
+/// scientific notation outside (`1e300`, not three hundred digits).
+pub fn compact(x: f64) -> String {
+    if x == 0.0 {
+        "0".to_owned()
+    } else if (1e-3..1e6).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Longest label (characters): it titles the plots and rows of the tables.
 pub const MAX_LABEL_CHARS: usize = 200;
 /// Default duration T (s).
 pub const DEFAULT_PERIOD: f64 = 20.0;
-/// Largest number of samples a motion may have: every sample is kept in memory and
-/// written to the CSV (about 0.5 kB each), so this bounds a run at a few hundred MB
-/// instead of letting a typo exhaust the machine.
+/// Largest number of samples a motion may have: every sample is kept in memory (576
+/// bytes each) and streamed to the CSV (about 1.1 kB a line), so at this bound a run takes
+/// 0.6 GB of memory, 1.1 GB of CSV and about 15 s on the 2-core development machine
+/// (`/usr/bin/time -v pgk simulate --samples 1000000`), instead of letting a typo exhaust
+/// the machine.
 pub const MAX_SAMPLES: usize = 1_000_000;
 /// Default number of samples.
 pub const DEFAULT_SAMPLES: usize = 401;
@@ -484,6 +498,24 @@ impl MotionConfig {
     pub fn load(path: &std::path::Path) -> Result<MotionConfig> {
         let text = crate::tomlio::read(path)?;
         MotionConfig::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses and validates a motion file: a value it sets that no motion can have is an
+    /// error naming the file and the key (values it leaves unset are checked where the
+    /// motion is built, after flags are merged in).
+    pub fn load_checked(path: &std::path::Path) -> Result<MotionConfig> {
+        let config = MotionConfig::load(path)?;
+        match config.motion() {
+            Err(Error::Motion { key, message }) => Err(Error::Key {
+                file: path.display().to_string(),
+                line: None,
+                key: key.replace('-', "_"),
+                leg: None,
+                message,
+            }),
+            Err(e) => Err(e),
+            Ok(_) => Ok(config),
+        }
     }
 
     /// Parses the text of a motion file; `file` names it in errors.
@@ -588,6 +620,15 @@ impl MotionConfig {
             samples: self.samples.unwrap_or(DEFAULT_SAMPLES),
             cutting_force: self.cutting_force.unwrap_or(DEFAULT_CUTTING_FORCE),
         };
+        if self.ramp.is_some() && self.law.unwrap_or(LawKind::Quintic) != LawKind::Trapezoidal {
+            return Err(Error::Motion {
+                key: "ramp",
+                message: format!(
+                    "applies to the trapezoidal law only (the law is {})",
+                    self.law.unwrap_or(LawKind::Quintic).name()
+                ),
+            });
+        }
         if let Some(l) = self
             .label
             .as_ref()
@@ -632,13 +673,15 @@ impl MotionConfig {
                 Path::Curvilinear { z_start, .. } => z_start,
             };
             let mut label = format!(
-                "{}, {}, T = {} s, Z = {z} m, F_c = {} N",
+                "{}, {}, T = {} s, Z = {} m, F_c = {} N",
                 m.path.name(),
                 m.law.name(),
-                m.period,
-                m.cutting_force
+                compact(m.period),
+                compact(z),
+                compact(m.cutting_force)
             );
             if let Some(t) = self.tilt_deg {
+                let t = compact(t);
                 match self.tilt_pattern.unwrap_or(TiltPattern::Uniform) {
                     TiltPattern::Uniform => label.push_str(&format!(", λ = {t}°")),
                     TiltPattern::Mirrored => label.push_str(&format!(", λ = ±{t}°")),

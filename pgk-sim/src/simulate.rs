@@ -54,6 +54,25 @@ pub struct Run {
     pub params: Params,
 }
 
+impl Sample {
+    /// The placeholder of a sample the model refused: every result NaN.
+    fn failed(index: usize, state: State) -> Sample {
+        let nan = Vector6::repeat(f64::NAN);
+        Sample {
+            index,
+            state,
+            q: nan,
+            qd: nan,
+            qdd: nan,
+            tau: nan,
+            rod_force: nan,
+            capacity: nan,
+            afi: nan,
+            inverse_condition: f64::NAN,
+        }
+    }
+}
+
 /// Where an extreme value occurs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Extreme {
@@ -172,27 +191,38 @@ pub fn simulate_with(
     label: &str,
 ) -> Result<Run> {
     motion.validate()?;
-    let states = motion.states();
-    let last = states.len() - 1;
-    let results: Vec<Result<Sample, (usize, f64, pgk_generated::Error)>> = states
+    // One vector of samples, each computed from its time (no vector of states, no second
+    // vector of results): the memory of a run is its samples'. A failed sample leaves a
+    // NaN placeholder and is recorded; the first in time order is reported.
+    let fractions = motion.fractions();
+    let last = fractions.len() - 1;
+    let first_failure = std::sync::Mutex::new(None::<(usize, f64, pgk_generated::Error)>);
+    let samples: Vec<Sample> = fractions
         .par_iter()
         .enumerate()
-        .map(|(k, st)| evaluate(robot, capacities, k, st).map_err(|e| (k, st.t, e)))
+        .map(|(k, &tau)| {
+            let st = motion.state_at_fraction(tau);
+            evaluate(robot, capacities, k, &st).unwrap_or_else(|e| {
+                if let Ok(mut f) = first_failure.lock() {
+                    if f.is_none_or(|(i, ..)| k < i) {
+                        *f = Some((k, st.t, e));
+                    }
+                }
+                Sample::failed(k, st)
+            })
+        })
         .collect();
-    let mut samples = Vec::with_capacity(results.len());
-    for r in results {
-        match r {
-            Ok(s) => samples.push(s),
-            Err((index, t, source)) => {
-                return Err(Error::Sample {
-                    label: label.to_owned(),
-                    index,
-                    last,
-                    t,
-                    source,
-                });
-            }
-        }
+    let failure = first_failure
+        .into_inner()
+        .unwrap_or_else(|p| p.into_inner());
+    if let Some((index, t, source)) = failure {
+        return Err(Error::Sample {
+            label: label.to_owned(),
+            index,
+            last,
+            t,
+            source,
+        });
     }
     let sizing = sizing::of(&samples, robot.params());
     Ok(Run {
