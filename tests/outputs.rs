@@ -311,3 +311,77 @@ fn file_names_do_not_reach_generated_code_as_code() {
         "the path is kept, escaped"
     );
 }
+
+/// Runs `args` and interrupts it after `delay`, by SIGINT (`int`) or SIGKILL.
+fn interrupt(args: &[String], delay: Duration, int: bool) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pgk"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawn");
+    std::thread::sleep(delay);
+    if int {
+        let _ = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status();
+    } else {
+        let _ = child.kill();
+    }
+    let _ = child.wait();
+}
+
+#[test]
+fn interrupted_simulate_and_generate_leave_a_complete_result() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let heavy = heavy(dir.path());
+    // simulate: a long run (20,001 samples) over a short one.
+    let out = dir.path().join("sim");
+    let o = pgk(&["simulate", "--samples", "11", "--out", &s(&out)]);
+    assert!(o.status.success());
+    let args: Vec<String> = [
+        "simulate",
+        "--samples",
+        "20001",
+        "--robot",
+        &s(&heavy),
+        "--out",
+        &s(&out),
+    ]
+    .map(String::from)
+    .to_vec();
+    let t0 = Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_pgk"))
+        .args(&args)
+        .output()
+        .expect("runs");
+    assert!(o.status.success());
+    let full = t0.elapsed();
+    for k in 0..8u32 {
+        interrupt(&args, full.mul_f64(1.2 * f64::from(k) / 7.0), k % 2 == 0);
+        complete_result(&out);
+    }
+    // generate: the file is the old one or the new one, byte for byte.
+    let file = dir.path().join("robot.rs");
+    let robot = dir.path().join("default.toml");
+    std::fs::write(&robot, pgk_sim::robot_file::DEFAULT_TOML).expect("write");
+    let generate = |r: &Path| {
+        let o = pgk(&["generate", "--robot", &s(r), "--out", &s(&file)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read(&file).expect("generated")
+    };
+    let new = generate(&heavy);
+    let old = generate(&robot);
+    let args: Vec<String> = ["generate", "--robot", &s(&heavy), "--out", &s(&file)]
+        .map(String::from)
+        .to_vec();
+    let t0 = Instant::now();
+    let _ = Command::new(env!("CARGO_BIN_EXE_pgk")).args(&args).output();
+    let full = t0.elapsed();
+    for k in 0..8u32 {
+        let _ = generate(&robot);
+        interrupt(&args, full.mul_f64(1.2 * f64::from(k) / 7.0), k % 2 == 1);
+        let now = std::fs::read(&file).expect("still there");
+        assert!(now == old || now == new, "a mix after interrupt {k}");
+    }
+}
