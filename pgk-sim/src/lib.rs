@@ -26,6 +26,7 @@ pub mod error;
 pub mod motion;
 pub mod paper;
 pub mod robot_file;
+mod sample;
 pub mod simulate;
 pub mod sizing;
 mod tomlio;

@@ -10,7 +10,7 @@
 
 use pgk_params::{LEGS, Params};
 
-use crate::simulate::Sample;
+use crate::sample::Sample;
 
 /// One actuator's metrics over a run. SI units; times from the start of the motion.
 #[derive(Clone, Copy, Debug, PartialEq)]

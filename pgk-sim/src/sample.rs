@@ -1,0 +1,51 @@
+//! One sample of a run: the state and what the model gives at it.
+
+use nalgebra::Vector6;
+
+use crate::motion::State;
+
+/// One sample of a run. Vectors over actuators are legs 1–6 at indices 0–5.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// 0-based sample index.
+    pub index: usize,
+    /// The motion's state (time, pose, rates, wrench).
+    pub state: State,
+    /// Actuator positions `q` (m).
+    pub q: Vector6<f64>,
+    /// Actuator velocities `q̇` (m/s).
+    pub qd: Vector6<f64>,
+    /// Actuator accelerations `q̈` (m/s²).
+    pub qdd: Vector6<f64>,
+    /// Actuator forces `τ` along the guides (N), the drives' friction included
+    /// (docs/model.md section 9).
+    pub tau: Vector6<f64>,
+    /// The rods' axial forces (N, tension positive; `Robot::rod_forces`).
+    pub rod_force: Vector6<f64>,
+    /// The capacity each force is measured against at this sample's speed (N).
+    pub capacity: Vector6<f64>,
+    /// Actuator force index (eq. 19) against that capacity (%).
+    pub afi: Vector6<f64>,
+    /// `1/cond₂(J)` of the rods' twist Jacobian: 1 for a perfectly conditioned pose, 0 at
+    /// a parallel singularity (docs/model.md section 9).
+    pub inverse_condition: f64,
+}
+
+impl Sample {
+    /// The placeholder of a sample the model refused: every result NaN.
+    pub(crate) fn failed(index: usize, state: State) -> Sample {
+        let nan = Vector6::repeat(f64::NAN);
+        Sample {
+            index,
+            state,
+            q: nan,
+            qd: nan,
+            qdd: nan,
+            tau: nan,
+            rod_force: nan,
+            capacity: nan,
+            afi: nan,
+            inverse_condition: f64::NAN,
+        }
+    }
+}
