@@ -255,12 +255,51 @@ pub struct GenerateArgs {
     /// Orientation convention of the generated functions' pose angles.
     #[arg(long, value_parser = convention(), default_value_t = Convention::Rpy)]
     pub convention: Convention,
-    /// The Rust source file to write.
-    #[arg(long, value_name = "FILE.rs")]
+    /// With `--lang rust`, the source file to write; with `--lang c`, the directory to
+    /// write `NAME.h` and `NAME.c` into.
+    #[arg(long, value_name = "FILE.rs | DIR")]
     pub out: PathBuf,
     /// Replace a file pgk did not write [default: refuse].
     #[arg(long)]
     pub force: bool,
+    /// The language of the generated code: `rust` (one no_std source) or `c` (a C99 header
+    /// and source, which C++ includes too).
+    #[arg(long, value_parser = choice(Lang::ALL, Lang::name), default_value_t = Lang::Rust)]
+    pub lang: Lang,
+    /// With `--lang c`: the files' name (`NAME.h`, `NAME.c`).
+    #[arg(long, default_value = "pgk_robot")]
+    pub name: String,
+    /// With `--lang c`: the prefix of every function and type.
+    #[arg(long, default_value = "pgk_")]
+    pub prefix: String,
+}
+
+/// The language `pgk generate` writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lang {
+    /// Rust.
+    Rust,
+    /// C99.
+    C,
+}
+
+impl Lang {
+    /// Both languages.
+    pub const ALL: [Lang; 2] = [Lang::Rust, Lang::C];
+
+    /// The flag's spelling.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Lang::Rust => "rust",
+            Lang::C => "c",
+        }
+    }
+}
+
+impl std::fmt::Display for Lang {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// Parses `n` comma-separated finite numbers.
@@ -584,13 +623,49 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
     let conv = a.convention;
     let m =
         pgk_models::pgk::model(conv, Some(&params)).map_err(|e| Error::Codegen(e.to_string()))?;
+    let robot_line = format!(
+        "6-PGK dynamics, `{}` convention, robot {:?} ({}) folded in.",
+        conv.name(),
+        desc.name,
+        a.robot.display()
+    );
+    if a.lang == Lang::C {
+        for (flag, v) in [("--name", &a.name), ("--prefix", &a.prefix)] {
+            if !pgk_codegen::check::is_identifier(v) {
+                return Err(Error::Input(format!(
+                    "{flag} `{v}`: letters, digits and `_` only, not starting with a digit"
+                )));
+            }
+        }
+        let dir = OutputDir::create(&a.out, &[a.robot.as_path()], a.force)?;
+        let files = pgk_codegen::generate_c(
+            &m.graph,
+            &m.functions,
+            &pgk_codegen::COptions {
+                prefix: a.prefix.clone(),
+                header_name: a.name.clone(),
+                header: vec![
+                    robot_line,
+                    "C99, no allocation, math.h only; C++ includes the header as well. Poses x = (X, Y, Z, a1, a2, a3) (m, rad), rates and accelerations likewise; wrench (F, N) at P in OXYZ (N, N·m); matrices row-major.".into(),
+                    "Written by `pgk generate --lang c`; each function is the Rust function of the same name without the prefix, with the same arguments in the same order.".into(),
+                ],
+            },
+        )
+        .map_err(|e| Error::Codegen(e.to_string()))?;
+        let out = dir.staging().to_owned();
+        output::write(&out.join(format!("{}.h", a.name)), &files.header)?;
+        output::write(&out.join(format!("{}.c", a.name)), &files.source)?;
+        dir.commit()?;
+        return print(&format!(
+            "wrote {}/{}.h and {}.c ({} functions)\n",
+            a.out.display(),
+            a.name,
+            a.name,
+            m.functions.len()
+        ));
+    }
     let header = vec![
-        format!(
-            "6-PGK dynamics, `{}` convention, robot {:?} ({}) folded in.",
-            conv.name(),
-            desc.name,
-            a.robot.display()
-        ),
+        robot_line,
         "Standalone and no_std: no parameters argument, no allocation; math from the `libm` crate.".into(),
         "Poses x = (X, Y, Z, a1, a2, a3) (m, rad), rates and accelerations likewise; wrench (F, N) at P in OXYZ (N, N·m).".into(),
         "Written by `pgk generate`; the actuator forces are τ = J⁻ᵀ·w + fs from `inverse_dynamics`.".into(),

@@ -112,6 +112,40 @@ impl Config {
     }
 }
 
+impl Config {
+    /// Generates `model`'s functions as C99 into `<name>.h` and `<name>.c` in the output
+    /// directory (and the mirror), with `prefix` before every function and type name
+    /// (`pgk_`), the header lines of this configuration, writing only what changed.
+    /// Returns the paths of the header and the source.
+    pub fn compile_c(&self, model: &Model, name: &str, prefix: &str) -> Result<(PathBuf, PathBuf)> {
+        let dir = self.dir()?;
+        let files = crate::generate_c(
+            &model.graph,
+            &model.functions,
+            &crate::COptions {
+                prefix: prefix.to_owned(),
+                header_name: name.to_owned(),
+                header: self.options.header.clone(),
+            },
+        )?;
+        let (h, c) = (format!("{name}.h"), format!("{name}.c"));
+        for d in std::iter::once(&dir).chain(self.mirror_dir.as_ref()) {
+            write_if_changed(&d.join(&h), &files.header)?;
+            write_if_changed(&d.join(&c), &files.source)?;
+        }
+        Ok((dir.join(h), dir.join(c)))
+    }
+
+    fn dir(&self) -> Result<PathBuf> {
+        match &self.out_dir {
+            Some(d) => Ok(d.clone()),
+            None => std::env::var_os("OUT_DIR")
+                .map(PathBuf::from)
+                .ok_or_else(|| Error::Model("OUT_DIR is not set and no out_dir was given".into())),
+        }
+    }
+}
+
 /// Writes `text` to `path` unless the file already holds exactly that.
 pub fn write_if_changed(path: &Path, text: &str) -> Result<()> {
     if std::fs::read_to_string(path).is_ok_and(|old| old == text) {

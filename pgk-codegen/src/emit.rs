@@ -5,12 +5,11 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 use rustc_hash::{FxHashMap, FxHashSet};
 
-use pgk_symbolic::{Graph, Node, OpCount, Symbol};
+use pgk_symbolic::{Graph, OpCount, Symbol};
 
-use crate::lower::{lower, needed_lets};
-use crate::program::{
-    Def, Expr, Lead, MathFn, Numerator, ProductForm, Program, Sign, SumForm, Unary, Var,
-};
+use crate::check::{Checked, Name, check};
+use crate::lower::lower;
+use crate::program::{Def, Expr, Lead, MathFn, Numerator, ProductForm, Sign, SumForm, Unary, Var};
 use crate::{Error, Function, Input, Math, Options, Result};
 
 /// Functions of at most this many operations are marked `#[inline]`.
@@ -193,126 +192,33 @@ fn ident(name: &str) -> Result<Ident> {
 }
 
 fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
+    let rust_keyword = |n: &str| syn::parse_str::<Ident>(n).is_err();
+    let Checked {
+        program: prog,
+        names,
+    } = check(g, f, &rust_keyword)?;
     let fname = ident(&f.name)?;
-    let mut params = FxHashSet::default();
-    for n in f
-        .inputs
-        .iter()
-        .map(Input::name)
-        .chain(f.outputs.iter().map(|o| o.name.as_str()))
-    {
-        ident(n)?;
-        if !params.insert(n) {
-            return Err(Error::InvalidName(format!(
-                "parameter `{n}` of `{}` appears twice",
-                f.name
-            )));
-        }
-    }
-    let outputs: Vec<Vec<pgk_symbolic::Id>> = f.outputs.iter().map(|o| o.values.clone()).collect();
-    for &id in outputs.iter().flatten() {
-        g.get(id)?;
-    }
-    // Every symbol the outputs depend on must come from an input, every constant be finite.
     let mut provided: FxHashMap<Symbol, TokenStream> = FxHashMap::default();
-    // One symbol, one input slot: two slots for the same symbol would leave the generated
-    // code reading one of them and silently ignoring the other.
-    let mut provide = |s: Symbol, t: TokenStream| {
-        if provided.insert(s, t).is_some() {
-            Err(Error::Model(format!(
-                "`{}` of `{}` is given by two inputs",
-                g.name(s),
-                f.name
-            )))
-        } else {
-            Ok(())
-        }
-    };
-    for inp in &f.inputs {
-        match inp {
-            Input::Array { name, symbols } => {
-                for (i, &s) in symbols.iter().enumerate() {
-                    g.get_symbol(s)?;
-                    let v = format_ident!("{}_{}", name, i);
-                    provide(s, quote!(#v))?;
-                }
+    for (&s, name) in &names {
+        let t = match name {
+            Name::Element { input, index } => {
+                let v = format_ident!("{}_{}", input, index);
+                quote!(#v)
             }
-            Input::Struct { name, fields, .. } => {
-                let base = ident(name)?;
-                for (path, s) in fields {
-                    g.get_symbol(*s)?;
-                    let field = ident(&path.field)
-                        .map_err(|_| Error::InvalidName(format!("field `{path}` of `{name}`")))?;
-                    let idx = path.indices.iter().map(|&i| Literal::usize_unsuffixed(i));
-                    provide(*s, quote!(#base.#field #([#idx])*))?;
-                }
+            Name::Field { input, path } => {
+                let base = ident(input)?;
+                let field = ident(&path.field)?;
+                let idx = path.indices.iter().map(|&i| Literal::usize_unsuffixed(i));
+                quote!(#base.#field #([#idx])*)
             }
-        }
-    }
-    for &(_, e) in &f.lets {
-        g.get(e)?;
-    }
-    let lets = needed_lets(g, &f.lets, &outputs);
-    for &(s, e) in &lets {
-        if provided.contains_key(&s) {
-            return Err(Error::Model(format!(
-                "`{}` of `{}` is both an input and a binding",
-                g.name(s),
-                f.name
-            )));
-        }
-        // A binding may use the inputs and earlier bindings only.
-        for dep in g.free_symbols(&[e]) {
-            if !provided.contains_key(&dep) {
-                return Err(Error::UnboundSymbol {
-                    function: f.name.clone(),
-                    symbol: g.name(dep).to_owned(),
-                });
+            Name::Binding(n) => {
+                let v = ident(n)?;
+                quote!(#v)
             }
-        }
-        let v = ident(g.name(s))?;
-        provided.insert(s, quote!(#v));
-    }
-    let mut roots: Vec<_> = outputs.iter().flatten().copied().collect();
-    roots.extend(lets.iter().map(|&(_, e)| e));
-    for id in g.reachable(&roots) {
-        match g.node(id) {
-            Node::Sym(s) if !provided.contains_key(s) => {
-                return Err(Error::UnboundSymbol {
-                    function: f.name.clone(),
-                    symbol: g.name(*s).to_owned(),
-                });
-            }
-            Node::Const(c) if !c.get().is_finite() => {
-                return Err(Error::NonFiniteConstant {
-                    function: f.name.clone(),
-                    value: c.get(),
-                });
-            }
-            Node::Add(c, ts)
-                if !c.get().is_finite() || ts.iter().any(|(_, k)| !k.get().is_finite()) =>
-            {
-                // The offending number: the constant, or the first non-finite coefficient.
-                let value = std::iter::once(c.get())
-                    .chain(ts.iter().map(|(_, k)| k.get()))
-                    .find(|v| !v.is_finite())
-                    .unwrap_or(f64::NAN);
-                return Err(Error::NonFiniteConstant {
-                    function: f.name.clone(),
-                    value,
-                });
-            }
-            Node::Mul(c, _) if !c.get().is_finite() => {
-                return Err(Error::NonFiniteConstant {
-                    function: f.name.clone(),
-                    value: c.get(),
-                });
-            }
-            _ => {}
-        }
+        };
+        provided.insert(s, t);
     }
 
-    let prog: Program = lower(g, &lets, &outputs);
     let em = Emitter { names: &provided };
 
     let mut sig = Vec::new();
@@ -326,7 +232,11 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
                     .enumerate()
                     .map(|(i, s)| {
                         prog.used_symbols.contains(s)
-                            && provided[s].to_string() == format!("{name}_{i}")
+                            && names[s]
+                                == Name::Element {
+                                    input: name.clone(),
+                                    index: i,
+                                }
                     })
                     .collect();
                 if used.iter().any(|&u| u) {

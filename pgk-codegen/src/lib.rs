@@ -11,8 +11,10 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod check;
 mod config;
 mod emit;
+pub mod emit_c;
 mod error;
 pub mod lower;
 pub mod program;
@@ -20,5 +22,6 @@ mod spec;
 
 pub use config::{Config, write_if_changed};
 pub use emit::{generate, op_counts};
+pub use emit_c::{CFiles, COptions, generate_c};
 pub use error::{Error, Result};
 pub use spec::{FieldPath, Function, Input, Math, Model, Options, Output};

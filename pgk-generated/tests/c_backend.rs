@@ -1,0 +1,370 @@
+//! The C backend against the Rust functions. The same models, generated as C by
+//! `pgk_codegen::generate_c`, are compiled by the system C compiler with
+//! `-std=c99 -Wall -Wextra -Werror` (and the header as C++ with `-Wall -Werror`), and a
+//! driver, written here from the model's function specifications, reads states on stdin
+//! and prints every output; they agree with the generated Rust to 1e-14 relative, on
+//! random states and, parametric, on random robots. Through a process rather than FFI, so
+//! the test needs no `unsafe`.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+use std::process::{Command, Stdio};
+
+use pgk_codegen::{COptions, Input, Model, generate_c};
+use pgk_generated::{Design, Params, rpy, rpy_default};
+use pgk_models::pgk::{Convention, model};
+use pgk_testkit::Rng;
+
+/// Relative agreement of C and Rust: the same operations in the same order, both IEEE
+/// double; only the math library's sin/cos/sqrt may differ in the last bit (libm vs std),
+/// carried through a few hundred operations.
+const C_TOL: f64 = 1e-14;
+
+/// Compiles `files` (and, as C++, the header) and the driver; returns the driver.
+fn build(dir: &Path, name: &str, driver: &str) -> std::path::PathBuf {
+    let c = |args: &[&str]| {
+        let o = Command::new("cc")
+            .args(args)
+            .current_dir(dir)
+            .output()
+            .expect("cc runs");
+        assert!(
+            o.status.success(),
+            "cc {args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    std::fs::write(dir.join("driver.c"), driver).expect("write");
+    let (src, hdr) = (format!("{name}.c"), format!("{name}.h"));
+    c(&[
+        "-std=c99",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-pedantic",
+        "-O2",
+        "-c",
+        &src,
+    ]);
+    // The header as C++ (extern "C", __restrict).
+    std::fs::write(
+        dir.join("as_cpp.cpp"),
+        format!("#include \"{hdr}\"\nint main() {{ return 0; }}\n"),
+    )
+    .expect("write");
+    let o = Command::new("c++")
+        .args(["-Wall", "-Wextra", "-Werror", "-c", "as_cpp.cpp"])
+        .current_dir(dir)
+        .output()
+        .expect("c++ runs");
+    assert!(
+        o.status.success(),
+        "c++: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    c(&[
+        "-std=c99",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-O2",
+        "-o",
+        "driver",
+        "driver.c",
+        &format!("{name}.o"),
+        "-lm",
+    ]);
+    dir.join("driver")
+}
+
+/// A driver that reads, per case, the parameters (in the struct input's field order, if
+/// any) and then each array input, calls every function and prints every output.
+fn driver(m: &Model, name: &str, prefix: &str) -> String {
+    let mut d = format!("#include <stdio.h>\n#include \"{name}.h\"\n\nint main(void) {{\n");
+    let mut arrays: Vec<(String, usize)> = Vec::new();
+    let mut structs: Vec<(String, String, Vec<pgk_codegen::FieldPath>)> = Vec::new();
+    for f in &m.functions {
+        for i in &f.inputs {
+            match i {
+                Input::Array { name, symbols } => {
+                    if !arrays.iter().any(|(n, _)| n == name) {
+                        arrays.push((name.clone(), symbols.len()));
+                    }
+                }
+                Input::Struct { name, ty, fields } => {
+                    if !structs.iter().any(|(n, ..)| n == name) {
+                        structs.push((
+                            name.clone(),
+                            ty.to_lowercase(),
+                            fields.iter().map(|(p, _)| p.clone()).collect(),
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    for (n, ty, _) in &structs {
+        let _ = writeln!(d, "    {prefix}{ty} {n}_value;");
+    }
+    for (n, len) in &arrays {
+        let _ = writeln!(d, "    double {n}[{len}];");
+    }
+    let _ = writeln!(d, "    for (;;) {{");
+    for (n, _, fields) in &structs {
+        for p in fields {
+            let idx: String = p.indices.iter().map(|i| format!("[{i}]")).collect();
+            let _ = writeln!(
+                d,
+                "        if (scanf(\"%lf\", &{n}_value.{}{idx}) != 1) return 0;",
+                p.field
+            );
+        }
+    }
+    for (n, len) in &arrays {
+        let _ = writeln!(
+            d,
+            "        for (int k = 0; k < {len}; ++k) if (scanf(\"%lf\", &{n}[k]) != 1) return 0;"
+        );
+    }
+    for f in &m.functions {
+        let mut args = Vec::new();
+        for i in &f.inputs {
+            match i {
+                Input::Array { name, .. } => args.push(name.clone()),
+                Input::Struct { name, .. } => args.push(format!("&{name}_value")),
+            }
+        }
+        let _ = writeln!(d, "        {{");
+        for (k, o) in f.outputs.iter().enumerate() {
+            let _ = writeln!(d, "            double o{k}[{}];", o.values.len());
+            args.push(format!("o{k}"));
+        }
+        let _ = writeln!(d, "            {prefix}{}({});", f.name, args.join(", "));
+        for (k, o) in f.outputs.iter().enumerate() {
+            let _ = writeln!(
+                d,
+                "            for (int i = 0; i < {}; ++i) printf(\"%.17g\\n\", o{k}[i]);",
+                o.values.len()
+            );
+        }
+        let _ = writeln!(d, "        }}");
+    }
+    d.push_str("    }\n}\n");
+    d
+}
+
+/// Every output of every function, in the model's order, from the generated Rust module
+/// `$m` (with `$p` as its parameters argument, or none).
+macro_rules! rust_outputs {
+    ($m:ident $(, $p:expr)?; $x:expr, $xd:expr, $xdd:expr, $w:expr) => {{
+        let (x, xd, xdd, w) = ($x, $xd, $xdd, $w);
+        let mut out: Vec<f64> = Vec::new();
+        let (mut q, mut qd, mut qdd, mut l, mut reach) = ([0.0; 6], [0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6]);
+        $m::actuator_positions($($p,)? x, &mut q, &mut reach); out.extend(q); out.extend(reach);
+        $m::actuator_velocities($($p,)? x, xd, &mut qd, &mut reach); out.extend(qd); out.extend(reach);
+        $m::actuator_accelerations($($p,)? x, xd, xdd, &mut qdd, &mut reach); out.extend(qdd); out.extend(reach);
+        $m::inverse_jacobian($($p,)? x, &mut l, &mut reach); out.extend(l); out.extend(reach);
+        let (mut om, mut ep, mut h) = ([0.0; 3], [0.0; 3], [0.0; 9]);
+        $m::angular_velocity(x, xd, &mut om); out.extend(om);
+        $m::angular_acceleration(x, xd, xdd, &mut ep); out.extend(ep);
+        $m::angular_velocity_matrix(x, &mut h); out.extend(h);
+        let (mut mm, mut c) = ([0.0; 36], [0.0; 36]);
+        $m::mass_matrix($($p,)? x, &mut mm, &mut reach); out.extend(mm); out.extend(reach);
+        $m::coriolis_matrix($($p,)? x, xd, &mut c, &mut reach); out.extend(c); out.extend(reach);
+        let (mut cv, mut g, mut gf) = ([0.0; 6], [0.0; 6], [0.0; 6]);
+        $m::coriolis_vector($($p,)? x, xd, &mut cv, &mut reach); out.extend(cv); out.extend(reach);
+        $m::gravity($($p,)? x, &mut g, &mut reach); out.extend(g); out.extend(reach);
+        $m::generalized_forces($($p,)? x, xd, xdd, w, &mut gf, &mut reach); out.extend(gf); out.extend(reach);
+        $m::kinematics($($p,)? x, &mut q, &mut l, &mut reach); out.extend(q); out.extend(l); out.extend(reach);
+        let mut bias = [0.0; 6];
+        $m::dynamics_terms($($p,)? x, xd, w, &mut mm, &mut l, &mut bias, &mut reach);
+        out.extend(mm); out.extend(l); out.extend(bias); out.extend(reach);
+        let (mut j, mut pw, mut fs) = ([0.0; 36], [0.0; 6], [0.0; 6]);
+        $m::inverse_dynamics($($p,)? x, xd, xdd, w, &mut q, &mut j, &mut pw, &mut fs, &mut reach);
+        out.extend(q); out.extend(j); out.extend(pw); out.extend(fs); out.extend(reach);
+        out
+    }};
+}
+
+/// A random reachable-ish state near the home pose (`rpy`).
+fn state(rng: &mut Rng) -> [[f64; 6]; 4] {
+    let x = [
+        rng.range(-0.05, 0.05),
+        rng.range(-0.05, 0.05),
+        rng.range(0.25, 0.45),
+        rng.range(-0.1, 0.1),
+        rng.range(-0.1, 0.1),
+        rng.range(-0.1, 0.1),
+    ];
+    let v = |rng: &mut Rng, a: f64| core::array::from_fn(|_| rng.range(-a, a));
+    [x, v(rng, 0.3), v(rng, 2.0), v(rng, 50.0)]
+}
+
+fn run(driver: &Path, input: &str) -> Vec<f64> {
+    let mut child = Command::new(driver)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("driver runs");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(input.as_bytes())
+        .expect("write");
+    let out = child.wait_with_output().expect("driver output");
+    assert!(out.status.success());
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| {
+            l.parse::<f64>()
+                .unwrap_or_else(|_| panic!("a number: {l:?}"))
+        })
+        .collect()
+}
+
+fn compare(c: &[f64], rust: &[f64], what: &str) {
+    assert_eq!(c.len(), rust.len(), "{what}: output count");
+    let scale = rust.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+    for (k, (a, b)) in c.iter().zip(rust).enumerate() {
+        let same_nan = a.is_nan() && b.is_nan();
+        assert!(
+            same_nan || (a - b).abs() <= C_TOL * scale.max(b.abs()),
+            "{what}: value {k}: C {a} vs Rust {b}"
+        );
+    }
+}
+
+fn numbers(v: &[f64]) -> String {
+    v.iter().map(|x| format!("{x:e}\n")).collect()
+}
+
+#[test]
+fn c_of_the_default_robot_equals_the_rust() {
+    let m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let files = generate_c(
+        &m.graph,
+        &m.functions,
+        &COptions {
+            header_name: "robot".into(),
+            ..COptions::default()
+        },
+    )
+    .expect("generates");
+    std::fs::write(dir.path().join("robot.h"), &files.header).expect("write");
+    std::fs::write(dir.path().join("robot.c"), &files.source).expect("write");
+    let exe = build(dir.path(), "robot", &driver(&m, "robot", "pgk_"));
+    let mut rng = Rng::new(41);
+    let (mut input, mut want) = (String::new(), Vec::new());
+    for _ in 0..50 {
+        let [x, xd, xdd, w] = state(&mut rng);
+        input.push_str(&numbers(&[x, xd, xdd, w].concat()));
+        want.extend(rust_outputs!(rpy_default; &x, &xd, &xdd, &w));
+    }
+    compare(&run(&exe, &input), &want, "rpy_default");
+}
+
+#[test]
+fn parametric_c_equals_the_rust_on_random_robots() {
+    let m = model(Convention::Rpy, None).expect("derives");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let files = generate_c(
+        &m.graph,
+        &m.functions,
+        &COptions {
+            header_name: "robot".into(),
+            ..COptions::default()
+        },
+    )
+    .expect("generates");
+    assert!(
+        files.header.contains("typedef struct pgk_params"),
+        "the parameter struct"
+    );
+    std::fs::write(dir.path().join("robot.h"), &files.header).expect("write");
+    std::fs::write(dir.path().join("robot.c"), &files.source).expect("write");
+    let exe = build(dir.path(), "robot", &driver(&m, "robot", "pgk_"));
+    let fields: Vec<pgk_params::Element> = pgk_params::Element::all().to_vec();
+    let mut rng = Rng::new(43);
+    let (mut input, mut want) = (String::new(), Vec::new());
+    for _ in 0..30 {
+        let mut d = Design::default_robot();
+        for i in 0..6 {
+            d.base_radius[i] *= rng.range(0.9, 1.1);
+            d.platform_angle[i] += rng.range(-0.05, 0.05);
+            d.tilt[i] = rng.range(-0.3, 0.3);
+            d.slider_mass[i] = rng.range(0.5, 2.5);
+            d.rotor_mass[i] = rng.range(0.0, 10.0);
+        }
+        let p = d.params();
+        let values: Vec<f64> = fields.iter().map(|e| e.get(&p)).collect();
+        input.push_str(&numbers(&values));
+        let [x, xd, xdd, w] = state(&mut rng);
+        input.push_str(&numbers(&[x, xd, xdd, w].concat()));
+        want.extend(rust_outputs!(rpy, &p; &x, &xd, &xdd, &w));
+    }
+    compare(&run(&exe, &input), &want, "rpy");
+}
+
+#[test]
+fn the_c_computed_torque_example_agrees_with_the_rust_api() {
+    // examples/c/computed_torque.c on the C of the default robot, against Robot.
+    let m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let files = generate_c(
+        &m.graph,
+        &m.functions,
+        &COptions {
+            header_name: "pgk_robot".into(),
+            ..COptions::default()
+        },
+    )
+    .expect("generates");
+    std::fs::write(dir.path().join("pgk_robot.h"), &files.header).expect("write");
+    std::fs::write(dir.path().join("pgk_robot.c"), &files.source).expect("write");
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/c/computed_torque.c"
+    );
+    let o = Command::new("cc")
+        .args([
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-O2",
+            "-I.",
+            example,
+            "pgk_robot.c",
+            "-lm",
+            "-o",
+            "ct",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .expect("cc runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let tau_c = run(&dir.path().join("ct"), "");
+    // The example's state and gains.
+    let x = [0.01, -0.005, 0.302, 0.002, -0.001, 0.003];
+    let xd = [0.02, 0.01, 0.0, 0.0, 0.0, 0.01];
+    let (x_d, xd_d, xdd_d) = (
+        [0.0, 0.0, 0.3, 0.0, 0.0, 0.0],
+        [0.025, 0.012, 0.0, 0.0, 0.0, 0.0],
+        [0.1, -0.05, 0.0, 0.0, 0.0, 0.0],
+    );
+    let wrench = [-43.3, -25.0, 0.0, 0.0, 0.0, 0.0];
+    let a: [f64; 6] =
+        core::array::from_fn(|i| xdd_d[i] + 40.0 * (xd_d[i] - xd[i]) + 400.0 * (x_d[i] - x[i]));
+    let robot = pgk_generated::Robot::new(Params::default(), pgk_generated::Convention::Rpy)
+        .expect("robot");
+    let v = pgk_generated::Vector6::from;
+    let tau = robot
+        .actuator_forces(&v(x), &v(xd), &v(a), &v(wrench))
+        .expect("forces");
+    // Different 6×6 solves (partial pivoting here, the API's LU): rounding of a solve of
+    // condition ≈ 20.
+    compare(&tau_c, tau.as_slice(), "computed torque");
+}
