@@ -230,6 +230,58 @@ fn decimals(span: f64) -> usize {
     }
 }
 
+/// How the limits appear in a legend.
+#[derive(Clone, Copy)]
+enum LimitMark {
+    /// A dashed grey line (the capacity).
+    Dashed,
+    /// A light red swatch (the saturated region).
+    Shaded,
+}
+
+/// Draws a figure's title and legend into `head` (one line sample and label per run, then
+/// the limits); returns where the legend ends.
+fn heading<DB: DrawingBackend>(
+    head: &DrawingArea<DB, Shift>,
+    title: &str,
+    runs: &[Run],
+    (mark, limit): (LimitMark, &str),
+) -> std::result::Result<i32, DrawingAreaErrorKind<DB::ErrorType>> {
+    head.draw(&Text::new(
+        title.to_owned(),
+        (30, 14),
+        ("sans-serif", 30).into_font(),
+    ))?;
+    let mut x = 30;
+    for (k, run) in runs.iter().enumerate() {
+        legend_sample(head, (x, 75), 60, k)?;
+        head.draw(&Text::new(
+            run.label.clone(),
+            (x + 70, 64),
+            ("sans-serif", 22).into_font(),
+        ))?;
+        x += 90 + 13 * run.label.chars().count() as i32;
+    }
+    match mark {
+        LimitMark::Dashed => head.draw(&DashedPathElement::new(
+            vec![(x, 75), (x + 60, 75)],
+            10,
+            6,
+            limit_style(),
+        ))?,
+        LimitMark::Shaded => head.draw(&Rectangle::new(
+            [(x, 64), (x + 60, 86)],
+            RED.mix(0.12).filled(),
+        ))?,
+    }
+    head.draw(&Text::new(
+        limit.to_owned(),
+        (x + 70, 64),
+        ("sans-serif", 22).into_font(),
+    ))?;
+    Ok(x + 90 + 13 * limit.chars().count() as i32)
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     runs: &[Run],
@@ -238,45 +290,11 @@ fn draw<DB: DrawingBackend>(
 ) -> Drawn<DB> {
     root.fill(&WHITE)?;
     let (head, body) = root.split_vertically(110);
-    head.draw(&Text::new(
-        title.to_owned(),
-        (30, 14),
-        ("sans-serif", 30).into_font(),
-    ))?;
-    // Legend: one line sample and label per run, then the limits.
-    let mut x = 30;
-    for (k, run) in runs.iter().enumerate() {
-        let y = 75;
-        legend_sample(&head, (x, y), 60, k)?;
-        head.draw(&Text::new(
-            run.label.clone(),
-            (x + 70, y - 11),
-            ("sans-serif", 22).into_font(),
-        ))?;
-        x += 90 + 13 * run.label.chars().count() as i32;
-    }
     let limit = match quantity {
-        Quantity::Force => "± capacity",
-        Quantity::Afi => "AFI < 0: saturated",
+        Quantity::Force => (LimitMark::Dashed, "± capacity"),
+        Quantity::Afi => (LimitMark::Shaded, "AFI < 0: saturated"),
     };
-    match quantity {
-        Quantity::Force => head.draw(&DashedPathElement::new(
-            vec![(x, 75), (x + 60, 75)],
-            10,
-            6,
-            limit_style(),
-        ))?,
-        Quantity::Afi => head.draw(&Rectangle::new(
-            [(x, 64), (x + 60, 86)],
-            RED.mix(0.12).filled(),
-        ))?,
-    }
-    head.draw(&Text::new(
-        limit,
-        (x + 70, 64),
-        ("sans-serif", 22).into_font(),
-    ))?;
-    x += 90 + 13 * limit.chars().count() as i32;
+    let x = heading(&head, title, runs, limit)?;
     if let Some(d) = largest_difference(runs, quantity) {
         let unit = match quantity {
             Quantity::Force => "N",
@@ -559,32 +577,7 @@ fn draw_force_speed<DB: DrawingBackend>(
 ) -> Drawn<DB> {
     root.fill(&WHITE)?;
     let (head, body) = root.split_vertically(110);
-    head.draw(&Text::new(
-        title.to_owned(),
-        (30, 14),
-        ("sans-serif", 30).into_font(),
-    ))?;
-    let mut x = 30;
-    for (k, run) in runs.iter().enumerate() {
-        legend_sample(&head, (x, 75), 60, k)?;
-        head.draw(&Text::new(
-            run.label.clone(),
-            (x + 70, 64),
-            ("sans-serif", 22).into_font(),
-        ))?;
-        x += 90 + 13 * run.label.chars().count() as i32;
-    }
-    head.draw(&DashedPathElement::new(
-        vec![(x, 75), (x + 60, 75)],
-        10,
-        6,
-        limit_style(),
-    ))?;
-    head.draw(&Text::new(
-        "± capacity C(|q̇|)",
-        (x + 70, 64),
-        ("sans-serif", 22).into_font(),
-    ))?;
+    heading(&head, title, runs, (LimitMark::Dashed, "± capacity C(|q̇|)"))?;
 
     let (mut vmax, mut fmax) = (0.0_f64, 0.0_f64);
     for run in runs {
