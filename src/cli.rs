@@ -55,6 +55,25 @@ pub enum Command {
     /// Newton–Raphson on the leg closures; prints JSON {"pose": [...], "iterations": n,
     /// "residual": r} with the residual max_i |q_i(pose) − Q_i| in m.
     Fk(FkArgs),
+    /// Run a design study (STUDY.toml: a base robot, axes over robot-file keys, tasks):
+    /// every design × task simulated, one row of DIR/results.csv each with its sizing
+    /// metrics or the reason it failed, the designs ranked in DIR/ranking.csv and
+    /// DIR/summary.json.
+    Study(StudyArgs),
+}
+
+/// `pgk study`.
+#[derive(Debug, Args)]
+pub struct StudyArgs {
+    /// The study file (TOML; see studies/ and docs/studies.md).
+    #[arg(value_name = "STUDY.toml")]
+    pub study: PathBuf,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Write into an existing directory that pgk did not write [default: refuse].
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `pgk fk`.
@@ -356,6 +375,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Eval(a) => run_eval(&a),
         Command::Generate(a) => run_generate(&a),
         Command::Fk(a) => run_fk(&a),
+        Command::Study(a) => run_study(&a),
     }
 }
 
@@ -692,6 +712,97 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
         m.functions.len(),
         text.lines().count()
     ))
+}
+
+/// Designs evaluated in parallel at a time: the results are written in design order after
+/// each chunk, so memory does not grow with the study.
+const STUDY_CHUNK: u64 = 256;
+
+fn run_study(a: &StudyArgs) -> Result<()> {
+    use std::io::Write as _;
+    let study = pgk_sim::study::Study::load(&a.study)?;
+    let dir = OutputDir::create(
+        &a.out,
+        &[a.study.as_path(), study.robot_path.as_path()],
+        a.force,
+    )?;
+    let out = dir.staging().to_owned();
+    let path = out.join("results.csv");
+    let file = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
+    let mut w = std::io::BufWriter::new(file);
+    let io = |e| Error::io(&path, e);
+    let (axis_header, per_leg) = output::study_axis_header(&study);
+    writeln!(
+        w,
+        "design,{axis_header},task,feasible,reason,{}",
+        output::study_metric_header()
+    )
+    .map_err(io)?;
+    let n = study.designs();
+    let mut ranking: Vec<(f64, u64)> = Vec::new();
+    let mut feasible = 0u64;
+    let mut start = 0;
+    while start < n {
+        let end = (start + STUDY_CHUNK).min(n);
+        let rows = study.evaluate_range(start..end);
+        for (d, tasks) in rows {
+            let axes = output::study_axis_values(&study, d, &per_leg);
+            let mut worst: Option<f64> = Some(0.0);
+            for (t, r) in study.tasks.iter().zip(&tasks) {
+                let line = output::study_row(d, &axes, &t.name, r);
+                w.write_all(line.as_bytes()).map_err(io)?;
+                worst = match (worst, r) {
+                    (Some(m), Ok(z)) => {
+                        Some(z.actuators.iter().map(|a| a.peak_force).fold(m, f64::max))
+                    }
+                    _ => None,
+                };
+            }
+            if let Some(m) = worst {
+                feasible += 1;
+                ranking.push((m, d));
+            }
+        }
+        start = end;
+    }
+    w.flush().map_err(io)?;
+    drop(w);
+    ranking.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    let mut rank_csv = format!("rank,design,{axis_header},objective_max_peak_force_N\n");
+    for (k, (obj, d)) in ranking.iter().enumerate() {
+        let axes = output::study_axis_values(&study, *d, &per_leg);
+        rank_csv.push_str(&format!("{},{d},{axes},{}\n", k + 1, output::decimal(*obj)));
+    }
+    output::write(&out.join("ranking.csv"), &rank_csv)?;
+    let best = ranking.first().map(|&(obj, d)| {
+        serde_json::json!({
+            "design": d,
+            "objective_max_peak_force_N": obj,
+            "axes": output::study_axis_json(&study, d),
+        })
+    });
+    let summary = serde_json::json!({
+        "designs": n,
+        "tasks": study.tasks.iter().map(|t| t.name.clone()).collect::<Vec<_>>(),
+        "feasible_designs": feasible,
+        "objective": "minimise the largest peak |τ| over tasks and actuators (N), designs feasible in every task",
+        "best": best,
+    });
+    output::write(
+        &out.join("summary.json"),
+        &(serde_json::to_string_pretty(&summary)? + "\n"),
+    )?;
+    output::write(&out.join("run.json"), &output::provenance()?)?;
+    dir.commit()?;
+    let mut table = format!(
+        "{n} designs × {} tasks, {feasible} feasible in every task\n",
+        study.tasks.len()
+    );
+    table.push_str("rank  design  max peak |τ| (N)\n");
+    for (k, (obj, d)) in ranking.iter().take(5).enumerate() {
+        table.push_str(&format!("{:>4}  {d:>6}  {obj:>16.3}\n", k + 1));
+    }
+    print(&table)
 }
 
 #[cfg(test)]

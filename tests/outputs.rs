@@ -385,3 +385,27 @@ fn interrupted_simulate_and_generate_leave_a_complete_result() {
         assert!(now == old || now == new, "a mix after interrupt {k}");
     }
 }
+
+#[test]
+fn an_interrupted_study_leaves_a_complete_result() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let study = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/tilt_and_rods.toml");
+    let out = dir.path().join("study");
+    let o = pgk(&["study", study, "--out", &s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before = std::fs::read(out.join("results.csv")).expect("results");
+    let args: Vec<String> = ["study", study, "--out", &s(&out)]
+        .map(String::from)
+        .to_vec();
+    let t0 = Instant::now();
+    let _ = Command::new(env!("CARGO_BIN_EXE_pgk")).args(&args).output();
+    let full = t0.elapsed();
+    for k in 0..6u32 {
+        interrupt(&args, full.mul_f64(1.2 * f64::from(k) / 5.0), k % 2 == 0);
+        verify(&out).expect("a complete result");
+        assert_eq!(
+            std::fs::read(out.join("results.csv")).expect("results"),
+            before
+        );
+    }
+}

@@ -14,6 +14,7 @@
 //! - [`simulate`]: inverse dynamics at every sample, and parallel sweeps (rayon).
 //! - [`sizing`]: the sizing metrics of a run (peaks, RMS force, time over capacity, …).
 //! - [`paper`]: the six test sets of the paper's Fig. 3–8.
+//! - [`study`]: design studies, axes over robot-file keys × tasks, ranked by the metrics.
 //!
 //! Units are SI (m, kg, s, N, rad) unless a name says otherwise; legs are numbered 1–6.
 //!
@@ -29,6 +30,7 @@ pub mod robot_file;
 mod sample;
 pub mod simulate;
 pub mod sizing;
+pub mod study;
 mod tomlio;
 
 pub use error::{Error, Result};

@@ -1,0 +1,367 @@
+//! Design studies: a base robot, axes over any robot-file key, tasks (motions), every
+//! design × task simulated and measured with the sizing metrics, the designs ranked.
+//!
+//! **Key design decision:** a design is the base robot *file* with the axes' values set
+//! at their dotted keys and read back through [`crate::robot_file::parse`], so every
+//! robot-file key (`guide.tilt_deg`, `rod.length`, `drive.rotor_inertia`, …) is an axis,
+//! a scalar sets every leg and an array of six sets the legs one by one (a mirrored tilt
+//! is `[30, -30, 30, -30, 30, -30]`), and an invalid design is refused with the robot
+//! file's own message, naming the key: a row with its reason, never an abort.
+//!
+//! Designs are numbered from 0 in grid order, the last axis varying fastest; they are
+//! evaluated in parallel in chunks and reported in design order, so the results are the
+//! same for any number of threads and memory does not grow with the number of designs.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::{Error, Result};
+use crate::motion::MotionConfig;
+use crate::robot_file::{self, RobotDescription};
+use crate::simulate::simulate_with;
+use crate::sizing::RunSizing;
+
+/// Largest number of designs a study runs unless its file raises `max_designs`.
+pub const DEFAULT_MAX_DESIGNS: u64 = 100_000;
+
+/// The keys of a `[drive]` table (docs/model.md section 9), which a base robot need not
+/// have.
+const DRIVE_KEYS: [&str; 5] = ["lead", "rotor_inertia", "viscous", "coulomb", "capacity"];
+
+/// Whether `key` (dotted) is a key of the robot file `doc`, or a drive key.
+fn is_robot_key(doc: &toml::Table, key: &str) -> bool {
+    if let Some(k) = key.strip_prefix("drive.") {
+        return DRIVE_KEYS.contains(&k);
+    }
+    let mut t = doc;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (i, p) in parts.iter().enumerate() {
+        match t.get(*p) {
+            Some(toml::Value::Table(inner)) if i + 1 < parts.len() => t = inner,
+            Some(toml::Value::Table(_)) => return false,
+            Some(_) => return i + 1 == parts.len(),
+            None => return false,
+        }
+    }
+    false
+}
+
+/// One axis of a study: a robot-file key and the values it takes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// The dotted robot-file key, e.g. `guide.tilt_deg`.
+    pub key: String,
+    /// The values, each a number (every leg) or six numbers (leg by leg).
+    pub values: Vec<AxisValue>,
+}
+
+/// One value of an axis.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AxisValue {
+    /// One number, for every leg (or a scalar key).
+    One(f64),
+    /// One number per leg, legs 1–6.
+    Legs([f64; 6]),
+}
+
+/// One task: a named motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Task {
+    /// Its name, the `task` column of the results.
+    pub name: String,
+    /// The motion's parameters.
+    pub motion: MotionConfig,
+}
+
+/// A study, read from its file.
+#[derive(Clone, Debug)]
+pub struct Study {
+    /// The base robot file's path (relative to the study file in the file).
+    pub robot_path: PathBuf,
+    /// The base robot file's text.
+    pub robot_text: String,
+    /// The axes, in the file's order.
+    pub axes: Vec<Axis>,
+    /// The tasks, in the file's order.
+    pub tasks: Vec<Task>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawStudy {
+    robot: String,
+    #[serde(default)]
+    axis: Vec<RawAxis>,
+    task: Vec<toml::Table>,
+    max_designs: Option<u64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAxis {
+    key: String,
+    values: Option<Vec<toml::Value>>,
+    range: Option<[f64; 2]>,
+    steps: Option<usize>,
+    scale: Option<String>,
+}
+
+fn bad(file: &str, key: &str, message: String) -> Error {
+    Error::Key {
+        file: file.to_owned(),
+        line: None,
+        key: key.to_owned(),
+        leg: None,
+        message,
+    }
+}
+
+fn axis_value(v: &toml::Value) -> Option<AxisValue> {
+    let num = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+    match v {
+        toml::Value::Array(items) if items.len() == 6 => {
+            let legs: Option<Vec<f64>> = items.iter().map(num).collect();
+            legs.and_then(|l| l.try_into().ok()).map(AxisValue::Legs)
+        }
+        other => num(other).map(AxisValue::One),
+    }
+}
+
+impl Study {
+    /// Reads and checks the study file at `path` (with its robot file): every error names
+    /// the file and the key, and nothing runs before the whole study is valid.
+    pub fn load(path: &Path) -> Result<Study> {
+        let file = path.display().to_string();
+        let text = crate::tomlio::read(path)?;
+        let raw: RawStudy = crate::tomlio::parse(&text, &file, &[])?;
+        let robot_path = path.parent().unwrap_or(Path::new(".")).join(&raw.robot);
+        let robot_text = crate::tomlio::read(&robot_path)?;
+        // The base design must itself be valid.
+        robot_file::parse(&robot_text, &robot_path.display().to_string())?;
+        let mut axes = Vec::with_capacity(raw.axis.len());
+        for (k, a) in raw.axis.iter().enumerate() {
+            let key = format!("axis[{}].{}", k + 1, a.key);
+            let values = match (&a.values, a.range, a.steps) {
+                (Some(v), None, None) => v
+                    .iter()
+                    .map(|x| {
+                        axis_value(x).ok_or_else(|| {
+                            bad(
+                                &file,
+                                &key,
+                                format!("a value must be a number or six numbers, got {x}"),
+                            )
+                        })
+                    })
+                    .collect::<Result<Vec<_>>>()?,
+                (None, Some([lo, hi]), Some(n)) => {
+                    if n < 1 || !lo.is_finite() || !hi.is_finite() {
+                        return Err(bad(
+                            &file,
+                            &key,
+                            "range needs finite ends and steps ≥ 1".into(),
+                        ));
+                    }
+                    let log = match a.scale.as_deref() {
+                        None | Some("linear") => false,
+                        Some("log") if lo > 0.0 && hi > 0.0 => true,
+                        Some("log") => {
+                            return Err(bad(
+                                &file,
+                                &key,
+                                "a log scale needs a positive range".into(),
+                            ));
+                        }
+                        Some(s) => {
+                            return Err(bad(
+                                &file,
+                                &key,
+                                format!("scale `{s}`: expected `linear` or `log`"),
+                            ));
+                        }
+                    };
+                    (0..n)
+                        .map(|i| {
+                            let f = if n == 1 {
+                                0.0
+                            } else {
+                                i as f64 / (n - 1) as f64
+                            };
+                            let v = if log {
+                                (lo.ln() + f * (hi.ln() - lo.ln())).exp()
+                            } else {
+                                lo + f * (hi - lo)
+                            };
+                            AxisValue::One(v)
+                        })
+                        .collect()
+                }
+                _ => {
+                    return Err(bad(
+                        &file,
+                        &key,
+                        "give `values = [...]`, or `range = [a, b]` with `steps = n`".into(),
+                    ));
+                }
+            };
+            if values.is_empty() {
+                return Err(bad(&file, &key, "no values".into()));
+            }
+            if values.iter().any(|v| match v {
+                AxisValue::One(x) => !x.is_finite(),
+                AxisValue::Legs(l) => l.iter().any(|x| !x.is_finite()),
+            }) {
+                return Err(bad(&file, &key, "values must be finite".into()));
+            }
+            axes.push(Axis {
+                key: a.key.clone(),
+                values,
+            });
+        }
+        let mut tasks = Vec::with_capacity(raw.task.len());
+        for (k, mut t) in raw.task.into_iter().enumerate() {
+            let where_ = format!("task[{}]", k + 1);
+            let name = match t.remove("name") {
+                Some(toml::Value::String(n)) => n,
+                _ => {
+                    return Err(bad(
+                        &file,
+                        &format!("{where_}.name"),
+                        "missing (a string)".into(),
+                    ));
+                }
+            };
+            let motion = MotionConfig::parse(
+                &toml::to_string(&t).unwrap_or_default(),
+                &format!("{file} {where_}"),
+            )?;
+            tasks.push(Task { name, motion });
+        }
+        let study = Study {
+            robot_path,
+            robot_text,
+            axes,
+            tasks,
+        };
+        if study.tasks.is_empty() {
+            return Err(bad(
+                &file,
+                "task",
+                "a study needs at least one [[task]]".into(),
+            ));
+        }
+        for t in &study.tasks {
+            t.motion
+                .motion()
+                .map_err(|e| bad(&file, &format!("task `{}`", t.name), e.to_string()))?;
+        }
+        let max = raw.max_designs.unwrap_or(DEFAULT_MAX_DESIGNS);
+        if study.designs() > max {
+            return Err(bad(
+                &file,
+                "max_designs",
+                format!(
+                    "the axes make {} designs, more than {max}; raise `max_designs` to run them",
+                    study.designs()
+                ),
+            ));
+        }
+        // Every axis key must be a key of the robot file (or of its optional `[drive]`).
+        let doc: toml::Table = study
+            .robot_text
+            .parse()
+            .map_err(|e| bad(&file, "robot", format!("{e}")))?;
+        for (k, a) in study.axes.iter().enumerate() {
+            if !is_robot_key(&doc, &a.key) {
+                return Err(bad(
+                    &file,
+                    &format!("axis[{}].key", k + 1),
+                    format!("`{}` is not a key of the robot file", a.key),
+                ));
+            }
+        }
+        Ok(study)
+    }
+
+    /// How many designs the axes make (their values multiplied).
+    pub fn designs(&self) -> u64 {
+        self.axes
+            .iter()
+            .map(|a| a.values.len() as u64)
+            .fold(1u64, u64::saturating_mul)
+    }
+
+    /// The value index of each axis for design `d` (the last axis fastest).
+    pub fn choice(&self, mut d: u64) -> Vec<usize> {
+        let mut out = vec![0; self.axes.len()];
+        for (k, a) in self.axes.iter().enumerate().rev() {
+            let n = a.values.len() as u64;
+            out[k] = (d % n) as usize;
+            d /= n;
+        }
+        out
+    }
+
+    /// The robot file of a design: the base file with each axis's value at its key.
+    fn design_text(&self, choice: &[usize]) -> std::result::Result<String, String> {
+        let mut doc: toml::Table = self.robot_text.parse().map_err(|e| format!("{e}"))?;
+        for (a, &c) in self.axes.iter().zip(choice) {
+            let value = match &a.values[c] {
+                AxisValue::One(x) => toml::Value::Float(*x),
+                AxisValue::Legs(l) => {
+                    toml::Value::Array(l.iter().map(|&x| toml::Value::Float(x)).collect())
+                }
+            };
+            let parts: Vec<&str> = a.key.split('.').collect();
+            let (last, tables) = parts.split_last().ok_or("empty key")?;
+            let mut t = &mut doc;
+            for p in tables {
+                t = t
+                    .entry(p.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    .as_table_mut()
+                    .ok_or_else(|| format!("`{p}` is not a table"))?;
+            }
+            t.insert(last.to_string(), value);
+        }
+        Ok(doc.to_string())
+    }
+
+    /// Design `d`: its robot, or why it is not a valid robot (the robot file's message).
+    pub fn design(&self, d: u64) -> std::result::Result<RobotDescription, String> {
+        let text = self.design_text(&self.choice(d))?;
+        robot_file::parse(&text, &format!("design {d}")).map_err(|e| e.to_string())
+    }
+
+    /// Every task of design `d`: its sizing metrics, or why it failed (in words).
+    pub fn evaluate(&self, d: u64) -> Vec<std::result::Result<RunSizing, String>> {
+        let robot = match self.design(d) {
+            Ok(r) => r,
+            Err(e) => return vec![Err(e); self.tasks.len()],
+        };
+        self.tasks
+            .iter()
+            .map(|t| {
+                let job =
+                    crate::paper::job(&robot, &t.name, &t.motion).map_err(|e| e.to_string())?;
+                simulate_with(&job.robot, &job.capacities, &job.motion, &t.name)
+                    .map(|r| r.sizing)
+                    .map_err(|e| e.to_string())
+            })
+            .collect()
+    }
+
+    /// Designs `range` evaluated in parallel (rayon), in design order: the same for any
+    /// number of threads.
+    pub fn evaluate_range(
+        &self,
+        range: std::ops::Range<u64>,
+    ) -> Vec<(u64, Vec<std::result::Result<RunSizing, String>>)> {
+        use rayon::prelude::*;
+        range
+            .into_par_iter()
+            .map(|d| (d, self.evaluate(d)))
+            .collect()
+    }
+}

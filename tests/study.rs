@@ -1,0 +1,212 @@
+//! `pgk study`: designs in grid order, one row per design × task with the sizing metrics
+//! of a direct simulation, failed designs as rows with their reason, the same results for
+//! one and two threads, bad study files refused before any work.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use pgk_sim::study::Study;
+
+fn pgk(args: &[&str], threads: Option<&str>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_pgk"));
+    c.args(args);
+    if let Some(t) = threads {
+        c.env("RAYON_NUM_THREADS", t);
+    }
+    c.output().expect("the pgk binary runs")
+}
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+const STUDY: &str = r#"
+robot = "robot.toml"
+
+[[axis]]
+key = "guide.tilt_deg"
+values = [0, 20, [20, -20, 20, -20, 20, -20]]
+
+[[axis]]
+key = "rod.length"
+values = [0.15, 0.75, 0.8]
+
+[[task]]
+name = "line"
+path = "rectilinear"
+period = 2.0
+samples = 41
+
+[[task]]
+name = "arc, F_c = 100 N"
+path = "curvilinear"
+period = 1.0
+cutting_force = 100.0
+samples = 41
+"#;
+
+fn setup(dir: &Path, study: &str) -> std::path::PathBuf {
+    std::fs::write(dir.join("robot.toml"), pgk_sim::robot_file::DEFAULT_TOML).expect("write");
+    let path = dir.join("study.toml");
+    std::fs::write(&path, study).expect("write");
+    path
+}
+
+fn rows(path: &Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(path).expect("results");
+    text.lines()
+        .map(|l| {
+            // The task names here have one quoted comma at most.
+            let mut cells = Vec::new();
+            let mut cur = String::new();
+            let mut quoted = false;
+            for c in l.chars() {
+                match c {
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => cells.push(std::mem::take(&mut cur)),
+                    _ => cur.push(c),
+                }
+            }
+            cells.push(cur);
+            cells
+        })
+        .collect()
+}
+
+#[test]
+fn a_study_runs_every_design_and_task_and_ranks_them() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let study = setup(dir.path(), STUDY);
+    let out = dir.path().join("out");
+    let o = pgk(&["study", &s(&study), "--out", &s(&out)], None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = rows(&out.join("results.csv"));
+    let header = &table[0];
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("{name}"))
+    };
+    assert_eq!(table.len(), 1 + 9 * 2, "3 × 3 designs × 2 tasks");
+    // Grid order, the last axis fastest: design 4 is tilt 20°, rod 0.75 m.
+    let r = &table[1 + 4 * 2];
+    assert_eq!(r[col("design")], "4");
+    assert_eq!(r[col("guide.tilt_deg[1]")], "20");
+    assert_eq!(r[col("guide.tilt_deg[2]")], "20");
+    assert_eq!(r[col("rod.length")], "0.75");
+    assert_eq!(r[col("task")], "line");
+    // Mirrored: legs alternate.
+    assert_eq!(table[1 + 7 * 2][col("guide.tilt_deg[2]")], "-20");
+    // Rods of 0.15 m cannot reach: rows with a reason, and the study went on.
+    let short = &table[1];
+    assert_eq!(short[col("feasible")], "false");
+    assert!(
+        short[col("reason")].contains("cannot reach"),
+        "{}",
+        short[col("reason")]
+    );
+    assert_eq!(table[3][col("feasible")], "true");
+    // A row's metrics are those of the design simulated directly.
+    let st = Study::load(&study).expect("study");
+    let robot = st.design(4).expect("design 4");
+    let job = pgk_sim::paper::job(&robot, "line", &st.tasks[0].motion).expect("job");
+    let run = pgk_sim::simulate::simulate_with(&job.robot, &job.capacities, &job.motion, "line")
+        .expect("run");
+    for leg in 1..=6 {
+        let got: f64 = r[col(&format!("peak_force_N_{leg}"))]
+            .parse()
+            .expect("number");
+        assert_eq!(got, run.sizing.actuators[leg - 1].peak_force, "leg {leg}");
+    }
+    // The ranking: feasible designs by their largest peak force over tasks and actuators.
+    let ranking = rows(&out.join("ranking.csv"));
+    assert_eq!(ranking.len(), 1 + 6, "the six designs with reachable rods");
+    let objective: Vec<f64> = ranking[1..]
+        .iter()
+        .map(|r| r.last().expect("objective").parse().expect("number"))
+        .collect();
+    assert!(objective.windows(2).all(|w| w[0] <= w[1]), "{objective:?}");
+    let best: usize = ranking[1][1].parse().expect("design");
+    let worst_of = |d: usize| {
+        table[1..]
+            .iter()
+            .filter(|r| r[col("design")] == d.to_string())
+            .flat_map(|r| {
+                (1..=6)
+                    .map(|leg| {
+                        r[col(&format!("peak_force_N_{leg}"))]
+                            .parse::<f64>()
+                            .expect("number")
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .fold(0.0, f64::max)
+    };
+    assert_eq!(worst_of(best), objective[0]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("json");
+    assert_eq!(summary["designs"], 9);
+    assert_eq!(summary["feasible_designs"], 6);
+    assert_eq!(summary["best"]["design"], best);
+    pgk::outdir::verify(&out).expect("a complete result");
+}
+
+#[test]
+fn results_are_the_same_for_one_and_two_threads() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let study = setup(dir.path(), STUDY);
+    let read = |threads: &str| {
+        let out = dir.path().join(format!("out{threads}"));
+        let o = pgk(&["study", &s(&study), "--out", &s(&out)], Some(threads));
+        assert!(o.status.success());
+        (
+            std::fs::read(out.join("results.csv")).expect("results"),
+            std::fs::read(out.join("ranking.csv")).expect("ranking"),
+        )
+    };
+    assert!(read("1") == read("2"), "thread count changed the results");
+}
+
+#[test]
+fn bad_study_files_are_refused_before_any_work() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let cases: [(&str, &str, &[&str]); 5] = [
+        (
+            "key = \"rod.length\"",
+            "key = \"rod.lenght\"",
+            &["axis[2].key", "not a key of the robot file"],
+        ),
+        (
+            "values = [0.15, 0.75, 0.8]",
+            "values = []",
+            &["axis[2]", "no values"],
+        ),
+        (
+            "values = [0.15, 0.75, 0.8]",
+            "range = [0.5, 0.8]\nsteps = 100000",
+            &["max_designs", "300000 designs"],
+        ),
+        ("period = 2.0", "period = -2.0", &["task `line`", "period"]),
+        (
+            "values = [0.15, 0.75, 0.8]",
+            "values = [0.15, nan]",
+            &["axis[2]", "finite"],
+        ),
+    ];
+    for (old, new, wanted) in cases {
+        assert!(STUDY.contains(old), "{old}");
+        let study = setup(dir.path(), &STUDY.replacen(old, new, 1));
+        let out = dir.path().join("never");
+        let o = pgk(&["study", &s(&study), "--out", &s(&out)], None);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{new}: succeeded");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains("study.toml"), "{err}");
+        for w in wanted {
+            assert!(err.contains(w), "{err:?} lacks {w:?}");
+        }
+        assert!(!out.exists(), "no output for a refused study");
+    }
+}
