@@ -210,3 +210,47 @@ fn bad_study_files_are_refused_before_any_work() {
         assert!(!out.exists(), "no output for a refused study");
     }
 }
+
+#[test]
+fn latin_and_random_sampling_are_seeded_and_stratified() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let study = |sampling: &str, seed: u64| {
+        format!(
+            "robot = \"robot.toml\"\nsampling = \"{sampling}\"\nsamples = 10\nseed = {seed}\n\n\
+             [[axis]]\nkey = \"guide.tilt_deg\"\nrange = [0, 40]\n\n\
+             [[axis]]\nkey = \"rod.length\"\nrange = [0.7, 0.8]\n\n\
+             [[task]]\nname = \"line\"\nperiod = 2.0\nsamples = 21\n"
+        )
+    };
+    let run = |text: &str, name: &str| {
+        let path = setup(dir.path(), text);
+        let out = dir.path().join(name);
+        let o = pgk(&["study", &s(&path), "--out", &s(&out)], None);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        rows(&out.join("results.csv"))
+    };
+    let latin = run(&study("latin", 3), "latin");
+    assert_eq!(latin.len(), 1 + 10);
+    // Every axis: one design in each tenth of its range.
+    for (col, lo, hi) in [(1, 0.0, 40.0), (2, 0.7, 0.8)] {
+        let mut strata: Vec<usize> = latin[1..]
+            .iter()
+            .map(|r| {
+                let v: f64 = r[col].parse().expect("number");
+                assert!((lo..hi).contains(&v), "{v}");
+                ((v - lo) / (hi - lo) * 10.0) as usize
+            })
+            .collect();
+        strata.sort_unstable();
+        assert_eq!(strata, (0..10).collect::<Vec<_>>(), "column {col}");
+    }
+    // Seeded: the same seed, the same designs; another seed, others.
+    assert_eq!(run(&study("latin", 3), "again"), latin);
+    assert_ne!(run(&study("latin", 4), "other"), latin);
+    let random = run(&study("random", 3), "random");
+    assert_eq!(random.len(), 1 + 10);
+    assert!(
+        random[1..].iter().all(|r| r[4] == "true"),
+        "every sampled design is a valid robot"
+    );
+}

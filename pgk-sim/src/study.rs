@@ -85,6 +85,9 @@ pub struct Study {
     pub axes: Vec<Axis>,
     /// The tasks, in the file's order.
     pub tasks: Vec<Task>,
+    /// How the designs are drawn. For sampled studies each axis holds one value per
+    /// design.
+    pub sampling: Sampling,
 }
 
 #[derive(Deserialize)]
@@ -95,6 +98,152 @@ struct RawStudy {
     axis: Vec<RawAxis>,
     task: Vec<toml::Table>,
     max_designs: Option<u64>,
+    sampling: Option<String>,
+    samples: Option<u64>,
+    seed: Option<u64>,
+}
+
+/// How the designs are drawn from the axes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sampling {
+    /// Every combination of the axes' values (full factorial).
+    Grid,
+    /// `n` designs, each axis drawn independently and uniformly (seeded).
+    Random(u64),
+    /// `n` designs, each axis stratified into `n` equal parts, one design per part, the
+    /// parts paired at random across axes (a Latin hypercube, seeded).
+    Latin(u64),
+}
+
+/// An axis as written: its values, or a range.
+enum Spec {
+    Values(Vec<AxisValue>),
+    Range {
+        lo: f64,
+        hi: f64,
+        log: bool,
+        steps: usize,
+    },
+}
+
+impl Spec {
+    /// The grid's values.
+    fn grid(&self) -> Vec<AxisValue> {
+        match self {
+            Spec::Values(v) => v.clone(),
+            &Spec::Range { steps: n, .. } => (0..n)
+                .map(|i| {
+                    let f = if n == 1 {
+                        0.0
+                    } else {
+                        i as f64 / (n - 1) as f64
+                    };
+                    AxisValue::One(self.at(f))
+                })
+                .collect(),
+        }
+    }
+
+    /// The value at fraction `f ∈ [0, 1]` of a range (linear or logarithmic).
+    fn at(&self, f: f64) -> f64 {
+        match *self {
+            Spec::Range {
+                lo, hi, log: true, ..
+            } => (lo.ln() + f * (hi.ln() - lo.ln())).exp(),
+            Spec::Range { lo, hi, .. } => lo + f * (hi - lo),
+            Spec::Values(_) => f64::NAN,
+        }
+    }
+
+    /// `n` sampled values, one per design, from a generator seeded by `seed` and the
+    /// axis's index `k`: uniform fractions, or (Latin) one per stratum in random order.
+    fn sampled(&self, n: u64, seed: u64, k: usize, latin: bool) -> Vec<AxisValue> {
+        let mut rng =
+            fastrand::Rng::with_seed(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let strata: Vec<u64> = if latin {
+            let mut p: Vec<u64> = (0..n).collect();
+            rng.shuffle(&mut p);
+            p
+        } else {
+            Vec::new()
+        };
+        (0..n)
+            .map(|d| {
+                let u = rng.f64();
+                let f = if latin {
+                    (strata[d as usize] as f64 + u) / n as f64
+                } else {
+                    u
+                };
+                match self {
+                    Spec::Values(v) => {
+                        let i = ((f * v.len() as f64) as usize).min(v.len() - 1);
+                        v[i].clone()
+                    }
+                    Spec::Range { .. } => AxisValue::One(self.at(f)),
+                }
+            })
+            .collect()
+    }
+}
+
+/// An axis's specification: `values`, or `range` (with `steps` on a grid) and `scale`.
+fn axis_spec(a: &RawAxis, file: &str, key: &str, grid: bool) -> Result<Spec> {
+    match (&a.values, a.range, a.steps) {
+        (Some(v), None, None) => {
+            let values = v
+                .iter()
+                .map(|x| {
+                    axis_value(x).ok_or_else(|| {
+                        bad(
+                            file,
+                            key,
+                            format!("a value must be a number or six numbers, got {x}"),
+                        )
+                    })
+                })
+                .collect::<Result<Vec<_>>>()?;
+            if values.is_empty() {
+                return Err(bad(file, key, "no values".into()));
+            }
+            Ok(Spec::Values(values))
+        }
+        (None, Some([lo, hi]), steps) => {
+            let steps = match (grid, steps) {
+                (true, Some(n)) if n >= 1 => n,
+                (true, _) => {
+                    return Err(bad(file, key, "a range on a grid needs `steps` ≥ 1".into()));
+                }
+                (false, None) => 0,
+                (false, Some(_)) => {
+                    return Err(bad(file, key, "`steps` applies to grid sampling".into()));
+                }
+            };
+            if !lo.is_finite() || !hi.is_finite() {
+                return Err(bad(file, key, "range needs finite ends".into()));
+            }
+            let log = match a.scale.as_deref() {
+                None | Some("linear") => false,
+                Some("log") if lo > 0.0 && hi > 0.0 => true,
+                Some("log") => {
+                    return Err(bad(file, key, "a log scale needs a positive range".into()));
+                }
+                Some(s) => {
+                    return Err(bad(
+                        file,
+                        key,
+                        format!("scale `{s}`: expected `linear` or `log`"),
+                    ));
+                }
+            };
+            Ok(Spec::Range { lo, hi, log, steps })
+        }
+        _ => Err(bad(
+            file,
+            key,
+            "give `values = [...]`, or `range = [a, b]` (with `steps = n` on a grid)".into(),
+        )),
+    }
 }
 
 #[derive(Deserialize)]
@@ -139,71 +288,54 @@ impl Study {
         let robot_text = crate::tomlio::read(&robot_path)?;
         // The base design must itself be valid.
         robot_file::parse(&robot_text, &robot_path.display().to_string())?;
+        let sampling = match (raw.sampling.as_deref(), raw.samples) {
+            (None | Some("grid"), None) => Sampling::Grid,
+            (None | Some("grid"), Some(_)) => {
+                return Err(bad(
+                    &file,
+                    "samples",
+                    "applies to `random` and `latin` sampling".into(),
+                ));
+            }
+            (Some("random"), Some(n)) if n > 0 => Sampling::Random(n),
+            (Some("latin"), Some(n)) if n > 0 => Sampling::Latin(n),
+            (Some("random" | "latin"), _) => {
+                return Err(bad(
+                    &file,
+                    "samples",
+                    "random and latin sampling need `samples` ≥ 1".into(),
+                ));
+            }
+            (Some(other), _) => {
+                return Err(bad(
+                    &file,
+                    "sampling",
+                    format!("`{other}`: expected `grid`, `random` or `latin`"),
+                ));
+            }
+        };
+        let max = raw.max_designs.unwrap_or(DEFAULT_MAX_DESIGNS);
+        if let Sampling::Random(n) | Sampling::Latin(n) = sampling {
+            if n > max {
+                return Err(bad(
+                    &file,
+                    "max_designs",
+                    format!("{n} samples, more than {max}; raise `max_designs` to run them"),
+                ));
+            }
+        }
         let mut axes = Vec::with_capacity(raw.axis.len());
         for (k, a) in raw.axis.iter().enumerate() {
-            let key = format!("axis[{}].{}", k + 1, a.key);
-            let values = match (&a.values, a.range, a.steps) {
-                (Some(v), None, None) => v
-                    .iter()
-                    .map(|x| {
-                        axis_value(x).ok_or_else(|| {
-                            bad(
-                                &file,
-                                &key,
-                                format!("a value must be a number or six numbers, got {x}"),
-                            )
-                        })
-                    })
-                    .collect::<Result<Vec<_>>>()?,
-                (None, Some([lo, hi]), Some(n)) => {
-                    if n < 1 || !lo.is_finite() || !hi.is_finite() {
-                        return Err(bad(
-                            &file,
-                            &key,
-                            "range needs finite ends and steps ≥ 1".into(),
-                        ));
-                    }
-                    let log = match a.scale.as_deref() {
-                        None | Some("linear") => false,
-                        Some("log") if lo > 0.0 && hi > 0.0 => true,
-                        Some("log") => {
-                            return Err(bad(
-                                &file,
-                                &key,
-                                "a log scale needs a positive range".into(),
-                            ));
-                        }
-                        Some(s) => {
-                            return Err(bad(
-                                &file,
-                                &key,
-                                format!("scale `{s}`: expected `linear` or `log`"),
-                            ));
-                        }
-                    };
-                    (0..n)
-                        .map(|i| {
-                            let f = if n == 1 {
-                                0.0
-                            } else {
-                                i as f64 / (n - 1) as f64
-                            };
-                            let v = if log {
-                                (lo.ln() + f * (hi.ln() - lo.ln())).exp()
-                            } else {
-                                lo + f * (hi - lo)
-                            };
-                            AxisValue::One(v)
-                        })
-                        .collect()
-                }
-                _ => {
-                    return Err(bad(
-                        &file,
-                        &key,
-                        "give `values = [...]`, or `range = [a, b]` with `steps = n`".into(),
-                    ));
-                }
+            let key = format!("axis[{}]", k + 1);
+            let spec = axis_spec(a, &file, &key, sampling == Sampling::Grid)?;
+            let values = match sampling {
+                Sampling::Grid => spec.grid(),
+                Sampling::Random(n) | Sampling::Latin(n) => spec.sampled(
+                    n,
+                    raw.seed.unwrap_or(0),
+                    k,
+                    matches!(sampling, Sampling::Latin(_)),
+                ),
             };
             if values.is_empty() {
                 return Err(bad(&file, &key, "no values".into()));
@@ -243,6 +375,7 @@ impl Study {
             robot_text,
             axes,
             tasks,
+            sampling,
         };
         if study.tasks.is_empty() {
             return Err(bad(
@@ -256,7 +389,6 @@ impl Study {
                 .motion()
                 .map_err(|e| bad(&file, &format!("task `{}`", t.name), e.to_string()))?;
         }
-        let max = raw.max_designs.unwrap_or(DEFAULT_MAX_DESIGNS);
         if study.designs() > max {
             return Err(bad(
                 &file,
@@ -284,16 +416,25 @@ impl Study {
         Ok(study)
     }
 
-    /// How many designs the axes make (their values multiplied).
+    /// How many designs the study has: the axes' values multiplied on a grid, the
+    /// samples otherwise.
     pub fn designs(&self) -> u64 {
-        self.axes
-            .iter()
-            .map(|a| a.values.len() as u64)
-            .fold(1u64, u64::saturating_mul)
+        match self.sampling {
+            Sampling::Grid => self
+                .axes
+                .iter()
+                .map(|a| a.values.len() as u64)
+                .fold(1u64, u64::saturating_mul),
+            Sampling::Random(n) | Sampling::Latin(n) => n,
+        }
     }
 
-    /// The value index of each axis for design `d` (the last axis fastest).
+    /// The value index of each axis for design `d`: on a grid the last axis varies
+    /// fastest; a sampled study's axes hold design `d`'s value at index `d`.
     pub fn choice(&self, mut d: u64) -> Vec<usize> {
+        if self.sampling != Sampling::Grid {
+            return vec![d as usize; self.axes.len()];
+        }
         let mut out = vec![0; self.axes.len()];
         for (k, a) in self.axes.iter().enumerate().rev() {
             let n = a.values.len() as u64;
