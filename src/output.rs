@@ -527,6 +527,28 @@ pub fn table(rows: &[(String, RunSummary)]) -> String {
     s
 }
 
+/// The cells of one CSV line as [`csv_field`] writes them (quoted cells with doubled
+/// quotes).
+pub fn csv_cells(line: &str) -> Vec<String> {
+    let mut cells = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' if quoted && chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            '"' => quoted = !quoted,
+            ',' if !quoted => cells.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    cells.push(cur);
+    cells
+}
+
 /// The axis columns of a study's results: one per axis named by its key, or `key[1]` …
 /// `key[6]` for an axis with per-leg values. Returns the header and which axes are
 /// per leg.
@@ -658,9 +680,11 @@ pub fn study_row(
         }
         Err(reason) => {
             let empty = study_metric_header().split(',').count();
+            // One line per row, whatever the message.
+            let reason = reason.replace(['\n', '\r'], " ");
             format!(
                 "{d},{axes},{task},false,{},{}\n",
-                csv_field(reason),
+                csv_field(&reason),
                 vec![""; empty].join(",")
             )
         }

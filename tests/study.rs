@@ -254,3 +254,61 @@ fn latin_and_random_sampling_are_seeded_and_stratified() {
         "every sampled design is a valid robot"
     );
 }
+
+#[test]
+fn shards_merge_into_the_single_machine_result() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let study = setup(dir.path(), STUDY);
+    let whole = dir.path().join("whole");
+    let o = pgk(&["study", &s(&study), "--out", &s(&whole)], None);
+    assert!(o.status.success());
+    // Three shards as separate processes, merged in another order.
+    let mut shards = Vec::new();
+    for k in 1..=3 {
+        let out = dir.path().join(format!("shard{k}"));
+        let o = pgk(
+            &[
+                "study",
+                &s(&study),
+                "--shard",
+                &format!("{k}/3"),
+                "--out",
+                &s(&out),
+            ],
+            None,
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        shards.push(s(&out));
+    }
+    let merged = dir.path().join("merged");
+    let mut args = vec!["study".to_owned(), "merge".to_owned(), s(&study)];
+    args.extend([shards[2].clone(), shards[0].clone(), shards[1].clone()]);
+    args.extend(["--out".to_owned(), s(&merged)]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = pgk(&args, None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["results.csv", "ranking.csv", "summary.json"] {
+        let a = std::fs::read(whole.join(f)).expect("whole");
+        let b = std::fs::read(merged.join(f)).expect("merged");
+        assert!(a == b, "{f} differs after merging");
+    }
+    // Missing a shard: refused.
+    let o = pgk(
+        &[
+            "study",
+            "merge",
+            &s(&study),
+            &shards[0],
+            &shards[1],
+            "--out",
+            &s(&dir.path().join("bad")),
+        ],
+        None,
+    );
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("shard"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
