@@ -27,7 +27,7 @@ pub use error::Error;
 pub use forward::{FkOptions, FkSolution, State};
 pub use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 pub use pgk_params::{Convention, Design, LEGS, Params};
-pub use robot::{MAX_CONDITION, Robot};
+pub use robot::{Forces, MAX_CONDITION, Robot};
 
 /// Generated functions for the `rpy` convention (roll α, pitch β, yaw γ;
 /// `R = Rz(γ)·Ry(β)·Rx(α)`; docs/model.md section 1). Inputs: `p` robot parameters, `x` pose

@@ -403,6 +403,31 @@ impl Robot {
         wrench: &Vector6<f64>,
     ) -> Result<Vector6<f64>, Error> {
         let t = self.twist_forces(x, xd, xdd, wrench)?;
+        self.tension(&t)
+    }
+
+    /// The actuator forces, the rods' axial forces and the twist Jacobian of one state
+    /// from one evaluation of the generated terms and one solve: what
+    /// [`Robot::actuator_forces`], [`Robot::rod_forces`] and [`Robot::twist_jacobian`]
+    /// give separately, for callers that need all three (the simulations).
+    pub fn forces(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<Forces, Error> {
+        let t = self.twist_forces(x, xd, xdd, wrench)?;
+        let actuator = out(core::array::from_fn(|i| t.rods[i] + t.sliders[i]))?.into();
+        Ok(Forces {
+            actuator,
+            rod: self.tension(&t)?,
+            twist_jacobian: mat6(&t.jacobian),
+        })
+    }
+
+    /// The rods' tensions from the twist terms (see [`Robot::rod_forces`]).
+    fn tension(&self, t: &TwistForces) -> Result<Vector6<f64>, Error> {
         let tension: [f64; 6] = core::array::from_fn(|i| {
             let jv = &t.jacobian[6 * i..6 * i + 3];
             let norm = libm::sqrt(jv[0] * jv[0] + jv[1] * jv[1] + jv[2] * jv[2]);
@@ -472,6 +497,18 @@ impl Robot {
             }
         })
     }
+}
+
+/// The actuator forces (N), the rods' axial forces (N, tension positive) and the rods'
+/// twist Jacobian of one state ([`Robot::forces`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Forces {
+    /// `τ` along each guide (N).
+    pub actuator: Vector6<f64>,
+    /// Each rod's axial force (N, tension positive).
+    pub rod: Vector6<f64>,
+    /// `J`, `q̇ = J·(v_P, ω)`.
+    pub twist_jacobian: Matrix6<f64>,
 }
 
 /// What the actuator and rod forces are made of.

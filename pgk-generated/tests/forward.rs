@@ -207,3 +207,23 @@ fn forward_kinematics_checks_strokes_follows_the_guess_and_says_why() {
         Err(Error::GuessUnreachable { .. })
     ));
 }
+
+#[test]
+fn forces_in_one_pass_equal_the_separate_calls() {
+    let mut rng = Rng::new(91);
+    let robot = Robot::new(Params::default(), Convention::Rpy).expect("robot");
+    for _ in 0..200 {
+        let x = random_pose(&mut rng, Convention::Rpy);
+        let v = |rng: &mut Rng, a: f64| Vector6::from_fn(|_, _| rng.range(-a, a));
+        let (xd, xdd, w) = (v(&mut rng, 0.3), v(&mut rng, 2.0), v(&mut rng, 50.0));
+        let Ok(f) = robot.forces(&x, &xd, &xdd, &w) else {
+            continue;
+        };
+        assert_eq!(
+            f.actuator,
+            robot.actuator_forces(&x, &xd, &xdd, &w).unwrap()
+        );
+        assert_eq!(f.rod, robot.rod_forces(&x, &xd, &xdd, &w).unwrap());
+        assert_eq!(f.twist_jacobian, robot.twist_jacobian(&x).unwrap());
+    }
+}

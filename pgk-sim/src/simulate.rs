@@ -93,8 +93,8 @@ pub fn evaluate(
     let q = robot.actuator_positions(&state.x)?;
     let qd = robot.actuator_velocities(&state.x, &state.xd)?;
     let qdd = robot.actuator_accelerations(&state.x, &state.xd, &state.xdd)?;
-    let mut tau = robot.actuator_forces(&state.x, &state.xd, &state.xdd, &state.wrench)?;
-    let rod_force = robot.rod_forces(&state.x, &state.xd, &state.xdd, &state.wrench)?;
+    let forces = robot.forces(&state.x, &state.xd, &state.xdd, &state.wrench)?;
+    let (mut tau, rod_force) = (forces.actuator, forces.rod);
     let friction = p.friction(&qd.into());
     for i in 0..6 {
         // Without friction the force is left exactly as computed (no `+ 0.0`).
@@ -104,7 +104,7 @@ pub fn evaluate(
     }
     let capacity = Vector6::from_fn(|i, _| capacities.at(p, i, qd[i]));
     let afi = Vector6::from_fn(|i, _| force_index(tau[i], capacity[i]));
-    let inverse_condition = inverse_condition(&robot.twist_jacobian(&state.x)?);
+    let inverse_condition = inverse_condition(&forces.twist_jacobian);
     Ok(Sample {
         index,
         state: *state,
