@@ -75,23 +75,12 @@ fn interrupted_runs_leave_the_previous_or_the_new_complete_result() {
     assert!(o.status.success());
     let full = t0.elapsed();
     let (mut old, mut new) = (0, 0);
+    let args: Vec<String> = ["paper", "--robot", &s(&heavy), "--out", &s(&out)]
+        .map(String::from)
+        .to_vec();
     for k in 0..16u32 {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_pgk"))
-            .args(["paper", "--robot", &s(&heavy), "--out", &s(&out)])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("spawn");
         // Deterministic moments from 0 to 1.2 × the run's length.
-        std::thread::sleep(full.mul_f64(1.2 * f64::from(k) / 15.0));
-        if k % 2 == 0 {
-            let _ = Command::new("kill")
-                .args(["-INT", &child.id().to_string()])
-                .status();
-        } else {
-            let _ = child.kill();
-        }
-        let _ = child.wait();
+        interrupt(&args, full.mul_f64(1.2 * f64::from(k) / 15.0), k % 2 == 0);
         let now = complete_result(&out);
         if now == before {
             old += 1;

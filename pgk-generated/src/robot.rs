@@ -240,18 +240,30 @@ impl Robot {
     /// convention, so its conditioning measures how close the pose is to a parallel
     /// singularity (docs/model.md section 9).
     pub fn twist_jacobian(&self, x: &Vector6<f64>) -> Result<Matrix6<f64>, Error> {
-        let x = arr("x", x)?;
         let zero = [0.0; 6];
+        let terms = self.inverse_dynamics_terms(&arr("x", x)?, &zero, &zero, &zero)?;
+        Ok(mat6(&out(terms.1)?))
+    }
+
+    /// The generated `inverse_dynamics` terms `(q, J, W − W_ext, f_s)` of one state, its
+    /// reachability checked.
+    fn inverse_dynamics_terms(
+        &self,
+        x: &[f64; 6],
+        xd: &[f64; 6],
+        xdd: &[f64; 6],
+        w: &[f64; 6],
+    ) -> Result<Terms, Error> {
         let (mut q, mut j, mut pw, mut fs, mut reach) =
             ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
         generated!(
             self,
             inverse_dynamics(
                 &self.params,
-                &x,
-                &zero,
-                &zero,
-                &zero,
+                x,
+                xd,
+                xdd,
+                w,
                 &mut q,
                 &mut j,
                 &mut pw,
@@ -260,7 +272,7 @@ impl Robot {
             )
         );
         self.check_reach(&reach)?;
-        Ok(mat6(&out(j)?))
+        Ok((q, j, pw, fs))
     }
 
     /// Angular velocity `ω` of the platform in OXYZ (rad/s).
@@ -452,24 +464,7 @@ impl Robot {
             arr("wrench", wrench)?,
         );
         self.check_orientation(&x)?;
-        let (mut q, mut j, mut pw, mut fs, mut reach) =
-            ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
-        generated!(
-            self,
-            inverse_dynamics(
-                &self.params,
-                &x,
-                &xd,
-                &xdd,
-                &w,
-                &mut q,
-                &mut j,
-                &mut pw,
-                &mut fs,
-                &mut reach
-            )
-        );
-        self.check_reach(&reach)?;
+        let (q, j, pw, fs) = self.inverse_dynamics_terms(&x, &xd, &xdd, &w)?;
         self.check_stroke(&q)?;
         let (j, pw, fs) = (out(j)?, out(pw)?, out(fs)?);
         // Jᵀ·(τ − f_s) = W − W_ext.
@@ -510,6 +505,9 @@ pub struct Forces {
     /// `J`, `q̇ = J·(v_P, ω)`.
     pub twist_jacobian: Matrix6<f64>,
 }
+
+/// The generated `inverse_dynamics` outputs `(q, J, W − W_ext, f_s)`.
+type Terms = ([f64; 6], [f64; 36], [f64; 6], [f64; 6]);
 
 /// What the actuator and rod forces are made of.
 struct TwistForces {

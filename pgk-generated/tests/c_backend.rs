@@ -21,6 +21,18 @@ use pgk_testkit::Rng;
 /// carried through a few hundred operations.
 const C_TOL: f64 = 1e-14;
 
+/// Generates `m` as C into `dir` as `NAME.h` and `NAME.c`; returns the files.
+fn write_c(dir: &Path, m: &Model, name: &str) -> pgk_codegen::CFiles {
+    let options = COptions {
+        header_name: name.into(),
+        ..COptions::default()
+    };
+    let files = generate_c(&m.graph, &m.functions, &options).expect("generates");
+    std::fs::write(dir.join(format!("{name}.h")), &files.header).expect("write");
+    std::fs::write(dir.join(format!("{name}.c")), &files.source).expect("write");
+    files
+}
+
 /// Compiles `files` (and, as C++, the header) and the driver; returns the driver.
 fn build(dir: &Path, name: &str, driver: &str) -> std::path::PathBuf {
     let c = |args: &[&str]| {
@@ -244,17 +256,7 @@ fn numbers(v: &[f64]) -> String {
 fn c_of_the_default_robot_equals_the_rust() {
     let m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
     let dir = tempfile::tempdir().expect("temp dir");
-    let files = generate_c(
-        &m.graph,
-        &m.functions,
-        &COptions {
-            header_name: "robot".into(),
-            ..COptions::default()
-        },
-    )
-    .expect("generates");
-    std::fs::write(dir.path().join("robot.h"), &files.header).expect("write");
-    std::fs::write(dir.path().join("robot.c"), &files.source).expect("write");
+    write_c(dir.path(), &m, "robot");
     let exe = build(dir.path(), "robot", &driver(&m, "robot", "pgk_"));
     let mut rng = Rng::new(41);
     let (mut input, mut want) = (String::new(), Vec::new());
@@ -270,21 +272,11 @@ fn c_of_the_default_robot_equals_the_rust() {
 fn parametric_c_equals_the_rust_on_random_robots() {
     let m = model(Convention::Rpy, None).expect("derives");
     let dir = tempfile::tempdir().expect("temp dir");
-    let files = generate_c(
-        &m.graph,
-        &m.functions,
-        &COptions {
-            header_name: "robot".into(),
-            ..COptions::default()
-        },
-    )
-    .expect("generates");
+    let files = write_c(dir.path(), &m, "robot");
     assert!(
         files.header.contains("typedef struct pgk_params"),
         "the parameter struct"
     );
-    std::fs::write(dir.path().join("robot.h"), &files.header).expect("write");
-    std::fs::write(dir.path().join("robot.c"), &files.source).expect("write");
     let exe = build(dir.path(), "robot", &driver(&m, "robot", "pgk_"));
     let fields: Vec<pgk_params::Element> = pgk_params::Element::all().to_vec();
     let mut rng = Rng::new(43);
@@ -313,17 +305,7 @@ fn the_c_computed_torque_example_agrees_with_the_rust_api() {
     // examples/c/computed_torque.c on the C of the default robot, against Robot.
     let m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
     let dir = tempfile::tempdir().expect("temp dir");
-    let files = generate_c(
-        &m.graph,
-        &m.functions,
-        &COptions {
-            header_name: "pgk_robot".into(),
-            ..COptions::default()
-        },
-    )
-    .expect("generates");
-    std::fs::write(dir.path().join("pgk_robot.h"), &files.header).expect("write");
-    std::fs::write(dir.path().join("pgk_robot.c"), &files.source).expect("write");
+    write_c(dir.path(), &m, "pgk_robot");
     let example = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../examples/c/computed_torque.c"
