@@ -679,7 +679,9 @@ pub fn study_row(
             format!("{d},{axes},{task},true,,{}\n", cols.join(","))
         }
         Err(reason) => {
-            let empty = study_metric_header().split(',').count();
+            // The header's column count, computed once.
+            static EMPTY: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+            let empty = *EMPTY.get_or_init(|| study_metric_header().split(',').count());
             // One line per row, whatever the message.
             let reason = reason.replace(['\n', '\r'], " ");
             format!(

@@ -423,7 +423,7 @@ fn math_prelude(used: &[MathFn], math: &Math) -> TokenStream {
 /// `text` made safe for a `//` comment: control characters (a newline would end the
 /// comment and let the rest become code) and Unicode line and paragraph separators are
 /// escaped, everything else is kept.
-fn comment_text(text: &str) -> String {
+pub(crate) fn comment_text(text: &str) -> String {
     text.chars()
         .map(|c| {
             if c.is_control() || c == '\u{2028}' || c == '\u{2029}' {

@@ -112,19 +112,10 @@ fn keyword(name: &str) -> bool {
         || name.starts_with("_") && name.chars().nth(1).is_some_and(|c| c.is_ascii_uppercase())
 }
 
-/// Control characters (a newline would end a `//` comment) and `*/` made harmless.
+/// [`crate::emit::comment_text`] (control characters escaped), with `*/` made harmless
+/// for a `/* … */` comment.
 fn comment_text(text: &str) -> String {
-    let escaped: String = text
-        .chars()
-        .map(|c| {
-            if c.is_control() || c == '\u{2028}' || c == '\u{2029}' {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect();
-    escaped.replace("*/", "* /")
+    crate::emit::comment_text(text).replace("*/", "* /")
 }
 
 /// Operator precedence of a printed expression, lowest first (C's, for the operators

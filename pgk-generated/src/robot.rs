@@ -481,16 +481,8 @@ impl Robot {
     /// computed as `100·(1 − |τ_i|/Q_max,i)` so that it stays finite for every finite τ:
     /// forces so far beyond capacity that the index would overflow give `f64::MIN`.
     pub fn afi(&self, tau: &Vector6<f64>) -> Vector6<f64> {
-        Vector6::from_fn(|i, _| {
-            let qmax = self.params.max_force[i];
-            let afi = 100.0 * (1.0 - tau[i].abs() / qmax);
-            // Saturate the overflow; a NaN τ stays NaN.
-            if afi == f64::NEG_INFINITY {
-                f64::MIN
-            } else {
-                afi
-            }
-        })
+        // Q_max,i > 0 (validated), so this is the plain eq. 19 with the overflow saturated.
+        Vector6::from_fn(|i, _| pgk_params::force_index(tau[i], self.params.max_force[i]))
     }
 }
 

@@ -135,6 +135,22 @@ impl Params {
     }
 }
 
+/// The actuator force index of force `tau` (N) against capacity `c` (N), eq. 19:
+/// `100·(1 − |τ|/c)` (%), computed so that it stays finite for every finite τ: the most
+/// negative finite number where the capacity is zero or the index would overflow; a NaN
+/// force stays NaN. The one formula of the checked API's AFI and the simulations'.
+pub fn force_index(tau: f64, c: f64) -> f64 {
+    if c == 0.0 && !tau.is_nan() {
+        return f64::MIN;
+    }
+    let afi = 100.0 * (1.0 - tau.abs() / c);
+    if afi == f64::NEG_INFINITY {
+        f64::MIN
+    } else {
+        afi
+    }
+}
+
 /// The reflected mass of a rotor of inertia `rotor_inertia` (kg·m²) driving a screw of
 /// `lead` (m per revolution): `J_r·(2π/ℓ)²` (kg, docs/model.md section 9).
 pub fn reflected_mass(rotor_inertia: f64, lead: f64) -> f64 {

@@ -5,6 +5,9 @@
 
 use pgk_params::{LEGS, Params};
 
+/// The force index against a capacity (eq. 19), as the checked API computes it.
+pub use pgk_params::force_index;
+
 /// One actuator's force capacity against speed: points `(speed m/s, force N)` with the
 /// speeds ascending from 0, linear between them, zero beyond the last speed.
 #[derive(Clone, Debug, PartialEq)]
@@ -102,20 +105,5 @@ impl Capacities {
             Some(c) => c.get(i).map_or(0.0, |c| c.at(qd)),
             None => params.max_force[i],
         }
-    }
-}
-
-/// The actuator force index against capacity `c` (N), eq. 19: `100·(1 − |τ|/c)` (%), the
-/// most negative finite number where the capacity is zero or the index would overflow;
-/// a NaN force stays NaN.
-pub fn force_index(tau: f64, c: f64) -> f64 {
-    if c == 0.0 && !tau.is_nan() {
-        return f64::MIN;
-    }
-    let afi = 100.0 * (1.0 - tau.abs() / c);
-    if afi == f64::NEG_INFINITY {
-        f64::MIN
-    } else {
-        afi
     }
 }
