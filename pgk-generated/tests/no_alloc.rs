@@ -1,6 +1,8 @@
 //! A counting global allocator proves that the generated functions and the API calls
-//! allocate nothing. This file holds a single test so that no other test thread
-//! allocates while it counts.
+//! allocate nothing. It counts only the allocations of the thread that asked for
+//! counting: the test harness's own thread books the test in while the test thread
+//! already runs, and on a loaded machine those allocations land inside the window
+//! (CI saw 4 of them, none of them ours).
 
 #![allow(
     unsafe_code,
@@ -9,17 +11,31 @@
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use pgk_generated::{Convention, Params, Robot, Vector6, rpy, zxz};
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    /// Allocations of this thread while `COUNTING` is set; `None` when not counting.
+    static ALLOCATIONS: Cell<Option<usize>> = const { Cell::new(None) };
+}
+
+/// Adds one to this thread's count if it is counting. `try_with` because the
+/// allocator also runs while thread-locals are torn down.
+fn count_one() {
+    let _ = ALLOCATIONS.try_with(|c| {
+        if let Some(n) = c.get() {
+            c.set(Some(n + 1));
+        }
+    });
+}
 
 // SAFETY: forwards to the system allocator, only counting calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count_one();
         // SAFETY: the caller's contract is passed on unchanged.
         unsafe { System.alloc(layout) }
     }
@@ -28,7 +44,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count_one();
         // SAFETY: as above.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -55,7 +71,7 @@ fn nothing_allocates() {
         Vector6::from(w),
     );
     let mut sink = 0.0;
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    ALLOCATIONS.with(|c| c.set(Some(0)));
     for _ in 0..3 {
         let (mut o6, mut o36, mut o3, mut o9, mut r) =
             ([0.0; 6], [0.0; 36], [0.0; 3], [0.0; 9], [0.0; 6]);
@@ -105,11 +121,11 @@ fn nothing_allocates() {
             ));
         }
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let counted = ALLOCATIONS.with(|c| c.replace(None));
     assert!(sink.is_finite());
     assert_eq!(
-        after - before,
-        0,
+        counted,
+        Some(0),
         "allocations during generated and API calls"
     );
 }
