@@ -82,6 +82,13 @@ pub struct StudyArgs {
     /// `pgk study merge` joins the N outputs into exactly the single-machine result.
     #[arg(long, value_name = "K/N", value_parser = parse_shard)]
     pub shard: Option<(u64, u64)>,
+    /// Finish a run that was interrupted (Ctrl-C, killed, a full disk): keep its complete
+    /// designs and run the rest; the results are those of an uninterrupted run.
+    #[arg(long, conflicts_with = "restart")]
+    pub resume: bool,
+    /// Discard what an interrupted run left and start afresh.
+    #[arg(long)]
+    pub restart: bool,
 }
 
 /// `pgk study merge`.
@@ -759,26 +766,7 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
     ))
 }
 
-/// Designs evaluated in parallel at a time: the results are written in design order after
-/// each chunk, so memory does not grow with the study.
-const STUDY_CHUNK: u64 = 256;
-
-/// The designs of block `k` of `n` (1-based) of a study of `designs` designs.
-fn shard_range(designs: u64, (k, n): (u64, u64)) -> std::ops::Range<u64> {
-    let at = |i: u64| ((u128::from(designs) * u128::from(i)) / u128::from(n)) as u64;
-    at(k - 1)..at(k)
-}
-
-/// What a study's ranking is built from: each feasible design's objective, and how many
-/// designs were feasible.
-#[derive(Default)]
-struct Ranked {
-    entries: Vec<(f64, u64)>,
-    feasible: u64,
-}
-
 fn run_study(a: &StudyArgs) -> Result<()> {
-    use std::io::Write as _;
     if let Some(StudyCommand::Merge {
         study,
         shards,
@@ -786,223 +774,30 @@ fn run_study(a: &StudyArgs) -> Result<()> {
         force,
     }) = &a.merge
     {
-        return merge_study(study, shards, out, *force);
+        pgk::study::merge(study, shards, out, *force)?;
+        return print(&format!(
+            "merged {} shards into {}\n",
+            shards.len(),
+            out.display()
+        ));
     }
     let (Some(study_path), Some(out_dir)) = (&a.study, &a.out) else {
         return Err(Error::Input(
             "pgk study needs STUDY.toml and --out DIR".into(),
         ));
     };
-    let study = pgk_sim::study::Study::load(study_path)?;
-    let dir = OutputDir::create(
-        out_dir,
-        &[study_path.as_path(), study.robot_path.as_path()],
-        a.force,
-    )?;
-    let out = dir.staging().to_owned();
-    let path = out.join("results.csv");
-    let file = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
-    let mut w = std::io::BufWriter::new(file);
-    let io = |e| Error::io(&path, e);
-    let (axis_header, per_leg) = output::study_axis_header(&study);
-    writeln!(
-        w,
-        "design,{axis_header},task,feasible,reason,{}",
-        output::study_metric_header()
-    )
-    .map_err(io)?;
-    let n = study.designs();
-    let range = match a.shard {
-        Some(shard) => shard_range(n, shard),
-        None => 0..n,
+    let options = pgk::study::RunOptions {
+        shard: a.shard,
+        force: a.force,
+        partial: match (a.resume, a.restart) {
+            (true, _) => pgk::study::Partial::Resume,
+            (false, true) => pgk::study::Partial::Restart,
+            (false, false) => pgk::study::Partial::Refuse,
+        },
+        progress: true,
     };
-    let mut ranked = Ranked::default();
-    let mut start = range.start;
-    while start < range.end {
-        let end = (start + STUDY_CHUNK).min(range.end);
-        let rows = study.evaluate_range(start..end);
-        for (d, tasks) in rows {
-            let axes = output::study_axis_values(&study, d, &per_leg);
-            let mut worst: Option<f64> = Some(0.0);
-            for (t, r) in study.tasks.iter().zip(&tasks) {
-                let line = output::study_row(d, &axes, &t.name, r);
-                w.write_all(line.as_bytes()).map_err(io)?;
-                worst = match (worst, r) {
-                    (Some(m), Ok(z)) => {
-                        Some(z.actuators.iter().map(|a| a.peak_force).fold(m, f64::max))
-                    }
-                    _ => None,
-                };
-            }
-            if let Some(m) = worst {
-                ranked.feasible += 1;
-                ranked.entries.push((m, d));
-            }
-        }
-        start = end;
-    }
-    w.flush().map_err(io)?;
-    drop(w);
-    finish_study(&study, &out, ranked, a.shard.map(|s| (s, range)))?;
-    dir.commit()?;
-    print(&format!(
-        "wrote {} ({} designs)\n",
-        out_dir.display(),
-        a.shard.map_or(n, |s| {
-            let r = shard_range(n, s);
-            r.end - r.start
-        })
-    ))
-}
-
-/// Writes `ranking.csv` and `summary.json` into `out` (a shard's summary records which
-/// block it ran).
-fn finish_study(
-    study: &pgk_sim::study::Study,
-    out: &Path,
-    mut ranked: Ranked,
-    shard: Option<((u64, u64), std::ops::Range<u64>)>,
-) -> Result<()> {
-    let (axis_header, per_leg) = output::study_axis_header(study);
-    ranked
-        .entries
-        .sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-    let mut rank_csv = format!("rank,design,{axis_header},objective_max_peak_force_N\n");
-    for (k, (obj, d)) in ranked.entries.iter().enumerate() {
-        let axes = output::study_axis_values(study, *d, &per_leg);
-        rank_csv.push_str(&format!("{},{d},{axes},{}\n", k + 1, output::decimal(*obj)));
-    }
-    output::write(&out.join("ranking.csv"), &rank_csv)?;
-    let best = ranked.entries.first().map(|&(obj, d)| {
-        serde_json::json!({
-            "design": d,
-            "objective_max_peak_force_N": obj,
-            "axes": output::study_axis_json(study, d),
-        })
-    });
-    let mut summary = serde_json::json!({
-        "designs": study.designs(),
-        "tasks": study.tasks.iter().map(|t| t.name.clone()).collect::<Vec<_>>(),
-        "feasible_designs": ranked.feasible,
-        "objective": "minimise the largest peak |τ| over tasks and actuators (N), designs feasible in every task",
-        "best": best,
-    });
-    if let Some(((k, n), range)) = shard {
-        summary["shard"] = serde_json::json!({
-            "index": k,
-            "of": n,
-            "designs": [range.start, range.end],
-        });
-    }
-    output::write(
-        &out.join("summary.json"),
-        &(serde_json::to_string_pretty(&summary)? + "\n"),
-    )?;
-    output::write(&out.join("run.json"), &output::provenance()?)
-}
-
-/// `pgk study merge`: the shards' rows in design order, the ranking and summary of the
-/// whole study, exactly as one machine writes them.
-fn merge_study(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool) -> Result<()> {
-    let study = pgk_sim::study::Study::load(study_path)?;
-    let n = study.designs();
-    let mut parts: Vec<(u64, u64, PathBuf)> = Vec::new();
-    for dir in shards {
-        pgk::outdir::verify(dir).map_err(|e| {
-            Error::Input(format!(
-                "{}: not a complete study output ({e})",
-                dir.display()
-            ))
-        })?;
-        let text =
-            std::fs::read_to_string(dir.join("summary.json")).map_err(|e| Error::io(dir, e))?;
-        let v: serde_json::Value = serde_json::from_str(&text)?;
-        let (Some(k), Some(of)) = (v["shard"]["index"].as_u64(), v["shard"]["of"].as_u64()) else {
-            return Err(Error::Input(format!(
-                "{}: not the output of a --shard run",
-                dir.display()
-            )));
-        };
-        if v["designs"].as_u64() != Some(n) || of != shards.len() as u64 {
-            return Err(Error::Input(format!(
-                "{}: shard {k}/{of} of a study of {} designs; merging {} shards of {n} designs",
-                dir.display(),
-                v["designs"],
-                shards.len()
-            )));
-        }
-        parts.push((k, of, dir.clone()));
-    }
-    parts.sort();
-    if parts.iter().enumerate().any(|(i, p)| p.0 != i as u64 + 1) {
-        return Err(Error::Input("the shards are not 1 to N, each once".into()));
-    }
-    let dir = OutputDir::create(out_dir, &[study_path], force)?;
-    let out = dir.staging().to_owned();
-    let mut results = String::new();
-    let mut ranked = Ranked::default();
-    let mut header: Option<String> = None;
-    for (_, _, d) in &parts {
-        let path = d.join("results.csv");
-        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-        let mut lines = text.lines();
-        let h = lines.next().unwrap_or_default().to_owned();
-        match &header {
-            None => {
-                results.push_str(&h);
-                results.push('\n');
-                header = Some(h.clone());
-            }
-            Some(first) if *first != h => {
-                return Err(Error::Input(format!(
-                    "{}: another study's columns",
-                    path.display()
-                )));
-            }
-            Some(_) => {}
-        }
-        let cols: Vec<&str> = h.split(',').collect();
-        let peak: Vec<usize> = (1..=6)
-            .filter_map(|leg| {
-                cols.iter()
-                    .position(|c| *c == format!("peak_force_N_{leg}"))
-            })
-            .collect();
-        let feasible_col = cols.iter().position(|c| *c == "feasible").unwrap_or(0);
-        let tasks = study.tasks.len();
-        let rows: Vec<&str> = lines.collect();
-        for design_rows in rows.chunks(tasks) {
-            let mut worst: Option<f64> = Some(0.0);
-            let mut id = 0;
-            for row in design_rows {
-                results.push_str(row);
-                results.push('\n');
-                let cells = output::csv_cells(row);
-                id = cells.first().and_then(|c| c.parse().ok()).unwrap_or(0);
-                let ok = cells.get(feasible_col).is_some_and(|c| c == "true");
-                worst = match (worst, ok) {
-                    (Some(m), true) => Some(
-                        peak.iter()
-                            .filter_map(|&c| cells.get(c).and_then(|v| v.parse::<f64>().ok()))
-                            .fold(m, f64::max),
-                    ),
-                    _ => None,
-                };
-            }
-            if let Some(m) = worst {
-                ranked.feasible += 1;
-                ranked.entries.push((m, id));
-            }
-        }
-    }
-    output::write(&out.join("results.csv"), &results)?;
-    finish_study(&study, &out, ranked, None)?;
-    dir.commit()?;
-    print(&format!(
-        "merged {} shards into {}\n",
-        parts.len(),
-        out_dir.display()
-    ))
+    let n = pgk::study::run(study_path, out_dir, &options)?;
+    print(&format!("wrote {} ({n} designs)\n", out_dir.display()))
 }
 
 #[cfg(test)]

@@ -13,5 +13,7 @@ pub mod error;
 pub mod outdir;
 pub mod output;
 pub mod plot;
+pub mod study;
+mod study_plot;
 
 pub use error::{Error, Result};

@@ -34,7 +34,7 @@ enum Mode {
 
 /// An output directory being written. Files go into [`OutputDir::staging`]; nothing
 /// reaches the target before [`OutputDir::commit`]; dropping it uncommitted removes the
-/// staging directory.
+/// staging directory, unless it is resumable.
 #[derive(Debug)]
 pub struct OutputDir {
     target: PathBuf,
@@ -42,6 +42,18 @@ pub struct OutputDir {
     mode: Mode,
     inputs: Vec<PathBuf>,
     committed: bool,
+    resumable: bool,
+}
+
+/// The resumable staging directory of `target`: `.NAME.pgk-resumable` beside it, kept
+/// when a run stops so that the next run can continue it.
+pub fn resumable_staging(target: &Path) -> Option<PathBuf> {
+    let name = target.file_name()?.to_string_lossy().into_owned();
+    let parent = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    Some(parent.join(format!(".{name}.pgk-resumable")))
 }
 
 fn refuse(message: String) -> Error {
@@ -57,8 +69,17 @@ fn resolved(path: &Path) -> PathBuf {
     })
 }
 
-fn is_alive(pid: u32) -> bool {
-    Path::new(&format!("/proc/{pid}")).exists()
+/// Whether process `pid` is running: it has a `/proc` entry and is not a zombie (a
+/// killed process stays one until its parent reaps it).
+pub fn is_alive(pid: u32) -> bool {
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        // `pid (comm) S …`: the state follows the last `)`.
+        Ok(stat) => stat
+            .rsplit_once(')')
+            .and_then(|(_, rest)| rest.trim_start().chars().next())
+            .is_some_and(|state| !matches!(state, 'Z' | 'X')),
+        Err(_) => false,
+    }
 }
 
 impl OutputDir {
@@ -66,6 +87,22 @@ impl OutputDir {
     /// file, a directory of the user's (without `force`), an input inside a directory that
     /// would be replaced.
     pub fn create(target: &Path, inputs: &[&Path], force: bool) -> Result<OutputDir> {
+        OutputDir::create_with(target, inputs, force, false)
+    }
+
+    /// [`OutputDir::create`] with the staging directory [`resumable_staging`]: kept as it
+    /// is if it exists (the caller decides whether to continue it or empty it), and kept
+    /// when the run stops uncommitted.
+    pub fn create_resumable(target: &Path, inputs: &[&Path], force: bool) -> Result<OutputDir> {
+        OutputDir::create_with(target, inputs, force, true)
+    }
+
+    fn create_with(
+        target: &Path,
+        inputs: &[&Path],
+        force: bool,
+        resumable: bool,
+    ) -> Result<OutputDir> {
         let name = target
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -139,8 +176,19 @@ impl OutputDir {
                 }
             }
         }
-        let staging = parent.join(format!("{prefix}{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&staging);
+        let staging = if resumable {
+            parent.join(format!(".{name}.pgk-resumable"))
+        } else {
+            let s = parent.join(format!("{prefix}{}", std::process::id()));
+            let _ = std::fs::remove_dir_all(&s);
+            s
+        };
+        if std::fs::symlink_metadata(&staging).is_ok_and(|m| !m.is_dir()) {
+            return Err(refuse(format!(
+                "{} is not a directory pgk wrote; remove it",
+                staging.display()
+            )));
+        }
         std::fs::create_dir_all(&staging).map_err(|e| Error::io(&staging, e))?;
         Ok(OutputDir {
             target: target.to_owned(),
@@ -148,6 +196,7 @@ impl OutputDir {
             mode,
             inputs,
             committed: false,
+            resumable,
         })
     }
 
@@ -175,7 +224,11 @@ impl OutputDir {
         let old = self.staging.with_file_name(
             self.staging
                 .file_name()
-                .map(|n| n.to_string_lossy().replace("pgk-partial", "pgk-old"))
+                .map(|n| {
+                    n.to_string_lossy()
+                        .replace("pgk-partial", "pgk-old")
+                        .replace("pgk-resumable", &format!("pgk-old-{}", std::process::id()))
+                })
                 .unwrap_or_default(),
         );
         let existed = self.target.exists();
@@ -220,7 +273,7 @@ impl OutputDir {
 
 impl Drop for OutputDir {
     fn drop(&mut self) {
-        if !self.committed {
+        if !self.committed && !self.resumable {
             let _ = std::fs::remove_dir_all(&self.staging);
         }
     }

@@ -304,7 +304,9 @@ pub fn csv_header() -> String {
     cols.join(",")
 }
 
-fn csv_field(s: &str) -> String {
+/// `s` as one CSV cell: quoted (quotes doubled) when it holds a comma, a quote or a line
+/// break.
+pub fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
@@ -547,150 +549,6 @@ pub fn csv_cells(line: &str) -> Vec<String> {
     }
     cells.push(cur);
     cells
-}
-
-/// The axis columns of a study's results: one per axis named by its key, or `key[1]` …
-/// `key[6]` for an axis with per-leg values. Returns the header and which axes are
-/// per leg.
-pub fn study_axis_header(study: &pgk_sim::study::Study) -> (String, Vec<bool>) {
-    use pgk_sim::study::AxisValue;
-    let per_leg: Vec<bool> = study
-        .axes
-        .iter()
-        .map(|a| a.values.iter().any(|v| matches!(v, AxisValue::Legs(_))))
-        .collect();
-    let cols: Vec<String> = study
-        .axes
-        .iter()
-        .zip(&per_leg)
-        .flat_map(|(a, &legs)| {
-            if legs {
-                (1..=6)
-                    .map(|i| csv_field(&format!("{}[{i}]", a.key)))
-                    .collect::<Vec<_>>()
-            } else {
-                vec![csv_field(&a.key)]
-            }
-        })
-        .collect();
-    (cols.join(","), per_leg)
-}
-
-/// Design `d`'s axis values, as the columns of [`study_axis_header`].
-pub fn study_axis_values(study: &pgk_sim::study::Study, d: u64, per_leg: &[bool]) -> String {
-    use pgk_sim::study::AxisValue;
-    let choice = study.choice(d);
-    let mut cols = Vec::new();
-    for ((a, &c), &legs) in study.axes.iter().zip(&choice).zip(per_leg) {
-        match (&a.values[c], legs) {
-            (AxisValue::One(x), false) => cols.push(decimal(*x)),
-            (AxisValue::One(x), true) => cols.extend((0..6).map(|_| decimal(*x))),
-            (AxisValue::Legs(l), _) => cols.extend(l.iter().map(|&x| decimal(x))),
-        }
-    }
-    cols.join(",")
-}
-
-/// Design `d`'s axis values as JSON (`{key: value or [six]}`).
-pub fn study_axis_json(study: &pgk_sim::study::Study, d: u64) -> serde_json::Value {
-    use pgk_sim::study::AxisValue;
-    let choice = study.choice(d);
-    let mut m = serde_json::Map::new();
-    for (a, &c) in study.axes.iter().zip(&choice) {
-        let v = match &a.values[c] {
-            AxisValue::One(x) => serde_json::json!(x),
-            AxisValue::Legs(l) => serde_json::json!(l),
-        };
-        m.insert(a.key.clone(), v);
-    }
-    serde_json::Value::Object(m)
-}
-
-/// The per-actuator metrics of a run, `(key, value)` in the keys' order: the keys of
-/// [`ActuatorSummary`] (its serialisation, so the study's columns and `summary.json`
-/// cannot disagree), without `leg`.
-fn actuator_metrics(a: &ActuatorSizing) -> Vec<(String, f64)> {
-    match serde_json::to_value(ActuatorSummary::of(a)) {
-        Ok(serde_json::Value::Object(m)) => m
-            .into_iter()
-            .filter(|(k, _)| k != "leg")
-            .map(|(k, v)| (k, v.as_f64().unwrap_or(f64::NAN)))
-            .collect(),
-        _ => Vec::new(),
-    }
-}
-
-/// The metric columns of a study's results: `<metric>_<leg>` for every per-actuator
-/// metric and leg, then the run-level ones.
-pub fn study_metric_header() -> String {
-    let zero = pgk_sim::sizing::ActuatorSizing {
-        leg: 1,
-        peak_force: 0.0,
-        peak_force_time: 0.0,
-        rms_force: 0.0,
-        peak_speed: 0.0,
-        peak_power: 0.0,
-        positive_work: 0.0,
-        capacity: 0.0,
-        time_over_capacity: 0.0,
-        min_afi: 0.0,
-        min_afi_time: 0.0,
-        stroke_margin: 0.0,
-        rod_force_min: 0.0,
-        rod_force_max: 0.0,
-    };
-    let names: Vec<String> = actuator_metrics(&zero)
-        .into_iter()
-        .map(|(k, _)| k)
-        .collect();
-    let mut cols = Vec::new();
-    for n in &names {
-        cols.extend((1..=6).map(|leg| format!("{n}_{leg}")));
-    }
-    cols.extend(
-        [
-            "saturated",
-            "all_actuator_min_afi_percent",
-            "min_inverse_condition",
-        ]
-        .map(String::from),
-    );
-    cols.join(",")
-}
-
-/// One row of a study's results: design, axes, task, feasibility, reason, metrics.
-pub fn study_row(
-    d: u64,
-    axes: &str,
-    task: &str,
-    result: &std::result::Result<pgk_sim::sizing::RunSizing, String>,
-) -> String {
-    let task = csv_field(task);
-    match result {
-        Ok(z) => {
-            let per: Vec<Vec<(String, f64)>> = z.actuators.iter().map(actuator_metrics).collect();
-            let mut cols = Vec::new();
-            for m in 0..per.first().map_or(0, Vec::len) {
-                cols.extend(per.iter().map(|a| decimal(a[m].1)));
-            }
-            cols.push(z.saturated.to_string());
-            cols.push(decimal(z.all_actuator_min_afi));
-            cols.push(decimal(z.min_inverse_condition));
-            format!("{d},{axes},{task},true,,{}\n", cols.join(","))
-        }
-        Err(reason) => {
-            // The header's column count, computed once.
-            static EMPTY: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
-            let empty = *EMPTY.get_or_init(|| study_metric_header().split(',').count());
-            // One line per row, whatever the message.
-            let reason = reason.replace(['\n', '\r'], " ");
-            format!(
-                "{d},{axes},{task},false,{},{}\n",
-                csv_field(&reason),
-                vec![""; empty].join(",")
-            )
-        }
-    }
 }
 
 #[cfg(test)]

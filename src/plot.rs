@@ -83,7 +83,7 @@ pub fn plot(runs: &[Run], quantity: Quantity, title: &str, stem: &Path) -> Resul
 }
 
 /// Draws `f` into `<stem>.svg` and renders that to `<stem>.png`.
-fn figure(
+pub(crate) fn figure(
     stem: &Path,
     size: (u32, u32),
     f: impl for<'a> Fn(&DrawingArea<SVGBackend<'a>, Shift>) -> Drawn<SVGBackend<'a>>,
@@ -136,7 +136,9 @@ fn plot_error<E: std::error::Error + Send + Sync>(
     }
 }
 
-type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+/// What a drawing function returns.
+pub(crate) type Drawn<DB> =
+    std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 fn style(k: usize) -> ShapeStyle {
     let c = COLORS[k % COLORS.len()];

@@ -110,8 +110,9 @@ fn a_study_runs_every_design_and_task_and_ranks_them() {
     // A row's metrics are those of the design simulated directly.
     let st = Study::load(&study).expect("study");
     let robot = st.design(4).expect("design 4");
-    let job = pgk_sim::paper::job(&robot, "line", &st.tasks[0].motion).expect("job");
-    let run = pgk_sim::simulate::simulate_with(&job.robot, &job.capacities, &job.motion, "line")
+    let run = st.tasks[0]
+        .run(&robot)
+        .expect("a motion task")
         .expect("run");
     for leg in 1..=6 {
         let got: f64 = r[col(&format!("peak_force_N_{leg}"))]
@@ -149,7 +150,19 @@ fn a_study_runs_every_design_and_task_and_ranks_them() {
             .expect("json");
     assert_eq!(summary["designs"], 9);
     assert_eq!(summary["feasible_designs"], 6);
-    assert_eq!(summary["best"]["design"], best);
+    assert_eq!(summary["best"][0]["design"], best);
+    // The pictures: the objective against each axis, the best designs' curves per task.
+    for f in [
+        "objective_vs_guide_tilt_deg.png",
+        "objective_vs_rod_length.png",
+        "best_task_1.png",
+        "best_task_2.png",
+    ] {
+        assert!(
+            std::fs::metadata(out.join(f)).is_ok_and(|m| m.len() > 10_000),
+            "{f}"
+        );
+    }
     pgk::outdir::verify(&out).expect("a complete result");
 }
 
@@ -188,7 +201,7 @@ fn bad_study_files_are_refused_before_any_work() {
             "range = [0.5, 0.8]\nsteps = 100000",
             &["max_designs", "300000 designs"],
         ),
-        ("period = 2.0", "period = -2.0", &["task `line`", "period"]),
+        ("period = 2.0", "period = -2.0", &["task[1]", "period"]),
         (
             "values = [0.15, 0.75, 0.8]",
             "values = [0.15, nan]",
@@ -310,5 +323,314 @@ fn shards_merge_into_the_single_machine_result() {
         String::from_utf8_lossy(&o.stderr).contains("shard"),
         "{}",
         String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// A study with constraints and a second objective: the ranking holds exactly the
+/// designs that complete every task and meet every constraint, best first, and its
+/// Pareto front is the non-dominated set (checked by brute force from results.csv).
+#[test]
+fn constraints_and_the_pareto_front() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = format!(
+        "{}\n[rank]\nobjective = \"peak_force_N\"\nsecond = \"min_inverse_condition\"\nbest = 3\n\n\
+         [[rank.constraint]]\nmetric = \"stroke_margin_m\"\nat_least = 0.0\n\n\
+         [[rank.constraint]]\nmetric = \"peak_speed_m_s\"\nat_most = 0.3\n",
+        STUDY.replace(
+            "values = [0.15, 0.75, 0.8]",
+            "range = [0.7, 0.8]\nsteps = 5"
+        )
+    );
+    let study = setup(dir.path(), &text);
+    let out = dir.path().join("out");
+    let o = pgk(&["study", &s(&study), "--out", &s(&out)], None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = rows(&out.join("results.csv"));
+    let col = |name: &str| table[0].iter().position(|h| h == name).expect(name);
+    let worst = |d: u64, key: &str, max: bool| {
+        let cells = table[1..]
+            .iter()
+            .filter(|r| r[col("design")] == d.to_string())
+            .flat_map(|r| {
+                let cols: Vec<usize> = if key == "min_inverse_condition" {
+                    vec![col(key)]
+                } else {
+                    (1..=6).map(|l| col(&format!("{key}_{l}"))).collect()
+                };
+                cols.into_iter()
+                    .map(|c| r[c].parse::<f64>().expect("number"))
+                    .collect::<Vec<_>>()
+            });
+        if max {
+            cells.fold(f64::NEG_INFINITY, f64::max)
+        } else {
+            cells.fold(f64::INFINITY, f64::min)
+        }
+    };
+    let designs = 15u64;
+    let feasible: Vec<u64> = (0..designs)
+        .filter(|&d| {
+            table[1..]
+                .iter()
+                .filter(|r| r[col("design")] == d.to_string())
+                .all(|r| r[col("feasible")] == "true")
+                && worst(d, "stroke_margin_m", false) >= 0.0
+                && worst(d, "peak_speed_m_s", true) <= 0.3
+        })
+        .collect();
+    let ranking = rows(&out.join("ranking.csv"));
+    let rcol = |name: &str| ranking[0].iter().position(|h| h == name).expect(name);
+    let mut ranked: Vec<u64> = ranking[1..]
+        .iter()
+        .map(|r| r[rcol("design")].parse().expect("design"))
+        .collect();
+    let objective: Vec<f64> = ranking[1..]
+        .iter()
+        .map(|r| r[rcol("objective_peak_force_N")].parse().expect("number"))
+        .collect();
+    assert!(objective.windows(2).all(|w| w[0] <= w[1]), "{objective:?}");
+    for (r, &d) in ranking[1..].iter().zip(&ranked) {
+        assert_eq!(
+            r[rcol("objective_peak_force_N")].parse::<f64>().expect("n"),
+            worst(d, "peak_force_N", true)
+        );
+        let on_front = r[rcol("pareto_front")] == "true";
+        let (f, c) = (
+            worst(d, "peak_force_N", true),
+            worst(d, "min_inverse_condition", false),
+        );
+        let dominated = feasible.iter().any(|&e| {
+            let (f2, c2) = (
+                worst(e, "peak_force_N", true),
+                worst(e, "min_inverse_condition", false),
+            );
+            f2 <= f && c2 >= c && (f2 < f || c2 > c)
+        });
+        assert_eq!(on_front, !dominated, "design {d}");
+    }
+    ranked.sort_unstable();
+    assert_eq!(ranked, feasible, "the ranked designs are the feasible ones");
+    assert!(
+        !feasible.is_empty() && feasible.len() < designs as usize,
+        "the constraints bite: {feasible:?}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("json");
+    assert_eq!(summary["feasible_designs"], feasible.len());
+    assert_eq!(
+        summary["best"].as_array().map(Vec::len),
+        Some(3.min(feasible.len()))
+    );
+    let violating: u64 = summary["violating_per_constraint"]
+        .as_array()
+        .expect("array")
+        .iter()
+        .map(|v| v["designs"].as_u64().expect("count"))
+        .sum();
+    let failed: u64 = summary["failed_per_task"]
+        .as_array()
+        .expect("array")
+        .iter()
+        .map(|v| v["designs"].as_u64().expect("count"))
+        .sum();
+    assert_eq!(violating + failed + feasible.len() as u64, designs);
+    assert!(std::fs::metadata(out.join("pareto.png")).is_ok_and(|m| m.len() > 10_000));
+}
+
+/// A static pose grid's metrics are the forces of the checked API at its poses, and
+/// `paper = true` stands for the paper's eighteen runs.
+#[test]
+fn pose_grids_and_the_paper_tasks() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = "robot = \"robot.toml\"\n\n[[axis]]\nkey = \"platform.mass\"\nvalues = [10, 20]\n\n\
+                [[task]]\nname = \"workspace\"\n[task.poses]\nx = { range = [-0.05, 0.05], steps = 3 }\n\
+                y = 0.02\nz = { range = [0.3, 0.4], steps = 2 }\nroll_deg = { range = [-10, 10], steps = 3 }\n\
+                wrench = [0, 0, -200, 0, 0, 0]\n\n[[task]]\npaper = true\n";
+    let study = setup(dir.path(), text);
+    let out = dir.path().join("out");
+    let o = pgk(&["study", &s(&study), "--out", &s(&out)], None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let st = Study::load(&study).expect("study");
+    assert_eq!(st.tasks.len(), 1 + 18);
+    assert_eq!(st.tasks[1].name, "fig3 Z_p = 0.3 m");
+    let table = rows(&out.join("results.csv"));
+    assert_eq!(table.len(), 1 + 2 * 19);
+    let col = |name: &str| table[0].iter().position(|h| h == name).expect(name);
+    for d in 0..2u64 {
+        let row = &table[1 + d as usize * 19];
+        assert_eq!(row[col("task")], "workspace");
+        assert_eq!(row[col("feasible")], "true", "{}", row[col("reason")]);
+        let robot = st.design(d).expect("design");
+        let model =
+            pgk_generated::Robot::new(robot.design.params(), pgk_generated::Convention::Rpy)
+                .expect("robot");
+        let mut peak = [0.0f64; 6];
+        let mut n = 0;
+        for x in [-0.05, 0.0, 0.05] {
+            for z in [0.3, 0.4] {
+                for roll in [-10.0f64, 0.0, 10.0] {
+                    let pose = nalgebra::Vector6::new(x, 0.02, z, roll.to_radians(), 0.0, 0.0);
+                    let tau = model
+                        .actuator_forces(
+                            &pose,
+                            &nalgebra::Vector6::zeros(),
+                            &nalgebra::Vector6::zeros(),
+                            &nalgebra::Vector6::new(0.0, 0.0, -200.0, 0.0, 0.0, 0.0),
+                        )
+                        .expect("forces");
+                    for i in 0..6 {
+                        peak[i] = peak[i].max(tau[i].abs());
+                    }
+                    n += 1;
+                }
+            }
+        }
+        assert_eq!(n, 18);
+        for leg in 1..=6 {
+            let got: f64 = row[col(&format!("peak_force_N_{leg}"))]
+                .parse()
+                .expect("number");
+            assert!(
+                (got - peak[leg - 1]).abs() <= 1e-12 * peak[leg - 1],
+                "leg {leg}: {got} vs {}",
+                peak[leg - 1]
+            );
+            // Not a time: empty. At rest: no speed.
+            assert_eq!(row[col(&format!("peak_force_time_s_{leg}"))], "");
+            assert_eq!(row[col(&format!("peak_speed_m_s_{leg}"))], "0");
+        }
+    }
+    // A heavier platform needs more force at rest.
+    let peak = |d: usize| -> f64 {
+        (1..=6)
+            .map(|l| {
+                table[1 + d * 19][col(&format!("peak_force_N_{l}"))]
+                    .parse::<f64>()
+                    .expect("n")
+            })
+            .fold(0.0, f64::max)
+    };
+    assert!(peak(1) > peak(0));
+}
+
+/// Killed at random moments, many times, `--resume` finishes the study with the same
+/// bytes as an uninterrupted run; without `--resume` a partial run is refused, and
+/// `--restart` discards it.
+#[test]
+fn an_interrupted_study_resumes_without_loss() {
+    use std::time::Instant;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = STUDY.replace(
+        "values = [0.15, 0.75, 0.8]",
+        "range = [0.7, 0.8]\nsteps = 40",
+    );
+    let study = setup(dir.path(), &text);
+    let whole = dir.path().join("whole");
+    let t0 = Instant::now();
+    let o = pgk(&["study", &s(&study), "--out", &s(&whole)], Some("1"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let length = t0.elapsed();
+    let files = |d: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
+            .expect("dir")
+            .flatten()
+            .map(|e| {
+                (
+                    e.file_name().to_string_lossy().into_owned(),
+                    std::fs::read(e.path()).expect("file"),
+                )
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let expected = files(&whole);
+    let mut rng = pgk_testkit::Rng::new(7);
+    let out = dir.path().join("out");
+    let (mut refused, mut resumed_partial) = (0, 0);
+    for round in 0..12 {
+        let _ = std::fs::remove_dir_all(&out);
+        // Kill the first run, and then each resume, until one finishes.
+        let mut args = vec!["study".to_owned(), s(&study), "--out".to_owned(), s(&out)];
+        for attempt in 0.. {
+            let mut child = Command::new(env!("CARGO_BIN_EXE_pgk"))
+                .args(&args)
+                .env("RAYON_NUM_THREADS", "1")
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .expect("spawn");
+            // Up to three kills at random moments over 0–1.2 run lengths, then the last
+            // resume runs to its end.
+            let killed = attempt < 3 && {
+                std::thread::sleep(length.mul_f64(rng.range(0.0, 1.2)));
+                child.try_wait().expect("wait").is_none()
+            };
+            if killed {
+                child.kill().expect("kill");
+            }
+            let status = child.wait().expect("wait");
+            if !killed && status.success() {
+                break;
+            }
+            if attempt == 0 && killed {
+                // Without --resume: refused, and nothing lost.
+                let o = pgk(&["study", &s(&study), "--out", &s(&out)], None);
+                let err = String::from_utf8_lossy(&o.stderr);
+                if !o.status.success() {
+                    assert!(err.contains("--resume"), "{err}");
+                    refused += 1;
+                } else {
+                    // It finished in between: nothing to resume.
+                    break;
+                }
+                let partial = dir.path().join(".out.pgk-resumable").join("results.csv");
+                if std::fs::metadata(&partial).is_ok_and(|m| m.len() > 2000) {
+                    resumed_partial += 1;
+                }
+            }
+            args = vec![
+                "study".to_owned(),
+                s(&study),
+                "--out".to_owned(),
+                s(&out),
+                "--resume".to_owned(),
+            ];
+            assert!(
+                attempt < 3,
+                "round {round}: the uninterrupted resume failed"
+            );
+        }
+        let got = files(&out);
+        let names = |f: &[(String, Vec<u8>)]| f.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
+        assert_eq!(names(&got), names(&expected), "round {round}");
+        for ((name, a), (_, b)) in got.iter().zip(&expected) {
+            if name != "run.json" && name != "manifest.json" {
+                assert!(a == b, "round {round}: {name} differs after resuming");
+            }
+        }
+    }
+    assert!(
+        refused > 0 && resumed_partial > 0,
+        "refused {refused}, partial {resumed_partial}: the kills never landed mid-run"
+    );
+    // --restart discards a partial run.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pgk"))
+        .args(["study", &s(&study), "--out", &s(&out), "--restart"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("spawn");
+    std::thread::sleep(length.mul_f64(0.5));
+    let _ = child.kill();
+    let _ = child.wait();
+    let o = pgk(&["study", &s(&study), "--out", &s(&out), "--restart"], None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        files(&out)
+            .iter()
+            .zip(&expected)
+            .all(|(a, b)| a.0 != "results.csv" || a.1 == b.1)
     );
 }

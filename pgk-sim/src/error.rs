@@ -66,6 +66,23 @@ pub enum Error {
         #[source]
         source: pgk_generated::Error,
     },
+    /// The model refused a pose of a static pose grid: the first failing pose in grid
+    /// order.
+    #[error("{label}: pose {index} of 0..{last} (X, Y, Z = {:.4}, {:.4}, {:.4} m; α, β, γ = {:.2}°, {:.2}°, {:.2}°): {source}", .x[0], .x[1], .x[2], .x[3].to_degrees(), .x[4].to_degrees(), .x[5].to_degrees())]
+    Pose {
+        /// The task's label.
+        label: String,
+        /// 0-based pose index in grid order.
+        index: usize,
+        /// Index of the last pose.
+        last: usize,
+        /// The pose `(X, Y, Z, α, β, γ)` (m, rad), `rpy` convention (boxed: errors stay
+        /// small).
+        x: Box<[f64; 6]>,
+        /// The model's reason (it names the leg where one is at fault).
+        #[source]
+        source: pgk_generated::Error,
+    },
     /// The model refused a single evaluation (`pgk eval`) or a robot.
     #[error("{context}: {source}")]
     Model {

@@ -13,8 +13,12 @@
 //! - [`motion`]: the test motions of docs/model.md section 6: paths, laws, cutting force.
 //! - [`simulate`]: inverse dynamics at every sample, and parallel sweeps (rayon).
 //! - [`sizing`]: the sizing metrics of a run (peaks, RMS force, time over capacity, …).
+//! - [`metric`]: the sizing metrics by name, and which direction of each is worse.
+//! - [`poses`]: static pose grids (a box of positions × orientations, held still).
 //! - [`paper`]: the six test sets of the paper's Fig. 3–8.
-//! - [`study`]: design studies, axes over robot-file keys × tasks, ranked by the metrics.
+//! - [`study`]: design studies, axes over robot-file keys × tasks (motions, pose grids,
+//!   the paper's test sets).
+//! - [`rank`]: a study's objective, constraints and Pareto front.
 //!
 //! Units are SI (m, kg, s, N, rad) unless a name says otherwise; legs are numbered 1–6.
 //!
@@ -24,8 +28,11 @@
 
 pub mod drive;
 pub mod error;
+pub mod metric;
 pub mod motion;
 pub mod paper;
+pub mod poses;
+pub mod rank;
 pub mod robot_file;
 mod sample;
 pub mod simulate;

@@ -29,6 +29,22 @@ pub const DEFAULT_TOML: &str = include_str!("../../robots/default.toml");
 /// Longest robot name (characters): it is drawn in every plot's title.
 pub const MAX_NAME_CHARS: usize = 200;
 
+/// The unit of the numbers at robot-file key `key` (docs/model.md sections 8 and 9), or
+/// `None` for a key without numbers or without a unit.
+pub fn unit(key: &str) -> Option<&'static str> {
+    Some(match key {
+        "gravity" => "m/s²",
+        "base.radius" | "guide.stroke" | "platform.radius" | "rod.length" | "payload.point" => "m",
+        "base.angles_deg" | "guide.tilt_deg" | "platform.angles_deg" => "°",
+        "platform.mass" | "slider.mass" | "payload.mass" => "kg",
+        "platform.inertia" | "drive.rotor_inertia" => "kg·m²",
+        "actuator.max_force" | "drive.coulomb" => "N",
+        "drive.lead" => "m/rev",
+        "drive.viscous" => "N·s/m",
+        _ => return None,
+    })
+}
+
 /// The name given to [`Design::default_robot`] when no file is read.
 pub const DEFAULT_NAME: &str = "6-PGK default";
 

@@ -13,7 +13,7 @@ use pgk_params::{LEGS, Params};
 use crate::sample::Sample;
 
 /// One actuator's metrics over a run. SI units; times from the start of the motion.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ActuatorSizing {
     /// The leg, 1–6.
     pub leg: usize,
@@ -94,11 +94,46 @@ pub fn of(samples: &[Sample], params: &Params) -> RunSizing {
     }
 }
 
-/// The first sample maximising `f`, with its time.
-fn first_max(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> (f64, f64) {
-    samples.iter().fold((f64::NEG_INFINITY, 0.0), |best, s| {
+/// The sizing metrics of a static pose grid's `samples` (at rest, at least one), on a
+/// robot with parameters `params`. What is a time in a motion is NaN here (the peak's and
+/// the minimum index's times, the time over capacity); the RMS force is
+/// `sqrt(mean_k τ_i,k²)` over the poses; speeds, powers and work are zero; an actuator
+/// saturates when `|τ_i| > C_i(0)` at some pose.
+pub fn of_static(samples: &[Sample], params: &Params) -> RunSizing {
+    let actuators: [ActuatorSizing; LEGS] = core::array::from_fn(|i| {
+        let mut a = actuator(samples, i, params);
+        let n = samples.len() as f64;
+        a.peak_force_time = f64::NAN;
+        a.min_afi_time = f64::NAN;
+        a.rms_force = (samples.iter().map(|s| s.tau[i] * s.tau[i]).sum::<f64>() / n).sqrt();
+        a.peak_speed = 0.0;
+        a.peak_power = 0.0;
+        a.positive_work = 0.0;
+        a.time_over_capacity = f64::NAN;
+        a
+    });
+    let saturated = samples
+        .iter()
+        .any(|s| (0..LEGS).any(|i| s.tau[i].abs() > s.capacity[i]));
+    RunSizing {
+        actuators,
+        saturated,
+        all_actuator_min_afi: actuators
+            .iter()
+            .map(|a| a.min_afi)
+            .fold(f64::INFINITY, f64::min),
+        min_inverse_condition: samples
+            .iter()
+            .map(|s| s.inverse_condition)
+            .fold(f64::INFINITY, f64::min),
+    }
+}
+
+/// The first sample maximising `f`, with its value (`None` without samples).
+fn first_max(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> (f64, Option<&Sample>) {
+    samples.iter().fold((f64::NEG_INFINITY, None), |best, s| {
         let v = f(s);
-        if v > best.0 { (v, s.state.t) } else { best }
+        if v > best.0 { (v, Some(s)) } else { best }
     })
 }
 
@@ -136,13 +171,11 @@ fn time_over(samples: &[Sample], i: usize) -> f64 {
 
 fn actuator(samples: &[Sample], i: usize, params: &Params) -> ActuatorSizing {
     let [q_min, q_max] = params.stroke[i];
-    let (peak_force, peak_force_time) = first_max(samples, |s| s.tau[i].abs());
+    let (peak_force, at_peak) = first_max(samples, |s| s.tau[i].abs());
     // The capacity at the peak's sample (its speed, when the capacity depends on speed).
-    let capacity = samples
-        .iter()
-        .find(|s| s.state.t == peak_force_time)
-        .map_or(params.max_force[i], |s| s.capacity[i]);
-    let (neg_min_afi, min_afi_time) = first_max(samples, |s| -s.afi[i]);
+    let capacity = at_peak.map_or(params.max_force[i], |s| s.capacity[i]);
+    let (neg_min_afi, at_min_afi) = first_max(samples, |s| -s.afi[i]);
+    let time = |s: Option<&Sample>| s.map_or(0.0, |s| s.state.t);
     let duration = match (samples.first(), samples.last()) {
         (Some(a), Some(b)) => b.state.t - a.state.t,
         _ => f64::NAN,
@@ -151,7 +184,7 @@ fn actuator(samples: &[Sample], i: usize, params: &Params) -> ActuatorSizing {
     ActuatorSizing {
         leg: i + 1,
         peak_force,
-        peak_force_time,
+        peak_force_time: time(at_peak),
         rms_force: mean_square.sqrt(),
         peak_speed: first_max(samples, |s| s.qd[i].abs()).0,
         peak_power: first_max(samples, |s| (s.tau[i] * s.qd[i]).abs()).0,
@@ -159,7 +192,7 @@ fn actuator(samples: &[Sample], i: usize, params: &Params) -> ActuatorSizing {
         capacity,
         time_over_capacity: time_over(samples, i),
         min_afi: -neg_min_afi,
-        min_afi_time,
+        min_afi_time: time(at_min_afi),
         stroke_margin: samples
             .iter()
             .map(|s| (s.q[i] - q_min).min(q_max - s.q[i]))

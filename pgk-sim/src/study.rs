@@ -18,6 +18,8 @@ use serde::Deserialize;
 
 use crate::error::{Error, Result};
 use crate::motion::MotionConfig;
+use crate::poses::PoseGrid;
+use crate::rank::{Rank, RawRank};
 use crate::robot_file::{self, RobotDescription};
 use crate::simulate::simulate_with;
 use crate::sizing::RunSizing;
@@ -65,13 +67,158 @@ pub enum AxisValue {
     Legs([f64; 6]),
 }
 
-/// One task: a named motion.
+/// One task: a named motion or static pose grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Task {
     /// Its name, the `task` column of the results.
     pub name: String,
-    /// The motion's parameters.
-    pub motion: MotionConfig,
+    /// What the design is run through.
+    pub kind: TaskKind,
+}
+
+/// What a task runs.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TaskKind {
+    /// A motion (the keys of a motion file).
+    Motion(MotionConfig),
+    /// A static pose grid with gravity and a wrench at every pose.
+    Poses(PoseGrid),
+}
+
+/// A coordinate of a pose grid as written: fixed, or a range with its points.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawCoordinate {
+    Fixed(f64),
+    Range { range: [f64; 2], steps: usize },
+}
+
+/// A `poses` table as written (positions in m, angles in degrees).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPoses {
+    x: Option<RawCoordinate>,
+    y: Option<RawCoordinate>,
+    z: RawCoordinate,
+    roll_deg: Option<RawCoordinate>,
+    pitch_deg: Option<RawCoordinate>,
+    yaw_deg: Option<RawCoordinate>,
+    wrench: Option<[f64; 6]>,
+}
+
+impl RawPoses {
+    fn grid(self) -> PoseGrid {
+        let mut grid = PoseGrid {
+            ranges: [[0.0; 2]; 6],
+            steps: [1; 6],
+            wrench: self.wrench.unwrap_or([0.0; 6]),
+        };
+        let coords = [
+            self.x,
+            self.y,
+            Some(self.z),
+            self.roll_deg,
+            self.pitch_deg,
+            self.yaw_deg,
+        ];
+        for (c, coord) in coords.into_iter().enumerate() {
+            let unit = if c < 3 { 1.0 } else { 1f64.to_radians() };
+            let (range, steps) = match coord {
+                None => ([0.0, 0.0], 1),
+                Some(RawCoordinate::Fixed(v)) => ([v, v], 1),
+                Some(RawCoordinate::Range { range, steps }) => (range, steps),
+            };
+            grid.ranges[c] = range.map(|v| v * unit);
+            grid.steps[c] = steps;
+        }
+        grid
+    }
+}
+
+/// The tasks of a `[[task]]` table: one motion, one pose grid, or (`paper = true`) the
+/// paper's six test sets, three variants each, named by their labels (`fig3 Z_p = 0.3 m`,
+/// after the table's `name` if it has one).
+fn tasks_of(mut t: toml::Table, file: &str, where_: &str) -> Result<Vec<Task>> {
+    let name = match t.remove("name") {
+        Some(toml::Value::String(n)) => Some(n),
+        None => None,
+        Some(_) => {
+            return Err(bad(
+                file,
+                &format!("{where_}.name"),
+                "must be a string".into(),
+            ));
+        }
+    };
+    match t.remove("paper") {
+        Some(toml::Value::Boolean(true)) => {
+            if let Some(k) = t.keys().next() {
+                return Err(bad(
+                    file,
+                    &format!("{where_}.{k}"),
+                    "a `paper = true` task takes only `name`".into(),
+                ));
+            }
+            let mut tasks = Vec::new();
+            for set in crate::paper::test_sets().into_iter().take(6) {
+                for v in set.variants {
+                    let label = format!("{} {}", set.id, v.label);
+                    tasks.push(Task {
+                        name: match &name {
+                            Some(n) => format!("{n} {label}"),
+                            None => label,
+                        },
+                        kind: TaskKind::Motion(v.config),
+                    });
+                }
+            }
+            return Ok(tasks);
+        }
+        Some(toml::Value::Boolean(false)) | None => {}
+        Some(_) => {
+            return Err(bad(
+                file,
+                &format!("{where_}.paper"),
+                "must be `true` or `false`".into(),
+            ));
+        }
+    }
+    let name =
+        name.ok_or_else(|| bad(file, &format!("{where_}.name"), "missing (a string)".into()))?;
+    let kind = match t.remove("poses") {
+        Some(poses) => {
+            if let Some(k) = t.keys().next() {
+                return Err(bad(
+                    file,
+                    &format!("{where_}.{k}"),
+                    "a pose-grid task takes only `name` and `poses`".into(),
+                ));
+            }
+            let text = toml::to_string(&toml::Table::from_iter([("poses".to_owned(), poses)]))
+                .unwrap_or_default();
+            #[derive(Deserialize)]
+            #[serde(deny_unknown_fields)]
+            struct Wrapper {
+                poses: RawPoses,
+            }
+            let raw: Wrapper = crate::tomlio::parse(&text, &format!("{file} {where_}"), &[])?;
+            let grid = raw.poses.grid();
+            grid.check()
+                .map_err(|(k, m)| bad(file, &format!("{where_}.poses.{k}"), m))?;
+            TaskKind::Poses(grid)
+        }
+        None => {
+            let motion = MotionConfig::parse(
+                &toml::to_string(&t).unwrap_or_default(),
+                &format!("{file} {where_}"),
+            )?;
+            motion
+                .motion()
+                .map_err(|e| bad(file, where_, e.to_string()))?;
+            TaskKind::Motion(motion)
+        }
+    };
+    Ok(vec![Task { name, kind }])
 }
 
 /// A study, read from its file.
@@ -88,6 +235,8 @@ pub struct Study {
     /// How the designs are drawn. For sampled studies each axis holds one value per
     /// design.
     pub sampling: Sampling,
+    /// How the designs are ranked.
+    pub rank: Rank,
 }
 
 #[derive(Deserialize)]
@@ -101,6 +250,7 @@ struct RawStudy {
     sampling: Option<String>,
     samples: Option<u64>,
     seed: Option<u64>,
+    rank: Option<RawRank>,
 }
 
 /// How the designs are drawn from the axes.
@@ -277,6 +427,38 @@ fn axis_value(v: &toml::Value) -> Option<AxisValue> {
     }
 }
 
+impl Task {
+    /// The task's run on `robot`, every sample (`None` for a pose grid, which has no
+    /// time).
+    pub fn run(&self, robot: &RobotDescription) -> Option<Result<crate::simulate::Run>> {
+        match &self.kind {
+            TaskKind::Motion(m) => Some(crate::paper::job(robot, &self.name, m).and_then(|job| {
+                simulate_with(&job.robot, &job.capacities, &job.motion, &self.name)
+            })),
+            TaskKind::Poses(_) => None,
+        }
+    }
+
+    /// The task's sizing metrics on `robot`.
+    pub fn sizing(&self, robot: &RobotDescription) -> Result<RunSizing> {
+        match &self.kind {
+            TaskKind::Motion(m) => {
+                let job = crate::paper::job(robot, &self.name, m)?;
+                simulate_with(&job.robot, &job.capacities, &job.motion, &self.name)
+                    .map(|r| r.sizing)
+            }
+            TaskKind::Poses(grid) => {
+                let model = pgk_generated::Robot::new(
+                    robot.design.params(),
+                    pgk_generated::Convention::Rpy,
+                )
+                .map_err(|e| Error::model(format!("{}: the robot", self.name), e))?;
+                grid.sizing(&model, &robot.capacities(), &self.name)
+            }
+        }
+    }
+}
+
 impl Study {
     /// Reads and checks the study file at `path` (with its robot file): every error names
     /// the file and the key, and nothing runs before the whole study is valid.
@@ -351,31 +533,32 @@ impl Study {
                 values,
             });
         }
-        let mut tasks = Vec::with_capacity(raw.task.len());
-        for (k, mut t) in raw.task.into_iter().enumerate() {
+        let mut tasks: Vec<Task> = Vec::with_capacity(raw.task.len());
+        for (k, t) in raw.task.into_iter().enumerate() {
             let where_ = format!("task[{}]", k + 1);
-            let name = match t.remove("name") {
-                Some(toml::Value::String(n)) => n,
-                _ => {
+            for task in tasks_of(t, &file, &where_)? {
+                if tasks.iter().any(|t| t.name == task.name) {
                     return Err(bad(
                         &file,
                         &format!("{where_}.name"),
-                        "missing (a string)".into(),
+                        format!("a second task named `{}`", task.name),
                     ));
                 }
-            };
-            let motion = MotionConfig::parse(
-                &toml::to_string(&t).unwrap_or_default(),
-                &format!("{file} {where_}"),
-            )?;
-            tasks.push(Task { name, motion });
+                tasks.push(task);
+            }
         }
+        let rank = raw
+            .rank
+            .unwrap_or_default()
+            .check()
+            .map_err(|(k, m)| bad(&file, &format!("rank.{k}"), m))?;
         let study = Study {
             robot_path,
             robot_text,
             axes,
             tasks,
             sampling,
+            rank,
         };
         if study.tasks.is_empty() {
             return Err(bad(
@@ -383,11 +566,6 @@ impl Study {
                 "task",
                 "a study needs at least one [[task]]".into(),
             ));
-        }
-        for t in &study.tasks {
-            t.motion
-                .motion()
-                .map_err(|e| bad(&file, &format!("task `{}`", t.name), e.to_string()))?;
         }
         if study.designs() > max {
             return Err(bad(
@@ -483,13 +661,7 @@ impl Study {
         };
         self.tasks
             .iter()
-            .map(|t| {
-                let job =
-                    crate::paper::job(&robot, &t.name, &t.motion).map_err(|e| e.to_string())?;
-                simulate_with(&job.robot, &job.capacities, &job.motion, &t.name)
-                    .map(|r| r.sizing)
-                    .map_err(|e| e.to_string())
-            })
+            .map(|t| t.sizing(&robot).map_err(|e| e.to_string()))
             .collect()
     }
 

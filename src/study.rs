@@ -1,0 +1,779 @@
+//! `pgk study`: a study's files. `results.csv` (one row per design × task, written in
+//! design order as the designs finish), then `ranking.csv`, `summary.json` and the
+//! pictures, all computed from `results.csv` read back, so that a single run, a resumed
+//! run and a merge of shards rank exactly the same rows the same way.
+//!
+//! **Key design decision:** a study writes into a *resumable* staging directory
+//! ([`crate::outdir::OutputDir::create_resumable`]) holding `resume.json` (what study it
+//! is) and the rows so far. A run that stops for any reason (Ctrl-C, SIGKILL, a full
+//! disk) leaves it; `--resume` cuts `results.csv` back to its last complete design and
+//! continues from there. Rows are a pure function of the study and the design, so the
+//! finished files are byte-identical to those of an uninterrupted run.
+
+use std::io::{BufRead as _, Write as _};
+use std::path::{Path, PathBuf};
+
+use pgk_sim::metric::Metric;
+use pgk_sim::rank::{Entry, Ranking};
+use pgk_sim::sizing::{ActuatorSizing, RunSizing};
+use pgk_sim::study::{AxisValue, Study};
+use sha2::{Digest as _, Sha256};
+
+use crate::error::{Error, Result};
+use crate::outdir::OutputDir;
+use crate::output::{self, decimal};
+
+/// The file of the rows.
+pub const RESULTS: &str = "results.csv";
+/// What a resumable staging directory records about its study.
+const RESUME: &str = "resume.json";
+
+/// The axis columns of a study's results: one per axis named by its key, or `key[1]` …
+/// `key[6]` for an axis with per-leg values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxisColumns {
+    /// Their names, in order.
+    pub names: Vec<String>,
+    /// Per axis: whether it has per-leg columns.
+    pub per_leg: Vec<bool>,
+}
+
+impl AxisColumns {
+    /// The columns of `study`'s axes.
+    pub fn of(study: &Study) -> AxisColumns {
+        let per_leg: Vec<bool> = study
+            .axes
+            .iter()
+            .map(|a| a.values.iter().any(|v| matches!(v, AxisValue::Legs(_))))
+            .collect();
+        let names = study
+            .axes
+            .iter()
+            .zip(&per_leg)
+            .flat_map(|(a, &legs)| {
+                if legs {
+                    (1..=6)
+                        .map(|i| format!("{}[{i}]", a.key))
+                        .collect::<Vec<_>>()
+                } else {
+                    vec![a.key.clone()]
+                }
+            })
+            .collect();
+        AxisColumns { names, per_leg }
+    }
+
+    /// The header cells, CSV-quoted where needed, joined by commas.
+    pub fn header(&self) -> String {
+        let cells: Vec<String> = self.names.iter().map(|n| output::csv_field(n)).collect();
+        cells.join(",")
+    }
+
+    /// Design `d`'s values in these columns.
+    pub fn values(&self, study: &Study, d: u64) -> Vec<f64> {
+        let choice = study.choice(d);
+        let mut cols = Vec::with_capacity(self.names.len());
+        for ((a, &c), &legs) in study.axes.iter().zip(&choice).zip(&self.per_leg) {
+            match (&a.values[c], legs) {
+                (AxisValue::One(x), false) => cols.push(*x),
+                (AxisValue::One(x), true) => cols.extend([*x; 6]),
+                (AxisValue::Legs(l), _) => cols.extend(l),
+            }
+        }
+        cols
+    }
+
+    /// Design `d`'s values as CSV cells.
+    pub fn csv(&self, study: &Study, d: u64) -> String {
+        let v: Vec<String> = self.values(study, d).into_iter().map(decimal).collect();
+        v.join(",")
+    }
+}
+
+/// Design `d`'s axis values as JSON (`{key: value or [six]}`).
+pub fn axis_json(study: &Study, d: u64) -> serde_json::Value {
+    let choice = study.choice(d);
+    let mut m = serde_json::Map::new();
+    for (a, &c) in study.axes.iter().zip(&choice) {
+        let v = match &a.values[c] {
+            AxisValue::One(x) => serde_json::json!(x),
+            AxisValue::Legs(l) => serde_json::json!(l),
+        };
+        m.insert(a.key.clone(), v);
+    }
+    serde_json::Value::Object(m)
+}
+
+/// The metric columns of the results: `<metric>_<leg>` for each per-actuator metric and
+/// leg ([`Metric::ACTUATOR`]), then the run-level ones ([`Metric::RUN`]).
+pub fn metric_columns() -> Vec<String> {
+    let mut cols = Vec::new();
+    for m in Metric::ACTUATOR {
+        cols.extend((1..=6).map(|leg| format!("{}_{leg}", m.key())));
+    }
+    cols.extend(Metric::RUN.map(|m| m.key().to_owned()));
+    cols
+}
+
+/// The header line of `results.csv` (with its newline).
+pub fn results_header(study: &Study) -> String {
+    format!(
+        "design,{},task,feasible,reason,{}\n",
+        AxisColumns::of(study).header(),
+        metric_columns().join(",")
+    )
+}
+
+/// A metric's cell: [`decimal`], empty for NaN (a time of a static pose grid).
+fn cell(x: f64) -> String {
+    if x.is_nan() {
+        String::new()
+    } else {
+        decimal(x)
+    }
+}
+
+/// One row of the results: design, axes (as [`AxisColumns::csv`]), task, feasibility,
+/// reason, metrics.
+pub fn row(
+    d: u64,
+    axes: &str,
+    task: &str,
+    result: &std::result::Result<RunSizing, String>,
+) -> String {
+    let task = output::csv_field(task);
+    match result {
+        Ok(z) => {
+            let mut cols = Vec::with_capacity(Metric::ACTUATOR.len() * 6 + 3);
+            for m in Metric::ACTUATOR {
+                cols.extend(z.actuators.iter().map(|a| cell(m.of_actuator(a))));
+            }
+            cols.push(z.saturated.to_string());
+            cols.push(cell(z.all_actuator_min_afi));
+            cols.push(cell(z.min_inverse_condition));
+            format!("{d},{axes},{task},true,,{}\n", cols.join(","))
+        }
+        Err(reason) => {
+            // One line per row, whatever the message.
+            let reason = reason.replace(['\n', '\r'], " ");
+            let empty = Metric::ACTUATOR.len() * 6 + Metric::RUN.len();
+            format!(
+                "{d},{axes},{task},false,{},{}\n",
+                output::csv_field(&reason),
+                vec![""; empty].join(",")
+            )
+        }
+    }
+}
+
+/// One row of `results.csv`, read back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResultRow {
+    /// The design's index.
+    pub design: u64,
+    /// The task's name.
+    pub task: String,
+    /// Its metrics, or why it failed.
+    pub result: std::result::Result<RunSizing, String>,
+}
+
+/// Reads the rows of a `results.csv` with a known header.
+#[derive(Clone, Debug)]
+pub struct RowReader {
+    task: usize,
+    feasible: usize,
+    reason: usize,
+    /// First metric column.
+    metrics: usize,
+}
+
+impl RowReader {
+    /// A reader for `study`'s results, whose header must be `header` (without its
+    /// newline).
+    pub fn new(study: &Study, header: &str) -> std::result::Result<RowReader, String> {
+        let expected = results_header(study);
+        if header != expected.trim_end() {
+            return Err("its columns are not those of this study".into());
+        }
+        let cells = output::csv_cells(header);
+        let at = |name: &str| cells.iter().position(|c| c == name).unwrap_or(0);
+        let reason = at("reason");
+        Ok(RowReader {
+            task: at("task"),
+            feasible: at("feasible"),
+            reason,
+            metrics: reason + 1,
+        })
+    }
+
+    /// The row of `line`, or what is wrong with it.
+    pub fn read(&self, line: &str) -> std::result::Result<ResultRow, String> {
+        let cells = output::csv_cells(line);
+        let n = self.metrics + Metric::ACTUATOR.len() * 6 + Metric::RUN.len();
+        if cells.len() != n {
+            return Err(format!("{} cells, expected {n}", cells.len()));
+        }
+        let design = cells[0]
+            .parse()
+            .map_err(|_| "a design that is not a number")?;
+        let task = cells[self.task].clone();
+        let num = |c: &str| -> std::result::Result<f64, String> {
+            if c.is_empty() {
+                Ok(f64::NAN)
+            } else {
+                c.parse().map_err(|_| format!("`{c}` is not a number"))
+            }
+        };
+        let result = match cells[self.feasible].as_str() {
+            "false" => Err(cells[self.reason].clone()),
+            "true" => {
+                let mut actuators: [ActuatorSizing; 6] = core::array::from_fn(|i| ActuatorSizing {
+                    leg: i + 1,
+                    ..ActuatorSizing::default()
+                });
+                let mut k = self.metrics;
+                for m in Metric::ACTUATOR {
+                    for a in &mut actuators {
+                        m.set_actuator(a, num(&cells[k])?);
+                        k += 1;
+                    }
+                }
+                let saturated = match cells[k].as_str() {
+                    "true" => true,
+                    "false" => false,
+                    other => return Err(format!("saturated `{other}`")),
+                };
+                Ok(RunSizing {
+                    actuators,
+                    saturated,
+                    all_actuator_min_afi: num(&cells[k + 1])?,
+                    min_inverse_condition: num(&cells[k + 2])?,
+                })
+            }
+            other => return Err(format!("feasible `{other}`")),
+        };
+        Ok(ResultRow {
+            design,
+            task,
+            result,
+        })
+    }
+}
+
+/// How `pgk study` treats a partial run left by an earlier one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Partial {
+    /// Refuse to start, saying how much there is (the default: nothing is lost).
+    Refuse,
+    /// Continue it (`--resume`); start afresh when there is none.
+    Resume,
+    /// Discard it (`--restart`).
+    Restart,
+}
+
+/// What `pgk study` is asked to do.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Only block `K` of `N` (1-based) of the designs.
+    pub shard: Option<(u64, u64)>,
+    /// Write into a directory pgk did not write.
+    pub force: bool,
+    /// What to do with a partial run.
+    pub partial: Partial,
+    /// Show a progress bar on stderr (drawn only when it is a terminal).
+    pub progress: bool,
+}
+
+/// The designs of block `k` of `n` (1-based) of a study of `designs` designs.
+pub fn shard_range(designs: u64, (k, n): (u64, u64)) -> std::ops::Range<u64> {
+    let at = |i: u64| ((u128::from(designs) * u128::from(i)) / u128::from(n)) as u64;
+    at(k - 1)..at(k)
+}
+
+/// What a partial run must match to be continued: the study file, the robot file, the
+/// shard and pgk's version, hashed.
+fn fingerprint(study_path: &Path, study: &Study, shard: Option<(u64, u64)>) -> Result<String> {
+    let text = std::fs::read(study_path).map_err(|e| Error::io(study_path, e))?;
+    let mut h = Sha256::new();
+    for part in [
+        env!("CARGO_PKG_VERSION").as_bytes(),
+        &text,
+        study.robot_text.as_bytes(),
+        format!("{shard:?}").as_bytes(),
+    ] {
+        h.update((part.len() as u64).to_le_bytes());
+        h.update(part);
+    }
+    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// The complete designs of a partial `results.csv`: the byte length up to the end of the
+/// last design whose rows are all there, and how many designs that is. Rows of a design
+/// come together, in design order from `first`.
+fn complete_prefix(
+    path: &Path,
+    header: &str,
+    tasks: usize,
+    first: u64,
+) -> std::result::Result<(u64, u64), String> {
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut r = std::io::BufReader::new(file);
+    let mut line = String::new();
+    r.read_line(&mut line).map_err(|e| e.to_string())?;
+    if line != header {
+        return Err("its header is not this study's".into());
+    }
+    let (mut offset, mut good, mut designs, mut rows) =
+        (line.len() as u64, line.len() as u64, 0u64, 0usize);
+    loop {
+        line.clear();
+        let n = r.read_line(&mut line).map_err(|e| e.to_string())?;
+        if n == 0 || !line.ends_with('\n') {
+            break;
+        }
+        let design: Option<u64> = line.split(',').next().and_then(|c| c.parse().ok());
+        if design != Some(first + designs) {
+            break;
+        }
+        offset += n as u64;
+        rows += 1;
+        if rows == tasks {
+            rows = 0;
+            designs += 1;
+            good = offset;
+        }
+    }
+    Ok((good, designs))
+}
+
+/// Runs the study at `study_path` into `out_dir`; returns the number of designs run.
+pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<u64> {
+    let study = Study::load(study_path)?;
+    let dir = OutputDir::create_resumable(
+        out_dir,
+        &[study_path, study.robot_path.as_path()],
+        opts.force,
+    )?;
+    let staging = dir.staging().to_owned();
+    let lock = Lock::take(&staging)?;
+    let n = study.designs();
+    let range = opts.shard.map_or(0..n, |s| shard_range(n, s));
+    let key = fingerprint(study_path, &study, opts.shard)?;
+    let header = results_header(&study);
+    let results = staging.join(RESULTS);
+    let resume_file = staging.join(RESUME);
+    // What an earlier run left.
+    let left: Option<serde_json::Value> = std::fs::read_to_string(&resume_file)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    let mut start = range.start;
+    let mut command = None;
+    let has_partial = left.is_some() || results.exists();
+    match (opts.partial, has_partial) {
+        (_, false) | (Partial::Restart, _) => {}
+        (Partial::Refuse, true) => {
+            let done = left
+                .as_ref()
+                .filter(|l| l["key"] == key)
+                .and_then(|_| {
+                    complete_prefix(&results, &header, study.tasks.len(), range.start).ok()
+                })
+                .map_or(String::new(), |(_, d)| {
+                    format!(" ({d} of {} designs)", range.end - range.start)
+                });
+            return Err(Error::Input(format!(
+                "--out {}: an interrupted run left {}{done}; pass --resume to finish it, or --restart to discard it",
+                out_dir.display(),
+                staging.display()
+            )));
+        }
+        (Partial::Resume, true) => {
+            let same = left.as_ref().is_some_and(|l| l["key"] == key);
+            if !same {
+                return Err(Error::Input(format!(
+                    "--out {}: the interrupted run in {} is of another study, shard or pgk version; \
+                     pass --restart to discard it",
+                    out_dir.display(),
+                    staging.display()
+                )));
+            }
+            let (bytes, designs) =
+                complete_prefix(&results, &header, study.tasks.len(), range.start).map_err(
+                    |e| {
+                        Error::Input(format!(
+                            "{}: {e}; pass --restart to discard it",
+                            results.display()
+                        ))
+                    },
+                )?;
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(&results)
+                .map_err(|e| Error::io(&results, e))?;
+            f.set_len(bytes).map_err(|e| Error::io(&results, e))?;
+            start = range.start + designs;
+            command = left.and_then(|l| l.get("command").cloned());
+        }
+    }
+    if start == range.start {
+        // Afresh: only what this run writes.
+        clear(&staging)?;
+        let command: Vec<String> = std::env::args_os()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect();
+        output::write(
+            &resume_file,
+            &(serde_json::to_string_pretty(&serde_json::json!({
+                "key": key,
+                "command": command,
+            }))? + "\n"),
+        )?;
+        output::write(&results, &header)?;
+    }
+    let file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&results)
+        .map_err(|e| Error::io(&results, e))?;
+    let mut w = std::io::BufWriter::new(file);
+    let io = |e| Error::io(&results, e);
+    let columns = AxisColumns::of(&study);
+    let bar = progress_bar(opts.progress, range.end - range.start, start - range.start);
+    let chunk = (rayon::current_num_threads() as u64 * 16).max(32);
+    while start < range.end {
+        let end = (start + chunk).min(range.end);
+        for (d, tasks) in study.evaluate_range(start..end) {
+            let axes = columns.csv(&study, d);
+            for (t, r) in study.tasks.iter().zip(&tasks) {
+                w.write_all(row(d, &axes, &t.name, r).as_bytes())
+                    .map_err(io)?;
+            }
+        }
+        // Each chunk reaches the file before the next starts: a stop loses at most one.
+        w.flush().map_err(io)?;
+        bar.set_position(end - range.start);
+        start = end;
+    }
+    bar.finish_and_clear();
+    drop(w);
+    let command = match command {
+        Some(c) => c,
+        None => serde_json::json!(
+            std::env::args_os()
+                .map(|a| a.to_string_lossy().into_owned())
+                .collect::<Vec<_>>()
+        ),
+    };
+    finish(
+        &study,
+        &staging,
+        opts.shard.map(|s| (s, range.clone())),
+        &command,
+    )?;
+    // The record goes last: a stop before the commit leaves a partial run without it,
+    // which `--resume` refuses and `--restart` discards.
+    std::fs::remove_file(&resume_file).map_err(|e| Error::io(&resume_file, e))?;
+    drop(lock);
+    dir.commit()?;
+    Ok(range.end - range.start)
+}
+
+/// Removes every file of `dir` but the lock.
+fn clear(dir: &Path) -> Result<()> {
+    for e in std::fs::read_dir(dir)
+        .map_err(|e| Error::io(dir, e))?
+        .flatten()
+    {
+        if e.file_name() == Lock::NAME {
+            continue;
+        }
+        let p = e.path();
+        let r = if p.is_dir() {
+            std::fs::remove_dir_all(&p)
+        } else {
+            std::fs::remove_file(&p)
+        };
+        r.map_err(|e| Error::io(&p, e))?;
+    }
+    Ok(())
+}
+
+/// A staging directory's lock: the writing process's id, so two runs never write into
+/// one staging directory.
+struct Lock(PathBuf);
+
+impl Lock {
+    const NAME: &'static str = "pgk.pid";
+
+    fn take(dir: &Path) -> Result<Lock> {
+        let path = dir.join(Lock::NAME);
+        if let Some(pid) = std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|p| p.trim().parse::<u32>().ok())
+        {
+            if pid != std::process::id() && crate::outdir::is_alive(pid) {
+                return Err(Error::Input(format!(
+                    "{}: another pgk (process {pid}) is writing this study",
+                    dir.display()
+                )));
+            }
+        }
+        std::fs::write(&path, std::process::id().to_string()).map_err(|e| Error::io(&path, e))?;
+        Ok(Lock(path))
+    }
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+/// A bar of `len` designs on stderr from `done`, with rate and ETA; drawn only when
+/// stderr is a terminal (indicatif hides it otherwise) and `show`.
+fn progress_bar(show: bool, len: u64, done: u64) -> indicatif::ProgressBar {
+    if !show {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{elapsed_precise} [{wide_bar}] {pos}/{len} designs, {per_sec}, ETA {eta}",
+    ) {
+        bar.set_style(style);
+    }
+    bar.set_position(done);
+    bar.reset_eta();
+    bar
+}
+
+/// `pgk study merge`: the shards' rows in design order into `out_dir`, ranked and
+/// summarised exactly as one machine would.
+pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool) -> Result<()> {
+    let study = Study::load(study_path)?;
+    let n = study.designs();
+    let mut parts: Vec<(u64, u64, PathBuf)> = Vec::new();
+    for dir in shards {
+        crate::outdir::verify(dir).map_err(|e| {
+            Error::Input(format!(
+                "{}: not a complete study output ({e})",
+                dir.display()
+            ))
+        })?;
+        let text =
+            std::fs::read_to_string(dir.join("summary.json")).map_err(|e| Error::io(dir, e))?;
+        let v: serde_json::Value = serde_json::from_str(&text)?;
+        let (Some(k), Some(of)) = (v["shard"]["index"].as_u64(), v["shard"]["of"].as_u64()) else {
+            return Err(Error::Input(format!(
+                "{}: not the output of a --shard run",
+                dir.display()
+            )));
+        };
+        if v["designs"].as_u64() != Some(n) || of != shards.len() as u64 {
+            return Err(Error::Input(format!(
+                "{}: shard {k}/{of} of a study of {} designs; merging {} shards of {n} designs",
+                dir.display(),
+                v["designs"],
+                shards.len()
+            )));
+        }
+        parts.push((k, of, dir.clone()));
+    }
+    parts.sort();
+    if parts.iter().enumerate().any(|(i, p)| p.0 != i as u64 + 1) {
+        return Err(Error::Input("the shards are not 1 to N, each once".into()));
+    }
+    let dir = OutputDir::create(out_dir, &[study_path], force)?;
+    let out = dir.staging().to_owned();
+    let header = results_header(&study);
+    let path = out.join(RESULTS);
+    let file = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
+    let mut w = std::io::BufWriter::new(file);
+    w.write_all(header.as_bytes())
+        .map_err(|e| Error::io(&path, e))?;
+    for (_, _, d) in &parts {
+        let p = d.join(RESULTS);
+        let mut r = std::io::BufReader::new(std::fs::File::open(&p).map_err(|e| Error::io(&p, e))?);
+        let mut first = String::new();
+        r.read_line(&mut first).map_err(|e| Error::io(&p, e))?;
+        if first != header {
+            return Err(Error::Input(format!(
+                "{}: another study's columns",
+                p.display()
+            )));
+        }
+        std::io::copy(&mut r, &mut w).map_err(|e| Error::io(&path, e))?;
+    }
+    w.flush().map_err(|e| Error::io(&path, e))?;
+    drop(w);
+    let command: Vec<String> = std::env::args_os()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    finish(&study, &out, None, &serde_json::json!(command))?;
+    dir.commit()
+}
+
+/// The ranking of the rows of `results` (checked: every design of the range, in order,
+/// each with every task).
+fn rank_results(
+    study: &Study,
+    results: &Path,
+    range: &std::ops::Range<u64>,
+) -> Result<(Vec<Entry>, Ranking)> {
+    let bad = |m: String| Error::Input(format!("{}: {m}", results.display()));
+    let file = std::fs::File::open(results).map_err(|e| Error::io(results, e))?;
+    let mut lines = std::io::BufReader::new(file).lines();
+    let header = lines
+        .next()
+        .transpose()
+        .map_err(|e| Error::io(results, e))?
+        .unwrap_or_default();
+    let reader = RowReader::new(study, &header).map_err(bad)?;
+    let tasks = study.tasks.len();
+    let mut ranking = Ranking::new(&study.rank, tasks);
+    let mut block: Vec<ResultRow> = Vec::with_capacity(tasks);
+    let mut expected = range.start;
+    for (k, line) in lines.enumerate() {
+        let line = line.map_err(|e| Error::io(results, e))?;
+        let r = reader
+            .read(&line)
+            .map_err(|e| bad(format!("line {}: {e}", k + 2)))?;
+        let t = block.len();
+        if r.design != expected || r.task != study.tasks[t].name {
+            return Err(bad(format!(
+                "line {}: expected design {expected}, task `{}`",
+                k + 2,
+                study.tasks[t].name
+            )));
+        }
+        block.push(r);
+        if block.len() == tasks {
+            let verdict = study
+                .rank
+                .judge(block.iter().map(|r| (r.task.as_str(), &r.result)));
+            let failed = block.iter().position(|r| r.result.is_err());
+            ranking.push(expected, verdict, failed);
+            block.clear();
+            expected += 1;
+        }
+    }
+    if expected != range.end || !block.is_empty() {
+        return Err(bad(format!(
+            "rows for designs {}..{expected}, expected {}..{}",
+            range.start, range.start, range.end
+        )));
+    }
+    Ok(ranking.finish(&study.rank))
+}
+
+/// Writes `ranking.csv`, `summary.json`, `run.json` and the pictures into `out`, from its
+/// `results.csv` (a shard's summary records which block it ran).
+fn finish(
+    study: &Study,
+    out: &Path,
+    shard: Option<((u64, u64), std::ops::Range<u64>)>,
+    command: &serde_json::Value,
+) -> Result<()> {
+    let range = shard.as_ref().map_or(0..study.designs(), |s| s.1.clone());
+    let (entries, ranking) = rank_results(study, &out.join(RESULTS), &range)?;
+    let rank = &study.rank;
+    let columns = AxisColumns::of(study);
+    let objective = format!("objective_{}", rank.objective.key());
+    let second = rank.second.map(|m| format!("second_{}", m.key()));
+    let mut csv = format!("rank,design,{},{objective}", columns.header());
+    if let Some(s) = &second {
+        csv.push_str(&format!(",{s},pareto_front"));
+    }
+    csv.push('\n');
+    for (k, e) in entries.iter().enumerate() {
+        csv.push_str(&format!(
+            "{},{},{},{}",
+            k + 1,
+            e.design,
+            columns.csv(study, e.design),
+            decimal(e.objective)
+        ));
+        if second.is_some() {
+            csv.push_str(&format!(
+                ",{},{}",
+                e.second.map_or(String::new(), decimal),
+                e.pareto
+            ));
+        }
+        csv.push('\n');
+    }
+    output::write(&out.join("ranking.csv"), &csv)?;
+    let design_json = |e: &Entry| {
+        let mut v = serde_json::json!({
+            "design": e.design,
+            objective.as_str(): e.objective,
+            "axes": axis_json(study, e.design),
+        });
+        if let (Some(s), Some(x)) = (&second, e.second) {
+            v[s.as_str()] = serde_json::json!(x);
+        }
+        v
+    };
+    let mut summary = serde_json::json!({
+        "designs": study.designs(),
+        "tasks": study.tasks.iter().map(|t| t.name.clone()).collect::<Vec<_>>(),
+        "designs_run": ranking.designs,
+        "designs_completing_every_task": ranking.ran,
+        "feasible_designs": entries.len(),
+        "failed_per_task": study.tasks.iter().zip(&ranking.failed_per_task)
+            .map(|(t, n)| serde_json::json!({"task": t.name, "designs": n}))
+            .collect::<Vec<_>>(),
+        "violating_per_constraint": rank.constraints.iter().zip(&ranking.violating)
+            .map(|(c, n)| serde_json::json!({"constraint": c.describe(), "designs": n}))
+            .collect::<Vec<_>>(),
+        "objective": describe(rank.objective),
+        "best": entries.iter().take(rank.best).map(design_json).collect::<Vec<_>>(),
+    });
+    if let Some(s) = rank.second {
+        summary["second_objective"] = serde_json::json!(describe(s));
+        summary["pareto_front"] = serde_json::json!(
+            entries
+                .iter()
+                .filter(|e| e.pareto)
+                .map(design_json)
+                .collect::<Vec<_>>()
+        );
+    }
+    if let Some(((k, n), range)) = &shard {
+        summary["shard"] = serde_json::json!({
+            "index": k,
+            "of": n,
+            "designs": [range.start, range.end],
+        });
+    }
+    output::write(
+        &out.join("summary.json"),
+        &(serde_json::to_string_pretty(&summary)? + "\n"),
+    )?;
+    output::write(
+        &out.join("run.json"),
+        &(serde_json::to_string_pretty(&serde_json::json!({
+            "pgk_version": env!("CARGO_PKG_VERSION"),
+            "command": command,
+        }))? + "\n"),
+    )?;
+    if shard.is_none() {
+        crate::study_plot::draw(study, out, &entries, &out.join(RESULTS))?;
+    }
+    Ok(())
+}
+
+/// An objective in words.
+fn describe(m: Metric) -> String {
+    let (verb, worst) = match m.worse() {
+        pgk_sim::metric::Worse::Lower => ("maximise", "smallest"),
+        _ => ("minimise", "largest"),
+    };
+    let over = if m.per_actuator() {
+        "tasks and actuators"
+    } else {
+        "tasks"
+    };
+    format!(
+        "{verb} the {worst} {} over {over}, designs that complete every task and meet every constraint",
+        m.key()
+    )
+}
