@@ -60,6 +60,28 @@ pub enum Command {
     /// metrics or the reason it failed, the designs ranked in DIR/ranking.csv and
     /// DIR/summary.json.
     Study(StudyArgs),
+    /// Compare two or more robots (the first is the reference) through the paper's six
+    /// test sets, or a study file's tasks: curves overlaid per task in DIR, the
+    /// differences per task, actuator and metric in DIR/differences.csv.
+    Compare(CompareArgs),
+}
+
+/// `pgk compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// Robot files (2 to 6); differences are to the first.
+    #[arg(value_name = "ROBOT.toml", required = true, num_args = 2..)]
+    pub robots: Vec<PathBuf>,
+    /// Run this study file's tasks instead of the paper's test sets (its axes are not
+    /// used).
+    #[arg(long, value_name = "STUDY.toml")]
+    pub study: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Write into an existing directory that pgk did not write [default: refuse].
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `pgk study`.
@@ -428,6 +450,17 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Generate(a) => run_generate(&a),
         Command::Fk(a) => run_fk(&a),
         Command::Study(a) => run_study(&a),
+        Command::Compare(a) => {
+            let table = pgk::compare::run(
+                &pgk::compare::CompareOptions {
+                    robots: a.robots.clone(),
+                    study: a.study.clone(),
+                    force: a.force,
+                },
+                &a.out,
+            )?;
+            print(&table)
+        }
     }
 }
 

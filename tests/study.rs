@@ -634,3 +634,76 @@ fn an_interrupted_study_resumes_without_loss() {
             .all(|(a, b)| a.0 != "results.csv" || a.1 == b.1)
     );
 }
+
+/// `pgk compare`: two robots through a study's tasks; each value of differences.csv is
+/// the robot's own simulation, and the differences are to the first robot.
+#[test]
+fn compare_two_robots() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let study = setup(dir.path(), STUDY);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (a, b) = (
+        root.join("robots/default.toml"),
+        root.join("robots/ballscrew.toml"),
+    );
+    let out = dir.path().join("cmp");
+    let o = pgk(
+        &[
+            "compare",
+            &s(&a),
+            &s(&b),
+            "--study",
+            &s(&study),
+            "--out",
+            &s(&out),
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("ballscrew") && stdout.contains("peak_force_N"),
+        "{stdout}"
+    );
+    let table = rows(&out.join("differences.csv"));
+    assert_eq!(
+        table[0][..5],
+        ["task", "leg", "metric", "default", "ballscrew"]
+    );
+    let st = Study::load(&study).expect("study");
+    let robots = [
+        pgk_sim::robot_file::load(&a).expect("a"),
+        pgk_sim::robot_file::load(&b).expect("b"),
+    ];
+    let sizing: Vec<Vec<pgk_sim::sizing::RunSizing>> = st
+        .tasks
+        .iter()
+        .map(|t| robots.iter().map(|r| t.sizing(r).expect("runs")).collect())
+        .collect();
+    let mut checked = 0;
+    for r in &table[1..] {
+        if r[2] != "peak_force_N" && r[2] != "min_afi_percent" {
+            continue;
+        }
+        let t = st.tasks.iter().position(|t| t.name == r[0]).expect("task");
+        let leg: usize = r[1].parse().expect("leg");
+        let m = pgk_sim::metric::Metric::from_key(&r[2]).expect("metric");
+        let va = m.of_actuator(&sizing[t][0].actuators[leg - 1]);
+        let vb = m.of_actuator(&sizing[t][1].actuators[leg - 1]);
+        assert_eq!(r[3].parse::<f64>().expect("a"), va);
+        assert_eq!(r[4].parse::<f64>().expect("b"), vb);
+        assert_eq!(r[5].parse::<f64>().expect("d"), vb - va);
+        checked += 1;
+    }
+    assert_eq!(checked, 2 * 2 * 6, "two tasks, two metrics, six legs");
+    for f in ["task_1_forces.png", "task_2_afi.png", "summary.json"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    pgk::outdir::verify(&out).expect("a complete result");
+    // One robot is not a comparison.
+    let o = pgk(
+        &["compare", &s(&a), "--out", &s(&dir.path().join("x"))],
+        None,
+    );
+    assert!(!o.status.success());
+}

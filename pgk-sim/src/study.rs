@@ -135,6 +135,21 @@ impl RawPoses {
     }
 }
 
+/// The paper's six test sets (Fig. 3–8), three variants each, as 18 motion tasks named
+/// by their labels (`fig3 Z_p = 0.3 m`, …), in docs/model.md section 6's order.
+pub fn paper_tasks() -> Vec<Task> {
+    let mut tasks = Vec::new();
+    for set in crate::paper::test_sets().into_iter().take(6) {
+        for v in set.variants {
+            tasks.push(Task {
+                name: format!("{} {}", set.id, v.label),
+                kind: TaskKind::Motion(v.config),
+            });
+        }
+    }
+    tasks
+}
+
 /// The tasks of a `[[task]]` table: one motion, one pose grid, or (`paper = true`) the
 /// paper's six test sets, three variants each, named by their labels (`fig3 Z_p = 0.3 m`,
 /// after the table's `name` if it has one).
@@ -159,17 +174,10 @@ fn tasks_of(mut t: toml::Table, file: &str, where_: &str) -> Result<Vec<Task>> {
                     "a `paper = true` task takes only `name`".into(),
                 ));
             }
-            let mut tasks = Vec::new();
-            for set in crate::paper::test_sets().into_iter().take(6) {
-                for v in set.variants {
-                    let label = format!("{} {}", set.id, v.label);
-                    tasks.push(Task {
-                        name: match &name {
-                            Some(n) => format!("{n} {label}"),
-                            None => label,
-                        },
-                        kind: TaskKind::Motion(v.config),
-                    });
+            let mut tasks = paper_tasks();
+            if let Some(n) = &name {
+                for t in &mut tasks {
+                    t.name = format!("{n} {}", t.name);
                 }
             }
             return Ok(tasks);

@@ -1,0 +1,339 @@
+//! `pgk compare A.toml B.toml … --out DIR`: two or more robots through the same tasks
+//! (the paper's six test sets, or a study file's tasks), their curves overlaid on shared
+//! axes and a table of differences per task, actuator and metric: the paper's "compare
+//! one design with a competing design" in one command.
+//!
+//! The first robot is the reference: every difference is `other − first`, and relative
+//! differences are to the first robot's value.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use pgk_sim::metric::{Metric, Worse};
+use pgk_sim::robot_file::{self, RobotDescription};
+use pgk_sim::simulate::Run;
+use pgk_sim::sizing::RunSizing;
+use pgk_sim::study::{Study, Task, TaskKind};
+
+use crate::error::{Error, Result};
+use crate::outdir::OutputDir;
+use crate::output::{self, csv_field, decimal};
+use crate::plot::{self, Quantity};
+
+/// Most robots one comparison takes (the curves stay distinguishable).
+pub const MAX_ROBOTS: usize = 6;
+
+/// One robot's outcome on one task.
+struct Outcome {
+    sizing: std::result::Result<RunSizing, String>,
+    run: Option<Run>,
+}
+
+/// Labels for the robots: their file stems, made unique by their position where two are
+/// the same.
+fn labels(paths: &[PathBuf]) -> Vec<String> {
+    let stems: Vec<String> = paths
+        .iter()
+        .map(|p| {
+            p.file_stem().map_or_else(
+                || p.display().to_string(),
+                |s| s.to_string_lossy().into_owned(),
+            )
+        })
+        .collect();
+    stems
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            if stems.iter().filter(|t| *t == s).count() > 1 {
+                format!("{s}#{}", i + 1)
+            } else {
+                s.clone()
+            }
+        })
+        .collect()
+}
+
+/// What `pgk compare` is asked to do.
+#[derive(Clone, Debug)]
+pub struct CompareOptions {
+    /// The robot files; the first is the reference.
+    pub robots: Vec<PathBuf>,
+    /// A study file whose tasks to run instead of the paper's test sets.
+    pub study: Option<PathBuf>,
+    /// Write into a directory pgk did not write.
+    pub force: bool,
+}
+
+/// Runs the comparison into `out_dir`; returns the table printed on stdout.
+pub fn run(opts: &CompareOptions, out_dir: &Path) -> Result<String> {
+    if !(2..=MAX_ROBOTS).contains(&opts.robots.len()) {
+        return Err(Error::Input(format!(
+            "pgk compare needs 2 to {MAX_ROBOTS} robot files, got {}",
+            opts.robots.len()
+        )));
+    }
+    let robots: Vec<RobotDescription> = opts
+        .robots
+        .iter()
+        .map(|p| robot_file::load(p))
+        .collect::<std::result::Result<_, _>>()?;
+    let tasks: Vec<Task> = match &opts.study {
+        Some(s) => Study::load(s)?.tasks,
+        None => pgk_sim::study::paper_tasks(),
+    };
+    let mut inputs: Vec<&Path> = opts.robots.iter().map(PathBuf::as_path).collect();
+    inputs.extend(opts.study.as_deref());
+    let dir = OutputDir::create(out_dir, &inputs, opts.force)?;
+    let out = dir.staging().to_owned();
+    let names = labels(&opts.robots);
+    // Every task × robot, in parallel.
+    use rayon::prelude::*;
+    let outcomes: Vec<Vec<Outcome>> = tasks
+        .par_iter()
+        .map(|t| {
+            robots
+                .iter()
+                .zip(&names)
+                .map(|(r, name)| outcome(t, r, name))
+                .collect()
+        })
+        .collect();
+    for (k, (t, o)) in tasks.iter().zip(&outcomes).enumerate() {
+        let runs: Vec<Run> = o.iter().filter_map(|o| o.run.clone()).collect();
+        if runs.is_empty() {
+            continue;
+        }
+        for (q, what, suffix) in [
+            (Quantity::Force, "actuator forces", "forces"),
+            (Quantity::Afi, "actuator force index", "afi"),
+        ] {
+            let stem = out.join(format!("task_{}_{suffix}", k + 1));
+            plot::plot(&runs, q, &format!("{}: {what}", t.name), &stem)?;
+        }
+    }
+    output::write(
+        &out.join("differences.csv"),
+        &differences(&tasks, &names, &outcomes),
+    )?;
+    output::write(
+        &out.join("summary.json"),
+        &(serde_json::to_string_pretty(&summary(&tasks, &names, &opts.robots, &outcomes))? + "\n"),
+    )?;
+    output::write(&out.join("run.json"), &output::provenance()?)?;
+    dir.commit()?;
+    Ok(table(&tasks, &names, &outcomes))
+}
+
+/// Robot `robot` on task `t`.
+fn outcome(t: &Task, robot: &RobotDescription, name: &str) -> Outcome {
+    match &t.kind {
+        TaskKind::Motion(_) => match t.run(robot) {
+            Some(Ok(mut run)) => {
+                run.label = name.to_owned();
+                Outcome {
+                    sizing: Ok(run.sizing),
+                    run: Some(run),
+                }
+            }
+            Some(Err(e)) => Outcome {
+                sizing: Err(e.to_string()),
+                run: None,
+            },
+            None => Outcome {
+                sizing: Err("no run".into()),
+                run: None,
+            },
+        },
+        TaskKind::Poses(_) => Outcome {
+            sizing: t.sizing(robot).map_err(|e| e.to_string()),
+            run: None,
+        },
+    }
+}
+
+/// `differences.csv`: per task, actuator (or `all` for a run-level metric) and metric,
+/// each robot's value, then each other robot's difference to the first and its ratio.
+fn differences(tasks: &[Task], names: &[String], outcomes: &[Vec<Outcome>]) -> String {
+    let mut csv = String::from("task,leg,metric");
+    for n in names {
+        let _ = write!(csv, ",{}", csv_field(n));
+    }
+    for n in &names[1..] {
+        let _ = write!(
+            csv,
+            ",{},{}",
+            csv_field(&format!("{n}_minus_{}", names[0])),
+            csv_field(&format!("{n}_vs_{}_percent", names[0]))
+        );
+    }
+    csv.push('\n');
+    let cell = |x: f64| {
+        if x.is_finite() {
+            decimal(x)
+        } else {
+            String::new()
+        }
+    };
+    for (t, o) in tasks.iter().zip(outcomes) {
+        let mut rows: Vec<(String, Metric, Vec<f64>)> = Vec::new();
+        for m in Metric::ACTUATOR {
+            for leg in 0..6 {
+                let v = o
+                    .iter()
+                    .map(|o| {
+                        o.sizing
+                            .as_ref()
+                            .map_or(f64::NAN, |z| m.of_actuator(&z.actuators[leg]))
+                    })
+                    .collect();
+                rows.push(((leg + 1).to_string(), m, v));
+            }
+        }
+        for m in Metric::RUN {
+            let v = o
+                .iter()
+                .map(|o| o.sizing.as_ref().map_or(f64::NAN, |z| m.worst_in(z)))
+                .collect();
+            rows.push(("all".into(), m, v));
+        }
+        for (leg, m, v) in rows {
+            let _ = write!(csv, "{},{leg},{}", csv_field(&t.name), m.key());
+            for x in &v {
+                let _ = write!(csv, ",{}", cell(*x));
+            }
+            for x in &v[1..] {
+                let d = x - v[0];
+                let pct = if v[0] != 0.0 {
+                    100.0 * d / v[0].abs()
+                } else {
+                    f64::NAN
+                };
+                let _ = write!(csv, ",{},{}", cell(d), cell(pct));
+            }
+            csv.push('\n');
+        }
+    }
+    csv
+}
+
+/// `summary.json`: the robots, and per task each robot's metrics or why it failed.
+fn summary(
+    tasks: &[Task],
+    names: &[String],
+    paths: &[PathBuf],
+    outcomes: &[Vec<Outcome>],
+) -> serde_json::Value {
+    let num = |x: f64| {
+        if x.is_finite() {
+            serde_json::json!(x)
+        } else {
+            serde_json::Value::Null
+        }
+    };
+    let robots: Vec<serde_json::Value> = names
+        .iter()
+        .zip(paths)
+        .map(|(n, p)| serde_json::json!({"label": n, "file": p.display().to_string()}))
+        .collect();
+    let per_task: Vec<serde_json::Value> = tasks
+        .iter()
+        .zip(outcomes)
+        .map(|(t, o)| {
+            let results: Vec<serde_json::Value> = names
+                .iter()
+                .zip(o)
+                .map(|(n, o)| match &o.sizing {
+                    Err(e) => serde_json::json!({"robot": n, "feasible": false, "reason": e}),
+                    Ok(z) => {
+                        let actuators: Vec<serde_json::Value> = z
+                            .actuators
+                            .iter()
+                            .map(|a| {
+                                let mut m = serde_json::Map::new();
+                                m.insert("leg".into(), serde_json::json!(a.leg));
+                                for k in Metric::ACTUATOR {
+                                    m.insert(k.key().into(), num(k.of_actuator(a)));
+                                }
+                                serde_json::Value::Object(m)
+                            })
+                            .collect();
+                        serde_json::json!({
+                            "robot": n,
+                            "feasible": true,
+                            "saturated": z.saturated,
+                            "all_actuator_min_afi_percent": num(z.all_actuator_min_afi),
+                            "min_inverse_condition": num(z.min_inverse_condition),
+                            "actuators": actuators,
+                        })
+                    }
+                })
+                .collect();
+            serde_json::json!({"task": t.name, "results": results})
+        })
+        .collect();
+    serde_json::json!({
+        "reference": names[0],
+        "robots": robots,
+        "tasks": per_task,
+    })
+}
+
+/// The table on stdout: per task, each robot's worst peak force, RMS force and minimum
+/// force index over its actuators, and the others' change against the first.
+fn table(tasks: &[Task], names: &[String], outcomes: &[Vec<Outcome>]) -> String {
+    let metrics = [Metric::PeakForce, Metric::RmsForce, Metric::MinAfi];
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "worst over the actuators; in brackets the change against {} (✓: better)",
+        names[0]
+    );
+    let _ = write!(s, "{:<28} {:<16}", "task", "robot");
+    for m in metrics {
+        let _ = write!(s, " {:>22}", m.key());
+    }
+    s.push('\n');
+    for (t, per_robot) in tasks.iter().zip(outcomes) {
+        for (k, (n, o)) in names.iter().zip(per_robot).enumerate() {
+            let task: String = if k == 0 {
+                t.name.chars().take(28).collect()
+            } else {
+                String::new()
+            };
+            let _ = write!(
+                s,
+                "{task:<28} {:<16}",
+                n.chars().take(16).collect::<String>()
+            );
+            match (&o.sizing, &per_robot[0].sizing) {
+                (Err(_), _) => {
+                    let _ = write!(s, " {:>22}", "failed");
+                }
+                (Ok(z), first) => {
+                    for m in metrics {
+                        let v = m.worst_in(z);
+                        let change = match first {
+                            Ok(f) if k > 0 => {
+                                let f = m.worst_in(f);
+                                let better = match m.worse() {
+                                    Worse::Lower => v > f,
+                                    _ => v < f,
+                                };
+                                format!(
+                                    " ({:+.1}%{})",
+                                    100.0 * (v - f) / f.abs(),
+                                    if better { " ✓" } else { "" }
+                                )
+                            }
+                            _ => String::new(),
+                        };
+                        let _ = write!(s, " {:>22}", format!("{v:.1}{change}"));
+                    }
+                }
+            }
+            s.push('\n');
+        }
+    }
+    s
+}
