@@ -557,6 +557,46 @@ mod tests {
 
     use super::decimal;
 
+    /// `summary.json`'s actuator keys are the metric table's, in its order, so a study's
+    /// columns, its ranking and `pgk compare` name exactly what `summary.json` reports.
+    #[test]
+    fn summary_keys_are_the_metric_table() {
+        let a = pgk_sim::sizing::ActuatorSizing {
+            peak_force: 1.0,
+            peak_force_time: 2.0,
+            rms_force: 3.0,
+            peak_speed: 4.0,
+            peak_power: 5.0,
+            positive_work: 6.0,
+            capacity: 7.0,
+            time_over_capacity: 8.0,
+            min_afi: 9.0,
+            min_afi_time: 10.0,
+            stroke_margin: 11.0,
+            rod_force_min: 12.0,
+            rod_force_max: 13.0,
+            leg: 1,
+        };
+        // The text keeps the struct's order (a `Value` would sort the keys).
+        let text = serde_json::to_string(&super::ActuatorSummary::of(&a)).expect("json");
+        let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+        assert_eq!(
+            v.as_object().expect("object").len(),
+            pgk_sim::metric::Metric::ACTUATOR.len() + 1
+        );
+        let at: Vec<usize> = pgk_sim::metric::Metric::ACTUATOR
+            .iter()
+            .map(|m| text.find(&format!("\"{}\":", m.key())).expect(m.key()))
+            .collect();
+        assert!(
+            at.windows(2).all(|w| w[0] < w[1]),
+            "the order differs: {text}"
+        );
+        for m in pgk_sim::metric::Metric::ACTUATOR {
+            assert_eq!(v[m.key()].as_f64(), Some(m.of_actuator(&a)), "{}", m.key());
+        }
+    }
+
     #[test]
     fn decimal_is_plain() {
         assert_eq!(decimal(0.05), "0.05");

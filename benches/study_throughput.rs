@@ -1,0 +1,149 @@
+//! A study's throughput against the bare checked τ, in one run: inverse-dynamics samples
+//! per second per core end to end (designs read, motions sampled, τ, rod forces, the
+//! twist Jacobian's conditioning, every sizing metric, the rows formatted and written to
+//! `results.csv`), against `Robot::actuator_forces` alone on the same states. The two
+//! alternate in blocks on one thread, so the machine's drift hits both alike; reported
+//! is the median of the block ratios. Then the end-to-end rate on every thread, and the
+//! projected time of the issue's 10,000-design and a 10⁶-design study.
+//!
+//! Run: `cargo bench --bench study_throughput` (about a minute); BENCHMARKS.md has the
+//! numbers.
+
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use std::hint::black_box;
+use std::io::Write as _;
+use std::time::Instant;
+
+use pgk_generated::Robot;
+use pgk_sim::study::{Study, TaskKind};
+
+/// Designs per block: 10 tilts × 5 rod lengths.
+const STUDY: &str = r#"
+robot = "robot.toml"
+[[axis]]
+key = "guide.tilt_deg"
+range = [0, 40]
+steps = 10
+[[axis]]
+key = "rod.length"
+range = [0.7, 0.85]
+steps = 5
+[[task]]
+name = "line"
+path = "rectilinear"
+period = 2.0
+samples = 401
+[[task]]
+name = "arc"
+path = "curvilinear"
+period = 1.0
+cutting_force = 150.0
+samples = 401
+"#;
+
+const BLOCKS: usize = 15;
+
+fn main() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("robot.toml"),
+        pgk_sim::robot_file::DEFAULT_TOML,
+    )
+    .unwrap();
+    let path = dir.path().join("study.toml");
+    std::fs::write(&path, STUDY).unwrap();
+    let study = Study::load(&path).unwrap();
+    let designs = study.designs();
+    // The bare side's inputs: every design's robot and every task's states.
+    let mut cases: Vec<(Robot, Vec<pgk_sim::motion::State>)> = Vec::new();
+    for d in 0..designs {
+        let robot = study.design(d).unwrap();
+        for t in &study.tasks {
+            let TaskKind::Motion(m) = &t.kind else {
+                continue;
+            };
+            let job = pgk_sim::paper::job(&robot, &t.name, m).unwrap();
+            let states = job
+                .motion
+                .fractions()
+                .iter()
+                .map(|&f| job.motion.state_at_fraction(f))
+                .collect();
+            cases.push((job.robot, states));
+        }
+    }
+    let samples: usize = cases.iter().map(|c| c.1.len()).sum();
+    let out = dir.path().join("results.csv");
+    let columns = pgk::study::AxisColumns::of(&study);
+    let end_to_end = || {
+        let t = Instant::now();
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&out).unwrap());
+        w.write_all(pgk::study::results_header(&study).as_bytes())
+            .unwrap();
+        for (d, tasks) in study.evaluate_range(0..designs) {
+            let axes = columns.csv(&study, d);
+            for (task, r) in study.tasks.iter().zip(&tasks) {
+                w.write_all(pgk::study::row(d, &axes, &task.name, r).as_bytes())
+                    .unwrap();
+            }
+        }
+        w.flush().unwrap();
+        t.elapsed().as_secs_f64()
+    };
+    let bare = || {
+        let t = Instant::now();
+        let mut sink = 0.0;
+        for (robot, states) in &cases {
+            for s in states {
+                let tau = robot
+                    .actuator_forces(&s.x, &s.xd, &s.xdd, &s.wrench)
+                    .unwrap();
+                sink += black_box(tau)[0];
+            }
+        }
+        black_box(sink);
+        t.elapsed().as_secs_f64()
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (mut ratios, mut e2e, mut raw) = (Vec::new(), Vec::new(), Vec::new());
+    one.install(|| {
+        end_to_end();
+        bare();
+        for _ in 0..BLOCKS {
+            let (a, b) = (end_to_end(), bare());
+            ratios.push(a / b);
+            e2e.push(a);
+            raw.push(b);
+        }
+    });
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (r, a, b) = (median(&mut ratios), median(&mut e2e), median(&mut raw));
+    let threads = rayon::current_num_threads();
+    let mut wall = Vec::new();
+    for _ in 0..5 {
+        wall.push(end_to_end());
+    }
+    let w = median(&mut wall);
+    println!(
+        "{designs} designs x {} tasks, {samples} inverse-dynamics samples per block, {BLOCKS} blocks",
+        study.tasks.len()
+    );
+    println!(
+        "one thread:  end to end {:.0} samples/s, bare checked tau {:.0} samples/s; end to end / bare time = {r:.2} (median of block ratios)",
+        samples as f64 / a,
+        samples as f64 / b
+    );
+    println!(
+        "{threads} threads: end to end {:.0} samples/s wall; 8,020,000 samples (10,000 designs x 2 tasks x 401) in {:.1} s; 10^6 designs x 2 x 401 in {:.0} s",
+        samples as f64 / w,
+        8_020_000.0 * w / samples as f64,
+        802_000_000.0 * w / samples as f64
+    );
+}
