@@ -12,6 +12,7 @@
 //! - [`drive`]: actuator capacity against speed (docs/model.md section 9).
 //! - [`motion`]: the test motions of docs/model.md section 6: paths, laws, cutting force.
 //! - [`simulate`]: inverse dynamics at every sample, and parallel sweeps (rayon).
+//! - [`conditioning`]: `1/cond₂(J)` along a run, warm-started Jacobi.
 //! - [`sizing`]: the sizing metrics of a run (peaks, RMS force, time over capacity, …).
 //! - [`metric`]: the sizing metrics by name, and which direction of each is worse.
 //! - [`poses`]: static pose grids (a box of positions × orientations, held still).
@@ -26,6 +27,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod conditioning;
 pub mod drive;
 pub mod error;
 pub mod metric;

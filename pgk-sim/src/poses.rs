@@ -122,6 +122,7 @@ impl PoseGrid {
             })?;
             samples.push(s);
         }
+        crate::simulate::condition(&mut samples);
         Ok(sizing::of_static(&samples, robot.params()))
     }
 }

@@ -1,6 +1,6 @@
 //! One sample of a run: the state and what the model gives at it.
 
-use nalgebra::Vector6;
+use nalgebra::{Matrix6, Vector6};
 
 use crate::motion::State;
 
@@ -26,8 +26,11 @@ pub struct Sample {
     pub capacity: Vector6<f64>,
     /// Actuator force index (eq. 19) against that capacity (%).
     pub afi: Vector6<f64>,
-    /// `1/cond₂(J)` of the rods' twist Jacobian: 1 for a perfectly conditioned pose, 0 at
-    /// a parallel singularity (docs/model.md section 9).
+    /// The rods' twist Jacobian `J` (`Robot::twist_jacobian`).
+    pub twist_jacobian: Matrix6<f64>,
+    /// `1/cond₂(J)`: 1 for a perfectly conditioned pose, 0 at a parallel singularity
+    /// (docs/model.md section 9). Computed for a run's samples in order, after them
+    /// ([`crate::conditioning`]).
     pub inverse_condition: f64,
 }
 
@@ -45,6 +48,7 @@ impl Sample {
             rod_force: nan,
             capacity: nan,
             afi: nan,
+            twist_jacobian: Matrix6::repeat(f64::NAN),
             inverse_condition: f64::NAN,
         }
     }

@@ -104,7 +104,6 @@ pub fn evaluate(
     }
     let capacity = Vector6::from_fn(|i, _| capacities.at(p, i, qd[i]));
     let afi = Vector6::from_fn(|i, _| force_index(tau[i], capacity[i]));
-    let inverse_condition = inverse_condition(&forces.twist_jacobian);
     Ok(Sample {
         index,
         state: *state,
@@ -115,12 +114,23 @@ pub fn evaluate(
         rod_force,
         capacity,
         afi,
-        inverse_condition,
+        twist_jacobian: forces.twist_jacobian,
+        // Set by `condition` once the run's samples are in order.
+        inverse_condition: f64::NAN,
     })
 }
 
-/// `1/cond₂(j) = σ_min/σ_max` from the singular values (0 for a singular or non-finite
-/// matrix).
+/// Sets every sample's `inverse_condition`, in order, each warm-started from the one
+/// before ([`crate::conditioning`]).
+pub fn condition(samples: &mut [Sample]) {
+    let mut c = crate::conditioning::Conditioning::new();
+    for s in samples {
+        s.inverse_condition = c.inverse_condition(&s.twist_jacobian);
+    }
+}
+
+/// `1/cond₂(j) = σ_min/σ_max` from nalgebra's singular values (0 for a singular or
+/// non-finite matrix): a single matrix's, and the check of [`crate::conditioning`].
 pub fn inverse_condition(j: &Matrix6<f64>) -> f64 {
     let sv = j.singular_values();
     let (lo, hi) = (sv.min(), sv.max());
@@ -179,6 +189,8 @@ pub fn simulate_with(
             source,
         });
     }
+    let mut samples = samples;
+    condition(&mut samples);
     let sizing = sizing::of(&samples, robot.params());
     Ok(Run {
         label: label.to_owned(),

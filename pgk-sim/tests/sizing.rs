@@ -47,6 +47,7 @@ fn samples(
                 rod_force: tau,
                 capacity: Vector6::repeat(capacity),
                 afi: tau.map(|x| 100.0 * (1.0 - x.abs() / capacity)),
+                twist_jacobian: nalgebra::Matrix6::identity(),
                 inverse_condition: 0.5 + 0.25 * (t / t_end - 0.5).abs(),
             }
         })
@@ -247,4 +248,59 @@ fn the_paper_runs_do_not_saturate_the_default_robot() {
             assert!(r.sizing.min_inverse_condition > 0.0);
         }
     }
+}
+
+/// The warm-started Jacobi of `pgk_sim::conditioning` against nalgebra's SVD: along
+/// smooth sequences (warm) and on unrelated matrices (cold, then warm from an unrelated
+/// one), conditioned from 1 to 10⁻¹⁰, and singular, zero and non-finite matrices.
+#[test]
+fn jacobi_inverse_condition_agrees_with_the_svd() {
+    use nalgebra::Matrix6;
+    use pgk_sim::conditioning::Conditioning;
+    use pgk_sim::simulate::inverse_condition;
+    let mut rng = pgk_testkit::Rng::new(11);
+    let mut worst: f64 = 0.0;
+    for case in 0..200 {
+        // A random orthogonal-ish mix with singular values spread over `decades`.
+        let decades = f64::from(case % 11);
+        let a = Matrix6::from_fn(|_, _| rng.signed(0.1, 1.0));
+        let b = Matrix6::from_fn(|_, _| rng.signed(0.1, 1.0));
+        let qa = a.qr().q();
+        let qb = b.qr().q();
+        let mut c = Conditioning::new();
+        for step in 0..20 {
+            let s = Matrix6::from_fn(|i, j| {
+                if i == j {
+                    10f64.powf(-decades * i as f64 / 5.0) * (1.0 + 0.01 * f64::from(step))
+                } else {
+                    0.0
+                }
+            });
+            let bend = Matrix6::from_fn(|i, j| 1e-3 * f64::from(step) * ((i + 2 * j) as f64).sin());
+            let j = qa * s * qb.transpose() + bend * 10f64.powf(-decades);
+            let exact = inverse_condition(&j);
+            let got = c.inverse_condition(&j);
+            // Both are accurate to a few ulps of σ_max in σ_min: relative to σ_min/σ_max
+            // that is about 1e-15·cond.
+            let tol = 1e-13 * exact + 4e-15;
+            worst = worst.max((got - exact).abs() / exact.max(1e-300));
+            assert!(
+                (got - exact).abs() <= tol,
+                "case {case} step {step}: {got} vs {exact}"
+            );
+        }
+    }
+    assert!(worst < 1e-5, "{worst}");
+    let mut c = Conditioning::new();
+    assert_eq!(c.inverse_condition(&Matrix6::identity()), 1.0);
+    assert_eq!(c.inverse_condition(&Matrix6::zeros()), 0.0);
+    let mut rank5 = Matrix6::identity();
+    rank5[(3, 3)] = 0.0;
+    assert_eq!(c.inverse_condition(&rank5), 0.0);
+    assert_eq!(c.inverse_condition(&Matrix6::repeat(f64::NAN)), 0.0);
+    assert_eq!(
+        c.inverse_condition(&Matrix6::identity()),
+        1.0,
+        "recovers after NaN"
+    );
 }
