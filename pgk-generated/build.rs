@@ -1,17 +1,21 @@
 //! A shim, in cranelift's manner: pgk-models derives the 6-PGK functions, pgk-codegen
 //! writes them into OUT_DIR through the same `Config` a user's build script would use.
 //! One file per orientation convention with every robot parameter symbolic, plus a
-//! specialised `rpy` build with the default robot's numbers folded in. Set
+//! specialised `rpy` build with the default robot's numbers folded in; with the `f32`
+//! feature each also in single precision (`*_f32.rs`), printed from the same lowering as
+//! its `f64` file. Set
 //! `PGK_GENERATED_DIR` to also write a copy there for people to read. Errors are reported
 //! as one line and a non-zero exit, never a panic.
 
-use pgk_codegen::Config;
+use pgk_codegen::{Config, Scalar};
 use pgk_models::pgk::{Convention, model};
 
 fn run() -> Result<(), String> {
     let mut config = Config::new();
     config.mirror_dir_from_env("PGK_GENERATED_DIR");
     let default_robot = pgk_params::Params::default();
+    // Cargo sets this for the build script when the package's `f32` feature is on.
+    let single = std::env::var_os("CARGO_FEATURE_F32").is_some();
     let builds = [
         (Convention::Rpy, None, "rpy"),
         (Convention::Zxz, None, "zxz"),
@@ -23,13 +27,18 @@ fn run() -> Result<(), String> {
             None => "all robot parameters symbolic",
             Some(_) => "the default robot's numbers (docs/model.md section 7) folded in",
         };
+        let (double, float) = (format!("{name}.rs"), format!("{name}_f32.rs"));
+        let files = [
+            (Scalar::F64, double.as_str()),
+            (Scalar::F32, float.as_str()),
+        ];
         config
             .clone()
             .header_line(format!(
                 "6-PGK dynamics, `{}` convention, {what}.",
                 conv.name()
             ))
-            .compile(&m, &format!("{name}.rs"))
+            .compile_scalars(&m, &files[..if single { 2 } else { 1 }])
             .map_err(|e| format!("generating {name}.rs: {e}"))?;
     }
     Ok(())

@@ -740,6 +740,7 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
         &m.functions,
         &pgk_codegen::Options {
             math: pgk_codegen::Math::Libm,
+            scalar: pgk_codegen::Scalar::F64,
             header,
         },
     )

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::{Error, Math, Model, Options, Result, generate};
+use crate::{Error, Math, Model, Options, Result, Scalar, generate, generate_each};
 
 /// Where and how to write generated code.
 ///
@@ -79,6 +79,12 @@ impl Config {
         self
     }
 
+    /// Chooses the scalar type of the generated functions (`f64` by default).
+    pub fn scalar(&mut self, scalar: Scalar) -> &mut Self {
+        self.options.scalar = scalar;
+        self
+    }
+
     /// Adds a line to the generated file's header.
     pub fn header_line(&mut self, line: impl Into<String>) -> &mut Self {
         self.options.header.push(line.into());
@@ -94,19 +100,37 @@ impl Config {
     /// mirror, if any), writing only when the content changed, so that dependants do not
     /// rebuild needlessly. Returns the path in the output directory.
     pub fn compile(&self, model: &Model, file_name: &str) -> Result<PathBuf> {
-        let dir = match &self.out_dir {
-            Some(d) => d.clone(),
-            None => std::env::var_os("OUT_DIR")
-                .map(PathBuf::from)
-                .ok_or_else(|| {
-                    Error::Model("OUT_DIR is not set and no out_dir was given".into())
-                })?,
-        };
+        let dir = self.dir()?;
         let text = generate(&model.graph, &model.functions, &self.options)?;
+        self.write(&dir, file_name, &text)
+    }
+
+    /// [`Config::compile`] once per `(scalar, file name)` of `files`, from one check and
+    /// lowering of each function, so that every file prints the same program (an `f64`
+    /// file and its `f32` twin). Returns the paths in the output directory, in order.
+    pub fn compile_scalars(&self, model: &Model, files: &[(Scalar, &str)]) -> Result<Vec<PathBuf>> {
+        let dir = self.dir()?;
+        let options: Vec<Options> = files
+            .iter()
+            .map(|&(scalar, _)| Options {
+                scalar,
+                ..self.options.clone()
+            })
+            .collect();
+        let texts = generate_each(&model.graph, &model.functions, &options)?;
+        files
+            .iter()
+            .zip(&texts)
+            .map(|(&(_, name), text)| self.write(&dir, name, text))
+            .collect()
+    }
+
+    /// Writes `text` as `file_name` into `dir` and the mirror, each only if it changed.
+    fn write(&self, dir: &Path, file_name: &str, text: &str) -> Result<PathBuf> {
         let path = dir.join(file_name);
-        write_if_changed(&path, &text)?;
+        write_if_changed(&path, text)?;
         if let Some(mirror) = &self.mirror_dir {
-            write_if_changed(&mirror.join(file_name), &text)?;
+            write_if_changed(&mirror.join(file_name), text)?;
         }
         Ok(path)
     }

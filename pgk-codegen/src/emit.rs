@@ -10,7 +10,7 @@ use pgk_symbolic::{Graph, OpCount, Symbol};
 use crate::check::{Checked, Name, check};
 use crate::lower::lower;
 use crate::program::{Def, Expr, Lead, MathFn, Numerator, ProductForm, Sign, SumForm, Unary, Var};
-use crate::{Error, Function, Input, Math, Options, Result};
+use crate::{Error, Function, Input, Math, Options, Result, Scalar};
 
 /// Functions of at most this many operations are marked `#[inline]`.
 const INLINE_MAX_OPS: usize = 100;
@@ -26,11 +26,24 @@ enum Prec {
 
 struct Emitter<'a> {
     names: &'a FxHashMap<Symbol, TokenStream>,
+    scalar: Scalar,
 }
 
-fn lit(v: f64) -> TokenStream {
-    let l = Literal::f64_unsuffixed(v.abs());
+/// A literal of `scalar` for the program's constant `v`: for `f64` the shortest literal
+/// that reads back as `v`; for `f32` the shortest that reads back as `v as f32`, the
+/// correctly rounded nearest `f32` (a literal printed from `v`'s decimal form would be
+/// rounded twice).
+fn lit(v: f64, scalar: Scalar) -> TokenStream {
+    let l = match scalar {
+        Scalar::F64 => Literal::f64_unsuffixed(v.abs()),
+        Scalar::F32 => Literal::f32_unsuffixed((v as f32).abs()),
+    };
     if v < 0.0 { quote!(-#l) } else { quote!(#l) }
+}
+
+/// The type's token, `f64` or `f32`.
+fn scalar_type(scalar: Scalar) -> Ident {
+    format_ident!("{}", scalar.name())
 }
 
 fn temp(n: usize) -> Ident {
@@ -47,6 +60,10 @@ fn paren(t: (TokenStream, Prec), min: Prec) -> TokenStream {
 }
 
 impl Emitter<'_> {
+    fn lit(&self, v: f64) -> TokenStream {
+        lit(v, self.scalar)
+    }
+
     fn var(&self, v: Var) -> TokenStream {
         match v {
             Var::Sym(s) => self.names[&s].clone(),
@@ -59,7 +76,10 @@ impl Emitter<'_> {
 
     fn expr(&self, e: &Expr) -> (TokenStream, Prec) {
         match e {
-            Expr::Const(c) => (lit(*c), if *c < 0.0 { Prec::Unary } else { Prec::Atom }),
+            Expr::Const(c) => (
+                self.lit(*c),
+                if *c < 0.0 { Prec::Unary } else { Prec::Atom },
+            ),
             Expr::Var(v) => (self.var(*v), Prec::Atom),
             Expr::Sum { terms, constant } => self.sum(terms, *constant),
             Expr::Product { coeff, num, den } => self.product(*coeff, num, den),
@@ -74,7 +94,7 @@ impl Emitter<'_> {
             }
             Expr::Powf { base, exponent } => {
                 let a = self.expr(base).0;
-                let p = lit(*exponent);
+                let p = self.lit(*exponent);
                 (quote!(powf(#a, #p)), Prec::Atom)
             }
         }
@@ -85,7 +105,7 @@ impl Emitter<'_> {
         if k == 1.0 {
             return paren(self.expr(e), Prec::Sum);
         }
-        let l = lit(k);
+        let l = self.lit(k);
         let t = self.factor(e);
         quote!(#l * #t)
     }
@@ -100,11 +120,11 @@ impl Emitter<'_> {
                 quote!(-#t)
             }
             Lead::Negative(k, e) => {
-                let l = lit(k);
+                let l = self.lit(k);
                 let t = self.factor(e);
                 quote!(#l * #t)
             }
-            Lead::Constant(c) => lit(c),
+            Lead::Constant(c) => self.lit(c),
         };
         let join = |out: TokenStream, sign: Sign, t: TokenStream| match sign {
             Sign::Plus => quote!(#out + #t),
@@ -114,7 +134,7 @@ impl Emitter<'_> {
             out = join(out, *sign, self.scaled(t.k, t.expr));
         }
         if let Some((sign, c)) = form.constant {
-            out = join(out, sign, lit(c));
+            out = join(out, sign, self.lit(c));
         }
         (out, Prec::Sum)
     }
@@ -141,7 +161,7 @@ impl Emitter<'_> {
     fn product(&self, coeff: f64, num: &[Expr], den: &[Expr]) -> (TokenStream, Prec) {
         let form = ProductForm::of(coeff, num, den);
         let top = match form.numerator {
-            Numerator::Coefficient(c) => lit(c),
+            Numerator::Coefficient(c) => self.lit(c),
             Numerator::Factors(f) => self.factor_list(f),
             Numerator::Negated(f) => {
                 let first = paren(self.expr(&f[0]), Prec::Unary);
@@ -153,7 +173,7 @@ impl Emitter<'_> {
                 }
             }
             Numerator::Scaled(k, f) => {
-                let l = lit(k);
+                let l = self.lit(k);
                 let f = self.factor_list(f);
                 quote!(#l * #f)
             }
@@ -191,15 +211,42 @@ fn ident(name: &str) -> Result<Ident> {
         .map_err(|_| Error::InvalidName(format!("`{name}` is not a Rust identifier")))
 }
 
-fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
+/// The checks and the lowering of `f`, once for every scalar type it is printed in.
+fn prepare(g: &Graph, f: &Function) -> Result<Checked> {
     let rust_keyword = |n: &str| syn::parse_str::<Ident>(n).is_err();
+    check(g, f, &rust_keyword)
+}
+
+/// Refuses a program whose constants `scalar` cannot hold (finite constants that round to
+/// an infinity, or from non-zero to zero).
+fn check_range(f: &Function, prog: &crate::program::Program, scalar: Scalar) -> Result<()> {
+    if scalar == Scalar::F64 {
+        return Ok(());
+    }
+    let holds = |v: f64| {
+        let r = v as f32;
+        r.is_finite() && (r != 0.0 || v == 0.0)
+    };
+    match prog.constants().into_iter().find(|&v| !holds(v)) {
+        Some(value) => Err(Error::ConstantOutOfRange {
+            function: f.name.clone(),
+            value,
+            scalar,
+        }),
+        None => Ok(()),
+    }
+}
+
+fn emit_function(f: &Function, checked: &Checked, scalar: Scalar) -> Result<Emitted> {
     let Checked {
         program: prog,
         names,
-    } = check(g, f, &rust_keyword)?;
+    } = checked;
+    check_range(f, prog, scalar)?;
+    let ty = scalar_type(scalar);
     let fname = ident(&f.name)?;
     let mut provided: FxHashMap<Symbol, TokenStream> = FxHashMap::default();
-    for (&s, name) in &names {
+    for (&s, name) in names {
         let t = match name {
             Name::Element { input, index } => {
                 let v = format_ident!("{}_{}", input, index);
@@ -219,7 +266,10 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
         provided.insert(s, t);
     }
 
-    let em = Emitter { names: &provided };
+    let em = Emitter {
+        names: &provided,
+        scalar,
+    };
 
     let mut sig = Vec::new();
     let mut prologue = Vec::new();
@@ -241,7 +291,7 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
                     .collect();
                 if used.iter().any(|&u| u) {
                     let p = ident(name)?;
-                    sig.push(quote!(#p: &[f64; #n]));
+                    sig.push(quote!(#p: &[#ty; #n]));
                     let pats = used.iter().enumerate().map(|(i, &u)| {
                         if u {
                             let v = format_ident!("{}_{}", name, i);
@@ -253,7 +303,7 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
                     prologue.push(quote!(let [#(#pats),*] = *#p;));
                 } else {
                     let p = format_ident!("_{}", name);
-                    sig.push(quote!(#p: &[f64; #n]));
+                    sig.push(quote!(#p: &[#ty; #n]));
                 }
             }
             Input::Struct { name, ty, fields } => {
@@ -272,7 +322,7 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
     for o in &f.outputs {
         let p = ident(&o.name)?;
         let n = Literal::usize_unsuffixed(o.values.len());
-        sig.push(quote!(#p: &mut [f64; #n]));
+        sig.push(quote!(#p: &mut [#ty; #n]));
     }
 
     let mut body = Vec::new();
@@ -335,74 +385,72 @@ fn emit_function(g: &Graph, f: &Function) -> Result<Emitted> {
     Ok(Emitted {
         tokens,
         ops: prog.ops,
-        math: prog.math,
+        math: prog.math.clone(),
     })
 }
 
-fn math_prelude(used: &[MathFn], math: &Math) -> TokenStream {
+fn math_prelude(used: &[MathFn], math: &Math, scalar: Scalar) -> TokenStream {
+    let t = scalar_type(scalar);
+    // libm's name of each function for the scalar: `sqrt` / `sqrtf`, ….
+    let libm_fn = |double: &str| match scalar {
+        Scalar::F64 => format_ident!("{}", double),
+        Scalar::F32 => format_ident!("{}f", double),
+    };
     let mut out = TokenStream::new();
     for f in used {
         let (std, libm) = match f {
-            MathFn::Sqrt => (
-                quote!(
-                    fn sqrt(x: f64) -> f64 {
-                        x.sqrt()
-                    }
-                ),
-                quote!(
-                    fn sqrt(x: f64) -> f64 {
-                        libm::sqrt(x)
-                    }
-                ),
-            ),
-            MathFn::Sin => (
-                quote!(
-                    fn sin(x: f64) -> f64 {
-                        x.sin()
-                    }
-                ),
-                quote!(
-                    fn sin(x: f64) -> f64 {
-                        libm::sin(x)
-                    }
-                ),
-            ),
-            MathFn::Cos => (
-                quote!(
-                    fn cos(x: f64) -> f64 {
-                        x.cos()
-                    }
-                ),
-                quote!(
-                    fn cos(x: f64) -> f64 {
-                        libm::cos(x)
-                    }
-                ),
-            ),
-            MathFn::SinCos => (
-                quote!(
-                    fn sin_cos(x: f64) -> (f64, f64) {
-                        x.sin_cos()
-                    }
-                ),
-                quote!(
-                    fn sin_cos(x: f64) -> (f64, f64) {
-                        libm::sincos(x)
-                    }
-                ),
-            ),
-            MathFn::Powf => (
-                quote!(
-                    fn powf(x: f64, y: f64) -> f64 {
-                        x.powf(y)
-                    }
-                ),
-                quote!(
-                    fn powf(x: f64, y: f64) -> f64 {
-                        libm::pow(x, y)
-                    }
-                ),
-            ),
+            MathFn::Sqrt | MathFn::Sin | MathFn::Cos => {
+                let (name, libm_name) = match f {
+                    MathFn::Sqrt => (format_ident!("sqrt"), libm_fn("sqrt")),
+                    MathFn::Sin => (format_ident!("sin"), libm_fn("sin")),
+                    _ => (format_ident!("cos"), libm_fn("cos")),
+                };
+                (
+                    quote!(
+                        fn #name(x: #t) -> #t {
+                            x.#name()
+                        }
+                    ),
+                    quote!(
+                        fn #name(x: #t) -> #t {
+                            libm::#libm_name(x)
+                        }
+                    ),
+                )
+            }
+            MathFn::SinCos => {
+                let libm_name = libm_fn("sincos");
+                (
+                    quote!(
+                        fn sin_cos(x: #t) -> (#t, #t) {
+                            x.sin_cos()
+                        }
+                    ),
+                    quote!(
+                        fn sin_cos(x: #t) -> (#t, #t) {
+                            libm::#libm_name(x)
+                        }
+                    ),
+                )
+            }
+            MathFn::Powf => {
+                let libm_name = match scalar {
+                    Scalar::F64 => format_ident!("pow"),
+                    Scalar::F32 => format_ident!("powf"),
+                };
+                (
+                    quote!(
+                        fn powf(x: #t, y: #t) -> #t {
+                            x.powf(y)
+                        }
+                    ),
+                    quote!(
+                        fn powf(x: #t, y: #t) -> #t {
+                            libm::#libm_name(x, y)
+                        }
+                    ),
+                )
+            }
         };
         out.extend(match math {
             Math::Std => quote!(#[inline(always)] #std),
@@ -439,7 +487,38 @@ pub(crate) fn comment_text(text: &str) -> String {
 /// in `g`. The output is a pure function of its inputs: the same model gives the same
 /// bytes on every run.
 pub fn generate(g: &Graph, functions: &[Function], options: &Options) -> Result<String> {
+    let mut texts = generate_each(g, functions, std::slice::from_ref(options))?;
+    texts
+        .pop()
+        .ok_or_else(|| Error::Model("no options given".into()))
+}
+
+/// [`generate`] once per entry of `options` (for example an `f64` and an `f32` file), from
+/// one check and lowering of each function: every file prints the same program.
+pub fn generate_each(
+    g: &Graph,
+    functions: &[Function],
+    options: &[Options],
+) -> Result<Vec<String>> {
     let mut names = FxHashSet::default();
+    let mut checked = Vec::with_capacity(functions.len());
+    for f in functions {
+        if !names.insert(f.name.as_str()) {
+            return Err(Error::InvalidName(format!(
+                "function `{}` appears twice",
+                f.name
+            )));
+        }
+        checked.push(prepare(g, f)?);
+    }
+    options
+        .iter()
+        .map(|o| file_text(functions, &checked, o))
+        .collect()
+}
+
+/// The text of one file: the header, the math prelude and the functions.
+fn file_text(functions: &[Function], checked: &[Checked], options: &Options) -> Result<String> {
     let mut items = TokenStream::new();
     let mut math: Vec<MathFn> = Vec::new();
     let mut header = vec![format!(
@@ -452,24 +531,25 @@ pub fn generate(g: &Graph, functions: &[Function], options: &Options) -> Result<
             .iter()
             .map(|h| format!("// {}", comment_text(h))),
     );
+    if options.scalar != Scalar::F64 {
+        header.push(format!(
+            "// Scalar type {}: every constant rounded to the nearest {}.",
+            options.scalar.name(),
+            options.scalar.name()
+        ));
+    }
     header.push("//".to_owned());
     header
         .push("// Operation counts (shared subexpressions counted once per function):".to_owned());
-    for f in functions {
-        if !names.insert(f.name.as_str()) {
-            return Err(Error::InvalidName(format!(
-                "function `{}` appears twice",
-                f.name
-            )));
-        }
-        let e = emit_function(g, f)?;
+    for (f, c) in functions.iter().zip(checked) {
+        let e = emit_function(f, c, options.scalar)?;
         header.push(format!("//   {}: {}", f.name, e.ops));
         items.extend(e.tokens);
         math.extend(e.math);
     }
     math.sort_unstable();
     math.dedup();
-    let mut file_tokens = math_prelude(&math, &options.math);
+    let mut file_tokens = math_prelude(&math, &options.math, options.scalar);
     file_tokens.extend(items);
     let file: syn::File = syn::parse2(file_tokens).map_err(|e| Error::Syntax(e.to_string()))?;
     let mut text = header.join("\n");

@@ -22,6 +22,16 @@ pub enum Error {
         /// The constant.
         value: f64,
     },
+    /// A finite constant that the chosen scalar type cannot hold: it rounds to an
+    /// infinity, or from non-zero to zero.
+    ConstantOutOfRange {
+        /// The function being generated.
+        function: String,
+        /// The constant.
+        value: f64,
+        /// The scalar type.
+        scalar: crate::Scalar,
+    },
     /// A function, input or output name is not a Rust identifier, or names clash.
     InvalidName(String),
     /// The model is inconsistent (wrong sizes, a missing output, …).
@@ -51,6 +61,17 @@ impl fmt::Display for Error {
                 write!(
                     f,
                     "function `{function}` contains the non-finite constant {value}"
+                )
+            }
+            Error::ConstantOutOfRange {
+                function,
+                value,
+                scalar,
+            } => {
+                write!(
+                    f,
+                    "function `{function}` contains the constant {value}, which {} cannot hold",
+                    scalar.name()
                 )
             }
             Error::InvalidName(n) => write!(f, "invalid name: {n}"),

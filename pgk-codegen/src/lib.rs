@@ -21,7 +21,7 @@ pub mod program;
 mod spec;
 
 pub use config::{Config, write_if_changed};
-pub use emit::{generate, op_counts};
+pub use emit::{generate, generate_each, op_counts};
 pub use emit_c::{CFiles, COptions, generate_c};
 pub use error::{Error, Result};
-pub use spec::{FieldPath, Function, Input, Math, Model, Options, Output};
+pub use spec::{FieldPath, Function, Input, Math, Model, Options, Output, Scalar};

@@ -326,6 +326,46 @@ impl Program {
             ops: walk.ops,
         }
     }
+
+    /// Every constant the program writes (sum constants, coefficients, product
+    /// coefficients, powers' exponents, constant expressions), in program order with
+    /// repeats: what a backend with a narrower scalar must be able to represent.
+    pub fn constants(&self) -> Vec<f64> {
+        fn walk(e: &Expr, out: &mut Vec<f64>) {
+            match e {
+                Expr::Const(c) => out.push(*c),
+                Expr::Var(_) => {}
+                Expr::Sum { terms, constant } => {
+                    out.push(*constant);
+                    for (k, t) in terms {
+                        out.push(*k);
+                        walk(t, out);
+                    }
+                }
+                Expr::Product { coeff, num, den } => {
+                    out.push(*coeff);
+                    for x in num.iter().chain(den) {
+                        walk(x, out);
+                    }
+                }
+                Expr::Call(_, a) => walk(a, out),
+                Expr::Powf { base, exponent } => {
+                    out.push(*exponent);
+                    walk(base, out);
+                }
+            }
+        }
+        let mut out = Vec::new();
+        for e in self
+            .stmts
+            .iter()
+            .map(|s| &s.expr)
+            .chain(self.outputs.iter().flatten())
+        {
+            walk(e, &mut out);
+        }
+        out
+    }
 }
 
 /// Counts operations, and collects symbols and math functions.

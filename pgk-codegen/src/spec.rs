@@ -165,11 +165,39 @@ pub enum Math {
     StdFeature,
 }
 
+/// The floating-point type of the generated functions' inputs, outputs and arithmetic.
+/// Both come from the same lowered program; only the printing differs (types, literals,
+/// math calls).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Scalar {
+    /// IEEE double precision, `f64`: the constants as the program holds them.
+    #[default]
+    F64,
+    /// IEEE single precision, `f32`, for single-precision FPUs (Cortex-M4F/M7-class
+    /// controllers). Every constant is printed as the `f32` nearest to the program's `f64`
+    /// constant (correct rounding of that value, then the shortest literal that reads back
+    /// as it); math calls are the `f32` methods or libm's `sqrtf`, `sinf`, `cosf`,
+    /// `sincosf`, `powf`.
+    F32,
+}
+
+impl Scalar {
+    /// The Rust type's name, `"f64"` or `"f32"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Scalar::F64 => "f64",
+            Scalar::F32 => "f32",
+        }
+    }
+}
+
 /// Options of the emitter.
 #[derive(Clone, Debug, Default)]
 pub struct Options {
     /// The math functions to call.
     pub math: Math,
+    /// The scalar type of the generated functions.
+    pub scalar: Scalar,
     /// Extra lines for the file header (for example what model and parameters it holds).
     pub header: Vec<String>,
 }

@@ -11,6 +11,10 @@
 //! which returns a typed [`Error`].
 //!
 //! `no_std`: turn off the default `std` feature and the math functions come from `libm`.
+//!
+//! Single precision: the `f32` feature adds [`rpy_f32`], [`zxz_f32`] and
+//! [`rpy_default_f32`], the same functions over `f32` (behind a feature because they
+//! double this crate's compile time).
 #![no_std]
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
@@ -54,4 +58,37 @@ pub mod zxz {
 #[allow(clippy::all, clippy::pedantic, reason = "generated code")]
 pub mod rpy_default {
     include!(concat!(env!("OUT_DIR"), "/rpy_default.rs"));
+}
+
+/// Single precision: the functions of [`rpy`], printed from the same lowered program with
+/// `f32` inputs, outputs, constants (each the `f32` nearest to the `f64` constant) and math
+/// (`f32` methods with `std`, libm's `sqrtf`/`sinf`/`cosf` without). Same signatures,
+/// units and frames as [`rpy`], over `[f32; N]` and [`Params<f32>`](Params)
+/// ([`Params::to_f32`]). For single-precision FPUs (Cortex-M4F/M7-class). Accuracy
+/// against `f64`, measured in README ("Single precision"): along the paper's motions q
+/// and M to 1e-7 relative (norm-wise), τ (after an f32 solve of Jᵀ) to 2e-6; the error
+/// grows with the twist Jacobian's condition number (τ about cond₂(J)·2e-7).
+#[cfg(feature = "f32")]
+#[allow(clippy::all, clippy::pedantic, reason = "generated code")]
+pub mod rpy_f32 {
+    /// The `f32` parameter layout the functions read.
+    type Params = pgk_params::Params<f32>;
+    include!(concat!(env!("OUT_DIR"), "/rpy_f32.rs"));
+}
+
+/// Single precision: the functions of [`zxz`] over `f32`, as [`rpy_f32`] is to [`rpy`].
+#[cfg(feature = "f32")]
+#[allow(clippy::all, clippy::pedantic, reason = "generated code")]
+pub mod zxz_f32 {
+    /// The `f32` parameter layout the functions read.
+    type Params = pgk_params::Params<f32>;
+    include!(concat!(env!("OUT_DIR"), "/zxz_f32.rs"));
+}
+
+/// Single precision: the functions of [`rpy_default`] (the default robot's numbers folded
+/// in, each rounded to the nearest `f32`) over `f32`, as [`rpy_f32`] is to [`rpy`].
+#[cfg(feature = "f32")]
+#[allow(clippy::all, clippy::pedantic, reason = "generated code")]
+pub mod rpy_default_f32 {
+    include!(concat!(env!("OUT_DIR"), "/rpy_default_f32.rs"));
 }

@@ -70,6 +70,8 @@ fn nothing_allocates() {
         Vector6::from(xdd),
         Vector6::from(w),
     );
+    #[cfg(feature = "f32")]
+    let p32 = p.to_f32();
     let mut sink = 0.0;
     ALLOCATIONS.with(|c| c.set(Some(0)));
     for _ in 0..3 {
@@ -98,6 +100,10 @@ fn nothing_allocates() {
             &p, &x, &xd, &xdd, &w, &mut o6, &mut o36, &mut o6b, &mut o6c, &mut r,
         );
         sink += o6[0] + o36[0] + o3[0] + o9[0] + o6b[0] + o6c[0];
+        #[cfg(feature = "f32")]
+        {
+            sink += f64::from(single_precision(&p32));
+        }
         for robot in &robots {
             sink += robot.actuator_positions(&xv).unwrap()[0];
             sink += robot.actuator_velocities(&xv, &xdv).unwrap()[0];
@@ -128,4 +134,29 @@ fn nothing_allocates() {
         Some(0),
         "allocations during generated and API calls"
     );
+}
+
+/// The `f32` functions (with the `f32` feature): one call of each kind; returns a sum of
+/// outputs for the sink.
+#[cfg(feature = "f32")]
+fn single_precision(p: &pgk_params::Params<f32>) -> f32 {
+    use pgk_generated::{rpy_default_f32, rpy_f32, zxz_f32};
+    let x = [0.01, -0.02, 0.3, 0.05, -0.04, 0.3];
+    let xd = [0.1, 0.2, -0.1, 0.3, -0.2, 0.1];
+    let xdd = [0.5, -0.3, 0.2, 0.1, 0.4, -0.2];
+    let w = [10.0, -20.0, 5.0, 1.0, -2.0, 0.5];
+    let (mut o6, mut o36, mut r) = ([0.0_f32; 6], [0.0_f32; 36], [0.0_f32; 6]);
+    let (mut j, mut pw, mut fs) = ([0.0_f32; 36], [0.0_f32; 6], [0.0_f32; 6]);
+    rpy_f32::actuator_positions(p, &x, &mut o6, &mut r);
+    rpy_f32::mass_matrix(p, &x, &mut o36, &mut r);
+    rpy_f32::generalized_forces(p, &x, &xd, &xdd, &w, &mut o6, &mut r);
+    rpy_f32::inverse_dynamics(
+        p, &x, &xd, &xdd, &w, &mut o6, &mut j, &mut pw, &mut fs, &mut r,
+    );
+    zxz_f32::inverse_dynamics(
+        p, &x, &xd, &xdd, &w, &mut o6, &mut j, &mut pw, &mut fs, &mut r,
+    );
+    rpy_default_f32::inverse_dynamics(&x, &xd, &xdd, &w, &mut o6, &mut j, &mut pw, &mut fs, &mut r);
+    rpy_default_f32::mass_matrix(&x, &mut o36, &mut r);
+    o6[0] + o36[0] + j[0] + pw[0] + fs[0]
 }

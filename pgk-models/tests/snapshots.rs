@@ -11,6 +11,7 @@ fn options() -> Options {
     Options {
         math: Math::Std,
         header: vec!["Snapshot of a test model.".into()],
+        ..Options::default()
     }
 }
 

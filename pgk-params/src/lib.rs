@@ -77,44 +77,48 @@ impl core::str::FromStr for Convention {
 
 /// Parameters of the 6-PGK model in the layout the generated functions read.
 /// Units SI; vectors in the frame named on each field; legs in order 1…6 (index 0…5).
+///
+/// `S` is the scalar: `f64` (the default, what everything but the single-precision
+/// generated functions reads) or `f32` ([`Params::to_f32`], for pgk-generated's `*_f32`
+/// modules). One layout for both, so the generator reads the same fields either way.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Params {
+pub struct Params<S = f64> {
     /// Guide base points `B_i` in OXYZ (m).
-    pub base: [[f64; 3]; LEGS],
+    pub base: [[S; 3]; LEGS],
     /// Unit guide directions `u_i` in OXYZ.
-    pub guide: [[f64; 3]; LEGS],
+    pub guide: [[S; 3]; LEGS],
     /// Platform joint centres `c_i` in oxyz (m).
-    pub joint: [[f64; 3]; LEGS],
+    pub joint: [[S; 3]; LEGS],
     /// Rod lengths `ρ_i` (m).
-    pub rod: [f64; LEGS],
+    pub rod: [S; LEGS],
     /// Assembly branches `σ_i` (+1 or −1).
-    pub branch: [f64; LEGS],
+    pub branch: [S; LEGS],
     /// Slider masses `m_i` (kg).
-    pub slider_mass: [f64; LEGS],
+    pub slider_mass: [S; LEGS],
     /// Tool point `p` in oxyz (m).
-    pub tool: [f64; 3],
+    pub tool: [S; 3],
     /// Platform mass `m_o` (kg).
-    pub platform_mass: f64,
+    pub platform_mass: S,
     /// Platform principal inertia `(J_x, J_y, J_z)` about its mass centre (kg·m²).
-    pub inertia: [f64; 3],
+    pub inertia: [S; 3],
     /// Gripper and workpiece mass `m_p` at P (kg).
-    pub payload_mass: f64,
+    pub payload_mass: S,
     /// Gravity `g` (m/s²), along −Z.
-    pub gravity: f64,
+    pub gravity: S,
     /// Stroke limits `[q_min, q_max]` of each actuator (m); checked at run time, not read
     /// by the generated functions.
-    pub stroke: [[f64; 2]; LEGS],
+    pub stroke: [[S; 2]; LEGS],
     /// Actuator capacities `Q_max,i` (N), for the actuator force index (eq. 19).
-    pub max_force: [f64; LEGS],
+    pub max_force: [S; LEGS],
     /// Reflected rotor masses `m_r,i = J_r,i·(2π/ℓ_i)²` of the drives (kg, docs/model.md
     /// section 9): kinetic only, `T` gains `½ Σ m_r,i q̇_i²`. Zero without a drive model.
-    pub rotor_mass: [f64; LEGS],
+    pub rotor_mass: [S; LEGS],
     /// Viscous friction coefficients `c_v,i` at the actuators (N·s/m); not read by the
     /// generated functions ([`Params::friction`]).
-    pub viscous: [f64; LEGS],
+    pub viscous: [S; LEGS],
     /// Coulomb friction forces `F_c,i` at the actuators (N); not read by the generated
     /// functions ([`Params::friction`]).
-    pub coulomb: [f64; LEGS],
+    pub coulomb: [S; LEGS],
 }
 
 impl Params {
@@ -627,6 +631,38 @@ impl Design {
             rotor_mass: self.rotor_mass,
             viscous: self.viscous,
             coulomb: self.coulomb,
+        }
+    }
+}
+
+impl Params {
+    /// Every number rounded to the nearest `f32` (relative change at most 2⁻²⁴ ≈ 6e-8 per
+    /// number), for the single-precision generated functions.
+    pub fn to_f32(&self) -> Params<f32> {
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "rounding to f32 is the point"
+        )]
+        let r = |x: f64| x as f32;
+        let v = |a: [f64; 3]| a.map(r);
+        let legs = |a: [f64; LEGS]| a.map(r);
+        Params {
+            base: self.base.map(v),
+            guide: self.guide.map(v),
+            joint: self.joint.map(v),
+            rod: legs(self.rod),
+            branch: legs(self.branch),
+            slider_mass: legs(self.slider_mass),
+            tool: v(self.tool),
+            platform_mass: r(self.platform_mass),
+            inertia: v(self.inertia),
+            payload_mass: r(self.payload_mass),
+            gravity: r(self.gravity),
+            stroke: self.stroke.map(|s| s.map(r)),
+            max_force: legs(self.max_force),
+            rotor_mass: legs(self.rotor_mass),
+            viscous: legs(self.viscous),
+            coulomb: legs(self.coulomb),
         }
     }
 }

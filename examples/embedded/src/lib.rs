@@ -9,7 +9,7 @@
 #![deny(missing_docs)]
 #![allow(unsafe_code, reason = "#[no_mangle] exports the functions for the firmware's linker")]
 
-use pgk_generated::{Convention, Params, Robot, Vector6, rpy, rpy_default};
+use pgk_generated::{Convention, Params, Robot, Vector6, rpy, rpy_default, rpy_default_f32};
 
 /// Inverse dynamics of the default robot (numbers folded in), in twist coordinates:
 /// actuator positions `q` (m), the twist Jacobian `j` (row-major, `q̇ = J·(v_P, ω)`), the
@@ -28,6 +28,23 @@ pub extern "C" fn pgk_default_inverse_dynamics(
     reach: &mut [f64; 6],
 ) {
     rpy_default::inverse_dynamics(x, xd, xdd, wrench, q, j, w, fs, reach);
+}
+
+/// [`pgk_default_inverse_dynamics`] in single precision (`f32` inputs, outputs and
+/// arithmetic, math from libm's `sqrtf`/`sinf`/`cosf`), for single-precision FPUs.
+#[unsafe(no_mangle)]
+pub extern "C" fn pgk_default_inverse_dynamics_f32(
+    x: &[f32; 6],
+    xd: &[f32; 6],
+    xdd: &[f32; 6],
+    wrench: &[f32; 6],
+    q: &mut [f32; 6],
+    j: &mut [f32; 36],
+    w: &mut [f32; 6],
+    fs: &mut [f32; 6],
+    reach: &mut [f32; 6],
+) {
+    rpy_default_f32::inverse_dynamics(x, xd, xdd, wrench, q, j, w, fs, reach);
 }
 
 /// Mass matrix of the default robot (row-major) and the reach margins.
