@@ -8,58 +8,15 @@
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;
-use std::time::Instant;
 
 use pgk_generated::{Convention, Params, Robot, Vector6, rpy, zxz};
 use pgk_reference::Reference;
 
 mod common;
-use common::{Case, STATES, states};
-
-/// Blocks per pair (each block runs every state once per side).
-const BLOCKS: usize = 4_000;
-const WARM_UP: usize = 200;
-
-fn time_block(f: &mut dyn FnMut(&Case), cases: &[Case]) -> f64 {
-    let t = Instant::now();
-    for k in cases {
-        f(black_box(k));
-    }
-    t.elapsed().as_secs_f64() * 1e9 / STATES as f64
-}
-
-fn quartiles(mut v: Vec<f64>) -> [f64; 3] {
-    v.sort_by(f64::total_cmp);
-    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-    [at(0.25), at(0.5), at(0.75)]
-}
-
-/// Median time per call of `a` and `b`, and the quartiles of the block ratios `b/a`.
-fn paired(
-    cases: &[Case],
-    a: &mut dyn FnMut(&Case),
-    b: &mut dyn FnMut(&Case),
-) -> (f64, f64, [f64; 3]) {
-    for _ in 0..WARM_UP {
-        time_block(a, cases);
-        time_block(b, cases);
-    }
-    let (mut ta, mut tb, mut r) = (Vec::new(), Vec::new(), Vec::new());
-    for i in 0..BLOCKS {
-        // Alternate which side goes first.
-        let (x, y) = if i % 2 == 0 {
-            let x = time_block(a, cases);
-            (x, time_block(b, cases))
-        } else {
-            let y = time_block(b, cases);
-            (time_block(a, cases), y)
-        };
-        ta.push(x);
-        tb.push(y);
-        r.push(y / x);
-    }
-    (quartiles(ta)[1], quartiles(tb)[1], quartiles(r))
-}
+use common::{Case, states};
+#[path = "common/paired.rs"]
+mod paired;
+use paired::paired;
 
 fn main() {
     let p = Params::default();

@@ -9,7 +9,10 @@ import pathlib
 import re
 import sys
 
-ROOTS = sorted(p.parent for p in pathlib.Path(".").glob("*/src/lib.rs")) + [pathlib.Path("src")]
+ROOTS = sorted(
+    p.parent
+    for p in [*pathlib.Path(".").glob("*/src/lib.rs"), *pathlib.Path(".").glob("benches/*/src/lib.rs")]
+) + [pathlib.Path("src")]
 
 
 def modules(src: pathlib.Path) -> dict:
