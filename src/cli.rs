@@ -336,6 +336,10 @@ pub struct GenerateArgs {
     /// With `--lang c`: the prefix of every function and type.
     #[arg(long, default_value = "pgk_")]
     pub prefix: String,
+    /// The scalar type: `f64` (`double` in C) or `f32` (`float`, for single-precision
+    /// FPUs; every constant the nearest f32; accuracy in README, "Single precision").
+    #[arg(long, value_parser = choice(pgk_codegen::Scalar::ALL, pgk_codegen::Scalar::name), default_value_t = pgk_codegen::Scalar::F64)]
+    pub scalar: pgk_codegen::Scalar,
 }
 
 /// The language `pgk generate` writes.
@@ -714,6 +718,7 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
                     "C99, no allocation, math.h only; C++ includes the header as well. Poses x = (X, Y, Z, a1, a2, a3) (m, rad), rates and accelerations likewise; wrench (F, N) at P in OXYZ (N, N·m); matrices row-major.".into(),
                     "Written by `pgk generate --lang c`; each function is the Rust function of the same name without the prefix, with the same arguments in the same order.".into(),
                 ],
+                scalar: a.scalar,
             },
         )
         .map_err(|e| Error::Codegen(e.to_string()))?;
@@ -740,7 +745,7 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
         &m.functions,
         &pgk_codegen::Options {
             math: pgk_codegen::Math::Libm,
-            scalar: pgk_codegen::Scalar::F64,
+            scalar: a.scalar,
             header,
         },
     )

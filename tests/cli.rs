@@ -221,6 +221,51 @@ fn generate_folds_the_robot_in() {
     assert!(text.contains("6-PGK default"), "header names the robot");
 }
 
+#[test]
+fn generate_in_single_precision() {
+    // `--scalar f32`: the same functions over f32 (Rust) and float (C).
+    let dir = tempfile::tempdir().expect("temp dir");
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/default.toml");
+    let rs = dir.path().join("robot_f32.rs");
+    let o = pgk(&[
+        "generate",
+        "--robot",
+        robot,
+        "--scalar",
+        "f32",
+        "--out",
+        &rs.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&rs).expect("generated file");
+    assert!(text.contains("x: &[f32; 6]"), "f32 inputs");
+    assert!(text.contains("libm::sqrtf"), "f32 no_std math");
+    assert!(!text.contains("f64"), "no f64 left");
+    let c_dir = dir.path().join("c");
+    let o = pgk(&[
+        "generate",
+        "--lang",
+        "c",
+        "--robot",
+        robot,
+        "--scalar",
+        "f32",
+        "--out",
+        &c_dir.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c = std::fs::read_to_string(c_dir.join("pgk_robot.c")).expect("C source");
+    assert!(
+        c.contains("const float *x") && c.contains("sqrtf("),
+        "float C"
+    );
+    assert!(!c.contains("double"), "no double left");
+    let o = pgk(&[
+        "generate", "--robot", robot, "--scalar", "f16", "--out", "x.rs",
+    ]);
+    assert!(!o.status.success(), "an unknown scalar is refused");
+}
+
 fn lines(path: &Path) -> usize {
     std::fs::read_to_string(path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))

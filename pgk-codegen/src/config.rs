@@ -139,7 +139,8 @@ impl Config {
 impl Config {
     /// Generates `model`'s functions as C99 into `<name>.h` and `<name>.c` in the output
     /// directory (and the mirror), with `prefix` before every function and type name
-    /// (`pgk_`), the header lines of this configuration, writing only what changed.
+    /// (`pgk_`), the header lines and the scalar (`double` or `float`) of this
+    /// configuration, writing only what changed.
     /// Returns the paths of the header and the source.
     pub fn compile_c(&self, model: &Model, name: &str, prefix: &str) -> Result<(PathBuf, PathBuf)> {
         let dir = self.dir()?;
@@ -150,6 +151,7 @@ impl Config {
                 prefix: prefix.to_owned(),
                 header_name: name.to_owned(),
                 header: self.options.header.clone(),
+                scalar: self.options.scalar,
             },
         )?;
         let (h, c) = (format!("{name}.h"), format!("{name}.c"));

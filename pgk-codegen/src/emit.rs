@@ -219,7 +219,11 @@ fn prepare(g: &Graph, f: &Function) -> Result<Checked> {
 
 /// Refuses a program whose constants `scalar` cannot hold (finite constants that round to
 /// an infinity, or from non-zero to zero).
-fn check_range(f: &Function, prog: &crate::program::Program, scalar: Scalar) -> Result<()> {
+pub(crate) fn check_range(
+    f: &Function,
+    prog: &crate::program::Program,
+    scalar: Scalar,
+) -> Result<()> {
     if scalar == Scalar::F64 {
         return Ok(());
     }

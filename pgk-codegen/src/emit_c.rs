@@ -11,7 +11,7 @@ use rustc_hash::FxHashMap;
 
 use crate::check::{Checked, Name, check};
 use crate::program::{Def, Expr, Lead, Numerator, ProductForm, Program, Sign, SumForm, Unary, Var};
-use crate::{Error, Function, Input, Result};
+use crate::{Error, Function, Input, Result, Scalar};
 
 /// Options of the C backend.
 #[derive(Clone, Debug)]
@@ -23,6 +23,9 @@ pub struct COptions {
     pub header_name: String,
     /// Extra lines for both files' leading comment.
     pub header: Vec<String>,
+    /// `double` ([`Scalar::F64`]) or `float` ([`Scalar::F32`]: every constant the
+    /// nearest `float` with an `f` suffix, `sqrtf`/`sinf`/`cosf`/`powf`).
+    pub scalar: Scalar,
 }
 
 impl Default for COptions {
@@ -31,6 +34,7 @@ impl Default for COptions {
             prefix: "pgk_".into(),
             header_name: "pgk_model".into(),
             header: Vec::new(),
+            scalar: Scalar::F64,
         }
     }
 }
@@ -136,21 +140,49 @@ fn paren((text, prec): (String, Prec), min: Prec) -> String {
     }
 }
 
-/// A C double literal that reads back as `v`: Rust's shortest round-trip form, which
-/// always has a `.` or an exponent (`2.0`, `0.05`, `1e-7`).
-fn lit(v: f64) -> String {
-    let text = format!("{:?}", v.abs());
+/// A C literal of `scalar` that reads back as `v` (for `float`, as `v`'s nearest
+/// `float`, correctly rounded from `v`): Rust's shortest round-trip form, which always
+/// has a `.` or an exponent (`2.0`, `0.05`, `1e-7`), with an `f` suffix for `float`.
+fn lit(v: f64, scalar: Scalar) -> String {
+    let text = match scalar {
+        Scalar::F64 => format!("{:?}", v.abs()),
+        Scalar::F32 => format!("{:?}f", (v as f32).abs()),
+    };
     if v < 0.0 { format!("-{text}") } else { text }
+}
+
+/// The C type of `scalar`.
+fn c_type(scalar: Scalar) -> &'static str {
+    match scalar {
+        Scalar::F64 => "double",
+        Scalar::F32 => "float",
+    }
+}
+
+/// The `math.h` name of `double` function `name` for `scalar` (`sqrt`, `sqrtf`).
+fn math_name(name: &str, scalar: Scalar) -> String {
+    match scalar {
+        Scalar::F64 => name.to_owned(),
+        Scalar::F32 => format!("{name}f"),
+    }
 }
 
 struct Printer<'a> {
     names: &'a FxHashMap<Symbol, String>,
+    scalar: Scalar,
 }
 
 impl Printer<'_> {
+    fn lit(&self, v: f64) -> String {
+        lit(v, self.scalar)
+    }
+
     fn expr(&self, e: &Expr) -> (String, Prec) {
         match e {
-            Expr::Const(c) => (lit(*c), if *c < 0.0 { Prec::Unary } else { Prec::Atom }),
+            Expr::Const(c) => (
+                self.lit(*c),
+                if *c < 0.0 { Prec::Unary } else { Prec::Atom },
+            ),
             Expr::Var(Var::Sym(s)) => (self.names[s].clone(), Prec::Atom),
             Expr::Var(Var::Temp(n)) => (format!("t{n}"), Prec::Atom),
             Expr::Sum { terms, constant } => self.sum(terms, *constant),
@@ -162,11 +194,12 @@ impl Printer<'_> {
                     Unary::Sin => "sin",
                     Unary::Cos => "cos",
                 };
-                (format!("{name}({a})"), Prec::Atom)
+                (format!("{}({a})", math_name(name, self.scalar)), Prec::Atom)
             }
             Expr::Powf { base, exponent } => {
                 let a = self.expr(base).0;
-                (format!("pow({a}, {})", lit(*exponent)), Prec::Atom)
+                let pow = math_name("pow", self.scalar);
+                (format!("{pow}({a}, {})", self.lit(*exponent)), Prec::Atom)
             }
         }
     }
@@ -176,7 +209,7 @@ impl Printer<'_> {
         if k == 1.0 {
             return paren(self.expr(e), Prec::Sum);
         }
-        format!("{} * {}", lit(k), self.factor(e))
+        format!("{} * {}", self.lit(k), self.factor(e))
     }
 
     fn sum(&self, terms: &[(f64, Expr)], constant: f64) -> (String, Prec) {
@@ -184,8 +217,8 @@ impl Printer<'_> {
         let mut out = match form.lead {
             Lead::Positive(t) => self.scaled(t.k, t.expr),
             Lead::Negated(e) => format!("-{}", paren(self.expr(e), Prec::Unary)),
-            Lead::Negative(k, e) => format!("{} * {}", lit(k), self.factor(e)),
-            Lead::Constant(c) => lit(c),
+            Lead::Negative(k, e) => format!("{} * {}", self.lit(k), self.factor(e)),
+            Lead::Constant(c) => self.lit(c),
         };
         let op = |s: Sign| match s {
             Sign::Plus => "+",
@@ -195,7 +228,7 @@ impl Printer<'_> {
             let _ = write!(out, " {} {}", op(*sign), self.scaled(t.k, t.expr));
         }
         if let Some((sign, c)) = form.constant {
-            let _ = write!(out, " {} {}", op(sign), lit(c));
+            let _ = write!(out, " {} {}", op(sign), self.lit(c));
         }
         (out, Prec::Sum)
     }
@@ -219,7 +252,7 @@ impl Printer<'_> {
     fn product(&self, coeff: f64, num: &[Expr], den: &[Expr]) -> (String, Prec) {
         let form = ProductForm::of(coeff, num, den);
         let top = match form.numerator {
-            Numerator::Coefficient(c) => lit(c),
+            Numerator::Coefficient(c) => self.lit(c),
             Numerator::Factors(f) => self.factor_list(f),
             Numerator::Negated(f) => {
                 let first = paren(self.expr(&f[0]), Prec::Unary);
@@ -229,7 +262,7 @@ impl Printer<'_> {
                     format!("-{first} * {}", self.factor_list(&f[1..]))
                 }
             }
-            Numerator::Scaled(k, f) => format!("{} * {}", lit(k), self.factor_list(f)),
+            Numerator::Scaled(k, f) => format!("{} * {}", self.lit(k), self.factor_list(f)),
         };
         if form.denominator.is_empty() {
             let prec = match form.numerator {
@@ -251,7 +284,11 @@ impl Printer<'_> {
 
 /// The C struct for a struct input: its fields in the order the input lists them, each an
 /// array as deep as its indices go.
-fn struct_definition(type_name: &str, fields: &[(crate::FieldPath, Symbol)]) -> String {
+fn struct_definition(
+    type_name: &str,
+    fields: &[(crate::FieldPath, Symbol)],
+    scalar: Scalar,
+) -> String {
     let mut order: Vec<(String, Vec<usize>)> = Vec::new();
     for (path, _) in fields {
         let dims: Vec<usize> = path.indices.iter().map(|i| i + 1).collect();
@@ -269,7 +306,7 @@ fn struct_definition(type_name: &str, fields: &[(crate::FieldPath, Symbol)]) -> 
     let mut s = format!("typedef struct {type_name} {{\n");
     for (field, dims) in order {
         let dims: String = dims.iter().map(|n| format!("[{n}]")).collect();
-        let _ = writeln!(s, "    double {field}{dims};");
+        let _ = writeln!(s, "    {} {field}{dims};", c_type(scalar));
     }
     let _ = writeln!(s, "}} {type_name};");
     s
@@ -291,6 +328,9 @@ pub fn generate_c(g: &Graph, functions: &[Function], options: &COptions) -> Resu
             .iter()
             .map(|h| format!(" * {}", comment_text(h))),
     );
+    if options.scalar == Scalar::F32 {
+        lead.push(" * Scalar type float: every constant rounded to the nearest float.".into());
+    }
     lead.push(" *".into());
     lead.push(" * Operation counts (shared subexpressions counted once per function):".into());
     let mut types: Vec<(String, String)> = Vec::new();
@@ -313,11 +353,13 @@ pub fn generate_c(g: &Graph, functions: &[Function], options: &COptions) -> Resu
             if let Input::Struct { ty, fields, .. } = inp {
                 let c_type = format!("{}{}", options.prefix, ty.to_lowercase());
                 if !types.iter().any(|(t, _)| *t == c_type) {
-                    types.push((c_type.clone(), struct_definition(&c_type, fields)));
+                    let def = struct_definition(&c_type, fields, options.scalar);
+                    types.push((c_type.clone(), def));
                 }
             }
         }
-        let (proto, body) = function(f, &program, &names, &options.prefix);
+        crate::emit::check_range(f, &program, options.scalar)?;
+        let (proto, body) = function(f, &program, &names, &options.prefix, options.scalar);
         prototypes.push(proto);
         bodies.push(body);
     }
@@ -365,7 +407,9 @@ fn function(
     prog: &Program,
     names: &FxHashMap<Symbol, Name>,
     prefix: &str,
+    scalar: Scalar,
 ) -> (String, String) {
+    let ty = c_type(scalar);
     let c_names: FxHashMap<Symbol, String> = names
         .iter()
         .map(|(&s, n)| {
@@ -385,7 +429,7 @@ fn function(
     for inp in &f.inputs {
         match inp {
             Input::Array { name, symbols } => {
-                params.push(format!("const double *{name}"));
+                params.push(format!("const {ty} *{name}"));
                 let mut any = false;
                 for (i, s) in symbols.iter().enumerate() {
                     let mine = names[s]
@@ -394,7 +438,7 @@ fn function(
                             index: i,
                         };
                     if mine && prog.used_symbols.contains(s) {
-                        let _ = writeln!(prologue, "    const double {name}_{i} = {name}[{i}];");
+                        let _ = writeln!(prologue, "    const {ty} {name}_{i} = {name}[{i}];");
                         any = true;
                     }
                 }
@@ -411,7 +455,7 @@ fn function(
         }
     }
     for o in &f.outputs {
-        params.push(format!("double *PGK_RESTRICT {}", o.name));
+        params.push(format!("{ty} *PGK_RESTRICT {}", o.name));
     }
     let mut doc = String::from("/*\n");
     for l in f.doc.lines() {
@@ -428,22 +472,26 @@ fn function(
     }
     let _ = writeln!(doc, " * Operation count: {}.\n */", prog.ops);
     let signature = format!("void {prefix}{}({})", f.name, params.join(", "));
-    let pr = Printer { names: &c_names };
+    let pr = Printer {
+        names: &c_names,
+        scalar,
+    };
+    let (sin, cos) = (math_name("sin", scalar), math_name("cos", scalar));
     let mut body = format!("{signature}\n{{\n{prologue}");
     for s in &prog.stmts {
         let e = pr.expr(&s.expr).0;
         match s.def {
             Def::One(t) => {
-                let _ = writeln!(body, "    const double t{t} = {e};");
+                let _ = writeln!(body, "    const {ty} t{t} = {e};");
             }
             Def::Bind(sym) => {
-                let _ = writeln!(body, "    const double {} = {e};", c_names[&sym]);
+                let _ = writeln!(body, "    const {ty} {} = {e};", c_names[&sym]);
             }
             Def::SinCos(a, b) => {
                 // One argument, evaluated once; compilers fuse sin and cos of it.
-                let _ = writeln!(body, "    const double t{a}_arg = {e};");
-                let _ = writeln!(body, "    const double t{a} = sin(t{a}_arg);");
-                let _ = writeln!(body, "    const double t{b} = cos(t{a}_arg);");
+                let _ = writeln!(body, "    const {ty} t{a}_arg = {e};");
+                let _ = writeln!(body, "    const {ty} t{a} = {sin}(t{a}_arg);");
+                let _ = writeln!(body, "    const {ty} t{b} = {cos}(t{a}_arg);");
             }
         }
     }

@@ -182,12 +182,21 @@ pub enum Scalar {
 }
 
 impl Scalar {
+    /// Both scalars, `f64` first.
+    pub const ALL: [Scalar; 2] = [Scalar::F64, Scalar::F32];
+
     /// The Rust type's name, `"f64"` or `"f32"`.
     pub const fn name(self) -> &'static str {
         match self {
             Scalar::F64 => "f64",
             Scalar::F32 => "f32",
         }
+    }
+}
+
+impl core::fmt::Display for Scalar {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

@@ -2,7 +2,9 @@
 //! `f32` types, math and constants (each the correctly rounded `f32` of the program's
 //! constant), and refuses constants `f32` cannot hold.
 
-use pgk_codegen::{Error, Function, Input, Math, Options, Scalar, generate, generate_each};
+use pgk_codegen::{
+    COptions, Error, Function, Input, Math, Options, Scalar, generate, generate_c, generate_each,
+};
 use pgk_symbolic::Graph;
 
 /// `out = [c·sqrt(x) + sin(y)·cos(y), x/(y + c)]` for a constant `c`.
@@ -138,4 +140,31 @@ fn a_constant_f32_cannot_hold_is_refused() {
             other => panic!("{c}: {other:?}"),
         }
     }
+}
+
+#[test]
+fn c_in_float() {
+    let c_options = |scalar| COptions {
+        scalar,
+        ..COptions::default()
+    };
+    let (g, fs) = model("0.1");
+    let files = generate_c(&g, &fs, &c_options(Scalar::F32)).unwrap();
+    assert!(
+        files
+            .header
+            .contains("void pgk_f(const float *v, float *PGK_RESTRICT out)")
+    );
+    assert!(
+        files.source.contains("0.1f * sqrtf(v_0)"),
+        "{}",
+        files.source
+    );
+    assert!(files.source.contains("sinf(") && files.source.contains("cosf("));
+    assert!(!files.source.contains("double"));
+    let (g, fs) = model("1e300");
+    assert!(matches!(
+        generate_c(&g, &fs, &c_options(Scalar::F32)),
+        Err(Error::ConstantOutOfRange { .. })
+    ));
 }

@@ -11,7 +11,7 @@ use std::io::Write as _;
 use std::path::Path;
 use std::process::{Command, Stdio};
 
-use pgk_codegen::{COptions, Input, Model, generate_c};
+use pgk_codegen::{COptions, Input, Model, Scalar, generate_c};
 use pgk_generated::{Design, Params, rpy, rpy_default};
 use pgk_models::pgk::{Convention, model};
 use pgk_testkit::Rng;
@@ -21,16 +21,29 @@ use pgk_testkit::Rng;
 /// carried through a few hundred operations.
 const C_TOL: f64 = 1e-14;
 
-/// Generates `m` as C into `dir` as `NAME.h` and `NAME.c`; returns the files.
-fn write_c(dir: &Path, m: &Model, name: &str) -> pgk_codegen::CFiles {
+/// Relative agreement of the `float` C and the `f32` Rust: the same operations in the same
+/// order, both IEEE single. Measured: identical to the last bit on these states (Rust's
+/// `f32` methods call the same C library's `sinf`/`cosf` as the C does); the tolerance
+/// is [`C_TOL`]'s in units of the type's rounding (1e-14 ≈ 45 ulp of f64, 45 ulp of f32 ≈
+/// 5e-6), for another C library.
+const C_TOL_F32: f64 = 5e-6;
+
+/// Generates `m` as C of `scalar` into `dir` as `NAME.h` and `NAME.c`; returns the files.
+fn write_c_of(dir: &Path, m: &Model, name: &str, scalar: Scalar) -> pgk_codegen::CFiles {
     let options = COptions {
         header_name: name.into(),
+        scalar,
         ..COptions::default()
     };
     let files = generate_c(&m.graph, &m.functions, &options).expect("generates");
     std::fs::write(dir.join(format!("{name}.h")), &files.header).expect("write");
     std::fs::write(dir.join(format!("{name}.c")), &files.source).expect("write");
     files
+}
+
+/// [`write_c_of`] in `double`.
+fn write_c(dir: &Path, m: &Model, name: &str) -> pgk_codegen::CFiles {
+    write_c_of(dir, m, name, Scalar::F64)
 }
 
 /// Compiles `files` (and, as C++, the header) and the driver; returns the driver.
@@ -91,8 +104,19 @@ fn build(dir: &Path, name: &str, driver: &str) -> std::path::PathBuf {
 }
 
 /// A driver that reads, per case, the parameters (in the struct input's field order, if
-/// any) and then each array input, calls every function and prints every output.
+/// any) and then each array input, calls every function and prints every output, in
+/// `double`.
 fn driver(m: &Model, name: &str, prefix: &str) -> String {
+    driver_of(m, name, prefix, Scalar::F64)
+}
+
+/// [`driver`] for C of `scalar` (`float`: read with `%f`, printed with 9 digits, which
+/// round-trip).
+fn driver_of(m: &Model, name: &str, prefix: &str, scalar: Scalar) -> String {
+    let (ty, read, print) = match scalar {
+        Scalar::F64 => ("double", "%lf", "%.17g"),
+        Scalar::F32 => ("float", "%f", "%.9g"),
+    };
     let mut d = format!("#include <stdio.h>\n#include \"{name}.h\"\n\nint main(void) {{\n");
     let mut arrays: Vec<(String, usize)> = Vec::new();
     let mut structs: Vec<(String, String, Vec<pgk_codegen::FieldPath>)> = Vec::new();
@@ -120,7 +144,7 @@ fn driver(m: &Model, name: &str, prefix: &str) -> String {
         let _ = writeln!(d, "    {prefix}{ty} {n}_value;");
     }
     for (n, len) in &arrays {
-        let _ = writeln!(d, "    double {n}[{len}];");
+        let _ = writeln!(d, "    {ty} {n}[{len}];");
     }
     let _ = writeln!(d, "    for (;;) {{");
     for (n, _, fields) in &structs {
@@ -128,7 +152,7 @@ fn driver(m: &Model, name: &str, prefix: &str) -> String {
             let idx: String = p.indices.iter().map(|i| format!("[{i}]")).collect();
             let _ = writeln!(
                 d,
-                "        if (scanf(\"%lf\", &{n}_value.{}{idx}) != 1) return 0;",
+                "        if (scanf(\"{read}\", &{n}_value.{}{idx}) != 1) return 0;",
                 p.field
             );
         }
@@ -136,7 +160,7 @@ fn driver(m: &Model, name: &str, prefix: &str) -> String {
     for (n, len) in &arrays {
         let _ = writeln!(
             d,
-            "        for (int k = 0; k < {len}; ++k) if (scanf(\"%lf\", &{n}[k]) != 1) return 0;"
+            "        for (int k = 0; k < {len}; ++k) if (scanf(\"{read}\", &{n}[k]) != 1) return 0;"
         );
     }
     for f in &m.functions {
@@ -149,14 +173,14 @@ fn driver(m: &Model, name: &str, prefix: &str) -> String {
         }
         let _ = writeln!(d, "        {{");
         for (k, o) in f.outputs.iter().enumerate() {
-            let _ = writeln!(d, "            double o{k}[{}];", o.values.len());
+            let _ = writeln!(d, "            {ty} o{k}[{}];", o.values.len());
             args.push(format!("o{k}"));
         }
         let _ = writeln!(d, "            {prefix}{}({});", f.name, args.join(", "));
         for (k, o) in f.outputs.iter().enumerate() {
             let _ = writeln!(
                 d,
-                "            for (int i = 0; i < {}; ++i) printf(\"%.17g\\n\", o{k}[i]);",
+                "            for (int i = 0; i < {}; ++i) printf(\"{print}\\n\", o{k}[i]);",
                 o.values.len()
             );
         }
@@ -173,28 +197,28 @@ macro_rules! rust_outputs {
         let (x, xd, xdd, w) = ($x, $xd, $xdd, $w);
         let mut out: Vec<f64> = Vec::new();
         let (mut q, mut qd, mut qdd, mut l, mut reach) = ([0.0; 6], [0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6]);
-        $m::actuator_positions($($p,)? x, &mut q, &mut reach); out.extend(q); out.extend(reach);
-        $m::actuator_velocities($($p,)? x, xd, &mut qd, &mut reach); out.extend(qd); out.extend(reach);
-        $m::actuator_accelerations($($p,)? x, xd, xdd, &mut qdd, &mut reach); out.extend(qdd); out.extend(reach);
-        $m::inverse_jacobian($($p,)? x, &mut l, &mut reach); out.extend(l); out.extend(reach);
+        $m::actuator_positions($($p,)? x, &mut q, &mut reach); out.extend(q.map(f64::from)); out.extend(reach.map(f64::from));
+        $m::actuator_velocities($($p,)? x, xd, &mut qd, &mut reach); out.extend(qd.map(f64::from)); out.extend(reach.map(f64::from));
+        $m::actuator_accelerations($($p,)? x, xd, xdd, &mut qdd, &mut reach); out.extend(qdd.map(f64::from)); out.extend(reach.map(f64::from));
+        $m::inverse_jacobian($($p,)? x, &mut l, &mut reach); out.extend(l.map(f64::from)); out.extend(reach.map(f64::from));
         let (mut om, mut ep, mut h) = ([0.0; 3], [0.0; 3], [0.0; 9]);
-        $m::angular_velocity(x, xd, &mut om); out.extend(om);
-        $m::angular_acceleration(x, xd, xdd, &mut ep); out.extend(ep);
-        $m::angular_velocity_matrix(x, &mut h); out.extend(h);
+        $m::angular_velocity(x, xd, &mut om); out.extend(om.map(f64::from));
+        $m::angular_acceleration(x, xd, xdd, &mut ep); out.extend(ep.map(f64::from));
+        $m::angular_velocity_matrix(x, &mut h); out.extend(h.map(f64::from));
         let (mut mm, mut c) = ([0.0; 36], [0.0; 36]);
-        $m::mass_matrix($($p,)? x, &mut mm, &mut reach); out.extend(mm); out.extend(reach);
-        $m::coriolis_matrix($($p,)? x, xd, &mut c, &mut reach); out.extend(c); out.extend(reach);
+        $m::mass_matrix($($p,)? x, &mut mm, &mut reach); out.extend(mm.map(f64::from)); out.extend(reach.map(f64::from));
+        $m::coriolis_matrix($($p,)? x, xd, &mut c, &mut reach); out.extend(c.map(f64::from)); out.extend(reach.map(f64::from));
         let (mut cv, mut g, mut gf) = ([0.0; 6], [0.0; 6], [0.0; 6]);
-        $m::coriolis_vector($($p,)? x, xd, &mut cv, &mut reach); out.extend(cv); out.extend(reach);
-        $m::gravity($($p,)? x, &mut g, &mut reach); out.extend(g); out.extend(reach);
-        $m::generalized_forces($($p,)? x, xd, xdd, w, &mut gf, &mut reach); out.extend(gf); out.extend(reach);
-        $m::kinematics($($p,)? x, &mut q, &mut l, &mut reach); out.extend(q); out.extend(l); out.extend(reach);
+        $m::coriolis_vector($($p,)? x, xd, &mut cv, &mut reach); out.extend(cv.map(f64::from)); out.extend(reach.map(f64::from));
+        $m::gravity($($p,)? x, &mut g, &mut reach); out.extend(g.map(f64::from)); out.extend(reach.map(f64::from));
+        $m::generalized_forces($($p,)? x, xd, xdd, w, &mut gf, &mut reach); out.extend(gf.map(f64::from)); out.extend(reach.map(f64::from));
+        $m::kinematics($($p,)? x, &mut q, &mut l, &mut reach); out.extend(q.map(f64::from)); out.extend(l.map(f64::from)); out.extend(reach.map(f64::from));
         let mut bias = [0.0; 6];
         $m::dynamics_terms($($p,)? x, xd, w, &mut mm, &mut l, &mut bias, &mut reach);
-        out.extend(mm); out.extend(l); out.extend(bias); out.extend(reach);
+        out.extend(mm.map(f64::from)); out.extend(l.map(f64::from)); out.extend(bias.map(f64::from)); out.extend(reach.map(f64::from));
         let (mut j, mut pw, mut fs) = ([0.0; 36], [0.0; 6], [0.0; 6]);
         $m::inverse_dynamics($($p,)? x, xd, xdd, w, &mut q, &mut j, &mut pw, &mut fs, &mut reach);
-        out.extend(q); out.extend(j); out.extend(pw); out.extend(fs); out.extend(reach);
+        out.extend(q.map(f64::from)); out.extend(j.map(f64::from)); out.extend(pw.map(f64::from)); out.extend(fs.map(f64::from)); out.extend(reach.map(f64::from));
         out
     }};
 }
@@ -213,7 +237,19 @@ fn state(rng: &mut Rng) -> [[f64; 6]; 4] {
     [x, v(rng, 0.3), v(rng, 2.0), v(rng, 50.0)]
 }
 
+/// The driver's output for `input`, each line parsed as a double.
 fn run(driver: &Path, input: &str) -> Vec<f64> {
+    run_lines(driver, input)
+        .iter()
+        .map(|l| {
+            l.parse::<f64>()
+                .unwrap_or_else(|_| panic!("a number: {l:?}"))
+        })
+        .collect()
+}
+
+/// The driver's output for `input`, line by line.
+fn run_lines(driver: &Path, input: &str) -> Vec<String> {
     let mut child = Command::new(driver)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -229,20 +265,22 @@ fn run(driver: &Path, input: &str) -> Vec<f64> {
     assert!(out.status.success());
     String::from_utf8_lossy(&out.stdout)
         .lines()
-        .map(|l| {
-            l.parse::<f64>()
-                .unwrap_or_else(|_| panic!("a number: {l:?}"))
-        })
+        .map(str::to_owned)
         .collect()
 }
 
 fn compare(c: &[f64], rust: &[f64], what: &str) {
+    compare_to(c, rust, what, C_TOL);
+}
+
+/// [`compare`] with the tolerance `tol`.
+fn compare_to(c: &[f64], rust: &[f64], what: &str, tol: f64) {
     assert_eq!(c.len(), rust.len(), "{what}: output count");
     let scale = rust.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
     for (k, (a, b)) in c.iter().zip(rust).enumerate() {
         let same_nan = a.is_nan() && b.is_nan();
         assert!(
-            same_nan || (a - b).abs() <= C_TOL * scale.max(b.abs()),
+            same_nan || (a - b).abs() <= tol * scale.max(b.abs()),
             "{what}: value {k}: C {a} vs Rust {b}"
         );
     }
@@ -349,4 +387,50 @@ fn the_c_computed_torque_example_agrees_with_the_rust_api() {
     // Different 6×6 solves (partial pivoting here, the API's LU): rounding of a solve of
     // condition ≈ 20.
     compare(&tau_c, tau.as_slice(), "computed torque");
+}
+
+#[cfg(feature = "f32")]
+#[test]
+fn float_c_of_the_default_robot_equals_the_f32_rust() {
+    use pgk_generated::rpy_default_f32;
+    let m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let files = write_c_of(dir.path(), &m, "robot", Scalar::F32);
+    assert!(!files.source.contains("double"), "float throughout");
+    assert!(files.source.contains("sqrtf("), "float math");
+    let exe = build(
+        dir.path(),
+        "robot",
+        &driver_of(&m, "robot", "pgk_", Scalar::F32),
+    );
+    let mut rng = Rng::new(45);
+    let (mut input, mut want) = (String::new(), Vec::new());
+    let (mut exact, mut total) = (0, 0);
+    for _ in 0..50 {
+        let [x, xd, xdd, w] = state(&mut rng).map(|v| v.map(|a| a as f32));
+        // Printed with 9 digits, read back by scanf as the same floats.
+        let widened: Vec<f64> = [x, xd, xdd, w]
+            .concat()
+            .iter()
+            .map(|&a| f64::from(a))
+            .collect();
+        input.push_str(&numbers(&widened));
+        want.extend(rust_outputs!(rpy_default_f32; &x, &xd, &xdd, &w));
+    }
+    // Parsed as floats (9 digits read back as the float printed), then widened.
+    let got: Vec<f64> = run_lines(&exe, &input)
+        .iter()
+        .map(|l| {
+            f64::from(
+                l.parse::<f32>()
+                    .unwrap_or_else(|_| panic!("a number: {l:?}")),
+            )
+        })
+        .collect();
+    for (a, b) in got.iter().zip(&want) {
+        total += 1;
+        exact += usize::from(a == b || (a.is_nan() && b.is_nan()));
+    }
+    println!("float C equal to the f32 Rust in {exact} of {total} values");
+    compare_to(&got, &want, "rpy_default in float", C_TOL_F32);
 }
