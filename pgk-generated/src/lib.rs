@@ -12,9 +12,9 @@
 //!
 //! `no_std`: turn off the default `std` feature and the math functions come from `libm`.
 //!
-//! Single precision: the `f32` feature adds [`rpy_f32`], [`zxz_f32`] and
-//! [`rpy_default_f32`], the same functions over `f32` (behind a feature because they
-//! double this crate's compile time).
+//! Single precision: the `f32` feature adds `rpy_f32`, `zxz_f32` and `rpy_default_f32`,
+//! the same functions over `f32` (behind a feature because they double this crate's
+//! compile time).
 #![no_std]
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
