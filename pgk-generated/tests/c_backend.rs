@@ -26,6 +26,7 @@ const C_TOL: f64 = 1e-14;
 /// `f32` methods call the same C library's `sinf`/`cosf` as the C does); the tolerance
 /// is [`C_TOL`]'s in units of the type's rounding (1e-14 ≈ 45 ulp of f64, 45 ulp of f32 ≈
 /// 5e-6), for another C library.
+#[cfg(feature = "f32")]
 const C_TOL_F32: f64 = 5e-6;
 
 /// Generates `m` as C of `scalar` into `dir` as `NAME.h` and `NAME.c`; returns the files.
