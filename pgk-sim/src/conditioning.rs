@@ -53,7 +53,7 @@ impl Conditioning {
             Some(_) => 0.0,
             None => {
                 *self = Conditioning::new();
-                crate::simulate::inverse_condition(j)
+                inverse_condition(j)
             }
         }
     }
@@ -130,5 +130,17 @@ fn rotate(x: &mut [f64; 6], y: &mut [f64; 6], c: f64, s: f64) {
         let (p, q) = (*a, *b);
         *a = c * p - s * q;
         *b = s * p + c * q;
+    }
+}
+
+/// `1/cond₂(j) = σ_min/σ_max` from nalgebra's singular values (0 for a singular or
+/// non-finite matrix): a single matrix's, the fallback and the check of [`Conditioning`].
+pub fn inverse_condition(j: &Matrix6<f64>) -> f64 {
+    let sv = j.singular_values();
+    let (lo, hi) = (sv.min(), sv.max());
+    if hi > 0.0 && lo.is_finite() {
+        lo / hi
+    } else {
+        0.0
     }
 }

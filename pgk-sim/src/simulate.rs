@@ -3,10 +3,11 @@
 //! stroke and singularity checks. Samples of one run, and the runs of a sweep, are
 //! computed in parallel (rayon); the first failing sample in time order is reported.
 
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::Vector6;
 use pgk_generated::{Params, Robot};
 use rayon::prelude::*;
 
+pub use crate::conditioning::inverse_condition;
 use crate::drive::{Capacities, force_index};
 use crate::error::{Error, Result};
 use crate::motion::{Motion, State};
@@ -126,18 +127,6 @@ pub fn condition(samples: &mut [Sample]) {
     let mut c = crate::conditioning::Conditioning::new();
     for s in samples {
         s.inverse_condition = c.inverse_condition(&s.twist_jacobian);
-    }
-}
-
-/// `1/cond₂(j) = σ_min/σ_max` from nalgebra's singular values (0 for a singular or
-/// non-finite matrix): a single matrix's, and the check of [`crate::conditioning`].
-pub fn inverse_condition(j: &Matrix6<f64>) -> f64 {
-    let sv = j.singular_values();
-    let (lo, hi) = (sv.min(), sv.max());
-    if hi > 0.0 && lo.is_finite() {
-        lo / hi
-    } else {
-        0.0
     }
 }
 
