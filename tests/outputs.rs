@@ -93,6 +93,17 @@ fn interrupted_runs_leave_the_previous_or_the_new_complete_result() {
             assert!(o.status.success());
         }
     }
+    // On a loaded machine (the other tests run beside this one) a run can take longer
+    // than the one timed: interrupt later and later until one finishes first. A run that
+    // has not committed after 16 of its lengths is stuck, and fails the assertion.
+    let mut factor = 2.4;
+    while new == 0 && factor <= 16.0 {
+        interrupt(&args, full.mul_f64(factor), true);
+        if complete_result(&out) != before {
+            new += 1;
+        }
+        factor *= 2.0;
+    }
     assert!(
         old > 0 && new > 0,
         "interrupts hit before and after the commit: {old} old, {new} new"

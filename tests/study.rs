@@ -80,6 +80,12 @@ fn a_study_runs_every_design_and_task_and_ranks_them() {
     let out = dir.path().join("out");
     let o = pgk(&["study", &s(&study), "--out", &s(&out)], None);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // stderr is not a terminal here: no progress bar, nothing at all.
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let table = rows(&out.join("results.csv"));
     let header = &table[0];
     let col = |name: &str| {
@@ -189,12 +195,12 @@ fn bad_study_files_are_refused_before_any_work() {
         (
             "key = \"rod.length\"",
             "key = \"rod.lenght\"",
-            &["axis[2].key", "not a key of the robot file"],
+            &["axis[2].key", "not a key of the robot file", "line 9"],
         ),
         (
             "values = [0.15, 0.75, 0.8]",
             "values = []",
-            &["axis[2]", "no values"],
+            &["axis[2]", "no values", "line 8"],
         ),
         (
             "values = [0.15, 0.75, 0.8]",

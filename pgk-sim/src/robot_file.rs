@@ -242,6 +242,13 @@ pub fn parse(text: &str, file: &str) -> Result<RobotDescription> {
     Checker { file }.design(raw)
 }
 
+/// [`parse`] of an already parsed TOML table (errors name the key and leg, without a
+/// line): a study's designs, each the base file's table with the axes' values set.
+pub fn from_table(doc: toml::Table, file: &str) -> Result<RobotDescription> {
+    let raw: RawRobot = crate::tomlio::from_table(doc, file, &PER_LEG_KEYS)?;
+    Checker { file }.design(raw)
+}
+
 /// One value failed: key, optional leg, message.
 struct Bad(&'static str, Option<usize>, String);
 

@@ -236,6 +236,8 @@ pub struct Study {
     pub robot_path: PathBuf,
     /// The base robot file's text.
     pub robot_text: String,
+    /// The base robot file, parsed (each design is a copy with the axes' values set).
+    robot_doc: toml::Table,
     /// The axes, in the file's order.
     pub axes: Vec<Axis>,
     /// The tasks, in the file's order.
@@ -414,6 +416,81 @@ struct RawAxis {
     scale: Option<String>,
 }
 
+/// The 1-based line of a dotted key with array indices (`axis[2].key`, `task[1]`,
+/// `rank.constraint[1].metric`, `samples`) in the TOML `text`: the key's own line, or its
+/// table's header line when the key is a table. `None` when it is not written there.
+fn line_of(text: &str, key: &str) -> Option<usize> {
+    // The key as (name, index) segments; the last one, without an index, is the key
+    // inside its table.
+    let mut segs: Vec<(String, Option<usize>)> = Vec::new();
+    for part in key.split('.') {
+        match part.split_once('[') {
+            Some((name, rest)) => {
+                let idx = rest.trim_end_matches(']').parse().ok()?;
+                segs.push((name.to_owned(), Some(idx)));
+            }
+            None => segs.push((part.to_owned(), None)),
+        }
+    }
+    let (table, leaf) = match segs.last() {
+        Some((name, None)) => (&segs[..segs.len() - 1], Some(name.clone())),
+        _ => (&segs[..], None),
+    };
+    let table_name: Vec<&str> = table.iter().map(|s| s.0.as_str()).collect();
+    let table_name = table_name.join(".");
+    // How many elements each array of tables has had so far.
+    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut current = String::new();
+    let mut header_line = if table.is_empty() { Some(0) } else { None };
+    for (n, line) in text.lines().enumerate() {
+        let t = line.trim();
+        let header = t
+            .strip_prefix("[[")
+            .and_then(|h| h.strip_suffix("]]"))
+            .map(|h| (h.trim(), true))
+            .or_else(|| {
+                t.strip_prefix('[')
+                    .and_then(|h| h.strip_suffix(']'))
+                    .map(|h| (h.trim(), false))
+            });
+        if let Some((h, array)) = header {
+            if array {
+                *counts.entry(h.to_owned()).or_default() += 1;
+            }
+            current = h.to_owned();
+            // In the wanted table, at the wanted element of every array on its path?
+            let here = current == table_name
+                && table.iter().enumerate().all(|(k, (_, idx))| {
+                    idx.is_none_or(|i| {
+                        let prefix: Vec<&str> = table[..=k].iter().map(|s| s.0.as_str()).collect();
+                        counts.get(&prefix.join(".")) == Some(&i)
+                    })
+                });
+            if here {
+                header_line = Some(n + 1);
+            } else if header_line.is_some() {
+                // Past the wanted table: the key is not written in it.
+                if leaf.is_some() {
+                    return None;
+                }
+            }
+            continue;
+        }
+        if let (Some(h), Some(k)) = (header_line, &leaf) {
+            let written = t
+                .strip_prefix(k.as_str())
+                .is_some_and(|rest| rest.trim_start().starts_with('='));
+            if written && (h > 0 || current.is_empty()) {
+                return Some(n + 1);
+            }
+        }
+    }
+    match leaf {
+        None => header_line.filter(|&h| h > 0),
+        Some(_) => None,
+    }
+}
+
 fn bad(file: &str, key: &str, message: String) -> Error {
     Error::Key {
         file: file.to_owned(),
@@ -473,7 +550,28 @@ impl Study {
     pub fn load(path: &Path) -> Result<Study> {
         let file = path.display().to_string();
         let text = crate::tomlio::read(path)?;
-        let raw: RawStudy = crate::tomlio::parse(&text, &file, &[])?;
+        Study::from_text(path, &file, &text).map_err(|e| match e {
+            // The line of a key the checks below name, where the parser did not.
+            Error::Key {
+                file: f,
+                line: None,
+                key,
+                leg,
+                message,
+            } if f == file => Error::Key {
+                line: line_of(&text, &key),
+                file: f,
+                key,
+                leg,
+                message,
+            },
+            other => other,
+        })
+    }
+
+    fn from_text(path: &Path, file: &str, text: &str) -> Result<Study> {
+        let file = file.to_owned();
+        let raw: RawStudy = crate::tomlio::parse(text, &file, &[])?;
         let robot_path = path.parent().unwrap_or(Path::new(".")).join(&raw.robot);
         let robot_text = crate::tomlio::read(&robot_path)?;
         // The base design must itself be valid.
@@ -560,9 +658,13 @@ impl Study {
             .unwrap_or_default()
             .check()
             .map_err(|(k, m)| bad(&file, &format!("rank.{k}"), m))?;
+        let robot_doc: toml::Table = robot_text
+            .parse()
+            .map_err(|e| bad(&file, "robot", format!("{e}")))?;
         let study = Study {
             robot_path,
             robot_text,
+            robot_doc,
             axes,
             tasks,
             sampling,
@@ -586,12 +688,8 @@ impl Study {
             ));
         }
         // Every axis key must be a key of the robot file (or of its optional `[drive]`).
-        let doc: toml::Table = study
-            .robot_text
-            .parse()
-            .map_err(|e| bad(&file, "robot", format!("{e}")))?;
         for (k, a) in study.axes.iter().enumerate() {
-            if !is_robot_key(&doc, &a.key) {
+            if !is_robot_key(&study.robot_doc, &a.key) {
                 return Err(bad(
                     &file,
                     &format!("axis[{}].key", k + 1),
@@ -630,9 +728,10 @@ impl Study {
         out
     }
 
-    /// The robot file of a design: the base file with each axis's value at its key.
-    fn design_text(&self, choice: &[usize]) -> std::result::Result<String, String> {
-        let mut doc: toml::Table = self.robot_text.parse().map_err(|e| format!("{e}"))?;
+    /// The robot file of a design: the base file's table with each axis's value at its
+    /// key.
+    fn design_table(&self, choice: &[usize]) -> std::result::Result<toml::Table, String> {
+        let mut doc = self.robot_doc.clone();
         for (a, &c) in self.axes.iter().zip(choice) {
             let value = match &a.values[c] {
                 AxisValue::One(x) => toml::Value::Float(*x),
@@ -652,13 +751,13 @@ impl Study {
             }
             t.insert(last.to_string(), value);
         }
-        Ok(doc.to_string())
+        Ok(doc)
     }
 
     /// Design `d`: its robot, or why it is not a valid robot (the robot file's message).
     pub fn design(&self, d: u64) -> std::result::Result<RobotDescription, String> {
-        let text = self.design_text(&self.choice(d))?;
-        robot_file::parse(&text, &format!("design {d}")).map_err(|e| e.to_string())
+        let doc = self.design_table(&self.choice(d))?;
+        robot_file::from_table(doc, &format!("design {d}")).map_err(|e| e.to_string())
     }
 
     /// Every task of design `d`: its sizing metrics, or why it failed (in words).
@@ -684,5 +783,28 @@ impl Study {
             .into_par_iter()
             .map(|d| (d, self.evaluate(d)))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::line_of;
+
+    const TEXT: &str = "robot = \"r.toml\"\nsamples = 3\n\n[[axis]]\nkey = \"a\"\n\n[[axis]]\nkey = \"b\"\nvalues = [1]\n\n[[task]]\nname = \"t\"\n[task.poses]\nx = 1\n\n[rank]\nobjective = \"x\"\n\n[[rank.constraint]]\nmetric = \"m\"\n";
+
+    #[test]
+    fn lines_of_keys() {
+        assert_eq!(line_of(TEXT, "robot"), Some(1));
+        assert_eq!(line_of(TEXT, "samples"), Some(2));
+        assert_eq!(line_of(TEXT, "axis[1].key"), Some(5));
+        assert_eq!(line_of(TEXT, "axis[2].key"), Some(8));
+        assert_eq!(line_of(TEXT, "axis[2].values"), Some(9));
+        assert_eq!(line_of(TEXT, "axis[2]"), Some(7));
+        assert_eq!(line_of(TEXT, "task[1].name"), Some(12));
+        assert_eq!(line_of(TEXT, "task[1].poses.x"), Some(14));
+        assert_eq!(line_of(TEXT, "rank.objective"), Some(17));
+        assert_eq!(line_of(TEXT, "rank.constraint[1].metric"), Some(20));
+        assert_eq!(line_of(TEXT, "axis[3].key"), None);
+        assert_eq!(line_of(TEXT, "axis[1].values"), None);
     }
 }

@@ -18,48 +18,71 @@ pub(crate) fn line_column(text: &str, at: usize) -> (usize, usize) {
 /// array index is a leg (so `base.angles_deg[2]` is reported as leg 3).
 pub(crate) fn parse<T: DeserializeOwned>(text: &str, file: &str, per_leg: &[&str]) -> Result<T> {
     let de = toml::Deserializer::parse(text).map_err(|e| syntax(text, file, &e))?;
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let mut key = Vec::new();
-        let mut indices = Vec::new();
-        for seg in e.path().iter() {
-            match seg {
-                Segment::Map { key: k } => key.push(k.clone()),
-                Segment::Enum { variant } => key.push(variant.clone()),
-                Segment::Seq { index } => indices.push(*index),
-                Segment::Unknown => {}
-            }
+    serde_path_to_error::deserialize(de).map_err(|e| key_error(e, Some(text), file, per_leg))
+}
+
+/// Deserialises an already parsed TOML table (no line numbers in its errors): what a
+/// study builds for each design, without printing and parsing the text again.
+pub(crate) fn from_table<T: DeserializeOwned>(
+    table: toml::Table,
+    file: &str,
+    per_leg: &[&str],
+) -> Result<T> {
+    serde_path_to_error::deserialize(toml::Value::Table(table))
+        .map_err(|e| key_error(e, None, file, per_leg))
+}
+
+/// The error of a key: its dotted path, its leg for a per-leg key, and its line when the
+/// text is known.
+fn key_error(
+    e: serde_path_to_error::Error<toml::de::Error>,
+    text: Option<&str>,
+    file: &str,
+    per_leg: &[&str],
+) -> Error {
+    let mut key = Vec::new();
+    let mut indices = Vec::new();
+    for seg in e.path().iter() {
+        match seg {
+            Segment::Map { key: k } => key.push(k.clone()),
+            Segment::Enum { variant } => key.push(variant.clone()),
+            Segment::Seq { index } => indices.push(*index),
+            Segment::Unknown => {}
         }
-        let key = key.join(".");
-        let inner = e.into_inner();
-        let line = inner.span().map(|s| line_column(text, s.start).0);
-        let message = inner
-            .message()
-            .trim()
-            .replace("unknown field", "unknown key")
-            .replace("expected one of", "expected one of the keys")
-            .replace("invalid type: ", "got ");
-        let (leg, message) = match (indices.first(), per_leg.contains(&key.as_str())) {
-            (Some(&i), true) => (Some(i + 1), message),
-            (Some(&i), false) => (None, format!("element {}: {message}", i + 1)),
-            (None, _) => (None, message),
-        };
-        if key.is_empty() {
-            Error::Syntax {
-                file: file.to_owned(),
-                line: line.unwrap_or(1),
-                column: 1,
-                message,
-            }
-        } else {
-            Error::Key {
-                file: file.to_owned(),
-                line,
-                key,
-                leg,
-                message,
-            }
+    }
+    let key = key.join(".");
+    let inner = e.into_inner();
+    let line = match (inner.span(), text) {
+        (Some(s), Some(text)) => Some(line_column(text, s.start).0),
+        _ => None,
+    };
+    let message = inner
+        .message()
+        .trim()
+        .replace("unknown field", "unknown key")
+        .replace("expected one of", "expected one of the keys")
+        .replace("invalid type: ", "got ");
+    let (leg, message) = match (indices.first(), per_leg.contains(&key.as_str())) {
+        (Some(&i), true) => (Some(i + 1), message),
+        (Some(&i), false) => (None, format!("element {}: {message}", i + 1)),
+        (None, _) => (None, message),
+    };
+    if key.is_empty() {
+        Error::Syntax {
+            file: file.to_owned(),
+            line: line.unwrap_or(1),
+            column: 1,
+            message,
         }
-    })
+    } else {
+        Error::Key {
+            file: file.to_owned(),
+            line,
+            key,
+            leg,
+            message,
+        }
+    }
 }
 
 fn syntax(text: &str, file: &str, e: &toml::de::Error) -> Error {
