@@ -424,6 +424,14 @@ pub fn write(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| Error::io(path, e))
 }
 
+/// Creates `path` for writing line by line (a file too large to build in memory first),
+/// with the same fault injection as [`write`].
+pub fn create(path: &Path) -> Result<std::io::BufWriter<std::fs::File>> {
+    injected_failure(path)?;
+    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    Ok(std::io::BufWriter::new(file))
+}
+
 /// The fault injection of [`write`]: counts the process's writes and fails the N-th.
 fn injected_failure(path: &Path) -> Result<()> {
     use std::sync::atomic::{AtomicUsize, Ordering};

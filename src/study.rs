@@ -678,29 +678,38 @@ fn finish(
     let columns = AxisColumns::of(study);
     let objective = format!("objective_{}", rank.objective.key());
     let second = rank.second.map(|m| format!("second_{}", m.key()));
-    let mut csv = format!("rank,design,{},{objective}", columns.header());
+    // Line by line: a million feasible designs make 60 MB of ranking.
+    let path = out.join("ranking.csv");
+    let io = |e| Error::io(&path, e);
+    let mut w = output::create(&path)?;
+    write!(w, "rank,design,{},{objective}", columns.header()).map_err(io)?;
     if let Some(s) = &second {
-        csv.push_str(&format!(",{s},pareto_front"));
+        write!(w, ",{s},pareto_front").map_err(io)?;
     }
-    csv.push('\n');
+    writeln!(w).map_err(io)?;
     for (k, e) in entries.iter().enumerate() {
-        csv.push_str(&format!(
+        write!(
+            w,
             "{},{},{},{}",
             k + 1,
             e.design,
             columns.csv(study, e.design),
             decimal(e.objective)
-        ));
+        )
+        .map_err(io)?;
         if second.is_some() {
-            csv.push_str(&format!(
+            write!(
+                w,
                 ",{},{}",
                 e.second.map_or(String::new(), decimal),
                 e.pareto
-            ));
+            )
+            .map_err(io)?;
         }
-        csv.push('\n');
+        writeln!(w).map_err(io)?;
     }
-    output::write(&out.join("ranking.csv"), &csv)?;
+    w.flush().map_err(io)?;
+    drop(w);
     let design_json = |e: &Entry| {
         let mut v = serde_json::json!({
             "design": e.design,
