@@ -122,7 +122,6 @@ impl PoseGrid {
             })?;
             samples.push(s);
         }
-        crate::simulate::condition(&mut samples);
         Ok(sizing::of_static(&samples, robot.params()))
     }
 }

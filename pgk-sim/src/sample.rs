@@ -26,12 +26,9 @@ pub struct Sample {
     pub capacity: Vector6<f64>,
     /// Actuator force index (eq. 19) against that capacity (%).
     pub afi: Vector6<f64>,
-    /// The rods' twist Jacobian `J` (`Robot::twist_jacobian`).
+    /// The rods' twist Jacobian `J` (`Robot::twist_jacobian`), whose `1/cond₂` the run's
+    /// sizing minimises ([`crate::conditioning::min_inverse_condition`]).
     pub twist_jacobian: Matrix6<f64>,
-    /// `1/cond₂(J)`: 1 for a perfectly conditioned pose, 0 at a parallel singularity
-    /// (docs/model.md section 9). Computed for a run's samples in order, after them
-    /// ([`crate::conditioning`]).
-    pub inverse_condition: f64,
 }
 
 impl Sample {
@@ -49,7 +46,6 @@ impl Sample {
             capacity: nan,
             afi: nan,
             twist_jacobian: Matrix6::repeat(f64::NAN),
-            inverse_condition: f64::NAN,
         }
     }
 }

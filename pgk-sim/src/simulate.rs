@@ -116,18 +116,7 @@ pub fn evaluate(
         capacity,
         afi,
         twist_jacobian: forces.twist_jacobian,
-        // Set by `condition` once the run's samples are in order.
-        inverse_condition: f64::NAN,
     })
-}
-
-/// Sets every sample's `inverse_condition`, in order, each warm-started from the one
-/// before ([`crate::conditioning`]).
-pub fn condition(samples: &mut [Sample]) {
-    let mut c = crate::conditioning::Conditioning::new();
-    for s in samples {
-        s.inverse_condition = c.inverse_condition(&s.twist_jacobian);
-    }
 }
 
 /// Simulates `motion` on `robot` (whose convention must be `rpy`, the test motions') with
@@ -178,8 +167,6 @@ pub fn simulate_with(
             source,
         });
     }
-    let mut samples = samples;
-    condition(&mut samples);
     let sizing = sizing::of(&samples, robot.params());
     Ok(Run {
         label: label.to_owned(),

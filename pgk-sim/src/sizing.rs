@@ -82,10 +82,8 @@ pub fn of(samples: &[Sample], params: &Params) -> RunSizing {
         .iter()
         .map(|a: &ActuatorSizing| a.min_afi)
         .fold(f64::INFINITY, f64::min);
-    let min_inverse_condition = samples
-        .iter()
-        .map(|s| s.inverse_condition)
-        .fold(f64::INFINITY, f64::min);
+    let min_inverse_condition =
+        crate::conditioning::min_inverse_condition(samples.iter().map(|s| &s.twist_jacobian));
     RunSizing {
         actuators,
         saturated: actuators.iter().any(|a| a.time_over_capacity > 0.0),
@@ -122,10 +120,9 @@ pub fn of_static(samples: &[Sample], params: &Params) -> RunSizing {
             .iter()
             .map(|a| a.min_afi)
             .fold(f64::INFINITY, f64::min),
-        min_inverse_condition: samples
-            .iter()
-            .map(|s| s.inverse_condition)
-            .fold(f64::INFINITY, f64::min),
+        min_inverse_condition: crate::conditioning::min_inverse_condition(
+            samples.iter().map(|s| &s.twist_jacobian),
+        ),
     }
 }
 

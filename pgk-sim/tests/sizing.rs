@@ -47,8 +47,15 @@ fn samples(
                 rod_force: tau,
                 capacity: Vector6::repeat(capacity),
                 afi: tau.map(|x| 100.0 * (1.0 - x.abs() / capacity)),
-                twist_jacobian: nalgebra::Matrix6::identity(),
-                inverse_condition: 0.5 + 0.25 * (t / t_end - 0.5).abs(),
+                // 1/cond₂ = 0.5 + 0.25·|t/T − 0.5|: smallest, 0.5, at the middle.
+                twist_jacobian: nalgebra::Matrix6::from_diagonal(&Vector6::new(
+                    2.0,
+                    2.0,
+                    2.0,
+                    2.0,
+                    2.0,
+                    2.0 * (0.5 + 0.25 * (t / t_end - 0.5).abs()),
+                )),
             }
         })
         .collect()
@@ -260,6 +267,7 @@ fn jacobi_inverse_condition_agrees_with_the_svd() {
     use pgk_sim::simulate::inverse_condition;
     let mut rng = pgk_testkit::Rng::new(11);
     let mut worst: f64 = 0.0;
+    let mut seq = Vec::new();
     for case in 0..200 {
         // A random orthogonal-ish mix with singular values spread over `decades`.
         let decades = f64::from(case % 11);
@@ -288,9 +296,45 @@ fn jacobi_inverse_condition_agrees_with_the_svd() {
                 (got - exact).abs() <= tol,
                 "case {case} step {step}: {got} vs {exact}"
             );
+            // The bounds hold.
+            let [lo, hi] = Conditioning::new().bounds(&j);
+            assert!(
+                lo <= exact * (1.0 + 1e-12) && exact <= hi * (1.0 + 1e-12),
+                "{lo} {exact} {hi}"
+            );
+            seq.push(j);
         }
+        // The run's minimum, pruned by the bounds, is the minimum of the exact values.
+        let exact = seq
+            .iter()
+            .map(inverse_condition)
+            .fold(f64::INFINITY, f64::min);
+        let got = pgk_sim::conditioning::min_inverse_condition(&seq);
+        assert!(
+            (got - exact).abs() <= 1e-13 * exact + 4e-15,
+            "case {case}: {got} vs {exact}"
+        );
+        seq.clear();
     }
     assert!(worst < 1e-5, "{worst}");
+    // Along the paper's runs: the sizing's minimum is the smallest exact value.
+    for fig in
+        pgk_sim::paper::run(&pgk_sim::robot_file::RobotDescription::default_robot()).expect("runs")
+    {
+        for run in fig.runs {
+            let exact = run
+                .samples
+                .iter()
+                .map(|s| inverse_condition(&s.twist_jacobian))
+                .fold(f64::INFINITY, f64::min);
+            let got = run.sizing.min_inverse_condition;
+            assert!(
+                (got - exact).abs() <= 1e-13 * exact,
+                "{}: {got} vs {exact}",
+                run.label
+            );
+        }
+    }
     let mut c = Conditioning::new();
     assert_eq!(c.inverse_condition(&Matrix6::identity()), 1.0);
     assert_eq!(c.inverse_condition(&Matrix6::zeros()), 0.0);
