@@ -69,6 +69,20 @@ const COLORS: [RGBColor; 3] = [
     RGBColor(44, 160, 44),
 ];
 
+/// Distinct colours for the curves of one panel, in order.
+pub(crate) const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+];
+
 /// Most points drawn per curve.
 const MAX_POINTS: usize = 101;
 
@@ -478,14 +492,6 @@ fn draw_series_with<DB: DrawingBackend>(
     panels: &[Panel],
     fixed: Option<(f64, f64)>,
 ) -> Drawn<DB> {
-    const PALETTE: [RGBColor; 6] = [
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(44, 160, 44),
-        RGBColor(148, 103, 189),
-        RGBColor(255, 127, 14),
-        RGBColor(23, 190, 207),
-    ];
     root.fill(&WHITE)?;
     let (head, body) = root.split_vertically(60);
     head.draw(&Text::new(

@@ -11,7 +11,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::error::Result;
-use crate::plot::{Drawn, figure};
+use crate::plot::{Drawn, PALETTE, figure};
 use pgk_sim::rank::Entry;
 use pgk_sim::study::{AxisValue, Study, TaskKind};
 
@@ -20,20 +20,6 @@ pub const MAX_POINTS: usize = 5_000;
 
 /// Image size (pixels).
 const SIZE: (u32, u32) = (1500, 960);
-
-/// The palette of the best designs (rank 1 first).
-const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-];
 
 /// The entries drawn: all, or every k-th by rank.
 fn drawn(entries: &[Entry]) -> Vec<&Entry> {

@@ -12,7 +12,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 
 use pgk_codegen::{COptions, Input, Model, Scalar, generate_c};
-use pgk_generated::{Design, Params, rpy, rpy_default};
+use pgk_generated::{Params, rpy, rpy_default};
 use pgk_models::pgk::{Convention, model};
 use pgk_testkit::Rng;
 
@@ -321,14 +321,7 @@ fn parametric_c_equals_the_rust_on_random_robots() {
     let mut rng = Rng::new(43);
     let (mut input, mut want) = (String::new(), Vec::new());
     for _ in 0..30 {
-        let mut d = Design::default_robot();
-        for i in 0..6 {
-            d.base_radius[i] *= rng.range(0.9, 1.1);
-            d.platform_angle[i] += rng.range(-0.05, 0.05);
-            d.tilt[i] = rng.range(-0.3, 0.3);
-            d.slider_mass[i] = rng.range(0.5, 2.5);
-            d.rotor_mass[i] = rng.range(0.0, 10.0);
-        }
+        let d = pgk_testkit::robot_near_default(&mut rng);
         let p = d.params();
         let values: Vec<f64> = fields.iter().map(|e| e.get(&p)).collect();
         input.push_str(&numbers(&values));

@@ -6,7 +6,7 @@
 #![cfg(feature = "f32")]
 #![allow(clippy::unwrap_used, missing_docs)]
 
-use pgk_generated::{Design, Params, rpy, rpy_default, rpy_default_f32, rpy_f32, zxz, zxz_f32};
+use pgk_generated::{Params, rpy, rpy_default, rpy_default_f32, rpy_f32, zxz, zxz_f32};
 use pgk_testkit::Rng;
 
 /// Norm-wise relative error bound of every output against f64, on these states. Measured
@@ -105,15 +105,7 @@ fn worst(
 }
 
 fn random_params(rng: &mut Rng) -> Params {
-    let mut d = Design::default_robot();
-    for i in 0..6 {
-        d.base_radius[i] *= rng.range(0.9, 1.1);
-        d.platform_angle[i] += rng.range(-0.05, 0.05);
-        d.tilt[i] = rng.range(-0.3, 0.3);
-        d.slider_mass[i] = rng.range(0.5, 2.5);
-        d.rotor_mass[i] = rng.range(0.0, 10.0);
-    }
-    d.params()
+    pgk_testkit::robot_near_default(rng).params()
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! pgk-testkit: what the tests and benches share, so that each exists once: the seeded
-//! pseudo-random generator every randomised test draws its robots and states from.
+//! pseudo-random generator every randomised test draws its robots and states from, and
+//! the random robot near the default one that the backends' tests compare on.
 //!
 //! **Key design decision:** a fixed seed per test, so a failure names a case that
 //! reproduces on every machine; the generator is `fastrand`'s (wyrand), wrapped to give
@@ -36,4 +37,19 @@ impl Rng {
     pub fn signed(&mut self, lo: f64, hi: f64) -> f64 {
         self.sign() * self.range(lo, hi)
     }
+}
+
+/// A random robot near the default one (docs/model.md section 7): base radii ×0.9–1.1,
+/// platform angles ±0.05 rad, guide tilts ±0.3 rad, slider masses 0.5–2.5 kg, reflected
+/// rotor masses 0–10 kg; the rest as the default.
+pub fn robot_near_default(rng: &mut Rng) -> pgk_params::Design {
+    let mut d = pgk_params::Design::default_robot();
+    for i in 0..6 {
+        d.base_radius[i] *= rng.range(0.9, 1.1);
+        d.platform_angle[i] += rng.range(-0.05, 0.05);
+        d.tilt[i] = rng.range(-0.3, 0.3);
+        d.slider_mass[i] = rng.range(0.5, 2.5);
+        d.rotor_mass[i] = rng.range(0.0, 10.0);
+    }
+    d
 }

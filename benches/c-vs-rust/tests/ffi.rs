@@ -4,7 +4,7 @@
 //! double; only the C library's sin/cos/sqrt may differ from Rust's in the last bit).
 
 use pgk_cbench::{CParams, folded, parametric};
-use pgk_generated::{Design, Params, rpy, rpy_default};
+use pgk_generated::{Params, rpy, rpy_default};
 use pgk_testkit::Rng;
 
 /// Relative agreement of C and Rust (as `pgk-generated/tests/c_backend.rs`).
@@ -80,14 +80,7 @@ fn folded_c_equals_the_rust() {
 fn parametric_c_equals_the_rust_on_random_robots() {
     let mut rng = Rng::new(1502);
     for _ in 0..200 {
-        let mut d = Design::default_robot();
-        for i in 0..6 {
-            d.base_radius[i] *= rng.range(0.9, 1.1);
-            d.platform_angle[i] += rng.range(-0.05, 0.05);
-            d.tilt[i] = rng.range(-0.3, 0.3);
-            d.slider_mass[i] = rng.range(0.5, 2.5);
-            d.rotor_mass[i] = rng.range(0.0, 10.0);
-        }
+        let d = pgk_testkit::robot_near_default(&mut rng);
         let p: Params = d.params();
         let cp = CParams::from(&p);
         let [x, xd, xdd, w] = state(&mut rng);
