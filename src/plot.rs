@@ -150,6 +150,23 @@ fn plot_error<E: std::error::Error + Send + Sync>(
     }
 }
 
+/// Fills `root` white, writes `title` in a 60-pixel band at the top (`size`-pixel text)
+/// and returns the area below it.
+pub(crate) fn titled<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    size: u32,
+) -> std::result::Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let (head, body) = root.split_vertically(60);
+    head.draw(&Text::new(
+        title.to_owned(),
+        (30, 14),
+        ("sans-serif", size).into_font(),
+    ))?;
+    Ok(body)
+}
+
 /// What a drawing function returns.
 pub(crate) type Drawn<DB> =
     std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -492,13 +509,7 @@ fn draw_series_with<DB: DrawingBackend>(
     panels: &[Panel],
     fixed: Option<(f64, f64)>,
 ) -> Drawn<DB> {
-    root.fill(&WHITE)?;
-    let (head, body) = root.split_vertically(60);
-    head.draw(&Text::new(
-        title.to_owned(),
-        (30, 14),
-        ("sans-serif", 30).into_font(),
-    ))?;
+    let body = titled(root, title, 30)?;
     for (panel, area) in panels
         .iter()
         .zip(body.split_evenly((panels.len().max(1), 1)))

@@ -11,7 +11,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::error::Result;
-use crate::plot::{Drawn, PALETTE, figure};
+use crate::plot::{Drawn, PALETTE, figure, titled};
 use pgk_sim::rank::Entry;
 use pgk_sim::study::{AxisValue, Study, TaskKind};
 
@@ -144,13 +144,7 @@ fn scatter<DB: DrawingBackend>(
     front: &[(f64, f64)],
     (x_label, y_label): (&str, &str),
 ) -> Drawn<DB> {
-    root.fill(&WHITE)?;
-    let (head, body) = root.split_vertically(60);
-    head.draw(&Text::new(
-        title.to_owned(),
-        (30, 14),
-        ("sans-serif", 26).into_font(),
-    ))?;
+    let body = titled(root, title, 26)?;
     let all = || points.iter().chain(front);
     let (x0, x1) = span(all().map(|p| p.0));
     let (y0, y1) = span(all().map(|p| p.1));
@@ -312,13 +306,7 @@ fn envelopes<DB: DrawingBackend>(
     curves: &[Envelope],
     (f_max, a_min): (f64, f64),
 ) -> Drawn<DB> {
-    root.fill(&WHITE)?;
-    let (head, body) = root.split_vertically(60);
-    head.draw(&Text::new(
-        title.to_owned(),
-        (30, 14),
-        ("sans-serif", 24).into_font(),
-    ))?;
+    let body = titled(root, title, 24)?;
     let (plots, legend) = body.split_horizontally(1040);
     let panels = plots.split_evenly((2, 1));
     let specs = [
