@@ -54,32 +54,46 @@ pub fn draw(study: &Study, out: &Path, entries: &[Entry], _results: &Path) -> Re
     for (k, axis) in study.axes.iter().enumerate() {
         let per_leg = axis.values.iter().any(|v| matches!(v, AxisValue::Legs(_)));
         let unit = pgk_sim::robot_file::unit(&axis.key).unwrap_or("1");
+        // An axis with per-leg values is categorical: its distinct values, in the order
+        // they first appear, at x = 0, 1, 2, … and named on the axis.
+        let mut distinct: Vec<&AxisValue> = Vec::new();
+        if per_leg {
+            for v in &axis.values {
+                if !distinct.contains(&v) {
+                    distinct.push(v);
+                }
+            }
+        }
+        let x_of = |v: &AxisValue| match v {
+            _ if per_leg => distinct.iter().position(|d| *d == v).unwrap_or(0) as f64,
+            AxisValue::One(x) => *x,
+            AxisValue::Legs(l) => l[0],
+        };
         let x_name = if per_leg {
-            format!("{}[1], leg 1's value ({unit})", axis.key)
+            format!("{}, legs 1–6 ({unit})", axis.key)
         } else {
             format!("{} ({unit})", axis.key)
         };
+        let categories: Vec<String> = distinct.iter().map(|v| value_label(v)).collect();
         let points: Vec<(f64, f64)> = shown
             .iter()
-            .map(|e| {
-                let v = match &axis.values[study.choice(e.design)[k]] {
-                    AxisValue::One(x) => *x,
-                    AxisValue::Legs(l) => l[0],
-                };
-                (v, e.objective)
-            })
+            .map(|e| (x_of(&axis.values[study.choice(e.design)[k]]), e.objective))
             .collect();
-        let best = entries.first().map(|e| {
-            let v = match &axis.values[study.choice(e.design)[k]] {
-                AxisValue::One(x) => *x,
-                AxisValue::Legs(l) => l[0],
-            };
-            (v, e.objective)
-        });
+        let best = entries
+            .first()
+            .map(|e| (x_of(&axis.values[study.choice(e.design)[k]]), e.objective));
         let title = format!("objective against {} ({count})", axis.key);
         let stem = out.join(format!("objective_vs_{}", file_safe(&axis.key)));
         figure(&stem, SIZE, |root| {
-            scatter(root, &title, &points, best, &[], (&x_name, &objective))
+            scatter(
+                root,
+                &title,
+                &points,
+                best,
+                &[],
+                (&x_name, &objective),
+                &categories,
+            )
         })?;
     }
     if let Some(second) = study.rank.second {
@@ -102,6 +116,7 @@ pub fn draw(study: &Study, out: &Path, entries: &[Entry], _results: &Path) -> Re
                 None,
                 &front,
                 (&objective, &metric_label(second)),
+                &[],
             )
         })?;
     }
@@ -120,6 +135,14 @@ fn metric_label(m: pgk_sim::metric::Metric) -> String {
         "tasks"
     };
     format!("{worst} {} over {over} ({})", m.key(), m.unit())
+}
+
+/// An axis value for a label: the number, or the six legs' numbers.
+fn value_label(v: &AxisValue) -> String {
+    match v {
+        AxisValue::One(x) => short(*x),
+        AxisValue::Legs(l) => l.iter().map(|&x| short(x)).collect::<Vec<_>>().join(", "),
+    }
 }
 
 /// A file-name-safe form of a key: letters, digits, `_` and `-` kept, others `_`.
@@ -143,19 +166,35 @@ fn scatter<DB: DrawingBackend>(
     best: Option<(f64, f64)>,
     front: &[(f64, f64)],
     (x_label, y_label): (&str, &str),
+    categories: &[String],
 ) -> Drawn<DB> {
     let body = titled(root, title, 26)?;
     let all = || points.iter().chain(front);
-    let (x0, x1) = span(all().map(|p| p.0));
+    let (x0, x1) = if categories.is_empty() {
+        span(all().map(|p| p.0))
+    } else {
+        (-0.5, categories.len() as f64 - 0.5)
+    };
     let (y0, y1) = span(all().map(|p| p.1));
     let mut chart = ChartBuilder::on(&body)
         .margin(20)
         .x_label_area_size(60)
         .y_label_area_size(110)
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
+    let category = |x: &f64| {
+        let k = x.round();
+        if (x - k).abs() < 1e-6 && k >= 0.0 {
+            categories.get(k as usize).cloned().unwrap_or_default()
+        } else {
+            String::new()
+        }
+    };
+    let mut mesh = chart.configure_mesh();
+    if !categories.is_empty() {
+        mesh.x_labels(categories.len() * 2 + 1)
+            .x_label_formatter(&category);
+    }
+    mesh.x_desc(x_label)
         .y_desc(y_label)
         .label_style(("sans-serif", 20))
         .axis_desc_style(("sans-serif", 22))
