@@ -3,7 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::{Error, Math, Model, Options, Result, Scalar, generate, generate_each};
+use crate::{
+    Error, LaneOptions, Math, Model, Options, Result, Scalar, generate, generate_each,
+    generate_with_lanes,
+};
 
 /// Where and how to write generated code.
 ///
@@ -110,18 +113,61 @@ impl Config {
     /// file and its `f32` twin). Returns the paths in the output directory, in order.
     pub fn compile_scalars(&self, model: &Model, files: &[(Scalar, &str)]) -> Result<Vec<PathBuf>> {
         let dir = self.dir()?;
-        let options: Vec<Options> = files
+        let texts = generate_each(&model.graph, &model.functions, &self.scalar_options(files))?;
+        self.write_all(&dir, files.iter().map(|&(_, name)| name).zip(&texts))
+    }
+
+    /// [`Config::compile_scalars`], and the functions named by `lanes` printed over the
+    /// type `Lane` into `lanes_file` ([`LaneOptions`], with this configuration's header
+    /// lines before its own), all from one check and lowering of each function. Returns
+    /// the paths in the output directory: the scalar files in order, then the batched one.
+    pub fn compile_with_lanes(
+        &self,
+        model: &Model,
+        files: &[(Scalar, &str)],
+        lanes: &LaneOptions,
+        lanes_file: &str,
+    ) -> Result<Vec<PathBuf>> {
+        let dir = self.dir()?;
+        let lanes = LaneOptions {
+            header: self
+                .options
+                .header
+                .iter()
+                .chain(&lanes.header)
+                .cloned()
+                .collect(),
+            ..lanes.clone()
+        };
+        let (texts, batched) = generate_with_lanes(
+            &model.graph,
+            &model.functions,
+            &self.scalar_options(files),
+            &lanes,
+        )?;
+        let names = files.iter().map(|&(_, name)| name).chain([lanes_file]);
+        self.write_all(&dir, names.zip(texts.iter().chain([&batched])))
+    }
+
+    /// This configuration's options once per scalar of `files`.
+    fn scalar_options(&self, files: &[(Scalar, &str)]) -> Vec<Options> {
+        files
             .iter()
             .map(|&(scalar, _)| Options {
                 scalar,
                 ..self.options.clone()
             })
-            .collect();
-        let texts = generate_each(&model.graph, &model.functions, &options)?;
+            .collect()
+    }
+
+    /// Writes each `(file name, text)` into `dir` (and the mirror); the paths in `dir`.
+    fn write_all<'t>(
+        &self,
+        dir: &Path,
+        files: impl Iterator<Item = (&'t str, &'t String)>,
+    ) -> Result<Vec<PathBuf>> {
         files
-            .iter()
-            .zip(&texts)
-            .map(|(&(_, name), text)| self.write(&dir, name, text))
+            .map(|(name, text)| self.write(dir, name, text))
             .collect()
     }
 

@@ -15,13 +15,16 @@ pub mod check;
 mod config;
 mod emit;
 pub mod emit_c;
+mod emit_lanes;
 mod error;
 pub mod lower;
 pub mod program;
 mod spec;
+mod varying;
 
 pub use config::{Config, write_if_changed};
 pub use emit::{generate, generate_each, op_counts};
 pub use emit_c::{CFiles, COptions, generate_c};
+pub use emit_lanes::generate_with_lanes;
 pub use error::{Error, Result};
-pub use spec::{FieldPath, Function, Input, Math, Model, Options, Output, Scalar};
+pub use spec::{FieldPath, Function, Input, LaneOptions, Math, Model, Options, Output, Scalar};

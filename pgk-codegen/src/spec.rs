@@ -211,6 +211,27 @@ pub struct Options {
     pub header: Vec<String>,
 }
 
+/// The batched printing of a model ([`crate::generate_with_lanes`],
+/// [`crate::Config::compile_with_lanes`]): the same lowered program as the scalar files,
+/// printed over a lane type that holds one state per SIMD lane.
+///
+/// Every array input and output element, and every value computed from one, is of the
+/// type `Lane`, which the module that includes the file defines (structure of arrays:
+/// element `k` of each lane value belongs to state `k`). Struct inputs (the robot
+/// parameters) and what is computed from them alone stay `f64`, computed once per call
+/// for every lane. `Lane` must be `Copy`, have element-wise `+ - * /` with itself and
+/// with `f64` on either side, unary `-`, `From<f64>` (a value in every lane), and the
+/// methods `sqrt`, `sin`, `cos`, `sin_cos` and `powf(f64)` that the program calls, each
+/// lane by lane. Printed in `f64` only.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct LaneOptions {
+    /// The functions to print, by name (each must be one of the model's); printed in the
+    /// model's order.
+    pub functions: Vec<String>,
+    /// Extra lines for the file header.
+    pub header: Vec<String>,
+}
+
 /// What the generator takes: an expression graph and the functions to emit from it.
 /// A model crate (pgk-models) builds one; a build script hands it to [`crate::Config`].
 #[derive(Clone, Debug)]
