@@ -3,12 +3,24 @@
 //! One file per orientation convention with every robot parameter symbolic, plus a
 //! specialised `rpy` build with the default robot's numbers folded in; with the `f32`
 //! feature each also in single precision (`*_f32.rs`), printed from the same lowering as
-//! its `f64` file. Set
+//! its `f64` file; with the `batch` feature the parametric builds' simulation functions
+//! also over lanes (`*_lanes.rs`), from the same lowering. Set
 //! `PGK_GENERATED_DIR` to also write a copy there for people to read. Errors are reported
 //! as one line and a non-zero exit, never a panic.
 
-use pgk_codegen::{Config, Scalar};
+use pgk_codegen::{Config, LaneOptions, Scalar};
 use pgk_models::pgk::{Convention, model};
+
+/// The functions printed over lanes with the `batch` feature: what a simulation evaluates
+/// at every sample, and the mass matrix.
+const BATCHED: [&str; 6] = [
+    "actuator_positions",
+    "actuator_velocities",
+    "actuator_accelerations",
+    "mass_matrix",
+    "generalized_forces",
+    "inverse_dynamics",
+];
 
 fn run() -> Result<(), String> {
     let mut config = Config::new();
@@ -16,6 +28,8 @@ fn run() -> Result<(), String> {
     let default_robot = pgk_params::Params::default();
     // Cargo sets this for the build script when the package's `f32` feature is on.
     let single = std::env::var_os("CARGO_FEATURE_F32").is_some();
+    // And this when `batch` is on: the parametric builds also over lanes.
+    let batch = std::env::var_os("CARGO_FEATURE_BATCH").is_some();
     let builds = [
         (Convention::Rpy, None, "rpy"),
         (Convention::Zxz, None, "zxz"),
@@ -32,14 +46,22 @@ fn run() -> Result<(), String> {
             (Scalar::F64, double.as_str()),
             (Scalar::F32, float.as_str()),
         ];
-        config
-            .clone()
-            .header_line(format!(
-                "6-PGK dynamics, `{}` convention, {what}.",
-                conv.name()
-            ))
-            .compile_scalars(&m, &files[..if single { 2 } else { 1 }])
-            .map_err(|e| format!("generating {name}.rs: {e}"))?;
+        let mut config = config.clone();
+        config.header_line(format!(
+            "6-PGK dynamics, `{}` convention, {what}.",
+            conv.name()
+        ));
+        let files = &files[..if single { 2 } else { 1 }];
+        let written = if batch && fold.is_none() {
+            let lanes = LaneOptions {
+                functions: BATCHED.map(str::to_owned).to_vec(),
+                header: Vec::new(),
+            };
+            config.compile_with_lanes(&m, files, &lanes, &format!("{name}_lanes.rs"))
+        } else {
+            config.compile_scalars(&m, files)
+        };
+        written.map_err(|e| format!("generating {name}.rs: {e}"))?;
     }
     Ok(())
 }

@@ -12,6 +12,11 @@
 //!
 //! `no_std`: turn off the default `std` feature and the math functions come from `libm`.
 //!
+//! Batched evaluation: the `batch` feature adds `rpy_lanes` and `zxz_lanes` (the functions
+//! that simulations and studies call, over `Lane`, one state per SIMD lane) and the
+//! checked API over slices of states (`Robot::mass_matrix_batch`, …,
+//! `Robot::evaluation_batch`), each state's result bit-identical to the scalar API's.
+//!
 //! Single precision: the `f32` feature adds `rpy_f32`, `zxz_f32` and `rpy_default_f32`,
 //! the same functions over `f32` (behind a feature because they double this crate's
 //! compile time).
@@ -22,13 +27,21 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+#[cfg(feature = "batch")]
+mod batch;
 mod error;
 mod forward;
+#[cfg(feature = "batch")]
+mod lanes;
 mod lu;
 mod robot;
 
+#[cfg(feature = "batch")]
+pub use batch::{DynamicState, Evaluation};
 pub use error::Error;
 pub use forward::{FkOptions, FkSolution, State};
+#[cfg(feature = "batch")]
+pub use lanes::{LANES, Lane};
 pub use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 pub use pgk_params::{Convention, Design, LEGS, Params};
 pub use robot::{Forces, MAX_CONDITION, Robot};
@@ -91,4 +104,28 @@ pub mod zxz_f32 {
 #[allow(clippy::all, clippy::pedantic, reason = "generated code")]
 pub mod rpy_default_f32 {
     include!(concat!(env!("OUT_DIR"), "/rpy_default_f32.rs"));
+}
+
+/// Batched functions of [`rpy`]: `actuator_positions`, `actuator_velocities`,
+/// `actuator_accelerations`, `mass_matrix`, `generalized_forces` and `inverse_dynamics`,
+/// printed from the same lowered program over [`Lane`], one state per lane (structure of
+/// arrays: `x[i].0[k]` is element `i` of state `k`'s pose). Same arguments, units and
+/// frames as [`rpy`]'s; the parameters stay one [`Params`]. Each lane's results are
+/// bit-identical to [`rpy`]'s function on that lane's state. The checked API over slices
+/// of states is `Robot::…_batch`.
+#[cfg(feature = "batch")]
+#[allow(clippy::all, clippy::pedantic, reason = "generated code")]
+pub mod rpy_lanes {
+    use crate::Lane;
+    use pgk_params::Params;
+    include!(concat!(env!("OUT_DIR"), "/rpy_lanes.rs"));
+}
+
+/// Batched functions of [`zxz`], as [`rpy_lanes`] is to [`rpy`].
+#[cfg(feature = "batch")]
+#[allow(clippy::all, clippy::pedantic, reason = "generated code")]
+pub mod zxz_lanes {
+    use crate::Lane;
+    use pgk_params::Params;
+    include!(concat!(env!("OUT_DIR"), "/zxz_lanes.rs"));
 }

@@ -161,7 +161,7 @@ impl Robot {
         Ok(())
     }
 
-    fn check_orientation(&self, x: &[f64; 6]) -> Result<(), Error> {
+    pub(crate) fn check_orientation(&self, x: &[f64; 6]) -> Result<(), Error> {
         // Exactly singular orientations only: near them τ is computed in twist coordinates
         // and stays accurate (tests/errors.rs of this crate).
         let singular = match self.convention {
@@ -186,9 +186,32 @@ impl Robot {
             self,
             actuator_positions(&self.params, &x, &mut q, &mut reach)
         );
+        self.positions_from(q, reach)
+    }
+
+    /// The checks of [`Robot::actuator_positions`] after the generated call, on its
+    /// outputs: reachability, the strokes, finiteness.
+    pub(crate) fn positions_from(
+        &self,
+        q: [f64; 6],
+        reach: [f64; 6],
+    ) -> Result<Vector6<f64>, Error> {
         self.check_reach(&reach)?;
         self.check_stroke(&q)?;
         Ok(out(q)?.into())
+    }
+
+    /// The checks after the generated call of the functions whose result is a vector of
+    /// six and that check reachability only (velocities, accelerations, `Q`).
+    pub(crate) fn vector_from(&self, v: [f64; 6], reach: [f64; 6]) -> Result<Vector6<f64>, Error> {
+        self.check_reach(&reach)?;
+        Ok(out(v)?.into())
+    }
+
+    /// [`Robot::vector_from`] for a 6×6 matrix written row-major (`M`).
+    pub(crate) fn matrix_from(&self, m: [f64; 36], reach: [f64; 6]) -> Result<Matrix6<f64>, Error> {
+        self.check_reach(&reach)?;
+        Ok(mat6(&out(m)?))
     }
 
     /// Actuator velocities `q̇ = L·ẋ` (m/s).
@@ -203,8 +226,7 @@ impl Robot {
             self,
             actuator_velocities(&self.params, &x, &xd, &mut qd, &mut reach)
         );
-        self.check_reach(&reach)?;
-        Ok(out(qd)?.into())
+        self.vector_from(qd, reach)
     }
 
     /// Actuator accelerations `q̈ = L·ẍ + L̇·ẋ` (m/s²).
@@ -220,8 +242,7 @@ impl Robot {
             self,
             actuator_accelerations(&self.params, &x, &xd, &xdd, &mut qdd, &mut reach)
         );
-        self.check_reach(&reach)?;
-        Ok(out(qdd)?.into())
+        self.vector_from(qdd, reach)
     }
 
     /// The inverse Jacobian `L = ∂q/∂x` (row i is leg i; m/m in the first three columns,
@@ -254,6 +275,20 @@ impl Robot {
         xdd: &[f64; 6],
         w: &[f64; 6],
     ) -> Result<Terms, Error> {
+        let (terms, reach) = self.inverse_dynamics_raw(x, xd, xdd, w);
+        self.check_reach(&reach)?;
+        Ok(terms)
+    }
+
+    /// The generated `inverse_dynamics` of one state: its terms and the reach margins,
+    /// unchecked.
+    fn inverse_dynamics_raw(
+        &self,
+        x: &[f64; 6],
+        xd: &[f64; 6],
+        xdd: &[f64; 6],
+        w: &[f64; 6],
+    ) -> (Terms, [f64; 6]) {
         let (mut q, mut j, mut pw, mut fs, mut reach) =
             ([0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6]);
         generated!(
@@ -271,8 +306,7 @@ impl Robot {
                 &mut reach
             )
         );
-        self.check_reach(&reach)?;
-        Ok((q, j, pw, fs))
+        ((q, j, pw, fs), reach)
     }
 
     /// Angular velocity `ω` of the platform in OXYZ (rad/s).
@@ -314,8 +348,7 @@ impl Robot {
         let x = arr("x", x)?;
         let (mut m, mut reach) = ([0.0; 36], [0.0; 6]);
         generated!(self, mass_matrix(&self.params, &x, &mut m, &mut reach));
-        self.check_reach(&reach)?;
-        Ok(mat6(&out(m)?))
+        self.matrix_from(m, reach)
     }
 
     /// Christoffel-form Coriolis matrix `C(x, ẋ)`; `Ṁ − 2C` is skew-symmetric.
@@ -378,8 +411,7 @@ impl Robot {
             self,
             generalized_forces(&self.params, &x, &xd, &xdd, &w, &mut gf, &mut reach)
         );
-        self.check_reach(&reach)?;
-        Ok(out(gf)?.into())
+        self.vector_from(gf, reach)
     }
 
     /// Actuator forces `τ = L⁻ᵀ·Q` (N, along each guide; docs/model.md section 4, eq. 18).
@@ -397,7 +429,7 @@ impl Robot {
         wrench: &Vector6<f64>,
     ) -> Result<Vector6<f64>, Error> {
         let t = self.twist_forces(x, xd, xdd, wrench)?;
-        Ok(out(core::array::from_fn(|i| t.rods[i] + t.sliders[i]))?.into())
+        actuator_from(&t)
     }
 
     /// The rods' axial forces (N, tension positive) in the same state: rod `i` applies
@@ -430,10 +462,14 @@ impl Robot {
         wrench: &Vector6<f64>,
     ) -> Result<Forces, Error> {
         let t = self.twist_forces(x, xd, xdd, wrench)?;
-        let actuator = out(core::array::from_fn(|i| t.rods[i] + t.sliders[i]))?.into();
+        self.forces_from(&t)
+    }
+
+    /// [`Robot::forces`] from the twist terms.
+    pub(crate) fn forces_from(&self, t: &TwistForces) -> Result<Forces, Error> {
         Ok(Forces {
-            actuator,
-            rod: self.tension(&t)?,
+            actuator: actuator_from(t)?,
+            rod: self.tension(t)?,
             twist_jacobian: mat6(&t.jacobian),
         })
     }
@@ -464,7 +500,20 @@ impl Robot {
             arr("wrench", wrench)?,
         );
         self.check_orientation(&x)?;
-        let (q, j, pw, fs) = self.inverse_dynamics_terms(&x, &xd, &xdd, &w)?;
+        let (terms, reach) = self.inverse_dynamics_raw(&x, &xd, &xdd, &w);
+        self.twist_forces_from(terms, reach)
+    }
+
+    /// The checks of [`Robot::twist_forces`] on the generated terms of a pose whose
+    /// orientation is checked, and the solve: reachability, the strokes, finiteness,
+    /// the conditioning of `Jᵀ`.
+    pub(crate) fn twist_forces_from(
+        &self,
+        terms: Terms,
+        reach: [f64; 6],
+    ) -> Result<TwistForces, Error> {
+        self.check_reach(&reach)?;
+        let (q, j, pw, fs) = terms;
         self.check_stroke(&q)?;
         let (j, pw, fs) = (out(j)?, out(pw)?, out(fs)?);
         // Jᵀ·(τ − f_s) = W − W_ext.
@@ -499,10 +548,15 @@ pub struct Forces {
 }
 
 /// The generated `inverse_dynamics` outputs `(q, J, W − W_ext, f_s)`.
-type Terms = ([f64; 6], [f64; 36], [f64; 6], [f64; 6]);
+pub(crate) type Terms = ([f64; 6], [f64; 36], [f64; 6], [f64; 6]);
+
+/// `τ = (τ − f_s) + f_s` from the twist terms, finite.
+fn actuator_from(t: &TwistForces) -> Result<Vector6<f64>, Error> {
+    Ok(out(core::array::from_fn(|i| t.rods[i] + t.sliders[i]))?.into())
+}
 
 /// What the actuator and rod forces are made of.
-struct TwistForces {
+pub(crate) struct TwistForces {
     /// The twist Jacobian `J`, row-major.
     jacobian: [f64; 36],
     /// `τ − f_s = J⁻ᵀ·(W − W_ext)`: the rods' share of each actuator force (N).

@@ -72,6 +72,10 @@ fn nothing_allocates() {
     );
     #[cfg(feature = "f32")]
     let p32 = p.to_f32();
+    // With `batch`: batches of 7 states (a full group of lanes and a tail), the outputs
+    // made before counting.
+    #[cfg(feature = "batch")]
+    let mut batch_out = batched::Outputs::new();
     let mut sink = 0.0;
     ALLOCATIONS.with(|c| c.set(Some(0)));
     for _ in 0..3 {
@@ -103,6 +107,10 @@ fn nothing_allocates() {
         #[cfg(feature = "f32")]
         {
             sink += f64::from(single_precision(&p32));
+        }
+        #[cfg(feature = "batch")]
+        for robot in &robots {
+            sink += batch_out.run(robot, &p, &xv, &xdv, &xddv, &wv);
         }
         for robot in &robots {
             sink += robot.actuator_positions(&xv).unwrap()[0];
@@ -159,4 +167,84 @@ fn single_precision(p: &pgk_params::Params<f32>) -> f32 {
     rpy_default_f32::inverse_dynamics(&x, &xd, &xdd, &w, &mut o6, &mut j, &mut pw, &mut fs, &mut r);
     rpy_default_f32::mass_matrix(&x, &mut o36, &mut r);
     o6[0] + o36[0] + j[0] + pw[0] + fs[0]
+}
+
+/// The batched functions and API (with the `batch` feature).
+#[cfg(feature = "batch")]
+mod batched {
+    use pgk_generated::{
+        DynamicState, Error, Evaluation, Forces, LANES, Lane, Matrix6, Params, Robot, Vector6,
+        rpy_lanes, zxz_lanes,
+    };
+
+    /// States per batch: one full group of lanes and a tail.
+    const N: usize = LANES + 3;
+
+    /// Every batched call's outputs, made before the counting starts.
+    pub struct Outputs {
+        states: Vec<DynamicState>,
+        poses: Vec<Vector6<f64>>,
+        v: Vec<Result<Vector6<f64>, Error>>,
+        m: Vec<Result<Matrix6<f64>, Error>>,
+        f: Vec<Result<Forces, Error>>,
+        e: Vec<Result<Evaluation, Error>>,
+    }
+
+    impl Outputs {
+        pub fn new() -> Outputs {
+            Outputs {
+                states: Vec::with_capacity(N),
+                poses: Vec::with_capacity(N),
+                v: vec![Err(Error::NonFiniteResult); N],
+                m: vec![Err(Error::NonFiniteResult); N],
+                f: vec![Err(Error::NonFiniteResult); N],
+                e: vec![Err(Error::NonFiniteResult); N],
+            }
+        }
+
+        /// One call of each batched function and API method; a sum of outputs.
+        pub fn run(
+            &mut self,
+            robot: &Robot,
+            p: &Params,
+            x: &Vector6<f64>,
+            xd: &Vector6<f64>,
+            xdd: &Vector6<f64>,
+            w: &Vector6<f64>,
+        ) -> f64 {
+            let s = DynamicState {
+                x: *x,
+                xd: *xd,
+                xdd: *xdd,
+                wrench: *w,
+            };
+            self.states.clear();
+            self.poses.clear();
+            for _ in 0..N {
+                self.states.push(s);
+                self.poses.push(*x);
+            }
+            robot.actuator_positions_batch(&self.poses, &mut self.v);
+            let mut sum = self.v[N - 1].unwrap()[0];
+            robot.mass_matrix_batch(&self.poses, &mut self.m);
+            sum += self.m[N - 1].unwrap()[0];
+            robot.generalized_forces_batch(&self.states, &mut self.v);
+            robot.actuator_forces_batch(&self.states, &mut self.v);
+            sum += self.v[0].unwrap()[0];
+            robot.forces_batch(&self.states, &mut self.f);
+            sum += self.f[N - 1].unwrap().rod[0];
+            robot.evaluation_batch(&self.states, &mut self.e);
+            sum += self.e[0].unwrap().qd[0];
+            let l = |v: &Vector6<f64>| -> [Lane; 6] { core::array::from_fn(|i| Lane::splat(v[i])) };
+            let (lx, lxd, lxdd, lw) = (l(x), l(xd), l(xdd), l(w));
+            let z6 = || [Lane::splat(0.0); 6];
+            let (mut q, mut j, mut pw, mut fs, mut r) =
+                (z6(), [Lane::splat(0.0); 36], z6(), z6(), z6());
+            rpy_lanes::inverse_dynamics(
+                p, &lx, &lxd, &lxdd, &lw, &mut q, &mut j, &mut pw, &mut fs, &mut r,
+            );
+            zxz_lanes::mass_matrix(p, &lx, &mut j, &mut r);
+            sum + q[0].0[0] + j[0].0[0]
+        }
+    }
 }

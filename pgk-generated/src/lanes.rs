@@ -1,0 +1,176 @@
+//! The lane type of the batched functions ([`crate::rpy_lanes`], [`crate::zxz_lanes`]):
+//! [`LANES`] `f64` values side by side, one state per lane, with element-wise arithmetic
+//! written as plain loops over the array, which LLVM turns into vector instructions
+//! (SSE2's two lanes on the default x86-64 target, AVX2's four or AVX-512's eight with
+//! `-C target-cpu=native`; BENCHMARKS.md, "Batched evaluation").
+//!
+//! Every operation is the scalar operation lane by lane, and the math functions are the
+//! ones the scalar generated code calls (`std`'s methods with the `std` feature, `libm`
+//! without), so each lane of a batched function is bit-identical to the scalar function
+//! on that lane's state (`tests/batch.rs`). Nothing is approximated: `sin_cos` stays one
+//! library call per lane.
+
+#![allow(
+    clippy::needless_range_loop,
+    reason = "one indexed loop over the lanes per operation, the form LLVM's vectoriser reads"
+)]
+
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+/// Lanes per [`Lane`]: states per batched call. Four: on the default x86-64 target and
+/// with AVX-512 four beat eight (BENCHMARKS.md, "Batched evaluation", the lane count).
+pub const LANES: usize = 4;
+
+/// [`LANES`] values, one per state (structure of arrays: element `k` of every `Lane` of a
+/// batched call belongs to state `k`). Aligned to 32 bytes, one AVX register.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+pub struct Lane(pub [f64; LANES]);
+
+impl Lane {
+    /// `v` in every lane.
+    #[inline(always)]
+    pub const fn splat(v: f64) -> Lane {
+        Lane([v; LANES])
+    }
+
+    /// `f` of every lane.
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Lane {
+        let mut o = [0.0; LANES];
+        for k in 0..LANES {
+            o[k] = f(self.0[k]);
+        }
+        Lane(o)
+    }
+
+    /// The square root of every lane (correctly rounded, as `f64::sqrt`).
+    #[inline(always)]
+    pub fn sqrt(self) -> Lane {
+        self.map(math::sqrt)
+    }
+
+    /// The sine of every lane (rad).
+    #[inline(always)]
+    pub fn sin(self) -> Lane {
+        self.map(math::sin)
+    }
+
+    /// The cosine of every lane (rad).
+    #[inline(always)]
+    pub fn cos(self) -> Lane {
+        self.map(math::cos)
+    }
+
+    /// `(sin, cos)` of every lane (rad), each lane by the scalar code's `sin_cos`.
+    #[inline(always)]
+    pub fn sin_cos(self) -> (Lane, Lane) {
+        let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
+        for k in 0..LANES {
+            (s[k], c[k]) = math::sin_cos(self.0[k]);
+        }
+        (Lane(s), Lane(c))
+    }
+
+    /// Every lane to the power `y`.
+    #[inline(always)]
+    pub fn powf(self, y: f64) -> Lane {
+        self.map(|x| math::powf(x, y))
+    }
+}
+
+impl From<f64> for Lane {
+    #[inline(always)]
+    fn from(v: f64) -> Lane {
+        Lane::splat(v)
+    }
+}
+
+/// `Lane ∘ Lane`, `Lane ∘ f64` and `f64 ∘ Lane`, lane by lane.
+macro_rules! binary {
+    ($trait:ident, $method:ident, $op:tt) => {
+        impl $trait for Lane {
+            type Output = Lane;
+            #[inline(always)]
+            fn $method(self, r: Lane) -> Lane {
+                let mut o = [0.0; LANES];
+                for k in 0..LANES {
+                    o[k] = self.0[k] $op r.0[k];
+                }
+                Lane(o)
+            }
+        }
+        impl $trait<f64> for Lane {
+            type Output = Lane;
+            #[inline(always)]
+            fn $method(self, r: f64) -> Lane {
+                let mut o = [0.0; LANES];
+                for k in 0..LANES {
+                    o[k] = self.0[k] $op r;
+                }
+                Lane(o)
+            }
+        }
+        impl $trait<Lane> for f64 {
+            type Output = Lane;
+            #[inline(always)]
+            fn $method(self, r: Lane) -> Lane {
+                let mut o = [0.0; LANES];
+                for k in 0..LANES {
+                    o[k] = self $op r.0[k];
+                }
+                Lane(o)
+            }
+        }
+    };
+}
+
+binary!(Add, add, +);
+binary!(Sub, sub, -);
+binary!(Mul, mul, *);
+binary!(Div, div, /);
+
+impl Neg for Lane {
+    type Output = Lane;
+    #[inline(always)]
+    fn neg(self) -> Lane {
+        self.map(|x| -x)
+    }
+}
+
+/// The scalar math of the generated code's prelude (`Math::StdFeature`): `std`'s methods
+/// with the `std` feature, libm's functions without.
+mod math {
+    #[cfg(feature = "std")]
+    mod imp {
+        #[inline(always)]
+        pub fn sqrt(x: f64) -> f64 {
+            x.sqrt()
+        }
+        #[inline(always)]
+        pub fn sin(x: f64) -> f64 {
+            x.sin()
+        }
+        #[inline(always)]
+        pub fn cos(x: f64) -> f64 {
+            x.cos()
+        }
+        #[inline(always)]
+        pub fn sin_cos(x: f64) -> (f64, f64) {
+            x.sin_cos()
+        }
+        #[inline(always)]
+        pub fn powf(x: f64, y: f64) -> f64 {
+            x.powf(y)
+        }
+    }
+    #[cfg(not(feature = "std"))]
+    mod imp {
+        pub use libm::{cos, sin, sincos as sin_cos, sqrt};
+        #[inline(always)]
+        pub fn powf(x: f64, y: f64) -> f64 {
+            libm::pow(x, y)
+        }
+    }
+    pub use imp::*;
+}

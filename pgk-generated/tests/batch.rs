@@ -1,0 +1,291 @@
+//! Batched evaluation (feature `batch`) against the scalar code it must equal to the
+//! bit: the batched generated functions lane by lane against the scalar generated ones on
+//! random robots, and every `Robot::…_batch` call against the scalar API state by state,
+//! on random states of which about a third fail (each way the scalar API can refuse a
+//! state), for every length of the tail after the full groups of `LANES` states.
+#![cfg(feature = "batch")]
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use std::collections::BTreeMap;
+use std::fmt::Debug;
+
+use pgk_generated::{
+    Convention, Design, DynamicState, Error, LANES, Lane, Params, Robot, Vector6, rpy, rpy_lanes,
+    zxz, zxz_lanes,
+};
+use pgk_testkit::Rng;
+
+/// Equal to the bit: `Debug` prints every `f64` as the shortest decimal that reads back
+/// as it (so `0.0` and `-0.0` differ), and every error with its fields.
+fn assert_same<T: Debug>(what: &str, k: usize, batched: &T, scalar: &T) {
+    let (b, s) = (format!("{batched:?}"), format!("{scalar:?}"));
+    assert_eq!(b, s, "{what}: state {k} differs from the scalar call");
+}
+
+fn random_params(rng: &mut Rng) -> Params {
+    let mut d = Design::default_robot();
+    for i in 0..6 {
+        d.base_radius[i] *= rng.range(0.9, 1.1);
+        d.platform_angle[i] += rng.range(-0.05, 0.05);
+        d.tilt[i] = rng.range(-0.3, 0.3);
+        d.slider_mass[i] = rng.range(0.5, 2.5);
+        d.rotor_mass[i] = rng.range(0.0, 10.0);
+    }
+    d.params()
+}
+
+fn vector(rng: &mut Rng, half: f64) -> [f64; 6] {
+    core::array::from_fn(|_| rng.signed(0.0, half))
+}
+
+/// A pose near the workspace's centre.
+fn pose(rng: &mut Rng, conv: Convention) -> [f64; 6] {
+    let mut x = [
+        rng.range(-0.15, 0.15),
+        rng.range(-0.15, 0.15),
+        rng.range(0.2, 0.7),
+        rng.range(-0.3, 0.3),
+        rng.range(-0.3, 0.3),
+        rng.range(-0.3, 0.3),
+    ];
+    if conv == Convention::Zxz {
+        x[5] = rng.range(0.15, 0.5);
+    }
+    x
+}
+
+/// A random state, which in about one case of three the scalar API refuses: a non-finite
+/// element of one of the four inputs, an unreachable pose, a stroke violation, the
+/// convention's orientation singularity, or accelerations so large that the result
+/// overflows.
+fn state(rng: &mut Rng, conv: Convention) -> DynamicState {
+    let mut s = [
+        pose(rng, conv),
+        vector(rng, 0.5),
+        vector(rng, 2.0),
+        vector(rng, 80.0),
+    ];
+    let pick = (rng.unit() * 30.0) as usize;
+    let element = (rng.unit() * 6.0) as usize % 6;
+    let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][element % 3];
+    match pick {
+        0..=3 => s[pick][element] = bad,
+        4 => s[0][0] = 0.9,  // leg beyond reach
+        5 => s[0][2] = -0.9, // below every stroke
+        6 => match conv {
+            Convention::Rpy => s[0][4] = core::f64::consts::FRAC_PI_2,
+            Convention::Zxz => s[0][5] = 0.0,
+        },
+        7 => s[2][element] = 1e308, // overflow
+        _ => {}
+    }
+    let v = Vector6::from;
+    DynamicState {
+        x: v(s[0]),
+        xd: v(s[1]),
+        xdd: v(s[2]),
+        wrench: v(s[3]),
+    }
+}
+
+/// The lengths tried: every tail length below `LANES`, alone and after full groups.
+fn lengths() -> Vec<usize> {
+    (0..LANES).flat_map(|t| [t, 3 * LANES + t]).collect()
+}
+
+/// Counts each kind of result, so that the test shows it met every kind.
+fn kind<T>(r: &Result<T, Error>) -> &'static str {
+    match r {
+        Ok(_) => "ok",
+        Err(Error::NonFinite { .. }) => "non-finite input",
+        Err(Error::Unreachable { .. }) => "unreachable",
+        Err(Error::Stroke { .. }) => "stroke",
+        Err(Error::OrientationSingular { .. }) => "orientation",
+        Err(Error::NonFiniteResult) => "non-finite result",
+        Err(Error::Singular { .. }) => "singular",
+        Err(_) => "other",
+    }
+}
+
+#[test]
+fn checked_batches_equal_the_scalar_api_state_by_state() {
+    let mut rng = Rng::new(1515);
+    let mut kinds: BTreeMap<&str, usize> = BTreeMap::new();
+    for conv in [Convention::Rpy, Convention::Zxz] {
+        for round in 0..6 {
+            let p = if round == 0 {
+                Params::default()
+            } else {
+                random_params(&mut rng)
+            };
+            let robot = Robot::new(p, conv).unwrap();
+            for n in lengths() {
+                let states: Vec<DynamicState> = (0..n).map(|_| state(&mut rng, conv)).collect();
+                let poses: Vec<Vector6<f64>> = states.iter().map(|s| s.x).collect();
+
+                let mut q = vec![Ok(Vector6::zeros()); n];
+                robot.actuator_positions_batch(&poses, &mut q);
+                let mut m = vec![Err(Error::NonFiniteResult); n];
+                robot.mass_matrix_batch(&poses, &mut m);
+                let mut gf = vec![Err(Error::NonFiniteResult); n];
+                robot.generalized_forces_batch(&states, &mut gf);
+                let mut tau = vec![Err(Error::NonFiniteResult); n];
+                robot.actuator_forces_batch(&states, &mut tau);
+                let mut forces = vec![Err(Error::NonFiniteResult); n];
+                robot.forces_batch(&states, &mut forces);
+                let mut eval = vec![Err(Error::NonFiniteResult); n];
+                robot.evaluation_batch(&states, &mut eval);
+
+                for (k, s) in states.iter().enumerate() {
+                    let (x, xd, xdd, w) = (&s.x, &s.xd, &s.xdd, &s.wrench);
+                    assert_same("q", k, &q[k], &robot.actuator_positions(x));
+                    assert_same("M", k, &m[k], &robot.mass_matrix(x));
+                    assert_same("Q", k, &gf[k], &robot.generalized_forces(x, xd, xdd, w));
+                    assert_same("τ", k, &tau[k], &robot.actuator_forces(x, xd, xdd, w));
+                    assert_same("forces", k, &forces[k], &robot.forces(x, xd, xdd, w));
+                    let scalar = robot.evaluation(s);
+                    assert_same("evaluation", k, &eval[k], &scalar);
+                    *kinds.entry(kind(&scalar)).or_default() += 1;
+                    *kinds.entry(kind(&m[k])).or_default() += 1;
+                }
+            }
+        }
+    }
+    println!("results by kind: {kinds:?}");
+    for k in [
+        "ok",
+        "non-finite input",
+        "unreachable",
+        "stroke",
+        "orientation",
+        "non-finite result",
+    ] {
+        assert!(
+            kinds.get(k).copied().unwrap_or(0) >= 5,
+            "too few `{k}`: {kinds:?}"
+        );
+    }
+}
+
+#[test]
+fn evaluation_is_the_four_scalar_calls() {
+    let mut rng = Rng::new(99);
+    let robot = Robot::new(Params::default(), Convention::Rpy).unwrap();
+    for _ in 0..300 {
+        let s = state(&mut rng, Convention::Rpy);
+        let (x, xd, xdd, w) = (&s.x, &s.xd, &s.xdd, &s.wrench);
+        let separate = robot.actuator_positions(x).and_then(|q| {
+            let qd = robot.actuator_velocities(x, xd)?;
+            let qdd = robot.actuator_accelerations(x, xd, xdd)?;
+            Ok((q, qd, qdd, robot.forces(x, xd, xdd, w)?))
+        });
+        let e = robot.evaluation(&s).map(|e| (e.q, e.qd, e.qdd, e.forces));
+        assert_same("evaluation", 0, &e, &separate);
+    }
+}
+
+fn lanes<const D: usize>(v: &[[f64; D]]) -> [Lane; D] {
+    core::array::from_fn(|i| Lane(core::array::from_fn(|k| v[k][i])))
+}
+
+fn lane<const D: usize>(v: &[Lane; D], k: usize) -> [f64; D] {
+    core::array::from_fn(|i| v[i].0[k])
+}
+
+/// Every output of the batched generated functions of module `$lanes`, lane by lane,
+/// against `$scalar`'s on that lane's state, bit for bit.
+macro_rules! same_bits {
+    ($lanes:ident, $scalar:ident, $p:expr, $s:expr) => {{
+        let (p, s): (&Params, &[[[f64; 6]; 4]]) = ($p, $s);
+        let col = |i: usize| s.iter().map(|st| st[i]).collect::<Vec<_>>();
+        let (x, xd, xdd, w) = (
+            lanes(&col(0)),
+            lanes(&col(1)),
+            lanes(&col(2)),
+            lanes(&col(3)),
+        );
+        let z6 = || [Lane::splat(0.0); 6];
+        let z36 = || [Lane::splat(0.0); 36];
+        let (mut q, mut qd, mut qdd, mut m, mut gf) = (z6(), z6(), z6(), z36(), z6());
+        let (mut iq, mut j, mut pw, mut fs) = (z6(), z36(), z6(), z6());
+        let mut r = [z6(), z6(), z6(), z6(), z6(), z6()];
+        $lanes::actuator_positions(p, &x, &mut q, &mut r[0]);
+        $lanes::actuator_velocities(p, &x, &xd, &mut qd, &mut r[1]);
+        $lanes::actuator_accelerations(p, &x, &xd, &xdd, &mut qdd, &mut r[2]);
+        $lanes::mass_matrix(p, &x, &mut m, &mut r[3]);
+        $lanes::generalized_forces(p, &x, &xd, &xdd, &w, &mut gf, &mut r[4]);
+        $lanes::inverse_dynamics(
+            p, &x, &xd, &xdd, &w, &mut iq, &mut j, &mut pw, &mut fs, &mut r[5],
+        );
+        for (k, st) in s.iter().enumerate() {
+            let [x, xd, xdd, w] = st;
+            let (mut o6, mut o36, mut reach) = ([0.0; 6], [0.0; 36], [0.0; 6]);
+            let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+            let check = |name: &str, l: &[f64], s: &[f64]| {
+                assert_eq!(bits(l), bits(s), "{name}, lane {k}");
+            };
+            $scalar::actuator_positions(p, x, &mut o6, &mut reach);
+            check("q", &lane(&q, k), &o6);
+            check("reach q", &lane(&r[0], k), &reach);
+            $scalar::actuator_velocities(p, x, xd, &mut o6, &mut reach);
+            check("q̇", &lane(&qd, k), &o6);
+            check("reach q̇", &lane(&r[1], k), &reach);
+            $scalar::actuator_accelerations(p, x, xd, xdd, &mut o6, &mut reach);
+            check("q̈", &lane(&qdd, k), &o6);
+            check("reach q̈", &lane(&r[2], k), &reach);
+            $scalar::mass_matrix(p, x, &mut o36, &mut reach);
+            check("M", &lane(&m, k), &o36);
+            check("reach M", &lane(&r[3], k), &reach);
+            $scalar::generalized_forces(p, x, xd, xdd, w, &mut o6, &mut reach);
+            check("Q", &lane(&gf, k), &o6);
+            check("reach Q", &lane(&r[4], k), &reach);
+            let (mut q2, mut pw2, mut fs2) = ([0.0; 6], [0.0; 6], [0.0; 6]);
+            $scalar::inverse_dynamics(
+                p, x, xd, xdd, w, &mut q2, &mut o36, &mut pw2, &mut fs2, &mut reach,
+            );
+            check("inverse dynamics q", &lane(&iq, k), &q2);
+            check("J", &lane(&j, k), &o36);
+            check("W − W_ext", &lane(&pw, k), &pw2);
+            check("f_s", &lane(&fs, k), &fs2);
+            check("reach inverse dynamics", &lane(&r[5], k), &reach);
+        }
+    }};
+}
+
+#[test]
+fn batched_generated_functions_equal_the_scalar_ones_to_the_bit() {
+    let mut rng = Rng::new(4242);
+    for _ in 0..100 {
+        let p = random_params(&mut rng);
+        for conv in [Convention::Rpy, Convention::Zxz] {
+            let s: Vec<[[f64; 6]; 4]> = (0..LANES)
+                .map(|_| {
+                    [
+                        pose(&mut rng, conv),
+                        vector(&mut rng, 0.5),
+                        vector(&mut rng, 2.0),
+                        vector(&mut rng, 80.0),
+                    ]
+                })
+                .collect();
+            match conv {
+                Convention::Rpy => same_bits!(rpy_lanes, rpy, &p, &s),
+                Convention::Zxz => same_bits!(zxz_lanes, zxz, &p, &s),
+            }
+        }
+    }
+}
+
+#[test]
+fn a_batch_needs_one_output_per_state() {
+    let robot = Robot::new(Params::default(), Convention::Rpy).unwrap();
+    let x = [Vector6::new(0.0, 0.0, 0.3, 0.0, 0.0, 0.0); 3];
+    let mut out = vec![Ok(Vector6::zeros()); 2];
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        robot.actuator_positions_batch(&x, &mut out);
+    }));
+    assert!(
+        caught.is_err(),
+        "a length mismatch must not be silently truncated"
+    );
+}
