@@ -4,7 +4,8 @@
 //! `LANES` states) process the same 64 states (`benches/common/`) in alternating blocks,
 //! and the ratio is taken block by block (`benches/common/paired.rs`); then the
 //! hand-written reference against the batched side the same way. Times are per state.
-//! Run: `cargo bench --bench batched`, and with `RUSTFLAGS="-C target-cpu=native"` in a
+//! Run: `cargo bench --bench batched [-- WORD]` (only the rows whose name contains
+//! WORD), and with `RUSTFLAGS="-C target-cpu=native"` in a
 //! target directory of its own; BENCHMARKS.md ("Batched evaluation") has the tables.
 
 #![allow(missing_docs, clippy::unwrap_used)]
@@ -63,6 +64,11 @@ fn ratio_cell(t: (f64, f64, [f64; 3])) -> String {
 }
 
 fn main() {
+    // `cargo bench --bench batched -- WORD` runs only the rows whose name contains WORD.
+    let filter: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
     let p = Params::default();
     println!("LANES = {LANES}");
     println!(
@@ -107,6 +113,9 @@ fn main() {
                    per_call: &mut dyn FnMut(),
                    batch: &mut dyn FnMut(),
                    re: Option<&mut dyn FnMut()>| {
+            if !filter.is_empty() && !filter.iter().any(|f| name.contains(f.as_str())) {
+                return;
+            }
             let speedup = paired_blocks(batch, per_call);
             let (re_t, re_cell) = match re {
                 Some(re) => {
@@ -146,6 +155,38 @@ fn main() {
                     black_box(reference.actuator_positions(&v(black_box(&k.x)))).ok();
                 }
             }),
+        );
+        row(
+            "actuator_accelerations",
+            &mut || {
+                for k in &cases {
+                    let (mut q, mut r) = ([0.0; 6], [0.0; 6]);
+                    scalar!(actuator_accelerations(
+                        &p,
+                        black_box(&k.x),
+                        &k.xd,
+                        &k.xdd,
+                        &mut q,
+                        &mut r
+                    ));
+                    black_box((q, r));
+                }
+            },
+            &mut || {
+                for g in &gs {
+                    let (mut q, mut r) = (z6(), z6());
+                    batched!(actuator_accelerations(
+                        &p,
+                        black_box(&g[0]),
+                        &g[1],
+                        &g[2],
+                        &mut q,
+                        &mut r
+                    ));
+                    black_box((q, r));
+                }
+            },
+            None,
         );
         row(
             "mass_matrix",
@@ -292,17 +333,32 @@ fn main() {
             }),
         );
 
-        // The checked API.
-        let mut m_out = vec![Err(Error::NonFiniteResult); cases.len()];
-        let mut v_out = vec![Err(Error::NonFiniteResult); cases.len()];
-        let mut f_out = vec![Err(Error::NonFiniteResult); cases.len()];
-        let mut e_out = vec![Err(Error::NonFiniteResult); cases.len()];
+        // The checked API; both sides store every state's result in a slice, as a caller
+        // keeping the results does.
+        let n = cases.len();
+        let (mut m_out, mut m_one) = (
+            vec![Err(Error::NonFiniteResult); n],
+            vec![Err(Error::NonFiniteResult); n],
+        );
+        let (mut v_out, mut v_one) = (
+            vec![Err(Error::NonFiniteResult); n],
+            vec![Err(Error::NonFiniteResult); n],
+        );
+        let (mut f_out, mut f_one) = (
+            vec![Err(Error::NonFiniteResult); n],
+            vec![Err(Error::NonFiniteResult); n],
+        );
+        let (mut e_out, mut e_one) = (
+            vec![Err(Error::NonFiniteResult); n],
+            vec![Err(Error::NonFiniteResult); n],
+        );
         row(
             "API mass_matrix",
             &mut || {
-                for x in &poses {
-                    black_box(robot.mass_matrix(black_box(x))).ok();
+                for (x, o) in poses.iter().zip(&mut m_one) {
+                    *o = robot.mass_matrix(black_box(x));
                 }
+                black_box(&m_one);
             },
             &mut || {
                 robot.mass_matrix_batch(black_box(&poses), &mut m_out);
@@ -317,10 +373,10 @@ fn main() {
         row(
             "API generalized_forces",
             &mut || {
-                for s in &dynamic {
-                    black_box(robot.generalized_forces(black_box(&s.x), &s.xd, &s.xdd, &s.wrench))
-                        .ok();
+                for (s, o) in dynamic.iter().zip(&mut v_one) {
+                    *o = robot.generalized_forces(black_box(&s.x), &s.xd, &s.xdd, &s.wrench);
                 }
+                black_box(&v_one);
             },
             &mut || {
                 robot.generalized_forces_batch(black_box(&dynamic), &mut v_out);
@@ -341,10 +397,10 @@ fn main() {
         row(
             "API actuator_forces",
             &mut || {
-                for s in &dynamic {
-                    black_box(robot.actuator_forces(black_box(&s.x), &s.xd, &s.xdd, &s.wrench))
-                        .ok();
+                for (s, o) in dynamic.iter().zip(&mut f_one) {
+                    *o = robot.actuator_forces(black_box(&s.x), &s.xd, &s.xdd, &s.wrench);
                 }
+                black_box(&f_one);
             },
             &mut || {
                 robot.actuator_forces_batch(black_box(&dynamic), &mut f_out);
@@ -360,9 +416,10 @@ fn main() {
         row(
             "API evaluation (q, q̇, q̈, forces)",
             &mut || {
-                for s in &dynamic {
-                    black_box(robot.evaluation(black_box(s))).ok();
+                for (s, o) in dynamic.iter().zip(&mut e_one) {
+                    *o = robot.evaluation(black_box(s));
                 }
+                black_box(&e_one);
             },
             &mut || {
                 robot.evaluation_batch(black_box(&dynamic), &mut e_out);

@@ -6,7 +6,9 @@
 //! `robot.rs` (finiteness of each input, reachability naming the leg, strokes, the
 //! orientation singularity, the conditioning of `Jᵀ`, finiteness of each result), on its
 //! own lane's outputs, and each lane's outputs are bit-identical to the scalar generated
-//! function's on that state. So `out[k]` is exactly what the scalar call on `states[k]`
+//! function's on that state; the solve of `Jᵀ` for the forces runs over lanes too
+//! (`lu_lanes.rs`), and every state it cannot solve as the scalar code would goes through
+//! the scalar solve. So `out[k]` is exactly what the scalar call on `states[k]`
 //! returns, value or error, and a failing state does not disturb the others (a NaN in one
 //! lane stays in that lane). Nothing allocates.
 
@@ -14,7 +16,7 @@ use nalgebra::{Matrix6, Vector6};
 use pgk_params::Convention;
 
 use crate::lanes::{LANES, Lane};
-use crate::robot::{Forces, arr};
+use crate::robot::{Forces, arr, finite_solution, solve_rows};
 use crate::{Error, Robot};
 
 /// Calls the batched generated function `$f` of the robot's convention.
@@ -76,15 +78,16 @@ fn gather<S>(group: &[S], f: impl Fn(&S) -> &Vector6<f64>) -> [Lane; 6] {
     out
 }
 
-/// Runs `group` on every full group of [`LANES`] states (with their [`LANES`] outputs)
-/// and `one` on each remaining state.
+/// Runs `block` on the states in blocks of [`BLOCK`] full groups of [`LANES`] (the last
+/// block possibly with fewer groups) and `one` on each of the fewer than [`LANES`] states
+/// left.
 ///
 /// # Panics
 /// If `states` and `out` differ in length (as `copy_from_slice` does).
 fn batched<S, T>(
     states: &[S],
     out: &mut [Result<T, Error>],
-    mut group: impl FnMut(&[S], &mut [Result<T, Error>]),
+    mut block: impl FnMut(&[S], &mut [Result<T, Error>]),
     mut one: impl FnMut(&S) -> Result<T, Error>,
 ) {
     assert_eq!(
@@ -92,14 +95,36 @@ fn batched<S, T>(
         out.len(),
         "a batched call needs one output per state"
     );
-    let mut s = states.chunks_exact(LANES);
-    let mut o = out.chunks_exact_mut(LANES);
-    for (s, o) in (&mut s).zip(&mut o) {
-        group(s, o);
+    let full = states.len() / LANES * LANES;
+    let (s, s_tail) = states.split_at(full);
+    let (o, o_tail) = out.split_at_mut(full);
+    for (s, o) in s.chunks(BLOCK * LANES).zip(o.chunks_mut(BLOCK * LANES)) {
+        block(s, o);
     }
-    for (s, o) in s.remainder().iter().zip(o.into_remainder()) {
+    for (s, o) in s_tail.iter().zip(o_tail) {
         *o = one(s);
     }
+}
+
+/// Runs `group` on every group of [`LANES`] states of a block, with their outputs.
+fn groups<S, T>(
+    s: &[S],
+    o: &mut [Result<T, Error>],
+    mut group: impl FnMut(&[S], &mut [Result<T, Error>]),
+) {
+    for (s, o) in s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES)) {
+        group(s, o);
+    }
+}
+
+/// The four inputs of a group of [`LANES`] dynamic states, one state per lane.
+fn gather_dynamic(s: &[DynamicState]) -> [[Lane; 6]; 4] {
+    [
+        gather(s, |s| &s.x),
+        gather(s, |s| &s.xd),
+        gather(s, |s| &s.xdd),
+        gather(s, |s| &s.wrench),
+    ]
 }
 
 /// The inputs of a dynamic state, checked for finiteness in the scalar API's order.
@@ -111,16 +136,52 @@ fn inputs(s: &DynamicState) -> Result<[f64; 6], Error> {
     Ok(x)
 }
 
-/// The outputs of the batched `inverse_dynamics` of one group.
+/// Full groups of [`LANES`] states per block: each batched function runs over every group
+/// of a block before the next function starts. The batched functions are long
+/// straight-line code (`inverse_dynamics` about 24 kB at four lanes, the four of
+/// [`Robot::evaluation_batch`] about 60 kB), more than a 32 kB instruction cache holds, so
+/// group after group through all of them would fetch the code anew every time; one
+/// function over the four groups of a block reuses it (BENCHMARKS.md, "Batched
+/// evaluation").
+const BLOCK: usize = 4;
+
+/// The outputs of the batched `inverse_dynamics` of one group, and the lane solve of
+/// `Jᵀ·y = W − W_ext`.
+#[derive(Clone, Copy)]
 struct DynamicsLanes {
     q: [Lane; 6],
     j: [Lane; 36],
     w: [Lane; 6],
     fs: [Lane; 6],
     reach: [Lane; 6],
+    /// `y` of each lane ([`crate::lu_lanes::solve`]).
+    y: [Lane; 6],
+    /// Whether lane `k`'s `y` is the scalar solve's; otherwise its state is solved by
+    /// the scalar code.
+    solved: [bool; LANES],
 }
 
 impl DynamicsLanes {
+    fn new() -> DynamicsLanes {
+        DynamicsLanes {
+            q: zeros(),
+            j: zeros(),
+            w: zeros(),
+            fs: zeros(),
+            reach: zeros(),
+            y: zeros(),
+            solved: [false; LANES],
+        }
+    }
+
+    /// Solves `Jᵀ·y = W − W_ext` over the lanes ([`crate::lu_lanes::solve`]).
+    fn solve(&mut self) {
+        // Jᵀ, row-major, from J row-major.
+        let jt: [[Lane; 6]; 6] =
+            core::array::from_fn(|i| core::array::from_fn(|c| self.j[6 * c + i]));
+        (self.y, self.solved) = crate::lu_lanes::solve(&jt, &self.w);
+    }
+
     /// Lane `k`'s terms `(q, J, W − W_ext, f_s)` and reach margins.
     fn at(&self, k: usize) -> (crate::robot::Terms, [f64; 6]) {
         (
@@ -138,6 +199,18 @@ impl DynamicsLanes {
 /// The batched kinematics of a group: `(q, reach)`, `(q̇, reach)`, `(q̈, reach)`.
 type KinematicsLanes = [([Lane; 6], [Lane; 6]); 3];
 
+/// The gathered inputs of the groups of a block.
+type BlockInput = [[[Lane; 6]; 4]; BLOCK];
+
+/// The inputs of a block's groups (the rest zero) and the number of its groups.
+fn gather_block(s: &[DynamicState]) -> (BlockInput, usize) {
+    let mut input = [[zeros(); 4]; BLOCK];
+    for (i, s) in input.iter_mut().zip(s.chunks_exact(LANES)) {
+        *i = gather_dynamic(s);
+    }
+    (input, s.len() / LANES)
+}
+
 impl Robot {
     /// [`Robot::actuator_positions`] of every pose of `x`, into `out` (one result per
     /// pose, equal to the scalar call's).
@@ -149,20 +222,21 @@ impl Robot {
         x: &[Vector6<f64>],
         out: &mut [Result<Vector6<f64>, Error>],
     ) {
+        let group = |s: &[Vector6<f64>], o: &mut [Result<Vector6<f64>, Error>]| {
+            let (mut q, mut reach) = (zeros(), zeros());
+            let x = gather(s, |v| v);
+            lanes!(
+                self,
+                actuator_positions(self.params(), &x, &mut q, &mut reach)
+            );
+            for (k, (x, o)) in s.iter().zip(o).enumerate() {
+                *o = arr("x", x).and_then(|_| self.positions_from(lane(&q, k), lane(&reach, k)));
+            }
+        };
         batched(
             x,
             out,
-            |s, o| {
-                let (mut q, mut reach) = (zeros(), zeros());
-                lanes!(
-                    self,
-                    actuator_positions(self.params(), &gather(s, |v| v), &mut q, &mut reach)
-                );
-                for (k, (x, o)) in s.iter().zip(o).enumerate() {
-                    *o =
-                        arr("x", x).and_then(|_| self.positions_from(lane(&q, k), lane(&reach, k)));
-                }
-            },
+            |s, o| groups(s, o, group),
             |x| self.actuator_positions(x),
         );
     }
@@ -173,21 +247,15 @@ impl Robot {
     /// # Panics
     /// If `x` and `out` differ in length.
     pub fn mass_matrix_batch(&self, x: &[Vector6<f64>], out: &mut [Result<Matrix6<f64>, Error>]) {
-        batched(
-            x,
-            out,
-            |s, o| {
-                let (mut m, mut reach) = (zeros(), zeros());
-                lanes!(
-                    self,
-                    mass_matrix(self.params(), &gather(s, |v| v), &mut m, &mut reach)
-                );
-                for (k, (x, o)) in s.iter().zip(o).enumerate() {
-                    *o = arr("x", x).and_then(|_| self.matrix_from(lane(&m, k), lane(&reach, k)));
-                }
-            },
-            |x| self.mass_matrix(x),
-        );
+        let group = |s: &[Vector6<f64>], o: &mut [Result<Matrix6<f64>, Error>]| {
+            let (mut m, mut reach) = (zeros(), zeros());
+            let x = gather(s, |v| v);
+            lanes!(self, mass_matrix(self.params(), &x, &mut m, &mut reach));
+            for (k, (x, o)) in s.iter().zip(o).enumerate() {
+                *o = arr("x", x).and_then(|_| self.matrix_from(lane(&m, k), lane(&reach, k)));
+            }
+        };
+        batched(x, out, |s, o| groups(s, o, group), |x| self.mass_matrix(x));
     }
 
     /// [`Robot::generalized_forces`] of every state of `states`, into `out` (one result
@@ -200,34 +268,29 @@ impl Robot {
         states: &[DynamicState],
         out: &mut [Result<Vector6<f64>, Error>],
     ) {
+        let group = |s: &[DynamicState], o: &mut [Result<Vector6<f64>, Error>]| {
+            let (mut gf, mut reach) = (zeros(), zeros());
+            let [x, xd, xdd, w] = gather_dynamic(s);
+            lanes!(
+                self,
+                generalized_forces(self.params(), &x, &xd, &xdd, &w, &mut gf, &mut reach)
+            );
+            for (k, (st, o)) in s.iter().zip(o).enumerate() {
+                *o = inputs(st).and_then(|_| self.vector_from(lane(&gf, k), lane(&reach, k)));
+            }
+        };
         batched(
             states,
             out,
-            |s, o| {
-                let (mut gf, mut reach) = (zeros(), zeros());
-                lanes!(
-                    self,
-                    generalized_forces(
-                        self.params(),
-                        &gather(s, |s| &s.x),
-                        &gather(s, |s| &s.xd),
-                        &gather(s, |s| &s.xdd),
-                        &gather(s, |s| &s.wrench),
-                        &mut gf,
-                        &mut reach
-                    )
-                );
-                for (k, (st, o)) in s.iter().zip(o).enumerate() {
-                    *o = inputs(st).and_then(|_| self.vector_from(lane(&gf, k), lane(&reach, k)));
-                }
-            },
+            |s, o| groups(s, o, group),
             |s| self.generalized_forces(&s.x, &s.xd, &s.xdd, &s.wrench),
         );
     }
 
     /// [`Robot::actuator_forces`] of every state of `states`, into `out` (one result per
-    /// state, equal to the scalar call's). The generated terms are batched; the solve of
-    /// `Jᵀ` and its condition check run per state.
+    /// state, equal to the scalar call's). The generated terms and the solve of `Jᵀ` run
+    /// over lanes; a state whose solve needs pivoting or the condition estimate is solved
+    /// by the scalar code.
     ///
     /// # Panics
     /// If `states` and `out` differ in length.
@@ -239,12 +302,7 @@ impl Robot {
         batched(
             states,
             out,
-            |s, o| {
-                let d = self.dynamics_lanes(s);
-                for (k, (st, o)) in s.iter().zip(o).enumerate() {
-                    *o = self.forces_at(st, &d, k).map(|f| f.actuator);
-                }
-            },
+            |s, o| self.forces_block(s, o, |f| f.actuator),
             |s| self.actuator_forces(&s.x, &s.xd, &s.xdd, &s.wrench),
         );
     }
@@ -258,12 +316,7 @@ impl Robot {
         batched(
             states,
             out,
-            |s, o| {
-                let d = self.dynamics_lanes(s);
-                for (k, (st, o)) in s.iter().zip(o).enumerate() {
-                    *o = self.forces_at(st, &d, k);
-                }
-            },
+            |s, o| self.forces_block(s, o, |f| f),
             |s| self.forces(&s.x, &s.xd, &s.xdd, &s.wrench),
         );
     }
@@ -282,7 +335,7 @@ impl Robot {
 
     /// [`Robot::evaluation`] of every state of `states`, into `out` (one result per state,
     /// equal to the scalar call's): what `pgk_sim::simulate` computes at every sample,
-    /// four batched generated calls per group of [`LANES`] states.
+    /// four batched generated functions and the lane solve per group of [`LANES`] states.
     ///
     /// # Panics
     /// If `states` and `out` differ in length.
@@ -290,61 +343,85 @@ impl Robot {
         batched(
             states,
             out,
-            |s, o| {
-                let kin = self.kinematics_lanes(s);
-                let d = self.dynamics_lanes(s);
-                for (k, (st, o)) in s.iter().zip(o).enumerate() {
-                    *o = self.evaluation_at(st, &kin, &d, k);
-                }
-            },
+            |s, o| self.evaluation_block(s, o),
             |s| self.evaluation(s),
         );
     }
 
-    /// The batched generated `inverse_dynamics` of a group of [`LANES`] states.
-    fn dynamics_lanes(&self, s: &[DynamicState]) -> DynamicsLanes {
-        let mut d = DynamicsLanes {
-            q: zeros(),
-            j: zeros(),
-            w: zeros(),
-            fs: zeros(),
-            reach: zeros(),
-        };
-        lanes!(
-            self,
-            inverse_dynamics(
-                self.params(),
-                &gather(s, |s| &s.x),
-                &gather(s, |s| &s.xd),
-                &gather(s, |s| &s.xdd),
-                &gather(s, |s| &s.wrench),
-                &mut d.q,
-                &mut d.j,
-                &mut d.w,
-                &mut d.fs,
-                &mut d.reach
-            )
-        );
-        d
+    /// [`Robot::forces`] of a block's states, mapped by `f`.
+    fn forces_block<T>(
+        &self,
+        s: &[DynamicState],
+        o: &mut [Result<T, Error>],
+        f: impl Fn(Forces) -> T,
+    ) {
+        let (input, groups) = gather_block(s);
+        let d = self.dynamics_of(&input, groups);
+        for (d, (s, o)) in d
+            .iter()
+            .zip(s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES)))
+        {
+            for (k, (st, o)) in s.iter().zip(o).enumerate() {
+                *o = self.forces_at(st, d, k).map(&f);
+            }
+        }
     }
 
-    /// The batched generated actuator positions, velocities and accelerations of a group
-    /// of [`LANES`] states, each with its reach margins.
-    fn kinematics_lanes(&self, s: &[DynamicState]) -> KinematicsLanes {
-        let (x, xd, xdd) = (
-            gather(s, |s| &s.x),
-            gather(s, |s| &s.xd),
-            gather(s, |s| &s.xdd),
-        );
-        let mut kin: KinematicsLanes = [(zeros(), zeros()); 3];
-        let [(q, rq), (qd, rqd), (qdd, rqdd)] = &mut kin;
-        lanes!(self, actuator_positions(self.params(), &x, q, rq));
-        lanes!(self, actuator_velocities(self.params(), &x, &xd, qd, rqd));
-        lanes!(
-            self,
-            actuator_accelerations(self.params(), &x, &xd, &xdd, qdd, rqdd)
-        );
-        kin
+    /// [`Robot::evaluation`] of a block's states.
+    fn evaluation_block(&self, s: &[DynamicState], o: &mut [Result<Evaluation, Error>]) {
+        let (input, groups) = gather_block(s);
+        let mut kin: [KinematicsLanes; BLOCK] = [[(zeros(), zeros()); 3]; BLOCK];
+        let p = self.params();
+        for (i, k) in input.iter().zip(&mut kin).take(groups) {
+            let (q, reach) = &mut k[0];
+            lanes!(self, actuator_positions(p, &i[0], q, reach));
+        }
+        for (i, k) in input.iter().zip(&mut kin).take(groups) {
+            let (qd, reach) = &mut k[1];
+            lanes!(self, actuator_velocities(p, &i[0], &i[1], qd, reach));
+        }
+        for (i, k) in input.iter().zip(&mut kin).take(groups) {
+            let (qdd, reach) = &mut k[2];
+            lanes!(
+                self,
+                actuator_accelerations(p, &i[0], &i[1], &i[2], qdd, reach)
+            );
+        }
+        let d = self.dynamics_of(&input, groups);
+        let per_group = s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES));
+        for ((kin, d), (s, o)) in kin.iter().zip(&d).zip(per_group) {
+            for (k, (st, o)) in s.iter().zip(o).enumerate() {
+                *o = self.evaluation_at(st, kin, d, k);
+            }
+        }
+    }
+
+    /// The batched generated `inverse_dynamics` and the lane solve of the first `groups`
+    /// groups of a block, each function over every group before the next.
+    fn dynamics_of(&self, input: &BlockInput, groups: usize) -> [DynamicsLanes; BLOCK] {
+        let mut d = [DynamicsLanes::new(); BLOCK];
+        let p = self.params();
+        for (i, d) in input.iter().zip(&mut d).take(groups) {
+            lanes!(
+                self,
+                inverse_dynamics(
+                    p,
+                    &i[0],
+                    &i[1],
+                    &i[2],
+                    &i[3],
+                    &mut d.q,
+                    &mut d.j,
+                    &mut d.w,
+                    &mut d.fs,
+                    &mut d.reach
+                )
+            );
+        }
+        for d in d.iter_mut().take(groups) {
+            d.solve();
+        }
+        d
     }
 
     /// [`Robot::forces`] of lane `k`'s state `s` from the batched terms: the checks of
@@ -353,7 +430,14 @@ impl Robot {
         let x = inputs(s)?;
         self.check_orientation(&x)?;
         let (terms, reach) = d.at(k);
-        self.forces_from(&self.twist_forces_from(terms, reach)?)
+        let t = self.twist_forces_solved(&terms, reach, |jt, pw| {
+            if d.solved[k] {
+                finite_solution(lane(&d.y, k))
+            } else {
+                solve_rows(jt, pw)
+            }
+        })?;
+        self.forces_from(&t)
     }
 
     /// [`Robot::evaluation`] of lane `k`'s state `s` from the batched outputs: the checks

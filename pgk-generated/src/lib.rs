@@ -34,6 +34,8 @@ mod forward;
 #[cfg(feature = "batch")]
 mod lanes;
 mod lu;
+#[cfg(feature = "batch")]
+mod lu_lanes;
 mod robot;
 
 #[cfg(feature = "batch")]

@@ -18,10 +18,10 @@ pub(crate) struct Lu {
 
 /// Largest multiplier `|L_ij|` accepted from the factorisation without row exchanges
 /// (threshold pivoting with threshold 1/8, as sparse direct solvers use 1/10).
-const MAX_MULTIPLIER: f64 = 8.0;
+pub(crate) const MAX_MULTIPLIER: f64 = 8.0;
 /// Largest growth `max|U_ij| / max|A_ij|` accepted from the factorisation without row
 /// exchanges: the worst case of partial pivoting itself, `2ⁿ⁻¹`.
-const MAX_GROWTH: f64 = 32.0;
+pub(crate) const MAX_GROWTH: f64 = 32.0;
 
 impl Lu {
     /// Factorises `a`; `None` when a pivot is exactly zero (singular).

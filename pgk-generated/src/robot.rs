@@ -501,7 +501,7 @@ impl Robot {
         );
         self.check_orientation(&x)?;
         let (terms, reach) = self.inverse_dynamics_raw(&x, &xd, &xdd, &w);
-        self.twist_forces_from(terms, reach)
+        self.twist_forces_from(&terms, reach)
     }
 
     /// The checks of [`Robot::twist_forces`] on the generated terms of a pose whose
@@ -509,16 +509,27 @@ impl Robot {
     /// the conditioning of `Jᵀ`.
     pub(crate) fn twist_forces_from(
         &self,
-        terms: Terms,
+        terms: &Terms,
         reach: [f64; 6],
+    ) -> Result<TwistForces, Error> {
+        self.twist_forces_solved(terms, reach, solve_rows)
+    }
+
+    /// [`Robot::twist_forces_from`] with `solve` for `Jᵀ·y = W − W_ext` (the batched
+    /// callers pass the lane solve's result where it equals [`solve_rows`]'s).
+    pub(crate) fn twist_forces_solved(
+        &self,
+        terms: &Terms,
+        reach: [f64; 6],
+        solve: impl FnOnce(&[[f64; 6]; 6], &[f64; 6]) -> Result<[f64; 6], Error>,
     ) -> Result<TwistForces, Error> {
         self.check_reach(&reach)?;
         let (q, j, pw, fs) = terms;
-        self.check_stroke(&q)?;
-        let (j, pw, fs) = (out(j)?, out(pw)?, out(fs)?);
+        self.check_stroke(q)?;
+        let (j, pw, fs) = (out(*j)?, out(*pw)?, out(*fs)?);
         // Jᵀ·(τ − f_s) = W − W_ext.
         let jt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| j[6 * k + i]));
-        let rods = solve_rows(&jt, &pw)?;
+        let rods = solve(&jt, &pw)?;
         Ok(TwistForces {
             jacobian: j,
             rods,
@@ -573,7 +584,7 @@ pub(crate) fn solve_checked(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector
 }
 
 /// [`solve_checked`] on row arrays.
-fn solve_rows(rows: &[[f64; 6]; 6], b: &[f64; 6]) -> Result<[f64; 6], Error> {
+pub(crate) fn solve_rows(rows: &[[f64; 6]; 6], b: &[f64; 6]) -> Result<[f64; 6], Error> {
     let lu = Lu::new(rows).ok_or(Error::Singular {
         condition: f64::INFINITY,
     })?;
@@ -588,7 +599,11 @@ fn solve_rows(rows: &[[f64; 6]; 6], b: &[f64; 6]) -> Result<[f64; 6], Error> {
             return Err(Error::Singular { condition });
         }
     }
-    let y = lu.solve(b);
+    finite_solution(lu.solve(b))
+}
+
+/// `y`, if every element is finite.
+pub(crate) fn finite_solution(y: [f64; 6]) -> Result<[f64; 6], Error> {
     if y.iter().all(|v| v.is_finite()) {
         Ok(y)
     } else {

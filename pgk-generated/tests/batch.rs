@@ -2,7 +2,7 @@
 //! bit: the batched generated functions lane by lane against the scalar generated ones on
 //! random robots, and every `Robot::…_batch` call against the scalar API state by state,
 //! on random states of which about a third fail (each way the scalar API can refuse a
-//! state), for every length of the tail after the full groups of `LANES` states.
+//! state), for every length of the tail after full groups and blocks of groups.
 #![cfg(feature = "batch")]
 #![allow(clippy::unwrap_used, missing_docs)]
 
@@ -88,9 +88,13 @@ fn state(rng: &mut Rng, conv: Convention) -> DynamicState {
     }
 }
 
-/// The lengths tried: every tail length below `LANES`, alone and after full groups.
+/// The lengths tried: every tail length below `LANES`, alone, after three full groups,
+/// and after nine (the batched calls take up to four groups per block: two full blocks
+/// and one of a single group).
 fn lengths() -> Vec<usize> {
-    (0..LANES).flat_map(|t| [t, 3 * LANES + t]).collect()
+    (0..LANES)
+        .flat_map(|t| [t, 3 * LANES + t, 9 * LANES + t])
+        .collect()
 }
 
 /// Counts each kind of result, so that the test shows it met every kind.

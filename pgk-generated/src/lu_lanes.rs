@@ -1,0 +1,181 @@
+#![allow(
+    clippy::needless_range_loop,
+    reason = "index loops mirror lu.rs's, operation for operation"
+)]
+//! The fast path of the actuator forces' solve over lanes (feature `batch`): `lu.rs`'s
+//! factorisation without row exchanges, its acceptance test, the 1-norm, the triangular
+//! bound on `‖A⁻¹‖₁` and the solve, each written here with the same operations in the
+//! same order as there, lane by lane. A lane for which the scalar solve would take this
+//! path (the factorisation accepted and the bound conclusive) gets the scalar solve's
+//! result to the bit; every other lane is marked, and its state goes through the scalar
+//! solve itself (pivoting, Hager's estimate).
+
+use crate::lanes::{LANES, Lane};
+use crate::lu::{MAX_GROWTH, MAX_MULTIPLIER};
+use crate::robot::MAX_CONDITION;
+
+/// `larger` of lu.rs, lane by lane: `b` where `b > a`, else `a`.
+#[inline(always)]
+fn larger(a: Lane, b: Lane) -> Lane {
+    let mut o = [0.0; LANES];
+    for k in 0..LANES {
+        o[k] = if b.0[k] > a.0[k] { b.0[k] } else { a.0[k] };
+    }
+    Lane(o)
+}
+
+#[inline(always)]
+fn abs(a: Lane) -> Lane {
+    let mut o = [0.0; LANES];
+    for k in 0..LANES {
+        o[k] = a.0[k].abs();
+    }
+    Lane(o)
+}
+
+/// `a·y = b` for each lane, and which lanes the scalar solve would have solved the same
+/// way (for the others `y` means nothing).
+pub(crate) fn solve(a: &[[Lane; 6]; 6], b: &[Lane; 6]) -> ([Lane; 6], [bool; LANES]) {
+    let zero = Lane::splat(0.0);
+    // Lu::unpivoted.
+    let mut lu = *a;
+    let mut inv_diag = [zero; 6];
+    let mut max_l = [zero; 6];
+    for k in 0..6 {
+        let pivot = lu[k];
+        let inv = 1.0 / pivot[k];
+        inv_diag[k] = inv;
+        for i in k + 1..6 {
+            let f = lu[i][k] * inv;
+            max_l[i] = larger(max_l[i], abs(f));
+            lu[i][k] = f;
+            for j in k + 1..6 {
+                lu[i][j] = lu[i][j] - f * pivot[j];
+            }
+        }
+    }
+    let (mut max_u, mut max_a) = ([zero; 6], [zero; 6]);
+    for i in 0..6 {
+        for j in 0..6 {
+            max_a[j] = larger(max_a[j], abs(a[i][j]));
+            if j >= i {
+                max_u[j] = larger(max_u[j], abs(lu[i][j]));
+            }
+        }
+    }
+    let fold = |v: &[Lane; 6]| v.iter().fold(zero, |m, &x| larger(m, x));
+    let (top_u, top_a, top_l) = (fold(&max_u), fold(&max_a), fold(&max_l));
+    // norm1: the largest column sum.
+    let mut norm = zero;
+    for j in 0..6 {
+        let mut s = abs(a[0][j]);
+        for i in 1..6 {
+            s = s + abs(a[i][j]);
+        }
+        norm = larger(norm, s);
+    }
+    // Lu::inverse_norm1_bound.
+    let one = Lane::splat(1.0);
+    let mut zu = [zero; 6];
+    for i in 0..6 {
+        let mut s = one;
+        for j in 0..i {
+            s = s + abs(lu[j][i]) * zu[j];
+        }
+        zu[i] = s * abs(inv_diag[i]);
+    }
+    let mut zl = [zero; 6];
+    for i in (0..6).rev() {
+        let mut s = one;
+        for j in i + 1..6 {
+            s = s + abs(lu[j][i]) * zl[j];
+        }
+        zl[i] = s;
+    }
+    let mut all = zu[0];
+    for z in zu[1..].iter().chain(&zl) {
+        all = all + *z;
+    }
+    let bound = norm * (fold(&zu) * fold(&zl));
+    // Lu::solve with the identity permutation.
+    let mut y = [zero; 6];
+    for i in 0..6 {
+        let mut s = b[i];
+        for j in 0..i {
+            s = s - lu[i][j] * y[j];
+        }
+        y[i] = s;
+    }
+    for i in (0..6).rev() {
+        let mut s = y[i];
+        for j in i + 1..6 {
+            s = s - lu[i][j] * y[j];
+        }
+        y[i] = s * inv_diag[i];
+    }
+    let ok = core::array::from_fn(|k| {
+        let finite = inv_diag.iter().all(|d| d.0[k].is_finite());
+        let small_l = top_l.0[k] <= MAX_MULTIPLIER;
+        let growth_ok = top_u.0[k] <= MAX_GROWTH * top_a.0[k];
+        // solve_rows: the bound (infinite when a sum is not finite) is conclusive.
+        let conclusive = all.0[k].is_finite() && bound.0[k] <= MAX_CONDITION;
+        finite && small_l && growth_ok && conclusive
+    });
+    (y, ok)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::solve_rows;
+
+    /// On random matrices, some of which need pivoting or are nearly singular: every lane
+    /// marked solved has the scalar solve's result to the bit, and both kinds occur.
+    #[test]
+    fn solved_lanes_are_the_scalar_solve() {
+        let mut s = 0x2545_F491_4F6C_DD1D_u64;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut solved, mut not) = (0, 0);
+        for t in 0..400 {
+            let mats: [[[f64; 6]; 6]; LANES] = core::array::from_fn(|k| {
+                let mut a: [[f64; 6]; 6] = core::array::from_fn(|i| {
+                    core::array::from_fn(|j| rnd() + if i == j { 1.5 } else { 0.0 })
+                });
+                match (t + k) % 5 {
+                    // A tiny leading pivot: the unpivoted factorisation is refused.
+                    0 => a[0][0] = 1e-9,
+                    // Nearly singular: the bound is inconclusive.
+                    1 => a[5] = a[4].map(|v| v * (1.0 + 1e-12)),
+                    _ => {}
+                }
+                a
+            });
+            let b: [[f64; 6]; LANES] = core::array::from_fn(|_| core::array::from_fn(|_| rnd()));
+            let a: [[Lane; 6]; 6] = core::array::from_fn(|i| {
+                core::array::from_fn(|j| Lane(core::array::from_fn(|k| mats[k][i][j])))
+            });
+            let bl: [Lane; 6] = core::array::from_fn(|i| Lane(core::array::from_fn(|k| b[k][i])));
+            let (y, ok) = solve(&a, &bl);
+            for k in 0..LANES {
+                if ok[k] {
+                    solved += 1;
+                    let scalar = solve_rows(&mats[k], &b[k]).unwrap();
+                    let lane: [f64; 6] = core::array::from_fn(|i| y[i].0[k]);
+                    assert_eq!(
+                        lane.map(f64::to_bits),
+                        scalar.map(f64::to_bits),
+                        "case {t}, lane {k}"
+                    );
+                } else {
+                    not += 1;
+                }
+            }
+        }
+        assert!(solved > 800 && not > 400, "solved {solved}, not {not}");
+    }
+}
