@@ -16,7 +16,7 @@ use nalgebra::{Matrix6, Vector6};
 use pgk_params::Convention;
 
 use crate::lanes::{LANES, Lane};
-use crate::robot::{Forces, arr, finite_solution, solve_rows};
+use crate::robot::{Forces, TwistForces, actuator_from, arr, finite_solution, solve_rows};
 use crate::{Error, Robot};
 
 /// Calls the batched generated function `$f` of the robot's convention.
@@ -302,7 +302,7 @@ impl Robot {
         batched(
             states,
             out,
-            |s, o| self.forces_block(s, o, |f| f.actuator),
+            |s, o| self.forces_block(s, o, actuator_from),
             |s| self.actuator_forces(&s.x, &s.xd, &s.xdd, &s.wrench),
         );
     }
@@ -316,7 +316,7 @@ impl Robot {
         batched(
             states,
             out,
-            |s, o| self.forces_block(s, o, |f| f),
+            |s, o| self.forces_block(s, o, |t| self.forces_from(t)),
             |s| self.forces(&s.x, &s.xd, &s.xdd, &s.wrench),
         );
     }
@@ -348,12 +348,13 @@ impl Robot {
         );
     }
 
-    /// [`Robot::forces`] of a block's states, mapped by `f`.
+    /// The twist forces of a block's states, finished by `f` (the last step of the
+    /// scalar [`Robot::actuator_forces`] or [`Robot::forces`]).
     fn forces_block<T>(
         &self,
         s: &[DynamicState],
         o: &mut [Result<T, Error>],
-        f: impl Fn(Forces) -> T,
+        f: impl Fn(&TwistForces) -> Result<T, Error>,
     ) {
         let (input, groups) = gather_block(s);
         let d = self.dynamics_of(&input, groups);
@@ -362,7 +363,7 @@ impl Robot {
             .zip(s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES)))
         {
             for (k, (st, o)) in s.iter().zip(o).enumerate() {
-                *o = self.forces_at(st, d, k).map(&f);
+                *o = self.twist_at(st, d, k).and_then(|t| f(&t));
             }
         }
     }
@@ -424,20 +425,24 @@ impl Robot {
         d
     }
 
-    /// [`Robot::forces`] of lane `k`'s state `s` from the batched terms: the checks of
-    /// the scalar call in its order.
-    fn forces_at(&self, s: &DynamicState, d: &DynamicsLanes, k: usize) -> Result<Forces, Error> {
+    /// The twist forces of lane `k`'s state `s` from the batched terms and solve: the
+    /// checks of the scalar `Robot::twist_forces` in its order.
+    fn twist_at(
+        &self,
+        s: &DynamicState,
+        d: &DynamicsLanes,
+        k: usize,
+    ) -> Result<TwistForces, Error> {
         let x = inputs(s)?;
         self.check_orientation(&x)?;
         let (terms, reach) = d.at(k);
-        let t = self.twist_forces_solved(&terms, reach, |jt, pw| {
+        self.twist_forces_solved(&terms, reach, |jt, pw| {
             if d.solved[k] {
                 finite_solution(lane(&d.y, k))
             } else {
                 solve_rows(jt, pw)
             }
-        })?;
-        self.forces_from(&t)
+        })
     }
 
     /// [`Robot::evaluation`] of lane `k`'s state `s` from the batched outputs: the checks
@@ -456,7 +461,7 @@ impl Robot {
         let qd = self.vector_from(lane(qd, k), lane(rqd, k))?;
         arr("xdd", &s.xdd)?;
         let qdd = self.vector_from(lane(qdd, k), lane(rqdd, k))?;
-        let forces = self.forces_at(s, d, k)?;
+        let forces = self.forces_from(&self.twist_at(s, d, k)?)?;
         Ok(Evaluation { q, qd, qdd, forces })
     }
 }

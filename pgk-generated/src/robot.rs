@@ -562,7 +562,7 @@ pub struct Forces {
 pub(crate) type Terms = ([f64; 6], [f64; 36], [f64; 6], [f64; 6]);
 
 /// `τ = (τ − f_s) + f_s` from the twist terms, finite.
-fn actuator_from(t: &TwistForces) -> Result<Vector6<f64>, Error> {
+pub(crate) fn actuator_from(t: &TwistForces) -> Result<Vector6<f64>, Error> {
     Ok(out(core::array::from_fn(|i| t.rods[i] + t.sliders[i]))?.into())
 }
 
