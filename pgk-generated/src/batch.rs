@@ -1,0 +1,467 @@
+//! The checked API over slices of states (feature `batch`): every full group of [`LANES`]
+//! states goes through one call of the batched generated functions ([`crate::rpy_lanes`],
+//! [`crate::zxz_lanes`]), the remaining fewer than [`LANES`] through the scalar API.
+//!
+//! Each state gets the scalar API's checks, in its order, from the same functions of
+//! `robot.rs` (finiteness of each input, reachability naming the leg, strokes, the
+//! orientation singularity, the conditioning of `Jᵀ`, finiteness of each result), on its
+//! own lane's outputs, and each lane's outputs are bit-identical to the scalar generated
+//! function's on that state; the solve of `Jᵀ` for the forces runs over lanes too
+//! (`lu_lanes.rs`), and every state it cannot solve as the scalar code would goes through
+//! the scalar solve. So `out[k]` is exactly what the scalar call on `states[k]`
+//! returns, value or error, and a failing state does not disturb the others (a NaN in one
+//! lane stays in that lane). Nothing allocates.
+
+use nalgebra::{Matrix6, Vector6};
+use pgk_params::Convention;
+
+use crate::lanes::{LANES, Lane};
+use crate::robot::{Forces, TwistForces, actuator_from, arr, finite_solution, solve_rows};
+use crate::{Error, Robot};
+
+/// Calls the batched generated function `$f` of the robot's convention.
+macro_rules! lanes {
+    ($self:ident, $f:ident($($arg:expr),* $(,)?)) => {
+        match $self.convention() {
+            Convention::Rpy => crate::rpy_lanes::$f($($arg),*),
+            Convention::Zxz => crate::zxz_lanes::$f($($arg),*),
+        }
+    };
+}
+
+/// A state for the dynamics: pose, its rates and accelerations, and the external wrench.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DynamicState {
+    /// Pose `x = (X_p, Y_p, Z_p, a1, a2, a3)` (m, rad) in the robot's convention.
+    pub x: Vector6<f64>,
+    /// `ẋ` (m/s, rad/s; angle rates).
+    pub xd: Vector6<f64>,
+    /// `ẍ` (m/s², rad/s²).
+    pub xdd: Vector6<f64>,
+    /// Wrench `(F, N)` at P in OXYZ (N, N·m).
+    pub wrench: Vector6<f64>,
+}
+
+/// What a simulation needs at one state ([`Robot::evaluation`]): the actuators'
+/// positions, velocities and accelerations, and the forces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evaluation {
+    /// Actuator positions `q` (m).
+    pub q: Vector6<f64>,
+    /// Actuator velocities `q̇` (m/s).
+    pub qd: Vector6<f64>,
+    /// Actuator accelerations `q̈` (m/s²).
+    pub qdd: Vector6<f64>,
+    /// Actuator forces, rod forces and twist Jacobian ([`Robot::forces`]).
+    pub forces: Forces,
+}
+
+/// `D` lane values, each zero.
+fn zeros<const D: usize>() -> [Lane; D] {
+    [Lane::splat(0.0); D]
+}
+
+/// Lane `k` of each of `v`: one state's output.
+fn lane<const D: usize>(v: &[Lane; D], k: usize) -> [f64; D] {
+    core::array::from_fn(|i| v[i].0[k])
+}
+
+/// The vectors `f(state)` of a group of [`LANES`] states, one state per lane.
+fn gather<S>(group: &[S], f: impl Fn(&S) -> &Vector6<f64>) -> [Lane; 6] {
+    let mut out = zeros();
+    for (k, s) in group.iter().enumerate() {
+        let v = f(s);
+        for (i, o) in out.iter_mut().enumerate() {
+            o.0[k] = v[i];
+        }
+    }
+    out
+}
+
+/// Runs `block` on the states in blocks of [`BLOCK`] full groups of [`LANES`] (the last
+/// block possibly with fewer groups) and `one` on each of the fewer than [`LANES`] states
+/// left.
+///
+/// # Panics
+/// If `states` and `out` differ in length (as `copy_from_slice` does).
+fn batched<S, T>(
+    states: &[S],
+    out: &mut [Result<T, Error>],
+    mut block: impl FnMut(&[S], &mut [Result<T, Error>]),
+    mut one: impl FnMut(&S) -> Result<T, Error>,
+) {
+    assert_eq!(
+        states.len(),
+        out.len(),
+        "a batched call needs one output per state"
+    );
+    let full = states.len() / LANES * LANES;
+    let (s, s_tail) = states.split_at(full);
+    let (o, o_tail) = out.split_at_mut(full);
+    for (s, o) in s.chunks(BLOCK * LANES).zip(o.chunks_mut(BLOCK * LANES)) {
+        block(s, o);
+    }
+    for (s, o) in s_tail.iter().zip(o_tail) {
+        *o = one(s);
+    }
+}
+
+/// Runs `group` on every group of [`LANES`] states of a block, with their outputs.
+fn groups<S, T>(
+    s: &[S],
+    o: &mut [Result<T, Error>],
+    mut group: impl FnMut(&[S], &mut [Result<T, Error>]),
+) {
+    for (s, o) in s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES)) {
+        group(s, o);
+    }
+}
+
+/// The four inputs of a group of [`LANES`] dynamic states, one state per lane.
+fn gather_dynamic(s: &[DynamicState]) -> [[Lane; 6]; 4] {
+    [
+        gather(s, |s| &s.x),
+        gather(s, |s| &s.xd),
+        gather(s, |s| &s.xdd),
+        gather(s, |s| &s.wrench),
+    ]
+}
+
+/// The inputs of a dynamic state, checked for finiteness in the scalar API's order.
+fn inputs(s: &DynamicState) -> Result<[f64; 6], Error> {
+    let x = arr("x", &s.x)?;
+    arr("xd", &s.xd)?;
+    arr("xdd", &s.xdd)?;
+    arr("wrench", &s.wrench)?;
+    Ok(x)
+}
+
+/// Full groups of [`LANES`] states per block: each batched function runs over every group
+/// of a block before the next function starts. The batched functions are long
+/// straight-line code (`inverse_dynamics` about 24 kB at four lanes, the four of
+/// [`Robot::evaluation_batch`] about 60 kB), more than a 32 kB instruction cache holds, so
+/// group after group through all of them would fetch the code anew every time; one
+/// function over the four groups of a block reuses it (BENCHMARKS.md, "Batched
+/// evaluation").
+const BLOCK: usize = 4;
+
+/// The outputs of the batched `inverse_dynamics` of one group, and the lane solve of
+/// `Jᵀ·y = W − W_ext`.
+#[derive(Clone, Copy)]
+struct DynamicsLanes {
+    q: [Lane; 6],
+    j: [Lane; 36],
+    w: [Lane; 6],
+    fs: [Lane; 6],
+    reach: [Lane; 6],
+    /// `y` of each lane ([`crate::lu_lanes::solve`]).
+    y: [Lane; 6],
+    /// Whether lane `k`'s `y` is the scalar solve's; otherwise its state is solved by
+    /// the scalar code.
+    solved: [bool; LANES],
+}
+
+impl DynamicsLanes {
+    fn new() -> DynamicsLanes {
+        DynamicsLanes {
+            q: zeros(),
+            j: zeros(),
+            w: zeros(),
+            fs: zeros(),
+            reach: zeros(),
+            y: zeros(),
+            solved: [false; LANES],
+        }
+    }
+
+    /// Solves `Jᵀ·y = W − W_ext` over the lanes ([`crate::lu_lanes::solve`]).
+    fn solve(&mut self) {
+        // Jᵀ, row-major, from J row-major.
+        let jt: [[Lane; 6]; 6] =
+            core::array::from_fn(|i| core::array::from_fn(|c| self.j[6 * c + i]));
+        (self.y, self.solved) = crate::lu_lanes::solve(&jt, &self.w);
+    }
+
+    /// Lane `k`'s terms `(q, J, W − W_ext, f_s)` and reach margins.
+    fn at(&self, k: usize) -> (crate::robot::Terms, [f64; 6]) {
+        (
+            (
+                lane(&self.q, k),
+                lane(&self.j, k),
+                lane(&self.w, k),
+                lane(&self.fs, k),
+            ),
+            lane(&self.reach, k),
+        )
+    }
+}
+
+/// The batched kinematics of a group: `(q, reach)`, `(q̇, reach)`, `(q̈, reach)`.
+type KinematicsLanes = [([Lane; 6], [Lane; 6]); 3];
+
+/// The gathered inputs of the groups of a block.
+type BlockInput = [[[Lane; 6]; 4]; BLOCK];
+
+/// The inputs of a block's groups (the rest zero) and the number of its groups.
+fn gather_block(s: &[DynamicState]) -> (BlockInput, usize) {
+    let mut input = [[zeros(); 4]; BLOCK];
+    for (i, s) in input.iter_mut().zip(s.chunks_exact(LANES)) {
+        *i = gather_dynamic(s);
+    }
+    (input, s.len() / LANES)
+}
+
+impl Robot {
+    /// [`Robot::actuator_positions`] of every pose of `x`, into `out` (one result per
+    /// pose, equal to the scalar call's).
+    ///
+    /// # Panics
+    /// If `x` and `out` differ in length.
+    pub fn actuator_positions_batch(
+        &self,
+        x: &[Vector6<f64>],
+        out: &mut [Result<Vector6<f64>, Error>],
+    ) {
+        let group = |s: &[Vector6<f64>], o: &mut [Result<Vector6<f64>, Error>]| {
+            let (mut q, mut reach) = (zeros(), zeros());
+            let x = gather(s, |v| v);
+            lanes!(
+                self,
+                actuator_positions(self.params(), &x, &mut q, &mut reach)
+            );
+            for (k, (x, o)) in s.iter().zip(o).enumerate() {
+                *o = arr("x", x).and_then(|_| self.positions_from(lane(&q, k), lane(&reach, k)));
+            }
+        };
+        batched(
+            x,
+            out,
+            |s, o| groups(s, o, group),
+            |x| self.actuator_positions(x),
+        );
+    }
+
+    /// [`Robot::mass_matrix`] of every pose of `x`, into `out` (one result per pose, equal
+    /// to the scalar call's).
+    ///
+    /// # Panics
+    /// If `x` and `out` differ in length.
+    pub fn mass_matrix_batch(&self, x: &[Vector6<f64>], out: &mut [Result<Matrix6<f64>, Error>]) {
+        let group = |s: &[Vector6<f64>], o: &mut [Result<Matrix6<f64>, Error>]| {
+            let (mut m, mut reach) = (zeros(), zeros());
+            let x = gather(s, |v| v);
+            lanes!(self, mass_matrix(self.params(), &x, &mut m, &mut reach));
+            for (k, (x, o)) in s.iter().zip(o).enumerate() {
+                *o = arr("x", x).and_then(|_| self.matrix_from(lane(&m, k), lane(&reach, k)));
+            }
+        };
+        batched(x, out, |s, o| groups(s, o, group), |x| self.mass_matrix(x));
+    }
+
+    /// [`Robot::generalized_forces`] of every state of `states`, into `out` (one result
+    /// per state, equal to the scalar call's).
+    ///
+    /// # Panics
+    /// If `states` and `out` differ in length.
+    pub fn generalized_forces_batch(
+        &self,
+        states: &[DynamicState],
+        out: &mut [Result<Vector6<f64>, Error>],
+    ) {
+        let group = |s: &[DynamicState], o: &mut [Result<Vector6<f64>, Error>]| {
+            let (mut gf, mut reach) = (zeros(), zeros());
+            let [x, xd, xdd, w] = gather_dynamic(s);
+            lanes!(
+                self,
+                generalized_forces(self.params(), &x, &xd, &xdd, &w, &mut gf, &mut reach)
+            );
+            for (k, (st, o)) in s.iter().zip(o).enumerate() {
+                *o = inputs(st).and_then(|_| self.vector_from(lane(&gf, k), lane(&reach, k)));
+            }
+        };
+        batched(
+            states,
+            out,
+            |s, o| groups(s, o, group),
+            |s| self.generalized_forces(&s.x, &s.xd, &s.xdd, &s.wrench),
+        );
+    }
+
+    /// [`Robot::actuator_forces`] of every state of `states`, into `out` (one result per
+    /// state, equal to the scalar call's). The generated terms and the solve of `Jᵀ` run
+    /// over lanes; a state whose solve needs pivoting or the condition estimate is solved
+    /// by the scalar code.
+    ///
+    /// # Panics
+    /// If `states` and `out` differ in length.
+    pub fn actuator_forces_batch(
+        &self,
+        states: &[DynamicState],
+        out: &mut [Result<Vector6<f64>, Error>],
+    ) {
+        batched(
+            states,
+            out,
+            |s, o| self.forces_block(s, o, actuator_from),
+            |s| self.actuator_forces(&s.x, &s.xd, &s.xdd, &s.wrench),
+        );
+    }
+
+    /// [`Robot::forces`] (actuator forces, rod forces, twist Jacobian) of every state of
+    /// `states`, into `out` (one result per state, equal to the scalar call's).
+    ///
+    /// # Panics
+    /// If `states` and `out` differ in length.
+    pub fn forces_batch(&self, states: &[DynamicState], out: &mut [Result<Forces, Error>]) {
+        batched(
+            states,
+            out,
+            |s, o| self.forces_block(s, o, |t| self.forces_from(t)),
+            |s| self.forces(&s.x, &s.xd, &s.xdd, &s.wrench),
+        );
+    }
+
+    /// What a simulation needs at one state: [`Robot::actuator_positions`],
+    /// [`Robot::actuator_velocities`], [`Robot::actuator_accelerations`] and
+    /// [`Robot::forces`], in that order; the first error is returned.
+    pub fn evaluation(&self, s: &DynamicState) -> Result<Evaluation, Error> {
+        Ok(Evaluation {
+            q: self.actuator_positions(&s.x)?,
+            qd: self.actuator_velocities(&s.x, &s.xd)?,
+            qdd: self.actuator_accelerations(&s.x, &s.xd, &s.xdd)?,
+            forces: self.forces(&s.x, &s.xd, &s.xdd, &s.wrench)?,
+        })
+    }
+
+    /// [`Robot::evaluation`] of every state of `states`, into `out` (one result per state,
+    /// equal to the scalar call's): what `pgk_sim::simulate` computes at every sample,
+    /// four batched generated functions and the lane solve per group of [`LANES`] states.
+    ///
+    /// # Panics
+    /// If `states` and `out` differ in length.
+    pub fn evaluation_batch(&self, states: &[DynamicState], out: &mut [Result<Evaluation, Error>]) {
+        batched(
+            states,
+            out,
+            |s, o| self.evaluation_block(s, o),
+            |s| self.evaluation(s),
+        );
+    }
+
+    /// The twist forces of a block's states, finished by `f` (the last step of the
+    /// scalar [`Robot::actuator_forces`] or [`Robot::forces`]).
+    fn forces_block<T>(
+        &self,
+        s: &[DynamicState],
+        o: &mut [Result<T, Error>],
+        f: impl Fn(&TwistForces) -> Result<T, Error>,
+    ) {
+        let (input, groups) = gather_block(s);
+        let d = self.dynamics_of(&input, groups);
+        for (d, (s, o)) in d
+            .iter()
+            .zip(s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES)))
+        {
+            for (k, (st, o)) in s.iter().zip(o).enumerate() {
+                *o = self.twist_at(st, d, k).and_then(|t| f(&t));
+            }
+        }
+    }
+
+    /// [`Robot::evaluation`] of a block's states.
+    fn evaluation_block(&self, s: &[DynamicState], o: &mut [Result<Evaluation, Error>]) {
+        let (input, groups) = gather_block(s);
+        let mut kin: [KinematicsLanes; BLOCK] = [[(zeros(), zeros()); 3]; BLOCK];
+        let p = self.params();
+        for (i, k) in input.iter().zip(&mut kin).take(groups) {
+            let (q, reach) = &mut k[0];
+            lanes!(self, actuator_positions(p, &i[0], q, reach));
+        }
+        for (i, k) in input.iter().zip(&mut kin).take(groups) {
+            let (qd, reach) = &mut k[1];
+            lanes!(self, actuator_velocities(p, &i[0], &i[1], qd, reach));
+        }
+        for (i, k) in input.iter().zip(&mut kin).take(groups) {
+            let (qdd, reach) = &mut k[2];
+            lanes!(
+                self,
+                actuator_accelerations(p, &i[0], &i[1], &i[2], qdd, reach)
+            );
+        }
+        let d = self.dynamics_of(&input, groups);
+        let per_group = s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES));
+        for ((kin, d), (s, o)) in kin.iter().zip(&d).zip(per_group) {
+            for (k, (st, o)) in s.iter().zip(o).enumerate() {
+                *o = self.evaluation_at(st, kin, d, k);
+            }
+        }
+    }
+
+    /// The batched generated `inverse_dynamics` and the lane solve of the first `groups`
+    /// groups of a block, each function over every group before the next.
+    fn dynamics_of(&self, input: &BlockInput, groups: usize) -> [DynamicsLanes; BLOCK] {
+        let mut d = [DynamicsLanes::new(); BLOCK];
+        let p = self.params();
+        for (i, d) in input.iter().zip(&mut d).take(groups) {
+            lanes!(
+                self,
+                inverse_dynamics(
+                    p,
+                    &i[0],
+                    &i[1],
+                    &i[2],
+                    &i[3],
+                    &mut d.q,
+                    &mut d.j,
+                    &mut d.w,
+                    &mut d.fs,
+                    &mut d.reach
+                )
+            );
+        }
+        for d in d.iter_mut().take(groups) {
+            d.solve();
+        }
+        d
+    }
+
+    /// The twist forces of lane `k`'s state `s` from the batched terms and solve: the
+    /// checks of the scalar `Robot::twist_forces` in its order.
+    fn twist_at(
+        &self,
+        s: &DynamicState,
+        d: &DynamicsLanes,
+        k: usize,
+    ) -> Result<TwistForces, Error> {
+        let x = inputs(s)?;
+        self.check_orientation(&x)?;
+        let (terms, reach) = d.at(k);
+        self.twist_forces_solved(&terms, reach, |jt, pw| {
+            if d.solved[k] {
+                finite_solution(lane(&d.y, k))
+            } else {
+                solve_rows(jt, pw)
+            }
+        })
+    }
+
+    /// [`Robot::evaluation`] of lane `k`'s state `s` from the batched outputs: the checks
+    /// of the four scalar calls in their order (each call checks its own inputs first).
+    fn evaluation_at(
+        &self,
+        s: &DynamicState,
+        kin: &KinematicsLanes,
+        d: &DynamicsLanes,
+        k: usize,
+    ) -> Result<Evaluation, Error> {
+        let [(q, rq), (qd, rqd), (qdd, rqdd)] = kin;
+        arr("x", &s.x)?;
+        let q = self.positions_from(lane(q, k), lane(rq, k))?;
+        arr("xd", &s.xd)?;
+        let qd = self.vector_from(lane(qd, k), lane(rqd, k))?;
+        arr("xdd", &s.xdd)?;
+        let qdd = self.vector_from(lane(qdd, k), lane(rqdd, k))?;
+        let forces = self.forces_from(&self.twist_at(s, d, k)?)?;
+        Ok(Evaluation { q, qd, qdd, forces })
+    }
+}
