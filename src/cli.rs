@@ -835,8 +835,16 @@ fn run_study(a: &StudyArgs) -> Result<()> {
         },
         progress: true,
     };
-    let n = pgk::study::run(study_path, out_dir, &options)?;
-    print(&format!("wrote {} ({n} designs)\n", out_dir.display()))
+    let (n, feasible) = pgk::study::run(study_path, out_dir, &options)?;
+    if feasible == 0 {
+        eprintln!(
+            "warning: no design is feasible; summary.json counts the failures per task and constraint"
+        );
+    }
+    print(&format!(
+        "wrote {} ({n} designs, {feasible} feasible)\n",
+        out_dir.display()
+    ))
 }
 
 #[cfg(test)]

@@ -346,8 +346,9 @@ fn complete_prefix(
     Ok((good, designs))
 }
 
-/// Runs the study at `study_path` into `out_dir`; returns the number of designs run.
-pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<u64> {
+/// Runs the study at `study_path` into `out_dir`; returns the number of designs run and
+/// how many of them are feasible.
+pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64, u64)> {
     let study = Study::load(study_path)?;
     let dir = OutputDir::create_resumable(
         out_dir,
@@ -463,7 +464,7 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<u64> 
                 .collect::<Vec<_>>()
         ),
     };
-    finish(
+    let feasible = finish(
         &study,
         &staging,
         opts.shard.map(|s| (s, range.clone())),
@@ -474,7 +475,7 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<u64> 
     std::fs::remove_file(&resume_file).map_err(|e| Error::io(&resume_file, e))?;
     drop(lock);
     dir.commit()?;
-    Ok(range.end - range.start)
+    Ok((range.end - range.start, feasible))
 }
 
 /// Removes every file of `dir` but the lock.
@@ -665,13 +666,14 @@ fn rank_results(
 }
 
 /// Writes `ranking.csv`, `summary.json`, `run.json` and the pictures into `out`, from its
-/// `results.csv` (a shard's summary records which block it ran).
+/// `results.csv` (a shard's summary records which block it ran); returns how many designs
+/// are feasible.
 fn finish(
     study: &Study,
     out: &Path,
     shard: Option<((u64, u64), std::ops::Range<u64>)>,
     command: &serde_json::Value,
-) -> Result<()> {
+) -> Result<u64> {
     let range = shard.as_ref().map_or(0..study.designs(), |s| s.1.clone());
     let (entries, ranking) = rank_results(study, &out.join(RESULTS), &range)?;
     let rank = &study.rank;
@@ -764,10 +766,12 @@ fn finish(
             "command": command,
         }))? + "\n"),
     )?;
-    if shard.is_none() {
+    // Pictures of the feasible designs, when there are any (a shard's are drawn by the
+    // merge).
+    if shard.is_none() && !entries.is_empty() {
         crate::study_plot::draw(study, out, &entries, &out.join(RESULTS))?;
     }
-    Ok(())
+    Ok(entries.len() as u64)
 }
 
 /// An objective in words.

@@ -713,3 +713,36 @@ fn compare_two_robots() {
     );
     assert!(!o.status.success());
 }
+
+/// A study in which no design is feasible still completes: every row with its reason, an
+/// empty ranking, no pictures, and one warning line.
+#[test]
+fn a_study_without_a_feasible_design() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let study = setup(
+        dir.path(),
+        &STUDY.replace("values = [0.15, 0.75, 0.8]", "values = [0.15, 0.2]"),
+    );
+    let out = dir.path().join("out");
+    let o = pgk(&["study", &s(&study), "--out", &s(&out)], None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("no design is feasible"), "{err}");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("0 feasible"));
+    let table = rows(&out.join("results.csv"));
+    assert_eq!(table.len(), 1 + 6 * 2);
+    assert!(
+        table[1..]
+            .iter()
+            .all(|r| r[table[0].iter().position(|h| h == "feasible").expect("col")] == "false")
+    );
+    assert_eq!(rows(&out.join("ranking.csv")).len(), 1, "the header only");
+    let pictures = std::fs::read_dir(&out)
+        .expect("dir")
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == "png"))
+        .count();
+    assert_eq!(pictures, 0);
+    pgk::outdir::verify(&out).expect("a complete result");
+}
