@@ -10,8 +10,8 @@ use std::collections::BTreeMap;
 use std::fmt::Debug;
 
 use pgk_generated::{
-    Convention, Design, DynamicState, Error, LANES, Lane, Params, Robot, Vector6, rpy, rpy_lanes,
-    zxz, zxz_lanes,
+    Convention, DynamicState, Error, LANES, Lane, Params, Robot, Vector6, rpy, rpy_lanes, zxz,
+    zxz_lanes,
 };
 use pgk_testkit::Rng;
 
@@ -23,15 +23,7 @@ fn assert_same<T: Debug>(what: &str, k: usize, batched: &T, scalar: &T) {
 }
 
 fn random_params(rng: &mut Rng) -> Params {
-    let mut d = Design::default_robot();
-    for i in 0..6 {
-        d.base_radius[i] *= rng.range(0.9, 1.1);
-        d.platform_angle[i] += rng.range(-0.05, 0.05);
-        d.tilt[i] = rng.range(-0.3, 0.3);
-        d.slider_mass[i] = rng.range(0.5, 2.5);
-        d.rotor_mass[i] = rng.range(0.0, 10.0);
-    }
-    d.params()
+    pgk_testkit::robot_near_default(rng).params()
 }
 
 fn vector(rng: &mut Rng, half: f64) -> [f64; 6] {

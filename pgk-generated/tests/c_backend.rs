@@ -224,20 +224,6 @@ macro_rules! rust_outputs {
     }};
 }
 
-/// A random reachable-ish state near the home pose (`rpy`).
-fn state(rng: &mut Rng) -> [[f64; 6]; 4] {
-    let x = [
-        rng.range(-0.05, 0.05),
-        rng.range(-0.05, 0.05),
-        rng.range(0.25, 0.45),
-        rng.range(-0.1, 0.1),
-        rng.range(-0.1, 0.1),
-        rng.range(-0.1, 0.1),
-    ];
-    let v = |rng: &mut Rng, a: f64| core::array::from_fn(|_| rng.range(-a, a));
-    [x, v(rng, 0.3), v(rng, 2.0), v(rng, 50.0)]
-}
-
 /// The driver's output for `input`, each line parsed as a double.
 fn run(driver: &Path, input: &str) -> Vec<f64> {
     run_lines(driver, input)
@@ -300,7 +286,7 @@ fn c_of_the_default_robot_equals_the_rust() {
     let mut rng = Rng::new(41);
     let (mut input, mut want) = (String::new(), Vec::new());
     for _ in 0..50 {
-        let [x, xd, xdd, w] = state(&mut rng);
+        let [x, xd, xdd, w] = pgk_testkit::state_near_home(&mut rng);
         input.push_str(&numbers(&[x, xd, xdd, w].concat()));
         want.extend(rust_outputs!(rpy_default; &x, &xd, &xdd, &w));
     }
@@ -325,7 +311,7 @@ fn parametric_c_equals_the_rust_on_random_robots() {
         let p = d.params();
         let values: Vec<f64> = fields.iter().map(|e| e.get(&p)).collect();
         input.push_str(&numbers(&values));
-        let [x, xd, xdd, w] = state(&mut rng);
+        let [x, xd, xdd, w] = pgk_testkit::state_near_home(&mut rng);
         input.push_str(&numbers(&[x, xd, xdd, w].concat()));
         want.extend(rust_outputs!(rpy, &p; &x, &xd, &xdd, &w));
     }
@@ -401,7 +387,7 @@ fn float_c_of_the_default_robot_equals_the_f32_rust() {
     let (mut input, mut want) = (String::new(), Vec::new());
     let (mut exact, mut total) = (0, 0);
     for _ in 0..50 {
-        let [x, xd, xdd, w] = state(&mut rng).map(|v| v.map(|a| a as f32));
+        let [x, xd, xdd, w] = pgk_testkit::state_near_home(&mut rng).map(|v| v.map(|a| a as f32));
         // Printed with 9 digits, read back by scanf as the same floats.
         let widened: Vec<f64> = [x, xd, xdd, w]
             .concat()

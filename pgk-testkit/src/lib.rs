@@ -53,3 +53,19 @@ pub fn robot_near_default(rng: &mut Rng) -> pgk_params::Design {
     }
     d
 }
+
+/// A random state near the home pose of the default robot, `rpy` convention: the pose
+/// `x` (X, Y ±0.05 m, Z 0.25–0.45 m, angles ±0.1 rad), `ẋ` (±0.3), `ẍ` (±2) and the wrench
+/// (±50 N, N·m), in that order.
+pub fn state_near_home(rng: &mut Rng) -> [[f64; 6]; 4] {
+    let x = [
+        rng.range(-0.05, 0.05),
+        rng.range(-0.05, 0.05),
+        rng.range(0.25, 0.45),
+        rng.range(-0.1, 0.1),
+        rng.range(-0.1, 0.1),
+        rng.range(-0.1, 0.1),
+    ];
+    let v = |rng: &mut Rng, a: f64| core::array::from_fn(|_| rng.range(-a, a));
+    [x, v(rng, 0.3), v(rng, 2.0), v(rng, 50.0)]
+}

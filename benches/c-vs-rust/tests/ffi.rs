@@ -22,20 +22,6 @@ fn compare(c: &[f64], rust: &[f64], what: &str) {
     }
 }
 
-/// A random state near the home pose: pose, rates, accelerations, wrench.
-fn state(rng: &mut Rng) -> [[f64; 6]; 4] {
-    let x = [
-        rng.range(-0.05, 0.05),
-        rng.range(-0.05, 0.05),
-        rng.range(0.25, 0.45),
-        rng.range(-0.1, 0.1),
-        rng.range(-0.1, 0.1),
-        rng.range(-0.1, 0.1),
-    ];
-    let v = |rng: &mut Rng, a: f64| core::array::from_fn(|_| rng.range(-a, a));
-    [x, v(rng, 0.3), v(rng, 2.0), v(rng, 50.0)]
-}
-
 /// Every output of the four functions of module `$m` (with the parameters `$p`, if any)
 /// as one list.
 macro_rules! outputs {
@@ -67,7 +53,7 @@ macro_rules! outputs {
 fn folded_c_equals_the_rust() {
     let mut rng = Rng::new(1501);
     for _ in 0..200 {
-        let [x, xd, xdd, w] = state(&mut rng);
+        let [x, xd, xdd, w] = pgk_testkit::state_near_home(&mut rng);
         compare(
             &outputs!(folded; &x, &xd, &xdd, &w),
             &outputs!(rpy_default; &x, &xd, &xdd, &w),
@@ -83,7 +69,7 @@ fn parametric_c_equals_the_rust_on_random_robots() {
         let d = pgk_testkit::robot_near_default(&mut rng);
         let p: Params = d.params();
         let cp = CParams::from(&p);
-        let [x, xd, xdd, w] = state(&mut rng);
+        let [x, xd, xdd, w] = pgk_testkit::state_near_home(&mut rng);
         compare(
             &outputs!(parametric, &cp; &x, &xd, &xdd, &w),
             &outputs!(rpy, &p; &x, &xd, &xdd, &w),
