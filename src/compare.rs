@@ -13,7 +13,7 @@ use pgk_sim::metric::{Metric, Worse};
 use pgk_sim::robot_file::{self, RobotDescription};
 use pgk_sim::simulate::Run;
 use pgk_sim::sizing::RunSizing;
-use pgk_sim::study::{Study, Task, TaskKind};
+use pgk_sim::study::{Study, Task};
 
 use crate::error::{Error, Result};
 use crate::outdir::OutputDir;
@@ -125,27 +125,22 @@ pub fn run(opts: &CompareOptions, out_dir: &Path) -> Result<String> {
     Ok(table(&tasks, &names, &outcomes))
 }
 
-/// Robot `robot` on task `t`.
+/// Robot `robot` on task `t`: a motion's run (with its curves), or a pose grid's
+/// metrics.
 fn outcome(t: &Task, robot: &RobotDescription, name: &str) -> Outcome {
-    match &t.kind {
-        TaskKind::Motion(_) => match t.run(robot) {
-            Some(Ok(mut run)) => {
-                run.label = name.to_owned();
-                Outcome {
-                    sizing: Ok(run.sizing),
-                    run: Some(run),
-                }
+    match t.run(robot) {
+        Some(Ok(mut run)) => {
+            run.label = name.to_owned();
+            Outcome {
+                sizing: Ok(run.sizing),
+                run: Some(run),
             }
-            Some(Err(e)) => Outcome {
-                sizing: Err(e.to_string()),
-                run: None,
-            },
-            None => Outcome {
-                sizing: Err("no run".into()),
-                run: None,
-            },
+        }
+        Some(Err(e)) => Outcome {
+            sizing: Err(e.to_string()),
+            run: None,
         },
-        TaskKind::Poses(_) => Outcome {
+        None => Outcome {
             sizing: t.sizing(robot).map_err(|e| e.to_string()),
             run: None,
         },

@@ -405,9 +405,18 @@ fn write_csv_to(out: &mut impl std::io::Write, runs: &[Run]) -> std::io::Result<
 /// `run.json`: what reproduces an output directory besides its robot and motion files,
 /// the pgk version and the command line as given.
 pub fn provenance() -> Result<String> {
-    let command: Vec<String> = std::env::args_os()
+    provenance_of(&command_line())
+}
+
+/// This process's command line, each argument as text (lossy where it is not UTF-8).
+pub fn command_line() -> Vec<String> {
+    std::env::args_os()
         .map(|a| a.to_string_lossy().into_owned())
-        .collect();
+        .collect()
+}
+
+/// `run.json` for `command` (a resumed study records the command that began it).
+pub fn provenance_of(command: &[String]) -> Result<String> {
     let v = serde_json::json!({
         "pgk_version": env!("CARGO_PKG_VERSION"),
         "command": command,

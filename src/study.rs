@@ -368,7 +368,8 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok());
     let mut start = range.start;
-    let mut command = None;
+    // The command that began the study: this one, or a resumed run's first.
+    let mut command = output::command_line();
     let has_partial = left.is_some() || results.exists();
     match (opts.partial, has_partial) {
         (_, false) | (Partial::Restart, _) => {}
@@ -413,15 +414,16 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
                 .map_err(|e| Error::io(&results, e))?;
             f.set_len(bytes).map_err(|e| Error::io(&results, e))?;
             start = range.start + designs;
-            command = left.and_then(|l| l.get("command").cloned());
+            if let Some(first) =
+                left.and_then(|l| serde_json::from_value::<Vec<String>>(l["command"].clone()).ok())
+            {
+                command = first;
+            }
         }
     }
     if start == range.start {
         // Afresh: only what this run writes.
         clear(&staging)?;
-        let command: Vec<String> = std::env::args_os()
-            .map(|a| a.to_string_lossy().into_owned())
-            .collect();
         output::write(
             &resume_file,
             &(serde_json::to_string_pretty(&serde_json::json!({
@@ -456,14 +458,6 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
     }
     bar.finish_and_clear();
     drop(w);
-    let command = match command {
-        Some(c) => c,
-        None => serde_json::json!(
-            std::env::args_os()
-                .map(|a| a.to_string_lossy().into_owned())
-                .collect::<Vec<_>>()
-        ),
-    };
     let feasible = finish(
         &study,
         &staging,
@@ -605,10 +599,7 @@ pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool)
     }
     w.flush().map_err(|e| Error::io(&path, e))?;
     drop(w);
-    let command: Vec<String> = std::env::args_os()
-        .map(|a| a.to_string_lossy().into_owned())
-        .collect();
-    finish(&study, &out, None, &serde_json::json!(command))?;
+    finish(&study, &out, None, &output::command_line())?;
     dir.commit()
 }
 
@@ -672,7 +663,7 @@ fn finish(
     study: &Study,
     out: &Path,
     shard: Option<((u64, u64), std::ops::Range<u64>)>,
-    command: &serde_json::Value,
+    command: &[String],
 ) -> Result<u64> {
     let range = shard.as_ref().map_or(0..study.designs(), |s| s.1.clone());
     let (entries, ranking) = rank_results(study, &out.join(RESULTS), &range)?;
@@ -759,17 +750,11 @@ fn finish(
         &out.join("summary.json"),
         &(serde_json::to_string_pretty(&summary)? + "\n"),
     )?;
-    output::write(
-        &out.join("run.json"),
-        &(serde_json::to_string_pretty(&serde_json::json!({
-            "pgk_version": env!("CARGO_PKG_VERSION"),
-            "command": command,
-        }))? + "\n"),
-    )?;
+    output::write(&out.join("run.json"), &output::provenance_of(command)?)?;
     // Pictures of the feasible designs, when there are any (a shard's are drawn by the
     // merge).
     if shard.is_none() && !entries.is_empty() {
-        crate::study_plot::draw(study, out, &entries, &out.join(RESULTS))?;
+        crate::study_plot::draw(study, out, &entries)?;
     }
     Ok(entries.len() as u64)
 }

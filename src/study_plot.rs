@@ -42,7 +42,7 @@ fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// Draws every picture of a study into `out`.
-pub fn draw(study: &Study, out: &Path, entries: &[Entry], _results: &Path) -> Result<()> {
+pub fn draw(study: &Study, out: &Path, entries: &[Entry]) -> Result<()> {
     let infeasible = study.designs() - entries.len() as u64;
     let shown = drawn(entries);
     let count = format!(
