@@ -4,8 +4,9 @@
 //! `LANES` states) process the same 64 states (`benches/common/`) in alternating blocks,
 //! and the ratio is taken block by block (`benches/common/paired.rs`); then the
 //! hand-written reference against the batched side the same way. Times are per state.
-//! Run: `cargo bench --bench batched [-- WORD]` (only the rows whose name contains
-//! WORD), and with `RUSTFLAGS="-C target-cpu=native"` in a
+//! Run: `cargo bench --bench batched [-- WORD] [-- --baseline-lanes]` (only the rows whose
+//! name contains WORD; `--baseline-lanes`: the batched side runs the baseline copy of the
+//! kernels even where the CPU has AVX2), and with `RUSTFLAGS="-C target-cpu=native"` in a
 //! target directory of its own; BENCHMARKS.md ("Batched evaluation") has the tables.
 
 #![allow(missing_docs, clippy::unwrap_used)]
@@ -13,8 +14,8 @@
 use std::hint::black_box;
 
 use pgk_generated::{
-    Convention, DynamicState, Error, LANES, Lane, Params, Robot, Vector6, rpy, rpy_lanes, zxz,
-    zxz_lanes,
+    Convention, DynamicState, Error, LANES, Lane, Params, Robot, Vector6, lane_code, rpy,
+    rpy_lanes, with_baseline_lanes, zxz, zxz_lanes,
 };
 use pgk_reference::Reference;
 
@@ -64,13 +65,21 @@ fn ratio_cell(t: (f64, f64, [f64; 3])) -> String {
 }
 
 fn main() {
+    if std::env::args().any(|a| a == "--baseline-lanes") {
+        with_baseline_lanes(run);
+    } else {
+        run();
+    }
+}
+
+fn run() {
     // `cargo bench --bench batched -- WORD` runs only the rows whose name contains WORD.
     let filter: Vec<String> = std::env::args()
         .skip(1)
         .filter(|a| !a.starts_with("--"))
         .collect();
     let p = Params::default();
-    println!("LANES = {LANES}");
+    println!("LANES = {LANES}, batched kernels: {:?}", lane_code());
     println!(
         "| convention | function | per call (ns/state) | batched (ns/state) | per call / batched (median, quartiles) | reference (ns/state) | reference / batched (median, quartiles) |"
     );

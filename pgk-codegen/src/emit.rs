@@ -419,7 +419,12 @@ pub(crate) fn emit_function(f: &Function, checked: &Checked, layout: Layout) -> 
     let docs = docs.iter().map(|d| quote!(#[doc = #d]));
     // Small functions may be inlined into their callers; large ones are better called,
     // so that a caller dispatching over several of them stays small.
-    let inline = if prog.ops.total() <= INLINE_MAX_OPS {
+    // Over lanes every function is inlined into its caller: the including crate wraps
+    // each in copies compiled for different instruction sets (`#[target_feature]`), and a
+    // function compiles with its caller's features only when inlined into it.
+    let inline = if layout == Layout::Lanes {
+        quote!(#[inline(always)])
+    } else if prog.ops.total() <= INLINE_MAX_OPS {
         quote!(#[inline])
     } else {
         quote!()

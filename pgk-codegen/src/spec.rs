@@ -222,7 +222,8 @@ pub struct Options {
 /// for every lane. `Lane` must be `Copy`, have element-wise `+ - * /` with itself and
 /// with `f64` on either side, unary `-`, `From<f64>` (a value in every lane), and the
 /// methods `sqrt`, `sin`, `cos`, `sin_cos` and `powf(f64)` that the program calls, each
-/// lane by lane. Printed in `f64` only.
+/// lane by lane. Printed in `f64` only. Every function is `#[inline(always)]`, so that a
+/// wrapper compiled with `#[target_feature]` gets a copy for its instruction set.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct LaneOptions {
     /// The functions to print, by name (each must be one of the model's); printed in the

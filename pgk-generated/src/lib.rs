@@ -22,13 +22,16 @@
 //! compile time).
 #![no_std]
 #![deny(missing_docs)]
-#![forbid(unsafe_code)]
+// The one `unsafe` is the call of the AVX2 copy of the batched kernels (dispatch.rs).
+#![deny(unsafe_code)]
 
 #[cfg(feature = "std")]
 extern crate std;
 
 #[cfg(feature = "batch")]
 mod batch;
+#[cfg(feature = "batch")]
+mod dispatch;
 mod error;
 mod forward;
 #[cfg(feature = "batch")]
@@ -40,6 +43,10 @@ mod robot;
 
 #[cfg(feature = "batch")]
 pub use batch::{DynamicState, Evaluation};
+#[cfg(all(feature = "batch", feature = "std"))]
+pub use dispatch::with_baseline_lanes;
+#[cfg(feature = "batch")]
+pub use dispatch::{LaneCode, lane_code};
 pub use error::Error;
 pub use forward::{FkOptions, FkSolution, State};
 #[cfg(feature = "batch")]
@@ -108,19 +115,65 @@ pub mod rpy_default_f32 {
     include!(concat!(env!("OUT_DIR"), "/rpy_default_f32.rs"));
 }
 
+/// The public batched functions of a `*_lanes` module over its `kernels`, one
+/// [`dispatch::dispatched!`] wrapper each (the signatures are the generated ones; a
+/// mismatch does not compile).
+#[cfg(feature = "batch")]
+macro_rules! lane_kernels {
+    ($scalar:ident) => {
+        crate::dispatch::dispatched! {
+            #[doc = concat!("[`crate::", stringify!($scalar), "::actuator_positions`] over lanes: [`kernels::actuator_positions`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn actuator_positions(p: &Params, x: &[Lane; 6], q: &mut [Lane; 6], reach: &mut [Lane; 6])
+                = kernels::actuator_positions;
+            #[doc = concat!("[`crate::", stringify!($scalar), "::actuator_velocities`] over lanes: [`kernels::actuator_velocities`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn actuator_velocities(
+                p: &Params, x: &[Lane; 6], xd: &[Lane; 6], qd: &mut [Lane; 6], reach: &mut [Lane; 6]
+            ) = kernels::actuator_velocities;
+            #[doc = concat!("[`crate::", stringify!($scalar), "::actuator_accelerations`] over lanes: [`kernels::actuator_accelerations`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn actuator_accelerations(
+                p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6],
+                qdd: &mut [Lane; 6], reach: &mut [Lane; 6]
+            ) = kernels::actuator_accelerations;
+            #[doc = concat!("[`crate::", stringify!($scalar), "::mass_matrix`] over lanes: [`kernels::mass_matrix`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn mass_matrix(p: &Params, x: &[Lane; 6], m: &mut [Lane; 36], reach: &mut [Lane; 6])
+                = kernels::mass_matrix;
+            #[doc = concat!("[`crate::", stringify!($scalar), "::generalized_forces`] over lanes: [`kernels::generalized_forces`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn generalized_forces(
+                p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6], wrench: &[Lane; 6],
+                q: &mut [Lane; 6], reach: &mut [Lane; 6]
+            ) = kernels::generalized_forces;
+            #[doc = concat!("[`crate::", stringify!($scalar), "::inverse_dynamics`] over lanes: [`kernels::inverse_dynamics`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn inverse_dynamics(
+                p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6], wrench: &[Lane; 6],
+                q: &mut [Lane; 6], j: &mut [Lane; 36], pw: &mut [Lane; 6], fs: &mut [Lane; 6],
+                reach: &mut [Lane; 6]
+            ) = kernels::inverse_dynamics;
+        }
+    };
+}
+
 /// Batched functions of [`rpy`]: `actuator_positions`, `actuator_velocities`,
 /// `actuator_accelerations`, `mass_matrix`, `generalized_forces` and `inverse_dynamics`,
 /// printed from the same lowered program over [`Lane`], one state per lane (structure of
 /// arrays: `x[i].0[k]` is element `i` of state `k`'s pose). Same arguments, units and
 /// frames as [`rpy`]'s; the parameters stay one [`Params`]. Each lane's results are
-/// bit-identical to [`rpy`]'s function on that lane's state. The checked API over slices
-/// of states is `Robot::…_batch`.
+/// bit-identical to [`rpy`]'s function on that lane's state. Each call runs the copy
+/// compiled for the CPU ([`lane_code`]: AVX2 and FMA when `x86_64` with `std` has them).
+/// The checked API over slices of states is `Robot::…_batch`.
 #[cfg(feature = "batch")]
 #[allow(clippy::all, clippy::pedantic, reason = "generated code")]
 pub mod rpy_lanes {
     use crate::Lane;
     use pgk_params::Params;
-    include!(concat!(env!("OUT_DIR"), "/rpy_lanes.rs"));
+    /// The generated functions themselves (`#[inline(always)]`, so a caller compiles them
+    /// for its own target features): their documentation has each output and its units.
+    /// The functions of the parent module run them compiled for the CPU.
+    pub mod kernels {
+        use crate::Lane;
+        use pgk_params::Params;
+        include!(concat!(env!("OUT_DIR"), "/rpy_lanes.rs"));
+    }
+    lane_kernels!(rpy);
 }
 
 /// Batched functions of [`zxz`], as [`rpy_lanes`] is to [`rpy`].
@@ -129,5 +182,13 @@ pub mod rpy_lanes {
 pub mod zxz_lanes {
     use crate::Lane;
     use pgk_params::Params;
-    include!(concat!(env!("OUT_DIR"), "/zxz_lanes.rs"));
+    /// The generated functions themselves (`#[inline(always)]`, so a caller compiles them
+    /// for its own target features): their documentation has each output and its units.
+    /// The functions of the parent module run them compiled for the CPU.
+    pub mod kernels {
+        use crate::Lane;
+        use pgk_params::Params;
+        include!(concat!(env!("OUT_DIR"), "/zxz_lanes.rs"));
+    }
+    lane_kernels!(zxz);
 }

@@ -33,9 +33,15 @@ fn abs(a: Lane) -> Lane {
     Lane(o)
 }
 
-/// `a·y = b` for each lane, and which lanes the scalar solve would have solved the same
-/// way (for the others `y` means nothing).
-pub(crate) fn solve(a: &[[Lane; 6]; 6], b: &[Lane; 6]) -> ([Lane; 6], [bool; LANES]) {
+crate::dispatch::dispatched! {
+    /// `a·y = b` for each lane, and which lanes the scalar solve would have solved the
+    /// same way (for the others `y` means nothing); run by the copy compiled for the CPU.
+    fn solve(a: &[[Lane; 6]; 6], b: &[Lane; 6]) -> ([Lane; 6], [bool; LANES]) = solve_lanes;
+}
+
+/// [`solve`]'s kernel, inlined into each of its copies.
+#[inline(always)]
+fn solve_lanes(a: &[[Lane; 6]; 6], b: &[Lane; 6]) -> ([Lane; 6], [bool; LANES]) {
     let zero = Lane::splat(0.0);
     // Lu::unpivoted.
     let mut lu = *a;
@@ -130,9 +136,15 @@ mod tests {
     use crate::robot::solve_rows;
 
     /// On random matrices, some of which need pivoting or are nearly singular: every lane
-    /// marked solved has the scalar solve's result to the bit, and both kinds occur.
+    /// marked solved has the scalar solve's result to the bit, and both kinds occur; with
+    /// the copy the CPU gets and with the baseline copy.
     #[test]
     fn solved_lanes_are_the_scalar_solve() {
+        solved_lanes_are_the_scalar_solve_with(crate::lane_code());
+        crate::with_baseline_lanes(|| solved_lanes_are_the_scalar_solve_with(crate::lane_code()));
+    }
+
+    fn solved_lanes_are_the_scalar_solve_with(code: crate::LaneCode) {
         let mut s = 0x2545_F491_4F6C_DD1D_u64;
         let mut rnd = || {
             s ^= s << 13;
@@ -169,7 +181,7 @@ mod tests {
                     assert_eq!(
                         lane.map(f64::to_bits),
                         scalar.map(f64::to_bits),
-                        "case {t}, lane {k}"
+                        "{code:?}: case {t}, lane {k}"
                     );
                 } else {
                     not += 1;

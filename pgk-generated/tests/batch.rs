@@ -2,7 +2,9 @@
 //! bit: the batched generated functions lane by lane against the scalar generated ones on
 //! random robots, and every `Robot::…_batch` call against the scalar API state by state,
 //! on random states of which about a third fail (each way the scalar API can refuse a
-//! state), for every length of the tail after full groups and blocks of groups.
+//! state), for every length of the tail after full groups and blocks of groups. Each test
+//! runs twice: with the copy of the batched kernels the CPU gets (AVX2 and FMA where
+//! `x86_64` has them) and with the baseline copy forced.
 #![cfg(feature = "batch")]
 #![allow(clippy::unwrap_used, missing_docs)]
 
@@ -10,8 +12,8 @@ use std::collections::BTreeMap;
 use std::fmt::Debug;
 
 use pgk_generated::{
-    Convention, DynamicState, Error, LANES, Lane, Params, Robot, Vector6, rpy, rpy_lanes, zxz,
-    zxz_lanes,
+    Convention, DynamicState, Error, LANES, Lane, LaneCode, Params, Robot, Vector6, lane_code, rpy,
+    rpy_lanes, with_baseline_lanes, zxz, zxz_lanes,
 };
 use pgk_testkit::Rng;
 
@@ -20,6 +22,26 @@ use pgk_testkit::Rng;
 fn assert_same<T: Debug>(what: &str, k: usize, batched: &T, scalar: &T) {
     let (b, s) = (format!("{batched:?}"), format!("{scalar:?}"));
     assert_eq!(b, s, "{what}: state {k} differs from the scalar call");
+}
+
+/// Runs `test` with the copy of the batched kernels this CPU gets, then with the baseline
+/// copy, checking that each is the one that runs.
+fn with_each_copy(test: impl Fn()) {
+    #[cfg(target_arch = "x86_64")]
+    let detected = if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+        LaneCode::Avx2Fma
+    } else {
+        LaneCode::Baseline
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let detected = LaneCode::Baseline;
+    assert_eq!(lane_code(), detected);
+    test();
+    with_baseline_lanes(|| {
+        assert_eq!(lane_code(), LaneCode::Baseline);
+        test();
+    });
+    assert_eq!(lane_code(), detected, "the setting is restored");
 }
 
 fn random_params(rng: &mut Rng) -> Params {
@@ -105,6 +127,10 @@ fn kind<T>(r: &Result<T, Error>) -> &'static str {
 
 #[test]
 fn checked_batches_equal_the_scalar_api_state_by_state() {
+    with_each_copy(checked_batches_equal_the_scalar_api);
+}
+
+fn checked_batches_equal_the_scalar_api() {
     let mut rng = Rng::new(1515);
     let mut kinds: BTreeMap<&str, usize> = BTreeMap::new();
     for conv in [Convention::Rpy, Convention::Zxz] {
@@ -250,6 +276,10 @@ macro_rules! same_bits {
 
 #[test]
 fn batched_generated_functions_equal_the_scalar_ones_to_the_bit() {
+    with_each_copy(batched_generated_functions_equal_the_scalar_ones);
+}
+
+fn batched_generated_functions_equal_the_scalar_ones() {
     let mut rng = Rng::new(4242);
     for _ in 0..100 {
         let p = random_params(&mut rng);

@@ -1,0 +1,118 @@
+//! Which compiled copy of the batched kernels runs (feature `batch`).
+//!
+//! The batched generated functions ([`crate::rpy_lanes`], [`crate::zxz_lanes`]) and the
+//! lane solve of `lu_lanes.rs` are compiled twice on `x86_64` with `std`: for the target
+//! the crate is built for (SSE2 on the default x86-64 target) and, through
+//! `#[target_feature(enable = "avx2,fma")]`, for AVX2 and FMA. Each public batched
+//! function ([`dispatched!`]) asks [`avx2`] once per call which copy to run; the answer is
+//! detected with `is_x86_feature_detected!` on the first call and kept for the process.
+//! Both copies are one source: the kernels are `#[inline(always)]`, so each is inlined
+//! into both wrappers, and Rust never contracts `a * b + c` into a fused multiply-add on
+//! its own, so enabling FMA changes the instructions, not the results: every lane of both
+//! copies is bit-identical to the scalar function (`tests/batch.rs` runs both copies).
+//!
+//! Without `std` (no run-time detection) or on another architecture only the baseline copy
+//! exists: what `-C target-feature`/`-C target-cpu` the crate is built with.
+//!
+//! The one `unsafe` of the crate is the call of the AVX2 copy in [`dispatched!`]: calling
+//! a function compiled with `#[target_feature]` is sound when the CPU has those features,
+//! and that call is reached only when [`avx2`] returned `true`, which it does only after
+//! `is_x86_feature_detected!("avx2")` and `is_x86_feature_detected!("fma")` did.
+
+/// The copy of the batched kernels a call runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum LaneCode {
+    /// Compiled for the crate's target (SSE2's two `f64` per register on the default
+    /// x86-64 target).
+    Baseline,
+    /// Compiled for AVX2 and FMA (four `f64` per register), chosen at run time.
+    Avx2Fma,
+}
+
+/// The copy of the batched kernels that a call of a batched function on this thread runs
+/// now: [`LaneCode::Avx2Fma`] on an `x86_64` CPU with AVX2 and FMA (with `std`), else
+/// [`LaneCode::Baseline`].
+pub fn lane_code() -> LaneCode {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    if avx2() {
+        return LaneCode::Avx2Fma;
+    }
+    LaneCode::Baseline
+}
+
+#[cfg(feature = "std")]
+std::thread_local! {
+    /// Set while [`with_baseline_lanes`] runs its closure on this thread.
+    static FORCE_BASELINE: core::cell::Cell<bool> = const { core::cell::Cell::new(false) };
+}
+
+/// Runs `f` with the batched functions on this thread taking their baseline copy whatever
+/// the CPU has; for the tests that check both copies against the scalar code and for the
+/// benches that compare them. Other threads are not affected; the previous setting is
+/// restored when `f` returns or unwinds.
+#[doc(hidden)]
+#[cfg(feature = "std")]
+pub fn with_baseline_lanes<R>(f: impl FnOnce() -> R) -> R {
+    /// Restores the previous setting on drop.
+    struct Restore(bool);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            FORCE_BASELINE.with(|c| c.set(self.0));
+        }
+    }
+    let _restore = Restore(FORCE_BASELINE.with(|c| c.replace(true)));
+    f()
+}
+
+/// Whether this call of a batched function runs the AVX2 copy: the CPU has AVX2 and FMA
+/// (detected on the first call, kept for the process) and [`with_baseline_lanes`] is not
+/// running on this thread.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[inline]
+pub(crate) fn avx2() -> bool {
+    static DETECTED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let detected = *DETECTED.get_or_init(|| {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    });
+    detected && !FORCE_BASELINE.with(core::cell::Cell::get)
+}
+
+/// Public wrappers over `#[inline(always)]` kernels, each running the copy [`avx2`]
+/// chooses: `fn name(args) -> ret = kernel;` defines `pub fn name(args) -> ret`, the
+/// baseline copy being `kernel` inlined into it, and, on `x86_64` with `std`, a private
+/// `avx2::name` with `kernel` inlined into a function compiled for AVX2 and FMA.
+macro_rules! dispatched {
+    ($(
+        $(#[$doc:meta])*
+        fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? = $kernel:path;
+    )*) => {
+        /// The kernels compiled for AVX2 and FMA, one wrapper each.
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        mod avx2 {
+            #[allow(unused_imports, reason = "the kernels' argument types, as in the parent")]
+            use super::*;
+            $(
+                #[target_feature(enable = "avx2,fma")]
+                pub(super) fn $name($($arg: $ty),*) $(-> $ret)? {
+                    $kernel($($arg),*)
+                }
+            )*
+        }
+        $(
+            $(#[$doc])*
+            pub fn $name($($arg: $ty),*) $(-> $ret)? {
+                #[cfg(all(feature = "std", target_arch = "x86_64"))]
+                if $crate::dispatch::avx2() {
+                    #[allow(unsafe_code, reason = "the one call of a #[target_feature] copy")]
+                    // SAFETY: `avx2()` is true only after `is_x86_feature_detected!` found
+                    // AVX2 and FMA on this CPU (dispatch.rs), the features this copy is
+                    // compiled with; its arguments are the caller's, as safe as here.
+                    return unsafe { avx2::$name($($arg),*) };
+                }
+                $kernel($($arg),*)
+            }
+        )*
+    };
+}
+pub(crate) use dispatched;
