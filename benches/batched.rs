@@ -14,8 +14,8 @@
 use std::hint::black_box;
 
 use pgk_generated::{
-    Convention, DynamicState, Error, LANES, Lane, Params, Robot, Vector6, lane_code, rpy,
-    rpy_lanes, with_baseline_lanes, zxz, zxz_lanes,
+    Convention, DynamicState, Error, LANES, Lane, Params, Robot, Vector6, lane_code, lanes_sin_cos,
+    rpy, rpy_lanes, with_baseline_lanes, zxz, zxz_lanes,
 };
 use pgk_reference::Reference;
 
@@ -64,6 +64,55 @@ fn ratio_cell(t: (f64, f64, [f64; 3])) -> String {
     format!("{:.2}× ({:.2}–{:.2})", r[1], r[0], r[2])
 }
 
+/// The three angles of every state of `benches/common/` (what the generated functions
+/// take `sin_cos` of): `libm::sincos`, the scalar generated code's, against `std`'s (glibc's
+/// on Linux) one call per angle, and against `Lane::sin_cos` (through the copy the CPU
+/// gets) one call per four angles.
+fn sin_cos_rows(filter: &[String]) {
+    if !filter.is_empty() && !filter.iter().any(|f| "sin_cos".contains(f.as_str())) {
+        return;
+    }
+    let angles: Vec<f64> = states(Convention::Rpy)
+        .iter()
+        .flat_map(|c| c.x[3..].to_vec())
+        .collect();
+    let lanes: Vec<Lane> = angles
+        .chunks_exact(LANES)
+        .map(|a| Lane(core::array::from_fn(|k| a[k])))
+        .collect();
+    let mut libm_side = || {
+        for &a in &angles {
+            black_box(libm::sincos(black_box(a)));
+        }
+    };
+    let mut std_side = || {
+        for &a in &angles {
+            black_box(black_box(a).sin_cos());
+        }
+    };
+    let mut lane_side = || {
+        for &l in &lanes {
+            black_box(lanes_sin_cos(black_box(l)));
+        }
+    };
+    // Per state: three angles each.
+    let per_state = |t: f64| format!("{:.1}", t);
+    let std_libm = paired_blocks(&mut libm_side, &mut std_side);
+    println!(
+        "| – | sin_cos of 3 angles: std (glibc) / libm | {} | {} | {} | – | – |",
+        per_state(std_libm.1),
+        per_state(std_libm.0),
+        ratio_cell(std_libm)
+    );
+    let libm_lanes = paired_blocks(&mut lane_side, &mut libm_side);
+    println!(
+        "| – | sin_cos of 3 angles: libm / Lane::sin_cos | {} | {} | {} | – | – |",
+        per_state(libm_lanes.1),
+        per_state(libm_lanes.0),
+        ratio_cell(libm_lanes)
+    );
+}
+
 fn main() {
     if std::env::args().any(|a| a == "--baseline-lanes") {
         with_baseline_lanes(run);
@@ -84,6 +133,7 @@ fn run() {
         "| convention | function | per call (ns/state) | batched (ns/state) | per call / batched (median, quartiles) | reference (ns/state) | reference / batched (median, quartiles) |"
     );
     println!("|---|---|---:|---:|---:|---:|---:|");
+    sin_cos_rows(&filter);
     for conv in [Convention::Rpy, Convention::Zxz] {
         let cases = states(conv);
         let gs = groups(&cases);

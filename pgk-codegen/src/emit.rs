@@ -507,9 +507,13 @@ fn math_prelude(used: &[MathFn], math: &Math, scalar: Scalar) -> TokenStream {
                 )
             }
         };
+        // `f64` `sin_cos` is libm's with or without `std`: one algorithm in every build,
+        // which the batched `Lane::sin_cos` repeats lane by lane to the bit ([`Math`]).
+        let libm_trig = *f == MathFn::SinCos && scalar == Scalar::F64;
         out.extend(match math {
             Math::Std => quote!(#[inline(always)] #std),
             Math::Libm => quote!(#[inline(always)] #libm),
+            Math::StdFeature if libm_trig => quote!(#[inline(always)] #libm),
             Math::StdFeature => quote! {
                 #[cfg(feature = "std")]
                 #[inline(always)]

@@ -160,7 +160,10 @@ pub enum Math {
     Std,
     /// The `libm` crate (for `no_std`).
     Libm,
-    /// `std` when the including crate's feature `std` is on, `libm` otherwise.
+    /// `std` when the including crate's feature `std` is on, `libm` otherwise; except
+    /// `f64` `sin_cos`, which is `libm::sincos` in both, so that every build computes the
+    /// same bits and a batched lane type can repeat that algorithm lane by lane
+    /// (pgk-generated's `Lane::sin_cos`).
     #[default]
     StdFeature,
 }

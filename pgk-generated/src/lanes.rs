@@ -4,11 +4,13 @@
 //! (SSE2's two lanes on the default x86-64 target, AVX2's four or AVX-512's eight with
 //! `-C target-cpu=native`; BENCHMARKS.md, "Batched evaluation").
 //!
-//! Every operation is the scalar operation lane by lane, and the math functions are the
-//! ones the scalar generated code calls (`std`'s methods with the `std` feature, `libm`
-//! without), so each lane of a batched function is bit-identical to the scalar function
-//! on that lane's state (`tests/batch.rs`). Nothing is approximated: `sin_cos` stays one
-//! library call per lane.
+//! Every operation is the scalar operation lane by lane, and the math is the scalar
+//! generated code's: `sqrt` the vector square root (correctly rounded, as `f64::sqrt`),
+//! `sin_cos` the algorithm of the `libm::sincos` the scalar code calls, transcribed lane by
+//! lane without branches (`trig.rs`), the rest (`sin`, `cos`, `powf`, which the batched
+//! functions do not call) one scalar call per lane (`std`'s methods with the `std`
+//! feature, `libm` without). So each lane of a batched function is bit-identical to the
+//! scalar function on that lane's state (`tests/batch.rs`, `tests/trig.rs`).
 
 #![allow(
     clippy::needless_range_loop,
@@ -62,14 +64,12 @@ impl Lane {
         self.map(math::cos)
     }
 
-    /// `(sin, cos)` of every lane (rad), each lane by the scalar code's `sin_cos`.
+    /// `(sin, cos)` of every lane (rad), each lane bit-identical to `libm::sincos`, the
+    /// scalar generated code's `sin_cos` (`trig.rs`: msun's algorithm over lanes; lanes
+    /// with `|x| ≥ 2²⁰·π/2` or not finite by `libm::sincos` itself).
     #[inline(always)]
     pub fn sin_cos(self) -> (Lane, Lane) {
-        let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
-        for k in 0..LANES {
-            (s[k], c[k]) = math::sin_cos(self.0[k]);
-        }
-        (Lane(s), Lane(c))
+        crate::trig::sin_cos(self)
     }
 
     /// Every lane to the power `y`.
@@ -156,17 +156,13 @@ mod math {
             x.cos()
         }
         #[inline(always)]
-        pub fn sin_cos(x: f64) -> (f64, f64) {
-            x.sin_cos()
-        }
-        #[inline(always)]
         pub fn powf(x: f64, y: f64) -> f64 {
             x.powf(y)
         }
     }
     #[cfg(not(feature = "std"))]
     mod imp {
-        pub use libm::{cos, sin, sincos as sin_cos, sqrt};
+        pub use libm::{cos, sin, sqrt};
         #[inline(always)]
         pub fn powf(x: f64, y: f64) -> f64 {
             libm::pow(x, y)

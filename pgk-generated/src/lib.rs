@@ -40,6 +40,8 @@ mod lu;
 #[cfg(feature = "batch")]
 mod lu_lanes;
 mod robot;
+#[cfg(feature = "batch")]
+mod trig;
 
 #[cfg(feature = "batch")]
 pub use batch::{DynamicState, Evaluation};
@@ -54,6 +56,8 @@ pub use lanes::{LANES, Lane};
 pub use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 pub use pgk_params::{Convention, Design, LEGS, Params};
 pub use robot::{Forces, MAX_CONDITION, Robot};
+#[cfg(feature = "batch")]
+pub use trig::lanes_sin_cos;
 
 /// Generated functions for the `rpy` convention (roll α, pitch β, yaw γ;
 /// `R = Rz(γ)·Ry(β)·Rx(α)`; docs/model.md section 1). Inputs: `p` robot parameters, `x` pose
