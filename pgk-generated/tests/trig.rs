@@ -1,6 +1,7 @@
 //! `Lane::sin_cos` (feature `batch`, `src/trig.rs`) against `libm::sincos`, the scalar
 //! generated code's `sin_cos`, bit for bit on every lane: dense in `[−4π, 4π]`, random over
-//! the range the lane code covers (`|x| < 2²⁰·π/2`) and beyond it, the neighbours of the
+//! the range the lane code covers (`|x| < 2²⁰·π/2`) and beyond it, every distance from the
+//! multiples of π/2 (each round of the reduction deciding some lanes), the neighbours of the
 //! multiples of π/4 and of every high-word threshold of the reduction, ±0, tiny and
 //! subnormal values, the boundary of the scalar fallback, NaN and the infinities; with the
 //! copy of the kernels the CPU gets and with the baseline copy. It also prints how far
@@ -27,7 +28,7 @@ fn neighbours(x: f64, n: usize, out: &mut Vec<f64>) {
     }
 }
 
-/// The arguments of the test, about 4.6 million.
+/// The arguments of the test, about 4.7 million.
 fn arguments() -> Vec<f64> {
     let mut rng = Rng::new(2718);
     let mut x = Vec::new();
@@ -53,6 +54,20 @@ fn arguments() -> Vec<f64> {
     for _ in 0..20_000 {
         let k = (rng.signed(0.0, 2.1e6)).round();
         neighbours(k * std::f64::consts::FRAC_PI_4, 4, &mut x);
+    }
+    // At every distance from the multiples of π/2 (the reduction cancels as many bits as
+    // x is close to one: 0 to 60 bits here, so that each of its rounds decides some
+    // lanes), below 9π/4 and beyond, where n comes from rint(x·2/π).
+    let mut ks: Vec<f64> = (1..=64).map(f64::from).collect();
+    ks.extend((0..200).map(|_| (rng.range(5.0, 1.04e6)).round()));
+    for k in ks {
+        let m = k * std::f64::consts::FRAC_PI_2;
+        for j in 0..=60 {
+            for _ in 0..2 {
+                let d = m * 2f64.powi(-j) * rng.range(0.5, 1.0);
+                x.extend([m + d, m - d, -(m + d), d - m]);
+            }
+        }
     }
     // Every high-word threshold of the reduction, and the high words next to it, with
     // the smallest, the largest and random low words.
