@@ -119,12 +119,20 @@ fn groups<S, T>(
 
 /// The four inputs of a group of [`LANES`] dynamic states, one state per lane.
 fn gather_dynamic(s: &[DynamicState]) -> [[Lane; 6]; 4] {
-    [
-        gather(s, |s| &s.x),
-        gather(s, |s| &s.xd),
-        gather(s, |s| &s.xdd),
-        gather(s, |s| &s.wrench),
-    ]
+    let mut out = [zeros(); 4];
+    gather_dynamic_into(s, &mut out);
+    out
+}
+
+/// [`gather_dynamic`] into `out`.
+fn gather_dynamic_into(s: &[DynamicState], out: &mut [[Lane; 6]; 4]) {
+    for (k, s) in s.iter().enumerate() {
+        for (o, v) in out.iter_mut().zip([&s.x, &s.xd, &s.xdd, &s.wrench]) {
+            for (i, o) in o.iter_mut().enumerate() {
+                o.0[k] = v[i];
+            }
+        }
+    }
 }
 
 /// The inputs of a dynamic state, checked for finiteness in the scalar API's order.
@@ -202,13 +210,29 @@ type KinematicsLanes = [([Lane; 6], [Lane; 6]); 3];
 /// The gathered inputs of the groups of a block.
 type BlockInput = [[[Lane; 6]; 4]; BLOCK];
 
-/// The inputs of a block's groups (the rest zero) and the number of its groups.
-fn gather_block(s: &[DynamicState]) -> (BlockInput, usize) {
-    let mut input = [[zeros(); 4]; BLOCK];
-    for (i, s) in input.iter_mut().zip(s.chunks_exact(LANES)) {
-        *i = gather_dynamic(s);
+/// What the batched forces of a block work in: its gathered inputs, and the batched
+/// inverse dynamics and lane solve of each group. One per batched call, reused block
+/// after block (about 11 kB: made once, so not cleared or copied for every block).
+struct ForcesScratch {
+    input: BlockInput,
+    dynamics: [DynamicsLanes; BLOCK],
+}
+
+impl ForcesScratch {
+    fn new() -> ForcesScratch {
+        ForcesScratch {
+            input: [[zeros(); 4]; BLOCK],
+            dynamics: [DynamicsLanes::new(); BLOCK],
+        }
     }
-    (input, s.len() / LANES)
+
+    /// Gathers the inputs of a block's groups; returns the number of its groups.
+    fn gather(&mut self, s: &[DynamicState]) -> usize {
+        for (i, s) in self.input.iter_mut().zip(s.chunks_exact(LANES)) {
+            gather_dynamic_into(s, i);
+        }
+        s.len() / LANES
+    }
 }
 
 impl Robot {
@@ -299,10 +323,11 @@ impl Robot {
         states: &[DynamicState],
         out: &mut [Result<Vector6<f64>, Error>],
     ) {
+        let mut scratch = ForcesScratch::new();
         batched(
             states,
             out,
-            |s, o| self.forces_block(s, o, actuator_from),
+            |s, o| self.forces_block(&mut scratch, s, o, actuator_from),
             |s| self.actuator_forces(&s.x, &s.xd, &s.xdd, &s.wrench),
         );
     }
@@ -313,10 +338,11 @@ impl Robot {
     /// # Panics
     /// If `states` and `out` differ in length.
     pub fn forces_batch(&self, states: &[DynamicState], out: &mut [Result<Forces, Error>]) {
+        let mut scratch = ForcesScratch::new();
         batched(
             states,
             out,
-            |s, o| self.forces_block(s, o, |t| self.forces_from(t)),
+            |s, o| self.forces_block(&mut scratch, s, o, |t| self.forces_from(t)),
             |s| self.forces(&s.x, &s.xd, &s.xdd, &s.wrench),
         );
     }
@@ -340,10 +366,12 @@ impl Robot {
     /// # Panics
     /// If `states` and `out` differ in length.
     pub fn evaluation_batch(&self, states: &[DynamicState], out: &mut [Result<Evaluation, Error>]) {
+        let mut scratch = ForcesScratch::new();
+        let mut kin: [KinematicsLanes; BLOCK] = [[(zeros(), zeros()); 3]; BLOCK];
         batched(
             states,
             out,
-            |s, o| self.evaluation_block(s, o),
+            |s, o| self.evaluation_block(&mut scratch, &mut kin, s, o),
             |s| self.evaluation(s),
         );
     }
@@ -352,13 +380,15 @@ impl Robot {
     /// scalar [`Robot::actuator_forces`] or [`Robot::forces`]).
     fn forces_block<T>(
         &self,
+        scratch: &mut ForcesScratch,
         s: &[DynamicState],
         o: &mut [Result<T, Error>],
         f: impl Fn(&TwistForces) -> Result<T, Error>,
     ) {
-        let (input, groups) = gather_block(s);
-        let d = self.dynamics_of(&input, groups);
-        for (d, (s, o)) in d
+        let groups = scratch.gather(s);
+        self.dynamics_of(scratch, groups);
+        for (d, (s, o)) in scratch
+            .dynamics
             .iter()
             .zip(s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES)))
         {
@@ -369,28 +399,34 @@ impl Robot {
     }
 
     /// [`Robot::evaluation`] of a block's states.
-    fn evaluation_block(&self, s: &[DynamicState], o: &mut [Result<Evaluation, Error>]) {
-        let (input, groups) = gather_block(s);
-        let mut kin: [KinematicsLanes; BLOCK] = [[(zeros(), zeros()); 3]; BLOCK];
+    fn evaluation_block(
+        &self,
+        scratch: &mut ForcesScratch,
+        kin: &mut [KinematicsLanes; BLOCK],
+        s: &[DynamicState],
+        o: &mut [Result<Evaluation, Error>],
+    ) {
+        let groups = scratch.gather(s);
+        let input = &scratch.input;
         let p = self.params();
-        for (i, k) in input.iter().zip(&mut kin).take(groups) {
+        for (i, k) in input.iter().zip(kin.iter_mut()).take(groups) {
             let (q, reach) = &mut k[0];
             lanes!(self, actuator_positions(p, &i[0], q, reach));
         }
-        for (i, k) in input.iter().zip(&mut kin).take(groups) {
+        for (i, k) in input.iter().zip(kin.iter_mut()).take(groups) {
             let (qd, reach) = &mut k[1];
             lanes!(self, actuator_velocities(p, &i[0], &i[1], qd, reach));
         }
-        for (i, k) in input.iter().zip(&mut kin).take(groups) {
+        for (i, k) in input.iter().zip(kin.iter_mut()).take(groups) {
             let (qdd, reach) = &mut k[2];
             lanes!(
                 self,
                 actuator_accelerations(p, &i[0], &i[1], &i[2], qdd, reach)
             );
         }
-        let d = self.dynamics_of(&input, groups);
+        self.dynamics_of(scratch, groups);
         let per_group = s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES));
-        for ((kin, d), (s, o)) in kin.iter().zip(&d).zip(per_group) {
+        for ((kin, d), (s, o)) in kin.iter().zip(&scratch.dynamics).zip(per_group) {
             for (k, (st, o)) in s.iter().zip(o).enumerate() {
                 *o = self.evaluation_at(st, kin, d, k);
             }
@@ -398,11 +434,12 @@ impl Robot {
     }
 
     /// The batched generated `inverse_dynamics` and the lane solve of the first `groups`
-    /// groups of a block, each function over every group before the next.
-    fn dynamics_of(&self, input: &BlockInput, groups: usize) -> [DynamicsLanes; BLOCK] {
-        let mut d = [DynamicsLanes::new(); BLOCK];
+    /// groups of a block (gathered in `scratch`), each function over every group before
+    /// the next, into `scratch.dynamics` (every output overwritten).
+    fn dynamics_of(&self, scratch: &mut ForcesScratch, groups: usize) {
+        let ForcesScratch { input, dynamics } = scratch;
         let p = self.params();
-        for (i, d) in input.iter().zip(&mut d).take(groups) {
+        for (i, d) in input.iter().zip(dynamics.iter_mut()).take(groups) {
             lanes!(
                 self,
                 inverse_dynamics(
@@ -419,10 +456,9 @@ impl Robot {
                 )
             );
         }
-        for d in d.iter_mut().take(groups) {
+        for d in dynamics.iter_mut().take(groups) {
             d.solve();
         }
-        d
     }
 
     /// The twist forces of lane `k`'s state `s` from the batched terms and solve: the
