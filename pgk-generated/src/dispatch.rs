@@ -1,32 +1,37 @@
 //! Which compiled copy of the batched kernels runs (feature `batch`).
 //!
-//! The batched generated functions ([`crate::rpy_lanes`], [`crate::zxz_lanes`]) and the
-//! lane solve of `lu_lanes.rs` are compiled twice on `x86_64` with `std`: for the target
-//! the crate is built for (SSE2 on the default x86-64 target) and, through
-//! `#[target_feature(enable = "avx2,fma")]`, for AVX2 and FMA. Each public batched
-//! function ([`dispatched!`]) asks [`avx2`] once per call which copy to run; the answer is
-//! detected with `is_x86_feature_detected!` on the first call and kept for the process.
-//! Both copies are one source: the kernels are `#[inline(always)]`, so each is inlined
-//! into both wrappers, and Rust never contracts `a * b + c` into a fused multiply-add on
-//! its own, so enabling FMA changes the instructions, not the results: every lane of both
-//! copies is bit-identical to the scalar function (`tests/batch.rs` runs both copies).
+//! The batched generated functions ([`crate::rpy_lanes`], [`crate::zxz_lanes`]), the lane
+//! solve of `lu_lanes.rs` and `Lane::sin_cos` are `#[inline(always)]` kernels behind one
+//! wrapper each ([`dispatched!`]). On `x86_64` with `std` the kernel is compiled once, into
+//! a function with `#[target_feature(enable = "avx2,fma")]`, and the wrapper runs it when
+//! [`avx2`] says the CPU has AVX2 and FMA (`is_x86_feature_detected!` on the first call,
+//! kept for the process); otherwise the wrapper computes the same results from the scalar
+//! code, lane by lane (the scalar generated functions; every state to the scalar solve;
+//! `libm::sincos`). Rust never contracts `a * b + c` into a fused multiply-add on its own,
+//! so enabling FMA changes the instructions, not the results: every lane is bit-identical
+//! to the scalar function either way (`tests/batch.rs`, `tests/trig.rs` run both paths).
+//! No baseline (SSE2) copy of the kernels is compiled there: it would double this crate's
+//! compile time for CPUs without AVX2 (before 2013–2015), on which the batched calls then
+//! run at about the speed of the per-call ones (BENCHMARKS.md, "Batched evaluation").
 //!
-//! Without `std` (no run-time detection) or on another architecture only the baseline copy
-//! exists: what `-C target-feature`/`-C target-cpu` the crate is built with.
+//! Without `std` (no run-time detection) or on another architecture the wrapper is the
+//! kernel compiled for the crate's target (`-C target-feature`/`-C target-cpu`).
 //!
 //! The one `unsafe` of the crate is the call of the AVX2 copy in [`dispatched!`]: calling
 //! a function compiled with `#[target_feature]` is sound when the CPU has those features,
 //! and that call is reached only when [`avx2`] returned `true`, which it does only after
 //! `is_x86_feature_detected!("avx2")` and `is_x86_feature_detected!("fma")` did.
 
-/// The copy of the batched kernels a call runs.
+/// What a batched call runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum LaneCode {
-    /// Compiled for the crate's target (SSE2's two `f64` per register on the default
-    /// x86-64 target).
+    /// On `x86_64` with `std`: the scalar code lane by lane (the CPU lacks AVX2 or FMA,
+    /// or [`with_baseline_lanes`] runs). Elsewhere: the kernels compiled for the crate's
+    /// target.
     Baseline,
-    /// Compiled for AVX2 and FMA (four `f64` per register), chosen at run time.
+    /// The kernels compiled for AVX2 and FMA (four `f64` per register), chosen at run
+    /// time.
     Avx2Fma,
 }
 
@@ -47,9 +52,9 @@ std::thread_local! {
     static FORCE_BASELINE: core::cell::Cell<bool> = const { core::cell::Cell::new(false) };
 }
 
-/// Runs `f` with the batched functions on this thread taking their baseline copy whatever
-/// the CPU has; for the tests that check both copies against the scalar code and for the
-/// benches that compare them. Other threads are not affected; the previous setting is
+/// Runs `f` with the batched functions on this thread taking their [`LaneCode::Baseline`]
+/// path whatever the CPU has; for the tests that check both paths against the scalar code
+/// and for the benches that compare them. Other threads are not affected; the previous setting is
 /// restored when `f` returns or unwinds.
 #[doc(hidden)]
 #[cfg(feature = "std")]
@@ -79,13 +84,16 @@ pub(crate) fn avx2() -> bool {
 }
 
 /// Public wrappers over `#[inline(always)]` kernels, each running the copy [`avx2`]
-/// chooses: `fn name(args) -> ret = kernel;` defines `pub fn name(args) -> ret`, the
-/// baseline copy being `kernel` inlined into it, and, on `x86_64` with `std`, a private
-/// `avx2::name` with `kernel` inlined into a function compiled for AVX2 and FMA.
+/// chooses: `fn name(args) -> ret = kernel, { fallback }` defines `pub fn name(args) ->
+/// ret`. On `x86_64` with `std` it runs `kernel` inlined into a private `avx2::name`
+/// compiled for AVX2 and FMA when the CPU has them, and otherwise the block `fallback`
+/// (the same results by other means, the scalar code lane by lane, as `fallback::name`), so that the kernel is compiled once, for
+/// AVX2 (a baseline copy would double the crate's compile time for CPUs that predate
+/// 2013–2015); elsewhere it is `kernel` inlined into it, compiled for the crate's target.
 macro_rules! dispatched {
     ($(
         $(#[$doc:meta])*
-        fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? = $kernel:path;
+        fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? = $kernel:path, $fallback:block
     )*) => {
         /// The kernels compiled for AVX2 and FMA, one wrapper each.
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
@@ -99,20 +107,68 @@ macro_rules! dispatched {
                 }
             )*
         }
+        /// The same results without AVX2, from the scalar code, one wrapper each.
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        mod fallback {
+            #[allow(unused_imports, reason = "the kernels' argument types, as in the parent")]
+            use super::*;
+            $(
+                #[inline(never)]
+                pub(super) fn $name($($arg: $ty),*) $(-> $ret)? $fallback
+            )*
+        }
         $(
             $(#[$doc])*
             pub fn $name($($arg: $ty),*) $(-> $ret)? {
                 #[cfg(all(feature = "std", target_arch = "x86_64"))]
-                if $crate::dispatch::avx2() {
-                    #[allow(unsafe_code, reason = "the one call of a #[target_feature] copy")]
-                    // SAFETY: `avx2()` is true only after `is_x86_feature_detected!` found
-                    // AVX2 and FMA on this CPU (dispatch.rs), the features this copy is
-                    // compiled with; its arguments are the caller's, as safe as here.
-                    return unsafe { avx2::$name($($arg),*) };
+                {
+                    if $crate::dispatch::avx2() {
+                        #[allow(unsafe_code, reason = "the one call of a #[target_feature] copy")]
+                        // SAFETY: `avx2()` is true only after `is_x86_feature_detected!`
+                        // found AVX2 and FMA on this CPU (dispatch.rs), the features this
+                        // copy is compiled with; its arguments are the caller's, as safe
+                        // as here.
+                        return unsafe { avx2::$name($($arg),*) };
+                    }
+                    fallback::$name($($arg),*)
                 }
+                #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
                 $kernel($($arg),*)
             }
         )*
     };
 }
 pub(crate) use dispatched;
+
+/// Lane `k` of each of `v`: one state's values.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[inline(always)]
+pub(crate) fn lane_of<const D: usize>(v: &[crate::Lane; D], k: usize) -> [f64; D] {
+    core::array::from_fn(|i| v[i].0[k])
+}
+
+/// Writes one state's values `s` into lane `k` of each of `v`.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[inline(always)]
+pub(crate) fn set_lane<const D: usize>(v: &mut [crate::Lane; D], k: usize, s: &[f64; D]) {
+    for (v, s) in v.iter_mut().zip(s) {
+        v.0[k] = *s;
+    }
+}
+
+/// The fallback of a batched generated function: `$f` (the scalar function of the same
+/// name) once per lane, on lane `k` of each input, into lane `k` of each output; each
+/// lane's results are the scalar function's by construction.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+macro_rules! per_lane {
+    ($f:path; $p:ident; $($input:ident),*; $($output:ident => $one:ident),*) => {{
+        for k in 0..$crate::LANES {
+            $(let $input = $crate::dispatch::lane_of($input, k);)*
+            $(let mut $one = core::array::from_fn(|_| 0.0);)*
+            $f($p, $(&$input,)* $(&mut $one),*);
+            $($crate::dispatch::set_lane($output, k, &$one);)*
+        }
+    }};
+}
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+pub(crate) use per_lane;

@@ -128,30 +128,57 @@ macro_rules! lane_kernels {
         crate::dispatch::dispatched! {
             #[doc = concat!("[`crate::", stringify!($scalar), "::actuator_positions`] over lanes: [`kernels::actuator_positions`] compiled for the CPU ([`crate::lane_code`]).")]
             fn actuator_positions(p: &Params, x: &[Lane; 6], q: &mut [Lane; 6], reach: &mut [Lane; 6])
-                = kernels::actuator_positions;
+                = kernels::actuator_positions, {
+                crate::dispatch::per_lane!(
+                    crate::$scalar::actuator_positions; p; x; q => q1, reach => reach1
+                )
+            }
             #[doc = concat!("[`crate::", stringify!($scalar), "::actuator_velocities`] over lanes: [`kernels::actuator_velocities`] compiled for the CPU ([`crate::lane_code`]).")]
             fn actuator_velocities(
                 p: &Params, x: &[Lane; 6], xd: &[Lane; 6], qd: &mut [Lane; 6], reach: &mut [Lane; 6]
-            ) = kernels::actuator_velocities;
+            ) = kernels::actuator_velocities, {
+                crate::dispatch::per_lane!(
+                    crate::$scalar::actuator_velocities; p; x, xd; qd => qd1, reach => reach1
+                )
+            }
             #[doc = concat!("[`crate::", stringify!($scalar), "::actuator_accelerations`] over lanes: [`kernels::actuator_accelerations`] compiled for the CPU ([`crate::lane_code`]).")]
             fn actuator_accelerations(
                 p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6],
                 qdd: &mut [Lane; 6], reach: &mut [Lane; 6]
-            ) = kernels::actuator_accelerations;
+            ) = kernels::actuator_accelerations, {
+                crate::dispatch::per_lane!(
+                    crate::$scalar::actuator_accelerations; p; x, xd, xdd;
+                    qdd => qdd1, reach => reach1
+                )
+            }
             #[doc = concat!("[`crate::", stringify!($scalar), "::mass_matrix`] over lanes: [`kernels::mass_matrix`] compiled for the CPU ([`crate::lane_code`]).")]
             fn mass_matrix(p: &Params, x: &[Lane; 6], m: &mut [Lane; 36], reach: &mut [Lane; 6])
-                = kernels::mass_matrix;
+                = kernels::mass_matrix, {
+                crate::dispatch::per_lane!(
+                    crate::$scalar::mass_matrix; p; x; m => m1, reach => reach1
+                )
+            }
             #[doc = concat!("[`crate::", stringify!($scalar), "::generalized_forces`] over lanes: [`kernels::generalized_forces`] compiled for the CPU ([`crate::lane_code`]).")]
             fn generalized_forces(
                 p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6], wrench: &[Lane; 6],
                 q: &mut [Lane; 6], reach: &mut [Lane; 6]
-            ) = kernels::generalized_forces;
+            ) = kernels::generalized_forces, {
+                crate::dispatch::per_lane!(
+                    crate::$scalar::generalized_forces; p; x, xd, xdd, wrench;
+                    q => q1, reach => reach1
+                )
+            }
             #[doc = concat!("[`crate::", stringify!($scalar), "::inverse_dynamics`] over lanes: [`kernels::inverse_dynamics`] compiled for the CPU ([`crate::lane_code`]).")]
             fn inverse_dynamics(
                 p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6], wrench: &[Lane; 6],
                 q: &mut [Lane; 6], j: &mut [Lane; 36], pw: &mut [Lane; 6], fs: &mut [Lane; 6],
                 reach: &mut [Lane; 6]
-            ) = kernels::inverse_dynamics;
+            ) = kernels::inverse_dynamics, {
+                crate::dispatch::per_lane!(
+                    crate::$scalar::inverse_dynamics; p; x, xd, xdd, wrench;
+                    q => q1, j => j1, pw => pw1, fs => fs1, reach => reach1
+                )
+            }
         }
     };
 }

@@ -36,7 +36,12 @@ fn abs(a: Lane) -> Lane {
 crate::dispatch::dispatched! {
     /// `a·y = b` for each lane, and which lanes the scalar solve would have solved the
     /// same way (for the others `y` means nothing); run by the copy compiled for the CPU.
-    fn solve(a: &[[Lane; 6]; 6], b: &[Lane; 6]) -> ([Lane; 6], [bool; LANES]) = solve_lanes;
+    /// Without AVX2 on `x86_64` no lane is marked solved: every state goes through the
+    /// scalar solve itself.
+    fn solve(a: &[[Lane; 6]; 6], b: &[Lane; 6]) -> ([Lane; 6], [bool; LANES]) = solve_lanes, {
+        let _ = (a, b);
+        ([Lane::splat(0.0); 6], [false; LANES])
+    }
 }
 
 /// [`solve`]'s kernel, inlined into each of its copies.
@@ -140,11 +145,21 @@ mod tests {
     /// the copy the CPU gets and with the baseline copy.
     #[test]
     fn solved_lanes_are_the_scalar_solve() {
-        solved_lanes_are_the_scalar_solve_with(crate::lane_code());
-        crate::with_baseline_lanes(|| solved_lanes_are_the_scalar_solve_with(crate::lane_code()));
+        let (solved, not) = solved_lanes_are_the_scalar_solve_with(crate::lane_code());
+        assert!(solved > 800 && not > 400, "solved {solved}, not {not}");
+        let (solved, not) = crate::with_baseline_lanes(|| {
+            solved_lanes_are_the_scalar_solve_with(crate::lane_code())
+        });
+        if cfg!(target_arch = "x86_64") {
+            // The fallback without AVX2: every state to the scalar solve.
+            assert_eq!((solved, not), (0, 1600));
+        } else {
+            assert!(solved > 800 && not > 400, "solved {solved}, not {not}");
+        }
     }
 
-    fn solved_lanes_are_the_scalar_solve_with(code: crate::LaneCode) {
+    /// The number of lanes solved and not solved over the cases.
+    fn solved_lanes_are_the_scalar_solve_with(code: crate::LaneCode) -> (usize, usize) {
         let mut s = 0x2545_F491_4F6C_DD1D_u64;
         let mut rnd = || {
             s ^= s << 13;
@@ -188,6 +203,6 @@ mod tests {
                 }
             }
         }
-        assert!(solved > 800 && not > 400, "solved {solved}, not {not}");
+        (solved, not)
     }
 }

@@ -211,6 +211,14 @@ pub(crate) fn sin_cos(x: Lane) -> (Lane, Lane) {
         let y = Lane::splat(0.0);
         return tiny(x, &hi, k_sin_alone(x), k_cos(x, y));
     }
+    reduced(x, hi)
+}
+
+/// [`sin_cos`] of lanes some of which need the reduction: called, not inlined, so that
+/// the batched functions, which inline [`sin_cos`] three times each, carry only its
+/// short first case (about 4.8 kB of AVX2 code less each time).
+#[inline(never)]
+fn reduced(x: Lane, hi: [i64; LANES]) -> (Lane, Lane) {
     let small = mask(|k| hi[k] <= high::PIO4);
     // Case 3: the fixed n of the high word's range, where it does not cancel.
     let near = mask(|k| hi[k] <= high::PIO2_5);
@@ -276,5 +284,11 @@ crate::dispatch::dispatched! {
     /// [`Lane::sin_cos`] run by the copy of the batched kernels the CPU gets
     /// ([`crate::lane_code`]), for the tests that compare both copies with `libm::sincos`.
     #[doc(hidden)]
-    fn lanes_sin_cos(x: Lane) -> (Lane, Lane) = sin_cos;
+    fn lanes_sin_cos(x: Lane) -> (Lane, Lane) = sin_cos, {
+        let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
+        for k in 0..LANES {
+            (s[k], c[k]) = libm::sincos(x.0[k]);
+        }
+        (Lane(s), Lane(c))
+    }
 }

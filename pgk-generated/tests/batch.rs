@@ -3,8 +3,9 @@
 //! random robots, and every `Robot::…_batch` call against the scalar API state by state,
 //! on random states of which about a third fail (each way the scalar API can refuse a
 //! state), for every length of the tail after full groups and blocks of groups. Each test
-//! runs twice: with the copy of the batched kernels the CPU gets (AVX2 and FMA where
-//! `x86_64` has them) and with the baseline copy forced.
+//! runs twice: with what the CPU gets (the kernels compiled for AVX2 and FMA where
+//! `x86_64` has them) and with the baseline path forced (on `x86_64` the scalar code lane by
+//! lane, elsewhere the kernels compiled for the target).
 #![cfg(feature = "batch")]
 #![allow(clippy::unwrap_used, missing_docs)]
 
@@ -24,8 +25,8 @@ fn assert_same<T: Debug>(what: &str, k: usize, batched: &T, scalar: &T) {
     assert_eq!(b, s, "{what}: state {k} differs from the scalar call");
 }
 
-/// Runs `test` with the copy of the batched kernels this CPU gets, then with the baseline
-/// copy, checking that each is the one that runs.
+/// Runs `test` with the batched path this CPU gets, then with the baseline path, checking
+/// that each is the one that runs.
 fn with_each_copy(test: impl Fn()) {
     #[cfg(target_arch = "x86_64")]
     let detected = if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {

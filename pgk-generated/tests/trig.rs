@@ -4,7 +4,7 @@
 //! multiples of π/2 (each round of the reduction deciding some lanes), the neighbours of the
 //! multiples of π/4 and of every high-word threshold of the reduction, ±0, tiny and
 //! subnormal values, the boundary of the scalar fallback, NaN and the infinities; with the
-//! copy of the kernels the CPU gets and with the baseline copy. It also prints how far
+//! path the CPU gets and with the baseline path. It also prints how far
 //! `libm::sincos` is from `std`'s `sin_cos` (glibc's on Linux) in ULP over the same
 //! arguments (README, BENCHMARKS.md).
 #![cfg(feature = "batch")]
