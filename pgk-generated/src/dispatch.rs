@@ -139,36 +139,3 @@ macro_rules! dispatched {
     };
 }
 pub(crate) use dispatched;
-
-/// Lane `k` of each of `v`: one state's values.
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
-#[inline(always)]
-pub(crate) fn lane_of<const D: usize>(v: &[crate::Lane; D], k: usize) -> [f64; D] {
-    core::array::from_fn(|i| v[i].0[k])
-}
-
-/// Writes one state's values `s` into lane `k` of each of `v`.
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
-#[inline(always)]
-pub(crate) fn set_lane<const D: usize>(v: &mut [crate::Lane; D], k: usize, s: &[f64; D]) {
-    for (v, s) in v.iter_mut().zip(s) {
-        v.0[k] = *s;
-    }
-}
-
-/// The fallback of a batched generated function: `$f` (the scalar function of the same
-/// name) once per lane, on lane `k` of each input, into lane `k` of each output; each
-/// lane's results are the scalar function's by construction.
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
-macro_rules! per_lane {
-    ($f:path; $p:ident; $($input:ident),*; $($output:ident => $one:ident),*) => {{
-        for k in 0..$crate::LANES {
-            $(let $input = $crate::dispatch::lane_of($input, k);)*
-            $(let mut $one = core::array::from_fn(|_| 0.0);)*
-            $f($p, $(&$input,)* $(&mut $one),*);
-            $($crate::dispatch::set_lane($output, k, &$one);)*
-        }
-    }};
-}
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
-pub(crate) use per_lane;

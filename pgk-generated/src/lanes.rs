@@ -64,14 +64,6 @@ impl Lane {
         self.map(math::cos)
     }
 
-    /// `(sin, cos)` of every lane (rad), each lane bit-identical to `libm::sincos`, the
-    /// scalar generated code's `sin_cos` (`trig.rs`: msun's algorithm over lanes; lanes
-    /// with `|x| ≥ 2²⁰·π/2` or not finite by `libm::sincos` itself).
-    #[inline(always)]
-    pub fn sin_cos(self) -> (Lane, Lane) {
-        crate::trig::sin_cos(self)
-    }
-
     /// Every lane to the power `y`.
     #[inline(always)]
     pub fn powf(self, y: f64) -> Lane {
@@ -137,6 +129,39 @@ impl Neg for Lane {
         self.map(|x| -x)
     }
 }
+
+/// Lane `k` of each of `v`: one state's values.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[inline(always)]
+pub(crate) fn lane_of<const D: usize>(v: &[Lane; D], k: usize) -> [f64; D] {
+    core::array::from_fn(|i| v[i].0[k])
+}
+
+/// Writes one state's values `s` into lane `k` of each of `v`.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[inline(always)]
+pub(crate) fn set_lane<const D: usize>(v: &mut [Lane; D], k: usize, s: &[f64; D]) {
+    for (v, s) in v.iter_mut().zip(s) {
+        v.0[k] = *s;
+    }
+}
+
+/// The fallback of a batched generated function: `$f` (the scalar function of the same
+/// name) once per lane, on lane `k` of each input, into lane `k` of each output; each
+/// lane's results are the scalar function's by construction.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+macro_rules! per_lane {
+    ($f:path; $p:ident; $($input:ident),*; $($output:ident => $one:ident),*) => {{
+        for k in 0..$crate::lanes::LANES {
+            $(let $input = $crate::lanes::lane_of($input, k);)*
+            $(let mut $one = core::array::from_fn(|_| 0.0);)*
+            $f($p, $(&$input,)* $(&mut $one),*);
+            $($crate::lanes::set_lane($output, k, &$one);)*
+        }
+    }};
+}
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+pub(crate) use per_lane;
 
 /// The scalar math of the generated code's prelude (`Math::StdFeature`): `std`'s methods
 /// with the `std` feature, libm's functions without.

@@ -15,7 +15,9 @@
 //! Batched evaluation: the `batch` feature adds `rpy_lanes` and `zxz_lanes` (the functions
 //! that simulations and studies call, over `Lane`, one state per SIMD lane) and the
 //! checked API over slices of states (`Robot::mass_matrix_batch`, …,
-//! `Robot::evaluation_batch`), each state's result bit-identical to the scalar API's.
+//! `Robot::evaluation_batch`), each state's result bit-identical to the scalar API's. On
+//! `x86_64` with `std` they run code compiled for AVX2 and FMA when the CPU has them
+//! (detected at run time; `lane_code`).
 //!
 //! Single precision: the `f32` feature adds `rpy_f32`, `zxz_f32` and `rpy_default_f32`,
 //! the same functions over `f32` (behind a feature because they double this crate's
@@ -129,7 +131,7 @@ macro_rules! lane_kernels {
             #[doc = concat!("[`crate::", stringify!($scalar), "::actuator_positions`] over lanes: [`kernels::actuator_positions`] compiled for the CPU ([`crate::lane_code`]).")]
             fn actuator_positions(p: &Params, x: &[Lane; 6], q: &mut [Lane; 6], reach: &mut [Lane; 6])
                 = kernels::actuator_positions, {
-                crate::dispatch::per_lane!(
+                crate::lanes::per_lane!(
                     crate::$scalar::actuator_positions; p; x; q => q1, reach => reach1
                 )
             }
@@ -137,7 +139,7 @@ macro_rules! lane_kernels {
             fn actuator_velocities(
                 p: &Params, x: &[Lane; 6], xd: &[Lane; 6], qd: &mut [Lane; 6], reach: &mut [Lane; 6]
             ) = kernels::actuator_velocities, {
-                crate::dispatch::per_lane!(
+                crate::lanes::per_lane!(
                     crate::$scalar::actuator_velocities; p; x, xd; qd => qd1, reach => reach1
                 )
             }
@@ -146,7 +148,7 @@ macro_rules! lane_kernels {
                 p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6],
                 qdd: &mut [Lane; 6], reach: &mut [Lane; 6]
             ) = kernels::actuator_accelerations, {
-                crate::dispatch::per_lane!(
+                crate::lanes::per_lane!(
                     crate::$scalar::actuator_accelerations; p; x, xd, xdd;
                     qdd => qdd1, reach => reach1
                 )
@@ -154,7 +156,7 @@ macro_rules! lane_kernels {
             #[doc = concat!("[`crate::", stringify!($scalar), "::mass_matrix`] over lanes: [`kernels::mass_matrix`] compiled for the CPU ([`crate::lane_code`]).")]
             fn mass_matrix(p: &Params, x: &[Lane; 6], m: &mut [Lane; 36], reach: &mut [Lane; 6])
                 = kernels::mass_matrix, {
-                crate::dispatch::per_lane!(
+                crate::lanes::per_lane!(
                     crate::$scalar::mass_matrix; p; x; m => m1, reach => reach1
                 )
             }
@@ -163,7 +165,7 @@ macro_rules! lane_kernels {
                 p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6], wrench: &[Lane; 6],
                 q: &mut [Lane; 6], reach: &mut [Lane; 6]
             ) = kernels::generalized_forces, {
-                crate::dispatch::per_lane!(
+                crate::lanes::per_lane!(
                     crate::$scalar::generalized_forces; p; x, xd, xdd, wrench;
                     q => q1, reach => reach1
                 )
@@ -174,7 +176,7 @@ macro_rules! lane_kernels {
                 q: &mut [Lane; 6], j: &mut [Lane; 36], pw: &mut [Lane; 6], fs: &mut [Lane; 6],
                 reach: &mut [Lane; 6]
             ) = kernels::inverse_dynamics, {
-                crate::dispatch::per_lane!(
+                crate::lanes::per_lane!(
                     crate::$scalar::inverse_dynamics; p; x, xd, xdd, wrench;
                     q => q1, j => j1, pw => pw1, fs => fs1, reach => reach1
                 )

@@ -202,9 +202,19 @@ fn tiny(x: Lane, hi: &[i64; LANES], s: Lane, c: Lane) -> (Lane, Lane) {
     (select(t, x, s), select(t, Lane::splat(1.0), c))
 }
 
+impl Lane {
+    /// `(sin, cos)` of every lane (rad), each lane bit-identical to `libm::sincos`, the
+    /// scalar generated code's `sin_cos` (this module: msun's algorithm over lanes; lanes
+    /// with `|x| ≥ 2²⁰·π/2` or not finite by `libm::sincos` itself).
+    #[inline(always)]
+    pub fn sin_cos(self) -> (Lane, Lane) {
+        sin_cos(self)
+    }
+}
+
 /// `(sin x, cos x)` of every lane (rad), each lane bit-identical to `libm::sincos`.
 #[inline(always)]
-pub(crate) fn sin_cos(x: Lane) -> (Lane, Lane) {
+fn sin_cos(x: Lane) -> (Lane, Lane) {
     let hi = high_words(x);
     // All lanes within π/4 (a robot's angles, mostly): cases 1 and 2 only.
     if hi.iter().all(|&h| h <= high::PIO4) {
