@@ -6,8 +6,9 @@
 //! hand-written reference against the batched side the same way. Times are per state.
 //! Run: `cargo bench --bench batched [-- WORD] [-- --baseline-lanes]` (only the rows whose
 //! name contains WORD; `--baseline-lanes`: the batched side takes the baseline path even
-//! where the CPU has AVX2, on x86_64 the scalar code lane by lane), and with `RUSTFLAGS="-C target-cpu=native"` in a
-//! target directory of its own; BENCHMARKS.md ("Batched evaluation") has the tables.
+//! where the CPU has AVX2, on x86_64 the scalar code lane by lane), and with
+//! `RUSTFLAGS="-C target-cpu=native"` in a target directory of its own; BENCHMARKS.md
+//! ("Batched evaluation") has the tables.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
