@@ -74,6 +74,16 @@ fn main() {
         }
     }
     let samples: usize = cases.iter().map(|c| c.1.len()).sum();
+    // The conditioning side's inputs: every run's twist Jacobians.
+    let jacobians: Vec<Vec<nalgebra::Matrix6<f64>>> = cases
+        .iter()
+        .map(|(robot, states)| {
+            states
+                .iter()
+                .map(|s| robot.twist_jacobian(&s.x).unwrap())
+                .collect()
+        })
+        .collect();
     let out = dir.path().join("results.csv");
     let columns = pgk::study::AxisColumns::of(&study);
     let end_to_end = || {
@@ -110,12 +120,14 @@ fn main() {
         .build()
         .unwrap();
     let (mut ratios, mut e2e, mut raw) = (Vec::new(), Vec::new(), Vec::new());
+    let mut cond = Vec::new();
     one.install(|| {
         end_to_end();
         bare();
         for _ in 0..BLOCKS {
-            let (a, b) = (end_to_end(), bare());
+            let (a, b, c) = (end_to_end(), bare(), conditioning());
             ratios.push(a / b);
+            cond.push(c / b);
             e2e.push(a);
             raw.push(b);
         }
@@ -125,6 +137,7 @@ fn main() {
         v[v.len() / 2]
     };
     let (r, a, b) = (median(&mut ratios), median(&mut e2e), median(&mut raw));
+    let c = median(&mut cond);
     let threads = rayon::current_num_threads();
     let mut wall = Vec::new();
     for _ in 0..5 {
@@ -140,6 +153,7 @@ fn main() {
         samples as f64 / a,
         samples as f64 / b
     );
+    println!("of which the smallest 1/cond2(J) of every run: {c:.2} bare-tau times");
     println!(
         "{threads} threads: end to end {:.0} samples/s wall; 8,020,000 samples (10,000 designs x 2 tasks x 401) in {:.1} s; 10^6 designs x 2 x 401 in {:.0} s",
         samples as f64 / w,

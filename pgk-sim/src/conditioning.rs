@@ -3,10 +3,13 @@
 //! sample, with bounds that spare the exact value where it cannot be the smallest.
 //!
 //! [`min_inverse_condition`]: one warm sweep per sample makes the columns of `U = J·V`
-//! nearly orthogonal, and Gershgorin's discs of `UᵀU` then bound `σ_min²` and `σ_max²`
-//! tightly (and rigorously, with a margin for rounding); only the samples whose lower
-//! bound is below the smallest exact value found so far get the exact value, computed
-//! from a cold start so that it depends on nothing but the sample.
+//! nearly orthogonal, and Temple's inequality on `UᵀU` then bounds `σ_min²` and `σ_max²`
+//! quadratically in what is left of its off-diagonal (rigorously, with a margin for
+//! rounding); only the samples whose lower bound is below the smallest exact value found
+//! so far get the exact value, computed from a cold start so that it depends on nothing
+//! but the sample. The sweep visits its pairs in round-robin order, three independent
+//! rotations at a time, and computes the small rotations of a warm start without square
+//! roots.
 //!
 //! **Key design decision:** along a motion (or a pose grid) `J` changes little from one
 //! sample to the next, so the right singular vectors of the previous sample nearly
@@ -79,48 +82,26 @@ impl Conditioning {
     }
 
     /// Bounds `[lo, hi]` on `σ_min/σ_max` of `j` after one sweep from the warm start
-    /// (which the sweep updates): Gershgorin's discs of `G = UᵀU` give
-    /// `σ_min² ≥ min_i (G_ii − Σ_{k≠i} |G_ik|)` and `σ_max² ≤ max_i (G_ii + Σ_{k≠i} |G_ik|)`,
-    /// and the Rayleigh quotients `σ_min² ≤ min_i G_ii`, `σ_max² ≥ max_i G_ii`; each widened
-    /// by a margin for the rounding of `G`.
+    /// (which the sweep updates): `lo` a lower bound, `hi` the estimate
+    /// `sqrt(min_i G_ii / max_i G_ii)`, which is at least the exact value (Rayleigh).
+    ///
+    /// With `G = UᵀU` for `U = J·V` after the sweep, nearly diagonal when `V` nearly
+    /// diagonalises `JᵀJ`:
+    /// `m` the index of the smallest diagonal entry, `ρ = G_mm`, `ε² = Σ_{k≠m} G_mk²` (the
+    /// residual of the unit vector `e_m`), and `β ≤ λ₂(G)` (Gershgorin's lower bound of
+    /// `G` without row and column `m`, which by Cauchy's interlacing is below `λ₂`),
+    /// Temple's inequality gives `σ_min² = λ₁ ≥ ρ − ε²/(β − ρ)` when `ρ < β`; likewise
+    /// `σ_max² ≤ ρ' + ε'²/(ρ' − α)` at the largest diagonal entry, `α ≥ λ₅`. The bounds are
+    /// quadratic in the off-diagonal entries (Parlett, *The Symmetric Eigenvalue
+    /// Problem*, §10.5), where Gershgorin's discs are linear; without a gap the discs are
+    /// used. Every quantity is widened by a margin for the rounding of `G`.
     pub fn bounds(&mut self, j: &Matrix6<f64>) -> [f64; 2] {
         if !j.iter().all(|x| x.is_finite()) {
             return [0.0, 0.0];
         }
         let mut u = self.rotated(j);
         sweep(&mut u, &mut self.v);
-        let mut g = [[0.0; 6]; 6];
-        for p in 0..6 {
-            for q in p..6 {
-                let d: f64 = u[p].iter().zip(&u[q]).map(|(a, b)| a * b).sum();
-                g[p][q] = d;
-                g[q][p] = d;
-            }
-        }
-        let trace: f64 = (0..6).map(|i| g[i][i]).sum();
-        // |fl(G_ik) − G_ik| ≤ 6·ε·‖u_i‖‖u_k‖ ≤ 6·ε·trace; summed over a row, 36·ε·trace.
-        let margin = 64.0 * f64::EPSILON * trace;
-        let (mut lam_lo, mut lam_hi) = (f64::INFINITY, 0.0f64);
-        let (mut diag_min, mut diag_max) = (f64::INFINITY, 0.0f64);
-        for (i, row) in g.iter().enumerate() {
-            let d = row[i];
-            let r: f64 = row.iter().map(|x| x.abs()).sum::<f64>() - d.abs();
-            lam_lo = lam_lo.min(d - r - margin);
-            lam_hi = lam_hi.max(d + r + margin);
-            diag_min = diag_min.min(d + margin);
-            diag_max = diag_max.max(d - margin);
-        }
-        let lo = if lam_hi > 0.0 {
-            (lam_lo.max(0.0) / lam_hi).sqrt()
-        } else {
-            0.0
-        };
-        let hi = if diag_max > 0.0 {
-            (diag_min / diag_max).sqrt().min(1.0)
-        } else {
-            1.0
-        };
-        [lo, hi.max(lo)]
+        temple(&u)
     }
 
     /// `(σ_min, σ_max)` of `j`, or `None` if the sweeps did not converge.
@@ -129,8 +110,7 @@ impl Conditioning {
         let v = &mut self.v;
         let mut converged = false;
         for _ in 0..MAX_SWEEPS {
-            let worst = sweep(&mut u, v);
-            if worst < ORTHOGONAL {
+            if !sweep(&mut u, v) {
                 converged = true;
                 break;
             }
@@ -146,40 +126,151 @@ impl Conditioning {
     }
 }
 
-/// One sweep of rotations over every pair of columns of `u` (and of `v` alike); returns
-/// the largest `|cₚ·c_q|/(‖cₚ‖‖c_q‖)` it met.
-fn sweep(u: &mut [[f64; 6]; 6], v: &mut [[f64; 6]; 6]) -> f64 {
-    let mut worst: f64 = 0.0;
-    for p in 0..5 {
-        for q in p + 1..6 {
+/// The bounds of [`Conditioning::bounds`] from `U = J·V`: Temple's inequality where
+/// the gaps allow it, Gershgorin's discs where they do not.
+fn temple(u: &[[f64; 6]; 6]) -> [f64; 2] {
+    let mut g = [[0.0; 6]; 6];
+    for p in 0..6 {
+        for q in p..6 {
+            let d: f64 = u[p].iter().zip(&u[q]).map(|(a, b)| a * b).sum();
+            g[p][q] = d;
+            g[q][p] = d;
+        }
+    }
+    let trace: f64 = (0..6).map(|i| g[i][i]).sum();
+    // |fl(G_ik) − G_ik| ≤ 6·ε·‖u_i‖‖u_k‖ ≤ 6·ε·trace per entry; and V, a product of
+    // rotations along the run, is orthogonal only to rounding, which moves G's
+    // eigenvalues from JᵀJ's by about ‖VᵀV − I‖·trace. Both are well below 1e-13·trace.
+    let entry = 1e-13 * trace;
+    let row = 6.0 * entry;
+    let mut m = 0;
+    for i in 1..6 {
+        if g[i][i] < g[m][m] {
+            m = i;
+        }
+    }
+    let mut big = usize::from(m == 0);
+    for i in 0..6 {
+        if i != m && g[i][i] > g[big][big] {
+            big = i;
+        }
+    }
+    // Gershgorin's radius of row i without the columns i and `skip`.
+    let radius = |i: usize, skip: usize| -> f64 {
+        (0..6)
+            .filter(|&k| k != i && k != skip)
+            .map(|k| g[i][k].abs())
+            .sum::<f64>()
+    };
+    // The residual norm of e_i, widened.
+    let residual = |i: usize| -> f64 {
+        let e2: f64 = (0..6).filter(|&k| k != i).map(|k| g[i][k] * g[i][k]).sum();
+        e2.sqrt() * (1.0 + 1e-12) + 3.0 * entry
+    };
+    // σ_min² from below.
+    let rho = g[m][m];
+    let beta = (0..6)
+        .filter(|&i| i != m)
+        .map(|i| g[i][i] - radius(i, m))
+        .fold(f64::INFINITY, f64::min)
+        - row;
+    let eps = residual(m);
+    let disc_lo = (0..6)
+        .map(|i| g[i][i] - radius(i, 6))
+        .fold(f64::INFINITY, f64::min)
+        - row;
+    let mut lam_lo = disc_lo;
+    if beta > rho + entry {
+        lam_lo = lam_lo.max(rho - entry - eps * eps / (beta - rho - entry));
+    }
+    // σ_max² from above.
+    let rho_max = g[big][big];
+    let alpha = (0..6)
+        .filter(|&i| i != big)
+        .map(|i| g[i][i] + radius(i, big))
+        .fold(f64::NEG_INFINITY, f64::max)
+        + row;
+    let eps_max = residual(big);
+    let disc_hi = (0..6).map(|i| g[i][i] + radius(i, 6)).fold(0.0, f64::max) + row;
+    let mut lam_hi = disc_hi;
+    if rho_max - entry > alpha {
+        lam_hi = lam_hi.min(rho_max + entry + eps_max * eps_max / (rho_max - entry - alpha));
+    }
+    let bound = if lam_hi > 0.0 {
+        (lam_lo.max(0.0) / lam_hi).sqrt()
+    } else {
+        0.0
+    };
+    let estimate = if rho_max > 0.0 {
+        (rho.max(0.0) / rho_max).sqrt()
+    } else {
+        0.0
+    };
+    [bound.min(estimate), estimate]
+}
+
+/// The pairs of columns of one sweep in round-robin order (Golub and Van Loan, §8.5.5):
+/// five rounds of three disjoint pairs, so the three rotations of a round are
+/// independent and the processor overlaps them.
+const ROUNDS: [[(usize, usize); 3]; 5] = [
+    [(0, 1), (2, 3), (4, 5)],
+    [(0, 3), (1, 5), (2, 4)],
+    [(0, 5), (3, 4), (1, 2)],
+    [(0, 4), (2, 5), (1, 3)],
+    [(0, 2), (1, 4), (3, 5)],
+];
+
+/// Below this `|t|`, `t = γ/(β − α)`, the rotation is computed without square roots or a
+/// second division. The exact tangent is `2t/(1 + sqrt(1 + 4t²)) = t − t³ + O(t⁵)`, so `t`
+/// leaves a residual of relative size `O(t²)` in `cₚ·c_q` for a later rotation to remove;
+/// and `c = (1 + t²)^(−1/2)` by its series to `t⁸`, whose error `O(t¹⁰) < 1e-20` keeps the
+/// rotation orthogonal to rounding.
+const SMALL_ANGLE: f64 = 1e-2;
+
+/// One sweep of rotations over every pair of columns of `u` (and of `v` alike); whether
+/// some pair it met was not orthogonal to [`ORTHOGONAL`] (`|cₚ·c_q| > ORTHOGONAL·‖cₚ‖‖c_q‖`).
+fn sweep(u: &mut [[f64; 6]; 6], v: &mut [[f64; 6]; 6]) -> bool {
+    let mut open = false;
+    for round in ROUNDS {
+        for (p, q) in round {
             let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
             for (&x, &y) in u[p].iter().zip(&u[q]) {
                 alpha += x * x;
                 beta += y * y;
                 gamma += x * y;
             }
-            let off = gamma.abs() / (alpha * beta).sqrt();
-            // Orthogonal already, or a zero column (0/0 is NaN).
-            if off.is_nan() || off <= 1e-15 {
+            let g2 = gamma * gamma;
+            let ab = alpha * beta;
+            open |= g2 > ORTHOGONAL * ORTHOGONAL * ab;
+            // Orthogonal already (|cₚ·c_q| ≤ 1e-15·‖cₚ‖‖c_q‖), or a zero column.
+            if g2 <= 1e-30 * ab {
                 continue;
             }
-            worst = worst.max(off);
-            // The rotation that zeroes cₚ·c_q (Golub and Van Loan, §8.6.3).
-            let zeta = (beta - alpha) / (2.0 * gamma);
-            let t = if zeta == 0.0 {
-                1.0
+            let diff = beta - alpha;
+            let (c, s) = if gamma.abs() < SMALL_ANGLE * diff.abs() {
+                let t = gamma / diff;
+                let t2 = t * t;
+                let c =
+                    1.0 + t2 * (-0.5 + t2 * (3.0 / 8.0 + t2 * (-5.0 / 16.0 + t2 * (35.0 / 128.0))));
+                (c, c * t)
             } else {
-                zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt())
+                // The rotation that zeroes cₚ·c_q (Golub and Van Loan, §8.6.3).
+                let zeta = diff / (2.0 * gamma);
+                let t = if zeta == 0.0 {
+                    1.0
+                } else {
+                    zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt())
+                };
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                (c, c * t)
             };
-            let c = 1.0 / (1.0 + t * t).sqrt();
-            let s = c * t;
             let (up, uq) = two_columns(u, p, q);
             rotate(up, uq, c, s);
             let (vp, vq) = two_columns(v, p, q);
             rotate(vp, vq, c, s);
         }
     }
-    worst
+    open
 }
 
 /// `min_k σ_min/σ_max` of the matrices `js` (a run's twist Jacobians, in order; `+∞` for
@@ -204,10 +295,15 @@ pub fn min_inverse_condition<'a>(js: impl IntoIterator<Item = &'a Matrix6<f64>>)
     best
 }
 
-/// Columns `p < q` of `m`, both mutable.
+/// Columns `p` and `q` (`p ≠ q`) of `m`, both mutable.
 fn two_columns(m: &mut [[f64; 6]; 6], p: usize, q: usize) -> (&mut [f64; 6], &mut [f64; 6]) {
-    let (a, b) = m.split_at_mut(q);
-    (&mut a[p], &mut b[0])
+    if p < q {
+        let (a, b) = m.split_at_mut(q);
+        (&mut a[p], &mut b[0])
+    } else {
+        let (a, b) = m.split_at_mut(p);
+        (&mut b[0], &mut a[q])
+    }
 }
 
 /// `(x, y) ← (c·x − s·y, s·x + c·y)` element by element.
