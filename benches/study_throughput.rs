@@ -115,6 +115,15 @@ fn main() {
         black_box(sink);
         t.elapsed().as_secs_f64()
     };
+    let conditioning = || {
+        let t = Instant::now();
+        let mut sink = 0.0;
+        for js in &jacobians {
+            sink += pgk_sim::conditioning::min_inverse_condition(black_box(js));
+        }
+        black_box(sink);
+        t.elapsed().as_secs_f64()
+    };
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()

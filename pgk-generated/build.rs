@@ -12,14 +12,16 @@ use pgk_codegen::{Config, LaneOptions, Scalar};
 use pgk_models::pgk::{Convention, model};
 
 /// The functions printed over lanes with the `batch` feature: what a simulation evaluates
-/// at every sample, and the mass matrix.
-const BATCHED: [&str; 6] = [
+/// at every sample (`simulation_terms`, and the functions it gathers), and the mass
+/// matrix.
+const BATCHED: [&str; 7] = [
     "actuator_positions",
     "actuator_velocities",
     "actuator_accelerations",
     "mass_matrix",
     "generalized_forces",
     "inverse_dynamics",
+    "simulation_terms",
 ];
 
 fn run() -> Result<(), String> {

@@ -17,7 +17,7 @@ use pgk_params::Convention;
 
 use crate::lanes::{LANES, Lane};
 use crate::robot::{Forces, TwistForces, actuator_from, arr, finite_solution, solve_rows};
-use crate::{Error, Robot};
+use crate::{DynamicState, Error, Evaluation, Robot};
 
 /// Calls the batched generated function `$f` of the robot's convention.
 macro_rules! lanes {
@@ -27,33 +27,6 @@ macro_rules! lanes {
             Convention::Zxz => crate::zxz_lanes::$f($($arg),*),
         }
     };
-}
-
-/// A state for the dynamics: pose, its rates and accelerations, and the external wrench.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DynamicState {
-    /// Pose `x = (X_p, Y_p, Z_p, a1, a2, a3)` (m, rad) in the robot's convention.
-    pub x: Vector6<f64>,
-    /// `ẋ` (m/s, rad/s; angle rates).
-    pub xd: Vector6<f64>,
-    /// `ẍ` (m/s², rad/s²).
-    pub xdd: Vector6<f64>,
-    /// Wrench `(F, N)` at P in OXYZ (N, N·m).
-    pub wrench: Vector6<f64>,
-}
-
-/// What a simulation needs at one state ([`Robot::evaluation`]): the actuators'
-/// positions, velocities and accelerations, and the forces.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Evaluation {
-    /// Actuator positions `q` (m).
-    pub q: Vector6<f64>,
-    /// Actuator velocities `q̇` (m/s).
-    pub qd: Vector6<f64>,
-    /// Actuator accelerations `q̈` (m/s²).
-    pub qdd: Vector6<f64>,
-    /// Actuator forces, rod forces and twist Jacobian ([`Robot::forces`]).
-    pub forces: Forces,
 }
 
 /// `D` lane values, each zero.
@@ -196,8 +169,8 @@ impl DynamicsLanes {
     }
 }
 
-/// The batched kinematics of a group: `(q, reach)`, `(q̇, reach)`, `(q̈, reach)`.
-type KinematicsLanes = [([Lane; 6], [Lane; 6]); 3];
+/// The batched actuator rates of a group from `simulation_terms`: `q̇`, `q̈`.
+type RatesLanes = [[Lane; 6]; 2];
 
 /// The gathered inputs of the groups of a block.
 type BlockInput = [[[Lane; 6]; 4]; BLOCK];
@@ -321,18 +294,6 @@ impl Robot {
         );
     }
 
-    /// What a simulation needs at one state: [`Robot::actuator_positions`],
-    /// [`Robot::actuator_velocities`], [`Robot::actuator_accelerations`] and
-    /// [`Robot::forces`], in that order; the first error is returned.
-    pub fn evaluation(&self, s: &DynamicState) -> Result<Evaluation, Error> {
-        Ok(Evaluation {
-            q: self.actuator_positions(&s.x)?,
-            qd: self.actuator_velocities(&s.x, &s.xd)?,
-            qdd: self.actuator_accelerations(&s.x, &s.xd, &s.xdd)?,
-            forces: self.forces(&s.x, &s.xd, &s.xdd, &s.wrench)?,
-        })
-    }
-
     /// [`Robot::evaluation`] of every state of `states`, into `out` (one result per state,
     /// equal to the scalar call's): what `pgk_sim::simulate` computes at every sample,
     /// four batched generated functions and the lane solve per group of [`LANES`] states.
@@ -368,31 +329,39 @@ impl Robot {
         }
     }
 
-    /// [`Robot::evaluation`] of a block's states.
+    /// [`Robot::evaluation`] of a block's states: the batched `simulation_terms` over
+    /// each group, then the lane solve.
     fn evaluation_block(&self, s: &[DynamicState], o: &mut [Result<Evaluation, Error>]) {
         let (input, groups) = gather_block(s);
-        let mut kin: [KinematicsLanes; BLOCK] = [[(zeros(), zeros()); 3]; BLOCK];
+        let mut d = [DynamicsLanes::new(); BLOCK];
+        let mut rates: [RatesLanes; BLOCK] = [[zeros(); 2]; BLOCK];
         let p = self.params();
-        for (i, k) in input.iter().zip(&mut kin).take(groups) {
-            let (q, reach) = &mut k[0];
-            lanes!(self, actuator_positions(p, &i[0], q, reach));
-        }
-        for (i, k) in input.iter().zip(&mut kin).take(groups) {
-            let (qd, reach) = &mut k[1];
-            lanes!(self, actuator_velocities(p, &i[0], &i[1], qd, reach));
-        }
-        for (i, k) in input.iter().zip(&mut kin).take(groups) {
-            let (qdd, reach) = &mut k[2];
+        for ((i, d), [qd, qdd]) in input.iter().zip(&mut d).zip(&mut rates).take(groups) {
             lanes!(
                 self,
-                actuator_accelerations(p, &i[0], &i[1], &i[2], qdd, reach)
+                simulation_terms(
+                    p,
+                    &i[0],
+                    &i[1],
+                    &i[2],
+                    &i[3],
+                    &mut d.q,
+                    qd,
+                    qdd,
+                    &mut d.j,
+                    &mut d.w,
+                    &mut d.fs,
+                    &mut d.reach
+                )
             );
         }
-        let d = self.dynamics_of(&input, groups);
+        for d in d.iter_mut().take(groups) {
+            d.solve();
+        }
         let per_group = s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES));
-        for ((kin, d), (s, o)) in kin.iter().zip(&d).zip(per_group) {
+        for ((rates, d), (s, o)) in rates.iter().zip(&d).zip(per_group) {
             for (k, (st, o)) in s.iter().zip(o).enumerate() {
-                *o = self.evaluation_at(st, kin, d, k);
+                *o = self.evaluation_at(st, rates, d, k);
             }
         }
     }
@@ -445,22 +414,22 @@ impl Robot {
         })
     }
 
-    /// [`Robot::evaluation`] of lane `k`'s state `s` from the batched outputs: the checks
-    /// of the four scalar calls in their order (each call checks its own inputs first).
+    /// [`Robot::evaluation`] of lane `k`'s state `s` from the batched outputs: its checks
+    /// in its order.
     fn evaluation_at(
         &self,
         s: &DynamicState,
-        kin: &KinematicsLanes,
+        [qd, qdd]: &RatesLanes,
         d: &DynamicsLanes,
         k: usize,
     ) -> Result<Evaluation, Error> {
-        let [(q, rq), (qd, rqd), (qdd, rqdd)] = kin;
+        let reach = lane(&d.reach, k);
         arr("x", &s.x)?;
-        let q = self.positions_from(lane(q, k), lane(rq, k))?;
+        let q = self.positions_from(lane(&d.q, k), reach)?;
         arr("xd", &s.xd)?;
-        let qd = self.vector_from(lane(qd, k), lane(rqd, k))?;
+        let qd = self.vector_from(lane(qd, k), reach)?;
         arr("xdd", &s.xdd)?;
-        let qdd = self.vector_from(lane(qdd, k), lane(rqdd, k))?;
+        let qdd = self.vector_from(lane(qdd, k), reach)?;
         let forces = self.forces_from(&self.twist_at(s, d, k)?)?;
         Ok(Evaluation { q, qd, qdd, forces })
     }

@@ -30,6 +30,7 @@ extern crate std;
 #[cfg(feature = "batch")]
 mod batch;
 mod error;
+mod evaluation;
 mod forward;
 #[cfg(feature = "batch")]
 mod lanes;
@@ -38,9 +39,8 @@ mod lu;
 mod lu_lanes;
 mod robot;
 
-#[cfg(feature = "batch")]
-pub use batch::{DynamicState, Evaluation};
 pub use error::Error;
+pub use evaluation::{DynamicState, Evaluation};
 pub use forward::{FkOptions, FkSolution, State};
 #[cfg(feature = "batch")]
 pub use lanes::{LANES, Lane};

@@ -18,8 +18,8 @@ pub const MAX_CONDITION: f64 = 1e8;
 macro_rules! generated_impl {
     ($self:ident, $f:ident($($arg:expr),* $(,)?)) => {
         match $self.convention() {
-            Convention::Rpy => crate::rpy::$f($($arg),*),
-            Convention::Zxz => crate::zxz::$f($($arg),*),
+            crate::Convention::Rpy => crate::rpy::$f($($arg),*),
+            crate::Convention::Zxz => crate::zxz::$f($($arg),*),
         }
     };
 }

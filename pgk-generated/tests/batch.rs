@@ -163,20 +163,97 @@ fn checked_batches_equal_the_scalar_api_state_by_state() {
     }
 }
 
+/// `Robot::evaluation` (one generated `simulation_terms` call) gives what the four
+/// scalar calls give: the same first error (kind, leg, argument), or values within
+/// `1e-13` of each vector's scale. Not to the bit: `simulation_terms` shares the inverse
+/// kinematics of the four generated functions, and the lowering of a shared term (a
+/// reciprocal used by several outputs, say) rounds differently from the lowering of one
+/// function. Both conventions, the default robot and random ones, every kind of refused
+/// state.
 #[test]
 fn evaluation_is_the_four_scalar_calls() {
     let mut rng = Rng::new(99);
-    let robot = Robot::new(Params::default(), Convention::Rpy).unwrap();
-    for _ in 0..300 {
-        let s = state(&mut rng, Convention::Rpy);
-        let (x, xd, xdd, w) = (&s.x, &s.xd, &s.xdd, &s.wrench);
-        let separate = robot.actuator_positions(x).and_then(|q| {
-            let qd = robot.actuator_velocities(x, xd)?;
-            let qdd = robot.actuator_accelerations(x, xd, xdd)?;
-            Ok((q, qd, qdd, robot.forces(x, xd, xdd, w)?))
-        });
-        let e = robot.evaluation(&s).map(|e| (e.q, e.qd, e.qdd, e.forces));
-        assert_same("evaluation", 0, &e, &separate);
+    let mut kinds: BTreeMap<&str, usize> = BTreeMap::new();
+    for conv in [Convention::Rpy, Convention::Zxz] {
+        for round in 0..8 {
+            let p = if round == 0 {
+                Params::default()
+            } else {
+                random_params(&mut rng)
+            };
+            let robot = Robot::new(p, conv).unwrap();
+            for _ in 0..150 {
+                let s = state(&mut rng, conv);
+                let (x, xd, xdd, w) = (&s.x, &s.xd, &s.xdd, &s.wrench);
+                let separate = robot.actuator_positions(x).and_then(|q| {
+                    let qd = robot.actuator_velocities(x, xd)?;
+                    let qdd = robot.actuator_accelerations(x, xd, xdd)?;
+                    Ok((q, qd, qdd, robot.forces(x, xd, xdd, w)?))
+                });
+                let e = robot.evaluation(&s).map(|e| (e.q, e.qd, e.qdd, e.forces));
+                close_results(&e, &separate);
+                *kinds.entry(kind(&separate)).or_default() += 1;
+            }
+        }
+    }
+    for k in [
+        "ok",
+        "non-finite input",
+        "unreachable",
+        "stroke",
+        "orientation",
+        "non-finite result",
+    ] {
+        assert!(
+            kinds.get(k).copied().unwrap_or(0) >= 5,
+            "too few `{k}`: {kinds:?}"
+        );
+    }
+}
+
+/// The numbers in a result's `Debug` text (values or an error's fields), each with
+/// whether it is an integer (`Debug` prints every `f64` with a `.` or an exponent), and
+/// the text with each replaced by `#`.
+fn numbers(text: &str) -> (Vec<(f64, bool)>, String) {
+    let mut shape = String::new();
+    let mut values = Vec::new();
+    let mut token = String::new();
+    let number = |c: char| c.is_ascii_digit() || matches!(c, '.' | '-' | 'e' | '+');
+    for c in text.chars().chain(std::iter::once(' ')) {
+        if number(c) && (c.is_ascii_digit() || !token.is_empty() || c == '-' || c == '.') {
+            token.push(c);
+            continue;
+        }
+        if !token.is_empty() {
+            match token.parse::<f64>() {
+                Ok(v) => {
+                    values.push((v, !token.contains(['.', 'e'])));
+                    shape.push('#');
+                }
+                Err(_) => shape.push_str(&token),
+            }
+            token.clear();
+        }
+        shape.push(c);
+    }
+    (values, shape)
+}
+
+/// Two results with the same structure (the same variant, error kind, leg and argument
+/// names) whose numbers agree to `1e-13` of the largest magnitude among them; integers
+/// (leg numbers) agree exactly.
+fn close_results<T: Debug>(a: &T, b: &T) {
+    let (a, b) = (format!("{a:?}"), format!("{b:?}"));
+    let ((va, sa), (vb, sb)) = (numbers(&a), numbers(&b));
+    assert_eq!(sa, sb, "different results:\n{a}\n{b}");
+    let scale = va.iter().chain(&vb).fold(0.0f64, |m, v| m.max(v.0.abs()));
+    for (&(x, integer), &(y, _)) in va.iter().zip(&vb) {
+        let ok = if integer {
+            x == y
+        } else {
+            (x - y).abs() <= 1e-13 * scale
+        };
+        assert!(ok, "{x} vs {y} (scale {scale}):\n{a}\n{b}");
     }
 }
 

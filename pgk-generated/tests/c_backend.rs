@@ -220,6 +220,8 @@ macro_rules! rust_outputs {
         let (mut j, mut pw, mut fs) = ([0.0; 36], [0.0; 6], [0.0; 6]);
         $m::inverse_dynamics($($p,)? x, xd, xdd, w, &mut q, &mut j, &mut pw, &mut fs, &mut reach);
         out.extend(q.map(f64::from)); out.extend(j.map(f64::from)); out.extend(pw.map(f64::from)); out.extend(fs.map(f64::from)); out.extend(reach.map(f64::from));
+        $m::simulation_terms($($p,)? x, xd, xdd, w, &mut q, &mut qd, &mut qdd, &mut j, &mut pw, &mut fs, &mut reach);
+        out.extend(q.map(f64::from)); out.extend(qd.map(f64::from)); out.extend(qdd.map(f64::from)); out.extend(j.map(f64::from)); out.extend(pw.map(f64::from)); out.extend(fs.map(f64::from)); out.extend(reach.map(f64::from));
         out
     }};
 }

@@ -214,6 +214,27 @@ fn check(conv: Convention, seed: u64) {
         close("id.J", &j2, &c.ev(&flat(&d.twist.jacobian)), tol::DEFAULT);
         close("id.W", &w2, &c.ev(&d.twist.platform_wrench), tol::DEFAULT);
         close("id.fs", &f2, &c.ev(&d.twist.slider_forces), tol::DEFAULT);
+        // The simulation's one pass: the same terms, and q̇, q̈.
+        let (mut q3, mut qd3, mut qdd3, mut j3, mut w3, mut f3, mut r3) = (
+            [0.0; 6], [0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6],
+        );
+        match conv {
+            Convention::Rpy => rpy::simulation_terms(
+                &p, &x, &xd, &xdd, &w, &mut q3, &mut qd3, &mut qdd3, &mut j3, &mut w3, &mut f3,
+                &mut r3,
+            ),
+            Convention::Zxz => zxz::simulation_terms(
+                &p, &x, &xd, &xdd, &w, &mut q3, &mut qd3, &mut qdd3, &mut j3, &mut w3, &mut f3,
+                &mut r3,
+            ),
+        }
+        close("sim.reach", &r3, &reach, tol::DEFAULT);
+        close("sim.q", &q3, &c.ev(&q_e), tol::DEFAULT);
+        close("sim.qd", &qd3, &c.ev(&d.twist.qd), tol::DEFAULT);
+        close("sim.qdd", &qdd3, &c.ev(&d.twist.qdd), tol::DEFAULT);
+        close("sim.J", &j3, &c.ev(&flat(&d.twist.jacobian)), tol::DEFAULT);
+        close("sim.W", &w3, &c.ev(&d.twist.platform_wrench), tol::DEFAULT);
+        close("sim.fs", &f3, &c.ev(&d.twist.slider_forces), tol::DEFAULT);
         let jt = nalgebra::Matrix6::from_fn(|i, k| j2[6 * k + i]);
         let tau =
             jt.lu().solve(&nalgebra::Vector6::from(w2)).unwrap() + nalgebra::Vector6::from(f2);

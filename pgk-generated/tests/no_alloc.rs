@@ -127,6 +127,13 @@ fn nothing_allocates() {
             sink += robot.generalized_forces(&xv, &xdv, &xddv, &wv).unwrap()[0];
             let tau = robot.actuator_forces(&xv, &xdv, &xddv, &wv).unwrap();
             sink += robot.afi(&tau)[0];
+            let state = pgk_generated::DynamicState {
+                x: xv,
+                xd: xdv,
+                xdd: xddv,
+                wrench: wv,
+            };
+            sink += robot.evaluation(&state).unwrap().qd[0];
             // Errors allocate nothing either.
             sink += f64::from(u8::from(
                 robot

@@ -4,7 +4,7 @@
 //! computed in parallel (rayon); the first failing sample in time order is reported.
 
 use nalgebra::Vector6;
-use pgk_generated::{Params, Robot};
+use pgk_generated::{DynamicState, Evaluation, Params, Robot};
 use rayon::prelude::*;
 
 pub use crate::conditioning::inverse_condition;
@@ -81,9 +81,9 @@ impl Run {
     }
 }
 
-/// The inverse dynamics of one state: the rigid-body forces of the checked API (the
-/// reflected rotor masses included), plus the drives' friction, and the force index
-/// against the capacity at the actuator's speed.
+/// The inverse dynamics of one state: the actuators' motion and rigid-body forces from
+/// one checked call (`Robot::evaluation`; the reflected rotor masses included), plus the
+/// drives' friction, and the force index against the capacity at the actuator's speed.
 pub fn evaluate(
     robot: &Robot,
     capacities: &Capacities,
@@ -91,10 +91,12 @@ pub fn evaluate(
     state: &State,
 ) -> Result<Sample, pgk_generated::Error> {
     let p = robot.params();
-    let q = robot.actuator_positions(&state.x)?;
-    let qd = robot.actuator_velocities(&state.x, &state.xd)?;
-    let qdd = robot.actuator_accelerations(&state.x, &state.xd, &state.xdd)?;
-    let forces = robot.forces(&state.x, &state.xd, &state.xdd, &state.wrench)?;
+    let Evaluation { q, qd, qdd, forces } = robot.evaluation(&DynamicState {
+        x: state.x,
+        xd: state.xd,
+        xdd: state.xdd,
+        wrench: state.wrench,
+    })?;
     let (mut tau, rod_force) = (forces.actuator, forces.rod);
     let friction = p.friction(&qd.into());
     for i in 0..6 {

@@ -955,6 +955,9 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         bias,
     } = outs;
     let reach_doc = "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)";
+    let jac_doc = "J, 6×6 row-major: row i is ∂q̇_i/∂(v_P, ω) (m/m, m/rad)";
+    let pw_doc = "W − W_ext: force (N) and moment about P (N·m), OXYZ";
+    let fs_doc = "f_s,i = (m_i + m_r,i) q̈_i + m_i g u_i,z (N)";
     let leg_fn = |name: &str, doc: &str, ins: Vec<&Input>| {
         let mut f = Function::new(name, doc);
         if with_p {
@@ -978,14 +981,14 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
             "Actuator velocities q̇ = L·ẋ (m/s) (eq. 8–9).",
             vec![&x, &xd],
         )
-        .output("qd", qd, "q̇_i (m/s)")
+        .output("qd", qd.clone(), "q̇_i (m/s)")
         .output("reach", reach.clone(), reach_doc),
         leg_fn(
             "actuator_accelerations",
             "Actuator accelerations q̈ = L·ẍ + L̇·ẋ (m/s²).",
             vec![&x, &xd, &xdd],
         )
-        .output("qdd", qdd, "q̈_i (m/s²)")
+        .output("qdd", qdd.clone(), "q̈_i (m/s²)")
         .output("reach", reach.clone(), reach_doc),
         leg_fn(
             "inverse_jacobian",
@@ -1076,18 +1079,25 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
              τ = L⁻ᵀ·Q = J⁻ᵀ·(W − W_ext) + f_s (docs/model.md section 4, eq. 18).",
             vec![&x, &xd, &xdd, &wrench],
         )
+        .output("q", q.clone(), "q_i (m)")
+        .output("j", jac.clone(), jac_doc)
+        .output("w", pw.clone(), pw_doc)
+        .output("fs", fs.clone(), fs_doc)
+        .output("reach", reach.clone(), reach_doc),
+        leg_fn(
+            "simulation_terms",
+            "Everything an inverse-dynamics simulation needs at one state, in one pass: the \
+             actuators' q, q̇ and q̈ (as actuator_positions, actuator_velocities and \
+             actuator_accelerations give them) and the terms of inverse_dynamics, sharing \
+             the inverse kinematics.",
+            vec![&x, &xd, &xdd, &wrench],
+        )
         .output("q", q, "q_i (m)")
-        .output(
-            "j",
-            jac,
-            "J, 6×6 row-major: row i is ∂q̇_i/∂(v_P, ω) (m/m, m/rad)",
-        )
-        .output(
-            "w",
-            pw,
-            "W − W_ext: force (N) and moment about P (N·m), OXYZ",
-        )
-        .output("fs", fs, "f_s,i = (m_i + m_r,i) q̈_i + m_i g u_i,z (N)")
+        .output("qd", qd, "q̇_i (m/s)")
+        .output("qdd", qdd, "q̈_i (m/s²)")
+        .output("j", jac, jac_doc)
+        .output("w", pw, pw_doc)
+        .output("fs", fs, fs_doc)
         .output("reach", reach, reach_doc),
     ];
     Ok(Model {
