@@ -32,6 +32,10 @@ const MAX_SWEEPS: usize = 30;
 /// Columns count as orthogonal below this `|cᵢ·cⱼ|/(‖cᵢ‖‖cⱼ‖)`.
 const ORTHOGONAL: f64 = 1e-8;
 
+/// Column `c` of `U = J·V` (elements 0–5) and of `V` (elements 6–11) side by side: the
+/// rotations of a sweep update both with one loop over twelve contiguous values.
+type Columns = [[f64; 12]; 6];
+
 /// The warm start: the right singular vectors of the last matrix, as columns.
 #[derive(Clone, Debug)]
 pub struct Conditioning {
@@ -68,17 +72,25 @@ impl Conditioning {
         }
     }
 
-    /// `U = J·V`, by columns.
-    fn rotated(&self, j: &Matrix6<f64>) -> [[f64; 6]; 6] {
-        let mut u = [[0.0; 6]; 6];
+    /// `U = J·V` and `V`, column by column ([`Columns`]).
+    fn rotated(&self, j: &Matrix6<f64>) -> Columns {
+        let mut u = [[0.0; 12]; 6];
         for (uc, vc) in u.iter_mut().zip(self.v.iter()) {
             for (k, &w) in vc.iter().enumerate() {
-                for (r, x) in uc.iter_mut().enumerate() {
-                    *x += j[(r, k)] * w;
+                for r in 0..6 {
+                    uc[r] += j[(r, k)] * w;
                 }
             }
+            uc[6..].copy_from_slice(vc);
         }
         u
+    }
+
+    /// Keeps the singular vectors of `u`'s second half.
+    fn keep(&mut self, u: &Columns) {
+        for (vc, uc) in self.v.iter_mut().zip(u) {
+            vc.copy_from_slice(&uc[6..]);
+        }
     }
 
     /// Bounds `[lo, hi]` on `σ_min/σ_max` of `j` after one sweep from the warm start
@@ -100,25 +112,20 @@ impl Conditioning {
             return [0.0, 0.0];
         }
         let mut u = self.rotated(j);
-        sweep(&mut u, &mut self.v);
+        sweep(&mut u);
+        self.keep(&u);
         temple(&u)
     }
 
     /// `(σ_min, σ_max)` of `j`, or `None` if the sweeps did not converge.
     fn singular_range(&mut self, j: &Matrix6<f64>) -> Option<(f64, f64)> {
         let mut u = self.rotated(j);
-        let v = &mut self.v;
-        let mut converged = false;
-        for _ in 0..MAX_SWEEPS {
-            if !sweep(&mut u, v) {
-                converged = true;
-                break;
-            }
-        }
+        let converged = (0..MAX_SWEEPS).any(|_| !sweep(&mut u));
+        self.keep(&u);
         if !converged {
             return None;
         }
-        let norms = u.map(|c| c.iter().map(|x| x * x).sum::<f64>().sqrt());
+        let norms = u.map(|c| dot(&c, &c).sqrt());
         Some((
             norms.iter().copied().fold(f64::INFINITY, f64::min),
             norms.iter().copied().fold(0.0, f64::max),
@@ -128,11 +135,11 @@ impl Conditioning {
 
 /// The bounds of [`Conditioning::bounds`] from `U = J·V`: Temple's inequality where
 /// the gaps allow it, Gershgorin's discs where they do not.
-fn temple(u: &[[f64; 6]; 6]) -> [f64; 2] {
+fn temple(u: &Columns) -> [f64; 2] {
     let mut g = [[0.0; 6]; 6];
     for p in 0..6 {
         for q in p..6 {
-            let d: f64 = u[p].iter().zip(&u[q]).map(|(a, b)| a * b).sum();
+            let d = dot(&u[p], &u[q]);
             g[p][q] = d;
             g[q][p] = d;
         }
@@ -143,56 +150,52 @@ fn temple(u: &[[f64; 6]; 6]) -> [f64; 2] {
     // eigenvalues from JᵀJ's by about ‖VᵀV − I‖·trace. Both are well below 1e-13·trace.
     let entry = 1e-13 * trace;
     let row = 6.0 * entry;
-    let mut m = 0;
+    // Per row: the sum of the off-diagonal magnitudes and of their squares.
+    let mut abs = [0.0; 6];
+    let mut squares = [0.0; 6];
+    for i in 0..6 {
+        for k in 0..6 {
+            if k != i {
+                abs[i] += g[i][k].abs();
+                squares[i] += g[i][k] * g[i][k];
+            }
+        }
+    }
+    // m the first smallest diagonal entry, big the last largest: distinct unless G is 1×1.
+    let (mut m, mut big) = (0, 0);
     for i in 1..6 {
         if g[i][i] < g[m][m] {
             m = i;
         }
-    }
-    let mut big = usize::from(m == 0);
-    for i in 0..6 {
-        if i != m && g[i][i] > g[big][big] {
+        if g[i][i] >= g[big][big] {
             big = i;
         }
     }
-    // Gershgorin's radius of row i without the columns i and `skip`.
-    let radius = |i: usize, skip: usize| -> f64 {
-        (0..6)
-            .filter(|&k| k != i && k != skip)
-            .map(|k| g[i][k].abs())
-            .sum::<f64>()
-    };
-    // The residual norm of e_i, widened.
-    let residual = |i: usize| -> f64 {
-        let e2: f64 = (0..6).filter(|&k| k != i).map(|k| g[i][k] * g[i][k]).sum();
-        e2.sqrt() * (1.0 + 1e-12) + 3.0 * entry
-    };
-    // σ_min² from below.
-    let rho = g[m][m];
-    let beta = (0..6)
-        .filter(|&i| i != m)
-        .map(|i| g[i][i] - radius(i, m))
-        .fold(f64::INFINITY, f64::min)
-        - row;
-    let eps = residual(m);
-    let disc_lo = (0..6)
-        .map(|i| g[i][i] - radius(i, 6))
-        .fold(f64::INFINITY, f64::min)
-        - row;
-    let mut lam_lo = disc_lo;
+    let residual = |i: usize| squares[i].sqrt() * (1.0 + 1e-12) + 3.0 * entry;
+    // σ_min² from below: Gershgorin's discs, and Temple's bound where the gap allows.
+    let (mut disc_lo, mut beta) = (f64::INFINITY, f64::INFINITY);
+    let (mut disc_hi, mut alpha) = (0.0f64, f64::NEG_INFINITY);
+    for i in 0..6 {
+        disc_lo = disc_lo.min(g[i][i] - abs[i]);
+        disc_hi = disc_hi.max(g[i][i] + abs[i]);
+        if i != m {
+            // G without row and column m: λ₂ ≥ its smallest eigenvalue (interlacing).
+            beta = beta.min(g[i][i] - (abs[i] - g[i][m].abs()));
+        }
+        if i != big {
+            alpha = alpha.max(g[i][i] + (abs[i] - g[i][big].abs()));
+        }
+    }
+    let (rho, eps) = (g[m][m], residual(m));
+    let mut lam_lo = disc_lo - row;
+    beta -= row;
     if beta > rho + entry {
         lam_lo = lam_lo.max(rho - entry - eps * eps / (beta - rho - entry));
     }
-    // σ_max² from above.
-    let rho_max = g[big][big];
-    let alpha = (0..6)
-        .filter(|&i| i != big)
-        .map(|i| g[i][i] + radius(i, big))
-        .fold(f64::NEG_INFINITY, f64::max)
-        + row;
-    let eps_max = residual(big);
-    let disc_hi = (0..6).map(|i| g[i][i] + radius(i, 6)).fold(0.0, f64::max) + row;
-    let mut lam_hi = disc_hi;
+    // σ_max² from above, likewise.
+    let (rho_max, eps_max) = (g[big][big], residual(big));
+    let mut lam_hi = disc_hi + row;
+    alpha += row;
     if rho_max - entry > alpha {
         lam_hi = lam_hi.min(rho_max + entry + eps_max * eps_max / (rho_max - entry - alpha));
     }
@@ -227,18 +230,14 @@ const ROUNDS: [[(usize, usize); 3]; 5] = [
 /// rotation orthogonal to rounding.
 const SMALL_ANGLE: f64 = 1e-2;
 
-/// One sweep of rotations over every pair of columns of `u` (and of `v` alike); whether
+/// One sweep of rotations over every pair of columns of `U` (and of `V` alike); whether
 /// some pair it met was not orthogonal to [`ORTHOGONAL`] (`|cₚ·c_q| > ORTHOGONAL·‖cₚ‖‖c_q‖`).
-fn sweep(u: &mut [[f64; 6]; 6], v: &mut [[f64; 6]; 6]) -> bool {
+fn sweep(u: &mut Columns) -> bool {
     let mut open = false;
     for round in ROUNDS {
         for (p, q) in round {
-            let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
-            for (&x, &y) in u[p].iter().zip(&u[q]) {
-                alpha += x * x;
-                beta += y * y;
-                gamma += x * y;
-            }
+            let (x, y) = (&u[p], &u[q]);
+            let (alpha, beta, gamma) = (dot(x, x), dot(y, y), dot(x, y));
             let g2 = gamma * gamma;
             let ab = alpha * beta;
             open |= g2 > ORTHOGONAL * ORTHOGONAL * ab;
@@ -266,8 +265,6 @@ fn sweep(u: &mut [[f64; 6]; 6], v: &mut [[f64; 6]; 6]) -> bool {
             };
             let (up, uq) = two_columns(u, p, q);
             rotate(up, uq, c, s);
-            let (vp, vq) = two_columns(v, p, q);
-            rotate(vp, vq, c, s);
         }
     }
     open
@@ -295,19 +292,21 @@ pub fn min_inverse_condition<'a>(js: impl IntoIterator<Item = &'a Matrix6<f64>>)
     best
 }
 
-/// Columns `p` and `q` (`p ≠ q`) of `m`, both mutable.
-fn two_columns(m: &mut [[f64; 6]; 6], p: usize, q: usize) -> (&mut [f64; 6], &mut [f64; 6]) {
-    if p < q {
-        let (a, b) = m.split_at_mut(q);
-        (&mut a[p], &mut b[0])
-    } else {
-        let (a, b) = m.split_at_mut(p);
-        (&mut b[0], &mut a[q])
-    }
+/// `Σ_{k<6} x_k·y_k` of two columns of `U` (the first six elements of each), summed as a
+/// tree of depth three rather than a chain of six (the sweep's critical path).
+#[inline(always)]
+fn dot(x: &[f64; 12], y: &[f64; 12]) -> f64 {
+    ((x[0] * y[0] + x[1] * y[1]) + (x[2] * y[2] + x[3] * y[3])) + (x[4] * y[4] + x[5] * y[5])
+}
+
+/// Columns `p < q` of `m`, both mutable.
+fn two_columns(m: &mut Columns, p: usize, q: usize) -> (&mut [f64; 12], &mut [f64; 12]) {
+    let (a, b) = m.split_at_mut(q);
+    (&mut a[p], &mut b[0])
 }
 
 /// `(x, y) ← (c·x − s·y, s·x + c·y)` element by element.
-fn rotate(x: &mut [f64; 6], y: &mut [f64; 6], c: f64, s: f64) {
+fn rotate(x: &mut [f64; 12], y: &mut [f64; 12], c: f64, s: f64) {
     for (a, b) in x.iter_mut().zip(y.iter_mut()) {
         let (p, q) = (*a, *b);
         *a = c * p - s * q;
