@@ -1,12 +1,14 @@
 //! A study's throughput against the bare checked τ, in one run: inverse-dynamics samples
 //! per second per core end to end (designs read, motions sampled, τ, rod forces, the
 //! twist Jacobian's conditioning, every sizing metric, the rows formatted and written to
-//! `results.csv`), against `Robot::actuator_forces` alone on the same states. The two
-//! alternate in blocks on one thread, so the machine's drift hits both alike; reported
-//! is the median of the block ratios. Then the end-to-end rate on every thread, and the
-//! projected time of the 10,000-design and a 10⁶-design study.
+//! `results.csv`), against `Robot::actuator_forces` alone on the same states; each
+//! run's conditioning alone (`min_inverse_condition` on its Jacobians); and end to end by
+//! both evaluators of `pgk_sim::simulate` (batched, per call). They alternate in blocks
+//! on one thread, so the machine's drift hits all alike; reported is the median of the
+//! block ratios. Then the end-to-end rate on every thread, and the projected time of the
+//! issue's 10,000-design and a 10⁶-design study.
 //!
-//! Run: `cargo bench --bench study_throughput` (about a minute); BENCHMARKS.md has the
+//! Run: `cargo bench --bench study_throughput` (under a minute); BENCHMARKS.md has the
 //! numbers.
 
 #![allow(missing_docs, clippy::unwrap_used)]
@@ -86,13 +88,17 @@ fn main() {
         .collect();
     let out = dir.path().join("results.csv");
     let columns = pgk::study::AxisColumns::of(&study);
-    let end_to_end = || {
+    let mut per_call = study.clone();
+    per_call.evaluator = pgk_sim::simulate::Evaluator::PerCall;
+    let mut batched = study.clone();
+    batched.evaluator = pgk_sim::simulate::Evaluator::Batched;
+    let end_to_end_on = |study: &Study| {
         let t = Instant::now();
         let mut w = std::io::BufWriter::new(std::fs::File::create(&out).unwrap());
-        w.write_all(pgk::study::results_header(&study).as_bytes())
+        w.write_all(pgk::study::results_header(study).as_bytes())
             .unwrap();
         for (d, tasks) in study.evaluate_range(0..designs) {
-            let axes = columns.csv(&study, d);
+            let axes = columns.csv(study, d);
             for (task, r) in study.tasks.iter().zip(&tasks) {
                 w.write_all(pgk::study::row(d, &axes, &task.name, r).as_bytes())
                     .unwrap();
@@ -128,15 +134,22 @@ fn main() {
         .num_threads(1)
         .build()
         .unwrap();
+    let end_to_end = || end_to_end_on(&batched);
+    // Paired blocks on one thread: end to end (batched), the bare checked τ, the
+    // conditioning alone and end to end with one checked call per sample.
     let (mut ratios, mut e2e, mut raw) = (Vec::new(), Vec::new(), Vec::new());
-    let mut cond = Vec::new();
+    let (mut cond, mut per_call_ratios, mut gains) = (Vec::new(), Vec::new(), Vec::new());
     one.install(|| {
         end_to_end();
         bare();
+        end_to_end_on(&per_call);
         for _ in 0..BLOCKS {
             let (a, b, c) = (end_to_end(), bare(), conditioning());
+            let p = end_to_end_on(&per_call);
             ratios.push(a / b);
             cond.push(c / b);
+            per_call_ratios.push(p / b);
+            gains.push(p / a);
             e2e.push(a);
             raw.push(b);
         }
@@ -146,27 +159,37 @@ fn main() {
         v[v.len() / 2]
     };
     let (r, a, b) = (median(&mut ratios), median(&mut e2e), median(&mut raw));
-    let c = median(&mut cond);
+    let (c, pr, g) = (
+        median(&mut cond),
+        median(&mut per_call_ratios),
+        median(&mut gains),
+    );
     let threads = rayon::current_num_threads();
-    let mut wall = Vec::new();
+    let (mut wall, mut wall_per_call) = (Vec::new(), Vec::new());
     for _ in 0..5 {
         wall.push(end_to_end());
+        wall_per_call.push(end_to_end_on(&per_call));
     }
-    let w = median(&mut wall);
+    let (w, wp) = (median(&mut wall), median(&mut wall_per_call));
     println!(
         "{designs} designs x {} tasks, {samples} inverse-dynamics samples per block, {BLOCKS} blocks",
         study.tasks.len()
     );
     println!(
-        "one thread:  end to end {:.0} samples/s, bare checked tau {:.0} samples/s; end to end / bare time = {r:.2} (median of block ratios)",
+        "one thread, batched path: end to end {:.0} samples/s, bare checked tau {:.0} samples/s; end to end / bare time = {r:.2} (median of block ratios)",
         samples as f64 / a,
         samples as f64 / b
     );
-    println!("of which the smallest 1/cond2(J) of every run: {c:.2} bare-tau times");
+    println!("  of which the smallest 1/cond2(J) of every run: {c:.2} bare-tau times");
     println!(
-        "{threads} threads: end to end {:.0} samples/s wall; 8,020,000 samples (10,000 designs x 2 tasks x 401) in {:.1} s; 10^6 designs x 2 x 401 in {:.0} s",
-        samples as f64 / w,
-        8_020_000.0 * w / samples as f64,
-        802_000_000.0 * w / samples as f64
+        "one thread, per-call path (one checked call per sample): end to end / bare time = {pr:.2}; per-call / batched time = {g:.2}"
     );
+    for (name, w) in [("batched", w), ("per-call", wp)] {
+        println!(
+            "{threads} threads, {name}: end to end {:.0} samples/s wall; 8,020,000 samples (10,000 designs x 2 tasks x 401) in {:.1} s; 10^6 designs x 2 x 401 in {:.0} s",
+            samples as f64 / w,
+            8_020_000.0 * w / samples as f64,
+            802_000_000.0 * w / samples as f64
+        );
+    }
 }

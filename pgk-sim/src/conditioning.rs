@@ -153,11 +153,11 @@ fn temple(u: &Columns) -> [f64; 2] {
     // Per row: the sum of the off-diagonal magnitudes and of their squares.
     let mut abs = [0.0; 6];
     let mut squares = [0.0; 6];
-    for i in 0..6 {
-        for k in 0..6 {
+    for (i, row) in g.iter().enumerate() {
+        for (k, &x) in row.iter().enumerate() {
             if k != i {
-                abs[i] += g[i][k].abs();
-                squares[i] += g[i][k] * g[i][k];
+                abs[i] += x.abs();
+                squares[i] += x * x;
             }
         }
     }

@@ -90,13 +90,30 @@ pub fn evaluate(
     index: usize,
     state: &State,
 ) -> Result<Sample, pgk_generated::Error> {
+    let e = robot.evaluation(&dynamic(state))?;
+    Ok(sample_of(robot, capacities, index, state, &e))
+}
+
+/// The robot's view of a motion's state.
+fn dynamic(s: &State) -> DynamicState {
+    DynamicState {
+        x: s.x,
+        xd: s.xd,
+        xdd: s.xdd,
+        wrench: s.wrench,
+    }
+}
+
+/// The sample of `state` from the checked API's evaluation of it ([`evaluate`]).
+fn sample_of(
+    robot: &Robot,
+    capacities: &Capacities,
+    index: usize,
+    state: &State,
+    e: &Evaluation,
+) -> Sample {
     let p = robot.params();
-    let Evaluation { q, qd, qdd, forces } = robot.evaluation(&DynamicState {
-        x: state.x,
-        xd: state.xd,
-        xdd: state.xdd,
-        wrench: state.wrench,
-    })?;
+    let (q, qd, qdd, forces) = (e.q, e.qd, e.qdd, e.forces);
     let (mut tau, rod_force) = (forces.actuator, forces.rod);
     let friction = p.friction(&qd.into());
     for i in 0..6 {
@@ -107,7 +124,7 @@ pub fn evaluate(
     }
     let capacity = Vector6::from_fn(|i, _| capacities.at(p, i, qd[i]));
     let afi = Vector6::from_fn(|i, _| force_index(tau[i], capacity[i]));
-    Ok(Sample {
+    Sample {
         index,
         state: *state,
         q,
@@ -118,7 +135,71 @@ pub fn evaluate(
         capacity,
         afi,
         twist_jacobian: forces.twist_jacobian,
-    })
+    }
+}
+
+/// How a run's samples are evaluated. Both give the same samples to the bit
+/// (`Robot::evaluation_batch` equals `Robot::evaluation` state by state; tested).
+///
+/// The default is the one measured faster end to end (`cargo bench --bench
+/// study_throughput`, BENCHMARKS.md "A study's throughput"): the batched API's gain on
+/// the evaluation itself (about 1.14× on the default x86-64 target) is spent on the
+/// copies into and out of the chunk's buffers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Evaluator {
+    /// Chunks of [`CHUNK`] samples, each by one call of the batched checked API
+    /// (`Robot::evaluation_batch`: groups of `pgk_generated::LANES` states in SIMD lanes).
+    Batched,
+    /// One checked call per sample (`Robot::evaluation`).
+    #[default]
+    PerCall,
+}
+
+/// Samples per batched call: a multiple of `pgk_generated::LANES` (and of the batched
+/// API's blocks of groups), small enough that a run's chunks spread over rayon's threads
+/// and that a chunk's states and results (about 30 kB) stay in the cache.
+pub const CHUNK: usize = 32;
+
+/// The first failure of a chunk: sample index, time, error.
+type Failure = (usize, f64, pgk_generated::Error);
+
+/// Evaluates the samples at `fractions` (indices from `first`) into `out` by one
+/// batched call; a failed sample gets a NaN placeholder. Returns the first failure.
+fn batch_into(
+    robot: &Robot,
+    capacities: &Capacities,
+    motion: &Motion,
+    first: usize,
+    fractions: &[f64],
+    out: &mut [Sample],
+) -> Option<Failure> {
+    let zero = Vector6::zeros();
+    let placeholder = DynamicState {
+        x: zero,
+        xd: zero,
+        xdd: zero,
+        wrench: zero,
+    };
+    let n = fractions.len();
+    let mut states = [motion.state_at_fraction(0.0); CHUNK];
+    let mut dynamic_states = [placeholder; CHUNK];
+    for ((st, d), &f) in states.iter_mut().zip(&mut dynamic_states).zip(fractions) {
+        *st = motion.state_at_fraction(f);
+        *d = dynamic(st);
+    }
+    let mut results = [Err(pgk_generated::Error::NonFiniteResult); CHUNK];
+    robot.evaluation_batch(&dynamic_states[..n], &mut results[..n]);
+    let mut failure = None;
+    for (k, ((st, r), o)) in states.iter().zip(&results).zip(out).enumerate().take(n) {
+        *o = match r {
+            Ok(e) => sample_of(robot, capacities, first + k, st, e),
+            Err(e) => {
+                failure = failure.or(Some((first + k, st.t, *e)));
+                Sample::failed(first + k, *st)
+            }
+        };
+    }
+    failure
 }
 
 /// Simulates `motion` on `robot` (whose convention must be `rpy`, the test motions') with
@@ -135,31 +216,60 @@ pub fn simulate_with(
     motion: &Motion,
     label: &str,
 ) -> Result<Run> {
+    simulate_on(robot, capacities, motion, label, Evaluator::default())
+}
+
+/// [`simulate_with`] by the given [`Evaluator`].
+pub fn simulate_on(
+    robot: &Robot,
+    capacities: &Capacities,
+    motion: &Motion,
+    label: &str,
+    evaluator: Evaluator,
+) -> Result<Run> {
     motion.validate()?;
     // One vector of samples, each computed from its time (no vector of states, no second
-    // vector of results): the memory of a run is its samples'. A failed sample leaves a
-    // NaN placeholder and is recorded; the first in time order is reported.
+    // vector of results; a batched chunk's states and results are on the stack): the
+    // memory of a run is its samples'. A failed sample leaves a NaN placeholder and is
+    // recorded; the first in time order is reported.
     let fractions = motion.fractions();
     let last = fractions.len() - 1;
-    let first_failure = std::sync::Mutex::new(None::<(usize, f64, pgk_generated::Error)>);
-    let samples: Vec<Sample> = fractions
-        .par_iter()
-        .enumerate()
-        .map(|(k, &tau)| {
-            let st = motion.state_at_fraction(tau);
-            evaluate(robot, capacities, k, &st).unwrap_or_else(|e| {
-                if let Ok(mut f) = first_failure.lock() {
-                    if f.is_none_or(|(i, ..)| k < i) {
-                        *f = Some((k, st.t, e));
-                    }
-                }
-                Sample::failed(k, st)
-            })
-        })
-        .collect();
-    let failure = first_failure
-        .into_inner()
-        .unwrap_or_else(|p| p.into_inner());
+    let failure = match evaluator {
+        Evaluator::Batched => {
+            let mut samples =
+                vec![Sample::failed(0, motion.state_at_fraction(0.0)); fractions.len()];
+            let failures: Vec<Option<Failure>> = samples
+                .par_chunks_mut(CHUNK)
+                .zip(fractions.par_chunks(CHUNK))
+                .enumerate()
+                .map(|(c, (out, f))| batch_into(robot, capacities, motion, c * CHUNK, f, out))
+                .collect();
+            (samples, failures.into_iter().flatten().next())
+        }
+        Evaluator::PerCall => {
+            let first_failure = std::sync::Mutex::new(None::<Failure>);
+            let samples: Vec<Sample> = fractions
+                .par_iter()
+                .enumerate()
+                .map(|(k, &tau)| {
+                    let st = motion.state_at_fraction(tau);
+                    evaluate(robot, capacities, k, &st).unwrap_or_else(|e| {
+                        if let Ok(mut f) = first_failure.lock() {
+                            if f.is_none_or(|(i, ..)| k < i) {
+                                *f = Some((k, st.t, e));
+                            }
+                        }
+                        Sample::failed(k, st)
+                    })
+                })
+                .collect();
+            let failure = first_failure
+                .into_inner()
+                .unwrap_or_else(|p| p.into_inner());
+            (samples, failure)
+        }
+    };
+    let (samples, failure) = failure;
     if let Some((index, t, source)) = failure {
         return Err(Error::Sample {
             label: label.to_owned(),

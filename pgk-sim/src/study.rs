@@ -21,7 +21,7 @@ use crate::motion::MotionConfig;
 use crate::poses::PoseGrid;
 use crate::rank::{Rank, RawRank};
 use crate::robot_file::{self, RobotDescription};
-use crate::simulate::simulate_with;
+use crate::simulate::{Evaluator, simulate_on, simulate_with};
 use crate::sizing::RunSizing;
 
 /// Largest number of designs a study runs unless its file raises `max_designs`.
@@ -247,6 +247,9 @@ pub struct Study {
     pub sampling: Sampling,
     /// How the designs are ranked.
     pub rank: Rank,
+    /// How each run's samples are evaluated (the results are the same either way; the
+    /// benches compare the two).
+    pub evaluator: Evaluator,
 }
 
 #[derive(Deserialize)]
@@ -526,11 +529,22 @@ impl Task {
 
     /// The task's sizing metrics on `robot`.
     pub fn sizing(&self, robot: &RobotDescription) -> Result<RunSizing> {
+        self.sizing_on(robot, Evaluator::default())
+    }
+
+    /// [`Task::sizing`], a motion's samples evaluated by `evaluator`.
+    pub fn sizing_on(&self, robot: &RobotDescription, evaluator: Evaluator) -> Result<RunSizing> {
         match &self.kind {
             TaskKind::Motion(m) => {
                 let job = crate::paper::job(robot, &self.name, m)?;
-                simulate_with(&job.robot, &job.capacities, &job.motion, &self.name)
-                    .map(|r| r.sizing)
+                simulate_on(
+                    &job.robot,
+                    &job.capacities,
+                    &job.motion,
+                    &self.name,
+                    evaluator,
+                )
+                .map(|r| r.sizing)
             }
             TaskKind::Poses(grid) => {
                 let model = pgk_generated::Robot::new(
@@ -669,6 +683,7 @@ impl Study {
             tasks,
             sampling,
             rank,
+            evaluator: Evaluator::default(),
         };
         if study.tasks.is_empty() {
             return Err(bad(
@@ -768,7 +783,10 @@ impl Study {
         };
         self.tasks
             .iter()
-            .map(|t| t.sizing(&robot).map_err(|e| e.to_string()))
+            .map(|t| {
+                t.sizing_on(&robot, self.evaluator)
+                    .map_err(|e| e.to_string())
+            })
             .collect()
     }
 
