@@ -181,21 +181,22 @@ fn batch_into(
         wrench: zero,
     };
     let n = fractions.len();
-    let mut states = [motion.state_at_fraction(0.0); CHUNK];
+    // The states go straight into their samples' places.
     let mut dynamic_states = [placeholder; CHUNK];
-    for ((st, d), &f) in states.iter_mut().zip(&mut dynamic_states).zip(fractions) {
-        *st = motion.state_at_fraction(f);
-        *d = dynamic(st);
+    for ((o, d), &f) in out.iter_mut().zip(&mut dynamic_states).zip(fractions) {
+        o.state = motion.state_at_fraction(f);
+        *d = dynamic(&o.state);
     }
     let mut results = [Err(pgk_generated::Error::NonFiniteResult); CHUNK];
     robot.evaluation_batch(&dynamic_states[..n], &mut results[..n]);
     let mut failure = None;
-    for (k, ((st, r), o)) in states.iter().zip(&results).zip(out).enumerate().take(n) {
+    for (k, (r, o)) in results.iter().zip(out).enumerate().take(n) {
+        let st = o.state;
         *o = match r {
-            Ok(e) => sample_of(robot, capacities, first + k, st, e),
+            Ok(e) => sample_of(robot, capacities, first + k, &st, e),
             Err(e) => {
                 failure = failure.or(Some((first + k, st.t, *e)));
-                Sample::failed(first + k, *st)
+                Sample::failed(first + k, st)
             }
         };
     }
