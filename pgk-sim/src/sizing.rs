@@ -77,7 +77,7 @@ impl RunSizing {
 /// The sizing metrics of a run's `samples` (in time order, at least two), simulated on a
 /// robot with parameters `params` (its strokes and capacities).
 pub fn of(samples: &[Sample], params: &Params) -> RunSizing {
-    let actuators = core::array::from_fn(|i| actuator(samples, i, params));
+    let actuators = actuators(samples, params);
     let all_actuator_min_afi = actuators
         .iter()
         .map(|a: &ActuatorSizing| a.min_afi)
@@ -98,8 +98,9 @@ pub fn of(samples: &[Sample], params: &Params) -> RunSizing {
 /// `sqrt(mean_k τ_i,k²)` over the poses; speeds, powers and work are zero; an actuator
 /// saturates when `|τ_i| > C_i(0)` at some pose.
 pub fn of_static(samples: &[Sample], params: &Params) -> RunSizing {
+    let all = actuators(samples, params);
     let actuators: [ActuatorSizing; LEGS] = core::array::from_fn(|i| {
-        let mut a = actuator(samples, i, params);
+        let mut a = all[i];
         let n = samples.len() as f64;
         a.peak_force_time = f64::NAN;
         a.min_afi_time = f64::NAN;
@@ -126,20 +127,10 @@ pub fn of_static(samples: &[Sample], params: &Params) -> RunSizing {
     }
 }
 
-/// The first sample maximising `f`, with its value (`None` without samples).
-fn first_max(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> (f64, Option<&Sample>) {
-    samples.iter().fold((f64::NEG_INFINITY, None), |best, s| {
-        let v = f(s);
-        if v > best.0 { (v, Some(s)) } else { best }
-    })
-}
-
-/// `∫ f dt` by the trapezoidal rule over the samples.
-fn trapezoid(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> f64 {
-    samples
-        .windows(2)
-        .map(|w| 0.5 * (f(&w[0]) + f(&w[1])) * (w[1].state.t - w[0].state.t))
-        .sum()
+/// `max(τ − c, 0)`'s share of the step from `(a, ca)` to `(b, cb)`, both signs: the
+/// fraction of a step between two samples over which `|τ| > c` (linear in between).
+fn over_fraction(a: f64, b: f64, ca: f64, cb: f64) -> f64 {
+    positive_fraction(a - ca, b - cb) + positive_fraction(-a - ca, -b - cb)
 }
 
 /// The measure of `{s ∈ [0, 1] : g(s) > 0}` for `g` linear from `a` at 0 to `b` at 1.
@@ -152,55 +143,75 @@ fn positive_fraction(a: f64, b: f64) -> f64 {
     }
 }
 
-/// The measure of `{t : |τ(t)| > c(t)}` for `τ` and `c ≥ 0` linear between the samples:
-/// the parts above `c` and below `−c`, which are disjoint.
-fn time_over(samples: &[Sample], i: usize) -> f64 {
-    samples
-        .windows(2)
-        .map(|w| {
-            let (a, b) = (w[0].tau[i], w[1].tau[i]);
-            let (ca, cb) = (w[0].capacity[i], w[1].capacity[i]);
-            let dt = w[1].state.t - w[0].state.t;
-            dt * (positive_fraction(a - ca, b - cb) + positive_fraction(-a - ca, -b - cb))
-        })
-        .sum()
-}
-
-fn actuator(samples: &[Sample], i: usize, params: &Params) -> ActuatorSizing {
-    let [q_min, q_max] = params.stroke[i];
-    let (peak_force, at_peak) = first_max(samples, |s| s.tau[i].abs());
-    // The capacity at the peak's sample (its speed, when the capacity depends on speed).
-    let capacity = at_peak.map_or(params.max_force[i], |s| s.capacity[i]);
-    let (neg_min_afi, at_min_afi) = first_max(samples, |s| -s.afi[i]);
+/// Every actuator's metrics in one pass over the samples (a run's samples are far larger
+/// than the cache, so one pass per metric and actuator would read them sixty times).
+/// Extremes are the first sample's that attains them; the integrals are trapezoidal
+/// sums in time order, the time over capacity exact for `τ` and the capacity linear
+/// between samples.
+fn actuators(samples: &[Sample], params: &Params) -> [ActuatorSizing; LEGS] {
+    // Sums start at −0.0, as `Iterator::sum` does.
+    let mut peak_force = [f64::NEG_INFINITY; LEGS];
+    let mut at_peak: [Option<&Sample>; LEGS] = [None; LEGS];
+    let mut neg_min_afi = [f64::NEG_INFINITY; LEGS];
+    let mut at_min_afi: [Option<&Sample>; LEGS] = [None; LEGS];
+    let mut peak_speed = [f64::NEG_INFINITY; LEGS];
+    let mut peak_power = [f64::NEG_INFINITY; LEGS];
+    let mut square = [-0.0; LEGS];
+    let mut work = [-0.0; LEGS];
+    let mut over = [-0.0; LEGS];
+    let mut stroke_margin = [f64::INFINITY; LEGS];
+    let mut rod_min = [f64::INFINITY; LEGS];
+    let mut rod_max = [f64::NEG_INFINITY; LEGS];
+    let mut previous: Option<&Sample> = None;
+    for s in samples {
+        for i in 0..LEGS {
+            let [q_min, q_max] = params.stroke[i];
+            let (tau, qd) = (s.tau[i], s.qd[i]);
+            if tau.abs() > peak_force[i] {
+                (peak_force[i], at_peak[i]) = (tau.abs(), Some(s));
+            }
+            if -s.afi[i] > neg_min_afi[i] {
+                (neg_min_afi[i], at_min_afi[i]) = (-s.afi[i], Some(s));
+            }
+            if qd.abs() > peak_speed[i] {
+                peak_speed[i] = qd.abs();
+            }
+            if (tau * qd).abs() > peak_power[i] {
+                peak_power[i] = (tau * qd).abs();
+            }
+            if let Some(p) = previous {
+                let dt = s.state.t - p.state.t;
+                let (pt, pq) = (p.tau[i], p.qd[i]);
+                square[i] += 0.5 * (pt * pt + tau * tau) * dt;
+                work[i] += 0.5 * ((pt * pq).max(0.0) + (tau * qd).max(0.0)) * dt;
+                over[i] += dt * over_fraction(pt, tau, p.capacity[i], s.capacity[i]);
+            }
+            stroke_margin[i] = stroke_margin[i].min((s.q[i] - q_min).min(q_max - s.q[i]));
+            rod_min[i] = rod_min[i].min(s.rod_force[i]);
+            rod_max[i] = rod_max[i].max(s.rod_force[i]);
+        }
+        previous = Some(s);
+    }
     let time = |s: Option<&Sample>| s.map_or(0.0, |s| s.state.t);
     let duration = match (samples.first(), samples.last()) {
         (Some(a), Some(b)) => b.state.t - a.state.t,
         _ => f64::NAN,
     };
-    let mean_square = trapezoid(samples, |s| s.tau[i] * s.tau[i]) / duration;
-    ActuatorSizing {
+    core::array::from_fn(|i| ActuatorSizing {
         leg: i + 1,
-        peak_force,
-        peak_force_time: time(at_peak),
-        rms_force: mean_square.sqrt(),
-        peak_speed: first_max(samples, |s| s.qd[i].abs()).0,
-        peak_power: first_max(samples, |s| (s.tau[i] * s.qd[i]).abs()).0,
-        positive_work: trapezoid(samples, |s| (s.tau[i] * s.qd[i]).max(0.0)),
-        capacity,
-        time_over_capacity: time_over(samples, i),
-        min_afi: -neg_min_afi,
-        min_afi_time: time(at_min_afi),
-        stroke_margin: samples
-            .iter()
-            .map(|s| (s.q[i] - q_min).min(q_max - s.q[i]))
-            .fold(f64::INFINITY, f64::min),
-        rod_force_min: samples
-            .iter()
-            .map(|s| s.rod_force[i])
-            .fold(f64::INFINITY, f64::min),
-        rod_force_max: samples
-            .iter()
-            .map(|s| s.rod_force[i])
-            .fold(f64::NEG_INFINITY, f64::max),
-    }
+        peak_force: peak_force[i],
+        peak_force_time: time(at_peak[i]),
+        rms_force: (square[i] / duration).sqrt(),
+        peak_speed: peak_speed[i],
+        peak_power: peak_power[i],
+        positive_work: work[i],
+        // The capacity at the peak's sample (its speed, when it depends on speed).
+        capacity: at_peak[i].map_or(params.max_force[i], |s| s.capacity[i]),
+        time_over_capacity: over[i],
+        min_afi: -neg_min_afi[i],
+        min_afi_time: time(at_min_afi[i]),
+        stroke_margin: stroke_margin[i],
+        rod_force_min: rod_min[i],
+        rod_force_max: rod_max[i],
+    })
 }
