@@ -35,6 +35,7 @@ mod batch;
 #[cfg(feature = "batch")]
 mod dispatch;
 mod error;
+mod evaluation;
 mod forward;
 #[cfg(feature = "batch")]
 mod lanes;
@@ -45,13 +46,12 @@ mod robot;
 #[cfg(feature = "batch")]
 mod trig;
 
-#[cfg(feature = "batch")]
-pub use batch::{DynamicState, Evaluation};
 #[cfg(all(feature = "batch", feature = "std"))]
 pub use dispatch::with_baseline_lanes;
 #[cfg(feature = "batch")]
 pub use dispatch::{LaneCode, lane_code};
 pub use error::Error;
+pub use evaluation::{DynamicState, Evaluation};
 pub use forward::{FkOptions, FkSolution, State};
 #[cfg(feature = "batch")]
 pub use lanes::{LANES, Lane};
@@ -181,13 +181,25 @@ macro_rules! lane_kernels {
                     q => q1, j => j1, pw => pw1, fs => fs1, reach => reach1
                 )
             }
+            #[doc = concat!("[`crate::", stringify!($scalar), "::simulation_terms`] over lanes: [`kernels::simulation_terms`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn simulation_terms(
+                p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6], wrench: &[Lane; 6],
+                q: &mut [Lane; 6], qd: &mut [Lane; 6], qdd: &mut [Lane; 6], j: &mut [Lane; 36],
+                pw: &mut [Lane; 6], fs: &mut [Lane; 6], reach: &mut [Lane; 6]
+            ) = kernels::simulation_terms, {
+                crate::lanes::per_lane!(
+                    crate::$scalar::simulation_terms; p; x, xd, xdd, wrench;
+                    q => q1, qd => qd1, qdd => qdd1, j => j1, pw => pw1, fs => fs1,
+                    reach => reach1
+                )
+            }
         }
     };
 }
 
 /// Batched functions of [`rpy`]: `actuator_positions`, `actuator_velocities`,
-/// `actuator_accelerations`, `mass_matrix`, `generalized_forces` and `inverse_dynamics`,
-/// printed from the same lowered program over [`Lane`], one state per lane (structure of
+/// `actuator_accelerations`, `mass_matrix`, `generalized_forces`, `inverse_dynamics` and
+/// `simulation_terms`, printed from the same lowered program over [`Lane`], one state per lane (structure of
 /// arrays: `x[i].0[k]` is element `i` of state `k`'s pose). Same arguments, units and
 /// frames as [`rpy`]'s; the parameters stay one [`Params`]. Each lane's results are
 /// bit-identical to [`rpy`]'s function on that lane's state. Each call runs the copy
