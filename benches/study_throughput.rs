@@ -172,8 +172,10 @@ fn main() {
     }
     let (w, wp) = (median(&mut wall), median(&mut wall_per_call));
     println!(
-        "{designs} designs x {} tasks, {samples} inverse-dynamics samples per block, {BLOCKS} blocks",
-        study.tasks.len()
+        "{designs} designs x {} tasks, {samples} inverse-dynamics samples per block, {BLOCKS} blocks; batched kernels {:?}, default evaluator {:?}",
+        study.tasks.len(),
+        pgk_generated::lane_code(),
+        pgk_sim::simulate::Evaluator::default()
     );
     println!(
         "one thread, batched path: end to end {:.0} samples/s, bare checked tau {:.0} samples/s; end to end / bare time = {r:.2} (median of block ratios)",

@@ -139,26 +139,35 @@ fn sample_of(
 }
 
 /// How a run's samples are evaluated. Both give the same samples to the bit
-/// (`Robot::evaluation_batch` equals `Robot::evaluation` state by state; tested).
-///
-/// The default is the one measured faster end to end (`cargo bench --bench
-/// study_throughput`, BENCHMARKS.md "A study's throughput"): the batched API's gain on
-/// the evaluation itself (about 1.14× on the default x86-64 target) is spent on the
-/// copies into and out of the chunk's buffers.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// (`Robot::evaluation_batch` equals `Robot::evaluation` state by state; tested), so the
+/// choice is one of speed only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Evaluator {
     /// Chunks of [`CHUNK`] samples, each by one call of the batched checked API
     /// (`Robot::evaluation_batch`: groups of `pgk_generated::LANES` states in SIMD lanes).
     Batched,
     /// One checked call per sample (`Robot::evaluation`).
-    #[default]
     PerCall,
 }
 
+impl Default for Evaluator {
+    /// The faster on this CPU, as measured end to end (`cargo bench --bench
+    /// study_throughput`, BENCHMARKS.md "A study's throughput"): batched where the batched
+    /// kernels run their AVX2 copy (`pgk_generated::lane_code`), per call otherwise
+    /// (without AVX2 the batched calls compute lane by lane and are slower).
+    fn default() -> Evaluator {
+        match pgk_generated::lane_code() {
+            pgk_generated::LaneCode::Avx2Fma => Evaluator::Batched,
+            _ => Evaluator::PerCall,
+        }
+    }
+}
+
 /// Samples per batched call: a multiple of `pgk_generated::LANES` (and of the batched
-/// API's blocks of groups), small enough that a run's chunks spread over rayon's threads
-/// and that a chunk's states and results (about 30 kB) stay in the cache.
-pub const CHUNK: usize = 32;
+/// API's blocks of groups), small enough that a run's chunks spread over rayon's threads.
+/// Measured end to end (per-call / batched time, `study_throughput`): 0.97–0.99 at 32,
+/// 1.04–1.06 at 128, 1.04–1.05 at 256.
+pub const CHUNK: usize = 128;
 
 /// The first failure of a chunk: sample index, time, error.
 type Failure = (usize, f64, pgk_generated::Error);
@@ -182,13 +191,14 @@ fn batch_into(
     };
     let n = fractions.len();
     // The states go straight into their samples' places.
-    let mut dynamic_states = [placeholder; CHUNK];
+    // On the heap: a chunk's states and results are about 90 kB.
+    let mut dynamic_states = vec![placeholder; n];
     for ((o, d), &f) in out.iter_mut().zip(&mut dynamic_states).zip(fractions) {
         o.state = motion.state_at_fraction(f);
         *d = dynamic(&o.state);
     }
-    let mut results = [Err(pgk_generated::Error::NonFiniteResult); CHUNK];
-    robot.evaluation_batch(&dynamic_states[..n], &mut results[..n]);
+    let mut results = vec![Err(pgk_generated::Error::NonFiniteResult); n];
+    robot.evaluation_batch(&dynamic_states, &mut results);
     let mut failure = None;
     for (k, (r, o)) in results.iter().zip(out).enumerate().take(n) {
         let st = o.state;
