@@ -112,9 +112,19 @@ fn sample_of(
     state: &State,
     e: &Evaluation,
 ) -> Sample {
+    let mut s = Sample::failed(index, *state);
+    fill(robot, capacities, e, &mut s);
+    s
+}
+
+/// Sets every result of sample `s` (all but its index and state) from the checked API's
+/// evaluation of its state: the rigid-body forces plus the drives' friction, the
+/// capacity at the actuator's speed and the force index against it. In place, so a
+/// batched chunk writes each sample once.
+fn fill(robot: &Robot, capacities: &Capacities, e: &Evaluation, s: &mut Sample) {
     let p = robot.params();
-    let (q, qd, qdd, forces) = (e.q, e.qd, e.qdd, e.forces);
-    let (mut tau, rod_force) = (forces.actuator, forces.rod);
+    let qd = e.qd;
+    let mut tau = e.forces.actuator;
     let friction = p.friction(&qd.into());
     for i in 0..6 {
         // Without friction the force is left exactly as computed (no `+ 0.0`).
@@ -122,20 +132,14 @@ fn sample_of(
             tau[i] += friction[i];
         }
     }
-    let capacity = Vector6::from_fn(|i, _| capacities.at(p, i, qd[i]));
-    let afi = Vector6::from_fn(|i, _| force_index(tau[i], capacity[i]));
-    Sample {
-        index,
-        state: *state,
-        q,
-        qd,
-        qdd,
-        tau,
-        rod_force,
-        capacity,
-        afi,
-        twist_jacobian: forces.twist_jacobian,
-    }
+    s.q = e.q;
+    s.qd = qd;
+    s.qdd = e.qdd;
+    s.tau = tau;
+    s.rod_force = e.forces.rod;
+    s.capacity = Vector6::from_fn(|i, _| capacities.at(p, i, qd[i]));
+    s.afi = Vector6::from_fn(|i, _| force_index(tau[i], s.capacity[i]));
+    s.twist_jacobian = e.forces.twist_jacobian;
 }
 
 /// How a run's samples are evaluated. Both give the same samples to the bit
@@ -190,8 +194,8 @@ fn batch_into(
         wrench: zero,
     };
     let n = fractions.len();
-    // The states go straight into their samples' places.
-    // On the heap: a chunk's states and results are about 90 kB.
+    // The states go straight into their samples' places (each sample is written once);
+    // the chunk's states and results, about 90 kB, on the heap.
     let mut dynamic_states = vec![placeholder; n];
     for ((o, d), &f) in out.iter_mut().zip(&mut dynamic_states).zip(fractions) {
         o.state = motion.state_at_fraction(f);
@@ -201,14 +205,14 @@ fn batch_into(
     robot.evaluation_batch(&dynamic_states, &mut results);
     let mut failure = None;
     for (k, (r, o)) in results.iter().zip(out).enumerate().take(n) {
-        let st = o.state;
-        *o = match r {
-            Ok(e) => sample_of(robot, capacities, first + k, &st, e),
+        o.index = first + k;
+        match r {
+            Ok(e) => fill(robot, capacities, e, o),
             Err(e) => {
-                failure = failure.or(Some((first + k, st.t, *e)));
-                Sample::failed(first + k, st)
+                failure = failure.or(Some((first + k, o.state.t, *e)));
+                *o = Sample::failed(first + k, o.state);
             }
-        };
+        }
     }
     failure
 }
