@@ -346,6 +346,10 @@ fn complete_prefix(
     Ok((good, designs))
 }
 
+/// A chunk of evaluated designs: each design's index and its tasks' sizing metrics or
+/// why each failed (`Study::evaluate_range`).
+type Evaluated = Vec<(u64, Vec<std::result::Result<RunSizing, String>>)>;
+
 /// Runs the study at `study_path` into `out_dir`; returns the number of designs run and
 /// how many of them are feasible.
 pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64, u64)> {
@@ -441,19 +445,37 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
     let io = |e| Error::io(&results, e);
     let columns = AxisColumns::of(&study);
     let bar = progress_bar(opts.progress, range.end - range.start, start - range.start);
-    let chunk = (rayon::current_num_threads() as u64 * 16).max(32);
-    while start < range.end {
+    let chunk = (rayon::current_num_threads() as u64 * 64).max(128);
+    // Chunk k is written while chunk k + 1 is evaluated (`rayon::join`: the writer's
+    // thread joins the evaluation when it is done). Each chunk reaches the file before
+    // the one after the next starts: a stop loses at most two.
+    let mut pending: Option<Evaluated> = None;
+    while start < range.end || pending.is_some() {
         let end = (start + chunk).min(range.end);
-        for (d, tasks) in study.evaluate_range(start..end) {
-            let axes = columns.csv(&study, d);
-            for (t, r) in study.tasks.iter().zip(&tasks) {
-                w.write_all(row(d, &axes, &t.name, r).as_bytes())
-                    .map_err(io)?;
-            }
-        }
-        // Each chunk reaches the file before the next starts: a stop loses at most one.
-        w.flush().map_err(io)?;
-        bar.set_position(end - range.start);
+        let current = pending.take();
+        let (next, written) = rayon::join(
+            || (start < end).then(|| study.evaluate_range(start..end)),
+            || -> Result<()> {
+                let Some(rows) = current else {
+                    return Ok(());
+                };
+                let last = rows.last().map(|(d, _)| d + 1);
+                for (d, tasks) in rows {
+                    let axes = columns.csv(&study, d);
+                    for (t, r) in study.tasks.iter().zip(&tasks) {
+                        w.write_all(row(d, &axes, &t.name, r).as_bytes())
+                            .map_err(io)?;
+                    }
+                }
+                w.flush().map_err(io)?;
+                if let Some(done) = last {
+                    bar.set_position(done - range.start);
+                }
+                Ok(())
+            },
+        );
+        written?;
+        pending = next;
         start = end;
     }
     bar.finish_and_clear();
