@@ -1,7 +1,9 @@
 //! Inverse dynamics along a motion: at every sample the actuator positions, velocities,
 //! accelerations and forces and the actuator force index, with the model's reachability,
-//! stroke and singularity checks. Samples of one run, and the runs of a sweep, are
-//! computed in parallel (rayon); the first failing sample in time order is reported.
+//! stroke and singularity checks, by one of two [`Evaluator`]s that give the same bits
+//! (one checked call per sample, or the batched checked API over chunks of [`CHUNK`]).
+//! Samples of one run, and the runs of a sweep, are computed in parallel (rayon); the
+//! first failing sample in time order is reported.
 
 use nalgebra::Vector6;
 use pgk_generated::{DynamicState, Evaluation, Params, Robot};
@@ -244,12 +246,12 @@ pub fn simulate_on(
 ) -> Result<Run> {
     motion.validate()?;
     // One vector of samples, each computed from its time (no vector of states, no second
-    // vector of results; a batched chunk's states and results are on the stack): the
-    // memory of a run is its samples'. A failed sample leaves a NaN placeholder and is
-    // recorded; the first in time order is reported.
+    // vector of results; a batched chunk has its own states and results while it runs):
+    // the memory of a run is its samples'. A failed sample leaves a NaN placeholder and
+    // is recorded; the first in time order is reported.
     let fractions = motion.fractions();
     let last = fractions.len() - 1;
-    let failure = match evaluator {
+    let (samples, failure) = match evaluator {
         Evaluator::Batched => {
             let mut samples =
                 vec![Sample::failed(0, motion.state_at_fraction(0.0)); fractions.len()];
@@ -284,7 +286,6 @@ pub fn simulate_on(
             (samples, failure)
         }
     };
-    let (samples, failure) = failure;
     if let Some((index, t, source)) = failure {
         return Err(Error::Sample {
             label: label.to_owned(),
