@@ -463,14 +463,7 @@ impl Robot {
         d: &DynamicsLanes,
         k: usize,
     ) -> Result<Evaluation, Error> {
-        let reach = lane(&d.reach, k);
-        arr("x", &s.x)?;
-        let q = self.positions_from(lane(&d.q, k), reach)?;
-        arr("xd", &s.xd)?;
-        let qd = self.vector_from(lane(qd, k), reach)?;
-        arr("xdd", &s.xdd)?;
-        let qdd = self.vector_from(lane(qdd, k), reach)?;
-        let forces = self.forces_from(&self.twist_at(s, d, k)?)?;
-        Ok(Evaluation { q, qd, qdd, forces })
+        let kinematics = [lane(&d.q, k), lane(qd, k), lane(qdd, k)];
+        self.evaluation_checked(s, kinematics, lane(&d.reach, k), || self.twist_at(s, d, k))
     }
 }

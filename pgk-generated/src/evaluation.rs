@@ -4,7 +4,7 @@
 
 use nalgebra::Vector6;
 
-use crate::robot::{Forces, arr, generated};
+use crate::robot::{Forces, TwistForces, arr, generated};
 use crate::{Error, Robot};
 
 /// A state for the dynamics: pose, its rates and accelerations, and the external wrench.
@@ -37,10 +37,12 @@ pub struct Evaluation {
 impl Robot {
     /// What a simulation needs at one state: what [`Robot::actuator_positions`],
     /// [`Robot::actuator_velocities`], [`Robot::actuator_accelerations`] and
-    /// [`Robot::forces`] give, in that order, value or first error, to the bit (the
-    /// generated `simulation_terms` computes the same outputs as the four generated
-    /// functions, sharing their inverse kinematics: 1,013 operations against 2,465 for
-    /// `rpy`; `tests/evaluation.rs` compares the bits).
+    /// [`Robot::forces`] give, in that order: the same first error, or the same values to
+    /// rounding. The generated `simulation_terms` computes the outputs of the four
+    /// generated functions in one pass, sharing their inverse kinematics (1,013 operations
+    /// against 2,465 for `rpy`), and rounds some shared terms differently, so the values
+    /// are not bit-identical to the four calls' (`tests/batch.rs` compares them to
+    /// `1e-13`).
     pub fn evaluation(&self, s: &DynamicState) -> Result<Evaluation, Error> {
         let x = arr("x", &s.x)?;
         // The other inputs are checked where the scalar calls check them; until then a
@@ -66,19 +68,31 @@ impl Robot {
                 &mut reach
             )
         );
-        let q_checked = self.positions_from(q, reach)?;
+        self.evaluation_checked(s, [q, qd, qdd], reach, || {
+            arr("wrench", &s.wrench)?;
+            self.check_orientation(&x)?;
+            self.twist_forces_from(&(q, j, pw, fs), reach)
+        })
+    }
+
+    /// [`Robot::evaluation`] from the generated `q`, `q̇`, `q̈` and reach margins of state
+    /// `s` (per call or one lane of a batched call): the checks of the four scalar calls
+    /// it stands for, in their order, `twist` checking the rest and solving for the
+    /// forces when they come.
+    pub(crate) fn evaluation_checked(
+        &self,
+        s: &DynamicState,
+        [q, qd, qdd]: [[f64; 6]; 3],
+        reach: [f64; 6],
+        twist: impl FnOnce() -> Result<TwistForces, Error>,
+    ) -> Result<Evaluation, Error> {
+        arr("x", &s.x)?;
+        let q = self.positions_from(q, reach)?;
         arr("xd", &s.xd)?;
         let qd = self.vector_from(qd, reach)?;
         arr("xdd", &s.xdd)?;
         let qdd = self.vector_from(qdd, reach)?;
-        arr("wrench", &s.wrench)?;
-        self.check_orientation(&x)?;
-        let twist = self.twist_forces_from(&(q, j, pw, fs), reach)?;
-        Ok(Evaluation {
-            q: q_checked,
-            qd,
-            qdd,
-            forces: self.forces_from(&twist)?,
-        })
+        let forces = self.forces_from(&twist()?)?;
+        Ok(Evaluation { q, qd, qdd, forces })
     }
 }
