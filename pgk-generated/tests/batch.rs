@@ -126,6 +126,33 @@ fn kind<T>(r: &Result<T, Error>) -> &'static str {
     }
 }
 
+/// Round `round`'s robot in convention `conv`: the default one first, then random ones.
+fn robot(rng: &mut Rng, conv: Convention, round: usize) -> Robot {
+    let p = if round == 0 {
+        Params::default()
+    } else {
+        random_params(rng)
+    };
+    Robot::new(p, conv).unwrap()
+}
+
+/// Every kind of result the scalar API can give, met at least five times.
+fn assert_every_kind(kinds: &BTreeMap<&str, usize>) {
+    for k in [
+        "ok",
+        "non-finite input",
+        "unreachable",
+        "stroke",
+        "orientation",
+        "non-finite result",
+    ] {
+        assert!(
+            kinds.get(k).copied().unwrap_or(0) >= 5,
+            "too few `{k}`: {kinds:?}"
+        );
+    }
+}
+
 #[test]
 fn checked_batches_equal_the_scalar_api_state_by_state() {
     with_each_copy(checked_batches_equal_the_scalar_api);
@@ -136,12 +163,7 @@ fn checked_batches_equal_the_scalar_api() {
     let mut kinds: BTreeMap<&str, usize> = BTreeMap::new();
     for conv in [Convention::Rpy, Convention::Zxz] {
         for round in 0..6 {
-            let p = if round == 0 {
-                Params::default()
-            } else {
-                random_params(&mut rng)
-            };
-            let robot = Robot::new(p, conv).unwrap();
+            let robot = robot(&mut rng, conv, round);
             for n in lengths() {
                 let states: Vec<DynamicState> = (0..n).map(|_| state(&mut rng, conv)).collect();
                 let poses: Vec<Vector6<f64>> = states.iter().map(|s| s.x).collect();
@@ -175,24 +197,12 @@ fn checked_batches_equal_the_scalar_api() {
         }
     }
     println!("results by kind: {kinds:?}");
-    for k in [
-        "ok",
-        "non-finite input",
-        "unreachable",
-        "stroke",
-        "orientation",
-        "non-finite result",
-    ] {
-        assert!(
-            kinds.get(k).copied().unwrap_or(0) >= 5,
-            "too few `{k}`: {kinds:?}"
-        );
-    }
+    assert_every_kind(&kinds);
 }
 
 /// `Robot::evaluation` (one generated `simulation_terms` call) gives what the four
 /// scalar calls give: the same first error (kind, leg, argument), or values within
-/// `1e-13` of each vector's scale. Not to the bit: `simulation_terms` shares the inverse
+/// `1e-13` of the result's largest magnitude. Not to the bit: `simulation_terms` shares the inverse
 /// kinematics of the four generated functions, and the lowering of a shared term (a
 /// reciprocal used by several outputs, say) rounds differently from the lowering of one
 /// function. Both conventions, the default robot and random ones, every kind of refused
@@ -203,12 +213,7 @@ fn evaluation_is_the_four_scalar_calls() {
     let mut kinds: BTreeMap<&str, usize> = BTreeMap::new();
     for conv in [Convention::Rpy, Convention::Zxz] {
         for round in 0..8 {
-            let p = if round == 0 {
-                Params::default()
-            } else {
-                random_params(&mut rng)
-            };
-            let robot = Robot::new(p, conv).unwrap();
+            let robot = robot(&mut rng, conv, round);
             for _ in 0..150 {
                 let s = state(&mut rng, conv);
                 let (x, xd, xdd, w) = (&s.x, &s.xd, &s.xdd, &s.wrench);
@@ -223,19 +228,7 @@ fn evaluation_is_the_four_scalar_calls() {
             }
         }
     }
-    for k in [
-        "ok",
-        "non-finite input",
-        "unreachable",
-        "stroke",
-        "orientation",
-        "non-finite result",
-    ] {
-        assert!(
-            kinds.get(k).copied().unwrap_or(0) >= 5,
-            "too few `{k}`: {kinds:?}"
-        );
-    }
+    assert_every_kind(&kinds);
 }
 
 /// The numbers in a result's `Debug` text (values or an error's fields), each with
