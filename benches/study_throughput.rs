@@ -97,13 +97,8 @@ fn main() {
         let mut w = std::io::BufWriter::new(std::fs::File::create(&out).unwrap());
         w.write_all(pgk::study::results_header(study).as_bytes())
             .unwrap();
-        for (d, tasks) in study.evaluate_range(0..designs) {
-            let axes = columns.csv(study, d);
-            for (task, r) in study.tasks.iter().zip(&tasks) {
-                w.write_all(pgk::study::row(d, &axes, &task.name, r).as_bytes())
-                    .unwrap();
-            }
-        }
+        let evaluated = study.evaluate_range(0..designs);
+        pgk::study::write_rows(&mut w, study, &columns, &evaluated).unwrap();
         w.flush().unwrap();
         t.elapsed().as_secs_f64()
     };

@@ -166,6 +166,26 @@ pub fn row(
     }
 }
 
+/// The rows of designs `evaluated` (each design's rows in task order), written to `w`:
+/// what `pgk study` writes for each chunk of designs.
+///
+/// # Errors
+/// The writer's.
+pub fn write_rows(
+    w: &mut impl std::io::Write,
+    study: &Study,
+    columns: &AxisColumns,
+    evaluated: &Evaluated,
+) -> std::io::Result<()> {
+    for (d, tasks) in evaluated {
+        let axes = columns.csv(study, *d);
+        for (t, r) in study.tasks.iter().zip(tasks) {
+            w.write_all(row(*d, &axes, &t.name, r).as_bytes())?;
+        }
+    }
+    Ok(())
+}
+
 /// One row of `results.csv`, read back.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ResultRow {
@@ -348,7 +368,7 @@ fn complete_prefix(
 
 /// A chunk of evaluated designs: each design's index and its tasks' sizing metrics or
 /// why each failed (`Study::evaluate_range`).
-type Evaluated = Vec<(u64, Vec<std::result::Result<RunSizing, String>>)>;
+pub type Evaluated = Vec<(u64, Vec<std::result::Result<RunSizing, String>>)>;
 
 /// Runs the study at `study_path` into `out_dir`; returns the number of designs run and
 /// how many of them are feasible.
@@ -459,17 +479,10 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
                 let Some(rows) = current else {
                     return Ok(());
                 };
-                let last = rows.last().map(|(d, _)| d + 1);
-                for (d, tasks) in rows {
-                    let axes = columns.csv(&study, d);
-                    for (t, r) in study.tasks.iter().zip(&tasks) {
-                        w.write_all(row(d, &axes, &t.name, r).as_bytes())
-                            .map_err(io)?;
-                    }
-                }
+                write_rows(&mut w, &study, &columns, &rows).map_err(io)?;
                 w.flush().map_err(io)?;
-                if let Some(done) = last {
-                    bar.set_position(done - range.start);
+                if let Some((d, _)) = rows.last() {
+                    bar.set_position(d + 1 - range.start);
                 }
                 Ok(())
             },
