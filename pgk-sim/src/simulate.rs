@@ -188,25 +188,20 @@ fn batch_into(
     fractions: &[f64],
     out: &mut [Sample],
 ) -> Option<Failure> {
-    let zero = Vector6::zeros();
-    let placeholder = DynamicState {
-        x: zero,
-        xd: zero,
-        xdd: zero,
-        wrench: zero,
-    };
-    let n = fractions.len();
     // The states go straight into their samples' places (each sample is written once);
     // the chunk's states and results, about 90 kB, on the heap.
-    let mut dynamic_states = vec![placeholder; n];
-    for ((o, d), &f) in out.iter_mut().zip(&mut dynamic_states).zip(fractions) {
-        o.state = motion.state_at_fraction(f);
-        *d = dynamic(&o.state);
-    }
-    let mut results = vec![Err(pgk_generated::Error::NonFiniteResult); n];
+    let dynamic_states: Vec<DynamicState> = out
+        .iter_mut()
+        .zip(fractions)
+        .map(|(o, &f)| {
+            o.state = motion.state_at_fraction(f);
+            dynamic(&o.state)
+        })
+        .collect();
+    let mut results = vec![Err(pgk_generated::Error::NonFiniteResult); fractions.len()];
     robot.evaluation_batch(&dynamic_states, &mut results);
     let mut failure = None;
-    for (k, (r, o)) in results.iter().zip(out).enumerate().take(n) {
+    for (k, (r, o)) in results.iter().zip(out).enumerate() {
         o.index = first + k;
         match r {
             Ok(e) => fill(robot, capacities, e, o),

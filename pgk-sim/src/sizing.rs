@@ -127,8 +127,9 @@ pub fn of_static(samples: &[Sample], params: &Params) -> RunSizing {
     }
 }
 
-/// `max(τ − c, 0)`'s share of the step from `(a, ca)` to `(b, cb)`, both signs: the
-/// fraction of a step between two samples over which `|τ| > c` (linear in between).
+/// The fraction of the step from one sample to the next over which `|τ| > c`, for `τ`
+/// from `a` to `b` and the capacity `c ≥ 0` from `ca` to `cb`, both linear in between:
+/// the parts above `c` and below `−c`, which are disjoint.
 fn over_fraction(a: f64, b: f64, ca: f64, cb: f64) -> f64 {
     positive_fraction(a - ca, b - cb) + positive_fraction(-a - ca, -b - cb)
 }
