@@ -86,6 +86,37 @@ fn main() {
                 .collect()
         })
         .collect();
+    // The evaluation side's inputs: the same states as the checked API takes them.
+    let dynamic: Vec<(Robot, Vec<pgk_generated::DynamicState>)> = cases
+        .iter()
+        .map(|(robot, states)| {
+            let d = states
+                .iter()
+                .map(|s| pgk_generated::DynamicState {
+                    x: s.x,
+                    xd: s.xd,
+                    xdd: s.xdd,
+                    wrench: s.wrench,
+                })
+                .collect();
+            (*robot, d)
+        })
+        .collect();
+    let motions: Vec<pgk_sim::motion::Motion> = (0..designs)
+        .flat_map(|d| {
+            let robot = study.design(d).unwrap();
+            study
+                .tasks
+                .iter()
+                .filter_map(|t| match &t.kind {
+                    TaskKind::Motion(m) => {
+                        Some(pgk_sim::paper::job(&robot, &t.name, m).unwrap().motion)
+                    }
+                    TaskKind::Poses(_) => None,
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
     let out = dir.path().join("results.csv");
     let columns = pgk::study::AxisColumns::of(&study);
     let mut per_call = study.clone();
@@ -125,6 +156,30 @@ fn main() {
         black_box(sink);
         t.elapsed().as_secs_f64()
     };
+    // The batched checked evaluation alone, in the chunks `simulate` uses.
+    let evaluation = || {
+        let t = Instant::now();
+        let mut results =
+            vec![Err(pgk_generated::Error::NonFiniteResult); pgk_sim::simulate::CHUNK];
+        for (robot, states) in &dynamic {
+            for c in states.chunks(pgk_sim::simulate::CHUNK) {
+                let r = &mut results[..c.len()];
+                robot.evaluation_batch(black_box(c), r);
+                black_box(r);
+            }
+        }
+        t.elapsed().as_secs_f64()
+    };
+    // The motions' states alone.
+    let states = || {
+        let t = Instant::now();
+        for m in &motions {
+            for f in m.fractions() {
+                black_box(m.state_at_fraction(f));
+            }
+        }
+        t.elapsed().as_secs_f64()
+    };
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -134,12 +189,16 @@ fn main() {
     // conditioning alone and end to end with one checked call per sample.
     let (mut ratios, mut e2e, mut raw) = (Vec::new(), Vec::new(), Vec::new());
     let (mut cond, mut per_call_ratios, mut gains) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut evals, mut motion) = (Vec::new(), Vec::new());
     one.install(|| {
         end_to_end();
         bare();
         end_to_end_on(&per_call);
         for _ in 0..BLOCKS {
             let (a, b, c) = (end_to_end(), bare(), conditioning());
+            let (e, m) = (evaluation(), states());
+            evals.push(e / b);
+            motion.push(m / b);
             let p = end_to_end_on(&per_call);
             ratios.push(a / b);
             cond.push(c / b);
@@ -177,7 +236,11 @@ fn main() {
         samples as f64 / a,
         samples as f64 / b
     );
-    println!("  of which the smallest 1/cond2(J) of every run: {c:.2} bare-tau times");
+    println!(
+        "  of which (each alone, in bare-tau times): the batched checked evaluation {:.2}, the motions' states {:.2}, the smallest 1/cond2(J) of every run {c:.2}",
+        median(&mut evals),
+        median(&mut motion)
+    );
     println!(
         "one thread, per-call path (one checked call per sample): end to end / bare time = {pr:.2}; per-call / batched time = {g:.2}"
     );

@@ -5,7 +5,7 @@
 //! Samples of one run, and the runs of a sweep, are computed in parallel (rayon); the
 //! first failing sample in time order is reported.
 
-use nalgebra::Vector6;
+use nalgebra::{Matrix6, Vector6};
 use pgk_generated::{DynamicState, Evaluation, Params, Robot};
 use rayon::prelude::*;
 
@@ -14,7 +14,7 @@ use crate::drive::{Capacities, force_index};
 use crate::error::{Error, Result};
 use crate::motion::{Motion, State};
 pub use crate::sample::Sample;
-use crate::sizing::{self, RunSizing};
+use crate::sizing::{self, Point, RunSizing};
 
 /// A simulated motion.
 #[derive(Clone, Debug, PartialEq)]
@@ -120,10 +120,25 @@ fn sample_of(
 }
 
 /// Sets every result of sample `s` (all but its index and state) from the checked API's
-/// evaluation of its state: the rigid-body forces plus the drives' friction, the
-/// capacity at the actuator's speed and the force index against it. In place, so a
-/// batched chunk writes each sample once.
+/// evaluation of its state ([`point`]). In place, so a batched chunk writes each sample
+/// once.
 fn fill(robot: &Robot, capacities: &Capacities, e: &Evaluation, s: &mut Sample) {
+    let p = point(robot, capacities, s.state.t, e);
+    s.q = p.q;
+    s.qd = p.qd;
+    s.qdd = e.qdd;
+    s.tau = p.tau;
+    s.rod_force = p.rod_force;
+    s.capacity = p.capacity;
+    s.afi = p.afi;
+    s.twist_jacobian = e.forces.twist_jacobian;
+}
+
+/// The sizing values of the sample at time `t` from the checked API's evaluation of its
+/// state: the rigid-body forces plus the drives' friction, the capacity at the
+/// actuator's speed and the force index against it.
+#[inline]
+fn point(robot: &Robot, capacities: &Capacities, t: f64, e: &Evaluation) -> Point {
     let p = robot.params();
     let qd = e.qd;
     let mut tau = e.forces.actuator;
@@ -134,14 +149,16 @@ fn fill(robot: &Robot, capacities: &Capacities, e: &Evaluation, s: &mut Sample) 
             tau[i] += friction[i];
         }
     }
-    s.q = e.q;
-    s.qd = qd;
-    s.qdd = e.qdd;
-    s.tau = tau;
-    s.rod_force = e.forces.rod;
-    s.capacity = Vector6::from_fn(|i, _| capacities.at(p, i, qd[i]));
-    s.afi = Vector6::from_fn(|i, _| force_index(tau[i], s.capacity[i]));
-    s.twist_jacobian = e.forces.twist_jacobian;
+    let capacity = Vector6::from_fn(|i, _| capacities.at(p, i, qd[i]));
+    Point {
+        t,
+        q: e.q,
+        qd,
+        tau,
+        rod_force: e.forces.rod,
+        capacity,
+        afi: Vector6::from_fn(|i, _| force_index(tau[i], capacity[i])),
+    }
 }
 
 /// How a run's samples are evaluated. Both give the same samples to the bit
@@ -178,9 +195,27 @@ pub const CHUNK: usize = 128;
 /// The first failure of a chunk: sample index, time, error.
 type Failure = (usize, f64, pgk_generated::Error);
 
+/// The checked API's evaluation of each of `states` into `results` by `evaluator` (one
+/// batched call, or one checked call per state).
+fn evaluate_chunk(
+    robot: &Robot,
+    states: &[DynamicState],
+    results: &mut [std::result::Result<Evaluation, pgk_generated::Error>],
+    evaluator: Evaluator,
+) {
+    match evaluator {
+        Evaluator::Batched => robot.evaluation_batch(states, results),
+        Evaluator::PerCall => {
+            for (s, r) in states.iter().zip(results) {
+                *r = robot.evaluation(s);
+            }
+        }
+    }
+}
+
 /// Evaluates the samples at `fractions` (indices from `first`) into `out` by `evaluator`
-/// (one batched call, or one checked call per sample); a failed sample gets a NaN
-/// placeholder. Returns the first failure.
+/// ([`evaluate_chunk`]; the chunk's states and results, about 90 kB, on the heap); a
+/// failed sample gets a NaN placeholder. Returns the first failure.
 fn chunk_into(
     robot: &Robot,
     capacities: &Capacities,
@@ -204,22 +239,11 @@ fn chunk_into(
                 *o = Sample::failed(o.index, o.state);
             }
         };
-    match evaluator {
-        Evaluator::Batched => {
-            // The chunk's states and results, about 90 kB, on the heap.
-            let states: Vec<DynamicState> = out.iter().map(|o| dynamic(&o.state)).collect();
-            let mut results = vec![Err(pgk_generated::Error::NonFiniteResult); states.len()];
-            robot.evaluation_batch(&states, &mut results);
-            for (o, r) in out.iter_mut().zip(&results) {
-                record(o, r);
-            }
-        }
-        Evaluator::PerCall => {
-            for o in out.iter_mut() {
-                let r = robot.evaluation(&dynamic(&o.state));
-                record(o, &r);
-            }
-        }
+    let states: Vec<DynamicState> = out.iter().map(|o| dynamic(&o.state)).collect();
+    let mut results = vec![Err(pgk_generated::Error::NonFiniteResult); states.len()];
+    evaluate_chunk(robot, &states, &mut results, evaluator);
+    for (o, r) in out.iter_mut().zip(&results) {
+        record(o, r);
     }
     failure
 }
@@ -281,6 +305,94 @@ pub fn simulate_on(
         sizing,
         params: *robot.params(),
     })
+}
+
+/// The sizing metrics of `motion` on `robot` by `evaluator`, without its samples: what
+/// `simulate_on(…)` gives as its run's `sizing`, to the bit, or the same first failure.
+/// The chunks of [`CHUNK`] samples are evaluated one after the other into the thread's
+/// buffers, each sample's values added to a [`sizing::Accumulator`] in time order and
+/// its twist Jacobian kept for the conditioning (288 bytes a sample, against a
+/// [`Sample`]'s 824, written once and read once more). What a study computes for each
+/// design and task; it runs on the calling thread (a study is parallel over its designs).
+pub fn sizing_on(
+    robot: &Robot,
+    capacities: &Capacities,
+    motion: &Motion,
+    label: &str,
+    evaluator: Evaluator,
+) -> Result<RunSizing> {
+    motion.validate()?;
+    SCRATCH
+        .with_borrow_mut(|scratch| sizing_in(scratch, robot, capacities, motion, label, evaluator))
+}
+
+/// A thread's buffers for [`sizing_on`], reused from run to run: freed after every run,
+/// their pages went back to the system and were faulted in again by the next (ten times
+/// the page faults of `simulate_on`, and a study 10 % slower on two threads).
+struct Scratch {
+    states: Vec<DynamicState>,
+    times: Vec<f64>,
+    results: Vec<std::result::Result<Evaluation, pgk_generated::Error>>,
+    jacobians: Vec<Matrix6<f64>>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch {
+        states: Vec::with_capacity(CHUNK),
+        times: Vec::with_capacity(CHUNK),
+        results: vec![Err(pgk_generated::Error::NonFiniteResult); CHUNK],
+        jacobians: Vec::new(),
+    });
+}
+
+/// [`sizing_on`] in `scratch`, the motion valid.
+fn sizing_in(
+    scratch: &mut Scratch,
+    robot: &Robot,
+    capacities: &Capacities,
+    motion: &Motion,
+    label: &str,
+    evaluator: Evaluator,
+) -> Result<RunSizing> {
+    let Scratch {
+        states,
+        times,
+        results,
+        jacobians,
+    } = scratch;
+    let fractions = motion.fractions();
+    let last = fractions.len() - 1;
+    let mut sizing = sizing::Accumulator::new(robot.params());
+    jacobians.clear();
+    for (c, fractions) in fractions.chunks(CHUNK).enumerate() {
+        states.clear();
+        times.clear();
+        for &f in fractions {
+            let s = motion.state_at_fraction(f);
+            times.push(s.t);
+            states.push(dynamic(&s));
+        }
+        let results = &mut results[..states.len()];
+        evaluate_chunk(robot, states, results, evaluator);
+        for (k, (r, &t)) in results.iter().zip(times.iter()).enumerate() {
+            match r {
+                Ok(e) => {
+                    sizing.push(&point(robot, capacities, t, e));
+                    jacobians.push(e.forces.twist_jacobian);
+                }
+                Err(e) => {
+                    return Err(Error::Sample {
+                        label: label.to_owned(),
+                        index: c * CHUNK + k,
+                        last,
+                        t,
+                        source: *e,
+                    });
+                }
+            }
+        }
+    }
+    Ok(sizing.finish(crate::conditioning::min_inverse_condition(jacobians.iter())))
 }
 
 /// One run of a sweep.

@@ -8,6 +8,7 @@
 //! Integrals use the trapezoidal rule over the samples; the time over capacity takes `τ_i`
 //! linear between samples and is exact for that interpolation.
 
+use nalgebra::Vector6;
 use pgk_params::{LEGS, Params};
 
 use crate::sample::Sample;
@@ -77,19 +78,13 @@ impl RunSizing {
 /// The sizing metrics of a run's `samples` (in time order, at least two), simulated on a
 /// robot with parameters `params` (its strokes and capacities).
 pub fn of(samples: &[Sample], params: &Params) -> RunSizing {
-    let actuators = actuators(samples, params);
-    let all_actuator_min_afi = actuators
-        .iter()
-        .map(|a: &ActuatorSizing| a.min_afi)
-        .fold(f64::INFINITY, f64::min);
-    let min_inverse_condition =
-        crate::conditioning::min_inverse_condition(samples.iter().map(|s| &s.twist_jacobian));
-    RunSizing {
-        actuators,
-        saturated: actuators.iter().any(|a| a.time_over_capacity > 0.0),
-        all_actuator_min_afi,
-        min_inverse_condition,
+    let mut a = Accumulator::new(params);
+    for s in samples {
+        a.push(&Point::of(s));
     }
+    a.finish(crate::conditioning::min_inverse_condition(
+        samples.iter().map(|s| &s.twist_jacobian),
+    ))
 }
 
 /// The sizing metrics of a static pose grid's `samples` (at rest, at least one), on a
@@ -144,75 +139,175 @@ fn positive_fraction(a: f64, b: f64) -> f64 {
     }
 }
 
-/// Every actuator's metrics in one pass over the samples (a run's samples are far larger
-/// than the cache, so one pass per metric and actuator would read them sixty times).
-/// Extremes are the first sample's that attains them; the integrals are trapezoidal
-/// sums in time order, the time over capacity exact for `τ` and the capacity linear
-/// between samples.
-fn actuators(samples: &[Sample], params: &Params) -> [ActuatorSizing; LEGS] {
-    // Sums start at −0.0, as `Iterator::sum` does.
-    let mut peak_force = [f64::NEG_INFINITY; LEGS];
-    let mut at_peak: [Option<&Sample>; LEGS] = [None; LEGS];
-    let mut neg_min_afi = [f64::NEG_INFINITY; LEGS];
-    let mut at_min_afi: [Option<&Sample>; LEGS] = [None; LEGS];
-    let mut peak_speed = [f64::NEG_INFINITY; LEGS];
-    let mut peak_power = [f64::NEG_INFINITY; LEGS];
-    let mut square = [-0.0; LEGS];
-    let mut work = [-0.0; LEGS];
-    let mut over = [-0.0; LEGS];
-    let mut stroke_margin = [f64::INFINITY; LEGS];
-    let mut rod_min = [f64::INFINITY; LEGS];
-    let mut rod_max = [f64::NEG_INFINITY; LEGS];
-    let mut previous: Option<&Sample> = None;
-    for s in samples {
-        for i in 0..LEGS {
-            let [q_min, q_max] = params.stroke[i];
-            let (tau, qd) = (s.tau[i], s.qd[i]);
-            if tau.abs() > peak_force[i] {
-                (peak_force[i], at_peak[i]) = (tau.abs(), Some(s));
-            }
-            if -s.afi[i] > neg_min_afi[i] {
-                (neg_min_afi[i], at_min_afi[i]) = (-s.afi[i], Some(s));
-            }
-            if qd.abs() > peak_speed[i] {
-                peak_speed[i] = qd.abs();
-            }
-            if (tau * qd).abs() > peak_power[i] {
-                peak_power[i] = (tau * qd).abs();
-            }
-            if let Some(p) = previous {
-                let dt = s.state.t - p.state.t;
-                let (pt, pq) = (p.tau[i], p.qd[i]);
-                square[i] += 0.5 * (pt * pt + tau * tau) * dt;
-                work[i] += 0.5 * ((pt * pq).max(0.0) + (tau * qd).max(0.0)) * dt;
-                over[i] += dt * over_fraction(pt, tau, p.capacity[i], s.capacity[i]);
-            }
-            stroke_margin[i] = stroke_margin[i].min((s.q[i] - q_min).min(q_max - s.q[i]));
-            rod_min[i] = rod_min[i].min(s.rod_force[i]);
-            rod_max[i] = rod_max[i].max(s.rod_force[i]);
+/// One sample's values the metrics are computed from: what [`Accumulator::push`] takes.
+/// Vectors over actuators, legs 1–6 at indices 0–5.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Point {
+    /// Time (s).
+    pub t: f64,
+    /// Actuator positions `q` (m).
+    pub q: Vector6<f64>,
+    /// Actuator velocities `q̇` (m/s).
+    pub qd: Vector6<f64>,
+    /// Actuator forces `τ` (N), the drives' friction included.
+    pub tau: Vector6<f64>,
+    /// The rods' axial forces (N, tension positive).
+    pub rod_force: Vector6<f64>,
+    /// The capacity each force is measured against (N).
+    pub capacity: Vector6<f64>,
+    /// Actuator force index against that capacity (%).
+    pub afi: Vector6<f64>,
+}
+
+impl Point {
+    /// The values of `s`.
+    pub fn of(s: &Sample) -> Point {
+        Point {
+            t: s.state.t,
+            q: s.q,
+            qd: s.qd,
+            tau: s.tau,
+            rod_force: s.rod_force,
+            capacity: s.capacity,
+            afi: s.afi,
         }
-        previous = Some(s);
     }
-    let time = |s: Option<&Sample>| s.map_or(0.0, |s| s.state.t);
-    let duration = match (samples.first(), samples.last()) {
-        (Some(a), Some(b)) => b.state.t - a.state.t,
-        _ => f64::NAN,
-    };
-    core::array::from_fn(|i| ActuatorSizing {
-        leg: i + 1,
-        peak_force: peak_force[i],
-        peak_force_time: time(at_peak[i]),
-        rms_force: (square[i] / duration).sqrt(),
-        peak_speed: peak_speed[i],
-        peak_power: peak_power[i],
-        positive_work: work[i],
-        // The capacity at the peak's sample (its speed, when it depends on speed).
-        capacity: at_peak[i].map_or(params.max_force[i], |s| s.capacity[i]),
-        time_over_capacity: over[i],
-        min_afi: -neg_min_afi[i],
-        min_afi_time: time(at_min_afi[i]),
-        stroke_margin: stroke_margin[i],
-        rod_force_min: rod_min[i],
-        rod_force_max: rod_max[i],
-    })
+}
+
+/// Every actuator's metrics accumulated sample by sample in time order, so that a run's
+/// samples need not be kept (a study's runs: [`crate::simulate::sizing_on`]) and the
+/// metrics are those of a pass over them ([`of`]), to the bit. Extremes are the first
+/// sample's that attains them; the integrals are trapezoidal sums in time order, the
+/// time over capacity exact for `τ` and the capacity linear between samples.
+#[derive(Clone, Debug)]
+pub struct Accumulator {
+    /// Each stroke `[q_min, q_max]` (m).
+    stroke: [[f64; 2]; LEGS],
+    /// Each `Q_max,i` (N): the capacity reported when no sample attains a peak (NaN forces).
+    max_force: [f64; LEGS],
+    peak_force: [f64; LEGS],
+    /// Time and capacity of each peak force's first sample.
+    at_peak: [Option<(f64, f64)>; LEGS],
+    neg_min_afi: [f64; LEGS],
+    /// Time of each smallest force index's first sample.
+    at_min_afi: [Option<f64>; LEGS],
+    peak_speed: [f64; LEGS],
+    peak_power: [f64; LEGS],
+    square: [f64; LEGS],
+    work: [f64; LEGS],
+    over: [f64; LEGS],
+    stroke_margin: [f64; LEGS],
+    rod_min: [f64; LEGS],
+    rod_max: [f64; LEGS],
+    first: Option<f64>,
+    previous: Option<Point>,
+}
+
+impl Accumulator {
+    /// No samples yet, on a robot with parameters `params` (its strokes and capacities).
+    pub fn new(params: &Params) -> Accumulator {
+        Accumulator {
+            stroke: params.stroke,
+            max_force: params.max_force,
+            peak_force: [f64::NEG_INFINITY; LEGS],
+            at_peak: [None; LEGS],
+            neg_min_afi: [f64::NEG_INFINITY; LEGS],
+            at_min_afi: [None; LEGS],
+            peak_speed: [f64::NEG_INFINITY; LEGS],
+            peak_power: [f64::NEG_INFINITY; LEGS],
+            // Sums start at −0.0, as `Iterator::sum` does.
+            square: [-0.0; LEGS],
+            work: [-0.0; LEGS],
+            over: [-0.0; LEGS],
+            stroke_margin: [f64::INFINITY; LEGS],
+            rod_min: [f64::INFINITY; LEGS],
+            rod_max: [f64::NEG_INFINITY; LEGS],
+            first: None,
+            previous: None,
+        }
+    }
+
+    /// Adds the next sample in time order.
+    #[inline]
+    pub fn push(&mut self, s: &Point) {
+        for i in 0..LEGS {
+            let [q_min, q_max] = self.stroke[i];
+            let (tau, qd) = (s.tau[i], s.qd[i]);
+            if tau.abs() > self.peak_force[i] {
+                (self.peak_force[i], self.at_peak[i]) = (tau.abs(), Some((s.t, s.capacity[i])));
+            }
+            if -s.afi[i] > self.neg_min_afi[i] {
+                (self.neg_min_afi[i], self.at_min_afi[i]) = (-s.afi[i], Some(s.t));
+            }
+            if qd.abs() > self.peak_speed[i] {
+                self.peak_speed[i] = qd.abs();
+            }
+            if (tau * qd).abs() > self.peak_power[i] {
+                self.peak_power[i] = (tau * qd).abs();
+            }
+            if let Some(p) = &self.previous {
+                let dt = s.t - p.t;
+                let (pt, pq) = (p.tau[i], p.qd[i]);
+                self.square[i] += 0.5 * (pt * pt + tau * tau) * dt;
+                self.work[i] += 0.5 * ((pt * pq).max(0.0) + (tau * qd).max(0.0)) * dt;
+                self.over[i] += dt * over_fraction(pt, tau, p.capacity[i], s.capacity[i]);
+            }
+            self.stroke_margin[i] = self.stroke_margin[i].min((s.q[i] - q_min).min(q_max - s.q[i]));
+            self.rod_min[i] = self.rod_min[i].min(s.rod_force[i]);
+            self.rod_max[i] = self.rod_max[i].max(s.rod_force[i]);
+        }
+        self.first = self.first.or(Some(s.t));
+        self.previous = Some(*s);
+    }
+
+    /// Every actuator's metrics over the samples pushed.
+    pub fn actuators(&self) -> [ActuatorSizing; LEGS] {
+        let duration = match (self.first, &self.previous) {
+            (Some(a), Some(b)) => b.t - a,
+            _ => f64::NAN,
+        };
+        core::array::from_fn(|i| ActuatorSizing {
+            leg: i + 1,
+            peak_force: self.peak_force[i],
+            peak_force_time: self.at_peak[i].map_or(0.0, |(t, _)| t),
+            rms_force: (self.square[i] / duration).sqrt(),
+            peak_speed: self.peak_speed[i],
+            peak_power: self.peak_power[i],
+            positive_work: self.work[i],
+            // The capacity at the peak's sample (its speed, when it depends on speed).
+            capacity: self.at_peak[i].map_or(self.max_force[i], |(_, c)| c),
+            time_over_capacity: self.over[i],
+            min_afi: -self.neg_min_afi[i],
+            min_afi_time: self.at_min_afi[i].unwrap_or(0.0),
+            stroke_margin: self.stroke_margin[i],
+            rod_force_min: self.rod_min[i],
+            rod_force_max: self.rod_max[i],
+        })
+    }
+
+    /// The run's metrics: [`Accumulator::actuators`], and `min_inverse_condition`
+    /// given (it needs every sample's Jacobian, which the accumulator does not keep).
+    pub fn finish(&self, min_inverse_condition: f64) -> RunSizing {
+        let actuators = self.actuators();
+        RunSizing {
+            actuators,
+            saturated: actuators.iter().any(|a| a.time_over_capacity > 0.0),
+            all_actuator_min_afi: actuators
+                .iter()
+                .map(|a| a.min_afi)
+                .fold(f64::INFINITY, f64::min),
+            min_inverse_condition,
+        }
+    }
+}
+
+/// Every actuator's metrics in one pass over the samples ([`Accumulator`]; a run's
+/// samples are far larger than the cache, so one pass per metric and actuator would read
+/// them sixty times).
+fn actuators(samples: &[Sample], params: &Params) -> [ActuatorSizing; LEGS] {
+    let mut a = Accumulator::new(params);
+    for s in samples {
+        a.push(&Point::of(s));
+    }
+    a.actuators()
 }

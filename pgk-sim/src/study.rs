@@ -21,7 +21,7 @@ use crate::motion::MotionConfig;
 use crate::poses::PoseGrid;
 use crate::rank::{Rank, RawRank};
 use crate::robot_file::{self, RobotDescription};
-use crate::simulate::{Evaluator, simulate_on, simulate_with};
+use crate::simulate::{Evaluator, simulate_with, sizing_on};
 use crate::sizing::RunSizing;
 
 /// Largest number of designs a study runs unless its file raises `max_designs`.
@@ -537,14 +537,13 @@ impl Task {
         match &self.kind {
             TaskKind::Motion(m) => {
                 let job = crate::paper::job(robot, &self.name, m)?;
-                simulate_on(
+                sizing_on(
                     &job.robot,
                     &job.capacities,
                     &job.motion,
                     &self.name,
                     evaluator,
                 )
-                .map(|r| r.sizing)
             }
             TaskKind::Poses(grid) => {
                 let model = pgk_generated::Robot::new(

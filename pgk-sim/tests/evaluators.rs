@@ -1,10 +1,12 @@
 //! The two ways of evaluating a run's samples (`pgk_sim::simulate::Evaluator`) give the
-//! same runs to the bit: every sample, the sizing metrics, and the same first failure.
+//! same runs to the bit: every sample, the sizing metrics, and the same first failure;
+//! and a study's run without its samples (`pgk_sim::simulate::sizing_on`, by either
+//! evaluator) gives the same metrics or failure as the run.
 
 use pgk_sim::motion::{MotionConfig, PathKind};
 use pgk_sim::paper;
 use pgk_sim::robot_file::{self, RobotDescription};
-use pgk_sim::simulate::{Evaluator, simulate_on};
+use pgk_sim::simulate::{Evaluator, simulate_on, sizing_on};
 
 const BALLSCREW: &str = include_str!("../../robots/ballscrew.toml");
 
@@ -13,10 +15,14 @@ const BALLSCREW: &str = include_str!("../../robots/ballscrew.toml");
 fn both(robot: &RobotDescription, config: &MotionConfig) -> [String; 2] {
     let job = paper::job(robot, "run", config).expect("job");
     [Evaluator::Batched, Evaluator::PerCall].map(|e| {
-        format!(
-            "{:?}",
-            simulate_on(&job.robot, &job.capacities, &job.motion, "run", e)
-        )
+        let run = simulate_on(&job.robot, &job.capacities, &job.motion, "run", e);
+        let sizing = sizing_on(&job.robot, &job.capacities, &job.motion, "run", e);
+        assert_eq!(
+            format!("{sizing:?}"),
+            format!("{:?}", run.as_ref().map(|r| r.sizing)),
+            "{e:?}"
+        );
+        format!("{run:?}")
     })
 }
 
