@@ -177,6 +177,27 @@ impl DynamicsLanes {
     }
 }
 
+/// [`Robot::evaluation`] of lane `k` of a group whose checks it passes, with its rods'
+/// tensions: the values the checks would pass on.
+#[inline(always)]
+fn evaluation_lane(
+    [qd, qdd]: &RatesLanes,
+    d: &DynamicsLanes,
+    tension: [f64; 6],
+    k: usize,
+) -> Evaluation {
+    Evaluation {
+        q: lane(&d.q, k).into(),
+        qd: lane(qd, k).into(),
+        qdd: lane(qdd, k).into(),
+        forces: Forces {
+            actuator: Vector6::from_fn(|i, _| d.y[i].0[k] + d.fs[i].0[k]),
+            rod: tension.into(),
+            twist_jacobian: Matrix6::from_fn(|i, c| d.j[6 * i + c].0[k]),
+        },
+    }
+}
+
 /// The batched actuator rates of a group from `simulation_terms`: `q̇`, `q̈`.
 type RatesLanes = [[Lane; 6]; 2];
 
@@ -399,11 +420,64 @@ impl Robot {
             d.solve();
         }
         let per_group = s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES));
-        for ((rates, d), (s, o)) in rates.iter().zip(dynamics.iter()).zip(per_group) {
+        for (((rates, d), i), (s, o)) in rates.iter().zip(dynamics.iter()).zip(input).zip(per_group)
+        {
+            let clean = self.clean_lanes(i, rates, d);
             for (k, (st, o)) in s.iter().zip(o).enumerate() {
-                *o = self.evaluation_at(st, rates, d, k);
+                *o = match clean[k] {
+                    Some(tension) => Ok(evaluation_lane(rates, d, tension, k)),
+                    None => self.evaluation_at(st, rates, d, k),
+                };
             }
         }
+    }
+
+    /// Which lanes of a group pass every check of [`Robot::evaluation`], each with its
+    /// rods' tensions ([`Robot::rod_forces`]); `None` for the others, whose states go
+    /// through the checks one by one ([`Robot::evaluation_at`]) for the first failure
+    /// in their order, or through the scalar solve. Every check at once, in no order:
+    /// a lane passes them all or is not decided here.
+    #[inline(always)]
+    fn clean_lanes(
+        &self,
+        input: &[[Lane; 6]; 4],
+        [qd, qdd]: &RatesLanes,
+        d: &DynamicsLanes,
+    ) -> [Option<[f64; 6]>; LANES] {
+        let mut ok = d.solved;
+        let mut finite = |v: &[Lane]| {
+            for l in v {
+                for (ok, x) in ok.iter_mut().zip(l.0) {
+                    *ok &= x.is_finite();
+                }
+            }
+        };
+        for v in input {
+            finite(v);
+        }
+        for v in [&d.q, qd, qdd, &d.w, &d.fs, &d.y] {
+            finite(v);
+        }
+        finite(&d.j);
+        let p = self.params();
+        for i in 0..6 {
+            let [min, max] = p.stroke[i];
+            for k in 0..LANES {
+                let (q, reach) = (d.q[i].0[k], d.reach[i].0[k]);
+                // The reach margin is not NaN and not negative; the slider within its
+                // stroke.
+                ok[k] &= reach >= 0.0 && min <= q && q <= max;
+                // τ = (τ − f_s) + f_s, finite.
+                ok[k] &= (d.y[i].0[k] + d.fs[i].0[k]).is_finite();
+            }
+        }
+        core::array::from_fn(|k| {
+            if !ok[k] || self.orientation_singular(&lane(&input[0], k)) {
+                return None;
+            }
+            let tension = self.tension_of(&lane(&d.j, k), &lane(&d.y, k));
+            tension.iter().all(|t| t.is_finite()).then_some(tension)
+        })
     }
 
     /// The batched generated `inverse_dynamics` and the lane solve of the first `groups`

@@ -162,18 +162,26 @@ impl Robot {
     }
 
     pub(crate) fn check_orientation(&self, x: &[f64; 6]) -> Result<(), Error> {
-        // Exactly singular orientations only: near them τ is computed in twist coordinates
-        // and stays accurate (tests/errors.rs of this crate).
-        let singular = match self.convention {
-            Convention::Rpy => libm::cos(x[4]).abs() < 1e-12,
-            Convention::Zxz => libm::sin(x[5]).abs() < 1e-12,
-        };
-        if singular {
+        if self.orientation_singular(x) {
             Err(Error::OrientationSingular {
                 convention: self.convention.name(),
             })
         } else {
             Ok(())
+        }
+    }
+
+    /// Whether pose `x`'s orientation is the convention's singularity: `|cos a2| < 1e-12`
+    /// (`rpy`) or `|sin a3| < 1e-12` (`zxz`). Exactly singular orientations only: near
+    /// them τ is computed in twist coordinates and stays accurate (tests/errors.rs of
+    /// this crate). The angle is tested first against a range where the function is at
+    /// least 0.07 (`|a2| ≤ 1.5`, `0.1 ≤ |a3| ≤ 3`), which decides almost every pose
+    /// without the call and never differs from it.
+    #[inline(always)]
+    pub(crate) fn orientation_singular(&self, x: &[f64; 6]) -> bool {
+        match self.convention {
+            Convention::Rpy => x[4].abs() > 1.5 && libm::cos(x[4]).abs() < 1e-12,
+            Convention::Zxz => !(0.1..=3.0).contains(&x[5].abs()) && libm::sin(x[5]).abs() < 1e-12,
         }
     }
 
@@ -478,12 +486,18 @@ impl Robot {
     /// The rods' tensions from the twist terms (see [`Robot::rod_forces`]).
     #[inline(always)]
     fn tension(&self, t: &TwistForces) -> Result<Vector6<f64>, Error> {
-        let tension: [f64; 6] = core::array::from_fn(|i| {
-            let jv = &t.jacobian[6 * i..6 * i + 3];
+        Ok(out(self.tension_of(&t.jacobian, &t.rods))?.into())
+    }
+
+    /// The rods' tensions `σ_i·(τ_i − f_s,i)·|J_v,i|` from the twist Jacobian `j`
+    /// (row-major) and `rods = τ − f_s` ([`Robot::rod_forces`]), unchecked.
+    #[inline(always)]
+    pub(crate) fn tension_of(&self, j: &[f64; 36], rods: &[f64; 6]) -> [f64; 6] {
+        core::array::from_fn(|i| {
+            let jv = &j[6 * i..6 * i + 3];
             let norm = libm::sqrt(jv[0] * jv[0] + jv[1] * jv[1] + jv[2] * jv[2]);
-            self.params.branch[i] * t.rods[i] * norm
-        });
-        Ok(out(tension)?.into())
+            self.params.branch[i] * rods[i] * norm
+        })
     }
 
     /// `τ − f_s = J⁻ᵀ·(W − W_ext)` and `f_s` from the generated twist terms, with every
@@ -611,5 +625,52 @@ pub(crate) fn finite_solution(y: [f64; 6]) -> Result<[f64; 6], Error> {
         Ok(y)
     } else {
         Err(Error::NonFiniteResult)
+    }
+}
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::*;
+
+    /// The range test in front of the call never changes the decision: on angles
+    /// across the ranges' ends, the singularities and beyond, both conventions decide as
+    /// the call alone does, and both outcomes occur.
+    #[test]
+    fn orientation_singular_is_the_call_alone() {
+        let half_pi = core::f64::consts::FRAC_PI_2;
+        let pi = core::f64::consts::PI;
+        let mut angles = std::vec![0.0, -0.0, f64::NAN, f64::INFINITY, 1e-300];
+        for base in [
+            0.1,
+            1.5,
+            3.0,
+            half_pi,
+            pi,
+            3.0 * half_pi,
+            2.0 * pi,
+            10.0 * pi,
+        ] {
+            for ulps in -3_i64..=3 {
+                let a = f64::from_bits(base.to_bits().wrapping_add_signed(ulps));
+                angles.extend([a, -a, a + 1e-13, a - 1e-13]);
+            }
+        }
+        angles.extend((0..2000).map(|i| -7.0 + 14.0 * f64::from(i) / 1999.0));
+        let mut singular = [0; 2];
+        for (c, conv) in [Convention::Rpy, Convention::Zxz].into_iter().enumerate() {
+            let robot = Robot::new(Params::default(), conv).unwrap();
+            for &a in &angles {
+                let mut x = [0.0; 6];
+                x[4] = a;
+                x[5] = a;
+                let call = match conv {
+                    Convention::Rpy => libm::cos(a).abs() < 1e-12,
+                    Convention::Zxz => libm::sin(a).abs() < 1e-12,
+                };
+                assert_eq!(robot.orientation_singular(&x), call, "{conv:?} at {a:e}");
+                singular[c] += usize::from(call);
+            }
+        }
+        assert!(singular.iter().all(|&n| n >= 4), "{singular:?}");
     }
 }
