@@ -462,13 +462,13 @@ impl Robot {
         let p = self.params();
         for i in 0..6 {
             let [min, max] = p.stroke[i];
-            for k in 0..LANES {
+            for (k, ok) in ok.iter_mut().enumerate() {
                 let (q, reach) = (d.q[i].0[k], d.reach[i].0[k]);
                 // The reach margin is not NaN and not negative; the slider within its
                 // stroke.
-                ok[k] &= reach >= 0.0 && min <= q && q <= max;
+                *ok &= reach >= 0.0 && min <= q && q <= max;
                 // τ = (τ − f_s) + f_s, finite.
-                ok[k] &= (d.y[i].0[k] + d.fs[i].0[k]).is_finite();
+                *ok &= (d.y[i].0[k] + d.fs[i].0[k]).is_finite();
             }
         }
         core::array::from_fn(|k| {
