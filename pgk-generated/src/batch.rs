@@ -135,6 +135,8 @@ struct DynamicsLanes {
     w: [Lane; 6],
     fs: [Lane; 6],
     reach: [Lane; 6],
+    /// `Jᵀ`, row-major: the matrix solved.
+    jt: [[Lane; 6]; 6],
     /// `y` of each lane ([`crate::lu_lanes::solve`]).
     y: [Lane; 6],
     /// Whether lane `k`'s `y` is the scalar solve's; otherwise its state is solved by
@@ -150,17 +152,37 @@ impl DynamicsLanes {
             w: zeros(),
             fs: zeros(),
             reach: zeros(),
+            jt: [zeros(); 6],
             y: zeros(),
             solved: [false; LANES],
         }
     }
 
-    /// Solves `Jᵀ·y = W − W_ext` over the lanes ([`crate::lu_lanes::solve`]).
+    /// Solves `Jᵀ·y = W − W_ext` over the lanes: without row exchanges
+    /// ([`crate::lu_lanes::solve`]), then, if the scalar solve would pivot some lane, with
+    /// them ([`crate::lu_lanes::solve_pivoted`]) for those lanes.
     fn solve(&mut self) {
         // Jᵀ, row-major, from J row-major.
-        let jt: [[Lane; 6]; 6] =
-            core::array::from_fn(|i| core::array::from_fn(|c| self.j[6 * c + i]));
-        self.solved = crate::lu_lanes::solve(&jt, &self.w, &mut self.y);
+        for (i, row) in self.jt.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v = self.j[6 * c + i];
+            }
+        }
+        let direct = crate::lu_lanes::solve(&self.jt, &self.w, &mut self.y);
+        self.solved = direct.solved;
+        if direct.accepted.contains(&false) {
+            let mut y = zeros();
+            let pivoted = crate::lu_lanes::solve_pivoted(&self.jt, &self.w, &mut y);
+            let lanes = direct.accepted.iter().zip(pivoted).enumerate();
+            for (k, (&accepted, pivoted)) in lanes {
+                if !accepted && pivoted {
+                    for (to, from) in self.y.iter_mut().zip(&y) {
+                        to.0[k] = from.0[k];
+                    }
+                    self.solved[k] = true;
+                }
+            }
+        }
     }
 
     /// Lane `k`'s terms `(q, J, W − W_ext, f_s)` and reach margins.

@@ -200,7 +200,8 @@ pub struct Accumulator {
     rod_min: [f64; LEGS],
     rod_max: [f64; LEGS],
     first: Option<f64>,
-    previous: Option<Point>,
+    /// What the integrals need of the last sample: its time, `τ`, `q̇` and capacity.
+    previous: Option<(f64, [[f64; LEGS]; 3])>,
 }
 
 impl Accumulator {
@@ -245,25 +246,25 @@ impl Accumulator {
             if (tau * qd).abs() > self.peak_power[i] {
                 self.peak_power[i] = (tau * qd).abs();
             }
-            if let Some(p) = &self.previous {
-                let dt = s.t - p.t;
-                let (pt, pq) = (p.tau[i], p.qd[i]);
+            if let Some((t, [p_tau, p_qd, p_capacity])) = &self.previous {
+                let dt = s.t - t;
+                let (pt, pq) = (p_tau[i], p_qd[i]);
                 self.square[i] += 0.5 * (pt * pt + tau * tau) * dt;
                 self.work[i] += 0.5 * ((pt * pq).max(0.0) + (tau * qd).max(0.0)) * dt;
-                self.over[i] += dt * over_fraction(pt, tau, p.capacity[i], s.capacity[i]);
+                self.over[i] += dt * over_fraction(pt, tau, p_capacity[i], s.capacity[i]);
             }
             self.stroke_margin[i] = self.stroke_margin[i].min((s.q[i] - q_min).min(q_max - s.q[i]));
             self.rod_min[i] = self.rod_min[i].min(s.rod_force[i]);
             self.rod_max[i] = self.rod_max[i].max(s.rod_force[i]);
         }
         self.first = self.first.or(Some(s.t));
-        self.previous = Some(*s);
+        self.previous = Some((s.t, [s.tau.into(), s.qd.into(), s.capacity.into()]));
     }
 
     /// Every actuator's metrics over the samples pushed.
     pub fn actuators(&self) -> [ActuatorSizing; LEGS] {
         let duration = match (self.first, &self.previous) {
-            (Some(a), Some(b)) => b.t - a,
+            (Some(a), Some((b, _))) => b - a,
             _ => f64::NAN,
         };
         core::array::from_fn(|i| ActuatorSizing {
