@@ -295,7 +295,8 @@ impl Motion {
         let [p, dp, ddp] = self.path.point(s);
         let v = dp * sd;
         let a = ddp * (sd * sd) + dp * sdd;
-        let f = -self.path.tangent(s) * self.cutting_force;
+        // The unit tangent (`Path::tangent`) from the same `dP/ds`.
+        let f = -(dp / dp.norm()) * self.cutting_force;
         State {
             t: if tau >= 1.0 {
                 self.period

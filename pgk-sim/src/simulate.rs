@@ -5,7 +5,7 @@
 //! Samples of one run, and the runs of a sweep, are computed in parallel (rayon); the
 //! first failing sample in time order is reported.
 
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::Vector6;
 use pgk_generated::{DynamicState, Evaluation, Params, Robot};
 use rayon::prelude::*;
 
@@ -137,7 +137,7 @@ fn fill(robot: &Robot, capacities: &Capacities, e: &Evaluation, s: &mut Sample) 
 /// The sizing values of the sample at time `t` from the checked API's evaluation of its
 /// state: the rigid-body forces plus the drives' friction, the capacity at the
 /// actuator's speed and the force index against it.
-#[inline]
+#[inline(always)]
 fn point(robot: &Robot, capacities: &Capacities, t: f64, e: &Evaluation) -> Point {
     let p = robot.params();
     let qd = e.qd;
@@ -197,6 +197,9 @@ type Failure = (usize, f64, pgk_generated::Error);
 
 /// The checked API's evaluation of each of `states` into `results` by `evaluator` (one
 /// batched call, or one checked call per state).
+///
+/// # Panics
+/// If `states` and `results` differ in length.
 fn evaluate_chunk(
     robot: &Robot,
     states: &[DynamicState],
@@ -309,11 +312,11 @@ pub fn simulate_on(
 
 /// The sizing metrics of `motion` on `robot` by `evaluator`, without its samples: what
 /// `simulate_on(…)` gives as its run's `sizing`, to the bit, or the same first failure.
-/// The chunks of [`CHUNK`] samples are evaluated one after the other into the thread's
-/// buffers, each sample's values added to a [`sizing::Accumulator`] in time order and
-/// its twist Jacobian kept for the conditioning (288 bytes a sample, against a
-/// [`Sample`]'s 824, written once and read once more). What a study computes for each
-/// design and task; it runs on the calling thread (a study is parallel over its designs).
+/// The states are evaluated into the thread's buffers (one batched call, or one checked
+/// call per state), each sample's values added to a [`sizing::Accumulator`] in time
+/// order, and the conditioning read from the evaluations' Jacobians where they lie: no
+/// [`Sample`] (824 bytes) is written. What a study computes for each design and task; it
+/// runs on the calling thread (a study is parallel over its designs).
 pub fn sizing_on(
     robot: &Robot,
     capacities: &Capacities,
@@ -333,16 +336,16 @@ struct Scratch {
     states: Vec<DynamicState>,
     times: Vec<f64>,
     results: Vec<std::result::Result<Evaluation, pgk_generated::Error>>,
-    jacobians: Vec<Matrix6<f64>>,
 }
 
 thread_local! {
-    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch {
-        states: Vec::with_capacity(CHUNK),
-        times: Vec::with_capacity(CHUNK),
-        results: vec![Err(pgk_generated::Error::NonFiniteResult); CHUNK],
-        jacobians: Vec::new(),
-    });
+    static SCRATCH: std::cell::RefCell<Scratch> = const {
+        std::cell::RefCell::new(Scratch {
+            states: Vec::new(),
+            times: Vec::new(),
+            results: Vec::new(),
+        })
+    };
 }
 
 /// [`sizing_on`] in `scratch`, the motion valid.
@@ -358,41 +361,35 @@ fn sizing_in(
         states,
         times,
         results,
-        jacobians,
     } = scratch;
     let fractions = motion.fractions();
     let last = fractions.len() - 1;
+    states.clear();
+    times.clear();
+    for &f in &fractions {
+        let s = motion.state_at_fraction(f);
+        times.push(s.t);
+        states.push(dynamic(&s));
+    }
+    results.resize(states.len(), Err(pgk_generated::Error::NonFiniteResult));
+    evaluate_chunk(robot, states, results, evaluator);
     let mut sizing = sizing::Accumulator::new(robot.params());
-    jacobians.clear();
-    for (c, fractions) in fractions.chunks(CHUNK).enumerate() {
-        states.clear();
-        times.clear();
-        for &f in fractions {
-            let s = motion.state_at_fraction(f);
-            times.push(s.t);
-            states.push(dynamic(&s));
-        }
-        let results = &mut results[..states.len()];
-        evaluate_chunk(robot, states, results, evaluator);
-        for (k, (r, &t)) in results.iter().zip(times.iter()).enumerate() {
-            match r {
-                Ok(e) => {
-                    sizing.push(&point(robot, capacities, t, e));
-                    jacobians.push(e.forces.twist_jacobian);
-                }
-                Err(e) => {
-                    return Err(Error::Sample {
-                        label: label.to_owned(),
-                        index: c * CHUNK + k,
-                        last,
-                        t,
-                        source: *e,
-                    });
-                }
+    for (index, (r, &t)) in results.iter().zip(times.iter()).enumerate() {
+        match r {
+            Ok(e) => sizing.push(&point(robot, capacities, t, e)),
+            Err(e) => {
+                return Err(Error::Sample {
+                    label: label.to_owned(),
+                    index,
+                    last,
+                    t,
+                    source: *e,
+                });
             }
         }
     }
-    Ok(sizing.finish(crate::conditioning::min_inverse_condition(jacobians.iter())))
+    let jacobians = results.iter().flatten().map(|e| &e.forces.twist_jacobian);
+    Ok(sizing.finish(crate::conditioning::min_inverse_condition(jacobians)))
 }
 
 /// One run of a sweep.

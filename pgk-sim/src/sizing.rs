@@ -229,7 +229,7 @@ impl Accumulator {
     }
 
     /// Adds the next sample in time order.
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, s: &Point) {
         for i in 0..LEGS {
             let [q_min, q_max] = self.stroke[i];
