@@ -5,7 +5,6 @@
 //! Samples of one run, and the runs of a sweep, are computed in parallel (rayon); the
 //! first failing sample in time order is reported.
 
-use nalgebra::Vector6;
 use pgk_generated::{DynamicState, Evaluation, Params, Robot};
 use rayon::prelude::*;
 
@@ -14,7 +13,7 @@ use crate::drive::{Capacities, force_index};
 use crate::error::{Error, Result};
 use crate::motion::{Motion, State};
 pub use crate::sample::Sample;
-use crate::sizing::{self, Point, RunSizing};
+use crate::sizing::{self, LegPoint, RunSizing};
 
 /// A simulated motion.
 #[derive(Clone, Debug, PartialEq)]
@@ -120,44 +119,73 @@ fn sample_of(
 }
 
 /// Sets every result of sample `s` (all but its index and state) from the checked API's
-/// evaluation of its state ([`point`]). In place, so a batched chunk writes each sample
+/// evaluation of its state ([`Points`]). In place, so a batched chunk writes each sample
 /// once.
 fn fill(robot: &Robot, capacities: &Capacities, e: &Evaluation, s: &mut Sample) {
-    let p = point(robot, capacities, s.state.t, e);
-    s.q = p.q;
-    s.qd = p.qd;
+    let points = Points::new(robot, capacities);
+    for i in 0..6 {
+        let p = points.leg(i, s.state.t, e);
+        s.tau[i] = p.tau;
+        s.capacity[i] = p.capacity;
+        s.afi[i] = p.afi;
+    }
+    s.q = e.q;
+    s.qd = e.qd;
     s.qdd = e.qdd;
-    s.tau = p.tau;
-    s.rod_force = p.rod_force;
-    s.capacity = p.capacity;
-    s.afi = p.afi;
+    s.rod_force = e.forces.rod;
     s.twist_jacobian = e.forces.twist_jacobian;
 }
 
-/// The sizing values of the sample at time `t` from the checked API's evaluation of its
-/// state: the rigid-body forces plus the drives' friction, the capacity at the
-/// actuator's speed and the force index against it.
-#[inline(always)]
-fn point(robot: &Robot, capacities: &Capacities, t: f64, e: &Evaluation) -> Point {
-    let p = robot.params();
-    let qd = e.qd;
-    let mut tau = e.forces.actuator;
-    let friction = p.friction(&qd.into());
-    for i in 0..6 {
-        // Without friction the force is left exactly as computed (no `+ 0.0`).
-        if p.viscous[i] != 0.0 || p.coulomb[i] != 0.0 {
-            tau[i] += friction[i];
+/// What turns the checked API's evaluations into sizing values, decided once for a
+/// run: which drives have friction, and the capacities when they do not depend on speed.
+struct Points<'a> {
+    robot: &'a Robot,
+    capacities: &'a Capacities,
+    /// Whether leg `i`'s drive has friction.
+    friction: [bool; 6],
+    /// The capacities `Q_max,i`, when they do not depend on speed.
+    constant: Option<[f64; 6]>,
+}
+
+impl<'a> Points<'a> {
+    fn new(robot: &'a Robot, capacities: &'a Capacities) -> Points<'a> {
+        let p = robot.params();
+        Points {
+            robot,
+            capacities,
+            friction: core::array::from_fn(|i| p.viscous[i] != 0.0 || p.coulomb[i] != 0.0),
+            constant: capacities
+                .as_curves()
+                .is_none()
+                .then(|| core::array::from_fn(|i| capacities.at(p, i, 0.0))),
         }
     }
-    let capacity = Vector6::from_fn(|i, _| capacities.at(p, i, qd[i]));
-    Point {
-        t,
-        q: e.q,
-        qd,
-        tau,
-        rod_force: e.forces.rod,
-        capacity,
-        afi: Vector6::from_fn(|i, _| force_index(tau[i], capacity[i])),
+
+    /// Leg `i`'s values at the sample at time `t` evaluated as `e`: the rigid-body force
+    /// plus the drive's friction, the capacity at the actuator's speed and the force
+    /// index against it.
+    #[inline(always)]
+    fn leg(&self, i: usize, t: f64, e: &Evaluation) -> LegPoint {
+        let p = self.robot.params();
+        let qd = e.qd[i];
+        let mut tau = e.forces.actuator[i];
+        // Without friction the force is left exactly as computed (no `+ 0.0`).
+        if self.friction[i] {
+            tau += p.friction_of(i, qd);
+        }
+        let capacity = match self.constant {
+            Some(c) => c[i],
+            None => self.capacities.at(p, i, qd),
+        };
+        LegPoint {
+            t,
+            q: e.q[i],
+            qd,
+            tau,
+            rod_force: e.forces.rod[i],
+            capacity,
+            afi: force_index(tau, capacity),
+        }
     }
 }
 
@@ -313,8 +341,8 @@ pub fn simulate_on(
 /// The sizing metrics of `motion` on `robot` by `evaluator`, without its samples: what
 /// `simulate_on(…)` gives as its run's `sizing`, to the bit, or the same first failure.
 /// The states are evaluated into the thread's buffers (one batched call, or one checked
-/// call per state), each sample's values added to a [`sizing::Accumulator`] in time
-/// order, and the conditioning read from the evaluations' Jacobians where they lie: no
+/// call per state), the metrics computed from them actuator by actuator
+/// ([`sizing::actuator`]), and the conditioning from their Jacobians where they lie: no
 /// [`Sample`] (824 bytes) is written. What a study computes for each design and task; it
 /// runs on the calling thread (a study is parallel over its designs).
 pub fn sizing_on(
@@ -373,23 +401,41 @@ fn sizing_in(
     }
     results.resize(states.len(), Err(pgk_generated::Error::NonFiniteResult));
     evaluate_chunk(robot, states, results, evaluator);
-    let mut sizing = sizing::Accumulator::new(robot.params());
-    for (index, (r, &t)) in results.iter().zip(times.iter()).enumerate() {
-        match r {
-            Ok(e) => sizing.push(&point(robot, capacities, t, e)),
-            Err(e) => {
-                return Err(Error::Sample {
-                    label: label.to_owned(),
-                    index,
-                    last,
-                    t,
-                    source: *e,
-                });
-            }
-        }
+    if let Some((index, e)) = results
+        .iter()
+        .enumerate()
+        .find_map(|(k, r)| Some((k, r.as_ref().err()?)))
+    {
+        return Err(Error::Sample {
+            label: label.to_owned(),
+            index,
+            last,
+            t: times[index],
+            source: *e,
+        });
     }
+    // Every result is an evaluation; one pass over them per actuator.
+    let points = Points::new(robot, capacities);
+    let nan = LegPoint {
+        t: f64::NAN,
+        q: f64::NAN,
+        qd: f64::NAN,
+        tau: f64::NAN,
+        rod_force: f64::NAN,
+        capacity: f64::NAN,
+        afi: f64::NAN,
+    };
+    let actuators = core::array::from_fn(|i| {
+        sizing::actuator(i, robot.params(), results.len(), |k| match &results[k] {
+            Ok(e) => points.leg(i, times[k], e),
+            Err(_) => nan,
+        })
+    });
     let jacobians = results.iter().flatten().map(|e| &e.forces.twist_jacobian);
-    Ok(sizing.finish(crate::conditioning::min_inverse_condition(jacobians)))
+    Ok(RunSizing::of_actuators(
+        actuators,
+        crate::conditioning::min_inverse_condition(jacobians),
+    ))
 }
 
 /// One run of a sweep.

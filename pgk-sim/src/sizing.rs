@@ -8,7 +8,6 @@
 //! Integrals use the trapezoidal rule over the samples; the time over capacity takes `τ_i`
 //! linear between samples and is exact for that interpolation.
 
-use nalgebra::Vector6;
 use pgk_params::{LEGS, Params};
 
 use crate::sample::Sample;
@@ -78,13 +77,10 @@ impl RunSizing {
 /// The sizing metrics of a run's `samples` (in time order, at least two), simulated on a
 /// robot with parameters `params` (its strokes and capacities).
 pub fn of(samples: &[Sample], params: &Params) -> RunSizing {
-    let mut a = Accumulator::new(params);
-    for s in samples {
-        a.push(&Point::of(s));
-    }
-    a.finish(crate::conditioning::min_inverse_condition(
-        samples.iter().map(|s| &s.twist_jacobian),
-    ))
+    RunSizing::of_actuators(
+        actuators(samples, params),
+        crate::conditioning::min_inverse_condition(samples.iter().map(|s| &s.twist_jacobian)),
+    )
 }
 
 /// The sizing metrics of a static pose grid's `samples` (at rest, at least one), on a
@@ -139,157 +135,125 @@ fn positive_fraction(a: f64, b: f64) -> f64 {
     }
 }
 
-/// One sample's values the metrics are computed from: what [`Accumulator::push`] takes.
-/// Vectors over actuators, legs 1–6 at indices 0–5.
+/// One actuator's values at one sample, what its metrics are computed from
+/// ([`actuator`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Point {
+pub struct LegPoint {
     /// Time (s).
     pub t: f64,
-    /// Actuator positions `q` (m).
-    pub q: Vector6<f64>,
-    /// Actuator velocities `q̇` (m/s).
-    pub qd: Vector6<f64>,
-    /// Actuator forces `τ` (N), the drives' friction included.
-    pub tau: Vector6<f64>,
-    /// The rods' axial forces (N, tension positive).
-    pub rod_force: Vector6<f64>,
-    /// The capacity each force is measured against (N).
-    pub capacity: Vector6<f64>,
+    /// Actuator position `q_i` (m).
+    pub q: f64,
+    /// Actuator velocity `q̇_i` (m/s).
+    pub qd: f64,
+    /// Actuator force `τ_i` (N), the drive's friction included.
+    pub tau: f64,
+    /// The rod's axial force (N, tension positive).
+    pub rod_force: f64,
+    /// The capacity the force is measured against (N).
+    pub capacity: f64,
     /// Actuator force index against that capacity (%).
-    pub afi: Vector6<f64>,
+    pub afi: f64,
 }
 
-impl Point {
-    /// The values of `s`.
-    pub fn of(s: &Sample) -> Point {
-        Point {
-            t: s.state.t,
-            q: s.q,
-            qd: s.qd,
-            tau: s.tau,
-            rod_force: s.rod_force,
-            capacity: s.capacity,
-            afi: s.afi,
-        }
-    }
-}
-
-/// Every actuator's metrics accumulated sample by sample in time order, so that a run's
-/// samples need not be kept (a study's runs: [`crate::simulate::sizing_on`]) and the
-/// metrics are those of a pass over them ([`of`]), to the bit. Extremes are the first
-/// sample's that attains them; the integrals are trapezoidal sums in time order, the
-/// time over capacity exact for `τ` and the capacity linear between samples.
-#[derive(Clone, Debug)]
-pub struct Accumulator {
-    /// Each stroke `[q_min, q_max]` (m).
-    stroke: [[f64; 2]; LEGS],
-    /// Each `Q_max,i` (N): the capacity reported when no sample attains a peak (NaN forces).
-    max_force: [f64; LEGS],
-    peak_force: [f64; LEGS],
-    /// Time and capacity of each peak force's first sample.
-    at_peak: [Option<(f64, f64)>; LEGS],
-    neg_min_afi: [f64; LEGS],
-    /// Time of each smallest force index's first sample.
-    at_min_afi: [Option<f64>; LEGS],
-    peak_speed: [f64; LEGS],
-    peak_power: [f64; LEGS],
-    square: [f64; LEGS],
-    work: [f64; LEGS],
-    over: [f64; LEGS],
-    stroke_margin: [f64; LEGS],
-    rod_min: [f64; LEGS],
-    rod_max: [f64; LEGS],
-    first: Option<f64>,
-    /// What the integrals need of the last sample: its time, `τ`, `q̇` and capacity.
-    previous: Option<(f64, [[f64; LEGS]; 3])>,
-}
-
-impl Accumulator {
-    /// No samples yet, on a robot with parameters `params` (its strokes and capacities).
-    pub fn new(params: &Params) -> Accumulator {
-        Accumulator {
-            stroke: params.stroke,
-            max_force: params.max_force,
-            peak_force: [f64::NEG_INFINITY; LEGS],
-            at_peak: [None; LEGS],
-            neg_min_afi: [f64::NEG_INFINITY; LEGS],
-            at_min_afi: [None; LEGS],
-            peak_speed: [f64::NEG_INFINITY; LEGS],
-            peak_power: [f64::NEG_INFINITY; LEGS],
-            // Sums start at −0.0, as `Iterator::sum` does.
-            square: [-0.0; LEGS],
-            work: [-0.0; LEGS],
-            over: [-0.0; LEGS],
-            stroke_margin: [f64::INFINITY; LEGS],
-            rod_min: [f64::INFINITY; LEGS],
-            rod_max: [f64::NEG_INFINITY; LEGS],
-            first: None,
-            previous: None,
-        }
-    }
-
-    /// Adds the next sample in time order.
+impl LegPoint {
+    /// Leg `i`'s (0-based) values at sample `s`.
     #[inline(always)]
-    pub fn push(&mut self, s: &Point) {
-        for i in 0..LEGS {
-            let [q_min, q_max] = self.stroke[i];
-            let (tau, qd) = (s.tau[i], s.qd[i]);
-            if tau.abs() > self.peak_force[i] {
-                (self.peak_force[i], self.at_peak[i]) = (tau.abs(), Some((s.t, s.capacity[i])));
-            }
-            if -s.afi[i] > self.neg_min_afi[i] {
-                (self.neg_min_afi[i], self.at_min_afi[i]) = (-s.afi[i], Some(s.t));
-            }
-            if qd.abs() > self.peak_speed[i] {
-                self.peak_speed[i] = qd.abs();
-            }
-            if (tau * qd).abs() > self.peak_power[i] {
-                self.peak_power[i] = (tau * qd).abs();
-            }
-            if let Some((t, [p_tau, p_qd, p_capacity])) = &self.previous {
-                let dt = s.t - t;
-                let (pt, pq) = (p_tau[i], p_qd[i]);
-                self.square[i] += 0.5 * (pt * pt + tau * tau) * dt;
-                self.work[i] += 0.5 * ((pt * pq).max(0.0) + (tau * qd).max(0.0)) * dt;
-                self.over[i] += dt * over_fraction(pt, tau, p_capacity[i], s.capacity[i]);
-            }
-            self.stroke_margin[i] = self.stroke_margin[i].min((s.q[i] - q_min).min(q_max - s.q[i]));
-            self.rod_min[i] = self.rod_min[i].min(s.rod_force[i]);
-            self.rod_max[i] = self.rod_max[i].max(s.rod_force[i]);
+    pub fn of(s: &Sample, i: usize) -> LegPoint {
+        LegPoint {
+            t: s.state.t,
+            q: s.q[i],
+            qd: s.qd[i],
+            tau: s.tau[i],
+            rod_force: s.rod_force[i],
+            capacity: s.capacity[i],
+            afi: s.afi[i],
         }
-        self.first = self.first.or(Some(s.t));
-        self.previous = Some((s.t, [s.tau.into(), s.qd.into(), s.capacity.into()]));
     }
+}
 
-    /// Every actuator's metrics over the samples pushed.
-    pub fn actuators(&self) -> [ActuatorSizing; LEGS] {
-        let duration = match (self.first, &self.previous) {
-            (Some(a), Some((b, _))) => b - a,
-            _ => f64::NAN,
-        };
-        core::array::from_fn(|i| ActuatorSizing {
-            leg: i + 1,
-            peak_force: self.peak_force[i],
-            peak_force_time: self.at_peak[i].map_or(0.0, |(t, _)| t),
-            rms_force: (self.square[i] / duration).sqrt(),
-            peak_speed: self.peak_speed[i],
-            peak_power: self.peak_power[i],
-            positive_work: self.work[i],
-            // The capacity at the peak's sample (its speed, when it depends on speed).
-            capacity: self.at_peak[i].map_or(self.max_force[i], |(_, c)| c),
-            time_over_capacity: self.over[i],
-            min_afi: -self.neg_min_afi[i],
-            min_afi_time: self.at_min_afi[i].unwrap_or(0.0),
-            stroke_margin: self.stroke_margin[i],
-            rod_force_min: self.rod_min[i],
-            rod_force_max: self.rod_max[i],
-        })
+/// Actuator `leg`'s (0-based) metrics over the `n` samples of a run whose values `at(k)`
+/// gives, in time order: one pass over the samples per actuator, its running values in
+/// locals (a pass over all six at once kept them in arrays, about 90 values stored per
+/// sample; this form is a little faster, 1.41 against 1.40 to 1.38 in `study_throughput`,
+/// and reads of each sample only what it uses). Extremes are the first sample's that
+/// attains them; the
+/// integrals are trapezoidal sums in time order, the time over capacity exact for `τ`
+/// and the capacity linear between samples. Times and the capacity at the peak are those
+/// of the first sample (0 and `Q_max,i` when no sample attains one: NaN forces).
+#[inline(always)]
+pub fn actuator(
+    leg: usize,
+    params: &Params,
+    n: usize,
+    at: impl Fn(usize) -> LegPoint,
+) -> ActuatorSizing {
+    let [q_min, q_max] = params.stroke[leg];
+    let (mut peak_force, mut peak_force_time, mut capacity) =
+        (f64::NEG_INFINITY, 0.0, params.max_force[leg]);
+    let (mut neg_min_afi, mut min_afi_time) = (f64::NEG_INFINITY, 0.0);
+    let (mut peak_speed, mut peak_power) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    // Sums start at −0.0, as `Iterator::sum` does.
+    let (mut square, mut work, mut over) = (-0.0, -0.0, -0.0);
+    let mut stroke_margin = f64::INFINITY;
+    let (mut rod_min, mut rod_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut first, mut previous): (Option<f64>, Option<LegPoint>) = (None, None);
+    for k in 0..n {
+        let s = at(k);
+        let (tau, qd) = (s.tau, s.qd);
+        if tau.abs() > peak_force {
+            (peak_force, peak_force_time, capacity) = (tau.abs(), s.t, s.capacity);
+        }
+        if -s.afi > neg_min_afi {
+            (neg_min_afi, min_afi_time) = (-s.afi, s.t);
+        }
+        if qd.abs() > peak_speed {
+            peak_speed = qd.abs();
+        }
+        if (tau * qd).abs() > peak_power {
+            peak_power = (tau * qd).abs();
+        }
+        if let Some(p) = previous {
+            let dt = s.t - p.t;
+            let (pt, pq) = (p.tau, p.qd);
+            square += 0.5 * (pt * pt + tau * tau) * dt;
+            work += 0.5 * ((pt * pq).max(0.0) + (tau * qd).max(0.0)) * dt;
+            over += dt * over_fraction(pt, tau, p.capacity, s.capacity);
+        }
+        stroke_margin = stroke_margin.min((s.q - q_min).min(q_max - s.q));
+        rod_min = rod_min.min(s.rod_force);
+        rod_max = rod_max.max(s.rod_force);
+        first = first.or(Some(s.t));
+        previous = Some(s);
     }
+    let duration = match (first, previous) {
+        (Some(a), Some(b)) => b.t - a,
+        _ => f64::NAN,
+    };
+    ActuatorSizing {
+        leg: leg + 1,
+        peak_force,
+        peak_force_time,
+        rms_force: (square / duration).sqrt(),
+        peak_speed,
+        peak_power,
+        positive_work: work,
+        // The capacity at the peak's sample (its speed, when it depends on speed).
+        capacity,
+        time_over_capacity: over,
+        min_afi: -neg_min_afi,
+        min_afi_time,
+        stroke_margin,
+        rod_force_min: rod_min,
+        rod_force_max: rod_max,
+    }
+}
 
-    /// The run's metrics: [`Accumulator::actuators`], and `min_inverse_condition`
-    /// given (it needs every sample's Jacobian, which the accumulator does not keep).
-    pub fn finish(&self, min_inverse_condition: f64) -> RunSizing {
-        let actuators = self.actuators();
+impl RunSizing {
+    /// The run's metrics from its actuators' ([`actuator`]) and `min_inverse_condition`.
+    pub fn of_actuators(
+        actuators: [ActuatorSizing; LEGS],
+        min_inverse_condition: f64,
+    ) -> RunSizing {
         RunSizing {
             actuators,
             saturated: actuators.iter().any(|a| a.time_over_capacity > 0.0),
@@ -302,13 +266,7 @@ impl Accumulator {
     }
 }
 
-/// Every actuator's metrics in one pass over the samples ([`Accumulator`]; a run's
-/// samples are far larger than the cache, so one pass per metric and actuator would read
-/// them sixty times).
+/// Every actuator's metrics over the samples ([`actuator`]).
 fn actuators(samples: &[Sample], params: &Params) -> [ActuatorSizing; LEGS] {
-    let mut a = Accumulator::new(params);
-    for s in samples {
-        a.push(&Point::of(s));
-    }
-    a.actuators()
+    core::array::from_fn(|i| actuator(i, params, samples.len(), |k| LegPoint::of(&samples[k], i)))
 }
