@@ -125,46 +125,58 @@ pub fn results_header(study: &Study) -> String {
     )
 }
 
-/// A metric's cell: [`decimal`], empty for NaN (a time of a static pose grid).
-fn cell(x: f64) -> String {
+/// A metric's cell appended to `s`: [`decimal`], empty for NaN (a time of a static pose
+/// grid).
+fn push_cell(s: &mut String, x: f64) {
+    use std::fmt::Write as _;
     if x.is_nan() {
-        String::new()
+    } else if x == 0.0 {
+        // `decimal`'s zero.
+        s.push('0');
     } else {
-        decimal(x)
+        // Writing into a String cannot fail.
+        let _ = write!(s, "{x}");
     }
 }
 
 /// One row of the results: design, axes (as [`AxisColumns::csv`]), task, feasibility,
-/// reason, metrics.
+/// reason, metrics. Built in one string (no string per cell).
 pub fn row(
     d: u64,
     axes: &str,
     task: &str,
     result: &std::result::Result<RunSizing, String>,
 ) -> String {
+    use std::fmt::Write as _;
     let task = output::csv_field(task);
+    let mut s = String::with_capacity(2048);
     match result {
         Ok(z) => {
-            let mut cols = Vec::with_capacity(Metric::ACTUATOR.len() * 6 + 3);
+            // The empty reason, then a comma before each metric.
+            let _ = write!(s, "{d},{axes},{task},true,");
             for m in Metric::ACTUATOR {
-                cols.extend(z.actuators.iter().map(|a| cell(m.of_actuator(a))));
+                for a in &z.actuators {
+                    s.push(',');
+                    push_cell(&mut s, m.of_actuator(a));
+                }
             }
-            cols.push(z.saturated.to_string());
-            cols.push(cell(z.all_actuator_min_afi));
-            cols.push(cell(z.min_inverse_condition));
-            format!("{d},{axes},{task},true,,{}\n", cols.join(","))
+            let _ = write!(s, ",{}", z.saturated);
+            for x in [z.all_actuator_min_afi, z.min_inverse_condition] {
+                s.push(',');
+                push_cell(&mut s, x);
+            }
         }
         Err(reason) => {
             // One line per row, whatever the message.
             let reason = reason.replace(['\n', '\r'], " ");
-            let empty = Metric::ACTUATOR.len() * 6 + Metric::RUN.len();
-            format!(
-                "{d},{axes},{task},false,{},{}\n",
-                output::csv_field(&reason),
-                vec![""; empty].join(",")
-            )
+            let _ = write!(s, "{d},{axes},{task},false,{}", output::csv_field(&reason));
+            for _ in 0..Metric::ACTUATOR.len() * 6 + Metric::RUN.len() {
+                s.push(',');
+            }
         }
     }
+    s.push('\n');
+    s
 }
 
 /// The rows of designs `evaluated` (each design's rows in task order), written to `w`:
