@@ -123,12 +123,51 @@ impl End {
     }
 }
 
+/// Every chain's tracked extremes, chain `l` in lane `l`: the layout the kernels read
+/// and write, so that a step gathers and scatters nothing.
+struct Tracks {
+    /// Per end, the last unit eigenvector estimates of `G` (`x[e][i].0[l]`).
+    x: [[Lane; 6]; 2],
+    /// Per end, the last Rayleigh quotients (`σ²`).
+    rho: [Lanes; 2],
+    /// Per end, `|ρ_k − ρ_{k−1}|`, the last changes.
+    change: [Lanes; 2],
+    /// Whether chain `l` tracks anything.
+    tracked: [bool; CHAINS],
+}
+
+impl Tracks {
+    /// Nothing tracked.
+    fn new() -> Tracks {
+        Tracks {
+            x: [[Lane::splat(0.0); 6]; 2],
+            rho: [[0.0; CHAINS]; 2],
+            change: [[0.0; CHAINS]; 2],
+            tracked: [false; CHAINS],
+        }
+    }
+
+    /// Chain `l` tracks `ends` (nothing for `None`).
+    fn set(&mut self, l: usize, ends: Option<[Extreme; 2]>) {
+        self.tracked[l] = ends.is_some();
+        if let Some(ends) = ends {
+            for (e, end) in ends.iter().enumerate() {
+                for i in 0..6 {
+                    self.x[e][i].0[l] = end.x[i];
+                }
+                self.rho[e][l] = end.rho;
+                self.change[e][l] = end.change;
+            }
+        }
+    }
+}
+
 /// The bound of every sample of a run (its twist Jacobians `js`, in order), each chain
 /// ([`CHAINS`]) tracked from its previous sample; see the module doc. A chain with
 /// nothing tracked starts from the exact value of an earlier sample of its group, if one
 /// was just computed, and otherwise from its own.
 pub fn bounds(js: &[&Matrix6<f64>]) -> Vec<Bound> {
-    let mut chains: [Option<[Extreme; 2]>; CHAINS] = [None; CHAINS];
+    let mut tracks = Tracks::new();
     let mut out = Vec::with_capacity(js.len());
     // Reused group after group.
     let mut columns = [[Lane::splat(0.0); 6]; 6];
@@ -138,12 +177,13 @@ pub fn bounds(js: &[&Matrix6<f64>]) -> Vec<Bound> {
         let mut exact: [Option<f64>; CHAINS] = [None; CHAINS];
         let mut fresh = None;
         for (l, j) in group.iter().enumerate() {
-            if chains[l].is_none() {
-                chains[l] = fresh;
+            if !tracks.tracked[l] {
+                tracks.set(l, fresh);
             }
-            if chains[l].is_none() {
+            if !tracks.tracked[l] {
                 let (value, ends) = restart(j);
-                (chains[l], fresh, exact[l]) = (ends, ends, Some(value));
+                tracks.set(l, ends);
+                (fresh, exact[l]) = (ends, Some(value));
             }
         }
         set_columns(
@@ -157,53 +197,41 @@ pub fn bounds(js: &[&Matrix6<f64>]) -> Vec<Bound> {
             // A non-finite entry of `j` makes its column's square, and the trace, non-finite.
             if exact[l].is_none() && !traces[l].is_finite() {
                 let (value, ends) = restart(j);
-                (chains[l], exact[l]) = (ends, Some(value));
+                tracks.set(l, ends);
+                exact[l] = Some(value);
             }
         }
         // The lanes that step: a sample of the group, not computed exactly, tracked. (A
         // lane just restarted keeps its exact sample's state for its next sample.)
         let active: [bool; CHAINS] =
-            core::array::from_fn(|l| l < group.len() && exact[l].is_none() && chains[l].is_some());
+            core::array::from_fn(|l| l < group.len() && exact[l].is_none() && tracks.tracked[l]);
         let mut steps = [[None; CHAINS]; 2];
-        if active.iter().any(|&a| a) {
-            let mut ends = [[IDLE; CHAINS]; 2];
-            for (l, chain) in chains.iter().enumerate() {
-                if let (true, Some([low, high])) = (active[l], chain) {
-                    (ends[0][l], ends[1][l]) = (*low, *high);
-                }
-            }
-            steps = step_lanes(&g, &traces, &mut ends, &mut y, active);
-            for (l, chain) in chains.iter_mut().enumerate() {
-                if let (true, Some(c)) = (active[l], chain.as_mut()) {
-                    *c = [ends[0][l], ends[1][l]];
-                }
-            }
+        if active.contains(&true) {
+            steps = step_lanes(&g, &traces, &mut tracks, &mut y, active);
         }
         for (l, j) in group.iter().enumerate() {
-            out.push(match (exact[l], steps[0][l], steps[1][l], chains[l]) {
-                (Some(value), ..) => Bound::Exact(value),
-                (None, Some(lo), Some(hi), Some([low, high])) if hi > 0.0 => Bound::Bracket {
-                    lo: (lo.max(0.0) / hi).sqrt(),
-                    hi: (low.rho.max(0.0) / high.rho).sqrt(),
-                    rho: [low.rho, high.rho],
+            out.push(
+                match (exact[l], steps[0][l], steps[1][l], tracks.tracked[l]) {
+                    (Some(value), ..) => Bound::Exact(value),
+                    (None, Some(lo), Some(hi), true) if hi > 0.0 => {
+                        let rho = [tracks.rho[0][l], tracks.rho[1][l]];
+                        Bound::Bracket {
+                            lo: (lo.max(0.0) / hi).sqrt(),
+                            hi: (rho[0].max(0.0) / rho[1]).sqrt(),
+                            rho,
+                        }
+                    }
+                    _ => {
+                        let (value, ends) = restart(j);
+                        tracks.set(l, ends);
+                        Bound::Exact(value)
+                    }
                 },
-                _ => {
-                    let (value, ends) = restart(j);
-                    chains[l] = ends;
-                    Bound::Exact(value)
-                }
-            });
+            );
         }
     }
     out
 }
-
-/// A lane with nothing tracked: its results are discarded.
-const IDLE: Extreme = Extreme {
-    x: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-    rho: 1.0,
-    change: 0.0,
-};
 
 /// The exact value of `j` from a cold start, and the chain's restart from its singular
 /// vectors (nothing tracked if the sweeps did not converge or the matrix is singular).
@@ -227,24 +255,24 @@ fn restart(j: &Matrix6<f64>) -> (f64, Option<[Extreme; 2]>) {
 fn step_lanes(
     g: &GramLanes,
     traces: &Lanes,
-    ends: &mut [[Extreme; CHAINS]; 2],
+    tracks: &mut Tracks,
     y: &mut [[Lane; 6]; 2],
     active: [bool; CHAINS],
 ) -> [[Option<f64>; CHAINS]; 2] {
     let first: [[Option<f64>; CHAINS]; 2] = core::array::from_fn(|e| {
         core::array::from_fn(|l| {
-            let t = &ends[e][l];
-            active[l].then(|| (2.0 * t.change + SLACK * t.rho).min(RETRY * t.rho))
+            let (change, rho) = (tracks.change[e][l], tracks.rho[e][l]);
+            active[l].then(|| (2.0 * change + SLACK * rho).min(RETRY * rho))
         })
     });
-    let mut steps = attempt_lanes(g, traces, ends, y, first);
+    let mut steps = attempt_lanes(g, traces, tracks, y, first);
     let retry: [[Option<f64>; CHAINS]; 2] = core::array::from_fn(|e| {
         core::array::from_fn(|l| {
-            (active[l] && steps[e][l].is_none()).then(|| RETRY * ends[e][l].rho)
+            (active[l] && steps[e][l].is_none()).then(|| RETRY * tracks.rho[e][l])
         })
     });
     if retry.iter().flatten().any(Option::is_some) {
-        let again = attempt_lanes(g, traces, ends, y, retry);
+        let again = attempt_lanes(g, traces, tracks, y, retry);
         for (step, again) in steps.iter_mut().flatten().zip(again.iter().flatten()) {
             *step = step.or(*again);
         }
@@ -255,67 +283,49 @@ fn step_lanes(
 /// One attempt of the lanes and ends with a `width`: certifies `λ_min(G) ≥ c`
 /// ([`End::Low`]) or `λ_max(G) ≤ c` ([`End::High`]) at `c` the last value moved outwards
 /// by the width, and returns that `c`; the vector and the value move by one step of
-/// inverse iteration. `None` where the certificate fails or there is no width (the
-/// extreme is then unchanged).
+/// inverse iteration from `y = (sign·(c·I − G))⁻¹·x`: the new unit vector `y/|y|` and the
+/// Rayleigh quotient `c − sign·yᵀx/yᵀy` (`G·y = c·y − sign·x`), computed in every lane at
+/// once and kept where the factorisation succeeded and `y` is finite and not zero. `None`
+/// where the certificate fails or there is no width (the extreme is then unchanged).
 fn attempt_lanes(
     g: &GramLanes,
     traces: &Lanes,
-    ends: &mut [[Extreme; CHAINS]; 2],
+    tracks: &mut Tracks,
     y: &mut [[Lane; 6]; 2],
     widths: [[Option<f64>; CHAINS]; 2],
 ) -> [[Option<f64>; CHAINS]; 2] {
     const END: [End; 2] = [End::Low, End::High];
     let mut bound = [[0.0; CHAINS]; 2];
     let mut c = [[0.0; CHAINS]; 2];
-    let mut x = [[Lane::splat(0.0); 6]; 2];
     for e in 0..2 {
         let sign = END[e].sign();
         for l in 0..CHAINS {
-            let t = &ends[e][l];
-            let b = t.rho + sign * widths[e][l].unwrap_or(0.0);
+            let b = tracks.rho[e][l] + sign * widths[e][l].unwrap_or(0.0);
             bound[e][l] = b;
             c[e][l] = b - sign * margin(traces[l], b);
-            for i in 0..6 {
-                x[e][i].0[l] = t.x[i];
-            }
         }
     }
-    let ok = pgk_generated::shifted_cholesky_solve(g, [Lane(c[0]), Lane(c[1])], &x, y);
+    let ok = pgk_generated::shifted_cholesky_solve(g, [Lane(c[0]), Lane(c[1])], &tracks.x, y);
     let mut steps = [[None; CHAINS]; 2];
     for e in 0..2 {
         let sign = END[e].sign();
+        let (yy, yx) = (dot(&y[e], &y[e]), dot(&y[e], &tracks.x[e]));
+        let rho = Lane(c[e]) - Lane::splat(sign) * yx / yy;
+        let scale = 1.0 / yy.sqrt();
         for l in 0..CHAINS {
-            if widths[e][l].is_none() || !ok[e][l] {
+            let (yy, fine) = (yy.0[l], widths[e][l].is_some() && ok[e][l]);
+            if !fine || !yy.is_finite() || yy <= 0.0 {
                 continue;
             }
-            let mut yl = [0.0; 6];
             for i in 0..6 {
-                yl[i] = y[e][i].0[l];
+                tracks.x[e][i].0[l] = y[e][i].0[l] * scale.0[l];
             }
-            if ends[e][l].finish(yl, c[e][l], sign) {
-                steps[e][l] = Some(bound[e][l]);
-            }
+            tracks.change[e][l] = (rho.0[l] - tracks.rho[e][l]).abs();
+            tracks.rho[e][l] = rho.0[l];
+            steps[e][l] = Some(bound[e][l]);
         }
     }
     steps
-}
-
-impl Extreme {
-    /// The step of inverse iteration from `y = (sign·(c·I − G))⁻¹·x`: the new unit
-    /// vector and Rayleigh quotient; false if `y` is zero or not finite.
-    fn finish(&mut self, y: [f64; 6], c: f64, sign: f64) -> bool {
-        let (yy, yx) = (dot(&y, &y), dot(&y, &self.x));
-        if !yy.is_finite() || yy <= 0.0 {
-            return false;
-        }
-        // G·y = c·y − sign·x, so yᵀG·y/yᵀy = c − sign·yᵀx/yᵀy.
-        let rho = c - sign * yx / yy;
-        let scale = 1.0 / yy.sqrt();
-        self.x = y.map(|v| v * scale);
-        self.change = (rho - self.rho).abs();
-        self.rho = rho;
-        true
-    }
 }
 
 /// A sample for [`spared`]: its matrix and its bracket's Rayleigh quotients and estimate.
@@ -364,9 +374,9 @@ pub fn spared(candidates: &[Candidate], best: f64) -> [bool; CHAINS] {
     core::array::from_fn(|l| fit[l] && ok_low[l] && ok_high[l])
 }
 
-/// `Σ x_k·y_k` as a tree of depth three.
+/// `Σ x_k·y_k` of each lane, as a tree of depth three.
 #[inline(always)]
-fn dot(x: &[f64; 6], y: &[f64; 6]) -> f64 {
+fn dot(x: &[Lane; 6], y: &[Lane; 6]) -> Lane {
     ((x[0] * y[0] + x[1] * y[1]) + (x[2] * y[2] + x[3] * y[3])) + (x[4] * y[4] + x[5] * y[5])
 }
 
