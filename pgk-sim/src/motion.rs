@@ -33,6 +33,7 @@ pub enum Law {
 
 impl Law {
     /// `(s, ds/dτ, d²s/dτ²)` at `τ ∈ [0, 1]` (clamped), dimensionless.
+    #[inline]
     pub fn normalized(&self, tau: f64) -> [f64; 3] {
         let t = tau.clamp(0.0, 1.0);
         match *self {
@@ -70,6 +71,7 @@ impl Law {
     }
 
     /// `(s, ṡ, s̈)` at `τ = t/T`, for a motion of duration `period` (s).
+    #[inline]
     pub fn at_fraction(&self, tau: f64, period: f64) -> [f64; 3] {
         let [s, ds, dds] = self.normalized(tau);
         [s, ds / period, dds / (period * period)]
@@ -110,6 +112,7 @@ pub enum Path {
 
 impl Path {
     /// `(P, dP/ds, d²P/ds²)` at `s` (m).
+    #[inline]
     pub fn point(&self, s: f64) -> [Vector3<f64>; 3] {
         match *self {
             Path::Rectilinear {
@@ -290,6 +293,7 @@ impl Motion {
     }
 
     /// The state at `τ = t/T ∈ [0, 1]`.
+    #[inline]
     pub fn state_at_fraction(&self, tau: f64) -> State {
         let [s, sd, sdd] = self.law.at_fraction(tau, self.period);
         let [p, dp, ddp] = self.path.point(s);
