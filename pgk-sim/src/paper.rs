@@ -149,7 +149,18 @@ pub fn with_tilt(design: &Design, config: &MotionConfig) -> Design {
 
 /// The robot (`rpy` convention), its actuators' capacities and the motion of a variant.
 pub fn job(robot: &RobotDescription, label: &str, config: &MotionConfig) -> Result<Job> {
-    let motion = config.motion()?;
+    job_with(robot, label, config, config.motion()?)
+}
+
+/// [`job`] with the motion already made from `config` (`MotionConfig::motion`, which
+/// validates it by sampling 101 of its states): a study makes each task's motion once for
+/// all its designs.
+pub fn job_with(
+    robot: &RobotDescription,
+    label: &str,
+    config: &MotionConfig,
+    motion: crate::motion::Motion,
+) -> Result<Job> {
     let design = with_tilt(&robot.design, config);
     let model = Robot::new(design.params(), Convention::Rpy)
         .map_err(|e| Error::model(format!("{label}: the robot"), e))?;

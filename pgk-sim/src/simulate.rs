@@ -357,6 +357,23 @@ pub fn sizing_on(
         .with_borrow_mut(|scratch| sizing_in(scratch, robot, capacities, motion, label, evaluator))
 }
 
+/// [`sizing_on`] of a job made by `paper::job`, whose motion it validated
+/// (`MotionConfig::motion`), so it is not validated again here: the validation samples
+/// 101 states of the motion, a quarter of a 401-sample run's (measured 2.8 µs a run, about
+/// 2 % of a study's time).
+pub(crate) fn sizing_of_job(job: &Job, evaluator: Evaluator) -> Result<RunSizing> {
+    SCRATCH.with_borrow_mut(|scratch| {
+        sizing_in(
+            scratch,
+            &job.robot,
+            &job.capacities,
+            &job.motion,
+            &job.label,
+            evaluator,
+        )
+    })
+}
+
 /// A thread's buffers for [`sizing_on`], reused from run to run: freed after every run,
 /// their pages went back to the system and were faulted in again by the next (ten times
 /// the page faults of `simulate_on`, and a study 10 % slower on two threads).

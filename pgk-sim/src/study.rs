@@ -21,7 +21,7 @@ use crate::motion::MotionConfig;
 use crate::poses::PoseGrid;
 use crate::rank::{Rank, RawRank};
 use crate::robot_file::{self, RobotDescription};
-use crate::simulate::{Evaluator, simulate_with, sizing_on};
+use crate::simulate::{Evaluator, simulate_with};
 use crate::sizing::RunSizing;
 
 /// Largest number of designs a study runs unless its file raises `max_designs`.
@@ -84,6 +84,9 @@ pub enum TaskKind {
     /// A static pose grid with gravity and a wrench at every pose.
     Poses(PoseGrid),
 }
+
+/// Each task's motion (`None` for a pose grid), or why it is not valid, in words.
+type Motions = Vec<Option<std::result::Result<crate::motion::Motion, String>>>;
 
 /// A coordinate of a pose grid as written: fixed, or a range with its points.
 #[derive(Deserialize)]
@@ -537,13 +540,7 @@ impl Task {
         match &self.kind {
             TaskKind::Motion(m) => {
                 let job = crate::paper::job(robot, &self.name, m)?;
-                sizing_on(
-                    &job.robot,
-                    &job.capacities,
-                    &job.motion,
-                    &self.name,
-                    evaluator,
-                )
+                crate::simulate::sizing_of_job(&job, evaluator)
             }
             TaskKind::Poses(grid) => {
                 let model = pgk_generated::Robot::new(
@@ -776,15 +773,45 @@ impl Study {
 
     /// Every task of design `d`: its sizing metrics, or why it failed (in words).
     pub fn evaluate(&self, d: u64) -> Vec<std::result::Result<RunSizing, String>> {
+        self.evaluate_with(d, &self.motions())
+    }
+
+    /// Each task's motion, made and validated once for every design (`None` for a pose
+    /// grid), or why it is not valid (in words).
+    fn motions(&self) -> Motions {
+        self.tasks
+            .iter()
+            .map(|t| match &t.kind {
+                TaskKind::Motion(m) => Some(m.motion().map_err(|e| e.to_string())),
+                TaskKind::Poses(_) => None,
+            })
+            .collect()
+    }
+
+    /// [`Study::evaluate`] with the tasks' motions made: what [`Task::sizing_on`] gives,
+    /// the motion not made again for every design.
+    fn evaluate_with(
+        &self,
+        d: u64,
+        motions: &Motions,
+    ) -> Vec<std::result::Result<RunSizing, String>> {
         let robot = match self.design(d) {
             Ok(r) => r,
             Err(e) => return vec![Err(e); self.tasks.len()],
         };
         self.tasks
             .iter()
-            .map(|t| {
-                t.sizing_on(&robot, self.evaluator)
-                    .map_err(|e| e.to_string())
+            .zip(motions)
+            .map(|(t, motion)| match (&t.kind, motion) {
+                (TaskKind::Motion(config), Some(Ok(motion))) => {
+                    crate::paper::job_with(&robot, &t.name, config, *motion)
+                        .and_then(|job| crate::simulate::sizing_of_job(&job, self.evaluator))
+                        .map_err(|e| e.to_string())
+                }
+                (_, Some(Err(e))) => Err(e.clone()),
+                _ => t
+                    .sizing_on(&robot, self.evaluator)
+                    .map_err(|e| e.to_string()),
             })
             .collect()
     }
@@ -796,9 +823,10 @@ impl Study {
         range: std::ops::Range<u64>,
     ) -> Vec<(u64, Vec<std::result::Result<RunSizing, String>>)> {
         use rayon::prelude::*;
+        let motions = self.motions();
         range
             .into_par_iter()
-            .map(|d| (d, self.evaluate(d)))
+            .map(|d| (d, self.evaluate_with(d, &motions)))
             .collect()
     }
 }
