@@ -391,13 +391,19 @@ impl Robot {
     ) {
         let groups = scratch.gather(s);
         self.dynamics_of(scratch, groups);
-        for (d, (s, o)) in scratch
-            .dynamics
-            .iter()
-            .zip(s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES)))
-        {
+        let per_group = s.chunks_exact(LANES).zip(o.chunks_exact_mut(LANES));
+        for ((d, i), (s, o)) in scratch.dynamics.iter().zip(&scratch.input).zip(per_group) {
+            let clean = self.clean_twist(i, d);
             for (k, (st, o)) in s.iter().zip(o).enumerate() {
-                *o = self.twist_at(st, d, k).and_then(|t| f(&t));
+                *o = if clean[k] {
+                    f(&TwistForces::new(
+                        lane(&d.j, k),
+                        lane(&d.y, k),
+                        lane(&d.fs, k),
+                    ))
+                } else {
+                    self.twist_at(st, d, k).and_then(|t| f(&t))
+                };
             }
         }
     }
@@ -454,18 +460,14 @@ impl Robot {
         }
     }
 
-    /// Which lanes of a group pass every check of [`Robot::evaluation`], each with its
-    /// rods' tensions ([`Robot::rod_forces`]); `None` for the others, whose states go
-    /// through the checks one by one ([`Robot::evaluation_at`]) for the first failure
-    /// in their order, or through the scalar solve. Every check at once, in no order:
-    /// a lane passes them all or is not decided here.
+    /// Which lanes of a group pass every check of [`Robot::actuator_forces`] up to its
+    /// last step (finite inputs, the orientation, reach, strokes, finite terms, a lane
+    /// solve with a finite result): the twist forces of the scalar call. Every check at
+    /// once, in no order: a lane passes them all or is not decided here, and its state
+    /// goes through the checks one by one ([`Robot::twist_at`]) for the first failure in
+    /// their order, or through the scalar solve.
     #[inline(always)]
-    fn clean_lanes(
-        &self,
-        input: &[[Lane; 6]; 4],
-        [qd, qdd]: &RatesLanes,
-        d: &DynamicsLanes,
-    ) -> [Option<[f64; 6]>; LANES] {
+    fn clean_twist(&self, input: &[[Lane; 6]; 4], d: &DynamicsLanes) -> [bool; LANES] {
         let mut ok = d.solved;
         let mut finite = |v: &[Lane]| {
             for l in v {
@@ -477,7 +479,7 @@ impl Robot {
         for v in input {
             finite(v);
         }
-        for v in [&d.q, qd, qdd, &d.w, &d.fs, &d.y] {
+        for v in [&d.q, &d.w, &d.fs, &d.y] {
             finite(v);
         }
         finite(&d.j);
@@ -489,12 +491,38 @@ impl Robot {
                 // The reach margin is not NaN and not negative; the slider within its
                 // stroke.
                 *ok &= reach >= 0.0 && min <= q && q <= max;
+            }
+        }
+        core::array::from_fn(|k| ok[k] && !self.orientation_singular(&lane(&input[0], k)))
+    }
+
+    /// Which lanes of a group pass every check of [`Robot::evaluation`], each with its
+    /// rods' tensions ([`Robot::rod_forces`]): [`Robot::clean_twist`], finite rates and
+    /// finite actuator and rod forces; `None` for the others, whose states go through the
+    /// checks one by one ([`Robot::evaluation_at`]).
+    #[inline(always)]
+    fn clean_lanes(
+        &self,
+        input: &[[Lane; 6]; 4],
+        [qd, qdd]: &RatesLanes,
+        d: &DynamicsLanes,
+    ) -> [Option<[f64; 6]>; LANES] {
+        let mut ok = self.clean_twist(input, d);
+        for v in [qd, qdd] {
+            for l in v {
+                for (ok, x) in ok.iter_mut().zip(l.0) {
+                    *ok &= x.is_finite();
+                }
+            }
+        }
+        for i in 0..6 {
+            for (k, ok) in ok.iter_mut().enumerate() {
                 // τ = (τ − f_s) + f_s, finite.
                 *ok &= (d.y[i].0[k] + d.fs[i].0[k]).is_finite();
             }
         }
         core::array::from_fn(|k| {
-            if !ok[k] || self.orientation_singular(&lane(&input[0], k)) {
+            if !ok[k] {
                 return None;
             }
             let tension = self.tension_of(&lane(&d.j, k), &lane(&d.y, k));

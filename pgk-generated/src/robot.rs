@@ -593,6 +593,18 @@ pub(crate) struct TwistForces {
     sliders: [f64; 6],
 }
 
+impl TwistForces {
+    /// The twist forces of a state whose checks passed: `J` (row-major), `τ − f_s`, `f_s`.
+    #[inline(always)]
+    pub(crate) fn new(jacobian: [f64; 36], rods: [f64; 6], sliders: [f64; 6]) -> TwistForces {
+        TwistForces {
+            jacobian,
+            rods,
+            sliders,
+        }
+    }
+}
+
 /// Solves `a·y = b`, refusing singular or ill-conditioned `a` (1-norm condition estimate
 /// above [`MAX_CONDITION`]).
 pub(crate) fn solve_checked(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector6<f64>, Error> {
