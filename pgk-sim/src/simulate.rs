@@ -353,8 +353,7 @@ pub fn sizing_on(
     evaluator: Evaluator,
 ) -> Result<RunSizing> {
     motion.validate()?;
-    SCRATCH
-        .with_borrow_mut(|scratch| sizing_in(scratch, robot, capacities, motion, label, evaluator))
+    with_scratch(|scratch| sizing_in(scratch, robot, capacities, motion, label, evaluator))
 }
 
 /// [`sizing_on`] of a job made by `paper::job`, whose motion it validated
@@ -362,7 +361,7 @@ pub fn sizing_on(
 /// 101 states of the motion, a quarter of a 401-sample run's (measured 2.8 µs a run, about
 /// 2 % of a study's time).
 pub(crate) fn sizing_of_job(job: &Job, evaluator: Evaluator) -> Result<RunSizing> {
-    SCRATCH.with_borrow_mut(|scratch| {
+    with_scratch(|scratch| {
         sizing_in(
             scratch,
             &job.robot,
@@ -374,23 +373,38 @@ pub(crate) fn sizing_of_job(job: &Job, evaluator: Evaluator) -> Result<RunSizing
     })
 }
 
-/// A thread's buffers for [`sizing_on`], reused from run to run: freed after every run,
-/// their pages went back to the system and were faulted in again by the next (ten times
-/// the page faults of `simulate_on`, and a study 10 % slower on two threads).
+/// A thread's buffers for [`sizing_on`], reused from run to run (they keep the size of the
+/// longest run the thread has evaluated): freed after every run, their pages went back to
+/// the system and were faulted in again by the next (ten times the page faults of
+/// `simulate_on`, and a study 10 % slower on two threads).
 struct Scratch {
     states: Vec<DynamicState>,
     times: Vec<f64>,
     results: Vec<std::result::Result<Evaluation, pgk_generated::Error>>,
 }
 
-thread_local! {
-    static SCRATCH: std::cell::RefCell<Scratch> = const {
-        std::cell::RefCell::new(Scratch {
+impl Scratch {
+    const fn new() -> Scratch {
+        Scratch {
             states: Vec::new(),
             times: Vec::new(),
             results: Vec::new(),
-        })
-    };
+        }
+    }
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = const { std::cell::RefCell::new(Scratch::new()) };
+}
+
+/// `f` on the thread's buffers, or on buffers of its own when they are in use (a run
+/// started on this thread inside another, as rayon's work stealing could do): never a
+/// second borrow.
+fn with_scratch<T>(f: impl FnOnce(&mut Scratch) -> T) -> T {
+    SCRATCH.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut scratch) => f(&mut scratch),
+        Err(_) => f(&mut Scratch::new()),
+    })
 }
 
 /// [`sizing_on`] in `scratch`, the motion valid.
@@ -473,4 +487,25 @@ pub fn sweep(jobs: &[Job]) -> Vec<Result<Run>> {
     jobs.par_iter()
         .map(|j| simulate_with(&j.robot, &j.capacities, &j.motion, &j.label))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run started while the thread's buffers are in use (as a run nested by rayon's work
+    /// stealing would be) takes buffers of its own and gives the same metrics.
+    #[test]
+    fn nested_runs_take_buffers_of_their_own() {
+        let robot = crate::robot_file::RobotDescription::default_robot();
+        let config = crate::motion::MotionConfig::default();
+        let job = crate::paper::job(&robot, "run", &config).expect("job");
+        let alone = sizing_of_job(&job, Evaluator::default()).expect("runs");
+        // Inside `with_scratch` the thread's buffers are borrowed: a second borrow of them
+        // would panic.
+        let nested =
+            with_scratch(|_in_use| sizing_of_job(&job, Evaluator::default()).expect("runs"));
+        assert_eq!(format!("{alone:?}"), format!("{nested:?}"));
+        assert!(SCRATCH.with(|c| c.try_borrow_mut().is_ok()));
+    }
 }
