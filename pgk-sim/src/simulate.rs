@@ -114,15 +114,14 @@ fn sample_of(
     e: &Evaluation,
 ) -> Sample {
     let mut s = Sample::failed(index, *state);
-    fill(robot, capacities, e, &mut s);
+    fill(&Points::new(robot, capacities), e, &mut s);
     s
 }
 
 /// Sets every result of sample `s` (all but its index and state) from the checked API's
 /// evaluation of its state ([`Points`]). In place, so a batched chunk writes each sample
 /// once.
-fn fill(robot: &Robot, capacities: &Capacities, e: &Evaluation, s: &mut Sample) {
-    let points = Points::new(robot, capacities);
+fn fill(points: &Points, e: &Evaluation, s: &mut Sample) {
     for i in 0..6 {
         let p = points.leg(i, s.state.t, e);
         s.tau[i] = p.tau;
@@ -261,10 +260,11 @@ fn chunk_into(
         o.index = first + k;
         o.state = motion.state_at_fraction(f);
     }
+    let points = Points::new(robot, capacities);
     let mut failure = None;
     let mut record =
         |o: &mut Sample, r: &std::result::Result<Evaluation, pgk_generated::Error>| match r {
-            Ok(e) => fill(robot, capacities, e, o),
+            Ok(e) => fill(&points, e, o),
             Err(e) => {
                 failure = failure.or(Some((o.index, o.state.t, *e)));
                 *o = Sample::failed(o.index, o.state);
