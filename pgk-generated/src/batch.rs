@@ -2,13 +2,16 @@
 //! states goes through one call of the batched generated functions ([`crate::rpy_lanes`],
 //! [`crate::zxz_lanes`]), the remaining fewer than [`LANES`] through the scalar API.
 //!
-//! Each state gets the scalar API's checks, in its order, from the same functions of
-//! `robot.rs` (finiteness of each input, reachability naming the leg, strokes, the
-//! orientation singularity, the conditioning of `Jᵀ`, finiteness of each result), on its
-//! own lane's outputs, and each lane's outputs are bit-identical to the scalar generated
-//! function's on that state; the solve of `Jᵀ` for the forces runs over lanes too
-//! (`lu_lanes.rs`), and every state it cannot solve as the scalar code would goes through
-//! the scalar solve. So `out[k]` is exactly what the scalar call on `states[k]`
+//! Each state gets the scalar API's checks (finiteness of each input, reachability
+//! naming the leg, strokes, the orientation singularity, the conditioning of `Jᵀ`,
+//! finiteness of each result) on its own lane's outputs, and each lane's outputs are
+//! bit-identical to the scalar generated function's on that state. The forces and the
+//! evaluation first test every check of a group's lanes at once; a lane that passes them
+//! all takes its values straight from the lanes, and any other goes through the same
+//! functions of `robot.rs` as the scalar call, in its order, for its first failure. The
+//! solve of `Jᵀ` for the forces runs over lanes too (`lu_lanes.rs`, with and without row
+//! exchanges), and every state it cannot solve as the scalar code would goes through the
+//! scalar solve. So `out[k]` is exactly what the scalar call on `states[k]`
 //! returns, value or error, and a failing state does not disturb the others (a NaN in one
 //! lane stays in that lane). Nothing allocates.
 
