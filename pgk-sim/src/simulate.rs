@@ -497,9 +497,14 @@ mod tests {
     /// stealing would be) takes buffers of its own and gives the same metrics.
     #[test]
     fn nested_runs_take_buffers_of_their_own() {
-        let robot = crate::robot_file::RobotDescription::default_robot();
-        let config = crate::motion::MotionConfig::default();
-        let job = crate::paper::job(&robot, "run", &config).expect("job");
+        let job = Job {
+            label: "run".into(),
+            robot: Robot::new(Params::default(), pgk_generated::Convention::Rpy).expect("valid"),
+            capacities: Capacities::constant(),
+            motion: crate::motion::MotionConfig::default()
+                .motion()
+                .expect("valid"),
+        };
         let alone = sizing_of_job(&job, Evaluator::default()).expect("runs");
         // Inside `with_scratch` the thread's buffers are borrowed: a second borrow of them
         // would panic.
