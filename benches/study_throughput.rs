@@ -2,7 +2,9 @@
 //! per second per core end to end (designs read, motions sampled, τ, rod forces, the
 //! twist Jacobian's conditioning, every sizing metric, the rows formatted and written to
 //! `results.csv`), against `Robot::actuator_forces` alone on the same states; each
-//! run's conditioning alone (`min_inverse_condition` on its Jacobians); and end to end by
+//! run's conditioning alone (`min_inverse_condition` on its Jacobians), the batched
+//! checked evaluation alone (`Robot::evaluation_batch` on the same states, in chunks of
+//! `simulate::CHUNK`) and the motions' states alone; and end to end by
 //! both evaluators of `pgk_sim::simulate` (batched, per call). They alternate in blocks
 //! on one thread, so the machine's drift hits all alike; reported is the median of the
 //! block ratios. Then the end-to-end rate on every thread, and the projected time of the
