@@ -93,7 +93,8 @@ pub const CHAINS: usize = pgk_generated::LANES;
 /// One value per chain.
 type Lanes = [f64; CHAINS];
 
-/// One extreme of the spectrum, tracked from sample to sample of a chain.
+/// One extreme of the spectrum of a chain (re)started from an exact sample: what
+/// [`Tracks`] then holds for it, lane by lane.
 #[derive(Clone, Copy, Debug)]
 struct Extreme {
     /// The last unit eigenvector estimate of `G`.
