@@ -333,10 +333,20 @@ fn tilts_deg(p: &Params) -> [f64; 6] {
 /// `x` in plain decimal notation that reads back as the same `f64` (`0.05`, not `5e-2`;
 /// `0`, not `-0`): Rust's shortest round-trip form, which never uses an exponent.
 pub fn decimal(x: f64) -> String {
+    let mut s = String::new();
+    push_decimal(&mut s, x);
+    s
+}
+
+/// [`decimal`] appended to `s` (no string of its own: a row of `results.csv` is built in
+/// one).
+pub fn push_decimal(s: &mut String, x: f64) {
     if x == 0.0 {
-        "0".to_owned()
+        s.push('0');
     } else {
-        format!("{x}")
+        use std::fmt::Write as _;
+        // Writing into a String cannot fail.
+        let _ = write!(s, "{x}");
     }
 }
 

@@ -128,14 +128,8 @@ pub fn results_header(study: &Study) -> String {
 /// A metric's cell appended to `s`: [`decimal`], empty for NaN (a time of a static pose
 /// grid).
 fn push_cell(s: &mut String, x: f64) {
-    use std::fmt::Write as _;
-    if x.is_nan() {
-    } else if x == 0.0 {
-        // `decimal`'s zero.
-        s.push('0');
-    } else {
-        // Writing into a String cannot fail.
-        let _ = write!(s, "{x}");
+    if !x.is_nan() {
+        output::push_decimal(s, x);
     }
 }
 

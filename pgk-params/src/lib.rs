@@ -122,16 +122,10 @@ pub struct Params<S = f64> {
 }
 
 impl Params {
-    /// The drives' friction forces at actuator velocities `qd` (m/s):
-    /// `c_v,i·q̇_i + F_c,i·sign(q̇_i)` with `sign(0) = 0` (N, docs/model.md section 9).
-    pub fn friction(&self, qd: &[f64; LEGS]) -> [f64; LEGS] {
-        core::array::from_fn(|i| self.friction_of(i, qd[i]))
-    }
-
-    /// Leg `i`'s (0-based) drive friction at actuator velocity `v` (m/s): entry `i` of
-    /// [`Params::friction`] (N).
+    /// Leg `i`'s (0-based) drive friction force at actuator velocity `v` (m/s):
+    /// `c_v,i·v + F_c,i·sign(v)` with `sign(0) = 0` (N, docs/model.md section 9).
     #[inline]
-    pub fn friction_of(&self, i: usize, v: f64) -> f64 {
+    pub fn friction(&self, i: usize, v: f64) -> f64 {
         let sign = if v > 0.0 {
             1.0
         } else if v < 0.0 {

@@ -140,10 +140,10 @@ impl Path {
         }
     }
 
-    /// The unit tangent `t̂ = P'(s)/|P'(s)|` of the geometric path: the direction of
-    /// travel, defined also where the motion is at rest.
-    pub fn tangent(&self, s: f64) -> Vector3<f64> {
-        let d = self.point(s)[1];
+    /// The unit tangent `t̂ = P'(s)/|P'(s)|` of the geometric path at a point where
+    /// `dP/ds` is `d`: the direction of travel, defined also where the motion is at rest.
+    #[inline]
+    pub fn tangent(d: Vector3<f64>) -> Vector3<f64> {
         d / d.norm()
     }
 
@@ -299,8 +299,7 @@ impl Motion {
         let [p, dp, ddp] = self.path.point(s);
         let v = dp * sd;
         let a = ddp * (sd * sd) + dp * sdd;
-        // The unit tangent (`Path::tangent`) from the same `dP/ds`.
-        let f = -(dp / dp.norm()) * self.cutting_force;
+        let f = -Path::tangent(dp) * self.cutting_force;
         State {
             t: if tau >= 1.0 {
                 self.period

@@ -170,7 +170,7 @@ impl<'a> Points<'a> {
         let mut tau = e.forces.actuator[i];
         // Without friction the force is left exactly as computed (no `+ 0.0`).
         if self.friction[i] {
-            tau += p.friction_of(i, qd);
+            tau += p.friction(i, qd);
         }
         let capacity = match self.constant {
             Some(c) => c[i],
@@ -227,7 +227,7 @@ type Failure = (usize, f64, pgk_generated::Error);
 ///
 /// # Panics
 /// If `states` and `results` differ in length.
-fn evaluate_chunk(
+fn evaluate_states(
     robot: &Robot,
     states: &[DynamicState],
     results: &mut [std::result::Result<Evaluation, pgk_generated::Error>],
@@ -244,7 +244,7 @@ fn evaluate_chunk(
 }
 
 /// Evaluates the samples at `fractions` (indices from `first`) into `out` by `evaluator`
-/// ([`evaluate_chunk`]; the chunk's states and results, about 90 kB, on the heap); a
+/// ([`evaluate_states`]; the chunk's states and results, about 90 kB, on the heap); a
 /// failed sample gets a NaN placeholder. Returns the first failure.
 fn chunk_into(
     robot: &Robot,
@@ -272,7 +272,7 @@ fn chunk_into(
         };
     let states: Vec<DynamicState> = out.iter().map(|o| dynamic(&o.state)).collect();
     let mut results = vec![Err(pgk_generated::Error::NonFiniteResult); states.len()];
-    evaluate_chunk(robot, &states, &mut results, evaluator);
+    evaluate_states(robot, &states, &mut results, evaluator);
     for (o, r) in out.iter_mut().zip(&results) {
         record(o, r);
     }
@@ -353,7 +353,7 @@ pub fn sizing_on(
     evaluator: Evaluator,
 ) -> Result<RunSizing> {
     motion.validate()?;
-    with_scratch(|scratch| sizing_in(scratch, robot, capacities, motion, label, evaluator))
+    sizing_in(robot, capacities, motion, label, evaluator)
 }
 
 /// [`sizing_on`] of a job made by `paper::job`, whose motion it validated
@@ -361,16 +361,13 @@ pub fn sizing_on(
 /// 101 states of the motion, a quarter of a 401-sample run's (measured 2.8 µs a run, about
 /// 2 % of a study's time).
 pub(crate) fn sizing_of_job(job: &Job, evaluator: Evaluator) -> Result<RunSizing> {
-    with_scratch(|scratch| {
-        sizing_in(
-            scratch,
-            &job.robot,
-            &job.capacities,
-            &job.motion,
-            &job.label,
-            evaluator,
-        )
-    })
+    sizing_in(
+        &job.robot,
+        &job.capacities,
+        &job.motion,
+        &job.label,
+        evaluator,
+    )
 }
 
 /// A thread's buffers for [`sizing_on`], reused from run to run (they keep the size of the
@@ -407,66 +404,67 @@ fn with_scratch<T>(f: impl FnOnce(&mut Scratch) -> T) -> T {
     })
 }
 
-/// [`sizing_on`] in `scratch`, the motion valid.
+/// [`sizing_on`] of a valid motion, in the thread's buffers.
 fn sizing_in(
-    scratch: &mut Scratch,
     robot: &Robot,
     capacities: &Capacities,
     motion: &Motion,
     label: &str,
     evaluator: Evaluator,
 ) -> Result<RunSizing> {
-    let Scratch {
-        states,
-        times,
-        results,
-    } = scratch;
-    let fractions = motion.fractions();
-    let last = fractions.len() - 1;
-    states.clear();
-    times.clear();
-    for &f in &fractions {
-        let s = motion.state_at_fraction(f);
-        times.push(s.t);
-        states.push(dynamic(&s));
-    }
-    results.resize(states.len(), Err(pgk_generated::Error::NonFiniteResult));
-    evaluate_chunk(robot, states, results, evaluator);
-    if let Some((index, e)) = results
-        .iter()
-        .enumerate()
-        .find_map(|(k, r)| Some((k, r.as_ref().err()?)))
-    {
-        return Err(Error::Sample {
-            label: label.to_owned(),
-            index,
-            last,
-            t: times[index],
-            source: *e,
+    with_scratch(|scratch| {
+        let Scratch {
+            states,
+            times,
+            results,
+        } = scratch;
+        let fractions = motion.fractions();
+        let last = fractions.len() - 1;
+        states.clear();
+        times.clear();
+        for &f in &fractions {
+            let s = motion.state_at_fraction(f);
+            times.push(s.t);
+            states.push(dynamic(&s));
+        }
+        results.resize(states.len(), Err(pgk_generated::Error::NonFiniteResult));
+        evaluate_states(robot, states, results, evaluator);
+        if let Some((index, e)) = results
+            .iter()
+            .enumerate()
+            .find_map(|(k, r)| Some((k, r.as_ref().err()?)))
+        {
+            return Err(Error::Sample {
+                label: label.to_owned(),
+                index,
+                last,
+                t: times[index],
+                source: *e,
+            });
+        }
+        // Every result is an evaluation; one pass over them per actuator.
+        let points = Points::new(robot, capacities);
+        let nan = LegPoint {
+            t: f64::NAN,
+            q: f64::NAN,
+            qd: f64::NAN,
+            tau: f64::NAN,
+            rod_force: f64::NAN,
+            capacity: f64::NAN,
+            afi: f64::NAN,
+        };
+        let actuators = core::array::from_fn(|i| {
+            sizing::actuator(i, robot.params(), results.len(), |k| match &results[k] {
+                Ok(e) => points.leg(i, times[k], e),
+                Err(_) => nan,
+            })
         });
-    }
-    // Every result is an evaluation; one pass over them per actuator.
-    let points = Points::new(robot, capacities);
-    let nan = LegPoint {
-        t: f64::NAN,
-        q: f64::NAN,
-        qd: f64::NAN,
-        tau: f64::NAN,
-        rod_force: f64::NAN,
-        capacity: f64::NAN,
-        afi: f64::NAN,
-    };
-    let actuators = core::array::from_fn(|i| {
-        sizing::actuator(i, robot.params(), results.len(), |k| match &results[k] {
-            Ok(e) => points.leg(i, times[k], e),
-            Err(_) => nan,
-        })
-    });
-    let jacobians = results.iter().flatten().map(|e| &e.forces.twist_jacobian);
-    Ok(RunSizing::of_actuators(
-        actuators,
-        crate::conditioning::min_inverse_condition(jacobians),
-    ))
+        let jacobians = results.iter().flatten().map(|e| &e.forces.twist_jacobian);
+        Ok(RunSizing::of_actuators(
+            actuators,
+            crate::conditioning::min_inverse_condition(jacobians),
+        ))
+    })
 }
 
 /// One run of a sweep.
