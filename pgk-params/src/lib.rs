@@ -141,12 +141,11 @@ impl Params {
 /// `100·(1 − |τ|/c)` (%), computed so that it stays finite for every finite τ: the most
 /// negative finite number where the capacity is zero or the index would overflow; a NaN
 /// force stays NaN. The one formula of the checked API's AFI and the simulations'.
+#[inline]
 pub fn force_index(tau: f64, c: f64) -> f64 {
-    if c == 0.0 && !tau.is_nan() {
-        return f64::MIN;
-    }
     let afi = 100.0 * (1.0 - tau.abs() / c);
-    if afi == f64::NEG_INFINITY {
+    // Without branches (`&`, `|`), so that the legs' indices are computed side by side.
+    if (c == 0.0) & !tau.is_nan() | (afi == f64::NEG_INFINITY) {
         f64::MIN
     } else {
         afi

@@ -13,7 +13,7 @@ use crate::drive::{Capacities, force_index};
 use crate::error::{Error, Result};
 use crate::motion::{Motion, State};
 pub use crate::sample::Sample;
-use crate::sizing::{self, LegPoint, RunSizing};
+use crate::sizing::{self, LegPoints, Metrics, RunSizing};
 
 /// A simulated motion.
 #[derive(Clone, Debug, PartialEq)]
@@ -122,12 +122,10 @@ fn sample_of(
 /// evaluation of its state ([`Points`]). In place, so a batched chunk writes each sample
 /// once.
 fn fill(points: &Points, e: &Evaluation, s: &mut Sample) {
-    for i in 0..6 {
-        let p = points.leg(i, s.state.t, e);
-        s.tau[i] = p.tau;
-        s.capacity[i] = p.capacity;
-        s.afi[i] = p.afi;
-    }
+    let p = points.legs(s.state.t, e);
+    s.tau = p.tau.into();
+    s.capacity = p.capacity.into();
+    s.afi = p.afi.into();
     s.q = e.q;
     s.qd = e.qd;
     s.qdd = e.qdd;
@@ -160,30 +158,31 @@ impl<'a> Points<'a> {
         }
     }
 
-    /// Leg `i`'s values at the sample at time `t` evaluated as `e`: the rigid-body force
-    /// plus the drive's friction, the capacity at the actuator's speed and the force
-    /// index against it.
+    /// Every leg's values at the sample at time `t` evaluated as `e`: the rigid-body
+    /// force plus the drive's friction, the capacity at the actuator's speed and the
+    /// force index against it.
     #[inline(always)]
-    fn leg(&self, i: usize, t: f64, e: &Evaluation) -> LegPoint {
+    fn legs(&self, t: f64, e: &Evaluation) -> LegPoints {
         let p = self.robot.params();
-        let qd = e.qd[i];
-        let mut tau = e.forces.actuator[i];
+        let qd: [f64; 6] = e.qd.into();
+        let rigid: [f64; 6] = e.forces.actuator.into();
         // Without friction the force is left exactly as computed (no `+ 0.0`).
-        if self.friction[i] {
-            tau += p.friction(i, qd);
-        }
-        let capacity = match self.constant {
-            Some(c) => c[i],
-            None => self.capacities.at(p, i, qd),
+        let tau: [f64; 6] = core::array::from_fn(|i| {
+            let with = rigid[i] + p.friction(i, qd[i]);
+            if self.friction[i] { with } else { rigid[i] }
+        });
+        let capacity: [f64; 6] = match self.constant {
+            Some(c) => c,
+            None => core::array::from_fn(|i| self.capacities.at(p, i, qd[i])),
         };
-        LegPoint {
+        LegPoints {
             t,
-            q: e.q[i],
+            q: e.q.into(),
             qd,
             tau,
-            rod_force: e.forces.rod[i],
+            rod_force: e.forces.rod.into(),
             capacity,
-            afi: force_index(tau, capacity),
+            afi: core::array::from_fn(|i| force_index(tau[i], capacity[i])),
         }
     }
 }
@@ -341,8 +340,8 @@ pub fn simulate_on(
 /// The sizing metrics of `motion` on `robot` by `evaluator`, without its samples: what
 /// `simulate_on(…)` gives as its run's `sizing`, to the bit, or the same first failure.
 /// The states are evaluated into the thread's buffers (one batched call, or one checked
-/// call per state), the metrics computed from them actuator by actuator
-/// ([`sizing::actuator`]), and the conditioning from their Jacobians where they lie: no
+/// call per state), the metrics computed from them in one pass
+/// ([`Metrics`], chunk by chunk), and the conditioning from their Jacobians where they lie: no
 /// [`Sample`] (824 bytes) is written. What a study computes for each design and task; it
 /// runs on the calling thread (a study is parallel over its designs).
 pub fn sizing_on(
@@ -428,37 +427,43 @@ fn sizing_in(
             states.push(dynamic(&s));
         }
         results.resize(states.len(), Err(pgk_generated::Error::NonFiniteResult));
-        evaluate_states(robot, states, results, evaluator);
-        if let Some((index, e)) = results
-            .iter()
-            .enumerate()
-            .find_map(|(k, r)| Some((k, r.as_ref().err()?)))
-        {
-            return Err(Error::Sample {
-                label: label.to_owned(),
-                index,
-                last,
-                t: times[index],
-                source: *e,
-            });
-        }
-        // Every result is an evaluation; one pass over them per actuator.
+        // Chunk by chunk, each chunk's metrics taken while its evaluations are in cache
+        // (taken from a whole run's buffer, 215 kB, they cost twice as much).
         let points = Points::new(robot, capacities);
-        let nan = LegPoint {
-            t: f64::NAN,
-            q: f64::NAN,
-            qd: f64::NAN,
-            tau: f64::NAN,
-            rod_force: f64::NAN,
-            capacity: f64::NAN,
-            afi: f64::NAN,
-        };
-        let actuators = core::array::from_fn(|i| {
-            sizing::actuator(i, robot.params(), results.len(), |k| match &results[k] {
-                Ok(e) => points.leg(i, times[k], e),
-                Err(_) => nan,
-            })
-        });
+        let mut metrics = Metrics::new(robot.params());
+        for (c, (states, results)) in states
+            .chunks(CHUNK)
+            .zip(results.chunks_mut(CHUNK))
+            .enumerate()
+        {
+            evaluate_states(robot, states, results, evaluator);
+            let first = c * CHUNK;
+            if let Some((k, e)) = results
+                .iter()
+                .enumerate()
+                .find_map(|(k, r)| Some((k, r.as_ref().err()?)))
+            {
+                let index = first + k;
+                return Err(Error::Sample {
+                    label: label.to_owned(),
+                    index,
+                    last,
+                    t: times[index],
+                    source: *e,
+                });
+            }
+            let times = &times[first..];
+            metrics.extend(
+                results.len(),
+                #[inline(always)]
+                |k| match &results[k] {
+                    Ok(e) => points.legs(times[k], e),
+                    // Not reached: every result of the chunk is an evaluation.
+                    Err(_) => LegPoints::NAN,
+                },
+            );
+        }
+        let actuators = metrics.finish();
         let jacobians = results.iter().flatten().map(|e| &e.forces.twist_jacobian);
         Ok(RunSizing::of_actuators(
             actuators,

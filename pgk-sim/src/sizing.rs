@@ -78,7 +78,7 @@ impl RunSizing {
 /// robot with parameters `params` (its strokes and capacities).
 pub fn of(samples: &[Sample], params: &Params) -> RunSizing {
     RunSizing::of_actuators(
-        actuators(samples, params),
+        of_samples(samples, params),
         crate::conditioning::min_inverse_condition(samples.iter().map(|s| &s.twist_jacobian)),
     )
 }
@@ -89,7 +89,7 @@ pub fn of(samples: &[Sample], params: &Params) -> RunSizing {
 /// `sqrt(mean_k τ_i,k²)` over the poses; speeds, powers and work are zero; an actuator
 /// saturates when `|τ_i| > C_i(0)` at some pose.
 pub fn of_static(samples: &[Sample], params: &Params) -> RunSizing {
-    let all = actuators(samples, params);
+    let all = of_samples(samples, params);
     let actuators: [ActuatorSizing; LEGS] = core::array::from_fn(|i| {
         let mut a = all[i];
         let n = samples.len() as f64;
@@ -118,138 +118,284 @@ pub fn of_static(samples: &[Sample], params: &Params) -> RunSizing {
     }
 }
 
-/// The fraction of the step from one sample to the next over which `|τ| > c`, for `τ`
-/// from `a` to `b` and the capacity `c ≥ 0` from `ca` to `cb`, both linear in between:
-/// the parts above `c` and below `−c`, which are disjoint.
-fn over_fraction(a: f64, b: f64, ca: f64, cb: f64) -> f64 {
-    positive_fraction(a - ca, b - cb) + positive_fraction(-a - ca, -b - cb)
-}
-
-/// The measure of `{s ∈ [0, 1] : g(s) > 0}` for `g` linear from `a` at 0 to `b` at 1.
-fn positive_fraction(a: f64, b: f64) -> f64 {
-    match (a > 0.0, b > 0.0) {
-        (true, true) => 1.0,
-        (false, false) => 0.0,
-        (true, false) => a / (a - b),
-        (false, true) => b / (b - a),
-    }
-}
-
-/// One actuator's values at one sample, what its metrics are computed from
-/// ([`actuator`]).
+/// Every actuator's values at one sample, what their metrics are computed from
+/// ([`actuators`]); entry `i` is leg `i + 1`'s.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LegPoint {
+pub struct LegPoints {
     /// Time (s).
     pub t: f64,
-    /// Actuator position `q_i` (m).
-    pub q: f64,
-    /// Actuator velocity `q̇_i` (m/s).
-    pub qd: f64,
-    /// Actuator force `τ_i` (N), the drive's friction included.
-    pub tau: f64,
-    /// The rod's axial force (N, tension positive).
-    pub rod_force: f64,
-    /// The capacity the force is measured against (N).
-    pub capacity: f64,
-    /// Actuator force index against that capacity (%).
-    pub afi: f64,
+    /// Actuator positions `q_i` (m).
+    pub q: [f64; LEGS],
+    /// Actuator velocities `q̇_i` (m/s).
+    pub qd: [f64; LEGS],
+    /// Actuator forces `τ_i` (N), the drives' friction included.
+    pub tau: [f64; LEGS],
+    /// The rods' axial forces (N, tension positive).
+    pub rod_force: [f64; LEGS],
+    /// The capacities the forces are measured against (N).
+    pub capacity: [f64; LEGS],
+    /// Actuator force indices against those capacities (%).
+    pub afi: [f64; LEGS],
 }
 
-impl LegPoint {
-    /// Leg `i`'s (0-based) values at sample `s`.
+impl LegPoints {
+    /// Every value NaN.
+    pub const NAN: LegPoints = LegPoints {
+        t: f64::NAN,
+        q: [f64::NAN; LEGS],
+        qd: [f64::NAN; LEGS],
+        tau: [f64::NAN; LEGS],
+        rod_force: [f64::NAN; LEGS],
+        capacity: [f64::NAN; LEGS],
+        afi: [f64::NAN; LEGS],
+    };
+
+    /// The actuators' values at sample `s`.
     #[inline(always)]
-    pub fn of(s: &Sample, i: usize) -> LegPoint {
-        LegPoint {
+    pub fn of(s: &Sample) -> LegPoints {
+        LegPoints {
             t: s.state.t,
-            q: s.q[i],
-            qd: s.qd[i],
-            tau: s.tau[i],
-            rod_force: s.rod_force[i],
-            capacity: s.capacity[i],
-            afi: s.afi[i],
+            q: s.q.into(),
+            qd: s.qd.into(),
+            tau: s.tau.into(),
+            rod_force: s.rod_force.into(),
+            capacity: s.capacity.into(),
+            afi: s.afi.into(),
         }
     }
 }
 
-/// Actuator `leg`'s (0-based) metrics over the `n` samples of a run whose values `at(k)`
-/// gives, in time order: one pass over the samples per actuator, its running values in
-/// locals (a pass over all six at once kept them in arrays, about 90 values stored per
-/// sample; this form is a little faster, 1.41 against 1.40 to 1.38 in `study_throughput`,
-/// and reads of each sample only what it uses). Extremes are the first sample's that
-/// attains them; the
-/// integrals are trapezoidal sums in time order, the time over capacity exact for `τ`
-/// and the capacity linear between samples. Times and the capacity at the peak are those
-/// of the first sample (0 and `Q_max,i` when no sample attains one: NaN forces).
+/// Legs side by side in one pass of [`Metrics`]: one SSE2 register per running value,
+/// so that a pass's fourteen values stay in registers (all six legs in one pass spilled
+/// them to the stack and were slower than one pass per leg with branches).
+const WIDTH: usize = 2;
+
+/// `if c { a } else { b }` of every leg of a pass: branch-free, so that the legs'
+/// updates run side by side in SIMD registers.
 #[inline(always)]
-pub fn actuator(
-    leg: usize,
+fn select(c: [bool; WIDTH], a: [f64; WIDTH], b: [f64; WIDTH]) -> [f64; WIDTH] {
+    core::array::from_fn(|i| if c[i] { a[i] } else { b[i] })
+}
+
+/// `f` of every leg of a pass.
+#[inline(always)]
+fn each<T>(f: impl FnMut(usize) -> T) -> [T; WIDTH] {
+    core::array::from_fn(f)
+}
+
+/// Per leg, the measure of `{s ∈ [0, 1] : g(s) > 0}` for `g` linear from `a` at 0 to `b`
+/// at 1: 1 or 0 when both ends are on one side, else the positive end over the ends'
+/// difference. Without branches, one division a leg. The time over capacity of a step
+/// is `dt` times this for `τ − C` plus this for `−τ − C` (`τ` and `C` linear over the
+/// step), the parts above `C` and below `−C`, which are disjoint.
+#[inline(always)]
+fn positive_fractions(a: [f64; WIDTH], b: [f64; WIDTH]) -> [f64; WIDTH] {
+    each(|i| {
+        let (pa, pb) = (a[i] > 0.0, b[i] > 0.0);
+        let (top, bottom) = if pa {
+            (a[i], a[i] - b[i])
+        } else {
+            (b[i], b[i] - a[i])
+        };
+        let mixed = top / bottom;
+        if pa == pb {
+            if pa { 1.0 } else { 0.0 }
+        } else {
+            mixed
+        }
+    })
+}
+
+/// Every actuator's metrics over the `n` samples of a run whose values `at(k)` gives, in
+/// time order ([`Metrics`] fed once).
+#[inline(always)]
+pub fn actuators(
     params: &Params,
     n: usize,
-    at: impl Fn(usize) -> LegPoint,
-) -> ActuatorSizing {
-    let [q_min, q_max] = params.stroke[leg];
-    let (mut peak_force, mut peak_force_time, mut capacity) =
-        (f64::NEG_INFINITY, 0.0, params.max_force[leg]);
-    let (mut neg_min_afi, mut min_afi_time) = (f64::NEG_INFINITY, 0.0);
-    let (mut peak_speed, mut peak_power) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-    // Sums start at −0.0, as `Iterator::sum` does.
-    let (mut square, mut work, mut over) = (-0.0, -0.0, -0.0);
-    let mut stroke_margin = f64::INFINITY;
-    let (mut rod_min, mut rod_max) = (f64::INFINITY, f64::NEG_INFINITY);
-    let (mut first, mut previous): (Option<f64>, Option<LegPoint>) = (None, None);
-    for k in 0..n {
-        let s = at(k);
-        let (tau, qd) = (s.tau, s.qd);
-        if tau.abs() > peak_force {
-            (peak_force, peak_force_time, capacity) = (tau.abs(), s.t, s.capacity);
+    at: impl Fn(usize) -> LegPoints,
+) -> [ActuatorSizing; LEGS] {
+    let mut m = Metrics::new(params);
+    m.extend(n, at);
+    m.finish()
+}
+
+/// Every actuator's metrics over a run whose samples come chunk by chunk, in time order
+/// ([`Metrics::extend`]), so that each chunk is taken while it is in cache: one pass over
+/// a chunk per [`WIDTH`] legs, their running values side by side in SIMD registers and
+/// updated without branches. Each leg's values come from the same operations in the same
+/// order as one actuator's alone, whatever the chunks. Extremes are the first sample's
+/// that attains them; the integrals are trapezoidal sums in time order, the time over
+/// capacity exact for `τ` and the capacity linear between samples. Times and the
+/// capacity at the peak are those of the first sample (0 and `Q_max,i` when no sample
+/// attains one: NaN forces).
+#[derive(Clone, Copy, Debug)]
+pub struct Metrics {
+    /// Legs 1–2, 3–4 and 5–6.
+    passes: [Pass; LEGS / WIDTH],
+}
+
+impl Metrics {
+    /// No sample yet, on a robot with parameters `params` (its strokes and capacities).
+    pub fn new(params: &Params) -> Metrics {
+        Metrics {
+            passes: core::array::from_fn(|p| Pass::new(params, WIDTH * p)),
         }
-        if -s.afi > neg_min_afi {
-            (neg_min_afi, min_afi_time) = (-s.afi, s.t);
-        }
-        if qd.abs() > peak_speed {
-            peak_speed = qd.abs();
-        }
-        if (tau * qd).abs() > peak_power {
-            peak_power = (tau * qd).abs();
-        }
-        if let Some(p) = previous {
-            let dt = s.t - p.t;
-            let (pt, pq) = (p.tau, p.qd);
-            square += 0.5 * (pt * pt + tau * tau) * dt;
-            work += 0.5 * ((pt * pq).max(0.0) + (tau * qd).max(0.0)) * dt;
-            over += dt * over_fraction(pt, tau, p.capacity, s.capacity);
-        }
-        stroke_margin = stroke_margin.min((s.q - q_min).min(q_max - s.q));
-        rod_min = rod_min.min(s.rod_force);
-        rod_max = rod_max.max(s.rod_force);
-        first = first.or(Some(s.t));
-        previous = Some(s);
     }
-    let duration = match (first, previous) {
-        (Some(a), Some(b)) => b.t - a,
-        _ => f64::NAN,
-    };
-    ActuatorSizing {
-        leg: leg + 1,
-        peak_force,
-        peak_force_time,
-        rms_force: (square / duration).sqrt(),
-        peak_speed,
-        peak_power,
-        positive_work: work,
-        // The capacity at the peak's sample (its speed, when it depends on speed).
-        capacity,
-        time_over_capacity: over,
-        min_afi: -neg_min_afi,
-        min_afi_time,
-        stroke_margin,
-        rod_force_min: rod_min,
-        rod_force_max: rod_max,
+
+    /// Takes the next `n` samples of the run, whose values `at(k)` gives, in time order.
+    #[inline(always)]
+    pub fn extend(&mut self, n: usize, at: impl Fn(usize) -> LegPoints) {
+        let [a, b, c] = &mut self.passes;
+        a.extend::<0>(n, &at);
+        b.extend::<2>(n, &at);
+        c.extend::<4>(n, &at);
+    }
+
+    /// The metrics of the samples taken.
+    pub fn finish(&self) -> [ActuatorSizing; LEGS] {
+        let [a, b, c] = self.passes.map(|p| p.finish());
+        [a[0], a[1], b[0], b[1], c[0], c[1]]
+    }
+}
+
+/// A pass's last sample: its time, and the legs' forces, speeds and capacities.
+type Last = (f64, [f64; WIDTH], [f64; WIDTH], [f64; WIDTH]);
+
+/// The running values of [`WIDTH`] legs, from `first` (0-based): per leg, its strokes'
+/// ends and the running values of [`ActuatorSizing`]'s fields (the smallest index
+/// negated, the RMS force's and the work's sums before their scaling).
+#[derive(Clone, Copy, Debug)]
+struct Pass {
+    first: usize,
+    q_min: [f64; WIDTH],
+    q_max: [f64; WIDTH],
+    peak_force: [f64; WIDTH],
+    peak_force_time: [f64; WIDTH],
+    capacity: [f64; WIDTH],
+    neg_min_afi: [f64; WIDTH],
+    min_afi_time: [f64; WIDTH],
+    peak_speed: [f64; WIDTH],
+    peak_power: [f64; WIDTH],
+    square: [f64; WIDTH],
+    work: [f64; WIDTH],
+    over: [f64; WIDTH],
+    stroke_margin: [f64; WIDTH],
+    rod_min: [f64; WIDTH],
+    rod_max: [f64; WIDTH],
+    /// The first sample's time.
+    start: Option<f64>,
+    /// The last sample's.
+    previous: Option<Last>,
+}
+
+impl Pass {
+    /// No sample yet.
+    fn new(params: &Params, first: usize) -> Pass {
+        Pass {
+            first,
+            q_min: each(|i| params.stroke[first + i][0]),
+            q_max: each(|i| params.stroke[first + i][1]),
+            peak_force: [f64::NEG_INFINITY; WIDTH],
+            peak_force_time: [0.0; WIDTH],
+            capacity: each(|i| params.max_force[first + i]),
+            neg_min_afi: [f64::NEG_INFINITY; WIDTH],
+            min_afi_time: [0.0; WIDTH],
+            peak_speed: [f64::NEG_INFINITY; WIDTH],
+            peak_power: [f64::NEG_INFINITY; WIDTH],
+            // Sums start at −0.0, as `Iterator::sum` does.
+            square: [-0.0; WIDTH],
+            work: [-0.0; WIDTH],
+            over: [-0.0; WIDTH],
+            stroke_margin: [f64::INFINITY; WIDTH],
+            rod_min: [f64::INFINITY; WIDTH],
+            rod_max: [f64::NEG_INFINITY; WIDTH],
+            start: None,
+            previous: None,
+        }
+    }
+
+    /// Takes the next `n` samples, legs `FIRST..FIRST + WIDTH` of `at(k)`, in a local
+    /// copy (so in registers).
+    #[inline(always)]
+    fn extend<const FIRST: usize>(&mut self, n: usize, at: &impl Fn(usize) -> LegPoints) {
+        debug_assert_eq!(self.first, FIRST);
+        let leg = |v: &[f64; LEGS]| -> [f64; WIDTH] { each(|i| v[FIRST + i]) };
+        let mut r = *self;
+        for k in 0..n {
+            let p = at(k);
+            let (t, tau, qd, cap) = (p.t, leg(&p.tau), leg(&p.qd), leg(&p.capacity));
+            let (q, afi, rod) = (leg(&p.q), leg(&p.afi), leg(&p.rod_force));
+            let force = each(|i| tau[i].abs());
+            let up = each(|i| force[i] > r.peak_force[i]);
+            r.peak_force = select(up, force, r.peak_force);
+            r.peak_force_time = select(up, [t; WIDTH], r.peak_force_time);
+            r.capacity = select(up, cap, r.capacity);
+            let neg_afi = each(|i| -afi[i]);
+            let up = each(|i| neg_afi[i] > r.neg_min_afi[i]);
+            r.neg_min_afi = select(up, neg_afi, r.neg_min_afi);
+            r.min_afi_time = select(up, [t; WIDTH], r.min_afi_time);
+            let speed = each(|i| qd[i].abs());
+            r.peak_speed = select(each(|i| speed[i] > r.peak_speed[i]), speed, r.peak_speed);
+            let power = each(|i| tau[i] * qd[i]);
+            let power_abs = each(|i| power[i].abs());
+            r.peak_power = select(
+                each(|i| power_abs[i] > r.peak_power[i]),
+                power_abs,
+                r.peak_power,
+            );
+            if let Some((pt_time, pt, pq, pc)) = r.previous {
+                let dt = t - pt_time;
+                for i in 0..WIDTH {
+                    r.square[i] += 0.5 * (pt[i] * pt[i] + tau[i] * tau[i]) * dt;
+                    r.work[i] += 0.5 * ((pt[i] * pq[i]).max(0.0) + power[i].max(0.0)) * dt;
+                }
+                let above = positive_fractions(each(|i| pt[i] - pc[i]), each(|i| tau[i] - cap[i]));
+                let below =
+                    positive_fractions(each(|i| -pt[i] - pc[i]), each(|i| -tau[i] - cap[i]));
+                for i in 0..WIDTH {
+                    r.over[i] += dt * (above[i] + below[i]);
+                }
+            }
+            for i in 0..WIDTH {
+                r.stroke_margin[i] =
+                    r.stroke_margin[i].min((q[i] - r.q_min[i]).min(r.q_max[i] - q[i]));
+                r.rod_min[i] = r.rod_min[i].min(rod[i]);
+                r.rod_max[i] = r.rod_max[i].max(rod[i]);
+            }
+            r.start = r.start.or(Some(t));
+            r.previous = Some((t, tau, qd, cap));
+        }
+        *self = r;
+    }
+
+    /// The legs' metrics.
+    fn finish(&self) -> [ActuatorSizing; WIDTH] {
+        let duration = match (self.start, self.previous) {
+            (Some(a), Some((b, ..))) => b - a,
+            _ => f64::NAN,
+        };
+        each(|i| ActuatorSizing {
+            leg: self.first + i + 1,
+            peak_force: self.peak_force[i],
+            peak_force_time: self.peak_force_time[i],
+            rms_force: (self.square[i] / duration).sqrt(),
+            peak_speed: self.peak_speed[i],
+            peak_power: self.peak_power[i],
+            positive_work: self.work[i],
+            // The capacity at the peak's sample (its speed, when it depends on speed).
+            capacity: self.capacity[i],
+            time_over_capacity: self.over[i],
+            min_afi: -self.neg_min_afi[i],
+            min_afi_time: self.min_afi_time[i],
+            stroke_margin: self.stroke_margin[i],
+            rod_force_min: self.rod_min[i],
+            rod_force_max: self.rod_max[i],
+        })
     }
 }
 
 impl RunSizing {
-    /// The run's metrics from its actuators' ([`actuator`]) and `min_inverse_condition`.
+    /// The run's metrics from its actuators' ([`actuators`]) and `min_inverse_condition`.
     pub fn of_actuators(
         actuators: [ActuatorSizing; LEGS],
         min_inverse_condition: f64,
@@ -266,7 +412,7 @@ impl RunSizing {
     }
 }
 
-/// Every actuator's metrics over the samples ([`actuator`]).
-fn actuators(samples: &[Sample], params: &Params) -> [ActuatorSizing; LEGS] {
-    core::array::from_fn(|i| actuator(i, params, samples.len(), |k| LegPoint::of(&samples[k], i)))
+/// Every actuator's metrics over the samples ([`actuators`]).
+fn of_samples(samples: &[Sample], params: &Params) -> [ActuatorSizing; LEGS] {
+    actuators(params, samples.len(), |k| LegPoints::of(&samples[k]))
 }

@@ -31,7 +31,7 @@ fn batched_and_per_call_runs_are_the_same() {
     let drive = robot_file::parse(BALLSCREW, "robots/ballscrew.toml").expect("valid");
     let plain = RobotDescription::default_robot();
     // Every sample count from one group of lanes to past several chunks, with tails.
-    for (k, samples) in [2, 3, 4, 5, 31, 32, 33, 64, 65, 97, 401]
+    for (k, samples) in [2, 3, 4, 5, 31, 32, 33, 64, 65, 97, 128, 129, 257, 401]
         .into_iter()
         .enumerate()
     {
@@ -63,5 +63,20 @@ fn batched_and_per_call_runs_are_the_same() {
         batched.starts_with("Err(Sample") && !batched.contains("index: 0,"),
         "{batched:.300}"
     );
+    assert_eq!(batched, per_call);
+    // The same with the failure past the first chunks of `sizing_on` (which stops at the
+    // first chunk that fails).
+    let far = MotionConfig {
+        samples: Some(1001),
+        ..far
+    };
+    let [batched, per_call] = both(&plain, &far);
+    let index: usize = batched
+        .split("index: ")
+        .nth(1)
+        .and_then(|r| r.split(',').next())
+        .and_then(|i| i.parse().ok())
+        .expect("an index");
+    assert!(index > pgk_sim::simulate::CHUNK, "{batched:.300}");
     assert_eq!(batched, per_call);
 }
