@@ -185,24 +185,25 @@ fn each<T>(f: impl FnMut(usize) -> T) -> [T; WIDTH] {
 
 /// Per leg, the measure of `{s ∈ [0, 1] : g(s) > 0}` for `g` linear from `a` at 0 to `b`
 /// at 1: 1 or 0 when both ends are on one side, else the positive end over the ends'
-/// difference. Without branches, one division a leg. The time over capacity of a step
-/// is `dt` times this for `τ − C` plus this for `−τ − C` (`τ` and `C` linear over the
-/// step), the parts above `C` and below `−C`, which are disjoint.
+/// difference. The time over capacity of a step is `dt` times this for `τ − C` plus this
+/// for `−τ − C` (`τ` and `C` linear over the step), the parts above `C` and below `−C`,
+/// which are disjoint. Without branches but one: the divisions only when some leg's `g`
+/// changes sign, which is rare (they would take most of a pass's time).
 #[inline(always)]
 fn positive_fractions(a: [f64; WIDTH], b: [f64; WIDTH]) -> [f64; WIDTH] {
+    let (pa, pb) = (each(|i| a[i] > 0.0), each(|i| b[i] > 0.0));
+    let ends = each(|i| if pa[i] { 1.0 } else { 0.0 });
+    if pa == pb {
+        return ends;
+    }
     each(|i| {
-        let (pa, pb) = (a[i] > 0.0, b[i] > 0.0);
-        let (top, bottom) = if pa {
+        let (top, bottom) = if pa[i] {
             (a[i], a[i] - b[i])
         } else {
             (b[i], b[i] - a[i])
         };
         let mixed = top / bottom;
-        if pa == pb {
-            if pa { 1.0 } else { 0.0 }
-        } else {
-            mixed
-        }
+        if pa[i] == pb[i] { ends[i] } else { mixed }
     })
 }
 

@@ -1,7 +1,8 @@
 //! The sizing metrics against direct computations on runs with known answers: a
 //! sinusoidal actuator force at constant speed (closed forms for the RMS force, the work,
 //! the time over capacity), a constant force (a static pose), and a real simulation that
-//! saturates.
+//! saturates; and `sizing::Metrics`, fed in chunks of every size, against a plain
+//! per-actuator computation, to the bit.
 
 use nalgebra::Vector6;
 use pgk_generated::{Convention, Robot};
@@ -411,4 +412,120 @@ fn bounds_along_the_paper_runs() {
         ruled_out * 2 > brackets,
         "{ruled_out} of {brackets} ruled out"
     );
+}
+
+/// One actuator's metrics the plain way, a sample at a time with branches: the oracle of
+/// `sizing::Metrics`, which takes two legs side by side without branches.
+fn plain(leg: usize, params: &Params, points: &[sizing::LegPoints]) -> sizing::ActuatorSizing {
+    let positive = |a: f64, b: f64| match (a > 0.0, b > 0.0) {
+        (true, true) => 1.0,
+        (false, false) => 0.0,
+        (true, false) => a / (a - b),
+        (false, true) => b / (b - a),
+    };
+    let [q_min, q_max] = params.stroke[leg];
+    let mut z = sizing::ActuatorSizing {
+        leg: leg + 1,
+        peak_force: f64::NEG_INFINITY,
+        capacity: params.max_force[leg],
+        min_afi: f64::INFINITY,
+        peak_speed: f64::NEG_INFINITY,
+        peak_power: f64::NEG_INFINITY,
+        positive_work: -0.0,
+        time_over_capacity: -0.0,
+        stroke_margin: f64::INFINITY,
+        rod_force_min: f64::INFINITY,
+        rod_force_max: f64::NEG_INFINITY,
+        ..sizing::ActuatorSizing::default()
+    };
+    let mut square = -0.0;
+    for (k, p) in points.iter().enumerate() {
+        let (tau, qd, c) = (p.tau[leg], p.qd[leg], p.capacity[leg]);
+        if tau.abs() > z.peak_force {
+            (z.peak_force, z.peak_force_time, z.capacity) = (tau.abs(), p.t, c);
+        }
+        if -p.afi[leg] > -z.min_afi {
+            (z.min_afi, z.min_afi_time) = (p.afi[leg], p.t);
+        }
+        z.peak_speed = if qd.abs() > z.peak_speed {
+            qd.abs()
+        } else {
+            z.peak_speed
+        };
+        z.peak_power = if (tau * qd).abs() > z.peak_power {
+            (tau * qd).abs()
+        } else {
+            z.peak_power
+        };
+        if k > 0 {
+            let o = &points[k - 1];
+            let (pt, pq, pc, dt) = (o.tau[leg], o.qd[leg], o.capacity[leg], p.t - o.t);
+            square += 0.5 * (pt * pt + tau * tau) * dt;
+            z.positive_work += 0.5 * ((pt * pq).max(0.0) + (tau * qd).max(0.0)) * dt;
+            z.time_over_capacity +=
+                dt * (positive(pt - pc, tau - c) + positive(-pt - pc, -tau - c));
+        }
+        let q = p.q[leg];
+        z.stroke_margin = z.stroke_margin.min((q - q_min).min(q_max - q));
+        z.rod_force_min = z.rod_force_min.min(p.rod_force[leg]);
+        z.rod_force_max = z.rod_force_max.max(p.rod_force[leg]);
+    }
+    let duration = points.last().map_or(f64::NAN, |l| l.t - points[0].t);
+    z.rms_force = (square / duration).sqrt();
+    z
+}
+
+#[test]
+fn metrics_in_chunks_are_the_plain_ones_to_the_bit() {
+    let params = Params::default();
+    // Forces that cross ± the capacity (and a speed-dependent capacity), ties of the
+    // peak and of the index, zero speeds, a NaN force and a capacity of zero.
+    let n = 300;
+    let points: Vec<sizing::LegPoints> = (0..n)
+        .map(|k| {
+            let t = 0.01 * k as f64;
+            let leg = |f: &dyn Fn(f64) -> f64| core::array::from_fn(|i| f(i as f64));
+            let tau: [f64; 6] = leg(&|i| {
+                if i == 5.0 && k == 77 {
+                    f64::NAN
+                } else if i == 4.0 {
+                    (300.0 * (3.0 * t).sin()).round().clamp(-250.0, 250.0)
+                } else {
+                    (500.0 + 200.0 * i) * (t * (1.0 + i)).sin()
+                }
+            });
+            let qd: [f64; 6] = leg(&|i| if k % 7 == 0 { 0.0 } else { (t + i).cos() });
+            let capacity: [f64; 6] = leg(&|i| {
+                if i == 3.0 && k > 250 {
+                    0.0
+                } else {
+                    600.0 - 50.0 * qd[i as usize].abs()
+                }
+            });
+            sizing::LegPoints {
+                t,
+                q: leg(&|i| 0.3 + 0.2 * (t - i).sin()),
+                qd,
+                tau,
+                rod_force: leg(&|i| -tau[i as usize] * 1.1),
+                capacity,
+                afi: core::array::from_fn(|i| pgk_params::force_index(tau[i], capacity[i])),
+            }
+        })
+        .collect();
+    let want: [sizing::ActuatorSizing; 6] = core::array::from_fn(|i| plain(i, &params, &points));
+    assert!(want.iter().any(|a| a.time_over_capacity > 0.1), "{want:?}");
+    let whole = sizing::actuators(&params, n, |k| points[k]);
+    assert_eq!(format!("{whole:?}"), format!("{want:?}"));
+    for chunk in [1, 2, 3, 4, 7, 128, 299] {
+        let mut m = sizing::Metrics::new(&params);
+        for c in points.chunks(chunk) {
+            m.extend(c.len(), |k| c[k]);
+        }
+        assert_eq!(
+            format!("{:?}", m.finish()),
+            format!("{want:?}"),
+            "chunks of {chunk}"
+        );
+    }
 }
