@@ -223,6 +223,33 @@ fn evaluation_lane(
     }
 }
 
+/// Sets `o` to [`evaluation_lane`], in place where it already holds an evaluation (a
+/// caller's buffer reused from run to run), so that the values are written once rather
+/// than built and then copied (`memmove` took 3 % of a study).
+#[inline(always)]
+fn set_evaluation_lane(
+    o: &mut Result<Evaluation, Error>,
+    [qd, qdd]: &RatesLanes,
+    d: &DynamicsLanes,
+    tension: [f64; 6],
+    k: usize,
+) {
+    let Ok(e) = o else {
+        *o = Ok(evaluation_lane(&[*qd, *qdd], d, tension, k));
+        return;
+    };
+    for i in 0..6 {
+        e.q[i] = d.q[i].0[k];
+        e.qd[i] = qd[i].0[k];
+        e.qdd[i] = qdd[i].0[k];
+        e.forces.actuator[i] = d.y[i].0[k] + d.fs[i].0[k];
+        e.forces.rod[i] = tension[i];
+        for c in 0..6 {
+            e.forces.twist_jacobian[(i, c)] = d.j[6 * i + c].0[k];
+        }
+    }
+}
+
 /// The batched actuator rates of a group from `simulation_terms`: `q̇`, `q̈`.
 type RatesLanes = [[Lane; 6]; 2];
 
@@ -455,10 +482,10 @@ impl Robot {
         {
             let clean = self.clean_lanes(i, rates, d);
             for (k, (st, o)) in s.iter().zip(o).enumerate() {
-                *o = match clean[k] {
-                    Some(tension) => Ok(evaluation_lane(rates, d, tension, k)),
-                    None => self.evaluation_at(st, rates, d, k),
-                };
+                match clean[k] {
+                    Some(tension) => set_evaluation_lane(o, rates, d, tension, k),
+                    None => *o = self.evaluation_at(st, rates, d, k),
+                }
             }
         }
     }
