@@ -551,12 +551,22 @@ impl Robot {
                 *ok &= (d.y[i].0[k] + d.fs[i].0[k]).is_finite();
             }
         }
+        let tensions = self.tension_lanes(&d.j, &d.y);
         core::array::from_fn(|k| {
-            if !ok[k] {
-                return None;
-            }
-            let tension = self.tension_of(&lane(&d.j, k), &lane(&d.y, k));
-            tension.iter().all(|t| t.is_finite()).then_some(tension)
+            let tension = lane(&tensions, k);
+            (ok[k] && tension.iter().all(|t| t.is_finite())).then_some(tension)
+        })
+    }
+
+    /// [`Robot::tension_of`] of every lane at once: its operations, in its order, lane by
+    /// lane (so each lane's tensions are its to the bit).
+    #[inline(always)]
+    fn tension_lanes(&self, j: &[Lane; 36], rods: &[Lane; 6]) -> [Lane; 6] {
+        core::array::from_fn(|i| {
+            let jv = &j[6 * i..6 * i + 3];
+            let norm = (jv[0] * jv[0] + jv[1] * jv[1] + jv[2] * jv[2]).sqrt();
+            // `σ_i·r_i`, as `r_i·σ_i` (a product is the same either way round).
+            rods[i] * self.params().branch[i] * norm
         })
     }
 

@@ -180,6 +180,11 @@ fn checked_batches_equal_the_scalar_api() {
                 robot.forces_batch(&states, &mut forces);
                 let mut eval = vec![Err(Error::NonFiniteResult); n];
                 robot.evaluation_batch(&states, &mut eval);
+                // A buffer that already holds evaluations and errors (of the states in
+                // reverse order), as a caller's buffer reused from run to run does: the
+                // evaluations written in place must leave nothing of the old ones.
+                let mut reused: Vec<_> = eval.iter().rev().cloned().collect();
+                robot.evaluation_batch(&states, &mut reused);
 
                 for (k, s) in states.iter().enumerate() {
                     let (x, xd, xdd, w) = (&s.x, &s.xd, &s.xdd, &s.wrench);
@@ -190,6 +195,7 @@ fn checked_batches_equal_the_scalar_api() {
                     assert_same("forces", k, &forces[k], &robot.forces(x, xd, xdd, w));
                     let scalar = robot.evaluation(s);
                     assert_same("evaluation", k, &eval[k], &scalar);
+                    assert_same("evaluation in a reused buffer", k, &reused[k], &scalar);
                     *kinds.entry(kind(&scalar)).or_default() += 1;
                     *kinds.entry(kind(&m[k])).or_default() += 1;
                 }
