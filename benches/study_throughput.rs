@@ -7,8 +7,10 @@
 //! `simulate::CHUNK`) and the motions' states alone; and end to end by
 //! both evaluators of `pgk_sim::simulate` (batched, per call). They alternate in blocks
 //! on one thread, so the machine's drift hits all alike; reported is the median of the
-//! block ratios. Then the end-to-end rate on every thread, and the projected time of the
-//! issue's 10,000-design and a 10⁶-design study.
+//! block ratios (45 blocks: with 15, runs of the same code on this shared machine
+//! scattered from 1.15 to 1.42), with their quartiles, and the ratio of each side's
+//! fastest block (the least disturbed). Then the end-to-end rate on every thread, and the
+//! projected time of the issue's 10,000-design and a 10⁶-design study.
 //!
 //! Run: `cargo bench --bench study_throughput` (under a minute); BENCHMARKS.md has the
 //! numbers.
@@ -46,7 +48,7 @@ cutting_force = 150.0
 samples = 401
 "#;
 
-const BLOCKS: usize = 15;
+const BLOCKS: usize = 45;
 
 fn main() {
     let dir = tempfile::tempdir().unwrap();
@@ -214,7 +216,11 @@ fn main() {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
+    let fastest = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    // The fastest block of each side: the least disturbed (the machine only ever adds).
+    let least = fastest(&e2e) / fastest(&raw);
     let (r, a, b) = (median(&mut ratios), median(&mut e2e), median(&mut raw));
+    let quartiles = [ratios[BLOCKS / 4], ratios[3 * BLOCKS / 4]];
     let (c, pr, g) = (
         median(&mut cond),
         median(&mut per_call_ratios),
@@ -234,9 +240,11 @@ fn main() {
         pgk_sim::simulate::Evaluator::default()
     );
     println!(
-        "one thread, batched path: end to end {:.0} samples/s, bare checked tau {:.0} samples/s; end to end / bare time = {r:.2} (median of block ratios)",
+        "one thread, batched path: end to end {:.0} samples/s, bare checked tau {:.0} samples/s; end to end / bare time = {r:.2} (median of block ratios; quartiles {:.2}-{:.2}); fastest block of each: {least:.2}",
         samples as f64 / a,
-        samples as f64 / b
+        samples as f64 / b,
+        quartiles[0],
+        quartiles[1]
     );
     println!(
         "  of which (each alone, in bare-tau times): the batched checked evaluation {:.2}, the motions' states {:.2}, the smallest 1/cond2(J) of every run {c:.2}",
