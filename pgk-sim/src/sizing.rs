@@ -222,7 +222,7 @@ pub fn actuators(
 
 /// Every actuator's metrics over a run whose samples come chunk by chunk, in time order
 /// ([`Metrics::extend`]), so that each chunk is taken while it is in cache: one pass over
-/// a chunk per [`WIDTH`] legs, their running values side by side in SIMD registers and
+/// a chunk per two legs, their running values side by side in SIMD registers and
 /// updated without branches. Each leg's values come from the same operations in the same
 /// order as one actuator's alone, whatever the chunks. Extremes are the first sample's
 /// that attains them; the integrals are trapezoidal sums in time order, the time over

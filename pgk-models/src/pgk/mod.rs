@@ -999,7 +999,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         .output("reach", reach.clone(), reach_doc),
         Function::new(
             "angular_velocity",
-            "Angular velocity ω in OXYZ (rad/s), [ω]× = Ṙ·Rᵀ (eq. 10 for zxz).",
+            "Angular velocity ω in OXYZ (rad/s), `[ω]× = Ṙ·Rᵀ` (eq. 10 for zxz).",
         )
         .input(x.clone())
         .input(xd.clone())
