@@ -339,10 +339,10 @@ pub fn simulate_on(
 
 /// The sizing metrics of `motion` on `robot` by `evaluator`, without its samples: what
 /// `simulate_on(…)` gives as its run's `sizing`, to the bit, or the same first failure.
-/// The states are evaluated into the thread's buffers (one batched call, or one checked
-/// call per state), the metrics computed from them in one pass
-/// ([`Metrics`], chunk by chunk), and the conditioning from their Jacobians where they lie: no
-/// [`Sample`] (824 bytes) is written. What a study computes for each design and task; it
+/// The states are evaluated into the thread's buffers [`CHUNK`] at a time (one batched
+/// call per chunk, or one checked call per state), each chunk's metrics taken at once,
+/// while it is in cache ([`Metrics`]), and the conditioning computed from the Jacobians
+/// where they lie: no [`Sample`] (824 bytes) is written. What a study computes for each design and task; it
 /// runs on the calling thread (a study is parallel over its designs).
 pub fn sizing_on(
     robot: &Robot,

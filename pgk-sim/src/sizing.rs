@@ -188,7 +188,7 @@ fn each<T>(f: impl FnMut(usize) -> T) -> [T; WIDTH] {
 /// difference. The time over capacity of a step is `dt` times this for `τ − C` plus this
 /// for `−τ − C` (`τ` and `C` linear over the step), the parts above `C` and below `−C`,
 /// which are disjoint. Without branches but one: the divisions only when some leg's `g`
-/// changes sign, which is rare (they would take most of a pass's time).
+/// changes sign, which is rare (in every step they would be four divisions per leg).
 #[inline(always)]
 fn positive_fractions(a: [f64; WIDTH], b: [f64; WIDTH]) -> [f64; WIDTH] {
     let (pa, pb) = (each(|i| a[i] > 0.0), each(|i| b[i] > 0.0));
