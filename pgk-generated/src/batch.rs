@@ -202,30 +202,11 @@ impl DynamicsLanes {
     }
 }
 
-/// [`Robot::evaluation`] of lane `k` of a group whose checks it passes, with its rods'
-/// tensions: the values the checks would pass on.
-#[inline(always)]
-fn evaluation_lane(
-    [qd, qdd]: &RatesLanes,
-    d: &DynamicsLanes,
-    tension: [f64; 6],
-    k: usize,
-) -> Evaluation {
-    Evaluation {
-        q: lane(&d.q, k).into(),
-        qd: lane(qd, k).into(),
-        qdd: lane(qdd, k).into(),
-        forces: Forces {
-            actuator: Vector6::from_fn(|i, _| d.y[i].0[k] + d.fs[i].0[k]),
-            rod: tension.into(),
-            twist_jacobian: Matrix6::from_fn(|i, c| d.j[6 * i + c].0[k]),
-        },
-    }
-}
-
-/// Sets `o` to [`evaluation_lane`], in place where it already holds an evaluation (a
-/// caller's buffer reused from run to run), so that the values are written once rather
-/// than built and then copied (`memmove` took 3 % of a study).
+/// Sets `o` to [`Robot::evaluation`] of lane `k` of a group whose checks it passes, with
+/// its rods' tensions (the values the checks would pass on), written in place: a slot
+/// that holds no evaluation yet gets a zero one first, and one that does (a caller's
+/// buffer reused from run to run) is overwritten field by field, so that the values are
+/// not built and then copied (`memmove` took 3 % of a study).
 #[inline(always)]
 fn set_evaluation_lane(
     o: &mut Result<Evaluation, Error>,
@@ -234,18 +215,28 @@ fn set_evaluation_lane(
     tension: [f64; 6],
     k: usize,
 ) {
-    let Ok(e) = o else {
-        *o = Ok(evaluation_lane(&[*qd, *qdd], d, tension, k));
-        return;
-    };
-    for i in 0..6 {
-        e.q[i] = d.q[i].0[k];
-        e.qd[i] = qd[i].0[k];
-        e.qdd[i] = qdd[i].0[k];
-        e.forces.actuator[i] = d.y[i].0[k] + d.fs[i].0[k];
-        e.forces.rod[i] = tension[i];
-        for c in 0..6 {
-            e.forces.twist_jacobian[(i, c)] = d.j[6 * i + c].0[k];
+    if o.is_err() {
+        *o = Ok(Evaluation {
+            q: Vector6::zeros(),
+            qd: Vector6::zeros(),
+            qdd: Vector6::zeros(),
+            forces: Forces {
+                actuator: Vector6::zeros(),
+                rod: Vector6::zeros(),
+                twist_jacobian: Matrix6::zeros(),
+            },
+        });
+    }
+    if let Ok(e) = o {
+        for i in 0..6 {
+            e.q[i] = d.q[i].0[k];
+            e.qd[i] = qd[i].0[k];
+            e.qdd[i] = qdd[i].0[k];
+            e.forces.actuator[i] = d.y[i].0[k] + d.fs[i].0[k];
+            e.forces.rod[i] = tension[i];
+            for c in 0..6 {
+                e.forces.twist_jacobian[(i, c)] = d.j[6 * i + c].0[k];
+            }
         }
     }
 }

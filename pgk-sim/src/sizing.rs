@@ -232,29 +232,30 @@ pub fn actuators(
 #[derive(Clone, Copy, Debug)]
 pub struct Metrics {
     /// Legs 1–2, 3–4 and 5–6.
-    passes: [Pass; LEGS / WIDTH],
+    passes: (Pass<0>, Pass<2>, Pass<4>),
 }
 
 impl Metrics {
     /// No sample yet, on a robot with parameters `params` (its strokes and capacities).
     pub fn new(params: &Params) -> Metrics {
         Metrics {
-            passes: core::array::from_fn(|p| Pass::new(params, WIDTH * p)),
+            passes: (Pass::new(params), Pass::new(params), Pass::new(params)),
         }
     }
 
     /// Takes the next `n` samples of the run, whose values `at(k)` gives, in time order.
     #[inline(always)]
     pub fn extend(&mut self, n: usize, at: impl Fn(usize) -> LegPoints) {
-        let [a, b, c] = &mut self.passes;
-        a.extend::<0>(n, &at);
-        b.extend::<2>(n, &at);
-        c.extend::<4>(n, &at);
+        let (a, b, c) = &mut self.passes;
+        a.extend(n, &at);
+        b.extend(n, &at);
+        c.extend(n, &at);
     }
 
     /// The metrics of the samples taken.
     pub fn finish(&self) -> [ActuatorSizing; LEGS] {
-        let [a, b, c] = self.passes.map(|p| p.finish());
+        let (a, b, c) = &self.passes;
+        let [a, b, c] = [a.finish(), b.finish(), c.finish()];
         [a[0], a[1], b[0], b[1], c[0], c[1]]
     }
 }
@@ -262,12 +263,11 @@ impl Metrics {
 /// A pass's last sample: its time, and the legs' forces, speeds and capacities.
 type Last = (f64, [f64; WIDTH], [f64; WIDTH], [f64; WIDTH]);
 
-/// The running values of [`WIDTH`] legs, from `first` (0-based): per leg, its strokes'
+/// The running values of [`WIDTH`] legs, from `FIRST` (0-based): per leg, its strokes'
 /// ends and the running values of [`ActuatorSizing`]'s fields (the smallest index
 /// negated, the RMS force's and the work's sums before their scaling).
 #[derive(Clone, Copy, Debug)]
-struct Pass {
-    first: usize,
+struct Pass<const FIRST: usize> {
     q_min: [f64; WIDTH],
     q_max: [f64; WIDTH],
     peak_force: [f64; WIDTH],
@@ -289,16 +289,15 @@ struct Pass {
     previous: Option<Last>,
 }
 
-impl Pass {
+impl<const FIRST: usize> Pass<FIRST> {
     /// No sample yet.
-    fn new(params: &Params, first: usize) -> Pass {
+    fn new(params: &Params) -> Self {
         Pass {
-            first,
-            q_min: each(|i| params.stroke[first + i][0]),
-            q_max: each(|i| params.stroke[first + i][1]),
+            q_min: each(|i| params.stroke[FIRST + i][0]),
+            q_max: each(|i| params.stroke[FIRST + i][1]),
             peak_force: [f64::NEG_INFINITY; WIDTH],
             peak_force_time: [0.0; WIDTH],
-            capacity: each(|i| params.max_force[first + i]),
+            capacity: each(|i| params.max_force[FIRST + i]),
             neg_min_afi: [f64::NEG_INFINITY; WIDTH],
             min_afi_time: [0.0; WIDTH],
             peak_speed: [f64::NEG_INFINITY; WIDTH],
@@ -318,8 +317,7 @@ impl Pass {
     /// Takes the next `n` samples, legs `FIRST..FIRST + WIDTH` of `at(k)`, in a local
     /// copy (so in registers).
     #[inline(always)]
-    fn extend<const FIRST: usize>(&mut self, n: usize, at: &impl Fn(usize) -> LegPoints) {
-        debug_assert_eq!(self.first, FIRST);
+    fn extend(&mut self, n: usize, at: &impl Fn(usize) -> LegPoints) {
         let leg = |v: &[f64; LEGS]| -> [f64; WIDTH] { each(|i| v[FIRST + i]) };
         let mut r = *self;
         for k in 0..n {
@@ -376,7 +374,7 @@ impl Pass {
             _ => f64::NAN,
         };
         each(|i| ActuatorSizing {
-            leg: self.first + i + 1,
+            leg: FIRST + i + 1,
             peak_force: self.peak_force[i],
             peak_force_time: self.peak_force_time[i],
             rms_force: (self.square[i] / duration).sqrt(),

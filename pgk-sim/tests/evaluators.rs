@@ -71,12 +71,17 @@ fn batched_and_per_call_runs_are_the_same() {
         ..far
     };
     let [batched, per_call] = both(&plain, &far);
-    let index: usize = batched
-        .split("index: ")
-        .nth(1)
-        .and_then(|r| r.split(',').next())
-        .and_then(|i| i.parse().ok())
-        .expect("an index");
+    let job = paper::job(&plain, "run", &far).expect("job");
+    let sizing = sizing_on(
+        &job.robot,
+        &job.capacities,
+        &job.motion,
+        "run",
+        Evaluator::Batched,
+    );
+    let Err(pgk_sim::error::Error::Sample { index, .. }) = sizing else {
+        panic!("{sizing:?}");
+    };
     assert!(index > pgk_sim::simulate::CHUNK, "{batched:.300}");
     assert_eq!(batched, per_call);
 }
