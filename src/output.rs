@@ -415,7 +415,11 @@ fn write_csv_to(out: &mut impl std::io::Write, runs: &[Run]) -> std::io::Result<
 /// `run.json`: what reproduces an output directory besides its robot and motion files,
 /// the pgk version and the command line as given.
 pub fn provenance() -> Result<String> {
-    provenance_of(&command_line())
+    let v = serde_json::json!({
+        "pgk_version": env!("CARGO_PKG_VERSION"),
+        "command": command_line(),
+    });
+    Ok(serde_json::to_string_pretty(&v)? + "\n")
 }
 
 /// This process's command line, each argument as text (lossy where it is not UTF-8).
@@ -425,22 +429,13 @@ pub fn command_line() -> Vec<String> {
         .collect()
 }
 
-/// `run.json` for `command` (a resumed study records the command that began it).
-pub fn provenance_of(command: &[String]) -> Result<String> {
-    let v = serde_json::json!({
-        "pgk_version": env!("CARGO_PKG_VERSION"),
-        "command": command,
-    });
-    Ok(serde_json::to_string_pretty(&v)? + "\n")
-}
-
-/// Writes `text` to `path` (in a staging directory of [`crate::outdir::OutputDir`]).
+/// Writes `contents` to `path` (in a staging directory of [`crate::outdir::OutputDir`]).
 ///
 /// Fault injection for tests: with `PGK_INJECT_WRITE_FAILURE=N` in the environment, the
 /// N-th write of the process (1-based) fails as a full disk would.
-pub fn write(path: &Path, text: &str) -> Result<()> {
+pub fn write(path: &Path, contents: impl AsRef<[u8]>) -> Result<()> {
     injected_failure(path)?;
-    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+    std::fs::write(path, contents).map_err(|e| Error::io(path, e))
 }
 
 /// Creates `path` for writing line by line (a file too large to build in memory first),

@@ -111,7 +111,7 @@ pub(crate) fn figure(
         f(&root).map_err(|e| plot_error(&svg, e))?;
         root.present().map_err(|e| plot_error(&svg, e))?;
     }
-    std::fs::write(&svg, &text).map_err(|e| Error::io(&svg, e))?;
+    crate::output::write(&svg, &text)?;
     render_png(&text, &png)?;
     Ok(vec![svg, png])
 }
@@ -137,7 +137,7 @@ fn render_png(text: &str, png: &Path) -> Result<()> {
         &mut pixmap.as_mut(),
     );
     let bytes = pixmap.encode_png().map_err(|e| fail(e.to_string()))?;
-    std::fs::write(png, bytes).map_err(|e| Error::io(png, e))
+    crate::output::write(png, bytes)
 }
 
 fn plot_error<E: std::error::Error + Send + Sync>(

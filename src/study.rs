@@ -4,10 +4,13 @@
 //! run and a merge of shards rank exactly the same rows the same way.
 //!
 //! **Key design decision:** a study writes into a *resumable* staging directory
-//! ([`crate::outdir::OutputDir::create_resumable`]) holding `resume.json` (what study it
-//! is) and the rows so far. A run that stops for any reason (Ctrl-C, SIGKILL, a full
-//! disk) leaves it; `--resume` cuts `results.csv` back to its last complete design and
-//! continues from there. Rows are a pure function of the study and the design, so the
+//! ([`crate::outdir::OutputDir::create_resumable`]) holding `run.json` (what study it
+//! is: [`RunRecord`], written first) and the rows so far. A run that stops for any reason
+//! and at any moment (Ctrl-C, SIGKILL, a full disk) leaves it; `--resume` cuts
+//! `results.csv` back to its last complete design and continues from there, or, when
+//! every design is there, writes the files after the rows again and commits. Nothing is
+//! removed from the staging directory before its commit, so no moment leaves a state
+//! `--resume` cannot read. Rows are a pure function of the study and the design, so the
 //! finished files are byte-identical to those of an uninterrupted run.
 
 use std::io::{BufRead as _, Write as _};
@@ -26,8 +29,38 @@ use crate::output::{self, decimal};
 
 /// The file of the rows.
 pub const RESULTS: &str = "results.csv";
-/// What a resumable staging directory records about its study.
-const RESUME: &str = "resume.json";
+/// The record of the run ([`RunRecord`]): written first into a staging directory, so
+/// that it says what study a partial run is, and kept in the output as its provenance.
+const RUN: &str = "run.json";
+
+/// `run.json` of a study: what reproduces its output and what a partial run must match to
+/// be continued.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunRecord {
+    /// The version of pgk that wrote it.
+    pub pgk_version: String,
+    /// The command line that began the study (a resumed run keeps its first run's).
+    pub command: Vec<String>,
+    /// SHA-256 (hex) of the pgk version, the study file, the robot file and the shard:
+    /// `--resume` continues a partial run only when its record has this run's.
+    pub study_fingerprint: String,
+}
+
+impl RunRecord {
+    /// The record of a partial run in `dir`, if it has one pgk can read.
+    fn read(dir: &Path) -> Option<RunRecord> {
+        let text = std::fs::read_to_string(dir.join(RUN)).ok()?;
+        serde_json::from_str(&text).ok()
+    }
+
+    /// Writes it as `dir/run.json`.
+    fn write(&self, dir: &Path) -> Result<()> {
+        output::write(
+            &dir.join(RUN),
+            &(serde_json::to_string_pretty(self)? + "\n"),
+        )
+    }
+}
 
 /// The axis columns of a study's results: one per axis named by its key, or `key[1]` …
 /// `key[6]` for an axis with per-leg values.
@@ -347,6 +380,10 @@ fn complete_prefix(
     let mut r = std::io::BufReader::new(file);
     let mut line = String::new();
     r.read_line(&mut line).map_err(|e| e.to_string())?;
+    if !line.ends_with('\n') && header.starts_with(&line) {
+        // Stopped while writing the header: no rows.
+        return Ok((0, 0));
+    }
     if line != header {
         return Err("its header is not this study's".into());
     }
@@ -393,22 +430,24 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
     let key = fingerprint(study_path, &study, opts.shard)?;
     let header = results_header(&study);
     let results = staging.join(RESULTS);
-    let resume_file = staging.join(RESUME);
     // What an earlier run left.
-    let left: Option<serde_json::Value> = std::fs::read_to_string(&resume_file)
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok());
+    let left = RunRecord::read(&staging);
     let mut start = range.start;
-    // The command that began the study: this one, or a resumed run's first.
-    let mut command = output::command_line();
+    let mut record = RunRecord {
+        pgk_version: env!("CARGO_PKG_VERSION").to_owned(),
+        command: output::command_line(),
+        study_fingerprint: key,
+    };
+    let same = left
+        .as_ref()
+        .is_some_and(|l| l.study_fingerprint == record.study_fingerprint);
     let has_partial = left.is_some() || results.exists();
     match (opts.partial, has_partial) {
         (_, false) | (Partial::Restart, _) => {}
         (Partial::Refuse, true) => {
-            let done = left
-                .as_ref()
-                .filter(|l| l["key"] == key)
-                .and_then(|_| {
+            let done = Some(())
+                .filter(|()| same)
+                .and_then(|()| {
                     complete_prefix(&results, &header, study.tasks.len(), range.start).ok()
                 })
                 .map_or(String::new(), |(_, d)| {
@@ -421,7 +460,6 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
             )));
         }
         (Partial::Resume, true) => {
-            let same = left.as_ref().is_some_and(|l| l["key"] == key);
             if !same {
                 return Err(Error::Input(format!(
                     "--out {}: the interrupted run in {} is of another study, shard or pgk version; \
@@ -430,38 +468,33 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
                     staging.display()
                 )));
             }
-            let (bytes, designs) =
-                complete_prefix(&results, &header, study.tasks.len(), range.start).map_err(
-                    |e| {
-                        Error::Input(format!(
-                            "{}: {e}; pass --restart to discard it",
-                            results.display()
-                        ))
-                    },
-                )?;
-            let f = std::fs::OpenOptions::new()
-                .write(true)
-                .open(&results)
-                .map_err(|e| Error::io(&results, e))?;
-            f.set_len(bytes).map_err(|e| Error::io(&results, e))?;
-            start = range.start + designs;
-            if let Some(first) =
-                left.and_then(|l| serde_json::from_value::<Vec<String>>(l["command"].clone()).ok())
-            {
-                command = first;
+            // A run stopped between its record and its first row has no rows to keep.
+            if results.exists() {
+                let (bytes, designs) =
+                    complete_prefix(&results, &header, study.tasks.len(), range.start).map_err(
+                        |e| {
+                            Error::Input(format!(
+                                "{}: {e}; pass --restart to discard it",
+                                results.display()
+                            ))
+                        },
+                    )?;
+                let f = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(&results)
+                    .map_err(|e| Error::io(&results, e))?;
+                f.set_len(bytes).map_err(|e| Error::io(&results, e))?;
+                start = range.start + designs;
+            }
+            if let Some(first) = left {
+                record.command = first.command;
             }
         }
     }
     if start == range.start {
-        // Afresh: only what this run writes.
+        // Afresh: only what this run writes, the record first.
         clear(&staging)?;
-        output::write(
-            &resume_file,
-            &(serde_json::to_string_pretty(&serde_json::json!({
-                "key": key,
-                "command": command,
-            }))? + "\n"),
-        )?;
+        record.write(&staging)?;
         output::write(&results, &header)?;
     }
     let file = std::fs::OpenOptions::new()
@@ -500,15 +533,7 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
     }
     bar.finish_and_clear();
     drop(w);
-    let feasible = finish(
-        &study,
-        &staging,
-        opts.shard.map(|s| (s, range.clone())),
-        &command,
-    )?;
-    // The record goes last: a stop before the commit leaves a partial run without it,
-    // which `--resume` refuses and `--restart` discards.
-    std::fs::remove_file(&resume_file).map_err(|e| Error::io(&resume_file, e))?;
+    let feasible = finish(&study, &staging, opts.shard.map(|s| (s, range.clone())))?;
     drop(lock);
     dir.commit()?;
     Ok((range.end - range.start, feasible))
@@ -641,7 +666,13 @@ pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool)
     }
     w.flush().map_err(|e| Error::io(&path, e))?;
     drop(w);
-    finish(&study, &out, None, &output::command_line())?;
+    RunRecord {
+        pgk_version: env!("CARGO_PKG_VERSION").to_owned(),
+        command: output::command_line(),
+        study_fingerprint: fingerprint(study_path, &study, None)?,
+    }
+    .write(&out)?;
+    finish(&study, &out, None)?;
     dir.commit()
 }
 
@@ -717,14 +748,13 @@ fn rank_results(
     Ok(ranking.finish(&study.rank))
 }
 
-/// Writes `ranking.csv`, `summary.json`, `run.json` and the pictures into `out`, from its
+/// Writes `ranking.csv`, `summary.json` and the pictures into `out`, from its
 /// `results.csv` (a shard's summary records which block it ran); returns how many designs
 /// are feasible.
 fn finish(
     study: &Study,
     out: &Path,
     shard: Option<((u64, u64), std::ops::Range<u64>)>,
-    command: &[String],
 ) -> Result<u64> {
     let range = shard.as_ref().map_or(0..study.designs(), |s| s.1.clone());
     let (entries, ranking) = rank_results(study, &out.join(RESULTS), &range)?;
@@ -811,7 +841,6 @@ fn finish(
         &out.join("summary.json"),
         &(serde_json::to_string_pretty(&summary)? + "\n"),
     )?;
-    output::write(&out.join("run.json"), &output::provenance_of(command)?)?;
     // Pictures of the feasible designs, when there are any (a shard's are drawn by the
     // merge).
     if shard.is_none() && !entries.is_empty() {

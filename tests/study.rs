@@ -641,6 +641,90 @@ fn an_interrupted_study_resumes_without_loss() {
     );
 }
 
+/// A study stopped before each of its writes in turn (`PGK_INJECT_WRITE_FAILURE=N`
+/// fails the N-th as a full disk would, leaving the files as a kill there would):
+/// `--resume` finishes every one of them with the bytes of an uninterrupted run. Among
+/// the stops are those after the last row and before the commit, where every design is
+/// done and only the files after the rows and the manifest are left.
+#[test]
+fn a_study_stopped_before_any_write_resumes_with_the_same_bytes() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let study = setup(dir.path(), STUDY);
+    let whole = dir.path().join("whole");
+    let o = pgk(&["study", &s(&study), "--out", &s(&whole)], None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let files = |d: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
+            .expect("dir")
+            .flatten()
+            .filter(|e| e.file_name() != "run.json" && e.file_name() != "manifest.json")
+            .map(|e| {
+                (
+                    e.file_name().to_string_lossy().into_owned(),
+                    std::fs::read(e.path()).expect("file"),
+                )
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let expected = files(&whole);
+    let out = dir.path().join("out");
+    let staging = dir.path().join(".out.pgk-resumable");
+    let mut stops = 0;
+    for n in 1.. {
+        assert!(n < 1000, "the study never finished");
+        let _ = std::fs::remove_dir_all(&out);
+        let o = Command::new(env!("CARGO_BIN_EXE_pgk"))
+            .args(["study", &s(&study), "--out", &s(&out)])
+            .env("PGK_INJECT_WRITE_FAILURE", n.to_string())
+            .output()
+            .expect("runs");
+        if o.status.success() {
+            break;
+        }
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("injected"), "write {n}: {err}");
+        assert!(!out.exists(), "write {n}: a partial output in place");
+        stops += 1;
+        let o = pgk(&["study", &s(&study), "--out", &s(&out), "--resume"], None);
+        assert!(
+            o.status.success(),
+            "stopped before write {n}, --resume failed: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(!staging.exists(), "write {n}: the staging directory stays");
+        assert!(
+            files(&out) == expected,
+            "stopped before write {n}: other bytes"
+        );
+        assert_manifest_lists_exactly_the_files(&out);
+    }
+    // The record, the header, ranking.csv, summary.json, the pictures, the manifest.
+    assert!(stops >= 6, "only {stops} writes");
+}
+
+/// `manifest.json` lists exactly the directory's files.
+fn assert_manifest_lists_exactly_the_files(dir: &Path) {
+    let text = std::fs::read_to_string(dir.join("manifest.json")).expect("manifest");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let mut listed: Vec<String> = v["files"]
+        .as_array()
+        .expect("files")
+        .iter()
+        .map(|f| f["name"].as_str().expect("name").to_owned())
+        .collect();
+    listed.push("manifest.json".into());
+    listed.sort();
+    let mut present: Vec<String> = std::fs::read_dir(dir)
+        .expect("dir")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    present.sort();
+    assert_eq!(listed, present, "{}", dir.display());
+}
+
 /// `pgk compare`: two robots through a study's tasks; each value of differences.csv is
 /// the robot's own simulation, and the differences are to the first robot.
 #[test]
