@@ -533,7 +533,7 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
         summary.insert(fig.id.to_owned(), s);
     }
     output::write(&out.join("summary.json"), &output::summary_json(&summary)?)?;
-    output::write(&out.join("robot.toml"), &robot_file::to_toml(&robot))?;
+    output::write(&out.join("robot.toml"), robot_file::to_toml(&robot))?;
     // Each variant's motion as a motion file (`pgk simulate --robot robot.toml --motion
     // motions/fig5_2.toml` reruns it).
     let motions = out.join("motions");
@@ -546,7 +546,7 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
             };
             output::write(
                 &motions.join(format!("{}_{}.toml", set.id, k + 1)),
-                &config.resolved().to_toml(),
+                config.resolved().to_toml(),
             )?;
         }
     }
@@ -620,8 +620,8 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
         design: paper::with_tilt(&robot.design, &config),
         drive: robot.drive.clone(),
     };
-    output::write(&out.join("robot.toml"), &robot_file::to_toml(&tilted))?;
-    output::write(&out.join("motion.toml"), &config.resolved().to_toml())?;
+    output::write(&out.join("robot.toml"), robot_file::to_toml(&tilted))?;
+    output::write(&out.join("motion.toml"), config.resolved().to_toml())?;
     output::write(&out.join("run.json"), &output::provenance()?)?;
     dir.commit()?;
     print(&output::table(&[("simulate".to_owned(), s)]))?;

@@ -114,7 +114,7 @@ pub fn run(opts: &CompareOptions, out_dir: &Path) -> Result<String> {
     }
     output::write(
         &out.join("differences.csv"),
-        &differences(&tasks, &names, &outcomes),
+        differences(&tasks, &names, &outcomes),
     )?;
     output::write(
         &out.join("summary.json"),
