@@ -9,6 +9,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod columnar;
 pub mod compare;
 pub mod error;
 pub mod outdir;

@@ -152,15 +152,16 @@ impl OutputDir {
         };
         let inputs: Vec<PathBuf> = inputs.iter().map(|p| resolved(p)).collect();
         let abs_target = resolved(target);
-        if mode == Mode::Replace && meta.is_ok() {
-            if let Some(i) = inputs.iter().find(|i| i.starts_with(&abs_target)) {
-                return Err(refuse(format!(
-                    "the input {} is inside --out {}, which pgk would replace; \
+        if mode == Mode::Replace
+            && meta.is_ok()
+            && let Some(i) = inputs.iter().find(|i| i.starts_with(&abs_target))
+        {
+            return Err(refuse(format!(
+                "the input {} is inside --out {}, which pgk would replace; \
                      write to another directory",
-                    i.display(),
-                    target.display()
-                )));
-            }
+                i.display(),
+                target.display()
+            )));
         }
         // Staging directories of runs that were killed.
         let prefix = format!(".{name}.pgk-partial-");

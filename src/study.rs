@@ -23,6 +23,7 @@ use pgk_sim::study::{AxisValue, Study};
 use rayon::prelude::*;
 use sha2::{Digest as _, Sha256};
 
+use crate::columnar::ResultsParquet;
 use crate::error::{Error, Result};
 use crate::outdir::OutputDir;
 use crate::output::{self, decimal};
@@ -571,13 +572,13 @@ impl Lock {
         if let Some(pid) = std::fs::read_to_string(&path)
             .ok()
             .and_then(|p| p.trim().parse::<u32>().ok())
+            && pid != std::process::id()
+            && crate::outdir::is_alive(pid)
         {
-            if pid != std::process::id() && crate::outdir::is_alive(pid) {
-                return Err(Error::Input(format!(
-                    "{}: another pgk (process {pid}) is writing this study",
-                    dir.display()
-                )));
-            }
+            return Err(Error::Input(format!(
+                "{}: another pgk (process {pid}) is writing this study",
+                dir.display()
+            )));
         }
         std::fs::write(&path, std::process::id().to_string()).map_err(|e| Error::io(&path, e))?;
         Ok(Lock(path))
@@ -680,11 +681,12 @@ pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool)
 const READ_BATCH: usize = 2_048;
 
 /// The ranking of the rows of `results` (checked: every design of the range, in order,
-/// each with every task).
+/// each with every task), each row also appended to `columnar`.
 fn rank_results(
     study: &Study,
     results: &Path,
     range: &std::ops::Range<u64>,
+    columnar: &mut ResultsParquet,
 ) -> Result<(Vec<Entry>, Ranking)> {
     let bad = |m: String| Error::Input(format!("{}: {m}", results.display()));
     let file = std::fs::File::open(results).map_err(|e| Error::io(results, e))?;
@@ -704,6 +706,8 @@ fn rank_results(
     let mut batch: Vec<String> = Vec::with_capacity(READ_BATCH);
     let mut parsed: Vec<std::result::Result<ResultRow, String>> = Vec::new();
     let mut first_line = 2;
+    let columns = AxisColumns::of(study);
+    let mut axes = Vec::new();
     loop {
         batch.clear();
         for line in lines.by_ref().take(READ_BATCH) {
@@ -726,6 +730,10 @@ fn rank_results(
                     study.tasks[t].name
                 )));
             }
+            if t == 0 {
+                axes = columns.values(study, r.design);
+            }
+            columnar.push(&r, &axes)?;
             block.push(r);
             if block.len() == tasks {
                 let verdict = study
@@ -748,7 +756,7 @@ fn rank_results(
     Ok(ranking.finish(&study.rank))
 }
 
-/// Writes `ranking.csv`, `summary.json` and the pictures into `out`, from its
+/// Writes `results.parquet`, `ranking.csv`, `summary.json` and the pictures into `out`, from its
 /// `results.csv` (a shard's summary records which block it ran); returns how many designs
 /// are feasible.
 fn finish(
@@ -757,7 +765,12 @@ fn finish(
     shard: Option<((u64, u64), std::ops::Range<u64>)>,
 ) -> Result<u64> {
     let range = shard.as_ref().map_or(0..study.designs(), |s| s.1.clone());
-    let (entries, ranking) = rank_results(study, &out.join(RESULTS), &range)?;
+    let mut columnar = ResultsParquet::create(
+        &out.join(crate::columnar::RESULTS_PARQUET),
+        &AxisColumns::of(study).names,
+    )?;
+    let (entries, ranking) = rank_results(study, &out.join(RESULTS), &range, &mut columnar)?;
+    columnar.finish()?;
     let rank = &study.rank;
     let columns = AxisColumns::of(study);
     let objective = format!("objective_{}", rank.objective.key());

@@ -328,10 +328,10 @@ fn best_curves(study: &Study, out: &Path, entries: &[Entry]) -> Result<()> {
                         .step_by(step)
                         .map(|s| (s.state.t / period, f(s)))
                         .collect();
-                    if let Some(s) = run.samples.last() {
-                        if v.last().is_some_and(|p| p.0 != s.state.t / period) {
-                            v.push((s.state.t / period, f(s)));
-                        }
+                    if let Some(s) = run.samples.last()
+                        && v.last().is_some_and(|p| p.0 != s.state.t / period)
+                    {
+                        v.push((s.state.t / period, f(s)));
                     }
                     v
                 };

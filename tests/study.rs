@@ -73,6 +73,48 @@ fn rows(path: &Path) -> Vec<Vec<String>> {
         .collect()
 }
 
+/// `results.parquet` holds `results.csv`'s columns, named and ordered as its header, and
+/// in each cell the value its CSV cell reads as (the same bits for a double), null for an
+/// empty cell; `design` is an integer, `feasible` and `saturated` booleans, `task` and
+/// `reason` strings. Read with the parquet crate's record reader; the CSV split by this
+/// file's own `rows`.
+fn assert_parquet_is_the_csv(out: &Path) {
+    use parquet::file::reader::{FileReader as _, SerializedFileReader};
+    use parquet::record::Field;
+    let table = rows(&out.join("results.csv"));
+    let file = std::fs::File::open(out.join("results.parquet")).expect("results.parquet");
+    let reader = SerializedFileReader::new(file).expect("a Parquet file");
+    let schema = reader.metadata().file_metadata().schema_descr();
+    let names: Vec<String> = schema
+        .columns()
+        .iter()
+        .map(|c| c.name().to_owned())
+        .collect();
+    assert_eq!(names, table[0], "the columns");
+    let mut n = 0;
+    for (k, row) in reader.get_row_iter(None).expect("rows").enumerate() {
+        let row = row.expect("a row");
+        let csv = &table[1 + k];
+        for (j, (name, field)) in row.get_column_iter().enumerate() {
+            let cell = &csv[j];
+            let same = match field {
+                Field::Null => cell.is_empty(),
+                Field::Long(v) => {
+                    *v == cell.parse::<i64>().expect("an integer") && name == "design"
+                }
+                Field::Bool(v) => cell == if *v { "true" } else { "false" },
+                // An empty cell is null, not an empty string.
+                Field::Str(v) => !cell.is_empty() && v == cell,
+                Field::Double(v) => v.to_bits() == cell.parse::<f64>().expect("a number").to_bits(),
+                other => panic!("{name}: {other:?}"),
+            };
+            assert!(same, "row {k}, {name}: {field:?} against `{cell}`");
+        }
+        n += 1;
+    }
+    assert_eq!(n, table.len() - 1, "the rows");
+}
+
 #[test]
 fn a_study_runs_every_design_and_task_and_ranks_them() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -86,6 +128,7 @@ fn a_study_runs_every_design_and_task_and_ranks_them() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    assert_parquet_is_the_csv(&out);
     let table = rows(&out.join("results.csv"));
     let header = &table[0];
     let col = |name: &str| {
@@ -457,6 +500,7 @@ fn pose_grids_and_the_paper_tasks() {
     let out = dir.path().join("out");
     let o = pgk(&["study", &s(&study), "--out", &s(&out)], None);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_parquet_is_the_csv(&out);
     let st = Study::load(&study).expect("study");
     assert_eq!(st.tasks.len(), 1 + 18);
     assert_eq!(st.tasks[1].name, "fig3 Z_p = 0.3 m");
