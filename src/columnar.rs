@@ -32,9 +32,9 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::{ColumnPath, Type};
 use pgk_sim::metric::Metric;
+use pgk_sim::sizing::RunSizing;
 
 use crate::error::{Error, Result};
-use crate::study::ResultRow;
 
 /// The file's name beside `results.csv`.
 pub const RESULTS_PARQUET: &str = "results.parquet";
@@ -123,9 +123,9 @@ fn slots(axes: usize) -> Vec<Slot> {
 }
 
 /// The file's schema: `results.csv`'s columns, named as its header names them
-/// (`axis_names` are the axis columns, [`crate::study::AxisColumns`]'s names).
-fn schema(axis_names: &[String]) -> parquet::errors::Result<Type> {
-    let metrics = crate::study::metric_columns();
+/// (`axis_names`: [`crate::study::AxisColumns`]'s names; `metrics`:
+/// [`crate::study::metric_columns`]).
+fn schema(axis_names: &[String], metrics: &[String]) -> parquet::errors::Result<Type> {
     let fields = slots(axis_names.len())
         .into_iter()
         .map(|slot| {
@@ -173,9 +173,18 @@ fn defined(x: f64) -> Option<f64> {
 }
 
 impl ResultsParquet {
-    /// Creates `path` for a study whose axis columns are `axis_names`.
-    pub fn create(path: &Path, axis_names: &[String]) -> Result<ResultsParquet> {
-        let schema = schema(axis_names).map_err(|e| parquet_error(path, e))?;
+    /// Creates `path` for a study whose axis columns are `axis_names`, with the metric
+    /// columns `metric_names` (one per leg of each of [`Metric::ACTUATOR`], then one per
+    /// [`Metric::RUN`]).
+    pub fn create(
+        path: &Path,
+        axis_names: &[String],
+        metric_names: &[String],
+    ) -> Result<ResultsParquet> {
+        if metric_names.len() != Metric::ACTUATOR.len() * 6 + Metric::RUN.len() {
+            return Err(parquet_error(path, "not one column per metric and leg"));
+        }
+        let schema = schema(axis_names, metric_names).map_err(|e| parquet_error(path, e))?;
         let file = crate::output::create(path)?;
         // Dictionaries only where values repeat (a metric's are mostly distinct: its
         // dictionary would be the values again, plus an index per row).
@@ -211,18 +220,25 @@ impl ResultsParquet {
         })
     }
 
-    /// Appends `row`, whose design has the axis values `axes` (in the schema's order).
-    pub fn push(&mut self, row: &ResultRow, axes: &[f64]) -> Result<()> {
+    /// Appends the row of `design` (whose axis values are `axes`, in the schema's order)
+    /// and `task`: its metrics, or why it failed.
+    pub fn push(
+        &mut self,
+        design: u64,
+        axes: &[f64],
+        task: &str,
+        result: &std::result::Result<RunSizing, String>,
+    ) -> Result<()> {
         let c = &mut self.columns;
         debug_assert_eq!(axes.len(), c.axes.len());
         c.design
-            .push(i64::try_from(row.design).map_err(|e| parquet_error(&self.path, e))?);
+            .push(i64::try_from(design).map_err(|e| parquet_error(&self.path, e))?);
         for (col, &x) in c.axes.iter_mut().zip(axes) {
             col.push(x);
         }
-        c.task.push(ByteArray::from(row.task.as_str()));
-        c.feasible.push(row.result.is_ok());
-        match &row.result {
+        c.task.push(ByteArray::from(task));
+        c.feasible.push(result.is_ok());
+        match result {
             Ok(z) => {
                 c.reason.push(None);
                 let mut k = 0;
@@ -332,11 +348,17 @@ mod tests {
     use super::*;
     use parquet::file::reader::{FileReader as _, SerializedFileReader};
     use parquet::record::Field;
-    use pgk_sim::sizing::{ActuatorSizing, RunSizing};
+    use pgk_sim::sizing::ActuatorSizing;
+
+    /// A row of the test: design, task, result.
+    struct Row {
+        task: String,
+        result: std::result::Result<RunSizing, String>,
+    }
 
     /// Row `k` of the test: every seventh fails; the rest have metrics made from `k`, a
     /// NaN (an empty cell) among them.
-    fn row(k: u64) -> ResultRow {
+    fn row(k: u64) -> Row {
         let result = if k % 7 == 3 {
             Err(format!("leg {} cannot reach", k % 6 + 1))
         } else {
@@ -358,8 +380,7 @@ mod tests {
                 min_inverse_condition: 1.0 / (1.0 + x),
             })
         };
-        ResultRow {
-            design: k,
+        Row {
             task: format!("task {}", k % 3),
             result,
         }
@@ -372,17 +393,22 @@ mod tests {
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join(RESULTS_PARQUET);
         let axes = ["rod.length".to_owned(), "guide.tilt_deg[1]".to_owned()];
-        let mut w = ResultsParquet::create(&path, &axes).expect("create");
+        let names: Vec<String> = Metric::ACTUATOR
+            .iter()
+            .flat_map(|m| (1..=6).map(move |leg| format!("{}_{leg}", m.key())))
+            .chain(Metric::RUN.map(|m| m.key().to_owned()))
+            .collect();
+        let mut w = ResultsParquet::create(&path, &axes, &names).expect("create");
         let n = 2 * ROW_GROUP as u64 + 5;
         for k in 0..n {
-            w.push(&row(k), &[0.5 + k as f64, -(k as f64)])
+            let r = row(k);
+            w.push(k, &[0.5 + k as f64, -(k as f64)], &r.task, &r.result)
                 .expect("push");
         }
         w.finish().expect("finish");
         let reader =
             SerializedFileReader::new(std::fs::File::open(&path).expect("open")).expect("read");
         assert_eq!(reader.metadata().num_row_groups(), 3);
-        let names = crate::study::metric_columns();
         let mut count = 0;
         for (k, r) in reader.get_row_iter(None).expect("rows").enumerate() {
             let r = r.expect("row");

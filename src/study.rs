@@ -733,7 +733,7 @@ fn rank_results(
             if t == 0 {
                 axes = columns.values(study, r.design);
             }
-            columnar.push(&r, &axes)?;
+            columnar.push(r.design, &axes, &r.task, &r.result)?;
             block.push(r);
             if block.len() == tasks {
                 let verdict = study
@@ -768,6 +768,7 @@ fn finish(
     let mut columnar = ResultsParquet::create(
         &out.join(crate::columnar::RESULTS_PARQUET),
         &AxisColumns::of(study).names,
+        &metric_columns(),
     )?;
     let (entries, ranking) = rank_results(study, &out.join(RESULTS), &range, &mut columnar)?;
     columnar.finish()?;
