@@ -17,9 +17,10 @@
 //! | `saturated` | `BOOLEAN` | the row failed |
 //! | every other metric (`peak_force_N_1` …) | `DOUBLE` | the row failed, or the CSV cell is empty (a time of a static pose grid) |
 //!
-//! Rows go in row groups of [`ROW_GROUP`], so memory does not grow with the study; pages
-//! are Snappy-compressed, columns dictionary-encoded where that is smaller (the writer's
-//! defaults). Nothing in the file depends on the time or the machine.
+//! Rows go in row groups of [`ROW_GROUP`], so memory does not grow with the study. Pages
+//! are Snappy-compressed; the axis, `task` and `reason` columns are dictionary-encoded
+//! (their values repeat), the metrics plain (theirs mostly do not). Nothing in the file
+//! depends on the time, the machine or the number of threads.
 
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};

@@ -6,7 +6,8 @@
 //! directory rename is atomic, so a reader of the target sees the previous complete
 //! result or the new complete one. An interrupted or failed run leaves the target as it
 //! was (a killed one also leaves its clearly named staging directory, which the next run
-//! removes). Because the staging directory is new, nothing planted in the target (a
+//! removes; killed between its two renames, it leaves the previous result beside the
+//! target, which the next run puts back). Because the staging directory is new, nothing planted in the target (a
 //! symlink, say) is ever followed.
 //!
 //! The target is replaced only when it is absent, empty or pgk's own (it has a
@@ -117,6 +118,7 @@ impl OutputDir {
             Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
             _ => PathBuf::from("."),
         };
+        restore_previous(&parent, &name, target);
         let meta = std::fs::symlink_metadata(target);
         let mode = match &meta {
             Err(_) => Mode::Replace,
@@ -276,6 +278,36 @@ impl Drop for OutputDir {
     fn drop(&mut self) {
         if !self.committed && !self.resumable {
             let _ = std::fs::remove_dir_all(&self.staging);
+        }
+    }
+}
+
+/// A run killed between moving the previous result aside (`.NAME.pgk-old-PID`) and moving
+/// its own into place left the target absent: the previous result goes back in place.
+/// Once the target exists, such directories of dead processes are superseded and removed.
+fn restore_previous(parent: &Path, name: &str, target: &Path) {
+    let prefix = format!(".{name}.pgk-old-");
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    let mut stale: Vec<PathBuf> = entries
+        .flatten()
+        .filter(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .strip_prefix(&prefix)
+                .and_then(|pid| pid.parse::<u32>().ok())
+                .is_some_and(|pid| !is_alive(pid))
+        })
+        .map(|e| e.path())
+        .collect();
+    stale.sort();
+    for old in stale {
+        let complete = verify(&old).is_ok();
+        if complete && std::fs::symlink_metadata(target).is_err() {
+            let _ = std::fs::rename(&old, target);
+        } else if std::fs::symlink_metadata(target).is_ok() {
+            let _ = std::fs::remove_dir_all(&old);
         }
     }
 }

@@ -147,6 +147,44 @@ fn a_failed_write_leaves_the_previous_result_and_no_partial_directory() {
     assert!(!fresh.exists());
 }
 
+/// A run killed between its two renames (the previous result moved aside to
+/// `.NAME.pgk-old-PID`, its own not yet in place) leaves no target: the next run puts the
+/// previous result back first, so even a next run that fails leaves it in place; a
+/// leftover beside a target that exists is removed.
+#[test]
+fn a_result_moved_aside_by_a_killed_run_is_put_back() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("sim");
+    let o = pgk(&["simulate", "--samples", "11", "--out", &s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before = std::fs::read(out.join("summary.json")).expect("summary");
+    // A process that has ended and been reaped: its id is not alive.
+    let mut gone = Command::new("true").spawn().expect("spawn");
+    let pid = gone.id();
+    gone.wait().expect("wait");
+    let old = dir.path().join(format!(".sim.pgk-old-{pid}"));
+    std::fs::rename(&out, &old).expect("rename");
+    let o = Command::new(env!("CARGO_BIN_EXE_pgk"))
+        .args(["simulate", "--samples", "21", "--out", &s(&out)])
+        .env("PGK_INJECT_WRITE_FAILURE", "1")
+        .output()
+        .expect("runs");
+    refused(&o, &["injected"]);
+    verify(&out).expect("the previous result is back");
+    assert_eq!(
+        std::fs::read(out.join("summary.json")).expect("summary"),
+        before
+    );
+    assert!(!old.exists());
+    // Beside a result in place, the leftover is superseded.
+    std::fs::create_dir(&old).expect("mkdir");
+    std::fs::write(old.join(MANIFEST), "{}").expect("write");
+    let o = pgk(&["simulate", "--samples", "21", "--out", &s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!old.exists());
+    verify(&out).expect("the new result");
+}
+
 #[test]
 fn user_files_and_inputs_are_never_overwritten() {
     let dir = tempfile::tempdir().expect("temp dir");
