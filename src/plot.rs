@@ -13,6 +13,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::error::{Error, Result};
 use pgk_params::Params;
@@ -822,12 +823,23 @@ fn draw_layout<DB: DrawingBackend>(
         // leg, so that neighbouring labels do not overlap.
         let (radial, tangent) = ((b.0 / out, b.1 / out), (-b.1 / out, b.0 / out));
         let side = if i % 2 == 0 { -1.0 } else { 1.0 };
-        let (dr, dt) = (0.06 * extent, 0.05 * extent * side);
+        let (dr, dt) = (0.05 * extent, 0.04 * extent * side);
         let label = (
-            b.0 + dr * radial.0 + dt * tangent.0 - 0.02 * extent,
-            b.1 + dr * radial.1 + dt * tangent.1 + 0.02 * extent,
+            b.0 + dr * radial.0 + dt * tangent.0,
+            b.1 + dr * radial.1 + dt * tangent.1,
         );
-        let tilt = u[2].clamp(-1.0, 1.0).acos().to_degrees();
+        // The text grows away from the base point: leftwards on the left half.
+        let h = if label.0 < b.0 - 0.01 * extent {
+            HPos::Right
+        } else if label.0 > b.0 + 0.01 * extent {
+            HPos::Left
+        } else {
+            HPos::Center
+        };
+        // Signed, as in the robot file: u_i = (sin λ sin Δ, −sin λ cos Δ, cos λ) with
+        // B_i = L (cos Δ, sin Δ, 0) (docs/model.md section 2, eq. 4).
+        let sin_tilt = u[0] * b.1 / out - u[1] * b.0 / out;
+        let tilt = sin_tilt.atan2(u[2]).to_degrees();
         let text = if lean > 1e-12 {
             format!("{} (λ = {tilt:.0}°)", i + 1)
         } else {
@@ -836,7 +848,10 @@ fn draw_layout<DB: DrawingBackend>(
         chart.draw_series(std::iter::once(Text::new(
             text,
             label,
-            ("sans-serif", 22).into_font(),
+            ("sans-serif", 22)
+                .into_font()
+                .into_text_style(root)
+                .pos(Pos::new(h, VPos::Center)),
         )))?;
     }
     // Legend.

@@ -623,3 +623,35 @@ fn quoted_runs(text: &str, summary: &serde_json::Value) -> usize {
     }
     checked
 }
+
+/// The top view names each guide's tilt with its sign, as the robot file gives it (a
+/// mirrored pattern reads +15°, −15°, … and not six times 15°).
+#[test]
+fn the_layout_gives_signed_tilts() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let robot = dir.path().join("mirrored.toml");
+    let text = pgk_sim::robot_file::DEFAULT_TOML.replacen(
+        "tilt_deg = 0.0",
+        "tilt_deg = [15.0, -15.0, 15.0, -15.0, 15.0, -15.0]",
+        1,
+    );
+    assert_ne!(text, pgk_sim::robot_file::DEFAULT_TOML);
+    std::fs::write(&robot, text).expect("write");
+    let out = dir.path().join("sim");
+    let o = pgk(&[
+        "simulate",
+        "--robot",
+        &robot.display().to_string(),
+        "--samples",
+        "11",
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(out.join("layout.svg")).expect("layout.svg");
+    for leg in 1..=6 {
+        let tilt = if leg % 2 == 1 { 15 } else { -15 };
+        let label = format!("{leg} (λ = {tilt}°)");
+        assert!(svg.contains(&label), "no `{label}` in layout.svg");
+    }
+}
