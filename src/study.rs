@@ -540,24 +540,31 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
     Ok((range.end - range.start, feasible))
 }
 
-/// Removes every file of `dir` but the lock.
+/// Removes every file of `dir` but the lock: `results.csv` first and the record
+/// (`run.json`) last, so that a stop in between never leaves rows without the record
+/// that says whose they are.
 fn clear(dir: &Path) -> Result<()> {
+    let remove = |p: &Path| -> Result<()> {
+        let r = if p.is_dir() {
+            std::fs::remove_dir_all(p)
+        } else {
+            std::fs::remove_file(p)
+        };
+        match r {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(p, e)),
+            _ => Ok(()),
+        }
+    };
+    remove(&dir.join(RESULTS))?;
     for e in std::fs::read_dir(dir)
         .map_err(|e| Error::io(dir, e))?
         .flatten()
     {
-        if e.file_name() == Lock::NAME {
-            continue;
+        if e.file_name() != Lock::NAME && e.file_name() != RUN {
+            remove(&e.path())?;
         }
-        let p = e.path();
-        let r = if p.is_dir() {
-            std::fs::remove_dir_all(&p)
-        } else {
-            std::fs::remove_file(&p)
-        };
-        r.map_err(|e| Error::io(&p, e))?;
     }
-    Ok(())
+    remove(&dir.join(RUN))
 }
 
 /// A staging directory's lock: the writing process's id, so two runs never write into
