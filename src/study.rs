@@ -8,9 +8,10 @@
 //! is: [`RunRecord`], written first) and the rows so far. A run that stops for any reason
 //! and at any moment (Ctrl-C, SIGKILL, a full disk) leaves it; `--resume` cuts
 //! `results.csv` back to its last complete design and continues from there, or, when
-//! every design is there, writes the files after the rows again and commits. Nothing is
-//! removed from the staging directory before its commit, so no moment leaves a state
-//! `--resume` cannot read. Rows are a pure function of the study and the design, so the
+//! every design is there, writes the files after the rows again and commits. Once a run
+//! has written its record, nothing is removed from the staging directory before its
+//! commit (a run starting afresh empties it with the record last), so no moment leaves a
+//! state `--resume` cannot read. Rows are a pure function of the study and the design, so the
 //! finished files are byte-identical to those of an uninterrupted run.
 
 use std::io::{BufRead as _, Write as _};
@@ -446,14 +447,12 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
     match (opts.partial, has_partial) {
         (_, false) | (Partial::Restart, _) => {}
         (Partial::Refuse, true) => {
-            let done = Some(())
-                .filter(|()| same)
-                .and_then(|()| {
-                    complete_prefix(&results, &header, study.tasks.len(), range.start).ok()
-                })
-                .map_or(String::new(), |(_, d)| {
-                    format!(" ({d} of {} designs)", range.end - range.start)
-                });
+            let prefix = same
+                .then(|| complete_prefix(&results, &header, study.tasks.len(), range.start).ok())
+                .flatten();
+            let done = prefix.map_or(String::new(), |(_, d)| {
+                format!(" ({d} of {} designs)", range.end - range.start)
+            });
             return Err(Error::Input(format!(
                 "--out {}: an interrupted run left {}{done}; pass --resume to finish it, or --restart to discard it",
                 out_dir.display(),
