@@ -594,7 +594,9 @@ pub(crate) struct TwistForces {
 }
 
 impl TwistForces {
-    /// The twist forces of a state whose checks passed: `J` (row-major), `τ − f_s`, `f_s`.
+    /// The twist forces of a state whose checks passed: `J` (row-major), `τ − f_s`, `f_s`
+    /// (built by the batched API only).
+    #[cfg(feature = "batch")]
     #[inline(always)]
     pub(crate) fn new(jacobian: [f64; 36], rods: [f64; 6], sliders: [f64; 6]) -> TwistForces {
         TwistForces {
