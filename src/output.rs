@@ -552,30 +552,104 @@ pub fn table(rows: &[(String, RunSummary)]) -> String {
 }
 
 /// The cells of one CSV line as [`csv_field`] writes them (quoted cells with doubled
-/// quotes).
-pub fn csv_cells(line: &str) -> Vec<String> {
+/// quotes). A cell without a quote is borrowed from `line` (a study's read-back splits
+/// ninety cells a row, a million rows); one with a quote is unquoted into its own string.
+pub fn csv_cells(line: &str) -> Vec<std::borrow::Cow<'_, str>> {
+    use std::borrow::Cow;
+    let bytes = line.as_bytes();
     let mut cells = Vec::new();
-    let mut cur = String::new();
+    let mut start = 0;
+    loop {
+        // Commas and quotes are ASCII: byte positions are character boundaries.
+        let next = bytes[start..]
+            .iter()
+            .position(|&b| b == b',' || b == b'"')
+            .map(|k| start + k);
+        match next {
+            Some(k) if bytes[k] == b'"' => {
+                let (cell, end) = quoted_cell(line, start);
+                cells.push(Cow::Owned(cell));
+                match end {
+                    Some(comma) => start = comma + 1,
+                    None => break,
+                }
+            }
+            Some(comma) => {
+                cells.push(Cow::Borrowed(&line[start..comma]));
+                start = comma + 1;
+            }
+            None => {
+                cells.push(Cow::Borrowed(&line[start..]));
+                break;
+            }
+        }
+    }
+    cells
+}
+
+/// The cell of `line` from byte `start`, which holds a quote: its text with the quotes
+/// removed (a doubled quote inside quotes is one quote), and the position of the comma
+/// that ends it (`None` at the line's end).
+fn quoted_cell(line: &str, start: usize) -> (String, Option<usize>) {
+    let mut cell = String::new();
     let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
+    let mut chars = line[start..].char_indices().peekable();
+    while let Some((i, c)) = chars.next() {
         match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                cur.push('"');
+            '"' if quoted && chars.peek().is_some_and(|&(_, d)| d == '"') => {
+                cell.push('"');
                 chars.next();
             }
             '"' => quoted = !quoted,
-            ',' if !quoted => cells.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
+            ',' if !quoted => return (cell, Some(start + i)),
+            _ => cell.push(c),
         }
     }
-    cells.push(cur);
-    cells
+    (cell, None)
 }
 
 #[cfg(test)]
 mod tests {
     use proptest::prelude::*;
+
+    /// The plain splitter: one state machine over the whole line, every cell its own
+    /// string (what `csv_cells` did before it borrowed).
+    fn cells_plainly(line: &str) -> Vec<String> {
+        let mut cells = Vec::new();
+        let mut cur = String::new();
+        let mut quoted = false;
+        let mut chars = line.chars().peekable();
+        while let Some(c) = chars.next() {
+            match c {
+                '"' if quoted && chars.peek() == Some(&'"') => {
+                    cur.push('"');
+                    chars.next();
+                }
+                '"' => quoted = !quoted,
+                ',' if !quoted => cells.push(std::mem::take(&mut cur)),
+                _ => cur.push(c),
+            }
+        }
+        cells.push(cur);
+        cells
+    }
+
+    proptest! {
+        /// Any line, well-formed or not (quotes anywhere, commas, non-ASCII), splits as
+        /// the plain splitter splits it; a line of `csv_field`s gives back the fields.
+        #[test]
+        fn csv_cells_split_as_the_plain_splitter(
+            line in "[a-c,\"λ ]{0,24}",
+            fields in proptest::collection::vec("[a-c,\"λ\n ]{0,6}", 1..6),
+        ) {
+            let got: Vec<String> = super::csv_cells(&line).into_iter().map(|c| c.into_owned()).collect();
+            prop_assert_eq!(got, cells_plainly(&line));
+            let joined: Vec<String> = fields.iter().map(|f| super::csv_field(f)).collect();
+            let joined = joined.join(",");
+            let back: Vec<String> = super::csv_cells(&joined).into_iter().map(|c| c.into_owned()).collect();
+            prop_assert_eq!(back, fields);
+        }
+    }
 
     use super::decimal;
 

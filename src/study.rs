@@ -278,7 +278,7 @@ impl RowReader {
         let design = cells[0]
             .parse()
             .map_err(|_| "a design that is not a number")?;
-        let task = cells[self.task].clone();
+        let task = cells[self.task].clone().into_owned();
         let num = |c: &str| -> std::result::Result<f64, String> {
             if c.is_empty() {
                 Ok(f64::NAN)
@@ -286,8 +286,8 @@ impl RowReader {
                 c.parse().map_err(|_| format!("`{c}` is not a number"))
             }
         };
-        let result = match cells[self.feasible].as_str() {
-            "false" => Err(cells[self.reason].clone()),
+        let result = match &*cells[self.feasible] {
+            "false" => Err(cells[self.reason].clone().into_owned()),
             "true" => {
                 let mut actuators: [ActuatorSizing; 6] = core::array::from_fn(|i| ActuatorSizing {
                     leg: i + 1,
@@ -300,7 +300,7 @@ impl RowReader {
                         k += 1;
                     }
                 }
-                let saturated = match cells[k].as_str() {
+                let saturated = match &*cells[k] {
                     "true" => true,
                     "false" => false,
                     other => return Err(format!("saturated `{other}`")),

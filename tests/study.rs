@@ -350,7 +350,12 @@ fn shards_merge_into_the_single_machine_result() {
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let o = pgk(&args, None);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["results.csv", "results.parquet", "ranking.csv", "summary.json"] {
+    for f in [
+        "results.csv",
+        "results.parquet",
+        "ranking.csv",
+        "summary.json",
+    ] {
         let a = std::fs::read(whole.join(f)).expect("whole");
         let b = std::fs::read(merged.join(f)).expect("merged");
         assert!(a == b, "{f} differs after merging");
