@@ -439,14 +439,14 @@ pub fn write(path: &Path, contents: impl AsRef<[u8]>) -> Result<()> {
 }
 
 /// Creates `path` for writing line by line (a file too large to build in memory first),
-/// with the same fault injection as [`write`].
+/// with the same fault injection as [`write()`].
 pub fn create(path: &Path) -> Result<std::io::BufWriter<std::fs::File>> {
     injected_failure(path)?;
     let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
     Ok(std::io::BufWriter::new(file))
 }
 
-/// The fault injection of [`write`]: counts the process's writes and fails the N-th.
+/// The fault injection of [`write()`]: counts the process's writes and fails the N-th.
 fn injected_failure(path: &Path) -> Result<()> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     static WRITES: AtomicUsize = AtomicUsize::new(0);
