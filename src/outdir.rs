@@ -7,8 +7,8 @@
 //! result or the new complete one. An interrupted or failed run leaves the target as it
 //! was (a killed one also leaves its clearly named staging directory, which the next run
 //! removes; killed between its two renames, it leaves the previous result beside the
-//! target, which the next run puts back). Because the staging directory is new, nothing planted in the target (a
-//! symlink, say) is ever followed.
+//! target, which the next run puts back). Because the staging directory is new, nothing
+//! planted in the target (a symlink, say) is ever followed.
 //!
 //! The target is replaced only when it is absent, empty or pgk's own (it has a
 //! `manifest.json`). A directory of the user's is refused unless `--force`, and then pgk
@@ -167,17 +167,8 @@ impl OutputDir {
         }
         // Staging directories of runs that were killed.
         let prefix = format!(".{name}.pgk-partial-");
-        if let Ok(entries) = std::fs::read_dir(&parent) {
-            for e in entries.flatten() {
-                let n = e.file_name().to_string_lossy().into_owned();
-                let stale = n
-                    .strip_prefix(&prefix)
-                    .and_then(|pid| pid.parse::<u32>().ok())
-                    .is_some_and(|pid| !is_alive(pid));
-                if stale {
-                    let _ = std::fs::remove_dir_all(e.path());
-                }
-            }
+        for stale in left_by_dead_runs(&parent, &prefix) {
+            let _ = std::fs::remove_dir_all(stale);
         }
         let staging = if resumable {
             parent.join(format!(".{name}.pgk-resumable"))
@@ -286,30 +277,34 @@ impl Drop for OutputDir {
 /// its own into place left the target absent: the previous result goes back in place.
 /// Once the target exists, such directories of dead processes are superseded and removed.
 fn restore_previous(parent: &Path, name: &str, target: &Path) {
-    let prefix = format!(".{name}.pgk-old-");
+    for old in left_by_dead_runs(parent, &format!(".{name}.pgk-old-")) {
+        if std::fs::symlink_metadata(target).is_ok() {
+            let _ = std::fs::remove_dir_all(&old);
+        } else if verify(&old).is_ok() {
+            let _ = std::fs::rename(&old, target);
+        }
+    }
+}
+
+/// The entries of `parent` named `PREFIXPID` whose process `PID` is no longer running,
+/// sorted by name.
+fn left_by_dead_runs(parent: &Path, prefix: &str) -> Vec<PathBuf> {
     let Ok(entries) = std::fs::read_dir(parent) else {
-        return;
+        return Vec::new();
     };
-    let mut stale: Vec<PathBuf> = entries
+    let mut dead: Vec<PathBuf> = entries
         .flatten()
         .filter(|e| {
             e.file_name()
                 .to_string_lossy()
-                .strip_prefix(&prefix)
+                .strip_prefix(prefix)
                 .and_then(|pid| pid.parse::<u32>().ok())
                 .is_some_and(|pid| !is_alive(pid))
         })
         .map(|e| e.path())
         .collect();
-    stale.sort();
-    for old in stale {
-        let complete = verify(&old).is_ok();
-        if complete && std::fs::symlink_metadata(target).is_err() {
-            let _ = std::fs::rename(&old, target);
-        } else if std::fs::symlink_metadata(target).is_ok() {
-            let _ = std::fs::remove_dir_all(&old);
-        }
-    }
+    dead.sort();
+    dead
 }
 
 /// Every file below `dir`, as paths relative to `root` with `/`, sorted.
