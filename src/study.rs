@@ -687,11 +687,13 @@ pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool)
 const READ_BATCH: usize = 2_048;
 
 /// The ranking of the rows of `results` (checked: every design of the range, in order,
-/// each with every task), each row also appended to `columnar`.
+/// each with every task), each row also appended to `columnar` with its design's values
+/// in `columns`.
 fn rank_results(
     study: &Study,
     results: &Path,
     range: &std::ops::Range<u64>,
+    columns: &AxisColumns,
     columnar: &mut ResultsParquet,
 ) -> Result<(Vec<Entry>, Ranking)> {
     let bad = |m: String| Error::Input(format!("{}: {m}", results.display()));
@@ -712,7 +714,6 @@ fn rank_results(
     let mut batch: Vec<String> = Vec::with_capacity(READ_BATCH);
     let mut parsed: Vec<std::result::Result<ResultRow, String>> = Vec::new();
     let mut first_line = 2;
-    let columns = AxisColumns::of(study);
     let mut axes = Vec::new();
     loop {
         batch.clear();
@@ -771,15 +772,16 @@ fn finish(
     shard: Option<((u64, u64), std::ops::Range<u64>)>,
 ) -> Result<u64> {
     let range = shard.as_ref().map_or(0..study.designs(), |s| s.1.clone());
+    let columns = AxisColumns::of(study);
     let mut columnar = ResultsParquet::create(
         &out.join(crate::columnar::RESULTS_PARQUET),
-        &AxisColumns::of(study).names,
+        &columns.names,
         &metric_columns(),
     )?;
-    let (entries, ranking) = rank_results(study, &out.join(RESULTS), &range, &mut columnar)?;
+    let (entries, ranking) =
+        rank_results(study, &out.join(RESULTS), &range, &columns, &mut columnar)?;
     columnar.finish()?;
     let rank = &study.rank;
-    let columns = AxisColumns::of(study);
     let objective = format!("objective_{}", rank.objective.key());
     let second = rank.second.map(|m| format!("second_{}", m.key()));
     // Line by line: a million feasible designs make 60 MB of ranking.
