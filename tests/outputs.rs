@@ -17,6 +17,16 @@ fn pgk(args: &[&str]) -> Output {
         .expect("the pgk binary runs")
 }
 
+/// `pgk args` with its `n`-th write failing as a full disk would
+/// (`PGK_INJECT_WRITE_FAILURE`).
+fn pgk_failing_write(n: usize, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pgk"))
+        .args(args)
+        .env("PGK_INJECT_WRITE_FAILURE", n.to_string())
+        .output()
+        .expect("the pgk binary runs")
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -118,11 +128,7 @@ fn a_failed_write_leaves_the_previous_result_and_no_partial_directory() {
     assert!(o.status.success(), "{}", stderr(&o));
     let before = std::fs::read(out.join("summary.json")).expect("summary");
     for n in 1..=4 {
-        let o = Command::new(env!("CARGO_BIN_EXE_pgk"))
-            .args(["simulate", "--samples", "21", "--out", &s(&out)])
-            .env("PGK_INJECT_WRITE_FAILURE", n.to_string())
-            .output()
-            .expect("runs");
+        let o = pgk_failing_write(n, &["simulate", "--samples", "21", "--out", &s(&out)]);
         refused(&o, &["no space left on device"]);
         verify(&out).expect("the previous result is complete");
         assert_eq!(
@@ -138,11 +144,7 @@ fn a_failed_write_leaves_the_previous_result_and_no_partial_directory() {
     }
     // A failed first run leaves no directory at all.
     let fresh = dir.path().join("fresh");
-    let o = Command::new(env!("CARGO_BIN_EXE_pgk"))
-        .args(["paper", "--out", &s(&fresh)])
-        .env("PGK_INJECT_WRITE_FAILURE", "3")
-        .output()
-        .expect("runs");
+    let o = pgk_failing_write(3, &["paper", "--out", &s(&fresh)]);
     refused(&o, &["injected"]);
     assert!(!fresh.exists());
 }
@@ -164,11 +166,7 @@ fn a_result_moved_aside_by_a_killed_run_is_put_back() {
     gone.wait().expect("wait");
     let old = dir.path().join(format!(".sim.pgk-old-{pid}"));
     std::fs::rename(&out, &old).expect("rename");
-    let o = Command::new(env!("CARGO_BIN_EXE_pgk"))
-        .args(["simulate", "--samples", "21", "--out", &s(&out)])
-        .env("PGK_INJECT_WRITE_FAILURE", "1")
-        .output()
-        .expect("runs");
+    let o = pgk_failing_write(1, &["simulate", "--samples", "21", "--out", &s(&out)]);
     refused(&o, &["injected"]);
     verify(&out).expect("the previous result is back");
     assert_eq!(

@@ -570,6 +570,34 @@ fn pose_grids_and_the_paper_tasks() {
     assert!(peak(1) > peak(0));
 }
 
+/// Every file of `dir` (a study's output has no subdirectory) with its bytes, by name.
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .expect("dir")
+        .flatten()
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).expect("file"),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+/// `got` has the files of `expected`, each with the same bytes but `run.json` and
+/// `manifest.json` (which record the command and the output directory).
+fn assert_same_results(got: &[(String, Vec<u8>)], expected: &[(String, Vec<u8>)], what: &str) {
+    let names = |f: &[(String, Vec<u8>)]| f.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
+    assert_eq!(names(got), names(expected), "{what}");
+    for ((name, a), (_, b)) in got.iter().zip(expected) {
+        if name != "run.json" && name != "manifest.json" {
+            assert!(a == b, "{what}: {name} differs");
+        }
+    }
+}
+
 /// Killed at random moments, many times, `--resume` finishes the study with the same
 /// bytes as an uninterrupted run; without `--resume` a partial run is refused, and
 /// `--restart` discards it.
@@ -587,20 +615,6 @@ fn an_interrupted_study_resumes_without_loss() {
     let o = pgk(&["study", &s(&study), "--out", &s(&whole)], Some("1"));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let length = t0.elapsed();
-    let files = |d: &Path| -> Vec<(String, Vec<u8>)> {
-        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
-            .expect("dir")
-            .flatten()
-            .map(|e| {
-                (
-                    e.file_name().to_string_lossy().into_owned(),
-                    std::fs::read(e.path()).expect("file"),
-                )
-            })
-            .collect();
-        v.sort();
-        v
-    };
     let expected = files(&whole);
     let mut rng = pgk_testkit::Rng::new(7);
     let out = dir.path().join("out");
@@ -658,14 +672,7 @@ fn an_interrupted_study_resumes_without_loss() {
                 "round {round}: the uninterrupted resume failed"
             );
         }
-        let got = files(&out);
-        let names = |f: &[(String, Vec<u8>)]| f.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
-        assert_eq!(names(&got), names(&expected), "round {round}");
-        for ((name, a), (_, b)) in got.iter().zip(&expected) {
-            if name != "run.json" && name != "manifest.json" {
-                assert!(a == b, "round {round}: {name} differs after resuming");
-            }
-        }
+        assert_same_results(&files(&out), &expected, &format!("round {round}"));
     }
     assert!(
         refused > 0 && resumed_partial > 0,
@@ -703,21 +710,6 @@ fn a_study_stopped_before_any_write_resumes_with_the_same_bytes() {
     let whole = dir.path().join("whole");
     let o = pgk(&["study", &s(&study), "--out", &s(&whole)], None);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let files = |d: &Path| -> Vec<(String, Vec<u8>)> {
-        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
-            .expect("dir")
-            .flatten()
-            .filter(|e| e.file_name() != "run.json" && e.file_name() != "manifest.json")
-            .map(|e| {
-                (
-                    e.file_name().to_string_lossy().into_owned(),
-                    std::fs::read(e.path()).expect("file"),
-                )
-            })
-            .collect();
-        v.sort();
-        v
-    };
     let expected = files(&whole);
     let out = dir.path().join("out");
     let staging = dir.path().join(".out.pgk-resumable");
@@ -744,35 +736,15 @@ fn a_study_stopped_before_any_write_resumes_with_the_same_bytes() {
             String::from_utf8_lossy(&o.stderr)
         );
         assert!(!staging.exists(), "write {n}: the staging directory stays");
-        assert!(
-            files(&out) == expected,
-            "stopped before write {n}: other bytes"
+        assert_same_results(
+            &files(&out),
+            &expected,
+            &format!("stopped before write {n}"),
         );
-        assert_manifest_lists_exactly_the_files(&out);
+        pgk::outdir::verify(&out).expect("a complete result");
     }
     // The record, the header, ranking.csv, summary.json, the pictures, the manifest.
     assert!(stops >= 6, "only {stops} writes");
-}
-
-/// `manifest.json` lists exactly the directory's files.
-fn assert_manifest_lists_exactly_the_files(dir: &Path) {
-    let text = std::fs::read_to_string(dir.join("manifest.json")).expect("manifest");
-    let v: serde_json::Value = serde_json::from_str(&text).expect("json");
-    let mut listed: Vec<String> = v["files"]
-        .as_array()
-        .expect("files")
-        .iter()
-        .map(|f| f["name"].as_str().expect("name").to_owned())
-        .collect();
-    listed.push("manifest.json".into());
-    listed.sort();
-    let mut present: Vec<String> = std::fs::read_dir(dir)
-        .expect("dir")
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .collect();
-    present.sort();
-    assert_eq!(listed, present, "{}", dir.display());
 }
 
 /// `pgk compare`: two robots through a study's tasks; each value of differences.csv is
