@@ -237,7 +237,9 @@ pub struct SimulateArgs {
 
 /// The motion flags of `pgk simulate`: every parameter of docs/model.md section 6, each
 /// optional (unset means the motion file's value, else the default). They become a
-/// [`MotionConfig`], whose keys are the same names with `_` for `-`.
+/// [`MotionConfig`], whose keys are the same names with `_` for `-`. A flag that would do
+/// nothing in the motion (a rectilinear flag on the curvilinear path, `--ramp` with
+/// another law, …) is refused, naming it ([`MotionConfig::check_combination`]).
 #[derive(Clone, Debug, Default, Args)]
 pub struct MotionArgs {
     /// A label for the outputs [default: `PATH, LAW, T = PERIOD s`].
@@ -264,7 +266,7 @@ pub struct MotionArgs {
     #[arg(long)]
     pub cutting_force: Option<f64>,
     /// Height Z_p of the path (m): the rectilinear path's Z and the curvilinear path's
-    /// Z_start [default: 0.3].
+    /// Z_start; not with `--start`, whose Z is then the height [default: 0.3].
     #[arg(long)]
     pub height: Option<f64>,
     /// Rectilinear: angle α of the direction w to the X axis (degrees) [default: 30].
@@ -287,8 +289,9 @@ pub struct MotionArgs {
     /// [default: the robot's].
     #[arg(long)]
     pub tilt_deg: Option<f64>,
-    /// How `--tilt-deg` is laid on the legs: `uniform` (λ on every leg, the paper's) or
-    /// `mirrored` (+λ, −λ on each pair of neighbouring legs) [default: uniform].
+    /// How `--tilt-deg` is laid on the legs (only with `--tilt-deg`): `uniform` (λ on every
+    /// leg, the paper's) or `mirrored` (+λ, −λ on each pair of neighbouring legs)
+    /// [default: uniform].
     #[arg(long, value_parser = choice(TiltPattern::ALL, TiltPattern::name))]
     pub tilt_pattern: Option<TiltPattern>,
 }
@@ -359,12 +362,13 @@ pub struct GenerateArgs {
     /// and source, which C++ includes too).
     #[arg(long, value_parser = choice(Lang::ALL, Lang::name), default_value_t = Lang::Rust)]
     pub lang: Lang,
-    /// With `--lang c`: the files' name (`NAME.h`, `NAME.c`).
-    #[arg(long, default_value = "pgk_robot")]
-    pub name: String,
-    /// With `--lang c`: the prefix of every function and type.
-    #[arg(long, default_value = "pgk_")]
-    pub prefix: String,
+    /// With `--lang c`: the files' name (`NAME.h`, `NAME.c`): an identifier, neither a
+    /// keyword of C or C++ nor the name of a standard or system header [default: pgk_robot].
+    #[arg(long)]
+    pub name: Option<String>,
+    /// With `--lang c`: the prefix of every function and type [default: pgk_].
+    #[arg(long)]
+    pub prefix: Option<String>,
     /// The scalar type: `f64` (`double` in C) or `f32` (`float`, for single-precision
     /// FPUs; every constant the nearest f32; accuracy in README, "Single precision").
     #[arg(long, value_parser = choice(pgk_codegen::Scalar::ALL, pgk_codegen::Scalar::name), default_value_t = pgk_codegen::Scalar::F64)]
@@ -590,8 +594,11 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
         Some(p) => MotionConfig::load_checked(p)?,
         None => MotionConfig::default(),
     };
-    let config = file.overridden_by(a.config.config());
-    let motion = config.motion()?;
+    let flags = a.config.config();
+    let config = file.clone().overridden_by(flags.clone());
+    let motion = config
+        .motion()
+        .map_err(|e| motion_error(e, &flags, &file, a.motion.as_deref()))?;
     let label = config.label_for(&motion);
     let job = paper::job(&robot, &label, &config)?;
     let run = simulate::simulate_with(&job.robot, &job.capacities, &job.motion, &label)?;
@@ -627,6 +634,34 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
     print(&output::table(&[("simulate".to_owned(), s)]))?;
     print(&output::sizing_table(&runs[0]))?;
     saturation(&[&runs[0]], a.fail_on_saturation)
+}
+
+/// A motion's refusal, naming the value as the user gave it: the flag (`--rise`) when a
+/// flag set it, else the motion file's key when the file did (a value of the file alone
+/// was refused when the file was read, so here it is a flag's value that makes the file's
+/// one do nothing), else the parameter, whose default is at fault.
+fn motion_error(
+    e: pgk_sim::Error,
+    flags: &MotionConfig,
+    file: &MotionConfig,
+    file_path: Option<&Path>,
+) -> Error {
+    match e {
+        pgk_sim::Error::Motion { key, message } if flags.is_set(key) => {
+            Error::Input(format!("--{key}: {message}"))
+        }
+        pgk_sim::Error::Motion { key, message } => match file_path {
+            Some(path) if file.is_set(key) => Error::Sim(pgk_sim::Error::Key {
+                file: path.display().to_string(),
+                line: None,
+                key: key.replace('-', "_"),
+                leg: None,
+                message,
+            }),
+            _ => Error::Sim(pgk_sim::Error::Motion { key, message }),
+        },
+        e => Error::Sim(e),
+    }
 }
 
 fn v6(v: &Vector6<f64>) -> Vec<f64> {
@@ -726,6 +761,33 @@ fn run_fk(a: &FkArgs) -> Result<()> {
 }
 
 fn run_generate(a: &GenerateArgs) -> Result<()> {
+    // The C files' name and prefix, checked before anything is read or derived.
+    let name = a.name.as_deref().unwrap_or("pgk_robot");
+    let prefix = a.prefix.as_deref().unwrap_or("pgk_");
+    if a.lang == Lang::C {
+        // One line naming the flag; the value as typed when it is an identifier, else
+        // quoted and escaped.
+        let refuse = |flag: &str, v: &str, why: String| {
+            let shown = if pgk_codegen::check::is_identifier(v) {
+                v.to_owned()
+            } else {
+                format!("{v:?}")
+            };
+            Error::Input(format!("{flag} {shown}: {why}"))
+        };
+        pgk_codegen::emit_c::check_header_name(name).map_err(|w| refuse("--name", name, w))?;
+        pgk_codegen::emit_c::check_prefix(prefix).map_err(|w| refuse("--prefix", prefix, w))?;
+    } else {
+        // Flags that would do nothing with Rust output.
+        for (flag, given, why) in [
+            ("--name", &a.name, "the Rust source is the file --out names"),
+            ("--prefix", &a.prefix, "a module scopes the Rust names"),
+        ] {
+            if given.is_some() {
+                return Err(Error::Input(format!("{flag} is for --lang c only ({why})")));
+            }
+        }
+    }
     let desc = robot_file::load(&a.robot)?;
     let params = desc.design.params();
     Robot::new(params, a.convention).map_err(|e| Error::model("the robot", e))?;
@@ -739,20 +801,13 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
         a.robot.display()
     );
     if a.lang == Lang::C {
-        for (flag, v) in [("--name", &a.name), ("--prefix", &a.prefix)] {
-            if !pgk_codegen::check::is_identifier(v) {
-                return Err(Error::Input(format!(
-                    "{flag} `{v}`: letters, digits and `_` only, not starting with a digit"
-                )));
-            }
-        }
         let dir = OutputDir::create(&a.out, &[a.robot.as_path()], a.force)?;
         let files = pgk_codegen::generate_c(
             &m.graph,
             &m.functions,
             &pgk_codegen::COptions {
-                prefix: a.prefix.clone(),
-                header_name: a.name.clone(),
+                prefix: prefix.to_owned(),
+                header_name: name.to_owned(),
                 header: vec![
                     robot_line,
                     "C99, no allocation, math.h only; C++ includes the header as well. Poses x = (X, Y, Z, a1, a2, a3) (m, rad), rates and accelerations likewise; wrench (F, N) at P in OXYZ (N, N·m); matrices row-major.".into(),
@@ -763,14 +818,12 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
         )
         .map_err(|e| Error::Codegen(e.to_string()))?;
         let out = dir.staging().to_owned();
-        output::write(&out.join(format!("{}.h", a.name)), &files.header)?;
-        output::write(&out.join(format!("{}.c", a.name)), &files.source)?;
+        output::write(&out.join(format!("{name}.h")), &files.header)?;
+        output::write(&out.join(format!("{name}.c")), &files.source)?;
         dir.commit()?;
         return print(&format!(
-            "wrote {}/{}.h and {}.c ({} functions)\n",
+            "wrote {}/{name}.h and {name}.c ({} functions)\n",
             a.out.display(),
-            a.name,
-            a.name,
             m.functions.len()
         ));
     }
@@ -835,7 +888,17 @@ fn run_study(a: &StudyArgs) -> Result<()> {
         },
         progress: true,
     };
-    let (n, feasible) = pgk::study::run(study_path, out_dir, &options)?;
+    let pgk::study::Outcome {
+        designs: n,
+        feasible,
+        already_complete,
+    } = pgk::study::run(study_path, out_dir, &options)?;
+    if already_complete {
+        return print(&format!(
+            "{} is already complete ({n} designs, {feasible} feasible); nothing to resume\n",
+            out_dir.display()
+        ));
+    }
     if feasible == 0 {
         eprintln!(
             "warning: no design is feasible; summary.json counts the failures per task and constraint"

@@ -1,7 +1,8 @@
 //! The presentation side of the `pgk` command, as a library so that the examples draw
 //! and write the same way the command does: plots with the embedded font ([`plot`]) and
 //! the result files (CSV, `summary.json`, the summary table: [`output`]), written so that
-//! an output directory is complete or absent ([`outdir`]). The command
+//! an output directory is complete or absent ([`outdir`]), never written through a link
+//! ([`files`]) and removed when a signal stops the run ([`cleanup`]). The command
 //! line itself is the binary's (`src/main.rs`, `src/cli.rs`) and is not library API; the
 //! robot files, motions and simulations it runs are pgk-sim's.
 //!
@@ -9,9 +10,11 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod cleanup;
 pub mod columnar;
 pub mod compare;
 pub mod error;
+pub mod files;
 pub mod outdir;
 pub mod output;
 pub mod plot;

@@ -27,6 +27,12 @@ fn main() -> ExitCode {
             msg.replace('\n', " ")
         );
     }));
+    // SIGINT and SIGTERM remove the staging directories of the run (`pgk::cleanup`).
+    if let Err(e) = pgk::cleanup::install() {
+        eprintln!(
+            "warning: cannot handle SIGINT and SIGTERM ({e}); a stopped run may leave .NAME.pgk-partial-PID"
+        );
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => return usage_error(&e),

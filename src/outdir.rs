@@ -10,16 +10,24 @@
 //! target, which the next run puts back). Because the staging directory is new, nothing
 //! planted in the target (a symlink, say) is ever followed.
 //!
-//! The target is replaced only when it is absent, empty or pgk's own (it has a
-//! `manifest.json`). A directory of the user's is refused unless `--force`, and then pgk
-//! writes into it file by file, each by rename (which replaces a symlink instead of
-//! following it), and never over an input file.
+//! The target is replaced only when it is absent, empty or wholly pgk's own: its
+//! `manifest.json` lists every file in it, with its size, and nothing else is there. A
+//! directory holding anything else is refused unless `--force`, and then pgk writes into
+//! it file by file, each by rename (which replaces a symlink instead of following it),
+//! never into a linked subdirectory and never over an input file; its manifest then
+//! lists pgk's files alone, so the directory never becomes wholly pgk's and no later
+//! run deletes a file pgk did not write.
+//!
+//! While a staging directory exists it is registered with [`crate::cleanup`], so SIGINT
+//! and SIGTERM remove it (a resumable one is kept for `--resume`).
 
 use std::path::{Path, PathBuf};
 
 use sha2::{Digest, Sha256};
 
+use crate::cleanup::Pending;
 use crate::error::{Error, Result};
+use crate::files;
 
 /// The manifest's file name.
 pub const MANIFEST: &str = "manifest.json";
@@ -44,7 +52,13 @@ pub struct OutputDir {
     inputs: Vec<PathBuf>,
     committed: bool,
     resumable: bool,
+    /// Removes the staging directory on SIGINT and SIGTERM (absent when resumable).
+    pending: Option<Pending>,
 }
+
+/// The longest name `--out` may have (bytes): the staging directory's name,
+/// `.NAME.pgk-resumable` or `.NAME.pgk-partial-PID`, must fit the file system's 255.
+pub const MAX_NAME_BYTES: usize = 200;
 
 /// The resumable staging directory of `target`: `.NAME.pgk-resumable` beside it, kept
 /// when a run stops so that the next run can continue it.
@@ -61,13 +75,19 @@ fn refuse(message: String) -> Error {
     Error::Input(message)
 }
 
-/// `path` made absolute and, where it exists, canonical (symlinks resolved).
-fn resolved(path: &Path) -> PathBuf {
-    std::fs::canonicalize(path).unwrap_or_else(|_| {
-        std::env::current_dir()
-            .map(|d| d.join(path))
-            .unwrap_or_else(|_| path.to_owned())
-    })
+/// `path` made absolute and, where it exists, canonical (symlinks resolved); where it
+/// does not, its parent canonical and its name joined.
+pub fn resolved(path: &Path) -> PathBuf {
+    if let Ok(p) = std::fs::canonicalize(path) {
+        return p;
+    }
+    let absolute = std::env::current_dir()
+        .map(|d| d.join(path))
+        .unwrap_or_else(|_| path.to_owned());
+    match (absolute.parent(), absolute.file_name()) {
+        (Some(parent), Some(name)) => resolved(parent).join(name),
+        _ => absolute,
+    }
 }
 
 /// Whether process `pid` is running: it has a `/proc` entry and is not a zombie (a
@@ -100,7 +120,7 @@ impl OutputDir {
 
     fn create_with(
         target: &Path,
-        inputs: &[&Path],
+        given_inputs: &[&Path],
         force: bool,
         resumable: bool,
     ) -> Result<OutputDir> {
@@ -114,10 +134,36 @@ impl OutputDir {
                     target.display()
                 ))
             })?;
+        if name.len() > MAX_NAME_BYTES {
+            return Err(refuse(format!(
+                "--out {}: its last part is {} bytes long; pgk needs at most {MAX_NAME_BYTES} \
+                 (it writes beside it into .NAME.pgk-partial-PID first)",
+                target.display(),
+                name.len()
+            )));
+        }
         let parent = match target.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
             _ => PathBuf::from("."),
         };
+        let inputs: Vec<PathBuf> = given_inputs.iter().map(|p| resolved(p)).collect();
+        let abs_target = resolved(target);
+        for (given, input) in given_inputs.iter().zip(&inputs) {
+            let relation = if abs_target == *input {
+                "is"
+            } else if abs_target.starts_with(input) {
+                "lies inside"
+            } else if input.starts_with(&abs_target) && input.is_dir() {
+                "contains"
+            } else {
+                continue;
+            };
+            return Err(refuse(format!(
+                "--out {} {relation} the input {}; write to another directory",
+                target.display(),
+                given.display()
+            )));
+        }
         restore_previous(&parent, &name, target);
         let meta = std::fs::symlink_metadata(target);
         let mode = match &meta {
@@ -139,21 +185,19 @@ impl OutputDir {
                     .map_err(|e| Error::io(target, e))?
                     .next()
                     .is_none();
-                if empty || target.join(MANIFEST).is_file() {
-                    Mode::Replace
-                } else if force {
-                    Mode::Into
-                } else {
-                    return Err(refuse(format!(
-                        "--out {} holds files pgk did not write (it has no {MANIFEST}); \
-                         choose a new directory, or pass --force to write into it",
-                        target.display()
-                    )));
+                match (empty, wholly_pgks(target)) {
+                    (true, _) | (_, Ok(())) => Mode::Replace,
+                    (false, Err(_)) if force => Mode::Into,
+                    (false, Err(why)) => {
+                        return Err(refuse(format!(
+                            "--out {} holds files pgk did not write ({why}); \
+                             choose a new directory, or pass --force to write into it",
+                            target.display()
+                        )));
+                    }
                 }
             }
         };
-        let inputs: Vec<PathBuf> = inputs.iter().map(|p| resolved(p)).collect();
-        let abs_target = resolved(target);
         if mode == Mode::Replace
             && meta.is_ok()
             && let Some(i) = inputs.iter().find(|i| i.starts_with(&abs_target))
@@ -170,20 +214,28 @@ impl OutputDir {
         for stale in left_by_dead_runs(&parent, &prefix) {
             let _ = std::fs::remove_dir_all(stale);
         }
-        let staging = if resumable {
-            parent.join(format!(".{name}.pgk-resumable"))
+        std::fs::create_dir_all(&parent).map_err(|e| Error::io(&parent, e))?;
+        let (staging, pending) = if resumable {
+            let s = parent.join(format!(".{name}.pgk-resumable"));
+            match std::fs::symlink_metadata(&s) {
+                Ok(m) if m.is_dir() => {}
+                Ok(m) => {
+                    return Err(refuse(format!(
+                        "{} is {}, not the directory pgk wrote; remove it",
+                        s.display(),
+                        files::kind(m.file_type())
+                    )));
+                }
+                Err(_) => std::fs::create_dir(&s).map_err(|e| Error::io(&s, e))?,
+            }
+            (s, None)
         } else {
             let s = parent.join(format!("{prefix}{}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&s);
-            s
+            let pending = Pending::new(&s);
+            files::remove_entry(&s).map_err(|e| Error::io(&s, e))?;
+            std::fs::create_dir(&s).map_err(|e| Error::io(&s, e))?;
+            (s, Some(pending))
         };
-        if std::fs::symlink_metadata(&staging).is_ok_and(|m| !m.is_dir()) {
-            return Err(refuse(format!(
-                "{} is not a directory pgk wrote; remove it",
-                staging.display()
-            )));
-        }
-        std::fs::create_dir_all(&staging).map_err(|e| Error::io(&staging, e))?;
         Ok(OutputDir {
             target: target.to_owned(),
             staging,
@@ -191,6 +243,7 @@ impl OutputDir {
             inputs,
             committed: false,
             resumable,
+            pending,
         })
     }
 
@@ -204,11 +257,16 @@ impl OutputDir {
         let files = list(&self.staging, &self.staging)?;
         let manifest = manifest(&self.staging, &files)?;
         crate::output::write(&self.staging.join(MANIFEST), &manifest)?;
+        // A signal now waits until the files are in place.
+        let mut held = crate::cleanup::hold();
         match self.mode {
             Mode::Replace => self.replace()?,
             Mode::Into => self.write_into_existing(&files)?,
         }
         self.committed = true;
+        if let Some(p) = self.pending.take() {
+            p.done(&mut held);
+        }
         Ok(())
     }
 
@@ -255,8 +313,32 @@ impl OutputDir {
         }
         for f in files.iter().map(String::as_str).chain([MANIFEST]) {
             let (from, to) = (self.staging.join(f), self.target.join(f));
-            if let Some(dir) = to.parent() {
-                std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+            // Each directory on the way must be a directory itself, not a link to one.
+            let mut dir = self.target.clone();
+            for part in f
+                .split('/')
+                .collect::<Vec<_>>()
+                .split_last()
+                .map_or(&[][..], |l| l.1)
+            {
+                dir.push(part);
+                match std::fs::symlink_metadata(&dir) {
+                    Ok(m) if m.is_dir() => {}
+                    Ok(m) => {
+                        return Err(refuse(format!(
+                            "{} is {}; pgk does not write into it",
+                            dir.display(),
+                            files::kind(m.file_type())
+                        )));
+                    }
+                    Err(_) => std::fs::create_dir(&dir).map_err(|e| Error::io(&dir, e))?,
+                }
+            }
+            if std::fs::symlink_metadata(&to).is_ok_and(|m| m.is_dir()) {
+                return Err(refuse(format!(
+                    "{} is a directory; pgk does not replace it",
+                    to.display()
+                )));
             }
             std::fs::rename(&from, &to).map_err(|e| Error::io(&to, e))?;
         }
@@ -313,8 +395,17 @@ fn list(root: &Path, dir: &Path) -> Result<Vec<String>> {
     for e in std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {
         let e = e.map_err(|e| Error::io(dir, e))?;
         let path = e.path();
-        if path.is_dir() {
+        let t = e.file_type().map_err(|e| Error::io(&path, e))?;
+        if t.is_dir() {
             out.extend(list(root, &path)?);
+        } else if !t.is_file() {
+            return Err(Error::io(
+                &path,
+                std::io::Error::other(format!(
+                    "{}, not a file pgk wrote; pgk does not follow or open it",
+                    files::kind(t)
+                )),
+            ));
         } else if let Ok(rel) = path.strip_prefix(root) {
             let parts: Vec<String> = rel
                 .components()
@@ -331,7 +422,7 @@ fn list(root: &Path, dir: &Path) -> Result<Vec<String>> {
 /// samples is a gigabyte).
 fn sha256(path: &Path) -> std::io::Result<(u64, String)> {
     let mut hasher = Sha256::new();
-    let mut file = std::fs::File::open(path)?;
+    let mut file = files::open_own(path)?;
     let bytes = std::io::copy(&mut file, &mut hasher)?;
     let hex: String = hasher
         .finalize()
@@ -359,11 +450,7 @@ fn manifest(root: &Path, files: &[String]) -> Result<String> {
 /// Checks that `dir` is a complete pgk result: its manifest lists exactly its files, with
 /// their sizes and hashes. `Err` says what differs.
 pub fn verify(dir: &Path) -> std::result::Result<(), String> {
-    let text =
-        std::fs::read_to_string(dir.join(MANIFEST)).map_err(|e| format!("{MANIFEST}: {e}"))?;
-    let m: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| format!("{MANIFEST}: {e}"))?;
-    let listed = m["files"].as_array().ok_or("manifest without files")?;
+    let listed = listed_files(dir)?;
     let mut names = Vec::new();
     for f in listed {
         let name = f["name"].as_str().ok_or("a file without a name")?;
@@ -385,4 +472,48 @@ pub fn verify(dir: &Path) -> std::result::Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// The `files` of `dir`'s manifest.
+fn listed_files(dir: &Path) -> std::result::Result<Vec<serde_json::Value>, String> {
+    let text = files::read_own(&dir.join(MANIFEST)).map_err(|e| format!("{MANIFEST}: {e}"))?;
+    let mut m: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{MANIFEST}: {e}"))?;
+    match m["files"].take() {
+        serde_json::Value::Array(files) => Ok(files),
+        _ => Err(format!("{MANIFEST} without files")),
+    }
+}
+
+/// Checks that everything in `dir` is pgk's: its manifest lists exactly the files there,
+/// each a regular file of the listed size (no hashing: this is asked of every target
+/// before it is replaced). `Err` names the first file that is not.
+pub fn wholly_pgks(dir: &Path) -> std::result::Result<(), String> {
+    let listed =
+        listed_files(dir).map_err(|e| match std::fs::symlink_metadata(dir.join(MANIFEST)) {
+            Err(_) => format!("it has no {MANIFEST}"),
+            Ok(_) => e,
+        })?;
+    let mut names = Vec::with_capacity(listed.len());
+    for f in &listed {
+        let name = f["name"].as_str().ok_or("a file without a name")?;
+        let m = std::fs::symlink_metadata(dir.join(name))
+            .map_err(|_| format!("{name} is listed in {MANIFEST} but absent"))?;
+        if !m.is_file() {
+            return Err(format!("{name} is {}", files::kind(m.file_type())));
+        }
+        if f["bytes"].as_u64() != Some(m.len()) {
+            return Err(format!("{name} is not the size {MANIFEST} lists"));
+        }
+        names.push(name.to_owned());
+    }
+    let present = list(dir, dir).map_err(|e| e.to_string())?;
+    names.sort();
+    match present
+        .iter()
+        .find(|n| *n != MANIFEST && names.binary_search(n).is_err())
+    {
+        Some(other) => Err(format!("{other} is not in its {MANIFEST}")),
+        None => Ok(()),
+    }
 }

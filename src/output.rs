@@ -304,10 +304,10 @@ pub fn csv_header() -> String {
     cols.join(",")
 }
 
-/// `s` as one CSV cell: quoted (quotes doubled) when it holds a comma, a quote or a line
-/// break.
+/// `s` as one CSV cell (RFC 4180): quoted, quotes doubled, when it holds a comma, a
+/// quote or a line break (LF or CR).
 pub fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
+    if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
         s.to_owned()
@@ -361,9 +361,7 @@ pub fn csv(runs: &[Run]) -> String {
 
 /// Writes [`csv`] of `runs` to `path` line by line, without holding the text in memory.
 pub fn write_csv(path: &Path, runs: &[Run]) -> Result<()> {
-    injected_failure(path)?;
-    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
-    let mut w = std::io::BufWriter::new(file);
+    let mut w = create(path)?;
     write_csv_to(&mut w, runs).map_err(|e| Error::io(path, e))?;
     std::io::Write::flush(&mut w).map_err(|e| Error::io(path, e))
 }
@@ -429,25 +427,33 @@ pub fn command_line() -> Vec<String> {
         .collect()
 }
 
-/// Writes `contents` to `path` (in a staging directory of [`crate::outdir::OutputDir`]).
+/// Writes `contents` to `path` (in a staging directory of [`crate::outdir::OutputDir`])
+/// as a new file: whatever held the name is replaced, never written through
+/// ([`crate::files::create_new`]).
 ///
 /// Fault injection for tests: with `PGK_INJECT_WRITE_FAILURE=N` in the environment, the
-/// N-th write of the process (1-based) fails as a full disk would.
+/// N-th write of the process (1-based) fails as a full disk would; with
+/// `PGK_INJECT_WRITE_STALL=N`, the process waits (up to a minute) after its N-th write,
+/// so that a test can stop it there with a signal.
 pub fn write(path: &Path, contents: impl AsRef<[u8]>) -> Result<()> {
-    injected_failure(path)?;
-    std::fs::write(path, contents).map_err(|e| Error::io(path, e))
+    let n = injected_failure(path)?;
+    crate::files::write_new(path, contents.as_ref()).map_err(|e| Error::io(path, e))?;
+    injected_stall(n);
+    Ok(())
 }
 
 /// Creates `path` for writing line by line (a file too large to build in memory first),
-/// with the same fault injection as [`write()`].
+/// new as in [`write()`] and with the same fault injection.
 pub fn create(path: &Path) -> Result<std::io::BufWriter<std::fs::File>> {
-    injected_failure(path)?;
-    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    let n = injected_failure(path)?;
+    let file = crate::files::create_new(path).map_err(|e| Error::io(path, e))?;
+    injected_stall(n);
     Ok(std::io::BufWriter::new(file))
 }
 
-/// The fault injection of [`write()`]: counts the process's writes and fails the N-th.
-fn injected_failure(path: &Path) -> Result<()> {
+/// The fault injection of [`write()`]: counts the process's writes and fails the N-th;
+/// returns this write's number.
+fn injected_failure(path: &Path) -> Result<usize> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     static WRITES: AtomicUsize = AtomicUsize::new(0);
     let n = WRITES.fetch_add(1, Ordering::Relaxed) + 1;
@@ -459,12 +465,25 @@ fn injected_failure(path: &Path) -> Result<()> {
             std::io::Error::other("no space left on device (injected by PGK_INJECT_WRITE_FAILURE)");
         return Err(Error::io(path, e));
     }
-    Ok(())
+    Ok(n)
 }
-/// Writes one file that pgk owns (a generated source): refuses a directory, a symlink, an
-/// input of the command, and a file pgk did not write (its first line is not `marker`)
+
+/// The stall of [`write()`]: after write `n`, waits up to a minute if
+/// `PGK_INJECT_WRITE_STALL` is `n` (a signal ends the process meanwhile).
+fn injected_stall(n: usize) {
+    let stall_at = std::env::var("PGK_INJECT_WRITE_STALL")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok());
+    if stall_at == Some(n) {
+        std::thread::sleep(std::time::Duration::from_secs(60));
+    }
+}
+/// Writes one file that pgk owns (a generated source): refuses anything but a regular
+/// file (a directory, a symlink, a FIFO, a device node, a socket: even with `force`), an
+/// input of the command, and a file pgk did not write (it does not begin with `marker`)
 /// unless `force`; writes a temporary file in the same directory and renames it over, so
-/// the file is the old one or the new one, never a truncated mix.
+/// the file is the old one or the new one, never a truncated mix, and no inode of the
+/// old file is written. The temporary file is removed if a signal stops the run.
 pub fn write_owned_file(
     path: &Path,
     text: &str,
@@ -473,12 +492,24 @@ pub fn write_owned_file(
     force: bool,
 ) -> Result<()> {
     let refuse = |why: &str| Err(Error::Input(format!("--out {}: {why}", path.display())));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    if name.len() > crate::outdir::MAX_NAME_BYTES {
+        return refuse(&format!(
+            "its last part is {} bytes long; pgk needs at most {} \
+             (it writes beside it into .NAME.pgk-partial-PID first)",
+            name.len(),
+            crate::outdir::MAX_NAME_BYTES
+        ));
+    }
     if let Ok(m) = std::fs::symlink_metadata(path) {
-        if m.file_type().is_symlink() {
-            return refuse("is a symbolic link; pgk does not follow it");
-        }
-        if m.is_dir() {
-            return refuse("is a directory");
+        if !m.is_file() {
+            return refuse(&format!(
+                "is {}; pgk writes only regular files and does not replace it",
+                crate::files::kind(m.file_type())
+            ));
         }
         let canonical = std::fs::canonicalize(path).map_err(|e| Error::io(path, e))?;
         if inputs
@@ -487,29 +518,38 @@ pub fn write_owned_file(
         {
             return refuse("is an input of this command; pgk does not write over it");
         }
-        let mine = std::fs::read_to_string(path).is_ok_and(|old| old.starts_with(marker));
-        if !mine && !force {
+        if !force && !begins_with(path, marker.as_bytes()) {
             return refuse("exists and was not written by pgk; pass --force to replace it");
         }
     }
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.pgk-partial-{}", std::process::id()));
+    let pending = crate::cleanup::Pending::new(&tmp);
     if let Err(e) = write(&tmp, text) {
         let _ = std::fs::remove_file(&tmp);
         return Err(e);
     }
-    std::fs::rename(&tmp, path).map_err(|e| {
+    let mut held = crate::cleanup::hold();
+    let renamed = std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         Error::io(path, e)
-    })
+    });
+    pending.done(&mut held);
+    renamed
 }
 
-/// Creates directory `dir` (and parents).
+/// Whether the regular file at `path` begins with `marker` (read without following a
+/// link or blocking).
+fn begins_with(path: &Path, marker: &[u8]) -> bool {
+    use std::io::Read as _;
+    let mut head = Vec::with_capacity(marker.len());
+    crate::files::open_own(path)
+        .and_then(|f| f.take(marker.len() as u64).read_to_end(&mut head))
+        .is_ok_and(|_| head == marker)
+}
+
+/// Creates directory `dir` (and parents), a directory itself and not a link to one.
 pub fn create_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))
+    crate::files::create_dir(dir).map_err(|e| Error::io(dir, e))
 }
 
 /// `summary.json` of the paper run: `{ "fig3": [ {label, max_abs_force, min_afi}, … ], … }`.

@@ -46,13 +46,64 @@ pub struct RunRecord {
     /// SHA-256 (hex) of the pgk version, the study file, the robot file and the shard:
     /// `--resume` continues a partial run only when its record has this run's.
     pub study_fingerprint: String,
+    /// SHA-256 (hex) of the study file's text.
+    #[serde(default)]
+    pub study_sha256: String,
+    /// SHA-256 (hex) of the robot file's text.
+    #[serde(default)]
+    pub robot_sha256: String,
+    /// The shard `[k, n]` of a `--shard k/n` run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<[u64; 2]>,
 }
 
 impl RunRecord {
-    /// The record of a partial run in `dir`, if it has one pgk can read.
+    /// The record of this pgk running `study` (read from `study_path`) as `shard`.
+    fn of(study_path: &Path, study: &Study, shard: Option<(u64, u64)>) -> Result<RunRecord> {
+        let text = std::fs::read(study_path).map_err(|e| Error::io(study_path, e))?;
+        Ok(RunRecord {
+            pgk_version: env!("CARGO_PKG_VERSION").to_owned(),
+            command: output::command_line(),
+            study_fingerprint: fingerprint(&text, study, shard),
+            study_sha256: sha256_hex(&text),
+            robot_sha256: sha256_hex(study.robot_text.as_bytes()),
+            shard: shard.map(|(k, n)| [k, n]),
+        })
+    }
+
+    /// The record of a partial run in `dir`, if it has one pgk can read (a regular file,
+    /// not a link).
     fn read(dir: &Path) -> Option<RunRecord> {
-        let text = std::fs::read_to_string(dir.join(RUN)).ok()?;
+        let text = crate::files::read_own(&dir.join(RUN)).ok()?;
         serde_json::from_str(&text).ok()
+    }
+
+    /// Why a shard with this record is not of the study `ours` describes, if it is not:
+    /// the first of the version, the study file, the robot file and the shard that
+    /// differs.
+    fn differs_from(&self, ours: &RunRecord) -> Option<String> {
+        if self.pgk_version != ours.pgk_version {
+            Some(format!(
+                "written by pgk {}, not {}",
+                self.pgk_version, ours.pgk_version
+            ))
+        } else if self.study_sha256 != ours.study_sha256 {
+            Some("run with another study file (its text differs from the one given)".into())
+        } else if self.robot_sha256 != ours.robot_sha256 {
+            Some("run with another robot file (its text differs from the study's)".into())
+        } else if self.shard != ours.shard {
+            Some(format!(
+                "run as shard {}, not {}",
+                self.shard
+                    .map_or("none".into(), |[k, n]| format!("{k}/{n}")),
+                ours.shard
+                    .map_or("none".into(), |[k, n]| format!("{k}/{n}"))
+            ))
+        } else if self.study_fingerprint != ours.study_fingerprint {
+            Some("its study fingerprint differs".into())
+        } else {
+            None
+        }
     }
 
     /// Writes it as `dir/run.json`.
@@ -352,21 +403,28 @@ pub fn shard_range(designs: u64, (k, n): (u64, u64)) -> std::ops::Range<u64> {
     at(k - 1)..at(k)
 }
 
-/// What a partial run must match to be continued: the study file, the robot file, the
-/// shard and pgk's version, hashed.
-fn fingerprint(study_path: &Path, study: &Study, shard: Option<(u64, u64)>) -> Result<String> {
-    let text = std::fs::read(study_path).map_err(|e| Error::io(study_path, e))?;
+/// What a partial run must match to be continued: the study file's text, the robot
+/// file, the shard and pgk's version, hashed.
+fn fingerprint(text: &[u8], study: &Study, shard: Option<(u64, u64)>) -> String {
     let mut h = Sha256::new();
     for part in [
         env!("CARGO_PKG_VERSION").as_bytes(),
-        &text,
+        text,
         study.robot_text.as_bytes(),
         format!("{shard:?}").as_bytes(),
     ] {
         h.update((part.len() as u64).to_le_bytes());
         h.update(part);
     }
-    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// SHA-256 of `bytes`, in hex.
+fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// The complete designs of a partial `results.csv`: the byte length up to the end of the
@@ -378,7 +436,7 @@ fn complete_prefix(
     tasks: usize,
     first: u64,
 ) -> std::result::Result<(u64, u64), String> {
-    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let file = crate::files::open_own(path).map_err(|e| e.to_string())?;
     let mut r = std::io::BufReader::new(file);
     let mut line = String::new();
     r.read_line(&mut line).map_err(|e| e.to_string())?;
@@ -416,10 +474,26 @@ fn complete_prefix(
 /// why each failed (`Study::evaluate_range`).
 pub type Evaluated = Vec<(u64, Vec<std::result::Result<RunSizing, String>>)>;
 
-/// Runs the study at `study_path` into `out_dir`; returns the number of designs run and
-/// how many of them are feasible.
-pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64, u64)> {
+/// What a study run did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outcome {
+    /// The designs of the run (of its shard, for a `--shard` run).
+    pub designs: u64,
+    /// How many of them are feasible.
+    pub feasible: u64,
+    /// `--resume` found the study's output already complete and wrote nothing.
+    pub already_complete: bool,
+}
+
+/// Runs the study at `study_path` into `out_dir`.
+pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<Outcome> {
     let study = Study::load(study_path)?;
+    let mut record = RunRecord::of(study_path, &study, opts.shard)?;
+    if opts.partial == Partial::Resume
+        && let Some(done) = finished(out_dir, &record)?
+    {
+        return Ok(done);
+    }
     let dir = OutputDir::create_resumable(
         out_dir,
         &[study_path, study.robot_path.as_path()],
@@ -429,21 +503,15 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
     let lock = Lock::take(&staging)?;
     let n = study.designs();
     let range = opts.shard.map_or(0..n, |s| shard_range(n, s));
-    let key = fingerprint(study_path, &study, opts.shard)?;
     let header = results_header(&study);
     let results = staging.join(RESULTS);
     // What an earlier run left.
     let left = RunRecord::read(&staging);
     let mut start = range.start;
-    let mut record = RunRecord {
-        pgk_version: env!("CARGO_PKG_VERSION").to_owned(),
-        command: output::command_line(),
-        study_fingerprint: key,
-    };
     let same = left
         .as_ref()
         .is_some_and(|l| l.study_fingerprint == record.study_fingerprint);
-    let has_partial = left.is_some() || results.exists();
+    let has_partial = left.is_some() || std::fs::symlink_metadata(&results).is_ok();
     match (opts.partial, has_partial) {
         (_, false) | (Partial::Restart, _) => {}
         (Partial::Refuse, true) => {
@@ -469,7 +537,7 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
                 )));
             }
             // A run stopped between its record and its first row has no rows to keep.
-            if results.exists() {
+            if std::fs::symlink_metadata(&results).is_ok() {
                 let (bytes, designs) =
                     complete_prefix(&results, &header, study.tasks.len(), range.start).map_err(
                         |e| {
@@ -479,10 +547,12 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
                             ))
                         },
                     )?;
-                let f = std::fs::OpenOptions::new()
-                    .write(true)
-                    .open(&results)
-                    .map_err(|e| Error::io(&results, e))?;
+                let f = crate::files::open_own_to_continue(&results).map_err(|e| {
+                    Error::Input(format!(
+                        "{}: {e}; pass --restart to discard the interrupted run",
+                        results.display()
+                    ))
+                })?;
                 f.set_len(bytes).map_err(|e| Error::io(&results, e))?;
                 start = range.start + designs;
             }
@@ -497,9 +567,13 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
         record.write(&staging)?;
         output::write(&results, &header)?;
     }
-    let file = std::fs::OpenOptions::new()
-        .append(true)
-        .open(&results)
+    let mut file = crate::files::open_own_to_continue(&results).map_err(|e| {
+        Error::Input(format!(
+            "{}: {e}; pass --restart to discard the interrupted run",
+            results.display()
+        ))
+    })?;
+    std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0))
         .map_err(|e| Error::io(&results, e))?;
     let mut w = std::io::BufWriter::new(file);
     let io = |e| Error::io(&results, e);
@@ -536,24 +610,62 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<(u64,
     let feasible = finish(&study, &staging, opts.shard.map(|s| (s, range.clone())))?;
     drop(lock);
     dir.commit()?;
-    Ok((range.end - range.start, feasible))
+    Ok(Outcome {
+        designs: range.end - range.start,
+        feasible,
+        already_complete: false,
+    })
+}
+
+/// For `--resume` with nothing interrupted: the outcome of `out_dir` if it is this
+/// study's complete output (nothing to do), `None` if it is absent or holds an
+/// interrupted run, and a refusal if it holds anything else (resuming means continuing
+/// this study, never replacing another's results).
+fn finished(out_dir: &Path, ours: &RunRecord) -> Result<Option<Outcome>> {
+    let staging = crate::outdir::resumable_staging(out_dir);
+    if staging.is_some_and(|s| std::fs::symlink_metadata(s).is_ok())
+        || std::fs::symlink_metadata(out_dir).is_err()
+    {
+        return Ok(None);
+    }
+    let refuse = |why: String| {
+        Err(Error::Input(format!(
+            "--out {}: {why}; --resume continues an interrupted run of this study only \
+             (run without --resume to replace it)",
+            out_dir.display()
+        )))
+    };
+    if let Err(why) = crate::outdir::wholly_pgks(out_dir) {
+        return refuse(format!("not a study's output ({why})"));
+    }
+    let Some(theirs) = RunRecord::read(out_dir) else {
+        return refuse("holds no study's run.json".into());
+    };
+    if let Some(why) = theirs.differs_from(ours) {
+        return refuse(format!(
+            "holds the finished results of another study ({why})"
+        ));
+    }
+    let summary: serde_json::Value = crate::files::read_own(&out_dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default();
+    let count = |key: &str| summary[key].as_u64();
+    match (count("designs_run"), count("feasible_designs")) {
+        (Some(designs), Some(feasible)) => Ok(Some(Outcome {
+            designs,
+            feasible,
+            already_complete: true,
+        })),
+        _ => refuse("its summary.json is not a study's".into()),
+    }
 }
 
 /// Removes every file of `dir` but the lock: `results.csv` first and the record
 /// (`run.json`) last, so that a stop in between never leaves rows without the record
 /// that says whose they are.
 fn clear(dir: &Path) -> Result<()> {
-    let remove = |p: &Path| -> Result<()> {
-        let r = if p.is_dir() {
-            std::fs::remove_dir_all(p)
-        } else {
-            std::fs::remove_file(p)
-        };
-        match r {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(p, e)),
-            _ => Ok(()),
-        }
-    };
+    let remove = |p: &Path| crate::files::remove_entry(p).map_err(|e| Error::io(p, e));
     remove(&dir.join(RESULTS))?;
     for e in std::fs::read_dir(dir)
         .map_err(|e| Error::io(dir, e))?
@@ -575,7 +687,7 @@ impl Lock {
 
     fn take(dir: &Path) -> Result<Lock> {
         let path = dir.join(Lock::NAME);
-        if let Some(pid) = std::fs::read_to_string(&path)
+        if let Some(pid) = crate::files::read_own(&path)
             .ok()
             .and_then(|p| p.trim().parse::<u32>().ok())
             && pid != std::process::id()
@@ -586,7 +698,8 @@ impl Lock {
                 dir.display()
             )));
         }
-        std::fs::write(&path, std::process::id().to_string()).map_err(|e| Error::io(&path, e))?;
+        crate::files::write_new(&path, std::process::id().to_string().as_bytes())
+            .map_err(|e| Error::io(&path, e))?;
         Ok(Lock(path))
     }
 }
@@ -615,70 +728,80 @@ fn progress_bar(show: bool, len: u64, done: u64) -> indicatif::ProgressBar {
 }
 
 /// `pgk study merge`: the shards' rows in design order into `out_dir`, ranked and
-/// summarised exactly as one machine would.
+/// summarised exactly as one machine would. Every shard must be a complete output of
+/// this study (its `run.json` of this pgk version, this study file, this robot file and
+/// its shard of N), and `out_dir` must not be, hold or lie inside a shard.
 pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool) -> Result<()> {
     let study = Study::load(study_path)?;
     let n = study.designs();
-    let mut parts: Vec<(u64, u64, PathBuf)> = Vec::new();
+    let of = shards.len() as u64;
+    let mut parts: Vec<(u64, PathBuf)> = Vec::new();
     for dir in shards {
-        crate::outdir::verify(dir).map_err(|e| {
-            Error::Input(format!(
-                "{}: not a complete study output ({e})",
-                dir.display()
-            ))
-        })?;
-        let text =
-            std::fs::read_to_string(dir.join("summary.json")).map_err(|e| Error::io(dir, e))?;
-        let v: serde_json::Value = serde_json::from_str(&text)?;
-        let (Some(k), Some(of)) = (v["shard"]["index"].as_u64(), v["shard"]["of"].as_u64()) else {
-            return Err(Error::Input(format!(
-                "{}: not the output of a --shard run",
-                dir.display()
-            )));
+        let bad = |why: String| Error::Input(format!("shard {}: {why}", dir.display()));
+        crate::outdir::verify(dir)
+            .map_err(|e| bad(format!("not a complete study output ({e})")))?;
+        let record = RunRecord::read(dir).ok_or_else(|| bad("holds no study's run.json".into()))?;
+        let Some([k, their_of]) = record.shard else {
+            return Err(bad("not the output of a --shard run".into()));
         };
-        if v["designs"].as_u64() != Some(n) || of != shards.len() as u64 {
-            return Err(Error::Input(format!(
-                "{}: shard {k}/{of} of a study of {} designs; merging {} shards of {n} designs",
-                dir.display(),
-                v["designs"],
-                shards.len()
+        if their_of != of || k == 0 || k > of {
+            return Err(bad(format!(
+                "shard {k}/{their_of}, but {of} shards are merged"
             )));
         }
-        parts.push((k, of, dir.clone()));
+        let ours = RunRecord::of(study_path, &study, Some((k, of)))?;
+        if let Some(why) = record.differs_from(&ours) {
+            return Err(bad(format!(
+                "not a shard of {} ({why})",
+                study_path.display()
+            )));
+        }
+        let text = crate::files::read_own(&dir.join("summary.json"))
+            .map_err(|e| Error::io(dir.join("summary.json"), e))?;
+        let v: serde_json::Value = serde_json::from_str(&text)?;
+        if v["designs"].as_u64() != Some(n) {
+            return Err(bad(format!(
+                "a shard of a study of {} designs; this study has {n}",
+                v["designs"]
+            )));
+        }
+        parts.push((k, dir.clone()));
     }
     parts.sort();
-    if parts.iter().enumerate().any(|(i, p)| p.0 != i as u64 + 1) {
-        return Err(Error::Input("the shards are not 1 to N, each once".into()));
+    if let Some(w) = parts.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(Error::Input(format!(
+            "shards {} and {} are both shard {}/{of}",
+            w[0].1.display(),
+            w[1].1.display(),
+            w[0].0
+        )));
     }
-    let dir = OutputDir::create(out_dir, &[study_path], force)?;
+    let mut inputs: Vec<&Path> = vec![study_path, study.robot_path.as_path()];
+    inputs.extend(shards.iter().map(PathBuf::as_path));
+    let dir = OutputDir::create(out_dir, &inputs, force)?;
     let out = dir.staging().to_owned();
     let header = results_header(&study);
     let path = out.join(RESULTS);
-    let file = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
-    let mut w = std::io::BufWriter::new(file);
+    let mut w = output::create(&path)?;
     w.write_all(header.as_bytes())
         .map_err(|e| Error::io(&path, e))?;
-    for (_, _, d) in &parts {
+    for (k, d) in &parts {
         let p = d.join(RESULTS);
-        let mut r = std::io::BufReader::new(std::fs::File::open(&p).map_err(|e| Error::io(&p, e))?);
+        let file = crate::files::open_own(&p).map_err(|e| Error::io(&p, e))?;
+        let mut r = std::io::BufReader::new(file);
         let mut first = String::new();
         r.read_line(&mut first).map_err(|e| Error::io(&p, e))?;
         if first != header {
             return Err(Error::Input(format!(
-                "{}: another study's columns",
-                p.display()
+                "shard {k}/{of} ({}): {RESULTS} has another study's columns",
+                d.display()
             )));
         }
         std::io::copy(&mut r, &mut w).map_err(|e| Error::io(&path, e))?;
     }
     w.flush().map_err(|e| Error::io(&path, e))?;
     drop(w);
-    RunRecord {
-        pgk_version: env!("CARGO_PKG_VERSION").to_owned(),
-        command: output::command_line(),
-        study_fingerprint: fingerprint(study_path, &study, None)?,
-    }
-    .write(&out)?;
+    RunRecord::of(study_path, &study, None)?.write(&out)?;
     finish(&study, &out, None)?;
     dir.commit()
 }
@@ -697,7 +820,7 @@ fn rank_results(
     columnar: &mut ResultsParquet,
 ) -> Result<(Vec<Entry>, Ranking)> {
     let bad = |m: String| Error::Input(format!("{}: {m}", results.display()));
-    let file = std::fs::File::open(results).map_err(|e| Error::io(results, e))?;
+    let file = crate::files::open_own(results).map_err(|e| Error::io(results, e))?;
     let mut lines = std::io::BufReader::new(file).lines();
     let header = lines
         .next()

@@ -247,7 +247,12 @@ fn symlinks_planted_in_the_output_are_not_followed() {
     std::fs::write(&victim, "precious").expect("write");
     std::fs::remove_file(out.join("summary.json")).expect("rm");
     std::os::unix::fs::symlink(&victim, out.join("summary.json")).expect("symlink");
+    // The link is not pgk's: the directory is no longer wholly pgk's, so it is not
+    // replaced (which would delete the link) without --force.
     let o = pgk(&["simulate", "--samples", "5", "--out", &s(&out)]);
+    refused(&o, &["summary.json is a symbolic link", "--force"]);
+    assert_eq!(std::fs::read_to_string(&victim).expect("read"), "precious");
+    let o = pgk(&["simulate", "--samples", "5", "--out", &s(&out), "--force"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(&victim).expect("read"), "precious");
     verify(&out).expect("complete");
