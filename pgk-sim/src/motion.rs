@@ -194,7 +194,10 @@ impl Motion {
     pub fn validate(&self) -> Result<()> {
         let bad = |key: &'static str, message: String| Err(Error::Motion { key, message });
         if !(self.period.is_finite() && self.period > 0.0) {
-            return bad("period", format!("must be > 0 (s), got {}", self.period));
+            return bad(
+                "period",
+                format!("must be > 0 (s), got {}", compact(self.period)),
+            );
         }
         if self.samples < 2 {
             return bad(
@@ -211,14 +214,14 @@ impl Motion {
         if !(self.cutting_force.is_finite() && self.cutting_force >= 0.0) {
             return bad(
                 "cutting-force",
-                format!("must be ≥ 0 (N), got {}", self.cutting_force),
+                format!("must be ≥ 0 (N), got {}", compact(self.cutting_force)),
             );
         }
         if let Law::Trapezoidal { ramp } = self.law {
             if !(MIN_RAMP..=0.5).contains(&ramp) {
                 return bad(
                     "ramp",
-                    format!("must be in [{MIN_RAMP:e}, 0.5], got {ramp}"),
+                    format!("must be in [{MIN_RAMP:e}, 0.5], got {}", compact(ramp)),
                 );
             }
         }
@@ -237,7 +240,7 @@ impl Motion {
                     return bad("alpha-deg", "the direction must be a unit vector".into());
                 }
                 if !(length.is_finite() && length > 0.0) {
-                    return bad("length", format!("must be > 0 (m), got {length}"));
+                    return bad("length", format!("must be > 0 (m), got {}", compact(length)));
                 }
             }
             Path::Curvilinear {
@@ -246,10 +249,19 @@ impl Motion {
                 z_stop,
             } => {
                 if !(radius.is_finite() && radius >= 0.0) {
-                    return bad("radius", format!("must be ≥ 0 (m), got {radius}"));
+                    return bad("radius", format!("must be ≥ 0 (m), got {}", compact(radius)));
                 }
-                if !(z_start.is_finite() && z_stop.is_finite()) {
-                    return bad("height", "the start and stop heights must be finite".into());
+                if !z_start.is_finite() {
+                    return bad("height", format!("must be finite, got {}", compact(z_start)));
+                }
+                if !z_stop.is_finite() {
+                    return bad(
+                        "rise",
+                        format!(
+                            "the stop height Z_start + rise must be finite, got {}",
+                            compact(z_stop)
+                        ),
+                    );
                 }
                 if radius == 0.0 && z_start == z_stop {
                     return bad(
@@ -273,9 +285,9 @@ impl Motion {
                     "period",
                     format!(
                         "the motion is too fast to compute: velocities or accelerations \
-                         overflow at t = {:e} s (T = {} s)",
-                        tau * self.period,
-                        self.period
+                         overflow at t = {} s (T = {} s)",
+                        compact(tau * self.period),
+                        compact(self.period)
                     ),
                 );
             }
@@ -435,7 +447,7 @@ pub struct MotionConfig {
     /// Cutting force F_c (N), applied at P against the direction of travel [default: 50].
     pub cutting_force: Option<f64>,
     /// Height Z_p of the path (m): the rectilinear path's Z and the curvilinear path's
-    /// Z_start [default: 0.3].
+    /// Z_start; not with `start`, whose Z is then the height [default: 0.3].
     pub height: Option<f64>,
     /// Rectilinear: angle α of the direction w to the X axis (degrees) [default: 30].
     pub alpha_deg: Option<f64>,
@@ -451,7 +463,7 @@ pub struct MotionConfig {
     /// Guide tilt λ of every leg (degrees), replacing the robot file's `guide.tilt_deg`
     /// [default: the robot's].
     pub tilt_deg: Option<f64>,
-    /// How `tilt_deg` is laid on the legs [default: uniform].
+    /// How `tilt_deg` is laid on the legs (only with `tilt_deg`) [default: uniform].
     pub tilt_pattern: Option<TiltPattern>,
 }
 
@@ -467,6 +479,32 @@ pub fn compact(x: f64) -> String {
     }
 }
 
+/// Why `v` is not in `[lo, hi]` (`(lo, hi]` unless `closed`), in words with its unit, or
+/// `None` when it is.
+fn out_of_range(v: f64, lo: f64, closed: bool, hi: f64, unit: &str) -> Option<String> {
+    let above_lo = if closed { v >= lo } else { v > lo };
+    if above_lo && v <= hi {
+        return None; // false for NaN
+    }
+    let unit = if unit == "°" { "°".to_owned() } else { format!(" {unit}") };
+    Some(format!(
+        "must be in {}{}, {}]{unit}, got {}",
+        if closed { "[" } else { "(" },
+        compact(lo),
+        compact(hi),
+        compact(v)
+    ))
+}
+
+/// Largest magnitude of a motion's positions and lengths (`height`, `start`, `length`,
+/// `radius`, `rise`; m): a thousand kilometres, far beyond any parallel robot's reach, so
+/// a larger value is a typo. It is refused by name here, where it would otherwise overflow
+/// inside the model (`1e308` squared) and fail at sample 0 as a leg that cannot reach.
+pub const MAX_EXTENT: f64 = 1e6;
+/// Largest magnitude of a motion's angles (`alpha_deg`, `tilt_deg`; degrees): one turn.
+/// A larger angle names a direction a smaller one names too, and far beyond it (`1e17`)
+/// no digit of the direction is left.
+pub const MAX_ANGLE_DEG: f64 = 360.0;
 /// Longest label (characters): it titles the plots and rows of the tables.
 pub const MAX_LABEL_CHARS: usize = 200;
 /// Default duration T (s).
@@ -549,7 +587,9 @@ impl MotionConfig {
             period: Some(self.period.unwrap_or(DEFAULT_PERIOD)),
             samples: Some(self.samples.unwrap_or(DEFAULT_SAMPLES)),
             cutting_force: Some(self.cutting_force.unwrap_or(DEFAULT_CUTTING_FORCE)),
-            height: Some(self.height.unwrap_or(DEFAULT_HEIGHT)),
+            // A start point gives the rectilinear path its height.
+            height: (curv || self.start.is_none())
+                .then(|| self.height.unwrap_or(DEFAULT_HEIGHT)),
             alpha_deg: rect.then(|| self.alpha_deg.unwrap_or(DEFAULT_ALPHA_DEG)),
             length: rect.then(|| self.length.unwrap_or(DEFAULT_LENGTH)),
             start: if rect { self.start } else { None },
@@ -583,8 +623,13 @@ impl MotionConfig {
         }
     }
 
-    /// The motion, with defaults for unset values, validated.
+    /// The motion, with defaults for unset values, validated: each value set is checked
+    /// on its own first ([`MotionConfig::check_values`]), then that it does something in
+    /// this motion ([`MotionConfig::check_combination`]), then the motion as a whole
+    /// ([`Motion::validate`]). Every refusal names the parameter at fault.
     pub fn motion(&self) -> Result<Motion> {
+        self.check_values()?;
+        self.check_combination()?;
         let height = self.height.unwrap_or(DEFAULT_HEIGHT);
         let law = match self.law.unwrap_or(LawKind::Quintic) {
             LawKind::Quintic => Law::Quintic,
@@ -624,48 +669,127 @@ impl MotionConfig {
             samples: self.samples.unwrap_or(DEFAULT_SAMPLES),
             cutting_force: self.cutting_force.unwrap_or(DEFAULT_CUTTING_FORCE),
         };
-        if self.ramp.is_some() && self.law.unwrap_or(LawKind::Quintic) != LawKind::Trapezoidal {
-            return Err(Error::Motion {
-                key: "ramp",
-                message: format!(
-                    "applies to the trapezoidal law only (the law is {})",
-                    self.law.unwrap_or(LawKind::Quintic).name()
-                ),
-            });
-        }
+        motion.validate()?;
+        Ok(motion)
+    }
+
+    /// Checks each value that is set on its own: finite, and in its range. Positions and
+    /// lengths lie within ±[`MAX_EXTENT`] m and angles within ±[`MAX_ANGLE_DEG`]°; the
+    /// ranges of `period`, `samples`, `cutting_force` and `ramp` are
+    /// [`Motion::validate`]'s.
+    pub fn check_values(&self) -> Result<()> {
+        let bad = |key: &'static str, message: String| Err(Error::Motion { key, message });
         if let Some(l) = self
             .label
             .as_ref()
             .filter(|l| l.chars().count() > MAX_LABEL_CHARS)
         {
-            return Err(Error::Motion {
-                key: "label",
-                message: format!(
+            return bad(
+                "label",
+                format!(
                     "longer than {MAX_LABEL_CHARS} characters ({}); it titles the plots",
                     l.chars().count()
                 ),
-            });
+            );
         }
-        if let Some(a) = self.alpha_deg.filter(|a| !a.is_finite()) {
-            return Err(Error::Motion {
-                key: "alpha-deg",
-                message: format!("must be finite, got {a}"),
-            });
+        let (e, a) = (MAX_EXTENT, MAX_ANGLE_DEG);
+        let ranges: [(&'static str, Option<f64>, f64, bool, f64, &str); 6] = [
+            ("height", self.height, -e, true, e, "m"),
+            ("alpha-deg", self.alpha_deg, -a, true, a, "°"),
+            ("length", self.length, 0.0, false, e, "m"),
+            ("radius", self.radius, 0.0, true, e, "m"),
+            ("rise", self.rise, -e, true, e, "m"),
+            ("tilt-deg", self.tilt_deg, -a, true, a, "°"),
+        ];
+        for (key, value, lo, closed, hi, unit) in ranges {
+            if let Some(v) = value {
+                if let Some(message) = out_of_range(v, lo, closed, hi, unit) {
+                    return bad(key, message);
+                }
+            }
         }
-        if !height.is_finite() {
-            return Err(Error::Motion {
-                key: "height",
-                message: format!("must be finite, got {height}"),
-            });
+        if let Some(start) = self.start {
+            for (c, v) in ["X", "Y", "Z"].into_iter().zip(start) {
+                if let Some(message) = out_of_range(v, -e, true, e, "m") {
+                    return bad("start", format!("{c} {message}"));
+                }
+            }
         }
-        if let Some(t) = self.tilt_deg.filter(|t| !t.is_finite()) {
-            return Err(Error::Motion {
-                key: "tilt-deg",
-                message: format!("must be finite, got {t}"),
-            });
+        Ok(())
+    }
+
+    /// Checks that every value set does something in this motion: `ramp` only with the
+    /// trapezoidal law, `alpha_deg`, `length` and `start` only on the rectilinear path,
+    /// `radius` and `rise` only on the curvilinear one, `height` not with `start` (whose Z
+    /// is then the path's height), `tilt_pattern` only with `tilt_deg`. A value that
+    /// would be ignored is refused, naming it, rather than silently dropped.
+    pub fn check_combination(&self) -> Result<()> {
+        let bad = |key: &'static str, message: String| Err(Error::Motion { key, message });
+        let law = self.law.unwrap_or(LawKind::Quintic);
+        if self.ramp.is_some() && law != LawKind::Trapezoidal {
+            return bad(
+                "ramp",
+                format!(
+                    "applies to the trapezoidal law only (the law is {})",
+                    law.name()
+                ),
+            );
         }
-        motion.validate()?;
-        Ok(motion)
+        let path = self.path.unwrap_or(PathKind::Rectilinear);
+        // Each path's own parameters, refused on the other path.
+        let own = [
+            ("alpha-deg", self.alpha_deg.is_some(), PathKind::Rectilinear),
+            ("length", self.length.is_some(), PathKind::Rectilinear),
+            ("start", self.start.is_some(), PathKind::Rectilinear),
+            ("radius", self.radius.is_some(), PathKind::Curvilinear),
+            ("rise", self.rise.is_some(), PathKind::Curvilinear),
+        ];
+        if let Some((key, _, of)) = own.into_iter().find(|&(_, set, of)| set && of != path) {
+            return bad(
+                key,
+                format!(
+                    "applies to the {} path only (the path is {})",
+                    of.name(),
+                    path.name()
+                ),
+            );
+        }
+        if path == PathKind::Rectilinear && self.start.is_some() && self.height.is_some() {
+            return bad(
+                "height",
+                "does nothing with a start point given: the path runs at the start point's Z"
+                    .into(),
+            );
+        }
+        if self.tilt_pattern.is_some() && self.tilt_deg.is_none() {
+            return bad(
+                "tilt-pattern",
+                "does nothing without a guide tilt λ to lay on the legs (tilt-deg)".into(),
+            );
+        }
+        Ok(())
+    }
+
+    /// Whether the parameter named `key` (as in [`Error::Motion`]: `-` for `_`) is set.
+    pub fn is_set(&self, key: &str) -> bool {
+        match key {
+            "label" => self.label.is_some(),
+            "path" => self.path.is_some(),
+            "law" => self.law.is_some(),
+            "ramp" => self.ramp.is_some(),
+            "period" => self.period.is_some(),
+            "samples" => self.samples.is_some(),
+            "cutting-force" => self.cutting_force.is_some(),
+            "height" => self.height.is_some(),
+            "alpha-deg" => self.alpha_deg.is_some(),
+            "length" => self.length.is_some(),
+            "start" => self.start.is_some(),
+            "radius" => self.radius.is_some(),
+            "rise" => self.rise.is_some(),
+            "tilt-deg" => self.tilt_deg.is_some(),
+            "tilt-pattern" => self.tilt_pattern.is_some(),
+            _ => false,
+        }
     }
 
     /// The label: the configured one or a description of the run: path, law, T, the start
