@@ -198,7 +198,7 @@ pub fn saturation_warning(run: &Run) -> Option<String> {
         n => format!(" (and {n} more actuators)"),
     };
     Some(format!(
-        "{}: actuator {} exceeds its capacity of {} N for {:.4} s, peak {:.1} N at t = {:.4} s{others}",
+        "{}: actuator {} exceeds its capacity of {:.1} N for {:.4} s, peak {:.1} N at t = {:.4} s{others}",
         run.label,
         worst.leg,
         worst.capacity,
@@ -330,8 +330,9 @@ fn tilts_deg(p: &Params) -> [f64; 6] {
     })
 }
 
-/// `x` in plain decimal notation that reads back as the same `f64` (`0.05`, not `5e-2`;
-/// `0`, not `-0`): Rust's shortest round-trip form, which never uses an exponent.
+/// `x` as the shortest text that reads back as the same `f64`: plain decimal notation
+/// (`0.05`, not `5e-2`; `0`, not `-0`) for `1e-5 ≤ |x| < 1e16`, scientific notation
+/// outside that range (`1e-300`, not 300 digits; `2.5e-17` for a rounding residue).
 pub fn decimal(x: f64) -> String {
     let mut s = String::new();
     push_decimal(&mut s, x);
@@ -341,11 +342,13 @@ pub fn decimal(x: f64) -> String {
 /// [`decimal`] appended to `s` (no string of its own: a row of `results.csv` is built in
 /// one).
 pub fn push_decimal(s: &mut String, x: f64) {
+    use std::fmt::Write as _;
+    // Writing into a String cannot fail.
     if x == 0.0 {
         s.push('0');
+    } else if x.is_finite() && !(1e-5..1e16).contains(&x.abs()) {
+        let _ = write!(s, "{x:e}");
     } else {
-        use std::fmt::Write as _;
-        // Writing into a String cannot fail.
         let _ = write!(s, "{x}");
     }
 }
@@ -743,6 +746,11 @@ mod tests {
         assert_eq!(decimal(0.0), "0");
         assert_eq!(decimal(20.0), "20");
         assert_eq!(decimal(-43.30127018922194), "-43.30127018922194");
+        assert_eq!(decimal(1e-5), "0.00001");
+        assert_eq!(decimal(1e-300), "1e-300");
+        assert_eq!(decimal(-2.5e-17), "-2.5e-17");
+        assert_eq!(decimal(1e16), "1e16");
+        assert_eq!(decimal(f64::MAX), "1.7976931348623157e308");
     }
 
     proptest! {
@@ -751,7 +759,9 @@ mod tests {
         #[test]
         fn decimal_reads_back_as_the_same_number(x in any::<f64>().prop_filter("finite", |x| x.is_finite())) {
             let text = decimal(x);
-            prop_assert!(!text.contains(['e', 'E']), "{text}");
+            // Plain in the range of the numbers a run has, short everywhere.
+            prop_assert!(text.contains('e') != (x == 0.0 || (1e-5..1e16).contains(&x.abs())), "{text}");
+            prop_assert!(text.len() <= 24, "{text}");
             let back: f64 = text.parse().expect("a number");
             prop_assert!(back == x, "{x:?} → {text} → {back:?}");
         }

@@ -802,7 +802,14 @@ pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool)
     w.flush().map_err(|e| Error::io(&path, e))?;
     drop(w);
     RunRecord::of(study_path, &study, None)?.write(&out)?;
-    finish(&study, &out, None)?;
+    // The rows were checked by the shards' manifests and records; what the ranking still
+    // finds wrong is said of the output the user named, not of the staging directory.
+    finish(&study, &out, None).map_err(|e| {
+        Error::Input(
+            e.to_string()
+                .replace(&out.display().to_string(), &out_dir.display().to_string()),
+        )
+    })?;
     dir.commit()
 }
 
