@@ -53,10 +53,14 @@ pub fn is_identifier(name: &str) -> bool {
 }
 
 fn identifier(name: &str, keyword: &dyn Fn(&str) -> bool) -> Result<()> {
-    if is_identifier(name) && !keyword(name) {
-        Ok(())
-    } else {
+    if !is_identifier(name) {
         Err(Error::InvalidName(format!("`{name}` is not an identifier")))
+    } else if keyword(name) {
+        Err(Error::InvalidName(format!(
+            "`{name}` is a keyword or a reserved name of the generated language"
+        )))
+    } else {
+        Ok(())
     }
 }
 

@@ -527,19 +527,32 @@ fn math_prelude(used: &[MathFn], math: &Math, scalar: Scalar) -> TokenStream {
     out
 }
 
-/// `text` made safe for a `//` comment: control characters (a newline would end the
-/// comment and let the rest become code) and Unicode line and paragraph separators are
-/// escaped, everything else is kept.
+/// `text` made safe for a `//` comment: every character Rust's `Debug` would escape, other
+/// than quotes and the backslash, is written as its escape (`\r`, `\u{1b}`, `\u{202e}`):
+/// control characters (a newline would end the comment and let the rest become code),
+/// Unicode line and paragraph separators, and format characters such as the
+/// bidirectional overrides, which rustc refuses in comments
+/// (`text_direction_codepoint_in_comment`) and C compilers warn about. Everything else,
+/// non-ASCII letters and symbols and combining marks included, is kept.
 pub(crate) fn comment_text(text: &str) -> String {
     text.chars()
         .map(|c| {
-            if c.is_control() || c == '\u{2028}' || c == '\u{2029}' {
+            if unprintable(c) {
                 c.escape_default().to_string()
             } else {
                 c.to_string()
             }
         })
         .collect()
+}
+
+/// Whether `Debug` escapes `c` (other than a quote or a backslash) after another
+/// character: a control, separator, format, private-use or unassigned character (a
+/// combining mark is escaped by `Debug` only at the start of a string).
+fn unprintable(c: char) -> bool {
+    let mut pair = String::from("a");
+    pair.push(c);
+    !matches!(c, '\\' | '\'' | '"') && pair.escape_debug().nth(1) == Some('\\')
 }
 
 /// Generates the source text of a file holding `functions`, all of whose expressions live

@@ -3,25 +3,30 @@
 //! product written as its [`SumForm`] / [`ProductForm`], so the operation counts in the
 //! header are the C code's as much as the Rust code's. No allocation, nothing from libc but
 //! `math.h`, outputs `restrict`-qualified, `extern "C"` guards so that C++ includes it.
+//! Whatever text and names the caller passes, the files compile or are refused: comment
+//! text is escaped where C or C++ would read something in it, and the header name, the
+//! prefix and the names they make are checked ([`check_header_name`], [`check_prefix`]).
 
 use std::fmt::Write as _;
 
 use pgk_symbolic::{Graph, Symbol};
 use rustc_hash::FxHashMap;
 
-use crate::check::{Checked, Name, check};
+use crate::check::{Checked, Name, check, is_identifier};
 use crate::program::{Def, Expr, Lead, Numerator, ProductForm, Program, Sign, SumForm, Unary, Var};
 use crate::{Error, Function, Input, Result, Scalar};
 
 /// Options of the C backend.
 #[derive(Clone, Debug)]
 pub struct COptions {
-    /// Prefix of every function and type (`pgk_`): `mass_matrix` becomes `pgk_mass_matrix`.
+    /// Prefix of every function and type (`pgk_`): `mass_matrix` becomes `pgk_mass_matrix`
+    /// ([`check_prefix`]).
     pub prefix: String,
     /// The header's file name without `.h` (the source includes it; its guard is made
-    /// from it).
+    /// from it; [`check_header_name`]).
     pub header_name: String,
-    /// Extra lines for both files' leading comment.
+    /// Extra lines for both files' leading comment, any text (escaped as
+    /// [`generate_c`] says).
     pub header: Vec<String>,
     /// `double` ([`Scalar::F64`]) or `float` ([`Scalar::F32`]: every constant the
     /// nearest `float` with an `f` suffix, `sqrtf`/`sinf`/`cosf`/`powf`).
@@ -48,78 +53,463 @@ pub struct CFiles {
     pub source: String,
 }
 
-/// C keywords, and C++ ones, which the header must also compile as.
-const KEYWORDS: [&str; 58] = [
+/// The keywords of C (to C23) and of C++ (to C++23, with the alternative tokens such as
+/// `and`), whose names the header must avoid, as C and as C++. (The C keywords that begin
+/// with `_` and a capital letter are reserved names, refused as such.)
+const KEYWORDS: &[&str] = &[
+    "alignas",
+    "alignof",
+    "and",
+    "and_eq",
+    "asm",
     "auto",
+    "bitand",
+    "bitor",
+    "bool",
     "break",
     "case",
+    "catch",
     "char",
+    "char16_t",
+    "char32_t",
+    "char8_t",
+    "class",
+    "co_await",
+    "co_return",
+    "co_yield",
+    "compl",
+    "concept",
     "const",
+    "const_cast",
+    "consteval",
+    "constexpr",
+    "constinit",
     "continue",
+    "decltype",
     "default",
+    "delete",
     "do",
     "double",
+    "dynamic_cast",
     "else",
     "enum",
+    "explicit",
+    "export",
     "extern",
+    "false",
     "float",
     "for",
+    "friend",
     "goto",
     "if",
     "inline",
     "int",
     "long",
+    "mutable",
+    "namespace",
+    "new",
+    "noexcept",
+    "not",
+    "not_eq",
+    "nullptr",
+    "operator",
+    "or",
+    "or_eq",
+    "private",
+    "protected",
+    "public",
     "register",
+    "reinterpret_cast",
+    "requires",
     "restrict",
     "return",
     "short",
     "signed",
     "sizeof",
     "static",
+    "static_assert",
+    "static_cast",
     "struct",
     "switch",
-    "typedef",
-    "union",
-    "unsigned",
-    "void",
-    "volatile",
-    "while",
-    "bool",
-    "catch",
-    "class",
-    "delete",
-    "explicit",
-    "export",
-    "friend",
-    "mutable",
-    "namespace",
-    "new",
-    "operator",
-    "private",
-    "protected",
-    "public",
     "template",
     "this",
+    "thread_local",
     "throw",
+    "true",
     "try",
+    "typedef",
+    "typeid",
     "typename",
+    "typeof",
+    "typeof_unqual",
+    "union",
+    "unsigned",
     "using",
     "virtual",
-    "asm",
-    "true",
-    "false",
+    "void",
+    "volatile",
+    "wchar_t",
+    "while",
+    "xor",
+    "xor_eq",
 ];
 
-fn keyword(name: &str) -> bool {
-    KEYWORDS.contains(&name)
-        || name.starts_with("__")
-        || name.starts_with("_") && name.chars().nth(1).is_some_and(|c| c.is_ascii_uppercase())
+/// The macro the header defines, and the object-like macros of C99's `<math.h>`, which
+/// the source includes: no name of the generated code may be replaced by one.
+const MACROS: &[&str] = &[
+    "PGK_RESTRICT",
+    "INFINITY",
+    "NAN",
+    "HUGE_VAL",
+    "HUGE_VALF",
+    "HUGE_VALL",
+    "FP_INFINITE",
+    "FP_NAN",
+    "FP_NORMAL",
+    "FP_SUBNORMAL",
+    "FP_ZERO",
+    "FP_FAST_FMA",
+    "FP_ILOGB0",
+    "FP_ILOGBNAN",
+    "MATH_ERRNO",
+    "MATH_ERREXCEPT",
+    "math_errhandling",
+];
+
+/// The functions of C99's `<math.h>` that take and return `double` (each also has a
+/// `float` twin with the suffix `f` and a `long double` one with `l`), and POSIX's Bessel
+/// functions: names no function or type of the generated code may take, since the
+/// source declares them all by including the header.
+const MATH_FUNCTIONS: &[&str] = &[
+    "acos",
+    "acosh",
+    "asin",
+    "asinh",
+    "atan",
+    "atan2",
+    "atanh",
+    "cbrt",
+    "ceil",
+    "copysign",
+    "cos",
+    "cosh",
+    "erf",
+    "erfc",
+    "exp",
+    "exp2",
+    "expm1",
+    "fabs",
+    "fdim",
+    "floor",
+    "fma",
+    "fmax",
+    "fmin",
+    "fmod",
+    "frexp",
+    "hypot",
+    "ilogb",
+    "ldexp",
+    "lgamma",
+    "llrint",
+    "llround",
+    "log",
+    "log10",
+    "log1p",
+    "log2",
+    "logb",
+    "lrint",
+    "lround",
+    "modf",
+    "nan",
+    "nearbyint",
+    "nextafter",
+    "nexttoward",
+    "pow",
+    "remainder",
+    "remquo",
+    "rint",
+    "round",
+    "scalbln",
+    "scalbn",
+    "sin",
+    "sinh",
+    "sqrt",
+    "tan",
+    "tanh",
+    "tgamma",
+    "trunc",
+    "j0",
+    "j1",
+    "jn",
+    "y0",
+    "y1",
+    "yn",
+];
+
+/// Whether `name` is one of [`MATH_FUNCTIONS`], its `f` or its `l` twin.
+fn math_function(name: &str) -> bool {
+    let base = |n: &str| MATH_FUNCTIONS.contains(&n);
+    base(name)
+        || [name.strip_suffix('f'), name.strip_suffix('l')]
+            .into_iter()
+            .flatten()
+            .any(base)
 }
 
-/// [`crate::emit::comment_text`] (control characters escaped), with `*/` made harmless
-/// for a `/* … */` comment.
+/// Whether C or C++ reserves `name` to the implementation: it begins with `_` and a
+/// capital letter, or holds `__` (C reserves a leading `__`, C++ one anywhere).
+fn reserved(name: &str) -> bool {
+    name.contains("__")
+        || name.starts_with('_') && name.chars().nth(1).is_some_and(|c| c.is_ascii_uppercase())
+}
+
+/// The names the generated C cannot use for a function, a parameter, a field or a
+/// binding: the keywords of C and C++, the reserved names, the macros it sees and
+/// the `<math.h>` functions a body calls (a local of that name would hide them).
+fn keyword(name: &str) -> bool {
+    KEYWORDS.contains(&name)
+        || MACROS.contains(&name)
+        || reserved(name)
+        || ["sqrt", "sin", "cos", "pow"]
+            .iter()
+            .any(|f| name == *f || name.strip_suffix('f') == Some(f))
+}
+
+/// Why `name` cannot be a name at file scope, the prefix put before it, or `None`.
+fn file_scope_problem(name: &str) -> Option<&'static str> {
+    if !is_identifier(name) {
+        Some("is not an identifier")
+    } else if name.starts_with('_') {
+        Some("begins with `_`, which C reserves at file scope")
+    } else if math_function(name) {
+        Some("is a function of <math.h>")
+    } else if keyword(name) {
+        Some("is a keyword or reserved in C or C++")
+    } else {
+        None
+    }
+}
+
+/// What the refusal of a name that is not an identifier says.
+pub const NOT_AN_IDENTIFIER: &str = "letters, digits and `_` only, not starting with a digit";
+
+/// Headers a file `NAME.h` could shadow when its directory is on the include path: each
+/// with what it is.
+const SYSTEM_HEADERS: &[(&str, &[&str])] = &[
+    (
+        // C89 to C23.
+        "C standard header",
+        &[
+            "assert",
+            "complex",
+            "ctype",
+            "errno",
+            "fenv",
+            "float",
+            "inttypes",
+            "iso646",
+            "limits",
+            "locale",
+            "math",
+            "setjmp",
+            "signal",
+            "stdalign",
+            "stdarg",
+            "stdatomic",
+            "stdbit",
+            "stdbool",
+            "stdckdint",
+            "stddef",
+            "stdint",
+            "stdio",
+            "stdlib",
+            "stdnoreturn",
+            "string",
+            "tgmath",
+            "threads",
+            "time",
+            "uchar",
+            "wchar",
+            "wctype",
+        ],
+    ),
+    (
+        // POSIX.1-2008 and -2024, those not in a directory (sys/, arpa/, net/, netinet/).
+        "POSIX header",
+        &[
+            "aio",
+            "cpio",
+            "devctl",
+            "dirent",
+            "dlfcn",
+            "endian",
+            "fcntl",
+            "fmtmsg",
+            "fnmatch",
+            "ftw",
+            "glob",
+            "grp",
+            "iconv",
+            "langinfo",
+            "libgen",
+            "libintl",
+            "monetary",
+            "mqueue",
+            "ndbm",
+            "netdb",
+            "nl_types",
+            "poll",
+            "pthread",
+            "pwd",
+            "regex",
+            "sched",
+            "search",
+            "semaphore",
+            "spawn",
+            "strings",
+            "stropts",
+            "syslog",
+            "tar",
+            "termios",
+            "trace",
+            "ulimit",
+            "unistd",
+            "utime",
+            "utmpx",
+            "wordexp",
+        ],
+    ),
+    (
+        // What <math.h> itself includes with glibc and musl (features.h), macOS
+        // (Availability.h) and Windows (corecrt*.h, vcruntime.h, sal.h, vadefs.h), and a
+        // few every platform has.
+        "system header",
+        &[
+            "features",
+            "Availability",
+            "AvailabilityMacros",
+            "corecrt",
+            "corecrt_math",
+            "vcruntime",
+            "sal",
+            "concurrencysal",
+            "vadefs",
+            "alloca",
+            "malloc",
+            "memory",
+            "windows",
+            "intrin",
+        ],
+    ),
+];
+
+/// Windows' device names, which no file (whatever its extension) can have there.
+const WINDOWS_DEVICES: &[&str] = &[
+    "con", "prn", "aux", "nul", "com1", "com2", "com3", "com4", "com5", "com6", "com7", "com8",
+    "com9", "lpt1", "lpt2", "lpt3", "lpt4", "lpt5", "lpt6", "lpt7", "lpt8", "lpt9",
+];
+
+/// The include guard of the header `name`: `name` in capitals, then `_H`.
+fn guard(name: &str) -> String {
+    format!("{}_H", name.to_ascii_uppercase())
+}
+
+/// Checks `name` as [`COptions::header_name`]: the generated files are `NAME.h` and
+/// `NAME.c`, the source includes `"NAME.h"`, and the header's guard is `NAME_H` in
+/// capitals. So the name must be an identifier, not a keyword of C or C++, give no
+/// reserved guard (no leading `_`, no `__`), and not be the name of a header of the C
+/// standard, of POSIX or of the system, in any case (a case-insensitive file system finds
+/// `Math.h` for `<math.h>`): with the output directory on the include path, the generated
+/// file would be included in its place. Nor a device name of Windows. The error is the
+/// reason, phrased to follow the name (`math: names the C standard header <math.h>, …`).
+pub fn check_header_name(name: &str) -> std::result::Result<(), String> {
+    if !is_identifier(name) {
+        return Err(NOT_AN_IDENTIFIER.into());
+    }
+    if KEYWORDS.contains(&name) {
+        return Err("a keyword of C or C++; choose another name".into());
+    }
+    let guard = guard(name);
+    if name.starts_with('_') {
+        return Err(format!(
+            "begins with `_`, and its include guard `{guard}` is a name C reserves to the implementation; choose another name"
+        ));
+    }
+    if name.contains("__") {
+        return Err(format!(
+            "holds `__`, and its include guard `{guard}` is a name C++ reserves to the implementation; choose another name"
+        ));
+    }
+    for &(kind, headers) in SYSTEM_HEADERS {
+        if let Some(h) = headers.iter().find(|h| h.eq_ignore_ascii_case(name)) {
+            let case = if *h == name {
+                ""
+            } else {
+                " on a case-insensitive file system"
+            };
+            return Err(format!(
+                "names the {kind} <{h}.h>, which the generated {name}.h would shadow{case}; choose another name"
+            ));
+        }
+    }
+    if WINDOWS_DEVICES.iter().any(|d| d.eq_ignore_ascii_case(name)) {
+        return Err(format!(
+            "is the Windows device {}, so Windows cannot create {name}.h; choose another name",
+            name.to_ascii_uppercase()
+        ));
+    }
+    Ok(())
+}
+
+/// Checks `prefix` as [`COptions::prefix`], which begins every function and type name of
+/// the generated code: empty, or an identifier that does not begin with `_` (C reserves
+/// such names at file scope) and holds no `__` (C++ reserves those). The names it makes
+/// are checked too, by [`generate_c`]. The error is the reason, phrased to follow the
+/// prefix.
+pub fn check_prefix(prefix: &str) -> std::result::Result<(), String> {
+    if prefix.is_empty() {
+        Ok(())
+    } else if !is_identifier(prefix) {
+        Err(NOT_AN_IDENTIFIER.into())
+    } else if prefix.starts_with('_') {
+        Err("begins with `_`, and C reserves the names it would begin at file scope to the implementation; choose another prefix".into())
+    } else if prefix.contains("__") {
+        Err("holds `__`, and C++ reserves the names it would be part of to the implementation; choose another prefix".into())
+    } else {
+        Ok(())
+    }
+}
+
+/// `text` made safe for a line of a `/* … */` comment, in C (with trigraphs, as
+/// `-std=c99` reads them) and in C++: [`crate::emit::comment_text`] (control, format and
+/// other unprintable characters escaped as `\r`, `\u{1b}`, `\u{202e}`, so no line break,
+/// NUL or bidirectional override reaches the file), and, in the same `\u{…}` notation,
+/// the `*` of a `/*` (which `-Wcomment` refuses), the `/` of a `*/` (which would end the
+/// comment), the second `?` of a trigraph (`??/` is a backslash) and a backslash that
+/// ends the line (which would join the next line to this one). Everything else, `//`
+/// and the backslashes of a Windows path included, is kept.
 fn comment_text(text: &str) -> String {
-    crate::emit::comment_text(text).replace("*/", "* /")
+    let chars: Vec<char> = crate::emit::comment_text(text).chars().collect();
+    let mut out = String::with_capacity(chars.len());
+    let mut last = None;
+    for (i, &c) in chars.iter().enumerate() {
+        let rest = &chars[i + 1..];
+        let escape = match c {
+            '*' => last == Some('/'),
+            '/' => last == Some('*'),
+            '?' => last == Some('?') && rest.first().is_some_and(|n| "=(/)'<!>-".contains(*n)),
+            '\\' => rest.iter().all(|n| n.is_ascii_whitespace()),
+            _ => false,
+        };
+        if escape {
+            let _ = write!(out, "\\u{{{:x}}}", u32::from(c));
+            last = Some('}');
+        } else {
+            out.push(c);
+            last = Some(c);
+        }
+    }
+    out
 }
 
 /// Operator precedence of a printed expression, lowest first (C's, for the operators
@@ -314,10 +704,24 @@ fn struct_definition(
 
 /// Generates the header and source of `functions` (all of whose expressions live in
 /// `g`), in C99. A pure function of its inputs, like [`crate::generate`].
+///
+/// Whatever the options and documentation strings hold, the files compile (as C99 with
+/// `-Wall -Wextra -pedantic`, the header as C++ too): the header name and prefix are
+/// checked ([`check_header_name`], [`check_prefix`]), as is every name they make, and
+/// the text that reaches a comment (header lines, function and output documentation) is
+/// escaped where it would mean something there: control and format characters, `/*`,
+/// `*/`, trigraphs, a backslash at the end of a line.
 pub fn generate_c(g: &Graph, functions: &[Function], options: &COptions) -> Result<CFiles> {
-    if !crate::check::is_identifier(&options.prefix) && !options.prefix.is_empty() {
-        return Err(Error::InvalidName(format!("prefix `{}`", options.prefix)));
-    }
+    check_header_name(&options.header_name).map_err(|why| {
+        Error::InvalidName(format!("header name `{}`: {why}", options.header_name))
+    })?;
+    check_prefix(&options.prefix)
+        .map_err(|why| Error::InvalidName(format!("prefix `{}`: {why}", options.prefix)))?;
+    // What the prefix makes: every function and type name, at file scope.
+    let file_scope = |name: String, what: &str| match file_scope_problem(&name) {
+        Some(why) => Err(Error::InvalidName(format!("{what} `{name}` {why}"))),
+        None => Ok(name),
+    };
     let mut lead = vec![format!(
         "/* @generated by pgk-codegen {}. Do not edit by hand.",
         env!("CARGO_PKG_VERSION")
@@ -345,13 +749,15 @@ pub fn generate_c(g: &Graph, functions: &[Function], options: &COptions) -> Resu
             )));
         }
         let Checked { program, names } = check(g, f, &keyword)?;
+        file_scope(format!("{}{}", options.prefix, f.name), "function")?;
         lead.push(format!(
             " *   {}{}: {}",
             options.prefix, f.name, program.ops
         ));
         for inp in &f.inputs {
             if let Input::Struct { ty, fields, .. } = inp {
-                let c_type = format!("{}{}", options.prefix, ty.to_lowercase());
+                let c_type =
+                    file_scope(format!("{}{}", options.prefix, ty.to_lowercase()), "type")?;
                 if !types.iter().any(|(t, _)| *t == c_type) {
                     let def = struct_definition(&c_type, fields, options.scalar);
                     types.push((c_type.clone(), def));
@@ -365,18 +771,8 @@ pub fn generate_c(g: &Graph, functions: &[Function], options: &COptions) -> Resu
     }
     lead.push(" */".into());
     let lead = lead.join("\n");
-    let guard: String = options
-        .header_name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() {
-                c.to_ascii_uppercase()
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    let mut header = format!("{lead}\n\n#ifndef {guard}_H\n#define {guard}_H\n\n");
+    let guard = guard(&options.header_name);
+    let mut header = format!("{lead}\n\n#ifndef {guard}\n#define {guard}\n\n");
     header.push_str(
         "#ifdef __cplusplus\n#define PGK_RESTRICT __restrict\nextern \"C\" {\n#else\n\
          #define PGK_RESTRICT restrict\n#endif\n\n",
