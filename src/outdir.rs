@@ -303,42 +303,50 @@ impl OutputDir {
     /// manifest last.
     fn write_into_existing(&self, files: &[String]) -> Result<()> {
         let abs_target = resolved(&self.target);
-        for f in files {
+        let names: Vec<&str> = files.iter().map(String::as_str).chain([MANIFEST]).collect();
+        // Everything checked before the first file moves, so a refusal leaves the
+        // directory as it was.
+        for f in &names {
+            let to = self.target.join(f);
             if self.inputs.contains(&abs_target.join(f)) {
                 return Err(refuse(format!(
                     "{} is an input of this command; pgk does not write over it",
-                    self.target.join(f).display()
+                    to.display()
                 )));
             }
-        }
-        for f in files.iter().map(String::as_str).chain([MANIFEST]) {
-            let (from, to) = (self.staging.join(f), self.target.join(f));
             // Each directory on the way must be a directory itself, not a link to one.
             let mut dir = self.target.clone();
-            for part in f
-                .split('/')
-                .collect::<Vec<_>>()
-                .split_last()
-                .map_or(&[][..], |l| l.1)
-            {
+            let parts: Vec<&str> = f.split('/').collect();
+            for part in &parts[..parts.len() - 1] {
                 dir.push(part);
                 match std::fs::symlink_metadata(&dir) {
-                    Ok(m) if m.is_dir() => {}
-                    Ok(m) => {
+                    Ok(m) if !m.is_dir() => {
                         return Err(refuse(format!(
                             "{} is {}; pgk does not write into it",
                             dir.display(),
                             files::kind(m.file_type())
                         )));
                     }
-                    Err(_) => std::fs::create_dir(&dir).map_err(|e| Error::io(&dir, e))?,
+                    _ => {}
                 }
             }
-            if std::fs::symlink_metadata(&to).is_ok_and(|m| m.is_dir()) {
+            // A file or a link is replaced (the link itself, never what it points to);
+            // anything else is not pgk's to remove.
+            if let Ok(m) = std::fs::symlink_metadata(&to)
+                && !m.is_file()
+                && !m.file_type().is_symlink()
+            {
                 return Err(refuse(format!(
-                    "{} is a directory; pgk does not replace it",
-                    to.display()
+                    "{} is {}; pgk does not replace it",
+                    to.display(),
+                    files::kind(m.file_type())
                 )));
+            }
+        }
+        for f in names {
+            let (from, to) = (self.staging.join(f), self.target.join(f));
+            if let Some(dir) = to.parent() {
+                files::create_dir(dir).map_err(|e| Error::io(dir, e))?;
             }
             std::fs::rename(&from, &to).map_err(|e| Error::io(&to, e))?;
         }

@@ -583,3 +583,43 @@ fn csv_cells_are_quoted_by_rfc_4180() {
     assert_eq!(csv_field("a\nb"), "\"a\nb\"");
     assert_eq!(csv_field("a\rb"), "\"a\rb\"");
 }
+
+/// `--force` into a directory of the user's whose `motions/` is a link to another
+/// directory, or where a file's name is a FIFO: refused before any file moves, nothing
+/// written through the link, the FIFO left.
+#[test]
+fn force_never_writes_into_a_linked_subdirectory_or_over_a_fifo() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mine = dir.path().join("mine");
+    std::fs::create_dir(&mine).expect("mkdir");
+    std::fs::write(mine.join("mine.txt"), "mine").expect("write");
+    let elsewhere = dir.path().join("elsewhere");
+    std::fs::create_dir(&elsewhere).expect("mkdir");
+    std::os::unix::fs::symlink(&elsewhere, mine.join("motions")).expect("symlink");
+    let before = contents(&mine);
+    let o = pgk(&["paper", "--out", &s(&mine), "--force"]);
+    refused(&o, &["motions is a symbolic link"]);
+    assert_eq!(std::fs::read_dir(&elsewhere).expect("read").count(), 0);
+    assert_eq!(contents(&mine), before, "a file moved before the refusal");
+    std::fs::remove_file(mine.join("motions")).expect("rm");
+    let fifo = mine.join("summary.json");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .expect("mkfifo")
+            .success()
+    );
+    let o = pgk(&["simulate", "--samples", "5", "--out", &s(&mine), "--force"]);
+    refused(&o, &["summary.json is a FIFO"]);
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .expect("kept")
+            .file_type()
+            .is_fifo()
+    );
+    assert!(
+        !mine.join("motion.csv").exists(),
+        "a file moved before the refusal"
+    );
+}
