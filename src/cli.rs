@@ -15,7 +15,7 @@ use pgk::outdir::OutputDir;
 use pgk::output::{self, RunSummary};
 use pgk::plot::{self, Quantity};
 use pgk_generated::{Convention, Robot};
-use pgk_sim::motion::{LawKind, MotionConfig, PathKind, TiltPattern};
+use pgk_sim::motion::{LawKind, MAX_EXTENT, MotionConfig, PathKind, TiltPattern, compact};
 use pgk_sim::paper;
 use pgk_sim::robot_file::{self, RobotDescription};
 use pgk_sim::simulate::{self, Run};
@@ -53,12 +53,21 @@ pub enum Command {
     Generate(GenerateArgs),
     /// Forward kinematics: the pose (m, rad) whose actuator positions are Q1..Q6 (m), by
     /// Newton–Raphson on the leg closures; prints JSON {"pose": [...], "iterations": n,
-    /// "residual": r} with the residual max_i |q_i(pose) − Q_i| in m.
+    /// "residual": r} with the residual max_i |q_i(pose) − Q_i| in m. Refused as singular
+    /// where the positions do not determine the pose: wherever `pgk eval` calls the pose
+    /// singular, and where the angles' Jacobian has a condition estimate above 1e8.
     Fk(FkArgs),
     /// Run a design study (STUDY.toml: a base robot, axes over robot-file keys, tasks):
     /// every design × task simulated, one row of DIR/results.csv each with its sizing
     /// metrics or the reason it failed, the designs ranked in DIR/ranking.csv and
     /// DIR/summary.json.
+    // STUDY.toml and --out are required unless `merge` follows, so that a missing one is
+    // a usage error (status 2) as everywhere else.
+    #[command(
+        mut_arg("study", |a| a.required(true)),
+        mut_arg("out", |a| a.required(true)),
+        subcommand_negates_reqs = true
+    )]
     Study(StudyArgs),
     /// Compare two or more robots (the first is the reference) through the paper's six
     /// test sets, or a study file's tasks: curves overlaid per task in DIR, the
@@ -159,11 +168,11 @@ pub struct FkArgs {
     /// Orientation convention of the pose angles.
     #[arg(long, value_parser = convention(), default_value_t = Convention::Rpy)]
     pub convention: Convention,
-    /// Actuator positions q (m), legs 1–6.
-    #[arg(long, value_name = "Q1,Q2,Q3,Q4,Q5,Q6", value_parser = parse_vec6, allow_hyphen_values = true)]
+    /// Actuator positions q (m), legs 1–6, each within ±1e6 m.
+    #[arg(long, value_name = "Q1,Q2,Q3,Q4,Q5,Q6", value_parser = parse_positions, allow_hyphen_values = true)]
     pub q: [f64; 6],
     /// Initial guess of the pose (m, rad) [default: the home pose above the base centre].
-    #[arg(long, value_name = "X,Y,Z,A1,A2,A3", value_parser = parse_vec6, allow_hyphen_values = true)]
+    #[arg(long, value_name = "X,Y,Z,A1,A2,A3", value_parser = parse_pose, allow_hyphen_values = true)]
     pub guess: Option<[f64; 6]>,
 }
 
@@ -328,8 +337,8 @@ pub struct EvalArgs {
     /// Orientation convention of the pose angles.
     #[arg(long, value_parser = convention(), default_value_t = Convention::Rpy)]
     pub convention: Convention,
-    /// Pose x: position of P in OXYZ (m) and the three angles (rad).
-    #[arg(long, value_name = "X,Y,Z,A1,A2,A3", value_parser = parse_vec6, allow_hyphen_values = true)]
+    /// Pose x: position of P in OXYZ (m, each within ±1e6 m) and the three angles (rad).
+    #[arg(long, value_name = "X,Y,Z,A1,A2,A3", value_parser = parse_pose, allow_hyphen_values = true)]
     pub pose: [f64; 6],
     /// Pose rates ẋ: velocity of P (m/s) and the angle rates (rad/s) [default: 0].
     #[arg(long, value_name = "VX,VY,VZ,W1,W2,W3", value_parser = parse_vec6, allow_hyphen_values = true)]
@@ -431,6 +440,32 @@ fn parse_vec3(s: &str) -> std::result::Result<[f64; 3], String> {
 fn parse_vec6(s: &str) -> std::result::Result<[f64; 6], String> {
     let v = parse_numbers(s, 6)?;
     Ok([v[0], v[1], v[2], v[3], v[4], v[5]])
+}
+
+/// Six numbers whose first `positions` are positions (m) within ±[`MAX_EXTENT`], the
+/// bound of a motion's: beyond it no robot reaches, and the model's squares of such a
+/// position overflow, or the stroke it leaves is printed with hundreds of digits.
+fn parse_bounded(s: &str, positions: usize) -> std::result::Result<[f64; 6], String> {
+    let v = parse_vec6(s)?;
+    match v[..positions].iter().position(|x| x.abs() > MAX_EXTENT) {
+        Some(k) => Err(format!(
+            "value {} must be within ±{} m, got {}",
+            k + 1,
+            compact(MAX_EXTENT),
+            compact(v[k])
+        )),
+        None => Ok(v),
+    }
+}
+
+/// A pose: X, Y, Z (m, within ±[`MAX_EXTENT`]) and three angles (rad).
+fn parse_pose(s: &str) -> std::result::Result<[f64; 6], String> {
+    parse_bounded(s, 3)
+}
+
+/// Six actuator positions (m, within ±[`MAX_EXTENT`]).
+fn parse_positions(s: &str) -> std::result::Result<[f64; 6], String> {
+    parse_bounded(s, 6)
 }
 
 fn load_robot(path: Option<&Path>) -> Result<RobotDescription> {
@@ -751,13 +786,48 @@ fn run_fk(a: &FkArgs) -> Result<()> {
             &guess,
             &pgk_generated::FkOptions::default(),
         )
-        .map_err(|e| Error::model("forward kinematics", e))?;
+        .map_err(|e| fk_error(e, a.guess.is_some()))?;
     let json = serde_json::json!({
         "pose": v6(&sol.pose),
         "iterations": sol.iterations,
         "residual": sol.residual,
     });
     print(&(serde_json::to_string(&json)? + "\n"))
+}
+
+/// Forward kinematics' refusal, naming the flag at fault (`guess_given`: whether
+/// `--guess` was).
+fn fk_error(e: pgk_generated::Error, guess_given: bool) -> Error {
+    use pgk_generated::Error as E;
+    let no_unique = "where the forward kinematics has no unique solution";
+    Error::Input(match e {
+        E::Singular { condition } => format!(
+            "--q: singular: the pose with these actuator positions is at or near a \
+             singularity (condition estimate {condition:.1e}, above {:.0e}), {no_unique}",
+            pgk_generated::MAX_CONDITION
+        ),
+        E::OrientationSingular { convention } => format!(
+            "--q: singular: the pose with these actuator positions has its orientation on \
+             the `{convention}` convention's singularity, {no_unique} (its angles are not \
+             unique; --convention {} may give it)",
+            if convention == "zxz" { "rpy" } else { "zxz" }
+        ),
+        E::Stroke { leg, q, min, max } => format!(
+            "--q: actuator {leg}'s position {} m is outside its stroke [{}, {}] m",
+            compact(q),
+            compact(min),
+            compact(max)
+        ),
+        E::GuessUnreachable { leg } if guess_given => format!(
+            "--guess: actuator {leg} cannot reach it, so it gives forward kinematics no \
+             assembly mode to start from"
+        ),
+        E::GuessUnreachable { leg } => format!(
+            "actuator {leg} cannot reach the home pose, the default guess of forward \
+             kinematics; give a reachable one with --guess"
+        ),
+        e => return Error::model("forward kinematics", e),
+    })
 }
 
 fn run_generate(a: &GenerateArgs) -> Result<()> {
