@@ -17,7 +17,8 @@ pub struct Capacity {
 
 impl Capacity {
     /// The curve through `points`, or what is wrong with them: at least two points, all
-    /// finite, the first speed 0, speeds strictly ascending, forces ≥ 0.
+    /// finite, the first speed 0 with a force > 0 (the force held at rest, as
+    /// `actuator.max_force` > 0), speeds strictly ascending, forces ≥ 0.
     pub fn new(points: Vec<[f64; 2]>) -> Result<Capacity, String> {
         if points.len() < 2 {
             return Err(format!(
@@ -43,6 +44,13 @@ impl Capacity {
                 k + 2,
                 points[k + 1][0],
                 points[k][0]
+            ));
+        }
+        if points[0][1] <= 0.0 {
+            return Err(format!(
+                "the force at speed 0 must be > 0 (N), as `actuator.max_force` must, got {}: \
+                 an actuator that holds no force at rest",
+                points[0][1]
             ));
         }
         if let Some(k) = points.iter().position(|p| p[1] < 0.0) {

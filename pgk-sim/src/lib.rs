@@ -7,6 +7,8 @@
 //! and the files it writes. The dynamics come from pgk-generated's checked [`Robot`]
 //! API; nothing here differentiates or solves anything by hand.
 //!
+//! - [`input`]: reading the files a user names: regular files only, never blocking, with a
+//!   size limit.
 //! - [`robot_file`]: robot files (TOML, docs/model.md section 8) → [`pgk_params::Design`],
 //!   errors naming the file, line, key and leg.
 //! - [`drive`]: actuator capacity against speed (docs/model.md section 9).
@@ -30,6 +32,7 @@
 pub mod conditioning;
 pub mod drive;
 pub mod error;
+pub mod input;
 pub mod metric;
 pub mod motion;
 pub mod paper;

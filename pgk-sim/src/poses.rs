@@ -61,38 +61,54 @@ impl PoseGrid {
         x
     }
 
-    /// What is wrong with the grid, if anything: `(key, message)`.
-    pub fn check(&self) -> std::result::Result<(), (&'static str, String)> {
+    /// What is wrong with the grid, if anything: `(key, message)`, the key a coordinate
+    /// (`x`, …, `yaw_deg`) or `wrench`, `None` for the grid as a whole (too many poses).
+    /// The number of poses is counted without overflow, before anything is made.
+    pub fn check(&self) -> std::result::Result<(), (Option<&'static str>, String)> {
         const NAMES: [&str; 6] = ["x", "y", "z", "roll_deg", "pitch_deg", "yaw_deg"];
         for ((name, &[lo, hi]), &steps) in NAMES.iter().zip(&self.ranges).zip(&self.steps) {
             if !(lo.is_finite() && hi.is_finite()) || lo > hi {
-                return Err((name, "expected a finite range [lo, hi] with lo ≤ hi".into()));
+                return Err((
+                    Some(name),
+                    "expected a finite range [lo, hi] with lo ≤ hi".into(),
+                ));
             }
             if steps == 0 {
-                return Err(("steps", "every coordinate needs at least 1 point".into()));
+                return Err((Some(name), "needs at least 1 point".into()));
             }
             if steps == 1 && lo != hi {
                 return Err((
-                    name,
+                    Some(name),
                     "a range of two values needs at least 2 points in `steps`".into(),
+                ));
+            }
+            if steps > 1 && lo == hi {
+                return Err((
+                    Some(name),
+                    format!(
+                        "a range with equal ends would give the same pose {steps} times; a fixed coordinate is the number itself"
+                    ),
                 ));
             }
         }
         if self.wrench.iter().any(|w| !w.is_finite()) {
-            return Err(("wrench", "must be six finite numbers".into()));
+            return Err((Some("wrench"), "must be six finite numbers".into()));
         }
-        let n = self
-            .steps
-            .iter()
-            .try_fold(1usize, |a, &s| a.checked_mul(s))
-            .unwrap_or(usize::MAX);
-        if n > MAX_POSES {
-            return Err((
-                "steps",
-                format!("{n} poses, more than {MAX_POSES}; use fewer points"),
-            ));
+        match self.steps.iter().try_fold(1usize, |a, &s| a.checked_mul(s)) {
+            Some(n) if n <= MAX_POSES => Ok(()),
+            Some(n) => Err((
+                None,
+                format!(
+                    "{n} poses (the product of the steps), more than {MAX_POSES}; use fewer points"
+                ),
+            )),
+            None => Err((
+                None,
+                format!(
+                    "more than {MAX_POSES} poses (the product of the steps overflows); use fewer points"
+                ),
+            )),
         }
-        Ok(())
     }
 
     /// The sizing metrics of the grid on `robot` (`rpy`), or the first failing pose in

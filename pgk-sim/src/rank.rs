@@ -145,19 +145,25 @@ impl RawRank {
         for (k, c) in self.constraint.into_iter().enumerate() {
             let at = |field: &str| format!("constraint[{}].{field}", k + 1);
             let metric = rankable(&c.metric).map_err(|e| (at("metric"), e))?;
-            let bound = match (c.at_least, c.at_most) {
-                (Some(b), None) => Bound::AtLeast(b),
-                (None, Some(b)) => Bound::AtMost(b),
-                _ => {
+            let (bound, field) = match (c.at_least, c.at_most) {
+                (Some(b), None) => (Bound::AtLeast(b), "at_least"),
+                (None, Some(b)) => (Bound::AtMost(b), "at_most"),
+                (Some(_), Some(_)) => {
                     return Err((
-                        at("at_least"),
+                        at("at_most"),
+                        "give exactly one of `at_least` and `at_most`, not both".into(),
+                    ));
+                }
+                (None, None) => {
+                    return Err((
+                        at("metric"),
                         "give exactly one of `at_least` and `at_most`".into(),
                     ));
                 }
             };
             let (Bound::AtLeast(b) | Bound::AtMost(b)) = bound;
             if !b.is_finite() {
-                return Err((at("at_least"), "the bound must be finite".into()));
+                return Err((at(field), format!("the bound must be finite, got {b}")));
             }
             constraints.push(Constraint { metric, bound });
         }

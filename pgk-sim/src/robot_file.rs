@@ -182,6 +182,44 @@ pub const PER_LEG_KEYS: [&str; 14] = [
     "drive.coulomb",
 ];
 
+/// The keys holding one number.
+pub const NUMBER_KEYS: [&str; 3] = ["gravity", "platform.mass", "payload.mass"];
+
+/// The keys holding three numbers.
+pub const VECTOR_KEYS: [&str; 2] = ["platform.inertia", "payload.point"];
+
+/// What the value at a robot-file key is (docs/model.md sections 8 and 9).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KeyShape {
+    /// A string: `name`.
+    Text,
+    /// One number: [`NUMBER_KEYS`].
+    Number,
+    /// One number per leg, written as one for every leg or six: [`PER_LEG_KEYS`] but
+    /// `guide.stroke`.
+    PerLeg,
+    /// Three numbers: [`VECTOR_KEYS`].
+    Vector3,
+    /// A pair `[q_min, q_max]` per leg: `guide.stroke`.
+    Stroke,
+    /// Force-against-speed curves: `drive.capacity`.
+    Curves,
+}
+
+/// The shape of the value at the dotted robot-file key `key`, or `None` when it is not a
+/// key of a robot file.
+pub fn key_shape(key: &str) -> Option<KeyShape> {
+    Some(match key {
+        "name" => KeyShape::Text,
+        "guide.stroke" => KeyShape::Stroke,
+        "drive.capacity" => KeyShape::Curves,
+        k if PER_LEG_KEYS.contains(&k) => KeyShape::PerLeg,
+        k if NUMBER_KEYS.contains(&k) => KeyShape::Number,
+        k if VECTOR_KEYS.contains(&k) => KeyShape::Vector3,
+        _ => return None,
+    })
+}
+
 /// A robot read from a file: its name, design and drive model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotDescription {
@@ -239,7 +277,23 @@ pub fn load(path: &Path) -> Result<RobotDescription> {
 /// Parses and validates the text of a robot file; `file` names it in errors.
 pub fn parse(text: &str, file: &str) -> Result<RobotDescription> {
     let raw: RawRobot = crate::tomlio::parse(text, file, &PER_LEG_KEYS)?;
-    Checker { file }.design(raw)
+    Checker { file }.design(raw).map_err(|e| match e {
+        // The line of the key the checks name.
+        Error::Key {
+            file,
+            line: None,
+            key,
+            leg,
+            message,
+        } => Error::Key {
+            line: crate::tomlio::line_of(text, &key),
+            file,
+            key,
+            leg,
+            message,
+        },
+        other => other,
+    })
 }
 
 /// [`parse`] of an already parsed TOML table (errors name the key and leg, without a
@@ -549,19 +603,13 @@ impl Checker<'_> {
         let drive = raw.drive.as_ref().map(drive_table).transpose()?;
         let zero = [0.0; LEGS];
         let rotor_mass = match drive.as_ref().map(|d| (d.rotor_inertia, d.lead)) {
-            Some((Some(j), Some(lead))) => core::array::from_fn(|i| {
-                if j[i] == 0.0 {
-                    0.0
-                } else {
-                    pgk_params::reflected_mass(j[i], lead[i])
-                }
-            }),
+            Some((Some(j), Some(lead))) => reflected_masses(j, lead)?,
             _ => zero,
         };
         let viscous = drive.as_ref().and_then(|d| d.viscous).unwrap_or(zero);
         let coulomb = drive.as_ref().and_then(|d| d.coulomb).unwrap_or(zero);
 
-        Ok(RobotDescription {
+        let robot = RobotDescription {
             name,
             drive,
             design: Design {
@@ -584,7 +632,70 @@ impl Checker<'_> {
                 viscous,
                 coulomb,
             },
-        })
+        };
+        model_accepts(&robot.design)?;
+        Ok(robot)
+    }
+}
+
+/// The reflected rotor masses `J_r·(2π/ℓ)²` (kg), refused where one overflows (a lead
+/// too short for its rotor inertia), naming `drive.lead` and the leg.
+fn reflected_masses(j: [f64; LEGS], lead: [f64; LEGS]) -> Checked<[f64; LEGS]> {
+    let mut out = [0.0; LEGS];
+    for i in 0..LEGS {
+        if j[i] == 0.0 {
+            continue;
+        }
+        out[i] = pgk_params::reflected_mass(j[i], lead[i]);
+        if !out[i].is_finite() {
+            return Err(Bad(
+                "drive.lead",
+                Some(i + 1),
+                format!(
+                    "the reflected rotor mass J_r·(2π/ℓ)² overflows (ℓ = {} m, J_r = {} kg·m²): \
+                     the lead is too short for the rotor inertia",
+                    crate::motion::compact(lead[i]),
+                    crate::motion::compact(j[i])
+                ),
+            ));
+        }
+    }
+    Ok(out)
+}
+
+/// The checked API's own validation of the design's parameters, so that a robot file is
+/// never accepted only to be refused by every run; a refusal names the robot-file key the
+/// parameter comes from (every rule is also checked above, with its words, so this is a
+/// backstop for what a derived parameter may still break).
+fn model_accepts(design: &Design) -> Checked<()> {
+    match pgk_generated::Robot::new(design.params(), pgk_generated::Convention::Rpy) {
+        Ok(_) => Ok(()),
+        Err(pgk_generated::Error::InvalidParams { field, leg }) => {
+            let key = match field {
+                "base" => "base.radius",
+                "guide" => "guide.tilt_deg",
+                "joint" => "platform.radius",
+                "rod" => "rod.length",
+                "branch" => "guide.branch",
+                "slider_mass" => "slider.mass",
+                "max_force" => "actuator.max_force",
+                "rotor_mass" => "drive.rotor_inertia",
+                "viscous" => "drive.viscous",
+                "coulomb" => "drive.coulomb",
+                "stroke" => "guide.stroke",
+                "tool" => "payload.point",
+                "platform_mass" => "platform.mass",
+                "inertia" => "platform.inertia",
+                "gravity" => "gravity",
+                _ => "(file)",
+            };
+            Err(Bad(
+                key,
+                leg,
+                format!("the model refuses the parameter `{field}` made from it"),
+            ))
+        }
+        Err(e) => Err(Bad("(file)", None, e.to_string())),
     }
 }
 

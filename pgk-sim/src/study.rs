@@ -20,33 +20,33 @@ use crate::error::{Error, Result};
 use crate::motion::MotionConfig;
 use crate::poses::PoseGrid;
 use crate::rank::{Rank, RawRank};
-use crate::robot_file::{self, RobotDescription};
+use crate::robot_file::{self, KeyShape, RobotDescription};
 use crate::simulate::{Evaluator, simulate_with};
 use crate::sizing::RunSizing;
 
 /// Largest number of designs a study runs unless its file raises `max_designs`.
 pub const DEFAULT_MAX_DESIGNS: u64 = 100_000;
 
-/// The keys of a `[drive]` table (docs/model.md section 9), which a base robot need not
-/// have.
-const DRIVE_KEYS: [&str; 5] = ["lead", "rotor_inertia", "viscous", "coulomb", "capacity"];
+/// The most `max_designs` may be raised to: a sampled study holds every axis's value of
+/// every design in memory (56 bytes each, 560 MB per axis at this bound), and a million
+/// designs of one short task take about 20 s on two cores (docs/studies.md), so this is
+/// hours of work and gigabytes of results.
+pub const MAX_DESIGNS_LIMIT: u64 = 10_000_000;
 
-/// Whether `key` (dotted) is a key of the robot file `doc`, or a drive key.
-fn is_robot_key(doc: &toml::Table, key: &str) -> bool {
-    if let Some(k) = key.strip_prefix("drive.") {
-        return DRIVE_KEYS.contains(&k);
-    }
-    let mut t = doc;
-    let parts: Vec<&str> = key.split('.').collect();
-    for (i, p) in parts.iter().enumerate() {
-        match t.get(*p) {
-            Some(toml::Value::Table(inner)) if i + 1 < parts.len() => t = inner,
-            Some(toml::Value::Table(_)) => return false,
-            Some(_) => return i + 1 == parts.len(),
-            None => return false,
-        }
-    }
-    false
+/// What an axis over the robot-file key `key` varies: a number for every leg (or a
+/// scalar key's number), or one per leg; `Err` says why the key cannot be an axis.
+fn axis_key(key: &str) -> std::result::Result<KeyShape, String> {
+    let what = match robot_file::key_shape(key) {
+        None => return Err(format!("`{key}` is not a key of the robot file")),
+        Some(shape @ (KeyShape::Number | KeyShape::PerLeg)) => return Ok(shape),
+        Some(KeyShape::Text) => "the robot's name, not a number",
+        Some(KeyShape::Vector3) => "a 3-vector",
+        Some(KeyShape::Stroke) => "a pair [q_min, q_max] per leg",
+        Some(KeyShape::Curves) => "a capacity curve of points [speed, force] per leg",
+    };
+    Err(format!(
+        "`{key}` is {what}: an axis varies one number (every leg) or six (one per leg)"
+    ))
 }
 
 /// One axis of a study: a robot-file key and the values it takes.
@@ -88,54 +88,138 @@ pub enum TaskKind {
 /// Each task's motion (`None` for a pose grid), or why it is not valid, in words.
 type Motions = Vec<Option<std::result::Result<crate::motion::Motion, String>>>;
 
-/// A coordinate of a pose grid as written: fixed, or a range with its points.
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum RawCoordinate {
-    Fixed(f64),
-    Range { range: [f64; 2], steps: usize },
+/// The coordinates of a `poses` table, in [`PoseGrid`]'s order: positions in m, angles in
+/// degrees.
+const COORDINATES: [&str; 6] = ["x", "y", "z", "roll_deg", "pitch_deg", "yaw_deg"];
+
+/// How a coordinate of a pose grid may be written.
+const COORDINATE_FORMS: &str =
+    "a number (fixed), or `{ range = [lo, hi], steps = n }` with lo < hi and n ≥ 2";
+
+/// A number as written (an integer or a float).
+fn number(v: &toml::Value) -> Option<f64> {
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
 }
 
-/// A `poses` table as written (positions in m, angles in degrees).
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawPoses {
-    x: Option<RawCoordinate>,
-    y: Option<RawCoordinate>,
-    z: RawCoordinate,
-    roll_deg: Option<RawCoordinate>,
-    pitch_deg: Option<RawCoordinate>,
-    yaw_deg: Option<RawCoordinate>,
-    wrench: Option<[f64; 6]>,
-}
-
-impl RawPoses {
-    fn grid(self) -> PoseGrid {
-        let mut grid = PoseGrid {
-            ranges: [[0.0; 2]; 6],
-            steps: [1; 6],
-            wrench: self.wrench.unwrap_or([0.0; 6]),
-        };
-        let coords = [
-            self.x,
-            self.y,
-            Some(self.z),
-            self.roll_deg,
-            self.pitch_deg,
-            self.yaw_deg,
-        ];
-        for (c, coord) in coords.into_iter().enumerate() {
-            let unit = if c < 3 { 1.0 } else { 1f64.to_radians() };
-            let (range, steps) = match coord {
-                None => ([0.0, 0.0], 1),
-                Some(RawCoordinate::Fixed(v)) => ([v, v], 1),
-                Some(RawCoordinate::Range { range, steps }) => (range, steps),
-            };
-            grid.ranges[c] = range.map(|v| v * unit);
-            grid.steps[c] = steps;
-        }
-        grid
+/// What a TOML value is, in words, for a message.
+fn type_of(v: &toml::Value) -> &'static str {
+    match v {
+        toml::Value::String(_) => "a string",
+        toml::Value::Integer(_) | toml::Value::Float(_) => "a number",
+        toml::Value::Boolean(_) => "a boolean",
+        toml::Value::Datetime(_) => "a date",
+        toml::Value::Array(_) => "an array",
+        toml::Value::Table(_) => "a table",
     }
+}
+
+/// Exactly `N` numbers, or what is wrong (`what` names them, e.g. `[lo, hi]`).
+fn numbers<const N: usize>(v: &toml::Value, what: &str) -> std::result::Result<[f64; N], String> {
+    let items = v
+        .as_array()
+        .ok_or_else(|| format!("expected {N} numbers {what}, got {}", type_of(v)))?;
+    if items.len() != N {
+        return Err(format!("expected {N} numbers {what}, got {}", items.len()));
+    }
+    let mut out = [0.0; N];
+    for (k, item) in items.iter().enumerate() {
+        out[k] = number(item).ok_or_else(|| {
+            format!(
+                "element {}: expected a number, got {}",
+                k + 1,
+                type_of(item)
+            )
+        })?;
+    }
+    Ok(out)
+}
+
+/// A coordinate of a pose grid: `(range, steps)` in the file's units, a fixed one as a
+/// range of one point.
+fn coordinate(v: &toml::Value) -> std::result::Result<([f64; 2], usize), String> {
+    if let Some(x) = number(v) {
+        return Ok(([x, x], 1));
+    }
+    let Some(t) = v.as_table() else {
+        return Err(format!("expected {COORDINATE_FORMS}, got {}", type_of(v)));
+    };
+    if let Some(k) = t.keys().find(|k| !["range", "steps"].contains(&k.as_str())) {
+        return Err(format!(
+            "`{k}` is not accepted: expected {COORDINATE_FORMS}"
+        ));
+    }
+    let (Some(range), Some(steps)) = (t.get("range"), t.get("steps")) else {
+        return Err(format!(
+            "expected {COORDINATE_FORMS}: both `range` and `steps`"
+        ));
+    };
+    let [lo, hi] = numbers::<2>(range, "[lo, hi] in `range`")?;
+    let steps = match steps.as_integer() {
+        Some(n) if n >= 2 => usize::try_from(n).unwrap_or(usize::MAX),
+        _ => {
+            return Err(format!(
+                "`steps` must be an integer ≥ 2 (both ends are poses), got {steps}; \
+                 a fixed coordinate is the number itself"
+            ));
+        }
+    };
+    Ok(([lo, hi], steps))
+}
+
+/// The pose grid of a task's `poses` table (`where_` names the task), checked: every
+/// coordinate well formed and the number of poses at most [`crate::poses::MAX_POSES`]
+/// before anything is made.
+fn pose_grid(poses: toml::Value, file: &str, where_: &str) -> Result<PoseGrid> {
+    let at = |k: &str| format!("{where_}.poses.{k}");
+    let toml::Value::Table(mut t) = poses else {
+        return Err(bad(
+            file,
+            &format!("{where_}.poses"),
+            format!("expected a table of coordinates, got {}", type_of(&poses)),
+        ));
+    };
+    let mut grid = PoseGrid {
+        ranges: [[0.0; 2]; 6],
+        steps: [1; 6],
+        wrench: [0.0; 6],
+    };
+    for (c, name) in COORDINATES.iter().enumerate() {
+        let unit = if c < 3 { 1.0 } else { 1f64.to_radians() };
+        match t.remove(*name) {
+            Some(v) => {
+                let (range, steps) = coordinate(&v).map_err(|m| bad(file, &at(name), m))?;
+                grid.ranges[c] = range.map(|v| v * unit);
+                grid.steps[c] = steps;
+            }
+            None if *name == "z" => {
+                return Err(bad(
+                    file,
+                    &at("z"),
+                    format!("missing: the height Z of the grid (m), {COORDINATE_FORMS}"),
+                ));
+            }
+            None => {}
+        }
+    }
+    if let Some(w) = t.remove("wrench") {
+        grid.wrench = numbers::<6>(&w, "[F_x, F_y, F_z, N_x, N_y, N_z] (N, N·m)")
+            .map_err(|m| bad(file, &at("wrench"), m))?;
+    }
+    if let Some(k) = t.keys().next() {
+        return Err(bad(
+            file,
+            &at(k),
+            format!(
+                "unknown key; expected one of {}, wrench",
+                COORDINATES.join(", ")
+            ),
+        ));
+    }
+    grid.check().map_err(|(k, m)| match k {
+        Some(k) => bad(file, &at(k), m),
+        None => bad(file, &format!("{where_}.poses"), m),
+    })?;
+    Ok(grid)
 }
 
 /// The paper's six test sets (Fig. 3–8), three variants each, as 18 motion tasks named
@@ -153,21 +237,107 @@ pub fn paper_tasks() -> Vec<Task> {
     tasks
 }
 
+/// A task's name, checked: not empty or blank (it is the `task` cell of every row, and
+/// tells the tasks apart) and at most [`crate::motion::MAX_LABEL_CHARS`] characters (it
+/// titles the pictures). Control characters were refused with the file.
+fn task_name(v: toml::Value, file: &str, key: &str) -> Result<String> {
+    let toml::Value::String(name) = v else {
+        return Err(bad(
+            file,
+            key,
+            format!("must be a string, got {}", type_of(&v)),
+        ));
+    };
+    if name.trim().is_empty() {
+        return Err(bad(
+            file,
+            key,
+            "empty: a task's name is its `task` column in the results".into(),
+        ));
+    }
+    let chars = name.chars().count();
+    if chars > crate::motion::MAX_LABEL_CHARS {
+        return Err(bad(
+            file,
+            key,
+            format!(
+                "longer than {} characters ({chars}); it titles the pictures",
+                crate::motion::MAX_LABEL_CHARS
+            ),
+        ));
+    }
+    Ok(name)
+}
+
+/// The motion of a task's table of motion keys, checked; every error names the study
+/// file and the key inside the task (`task[2].samples`).
+fn task_motion(mut t: toml::Table, file: &str, where_: &str) -> Result<MotionConfig> {
+    if t.contains_key("label") {
+        return Err(bad(
+            file,
+            &format!("{where_}.label"),
+            "a study's task is named by `name`; `label` would change nothing".into(),
+        ));
+    }
+    // A fixed-size array takes its first elements and ignores the rest when deserialised:
+    // the point is checked here.
+    if let Some(v) = t.get("start") {
+        let p = numbers::<3>(v, "[X, Y, Z] (m)")
+            .map_err(|m| bad(file, &format!("{where_}.start"), m))?;
+        t.insert(
+            "start".into(),
+            toml::Value::Array(p.iter().map(|&x| toml::Value::Float(x)).collect()),
+        );
+    }
+    let config: MotionConfig =
+        crate::tomlio::from_table(t, file, &[]).map_err(|e| within(e, where_))?;
+    match config.motion() {
+        Ok(_) => Ok(config),
+        Err(Error::Motion { key, message }) => Err(bad(
+            file,
+            &format!("{where_}.{}", key.replace('-', "_")),
+            message,
+        )),
+        Err(e) => Err(bad(file, where_, e.to_string())),
+    }
+}
+
+/// `e`, an error of a key inside the table `where_` of the study file, with its key
+/// written from the file's top (`samples` → `task[2].samples`).
+fn within(e: Error, where_: &str) -> Error {
+    match e {
+        Error::Key {
+            file,
+            line,
+            key,
+            leg,
+            message,
+        } => Error::Key {
+            file,
+            line,
+            key: format!("{where_}.{key}"),
+            leg,
+            message,
+        },
+        Error::Syntax { file, message, .. } => Error::Key {
+            file,
+            line: None,
+            key: where_.to_owned(),
+            leg: None,
+            message,
+        },
+        other => other,
+    }
+}
+
 /// The tasks of a `[[task]]` table: one motion, one pose grid, or (`paper = true`) the
 /// paper's six test sets, three variants each, named by their labels (`fig3 Z_p = 0.3 m`,
 /// after the table's `name` if it has one).
 fn tasks_of(mut t: toml::Table, file: &str, where_: &str) -> Result<Vec<Task>> {
-    let name = match t.remove("name") {
-        Some(toml::Value::String(n)) => Some(n),
-        None => None,
-        Some(_) => {
-            return Err(bad(
-                file,
-                &format!("{where_}.name"),
-                "must be a string".into(),
-            ));
-        }
-    };
+    let name = t
+        .remove("name")
+        .map(|v| task_name(v, file, &format!("{where_}.name")))
+        .transpose()?;
     match t.remove("paper") {
         Some(toml::Value::Boolean(true)) => {
             if let Some(k) = t.keys().next() {
@@ -205,29 +375,9 @@ fn tasks_of(mut t: toml::Table, file: &str, where_: &str) -> Result<Vec<Task>> {
                     "a pose-grid task takes only `name` and `poses`".into(),
                 ));
             }
-            let text = toml::to_string(&toml::Table::from_iter([("poses".to_owned(), poses)]))
-                .unwrap_or_default();
-            #[derive(Deserialize)]
-            #[serde(deny_unknown_fields)]
-            struct Wrapper {
-                poses: RawPoses,
-            }
-            let raw: Wrapper = crate::tomlio::parse(&text, &format!("{file} {where_}"), &[])?;
-            let grid = raw.poses.grid();
-            grid.check()
-                .map_err(|(k, m)| bad(file, &format!("{where_}.poses.{k}"), m))?;
-            TaskKind::Poses(grid)
+            TaskKind::Poses(pose_grid(poses, file, where_)?)
         }
-        None => {
-            let motion = MotionConfig::parse(
-                &toml::to_string(&t).unwrap_or_default(),
-                &format!("{file} {where_}"),
-            )?;
-            motion
-                .motion()
-                .map_err(|e| bad(file, where_, e.to_string()))?;
-            TaskKind::Motion(motion)
-        }
+        None => TaskKind::Motion(task_motion(t, file, where_)?),
     };
     Ok(vec![Task { name, kind }])
 }
@@ -239,6 +389,9 @@ pub struct Study {
     pub robot_path: PathBuf,
     /// The base robot file's text.
     pub robot_text: String,
+    /// The study file's text, as read and checked (what a run's fingerprint is to hash,
+    /// rather than reading the file again).
+    pub text: String,
     /// The base robot file, parsed (each design is a copy with the axes' values set).
     robot_doc: toml::Table,
     /// The axes, in the file's order.
@@ -288,12 +441,20 @@ enum Spec {
         lo: f64,
         hi: f64,
         log: bool,
-        steps: usize,
+        steps: u64,
     },
 }
 
 impl Spec {
-    /// The grid's values.
+    /// How many values it gives on a grid (nothing made).
+    fn count(&self) -> u64 {
+        match self {
+            Spec::Values(v) => v.len() as u64,
+            Spec::Range { steps, .. } => *steps,
+        }
+    }
+
+    /// The grid's values (`count` of them, which the study has checked).
     fn grid(&self) -> Vec<AxisValue> {
         match self {
             Spec::Values(v) => v.clone(),
@@ -353,60 +514,142 @@ impl Spec {
     }
 }
 
-/// An axis's specification: `values`, or `range` (with `steps` on a grid) and `scale`.
-fn axis_spec(a: &RawAxis, file: &str, key: &str, grid: bool) -> Result<Spec> {
-    match (&a.values, a.range, a.steps) {
-        (Some(v), None, None) => {
+/// An axis's specification: `values`, or `range` (with `steps` on a grid) and `scale`,
+/// checked against the shape of its key's value (`shape`) and whatever cannot mean what
+/// it says refused (`axis` names it, `axis[2]`). Nothing is made for a range.
+fn axis_spec(a: &RawAxis, file: &str, axis: &str, shape: KeyShape, grid: bool) -> Result<Spec> {
+    let at = |field: &str| format!("{axis}.{field}");
+    match (&a.values, &a.range) {
+        (Some(v), None) => {
+            for (field, given) in [("steps", a.steps.is_some()), ("scale", a.scale.is_some())] {
+                if given {
+                    return Err(bad(
+                        file,
+                        &at(field),
+                        "applies to a `range`, not to `values`".into(),
+                    ));
+                }
+            }
             let values = v
                 .iter()
                 .map(|x| {
                     axis_value(x).ok_or_else(|| {
                         bad(
                             file,
-                            key,
+                            axis,
                             format!("a value must be a number or six numbers, got {x}"),
                         )
                     })
                 })
                 .collect::<Result<Vec<_>>>()?;
             if values.is_empty() {
-                return Err(bad(file, key, "no values".into()));
+                return Err(bad(file, axis, "no values".into()));
+            }
+            if values.iter().any(|v| match v {
+                AxisValue::One(x) => !x.is_finite(),
+                AxisValue::Legs(l) => l.iter().any(|x| !x.is_finite()),
+            }) {
+                return Err(bad(file, axis, "values must be finite".into()));
+            }
+            if shape == KeyShape::Number {
+                if let Some(j) = values.iter().position(|v| matches!(v, AxisValue::Legs(_))) {
+                    return Err(bad(
+                        file,
+                        &at("values"),
+                        format!(
+                            "value {}: `{}` is one number, not one per leg",
+                            j + 1,
+                            a.key
+                        ),
+                    ));
+                }
+            }
+            if grid {
+                for (j, v) in values.iter().enumerate() {
+                    if let Some(i) = values[..j].iter().position(|w| w == v) {
+                        return Err(bad(
+                            file,
+                            &at("values"),
+                            format!(
+                                "value {} repeats value {}: on a grid it would be the same designs twice",
+                                j + 1,
+                                i + 1
+                            ),
+                        ));
+                    }
+                }
             }
             Ok(Spec::Values(values))
         }
-        (None, Some([lo, hi]), steps) => {
-            let steps = match (grid, steps) {
-                (true, Some(n)) if n >= 1 => n,
-                (true, _) => {
-                    return Err(bad(file, key, "a range on a grid needs `steps` ≥ 1".into()));
+        (None, Some(range)) => {
+            let &[lo, hi] = range.as_slice() else {
+                return Err(bad(
+                    file,
+                    &at("range"),
+                    format!("expected two numbers [lo, hi], got {}", range.len()),
+                ));
+            };
+            if !lo.is_finite() || !hi.is_finite() {
+                return Err(bad(file, axis, "range needs finite ends".into()));
+            }
+            if lo == hi {
+                return Err(bad(
+                    file,
+                    &at("range"),
+                    "the ends are equal; for one value write `values = [v]`".into(),
+                ));
+            }
+            let steps = match (grid, a.steps) {
+                (true, Some(n)) if n >= 2 => n,
+                (true, Some(n)) => {
+                    return Err(bad(
+                        file,
+                        &at("steps"),
+                        format!(
+                            "must be ≥ 2 (both ends are values), got {n}; for one value write `values = [v]`"
+                        ),
+                    ));
+                }
+                (true, None) => {
+                    return Err(bad(
+                        file,
+                        axis,
+                        "a range on a grid needs `steps` ≥ 2".into(),
+                    ));
                 }
                 (false, None) => 0,
                 (false, Some(_)) => {
-                    return Err(bad(file, key, "`steps` applies to grid sampling".into()));
+                    return Err(bad(
+                        file,
+                        &at("steps"),
+                        "`steps` applies to grid sampling (a sampled range is continuous)".into(),
+                    ));
                 }
             };
-            if !lo.is_finite() || !hi.is_finite() {
-                return Err(bad(file, key, "range needs finite ends".into()));
-            }
             let log = match a.scale.as_deref() {
                 None | Some("linear") => false,
                 Some("log") if lo > 0.0 && hi > 0.0 => true,
                 Some("log") => {
-                    return Err(bad(file, key, "a log scale needs a positive range".into()));
+                    return Err(bad(
+                        file,
+                        &at("scale"),
+                        "a log scale needs a positive range".into(),
+                    ));
                 }
                 Some(s) => {
                     return Err(bad(
                         file,
-                        key,
-                        format!("scale `{s}`: expected `linear` or `log`"),
+                        &at("scale"),
+                        format!("`{s}`: expected `linear` or `log`"),
                     ));
                 }
             };
             Ok(Spec::Range { lo, hi, log, steps })
         }
-        _ => Err(bad(
+        (Some(_), Some(_)) => Err(bad(file, axis, "give `values` or `range`, not both".into())),
+        (None, None) => Err(bad(
             file,
-            key,
+            axis,
             "give `values = [...]`, or `range = [a, b]` (with `steps = n` on a grid)".into(),
         )),
     }
@@ -417,84 +660,9 @@ fn axis_spec(a: &RawAxis, file: &str, key: &str, grid: bool) -> Result<Spec> {
 struct RawAxis {
     key: String,
     values: Option<Vec<toml::Value>>,
-    range: Option<[f64; 2]>,
-    steps: Option<usize>,
+    range: Option<Vec<f64>>,
+    steps: Option<u64>,
     scale: Option<String>,
-}
-
-/// The 1-based line of a dotted key with array indices (`axis[2].key`, `task[1]`,
-/// `rank.constraint[1].metric`, `samples`) in the TOML `text`: the key's own line, or its
-/// table's header line when the key is a table. `None` when it is not written there.
-fn line_of(text: &str, key: &str) -> Option<usize> {
-    // The key as (name, index) segments; the last one, without an index, is the key
-    // inside its table.
-    let mut segs: Vec<(String, Option<usize>)> = Vec::new();
-    for part in key.split('.') {
-        match part.split_once('[') {
-            Some((name, rest)) => {
-                let idx = rest.trim_end_matches(']').parse().ok()?;
-                segs.push((name.to_owned(), Some(idx)));
-            }
-            None => segs.push((part.to_owned(), None)),
-        }
-    }
-    let (table, leaf) = match segs.last() {
-        Some((name, None)) => (&segs[..segs.len() - 1], Some(name.clone())),
-        _ => (&segs[..], None),
-    };
-    let table_name: Vec<&str> = table.iter().map(|s| s.0.as_str()).collect();
-    let table_name = table_name.join(".");
-    // How many elements each array of tables has had so far.
-    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
-    let mut current = String::new();
-    let mut header_line = if table.is_empty() { Some(0) } else { None };
-    for (n, line) in text.lines().enumerate() {
-        let t = line.trim();
-        let header = t
-            .strip_prefix("[[")
-            .and_then(|h| h.strip_suffix("]]"))
-            .map(|h| (h.trim(), true))
-            .or_else(|| {
-                t.strip_prefix('[')
-                    .and_then(|h| h.strip_suffix(']'))
-                    .map(|h| (h.trim(), false))
-            });
-        if let Some((h, array)) = header {
-            if array {
-                *counts.entry(h.to_owned()).or_default() += 1;
-            }
-            current = h.to_owned();
-            // In the wanted table, at the wanted element of every array on its path?
-            let here = current == table_name
-                && table.iter().enumerate().all(|(k, (_, idx))| {
-                    idx.is_none_or(|i| {
-                        let prefix: Vec<&str> = table[..=k].iter().map(|s| s.0.as_str()).collect();
-                        counts.get(&prefix.join(".")) == Some(&i)
-                    })
-                });
-            if here {
-                header_line = Some(n + 1);
-            } else if header_line.is_some() {
-                // Past the wanted table: the key is not written in it.
-                if leaf.is_some() {
-                    return None;
-                }
-            }
-            continue;
-        }
-        if let (Some(h), Some(k)) = (header_line, &leaf) {
-            let written = t
-                .strip_prefix(k.as_str())
-                .is_some_and(|rest| rest.trim_start().starts_with('='));
-            if written && (h > 0 || current.is_empty()) {
-                return Some(n + 1);
-            }
-        }
-    }
-    match leaf {
-        None => header_line.filter(|&h| h > 0),
-        Some(_) => None,
-    }
 }
 
 fn bad(file: &str, key: &str, message: String) -> Error {
@@ -508,14 +676,81 @@ fn bad(file: &str, key: &str, message: String) -> Error {
 }
 
 fn axis_value(v: &toml::Value) -> Option<AxisValue> {
-    let num = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
     match v {
         toml::Value::Array(items) if items.len() == 6 => {
-            let legs: Option<Vec<f64>> = items.iter().map(num).collect();
+            let legs: Option<Vec<f64>> = items.iter().map(number).collect();
             legs.and_then(|l| l.try_into().ok()).map(AxisValue::Legs)
         }
-        other => num(other).map(AxisValue::One),
+        other => number(other).map(AxisValue::One),
     }
+}
+
+/// What to do about too many designs under the limit `max`.
+fn raise(max: u64) -> String {
+    if max < MAX_DESIGNS_LIMIT {
+        format!("raise `max_designs` (at most {MAX_DESIGNS_LIMIT}) to run them")
+    } else {
+        format!("{MAX_DESIGNS_LIMIT} is the most a study may have")
+    }
+}
+
+/// The base robot file of the study at `path` (its key `robot`, relative to the study
+/// file): its path and text, the design checked. A path that cannot be read is the
+/// study's error at the key `robot`; a robot file that is not valid is its own error.
+fn base_robot(path: &Path, file: &str, robot: &str) -> Result<(PathBuf, String)> {
+    if robot.trim().is_empty() {
+        return Err(bad(
+            file,
+            "robot",
+            "empty: the base robot file, relative to the study file".into(),
+        ));
+    }
+    let robot_path = path.parent().unwrap_or(Path::new(".")).join(robot);
+    let robot_text = crate::tomlio::read(&robot_path).map_err(|e| match e {
+        Error::Io { path, source } => bad(file, "robot", format!("{path}: {source}")),
+        other => other,
+    })?;
+    // The base design must itself be valid.
+    robot_file::parse(&robot_text, &robot_path.display().to_string())?;
+    Ok((robot_path, robot_text))
+}
+
+/// The sampling of a study: its `sampling`, with `samples` and `seed` where they apply.
+fn sampling_of(raw: &RawStudy, file: &str) -> Result<Sampling> {
+    let sampling = match (raw.sampling.as_deref(), raw.samples) {
+        (None | Some("grid"), None) => Sampling::Grid,
+        (None | Some("grid"), Some(_)) => {
+            return Err(bad(
+                file,
+                "samples",
+                "applies to `random` and `latin` sampling".into(),
+            ));
+        }
+        (Some("random"), Some(n)) if n > 0 => Sampling::Random(n),
+        (Some("latin"), Some(n)) if n > 0 => Sampling::Latin(n),
+        (Some("random" | "latin"), _) => {
+            return Err(bad(
+                file,
+                "samples",
+                "random and latin sampling need `samples` ≥ 1".into(),
+            ));
+        }
+        (Some(other), _) => {
+            return Err(bad(
+                file,
+                "sampling",
+                format!("`{other}`: expected `grid`, `random` or `latin`"),
+            ));
+        }
+    };
+    if sampling == Sampling::Grid && raw.seed.is_some() {
+        return Err(bad(
+            file,
+            "seed",
+            "applies to `random` and `latin` sampling (a grid draws nothing)".into(),
+        ));
+    }
+    Ok(sampling)
 }
 
 impl Task {
@@ -569,7 +804,7 @@ impl Study {
                 leg,
                 message,
             } if f == file => Error::Key {
-                line: line_of(&text, &key),
+                line: crate::tomlio::line_of(&text, &key),
                 file: f,
                 key,
                 leg,
@@ -579,76 +814,93 @@ impl Study {
         })
     }
 
+    /// The study of `text`, the file at `path` (named `file` in errors), checked in the
+    /// order that makes nothing before it is known to be small enough: the file, the base
+    /// robot, the sampling, each axis's key and form, the number of designs (counted
+    /// without making a value), then the values, the tasks and the ranking.
     fn from_text(path: &Path, file: &str, text: &str) -> Result<Study> {
         let file = file.to_owned();
         let raw: RawStudy = crate::tomlio::parse(text, &file, &[])?;
-        let robot_path = path.parent().unwrap_or(Path::new(".")).join(&raw.robot);
-        let robot_text = crate::tomlio::read(&robot_path)?;
-        // The base design must itself be valid.
-        robot_file::parse(&robot_text, &robot_path.display().to_string())?;
-        let sampling = match (raw.sampling.as_deref(), raw.samples) {
-            (None | Some("grid"), None) => Sampling::Grid,
-            (None | Some("grid"), Some(_)) => {
-                return Err(bad(
-                    &file,
-                    "samples",
-                    "applies to `random` and `latin` sampling".into(),
-                ));
-            }
-            (Some("random"), Some(n)) if n > 0 => Sampling::Random(n),
-            (Some("latin"), Some(n)) if n > 0 => Sampling::Latin(n),
-            (Some("random" | "latin"), _) => {
-                return Err(bad(
-                    &file,
-                    "samples",
-                    "random and latin sampling need `samples` ≥ 1".into(),
-                ));
-            }
-            (Some(other), _) => {
-                return Err(bad(
-                    &file,
-                    "sampling",
-                    format!("`{other}`: expected `grid`, `random` or `latin`"),
-                ));
-            }
-        };
+        let (robot_path, robot_text) = base_robot(path, &file, &raw.robot)?;
+        let robot_doc: toml::Table = robot_text
+            .parse()
+            .map_err(|e| bad(&file, "robot", format!("{e}")))?;
+        let sampling = sampling_of(&raw, &file)?;
         let max = raw.max_designs.unwrap_or(DEFAULT_MAX_DESIGNS);
-        if let Sampling::Random(n) | Sampling::Latin(n) = sampling {
-            if n > max {
+        if max > MAX_DESIGNS_LIMIT {
+            return Err(bad(
+                &file,
+                "max_designs",
+                format!(
+                    "{max}: at most {MAX_DESIGNS_LIMIT} (a sampled axis holds a value per design in memory, and that many designs take hours)"
+                ),
+            ));
+        }
+        let grid = sampling == Sampling::Grid;
+        let mut specs = Vec::with_capacity(raw.axis.len());
+        for (k, a) in raw.axis.iter().enumerate() {
+            let axis = format!("axis[{}]", k + 1);
+            let shape = axis_key(&a.key).map_err(|m| bad(&file, &format!("{axis}.key"), m))?;
+            if let Some(j) = raw.axis[..k].iter().position(|b| b.key == a.key) {
+                return Err(bad(
+                    &file,
+                    &format!("{axis}.key"),
+                    format!(
+                        "`{}` is also the key of axis[{}]: one axis per key (the last would set every design's value, and the results would have two columns of one name)",
+                        a.key,
+                        j + 1
+                    ),
+                ));
+            }
+            specs.push(axis_spec(a, &file, &axis, shape, grid)?);
+        }
+        let designs = match sampling {
+            Sampling::Grid => specs.iter().try_fold(1u64, |n, s| n.checked_mul(s.count())),
+            Sampling::Random(n) | Sampling::Latin(n) => Some(n),
+        };
+        match designs {
+            Some(n) if n <= max => {}
+            Some(n) if !grid => {
                 return Err(bad(
                     &file,
                     "max_designs",
-                    format!("{n} samples, more than {max}; raise `max_designs` to run them"),
+                    format!("{n} samples, more than {max}; {}", raise(max)),
+                ));
+            }
+            Some(n) => {
+                return Err(bad(
+                    &file,
+                    "max_designs",
+                    format!("the axes make {n} designs, more than {max}; {}", raise(max)),
+                ));
+            }
+            None => {
+                return Err(bad(
+                    &file,
+                    "max_designs",
+                    format!(
+                        "the axes make more than {} designs (the product of their numbers of values overflows), more than {max}",
+                        u64::MAX
+                    ),
                 ));
             }
         }
-        let mut axes = Vec::with_capacity(raw.axis.len());
-        for (k, a) in raw.axis.iter().enumerate() {
-            let key = format!("axis[{}]", k + 1);
-            let spec = axis_spec(a, &file, &key, sampling == Sampling::Grid)?;
-            let values = match sampling {
-                Sampling::Grid => spec.grid(),
-                Sampling::Random(n) | Sampling::Latin(n) => spec.sampled(
-                    n,
-                    raw.seed.unwrap_or(0),
-                    k,
-                    matches!(sampling, Sampling::Latin(_)),
-                ),
-            };
-            if values.is_empty() {
-                return Err(bad(&file, &key, "no values".into()));
-            }
-            if values.iter().any(|v| match v {
-                AxisValue::One(x) => !x.is_finite(),
-                AxisValue::Legs(l) => l.iter().any(|x| !x.is_finite()),
-            }) {
-                return Err(bad(&file, &key, "values must be finite".into()));
-            }
-            axes.push(Axis {
+        let seed = raw.seed.unwrap_or(0);
+        let axes = raw
+            .axis
+            .iter()
+            .zip(&specs)
+            .enumerate()
+            .map(|(k, (a, spec))| Axis {
                 key: a.key.clone(),
-                values,
-            });
-        }
+                values: match sampling {
+                    Sampling::Grid => spec.grid(),
+                    Sampling::Random(n) | Sampling::Latin(n) => {
+                        spec.sampled(n, seed, k, matches!(sampling, Sampling::Latin(_)))
+                    }
+                },
+            })
+            .collect();
         let mut tasks: Vec<Task> = Vec::with_capacity(raw.task.len());
         for (k, t) in raw.task.into_iter().enumerate() {
             let where_ = format!("task[{}]", k + 1);
@@ -663,17 +915,22 @@ impl Study {
                 tasks.push(task);
             }
         }
+        if tasks.is_empty() {
+            return Err(bad(
+                &file,
+                "task",
+                "a study needs at least one [[task]]".into(),
+            ));
+        }
         let rank = raw
             .rank
             .unwrap_or_default()
             .check()
             .map_err(|(k, m)| bad(&file, &format!("rank.{k}"), m))?;
-        let robot_doc: toml::Table = robot_text
-            .parse()
-            .map_err(|e| bad(&file, "robot", format!("{e}")))?;
         let study = Study {
             robot_path,
             robot_text,
+            text: text.to_owned(),
             robot_doc,
             axes,
             tasks,
@@ -681,34 +938,25 @@ impl Study {
             rank,
             evaluator: Evaluator::default(),
         };
-        if study.tasks.is_empty() {
-            return Err(bad(
-                &file,
-                "task",
-                "a study needs at least one [[task]]".into(),
-            ));
-        }
-        if study.designs() > max {
-            return Err(bad(
-                &file,
-                "max_designs",
-                format!(
-                    "the axes make {} designs, more than {max}; raise `max_designs` to run them",
-                    study.designs()
-                ),
-            ));
-        }
-        // Every axis key must be a key of the robot file (or of its optional `[drive]`).
-        for (k, a) in study.axes.iter().enumerate() {
-            if !is_robot_key(&study.robot_doc, &a.key) {
-                return Err(bad(
-                    &file,
-                    &format!("axis[{}].key", k + 1),
-                    format!("`{}` is not a key of the robot file", a.key),
-                ));
-            }
-        }
+        study.check_tilt_axes(&file)?;
         Ok(study)
+    }
+
+    /// Refuses an axis over `guide.tilt_deg` when every task sets its own tilt
+    /// (`tilt_deg`), which replaces the axis's: the axis would change nothing.
+    fn check_tilt_axes(&self, file: &str) -> Result<()> {
+        let every_task_tilts = self.tasks.iter().all(|t| match &t.kind {
+            TaskKind::Motion(m) => m.tilt_deg.is_some(),
+            TaskKind::Poses(_) => false,
+        });
+        match self.axes.iter().position(|a| a.key == "guide.tilt_deg") {
+            Some(k) if every_task_tilts => Err(bad(
+                file,
+                &format!("axis[{}].key", k + 1),
+                "every task sets its own `tilt_deg`, which replaces the robot's tilt: the axis would change nothing".into(),
+            )),
+            _ => Ok(()),
+        }
     }
 
     /// How many designs the study has: the axes' values multiplied on a grid, the
@@ -833,7 +1081,7 @@ impl Study {
 
 #[cfg(test)]
 mod tests {
-    use super::line_of;
+    use crate::tomlio::line_of;
 
     const TEXT: &str = "robot = \"r.toml\"\nsamples = 3\n\n[[axis]]\nkey = \"a\"\n\n[[axis]]\nkey = \"b\"\nvalues = [1]\n\n[[task]]\nname = \"t\"\n[task.poses]\nx = 1\n\n[rank]\nobjective = \"x\"\n\n[[rank.constraint]]\nmetric = \"m\"\n";
 

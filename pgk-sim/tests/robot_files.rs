@@ -1,0 +1,145 @@
+//! Robot files refused up front naming the file, the key, the leg and the line: a drive
+//! whose reflected rotor mass overflows names `drive.lead` (not the model's `rotor_mass`),
+//! a capacity curve that holds nothing at rest is refused as `max_force = 0` is, a name
+//! with a control character is refused, and every key the checks name carries its line.
+
+use pgk_sim::robot_file::{self, KeyShape};
+
+const BALLSCREW: &str = include_str!("../../robots/ballscrew.toml");
+
+fn refused(text: &str, wanted: &[&str]) {
+    let e = robot_file::parse(text, "r.toml")
+        .expect_err("refused")
+        .to_string();
+    assert_eq!(e.lines().count(), 1, "{e:?}");
+    assert!(e.starts_with("r.toml: "), "{e:?} does not name the file");
+    for w in wanted {
+        assert!(e.contains(w), "{e:?} lacks {w:?}");
+    }
+}
+
+fn edited(old: &str, new: &str) -> String {
+    assert!(BALLSCREW.contains(old), "{old:?}");
+    BALLSCREW.replacen(old, new, 1)
+}
+
+/// The line of `needle` in the ballscrew file, as `line N: `.
+fn line_of(needle: &str) -> String {
+    let n = BALLSCREW
+        .lines()
+        .position(|l| l.starts_with(needle))
+        .expect(needle);
+    format!("line {}: ", n + 1)
+}
+
+#[test]
+fn a_reflected_mass_that_overflows_names_the_lead_and_its_leg() {
+    let lead = line_of("lead = ");
+    for (new, leg) in [
+        ("lead = 1e-300 ", "leg 1"),
+        ("lead = [0.02, 0.02, 1e-300, 0.02, 0.02, 0.02] ", "leg 3"),
+    ] {
+        refused(
+            &edited("lead = 0.02 ", new),
+            &[&lead, "key `drive.lead`", leg, "overflows", "1e-300"],
+        );
+    }
+    // A huge rotor inertia on a fine lead overflows too: the lead is named with it.
+    refused(
+        &edited("rotor_inertia = 5.0e-5 ", "rotor_inertia = 1e300 ")
+            .replace("lead = 0.02 ", "lead = 1e-6 "),
+        &["key `drive.lead`", "leg 1", "J_r = 1e300"],
+    );
+}
+
+#[test]
+fn a_capacity_of_nothing_at_rest_is_refused_like_a_zero_max_force() {
+    let curve = "capacity = [[0.0, 600.0], [0.5, 600.0], [1.0, 400.0], [1.5, 0.0]]";
+    let at = line_of("capacity = ");
+    refused(
+        &edited(curve, "capacity = [[0, 0], [1, 0]]"),
+        &[&at, "key `drive.capacity`", "force at speed 0 must be > 0"],
+    );
+    refused(
+        &edited(curve, "capacity = [[0, 0], [1, 300]]"),
+        &["key `drive.capacity`", "force at speed 0 must be > 0"],
+    );
+    refused(
+        &edited(
+            curve,
+            "capacity = [[[0, 600], [1, 300]], [[0, 600], [1, 300]], [[0, 0], [1, 0]], \
+             [[0, 600], [1, 300]], [[0, 600], [1, 300]], [[0, 600], [1, 300]]]",
+        ),
+        &[
+            "key `drive.capacity`",
+            "leg 3",
+            "force at speed 0 must be > 0",
+        ],
+    );
+}
+
+#[test]
+fn a_name_with_a_control_character_is_refused() {
+    let name = BALLSCREW
+        .lines()
+        .find(|l| l.starts_with("name = "))
+        .expect("a name");
+    let at = line_of("name = ");
+    for (escape, code) in [
+        ("\\n", "U+000A"),
+        ("\\r", "U+000D"),
+        ("\\u001b[2J", "U+001B"),
+        ("\\u0000", "U+0000"),
+        ("\\t", "U+0009"),
+    ] {
+        refused(
+            &edited(name, &format!("name = \"ball{escape}screw\"")),
+            &[&at, "key `name`", code, "control character"],
+        );
+    }
+}
+
+#[test]
+fn the_checks_name_the_line_of_their_key() {
+    refused(
+        &edited("mass = 1.5 ", "mass = -1.5 "),
+        &[&line_of("mass = 1.5 "), "key `slider.mass`", "leg 1"],
+    );
+    refused(
+        &edited("coulomb = 15.0 ", "coulomb = -1 "),
+        &[&line_of("coulomb = "), "key `drive.coulomb`"],
+    );
+}
+
+/// `key_shape` knows every key of a robot file: those of the two committed robots, each
+/// with the shape its value has there.
+#[test]
+fn every_key_of_a_robot_file_has_its_shape() {
+    for text in [robot_file::DEFAULT_TOML, BALLSCREW] {
+        let doc: toml::Table = text.parse().expect("TOML");
+        for (name, v) in &doc {
+            let keys: Vec<(String, &toml::Value)> = match v.as_table() {
+                Some(t) => t.iter().map(|(k, v)| (format!("{name}.{k}"), v)).collect(),
+                None => vec![(name.clone(), v)],
+            };
+            for (key, v) in keys {
+                let shape = robot_file::key_shape(&key).unwrap_or_else(|| panic!("{key}"));
+                let fits = match (shape, v) {
+                    (KeyShape::Text, toml::Value::String(_)) => true,
+                    (KeyShape::Number | KeyShape::PerLeg, v) => {
+                        v.is_float() || v.is_integer() || v.as_array().is_some_and(|a| a.len() == 6)
+                    }
+                    (KeyShape::Vector3, v) => v.as_array().is_some_and(|a| a.len() == 3),
+                    (KeyShape::Stroke | KeyShape::Curves, v) => v.is_array(),
+                    _ => false,
+                };
+                assert!(fits, "{key}: {shape:?} against {v}");
+            }
+        }
+    }
+    assert_eq!(robot_file::key_shape("rod.lenght"), None);
+    assert_eq!(
+        robot_file::key_shape("drive.capacity"),
+        Some(KeyShape::Curves)
+    );
+}
