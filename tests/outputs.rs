@@ -280,7 +280,7 @@ fn symlinks_planted_in_the_output_are_not_followed() {
 fn inputs_are_read_with_a_limit() {
     let t = Instant::now();
     let o = pgk(&["eval", "--robot", "/dev/zero", "--pose", "0,0,0.3,0,0,0"]);
-    refused(&o, &["/dev/zero", "larger than 1048576 bytes"]);
+    refused(&o, &["/dev/zero", "not a regular file (a device node)"]);
     let dir = tempfile::tempdir().expect("temp dir");
     let big = dir.path().join("big.toml");
     let name = "x".repeat(50_000_000);
