@@ -186,8 +186,10 @@ impl Config {
     /// Generates `model`'s functions as C99 into `<name>.h` and `<name>.c` in the output
     /// directory (and the mirror), with `prefix` before every function and type name
     /// (`pgk_`), the header lines and the scalar (`double` or `float`) of this
-    /// configuration, writing only what changed.
-    /// Returns the paths of the header and the source.
+    /// configuration, writing only what changed. A name or prefix the C could not use
+    /// ([`crate::emit_c::check_header_name`], [`crate::emit_c::check_prefix`]: not an
+    /// identifier, a keyword, reserved, a standard header's name) is refused before
+    /// anything is written. Returns the paths of the header and the source.
     pub fn compile_c(&self, model: &Model, name: &str, prefix: &str) -> Result<(PathBuf, PathBuf)> {
         let dir = self.dir()?;
         let files = crate::generate_c(
