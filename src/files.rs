@@ -16,6 +16,10 @@ use std::io;
 use std::os::unix::fs::{FileTypeExt as _, MetadataExt as _, OpenOptionsExt as _};
 use std::path::Path;
 
+/// The longest name `--out` may have (bytes): the staging name beside it,
+/// `.NAME.pgk-resumable` or `.NAME.pgk-partial-PID`, must fit the file system's 255.
+pub const MAX_NAME_BYTES: usize = 200;
+
 /// What a directory entry is, in words: `a symbolic link`, `a FIFO`, ….
 pub fn kind(t: FileType) -> &'static str {
     if t.is_symlink() {

@@ -56,9 +56,7 @@ pub struct OutputDir {
     pending: Option<Pending>,
 }
 
-/// The longest name `--out` may have (bytes): the staging directory's name,
-/// `.NAME.pgk-resumable` or `.NAME.pgk-partial-PID`, must fit the file system's 255.
-pub const MAX_NAME_BYTES: usize = 200;
+pub use crate::files::MAX_NAME_BYTES;
 
 /// The resumable staging directory of `target`: `.NAME.pgk-resumable` beside it, kept
 /// when a run stops so that the next run can continue it.

@@ -499,12 +499,12 @@ pub fn write_owned_file(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    if name.len() > crate::outdir::MAX_NAME_BYTES {
+    if name.len() > crate::files::MAX_NAME_BYTES {
         return refuse(&format!(
             "its last part is {} bytes long; pgk needs at most {} \
              (it writes beside it into .NAME.pgk-partial-PID first)",
             name.len(),
-            crate::outdir::MAX_NAME_BYTES
+            crate::files::MAX_NAME_BYTES
         ));
     }
     if let Ok(m) = std::fs::symlink_metadata(path) {
