@@ -109,12 +109,13 @@ fn generate_and_compile(robot: &Path, name: &str, out: &Path, flags: &[&str], sc
     );
 }
 
-/// Every sequence with a meaning in a C comment or C source, in one robot name (TOML
-/// escapes): comment openers and closers, a line comment, trigraphs (`??/` is a
-/// backslash to `-std=c99`), backslashes, quotes, CR, LF, ESC, NUL, a bidirectional
-/// override, a byte-order mark, non-ASCII.
+/// Every sequence with a meaning in a C comment or C source that a robot file lets a name
+/// hold (TOML escapes; control characters are refused there, so they come in the path):
+/// comment openers and closers, a line comment, trigraphs (`??/` is a backslash to
+/// `-std=c99`), backslashes, quotes, a bidirectional override, a byte-order mark,
+/// non-ASCII.
 const HOSTILE_NAME: &str =
-    r#"n/*m*/ /*/ */* // ??/ ??= ??' \\ \" ' \r\n \u001b \u0000 \u202e \ufeff µ-robot é ??/"#;
+    r#"n/*m*/ /*/ */* // ??/ ??= ??' \\ \" ' \u202e \ufeff \u2028 µ-robot é ??/"#;
 
 #[test]
 fn hostile_paths_and_names_compile_as_c_and_cpp() {
