@@ -198,10 +198,11 @@ pub fn saturation_warning(run: &Run) -> Option<String> {
         n => format!(" (and {n} more actuators)"),
     };
     Some(format!(
-        "{}: actuator {} exceeds its capacity of {:.1} N for {:.4} s, peak {:.1} N at t = {:.4} s{others}",
+        "{}: actuator {} exceeds its capacity of {} N for {:.4} s, peak {:.1} N at t = {:.4} s{others}",
         run.label,
         worst.leg,
-        worst.capacity,
+        // To 0.1 N, without a trailing `.0`: `400`, `547.1`.
+        decimal((worst.capacity * 10.0).round() / 10.0),
         worst.time_over_capacity,
         worst.peak_force,
         worst.peak_force_time

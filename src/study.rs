@@ -60,7 +60,9 @@ pub struct RunRecord {
 impl RunRecord {
     /// The record of this pgk running `study` (read from `study_path`) as `shard`.
     fn of(study_path: &Path, study: &Study, shard: Option<(u64, u64)>) -> Result<RunRecord> {
-        let text = std::fs::read(study_path).map_err(|e| Error::io(study_path, e))?;
+        let text = pgk_sim::input::read_text(study_path)
+            .map_err(|e| Error::io(study_path, e))?
+            .into_bytes();
         Ok(RunRecord {
             pgk_version: env!("CARGO_PKG_VERSION").to_owned(),
             command: output::command_line(),

@@ -462,7 +462,7 @@ fn fk_round_trips_eval() {
 
 #[test]
 fn saturation_warns_and_fails_only_when_asked() {
-    // The sizing issue's example: about 550 N against 400 N on the default robot.
+    // About 550 N against a capacity of 400 N on the default robot.
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.path().join("sat");
     let args = |extra: &[&'static str]| {
