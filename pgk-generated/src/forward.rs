@@ -6,7 +6,18 @@ use nalgebra::{Matrix6, Vector6};
 
 use crate::Convention;
 use crate::Error;
-use crate::robot::{Robot, arr, generated, mat6, solve_checked};
+use crate::robot::{Robot, arr, generated, mat6, solve_checked, solve_rows};
+
+/// Largest residual (m) at which Newton–Raphson that stops short of the tolerance at an
+/// ill-conditioned `L` reports [`Error::Singular`] rather than
+/// [`Error::NoConvergence`]: about the square root of the default tolerance, the accuracy
+/// Newton's method reaches at a singular root before its steps stall.
+const STALLED_AT_SINGULARITY: f64 = 1e-6;
+
+/// The rows of a row-major 6×6 matrix.
+fn rows(m: &[f64; 36]) -> [[f64; 6]; 6] {
+    core::array::from_fn(|i| core::array::from_fn(|k| m[6 * i + k]))
+}
 
 /// Options of [`Robot::forward_kinematics`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,6 +91,17 @@ impl Robot {
     /// guess, continuation: the actuator positions are moved from the guess's to `q` in
     /// 4, 16 and then 64 equal steps, each solved from the last, which follows the guess's
     /// assembly mode however far `q` is.
+    ///
+    /// Refuses a pose that `q` does not determine, where the forward kinematics has no
+    /// unique solution: an orientation on the convention's singularity
+    /// ([`Error::OrientationSingular`], the test of [`Robot::actuator_forces`]), and
+    /// [`Error::Singular`] where the pose Jacobian `L = ∂q/∂x` that Newton inverts, or
+    /// `Jᵀ` that [`Robot::actuator_forces`] solves, has a 1-norm condition estimate above
+    /// [`crate::MAX_CONDITION`] (the estimate and the threshold of `actuator_forces`).
+    /// Near such a pose a whole family of poses (at the `zxz` singularity, every split of
+    /// ψ + φ) reproduces `q` within the tolerance; the test on `L` also catches an
+    /// orientation merely near its singularity, whose angles `q` fixes to no useful digit.
+    /// So every pose returned is one at which `actuator_forces` answers.
     pub fn forward_kinematics(
         &self,
         q: &Vector6<f64>,
@@ -92,8 +114,8 @@ impl Robot {
         // The common case (a controller's previous pose) converges directly.
         let direct = self.newton(&target, x0, options);
         let first_error = match direct {
-            Ok(sol) if self.same_mode(&sol, guess, options) => return Ok(sol),
-            Ok(sol) => Error::AssemblyMode {
+            Ok((sol, l)) if self.same_mode(&sol, guess, options) => return self.unique(sol, &l),
+            Ok((sol, _)) => Error::AssemblyMode {
                 distance: (sol.pose - guess).amax(),
             },
             Err(e) => e,
@@ -114,7 +136,7 @@ impl Robot {
                 let f = k as f64 / steps as f64;
                 let qk: [f64; 6] = core::array::from_fn(|i| q0[i] + f * (target[i] - q0[i]));
                 match self.newton(&qk, x, options) {
-                    Ok(sol) => {
+                    Ok((sol, _)) => {
                         iterations += sol.iterations;
                         x = sol.pose.into();
                     }
@@ -125,14 +147,30 @@ impl Robot {
                 }
             }
             if ok && self.platform_normal_z(&x) > 0.0 {
-                let sol = self.newton(&target, x, options)?;
-                return Ok(FkSolution {
+                let (sol, l) = self.newton(&target, x, options)?;
+                let sol = FkSolution {
                     iterations: iterations + sol.iterations,
                     ..sol
-                });
+                };
+                return self.unique(sol, &l);
             }
         }
         Err(first_error)
+    }
+
+    /// `sol`, if its pose is the only one near it with its actuator positions: its
+    /// orientation off the convention's singularity, and both `l` (`L` at the pose,
+    /// row-major) and the transposed twist Jacobian conditioned as
+    /// [`Robot::actuator_forces`] requires (see [`Robot::forward_kinematics`]).
+    fn unique(&self, sol: FkSolution, l: &[f64; 36]) -> Result<FkSolution, Error> {
+        let x: [f64; 6] = sol.pose.into();
+        self.check_orientation(&x)?;
+        let zero = [0.0; 6];
+        solve_rows(&rows(l), &zero)?;
+        let j = self.twist_jacobian(&sol.pose)?;
+        let jt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| j[(k, i)]));
+        solve_rows(&jt, &zero)?;
+        Ok(sol)
     }
 
     /// Whether `sol` is in `guess`'s assembly mode: near it and upright.
@@ -142,15 +180,16 @@ impl Robot {
     }
 
     /// Newton–Raphson (damped near singularities) for the pose with actuator positions
-    /// `target`, from `x`.
+    /// `target`, from `x`; the solution and `L` there (row-major).
     fn newton(
         &self,
         target: &[f64; 6],
         mut x: [f64; 6],
         options: &FkOptions,
-    ) -> Result<FkSolution, Error> {
+    ) -> Result<(FkSolution, [f64; 36]), Error> {
         let mut residual = f64::INFINITY;
         let mut best = f64::INFINITY;
+        let mut best_l = [0.0; 36];
         let mut iterations = 0;
         for it in 0..=options.max_iterations {
             iterations = it;
@@ -163,13 +202,16 @@ impl Robot {
             let r = Vector6::from_fn(|i, _| target[i] - qx[i]);
             let prev = residual;
             residual = if unreachable { f64::INFINITY } else { r.amax() };
-            best = best.min(residual);
+            if residual < best {
+                (best, best_l) = (residual, l);
+            }
             if residual <= options.tolerance {
-                return Ok(FkSolution {
+                let sol = FkSolution {
                     pose: Vector6::from(x),
                     iterations: it,
                     residual,
-                });
+                };
+                return Ok((sol, l));
             }
             let diverging = residual.is_nan() || residual >= 10.0 * prev.max(1e-3);
             if it == options.max_iterations || unreachable || diverging {
@@ -183,16 +225,22 @@ impl Robot {
                     let mu2 = 1e-6 * (lm.transpose() * lm).trace() / 6.0;
                     let a = lm.transpose() * lm + Matrix6::identity() * mu2;
                     let b = lm.transpose() * r;
-                    a.cholesky()
-                        .ok_or(Error::NoConvergence {
-                            iterations: it,
-                            residual,
-                        })?
-                        .solve(&b)
+                    match a.cholesky() {
+                        Some(c) => c.solve(&b),
+                        None => break,
+                    }
                 }
             };
             for k in 0..6 {
                 x[k] += step[k];
+            }
+        }
+        // Stalled within a micrometre of `target` where `L` is ill-conditioned: at a
+        // singularity, where poses a micrometre apart in q lie far apart (the damped
+        // steps creep along the valley), so the pose is not determined.
+        if best <= STALLED_AT_SINGULARITY {
+            if let Err(e @ Error::Singular { .. }) = solve_rows(&rows(&best_l), &[0.0; 6]) {
+                return Err(e);
             }
         }
         // `best` is infinite only when no iterate was a pose every leg can reach.

@@ -227,3 +227,98 @@ fn forces_in_one_pass_equal_the_separate_calls() {
         assert_eq!(f.twist_jacobian, robot.twist_jacobian(&x).unwrap());
     }
 }
+
+/// Whether forward kinematics said that `q` does not determine the pose.
+fn not_unique(r: &Result<pgk_generated::FkSolution, Error>) -> bool {
+    matches!(
+        r,
+        Err(Error::Singular { .. } | Error::OrientationSingular { .. })
+    )
+}
+
+/// Every pose forward kinematics returns is one at which the actuator forces are
+/// answered, not refused as singular.
+fn answered(robot: &Robot, x: &Vector6<f64>) -> bool {
+    let z = Vector6::zeros();
+    !matches!(
+        robot.actuator_forces(x, &z, &z, &z),
+        Err(Error::Singular { .. } | Error::OrientationSingular { .. })
+    )
+}
+
+#[test]
+fn forward_kinematics_refuses_where_the_pose_is_not_unique() {
+    let options = FkOptions::default();
+    // `zxz` at the zero orientation: only ψ + φ is fixed, so a whole family of angles has
+    // these actuator positions; from two guesses Newton lands on two of them.
+    let rpy = Robot::new(Params::default(), Convention::Rpy).unwrap();
+    let zxz = Robot::new(Params::default(), Convention::Zxz).unwrap();
+    let q = rpy
+        .actuator_positions(&Vector6::new(0.0, 0.0, 0.3, 0.0, 0.0, 0.0))
+        .unwrap();
+    for guess in [zxz.home_pose(), Vector6::new(0.0, 0.0, 0.3, 0.5, 0.2, 0.1)] {
+        let r = zxz.forward_kinematics(&q, &guess, &options);
+        assert!(not_unique(&r), "guess {guess:?}: {r:?}");
+    }
+    // Approaching the zero orientation: refused once the angles are no longer determined,
+    // and every answer is a pose the forces are computed at.
+    let mut refused = 0;
+    for theta in [0.3, 1e-2, 1e-4, 1e-6, 1e-9, 1e-12, 0.0] {
+        let x = Vector6::new(0.01, -0.02, 0.3, 0.2, -0.2, theta);
+        let q = zxz.actuator_positions(&x).unwrap();
+        let r = zxz.forward_kinematics(&q, &zxz.home_pose(), &options);
+        match r {
+            Ok(sol) => assert!(answered(&zxz, &sol.pose), "θ = {theta:e}: {sol:?}"),
+            r => {
+                assert!(not_unique(&r), "θ = {theta:e}: {r:?}");
+                refused += 1;
+            }
+        }
+    }
+    assert!(refused >= 3, "{refused} refused");
+
+    // A parallel singularity: the default robot rolled about X to where its rods' lines of
+    // action become dependent (the root's tests/near_singular.rs), strokes widened so that
+    // only the singularity decides; found as the smallest 1/cond₂ of J.
+    let mut p = Params::default();
+    for s in &mut p.stroke {
+        *s = [-10.0, 10.0];
+    }
+    let robot = Robot::new(p, Convention::Rpy).unwrap();
+    let pose = |a: f64| Vector6::new(0.0, 0.0, 0.3, a, 0.0, 0.0);
+    let inverse_condition = |a: f64| {
+        let s = robot.twist_jacobian(&pose(a)).unwrap().singular_values();
+        s.min() / s.max()
+    };
+    let (mut lo, mut hi) = (1.45, 1.62);
+    let phi = 0.5 * (5.0_f64.sqrt() - 1.0);
+    while hi - lo > 1e-15 {
+        let (a, b) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+        if inverse_condition(a) < inverse_condition(b) {
+            hi = b;
+        } else {
+            lo = a;
+        }
+    }
+    let star = 0.5 * (lo + hi);
+    assert!(
+        !answered(&robot, &pose(star)),
+        "α* = {star} is no singularity"
+    );
+    // From the singular pose itself its positions are met at once (Newton's first
+    // residual is 0); refused. From elsewhere Newton stops on the flat valley around it,
+    // within a micrometre, at a pose the forces are computed at.
+    let q = robot.actuator_positions(&pose(star)).unwrap();
+    let r = robot.forward_kinematics(&q, &pose(star), &options);
+    assert!(not_unique(&r), "{r:?}");
+    for d in [1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 0.0] {
+        let q = robot.actuator_positions(&pose(star - d)).unwrap();
+        for guess in [pose(star - d), pose(star - 0.05), robot.home_pose()] {
+            let r = robot.forward_kinematics(&q, &guess, &options);
+            match r {
+                Ok(sol) => assert!(answered(&robot, &sol.pose), "α* − {d:e}: {sol:?}"),
+                r => assert!(not_unique(&r), "α* − {d:e} from {guess:?}: {r:?}"),
+            }
+        }
+    }
+}
