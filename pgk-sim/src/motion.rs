@@ -185,7 +185,7 @@ pub struct Motion {
     pub period: f64,
     /// Number of equally spaced samples from `t = 0` to `t = T`, both included (≥ 2).
     pub samples: usize,
-    /// Cutting force magnitude `F_c` (N), ≥ 0.
+    /// Cutting force magnitude `F_c` (N), in `[0, MAX_CUTTING_FORCE]`.
     pub cutting_force: f64,
 }
 
@@ -211,10 +211,14 @@ impl Motion {
                 format!("must be ≤ {MAX_SAMPLES}, got {}", self.samples),
             );
         }
-        if !(self.cutting_force.is_finite() && self.cutting_force >= 0.0) {
+        if !(0.0..=MAX_CUTTING_FORCE).contains(&self.cutting_force) {
             return bad(
                 "cutting-force",
-                format!("must be ≥ 0 (N), got {}", compact(self.cutting_force)),
+                format!(
+                    "must be in [0, {}] N, got {}",
+                    compact(MAX_CUTTING_FORCE),
+                    compact(self.cutting_force)
+                ),
             );
         }
         if let Law::Trapezoidal { ramp } = self.law {
@@ -240,7 +244,10 @@ impl Motion {
                     return bad("alpha-deg", "the direction must be a unit vector".into());
                 }
                 if !(length.is_finite() && length > 0.0) {
-                    return bad("length", format!("must be > 0 (m), got {}", compact(length)));
+                    return bad(
+                        "length",
+                        format!("must be > 0 (m), got {}", compact(length)),
+                    );
                 }
             }
             Path::Curvilinear {
@@ -249,10 +256,16 @@ impl Motion {
                 z_stop,
             } => {
                 if !(radius.is_finite() && radius >= 0.0) {
-                    return bad("radius", format!("must be ≥ 0 (m), got {}", compact(radius)));
+                    return bad(
+                        "radius",
+                        format!("must be ≥ 0 (m), got {}", compact(radius)),
+                    );
                 }
                 if !z_start.is_finite() {
-                    return bad("height", format!("must be finite, got {}", compact(z_start)));
+                    return bad(
+                        "height",
+                        format!("must be finite, got {}", compact(z_start)),
+                    );
                 }
                 if !z_stop.is_finite() {
                     return bad(
@@ -479,21 +492,62 @@ pub fn compact(x: f64) -> String {
     }
 }
 
-/// Why `v` is not in `[lo, hi]` (`(lo, hi]` unless `closed`), in words with its unit, or
-/// `None` when it is.
-fn out_of_range(v: f64, lo: f64, closed: bool, hi: f64, unit: &str) -> Option<String> {
-    let above_lo = if closed { v >= lo } else { v > lo };
-    if above_lo && v <= hi {
-        return None; // false for NaN
+/// The interval a motion value must lie in, and its unit.
+#[derive(Clone, Copy)]
+struct Range {
+    /// Lower end.
+    lo: f64,
+    /// Whether `lo` itself is allowed (`[lo, hi]`, else `(lo, hi]`).
+    closed: bool,
+    /// Upper end, allowed.
+    hi: f64,
+    /// `m` or `°`.
+    unit: &'static str,
+}
+
+impl Range {
+    /// Positions within ±[`MAX_EXTENT`] (m).
+    const POSITION: Range = Range {
+        lo: -MAX_EXTENT,
+        closed: true,
+        hi: MAX_EXTENT,
+        unit: "m",
+    };
+    /// Angles within ±[`MAX_ANGLE_DEG`] (degrees).
+    const ANGLE: Range = Range {
+        lo: -MAX_ANGLE_DEG,
+        closed: true,
+        hi: MAX_ANGLE_DEG,
+        unit: "°",
+    };
+
+    /// Why `v` is not in the range, in words with the unit, or `None` when it is.
+    fn refuses(self, v: f64) -> Option<String> {
+        let above_lo = if self.closed {
+            v >= self.lo
+        } else {
+            v > self.lo
+        };
+        if above_lo && v <= self.hi {
+            return None; // false for NaN
+        }
+        let unit = match self.unit {
+            "°" => "°".to_owned(),
+            u => format!(" {u}"),
+        };
+        let finite = if v.is_finite() {
+            ""
+        } else {
+            "a finite number "
+        };
+        Some(format!(
+            "must be {finite}in {}{}, {}]{unit}, got {}",
+            if self.closed { "[" } else { "(" },
+            compact(self.lo),
+            compact(self.hi),
+            compact(v)
+        ))
     }
-    let unit = if unit == "°" { "°".to_owned() } else { format!(" {unit}") };
-    Some(format!(
-        "must be in {}{}, {}]{unit}, got {}",
-        if closed { "[" } else { "(" },
-        compact(lo),
-        compact(hi),
-        compact(v)
-    ))
 }
 
 /// Largest magnitude of a motion's positions and lengths (`height`, `start`, `length`,
@@ -501,6 +555,9 @@ fn out_of_range(v: f64, lo: f64, closed: bool, hi: f64, unit: &str) -> Option<St
 /// a larger value is a typo. It is refused by name here, where it would otherwise overflow
 /// inside the model (`1e308` squared) and fail at sample 0 as a leg that cannot reach.
 pub const MAX_EXTENT: f64 = 1e6;
+/// Largest cutting force `F_c` (N): a million times a machining force, so a larger value
+/// is a typo; the actuator forces it gives stay numbers a table can print.
+pub const MAX_CUTTING_FORCE: f64 = 1e9;
 /// Largest magnitude of a motion's angles (`alpha_deg`, `tilt_deg`; degrees): one turn.
 /// A larger angle names a direction a smaller one names too, and far beyond it (`1e17`)
 /// no digit of the direction is left.
@@ -588,8 +645,7 @@ impl MotionConfig {
             samples: Some(self.samples.unwrap_or(DEFAULT_SAMPLES)),
             cutting_force: Some(self.cutting_force.unwrap_or(DEFAULT_CUTTING_FORCE)),
             // A start point gives the rectilinear path its height.
-            height: (curv || self.start.is_none())
-                .then(|| self.height.unwrap_or(DEFAULT_HEIGHT)),
+            height: (curv || self.start.is_none()).then(|| self.height.unwrap_or(DEFAULT_HEIGHT)),
             alpha_deg: rect.then(|| self.alpha_deg.unwrap_or(DEFAULT_ALPHA_DEG)),
             length: rect.then(|| self.length.unwrap_or(DEFAULT_LENGTH)),
             start: if rect { self.start } else { None },
@@ -692,25 +748,31 @@ impl MotionConfig {
                 ),
             );
         }
-        let (e, a) = (MAX_EXTENT, MAX_ANGLE_DEG);
-        let ranges: [(&'static str, Option<f64>, f64, bool, f64, &str); 6] = [
-            ("height", self.height, -e, true, e, "m"),
-            ("alpha-deg", self.alpha_deg, -a, true, a, "°"),
-            ("length", self.length, 0.0, false, e, "m"),
-            ("radius", self.radius, 0.0, true, e, "m"),
-            ("rise", self.rise, -e, true, e, "m"),
-            ("tilt-deg", self.tilt_deg, -a, true, a, "°"),
+        let length = Range {
+            lo: 0.0,
+            closed: false,
+            ..Range::POSITION
+        };
+        let radius = Range {
+            lo: 0.0,
+            ..Range::POSITION
+        };
+        let ranges = [
+            ("height", self.height, Range::POSITION),
+            ("alpha-deg", self.alpha_deg, Range::ANGLE),
+            ("length", self.length, length),
+            ("radius", self.radius, radius),
+            ("rise", self.rise, Range::POSITION),
+            ("tilt-deg", self.tilt_deg, Range::ANGLE),
         ];
-        for (key, value, lo, closed, hi, unit) in ranges {
-            if let Some(v) = value {
-                if let Some(message) = out_of_range(v, lo, closed, hi, unit) {
-                    return bad(key, message);
-                }
+        for (key, value, range) in ranges {
+            if let Some(message) = value.and_then(|v| range.refuses(v)) {
+                return bad(key, message);
             }
         }
         if let Some(start) = self.start {
             for (c, v) in ["X", "Y", "Z"].into_iter().zip(start) {
-                if let Some(message) = out_of_range(v, -e, true, e, "m") {
+                if let Some(message) = Range::POSITION.refuses(v) {
                     return bad("start", format!("{c} {message}"));
                 }
             }
