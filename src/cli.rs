@@ -800,7 +800,7 @@ fn run_fk(a: &FkArgs) -> Result<()> {
 fn fk_error(e: pgk_generated::Error, guess_given: bool) -> Error {
     use pgk_generated::Error as E;
     let no_unique = "where the forward kinematics has no unique solution";
-    Error::Input(match e {
+    let why = match e {
         E::Singular { condition } => format!(
             "--q: singular: the pose with these actuator positions is at or near a \
              singularity (condition estimate {condition:.1e}, above {:.0e}), {no_unique}",
@@ -819,15 +819,16 @@ fn fk_error(e: pgk_generated::Error, guess_given: bool) -> Error {
             compact(max)
         ),
         E::GuessUnreachable { leg } if guess_given => format!(
-            "--guess: actuator {leg} cannot reach it, so it gives forward kinematics no \
-             assembly mode to start from"
+            "--guess: actuator {leg} cannot reach it, so it gives no assembly mode to start \
+             from"
         ),
         E::GuessUnreachable { leg } => format!(
-            "actuator {leg} cannot reach the home pose, the default guess of forward \
-             kinematics; give a reachable one with --guess"
+            "actuator {leg} cannot reach the home pose, the default guess; give a reachable \
+             one with --guess"
         ),
         e => return Error::model("forward kinematics", e),
-    })
+    };
+    Error::Input(format!("forward kinematics: {why}"))
 }
 
 fn run_generate(a: &GenerateArgs) -> Result<()> {
