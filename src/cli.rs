@@ -672,9 +672,10 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
 }
 
 /// A motion's refusal, naming the value as the user gave it: the flag (`--rise`) when a
-/// flag set it, else the motion file's key when the file did (a value of the file alone
-/// was refused when the file was read, so here it is a flag's value that makes the file's
-/// one do nothing), else the parameter, whose default is at fault.
+/// flag set it, else the motion file's key when the file did (a value no motion can have
+/// was refused when the file was read; here it is one that does nothing in the merged
+/// motion, or its combination with the others), else the parameter, whose default is at
+/// fault.
 fn motion_error(
     e: pgk_sim::Error,
     flags: &MotionConfig,

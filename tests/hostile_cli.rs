@@ -158,6 +158,33 @@ fn flags_that_would_do_nothing_are_refused() {
     refused(&o, 1, &["--start", "rectilinear"]);
     let o = simulate(dir.path(), &["--motion", &f, "--path", "rectilinear"]);
     refused(&o, 1, &[&f, "key `radius`", "curvilinear"]);
+    // A file's value that a flag puts to use is no error: a file is checked alone only
+    // for values no motion can have.
+    for (text, flag) in [
+        ("ramp = 0.2\n", ["--law", "trapezoidal"]),
+        ("radius = 0.05\n", ["--path", "curvilinear"]),
+        ("tilt_pattern = \"mirrored\"\n", ["--tilt-deg", "15"]),
+    ] {
+        std::fs::write(&file, text).unwrap();
+        let out = dir.path().join("used");
+        let o = pgk(&[
+            "simulate",
+            "--motion",
+            &f,
+            flag[0],
+            flag[1],
+            "--samples",
+            "3",
+            "--out",
+            &out.display().to_string(),
+        ]);
+        assert!(o.status.success(), "{text:?} {flag:?}: {}", stderr(&o));
+        std::fs::remove_dir_all(&out).unwrap();
+        // Without the flag, the file's value is named as the file's key.
+        let o = simulate(dir.path(), &["--motion", &f]);
+        let key = text.split(' ').next().unwrap();
+        refused(&o, 1, &[&f, &format!("key `{key}`")]);
+    }
     // What pgk writes itself it reads back: a run from a start point writes no height.
     let out = dir.path().join("run");
     let o = pgk(&[

@@ -600,11 +600,16 @@ impl MotionConfig {
     }
 
     /// Parses and validates a motion file: a value it sets that no motion can have is an
-    /// error naming the file and the key (values it leaves unset are checked where the
-    /// motion is built, after flags are merged in).
+    /// error naming the file and the key. Whether each value does something
+    /// ([`MotionConfig::check_combination`]) and the values it leaves unset are checked
+    /// where the motion is made, after flags are merged in: `radius` in a file is
+    /// refused only if the path is not made curvilinear by a flag.
     pub fn load_checked(path: &std::path::Path) -> Result<MotionConfig> {
         let config = MotionConfig::load(path)?;
-        match config.motion() {
+        match config
+            .check_values()
+            .and_then(|()| config.build().validate())
+        {
             Err(Error::Motion { key, message }) => Err(Error::Key {
                 file: path.display().to_string(),
                 line: None,
@@ -613,7 +618,7 @@ impl MotionConfig {
                 message,
             }),
             Err(e) => Err(e),
-            Ok(_) => Ok(config),
+            Ok(()) => Ok(config),
         }
     }
 
@@ -686,6 +691,14 @@ impl MotionConfig {
     pub fn motion(&self) -> Result<Motion> {
         self.check_values()?;
         self.check_combination()?;
+        let motion = self.build();
+        motion.validate()?;
+        Ok(motion)
+    }
+
+    /// The motion with defaults for unset values, unchecked (a value that does nothing
+    /// in it is left out).
+    fn build(&self) -> Motion {
         let height = self.height.unwrap_or(DEFAULT_HEIGHT);
         let law = match self.law.unwrap_or(LawKind::Quintic) {
             LawKind::Quintic => Law::Quintic,
@@ -718,15 +731,13 @@ impl MotionConfig {
                 z_stop: height + self.rise.unwrap_or(DEFAULT_RISE),
             },
         };
-        let motion = Motion {
+        Motion {
             path,
             law,
             period: self.period.unwrap_or(DEFAULT_PERIOD),
             samples: self.samples.unwrap_or(DEFAULT_SAMPLES),
             cutting_force: self.cutting_force.unwrap_or(DEFAULT_CUTTING_FORCE),
-        };
-        motion.validate()?;
-        Ok(motion)
+        }
     }
 
     /// Checks each value that is set on its own: finite, and in its range. Positions and
