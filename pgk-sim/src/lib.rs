@@ -29,6 +29,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod clearance;
 pub mod conditioning;
 pub mod drive;
 pub mod error;
@@ -40,6 +41,7 @@ pub mod poses;
 pub mod rank;
 pub mod robot_file;
 mod sample;
+pub mod segment;
 pub mod simulate;
 pub mod sizing;
 pub mod study;

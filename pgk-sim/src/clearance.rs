@@ -1,0 +1,928 @@
+//! The geometry checks of docs/model.md section 11: clearances between the robot's parts
+//! (guides, sliders, rods) and the angles its rod joints turn through, at one pose or over
+//! the samples of a run.
+//!
+//! - [`Envelopes`]: the parts' sizes and the joints' limit and mounting pose.
+//! - [`PoseGeometry`]: the sliders `A_i`, platform joints `C_i` and rotation `R` at a pose,
+//!   from the actuator positions (the checked inverse kinematics, `Robot::actuator_positions`,
+//!   in [`PoseGeometry::at`]).
+//! - One function per check, each usable alone: [`guide_guide`] (the geometry alone),
+//!   [`slider_slider`], [`rod_rod`], [`rod_guide`] and [`joint_angles`] at one pose.
+//! - [`GeometryTracker`]: the samples of a run one by one, without allocating, keeping each
+//!   clearance's minimum and each joint's largest angle with where and when; its
+//!   [`GeometryReport`] says whether the design interferes or exceeds its joint limit, and
+//!   why ([`GeometryReport::reason`]).
+//!
+//! Distances are the exact smallest distances between segments ([`crate::segment`]).
+//! Legs are numbered 1–6 in every pair, leg and message; lengths in m, angles in degrees
+//! where a name ends in `_deg`, times in s.
+
+use core::fmt;
+
+use nalgebra::{Matrix3, Vector3};
+use pgk_generated::Robot;
+use pgk_params::{Convention, LEGS, Params, rules};
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::segment::{Prepared, Segment};
+
+/// The pairs `i < j` of legs (0-based), in the order `(0, 1), (0, 2), …, (4, 5)`: the
+/// order in which ties between pairs are decided (the first pair is kept).
+const PAIRS: [[usize; 2]; 15] = {
+    let mut out = [[0; 2]; 15];
+    let mut n = 0;
+    let mut i = 0;
+    while i < LEGS {
+        let mut j = i + 1;
+        while j < LEGS {
+            out[n] = [i, j];
+            n += 1;
+            j += 1;
+        }
+        i += 1;
+    }
+    out
+};
+
+/// The sizes of the robot's parts and its joints' limit (docs/model.md section 11; robot
+/// file keys in brackets). The defaults are section 11's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Envelopes {
+    /// Radius `r_g` of every guide, a cylinder about its segment (m) [`guide.radius`;
+    /// 0.02].
+    pub guide_radius: f64,
+    /// Radius `r_s` of every slider, a ball about `A_i` (m) [`slider.radius`; 0.035].
+    pub slider_radius: f64,
+    /// Diameter `d_i` of each rod, a cylinder about `A_iC_i` (m) [`rod.diameter`; 0.016].
+    pub rod_diameter: [f64; LEGS],
+    /// Largest angle `β_max` a rod joint may turn through from its mounting pose
+    /// (degrees) [`joints.max_angle_deg`; 90].
+    pub max_joint_angle_deg: f64,
+    /// The pose `x_h` the joints are mounted at, `(X, Y, Z, a1, a2, a3)` in m and rad, in
+    /// the convention of the robot it is used with [`joints.home`, whose angles are in
+    /// degrees; (0, 0, 0.5, 0, 0, 0)]. It must be reachable and inside the strokes.
+    pub home: [f64; 6],
+}
+
+impl Default for Envelopes {
+    fn default() -> Envelopes {
+        Envelopes {
+            guide_radius: 0.02,
+            slider_radius: 0.035,
+            rod_diameter: [0.016; LEGS],
+            max_joint_angle_deg: 90.0,
+            home: [0.0, 0.0, 0.5, 0.0, 0.0, 0.0],
+        }
+    }
+}
+
+impl Envelopes {
+    /// Checks every value, naming its robot-file key (and leg) as `<robot>`'s: radii and
+    /// diameters finite and ≥ 0, the joint limit in (0°, 180°], the home pose finite.
+    /// (Whether the home pose is reachable is [`Home::new`]'s check.)
+    pub fn validate(&self) -> Result<()> {
+        let key = |key: &str, leg: Option<usize>, message: String| Error::Key {
+            file: "<robot>".to_owned(),
+            line: None,
+            key: key.to_owned(),
+            leg,
+            message,
+        };
+        let radius = |name: &str, v: f64, leg: Option<usize>| {
+            if (rules::RADIUS.holds)(v) {
+                Ok(())
+            } else {
+                Err(key(name, leg, format!("{} (got {v})", rules::RADIUS.says)))
+            }
+        };
+        radius("guide.radius", self.guide_radius, None)?;
+        radius("slider.radius", self.slider_radius, None)?;
+        for (i, &d) in self.rod_diameter.iter().enumerate() {
+            radius("rod.diameter", d, Some(i + 1))?;
+        }
+        let b = self.max_joint_angle_deg;
+        if !(b > 0.0 && b <= 180.0) {
+            return Err(key(
+                "joints.max_angle_deg",
+                None,
+                format!("must be > 0 and ≤ 180 (degrees) (got {b})"),
+            ));
+        }
+        if let Some(k) = self.home.iter().position(|v| !v.is_finite()) {
+            return Err(key(
+                "joints.home",
+                None,
+                format!(
+                    "must be finite (got {} at position {})",
+                    self.home[k],
+                    k + 1
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The rotation `R` (oxyz → OXYZ) of the pose angles `a = (a1, a2, a3)` (rad) in
+/// `convention` (docs/model.md section 1): `rpy` `Rz(a3)·Ry(a2)·Rx(a1)`, `zxz`
+/// `Rz(a1)·Rx(a3)·Rz(a2)`, multiplied out as the generated code does.
+pub fn rotation(convention: Convention, a: [f64; 3]) -> Matrix3<f64> {
+    match convention {
+        Convention::Rpy => {
+            let (sa, ca) = a[0].sin_cos();
+            let (sb, cb) = a[1].sin_cos();
+            let (sg, cg) = a[2].sin_cos();
+            Matrix3::new(
+                cg * cb,
+                cg * sb * sa - sg * ca,
+                cg * sb * ca + sg * sa,
+                sg * cb,
+                sg * sb * sa + cg * ca,
+                sg * sb * ca - cg * sa,
+                -sb,
+                cb * sa,
+                cb * ca,
+            )
+        }
+        Convention::Zxz => {
+            // (a1, a2, a3) = (ψ, φ, θ).
+            let (sp, cp) = a[0].sin_cos();
+            let (sf, cf) = a[1].sin_cos();
+            let (st, ct) = a[2].sin_cos();
+            Matrix3::new(
+                cp * cf - sp * ct * sf,
+                -cp * sf - sp * ct * cf,
+                sp * st,
+                sp * cf + cp * ct * sf,
+                -sp * sf + cp * ct * cf,
+                -cp * st,
+                st * sf,
+                st * cf,
+                ct,
+            )
+        }
+    }
+}
+
+/// The legs at one pose (docs/model.md section 2): the sliders, the platform joints and
+/// the platform's rotation, all in OXYZ. Leg `i` is index `i − 1`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoseGeometry {
+    /// The sliders `A_i = B_i + q_i·u_i` (m).
+    pub a: [Vector3<f64>; LEGS],
+    /// The platform joint centres `C_i = P + R·(c_i − p)` (m).
+    pub c: [Vector3<f64>; LEGS],
+    /// The platform's rotation `R` at the pose.
+    pub rotation: Matrix3<f64>,
+}
+
+impl PoseGeometry {
+    /// The legs of the robot `params` at pose `x` (m, rad, angles in `convention`) with
+    /// actuator positions `q` (m), which must be the inverse kinematics' at `x` (as a run's
+    /// samples carry them; [`PoseGeometry::at`] computes them).
+    #[inline]
+    pub fn new(
+        params: &Params,
+        convention: Convention,
+        q: &[f64; LEGS],
+        x: &[f64; 6],
+    ) -> PoseGeometry {
+        let rotation = rotation(convention, [x[3], x[4], x[5]]);
+        let p = Vector3::new(x[0], x[1], x[2]);
+        let tool = Vector3::from(params.tool);
+        PoseGeometry {
+            a: core::array::from_fn(|i| {
+                Vector3::from(params.base[i]) + q[i] * Vector3::from(params.guide[i])
+            }),
+            c: core::array::from_fn(|i| p + rotation * (Vector3::from(params.joint[i]) - tool)),
+            rotation,
+        }
+    }
+
+    /// The legs of `robot` at pose `x`, the actuator positions by its checked inverse
+    /// kinematics (`Robot::actuator_positions`: refused where a leg cannot reach `x` or
+    /// leaves its stroke).
+    pub fn at(robot: &Robot, x: &[f64; 6]) -> Result<PoseGeometry, pgk_generated::Error> {
+        let q: [f64; LEGS] = robot.actuator_positions(&(*x).into())?.into();
+        Ok(PoseGeometry::new(robot.params(), robot.convention(), &q, x))
+    }
+
+    /// Rod `i` (0-based) as the segment from `A_i` to `C_i`.
+    pub fn rod(&self, i: usize) -> Segment {
+        Segment::new(self.a[i], self.c[i])
+    }
+
+    /// The rods as segments for the distance computation.
+    #[inline(always)]
+    fn rods(&self) -> [Prepared; LEGS] {
+        core::array::from_fn(|i| Prepared::from_origin(self.a[i], self.c[i] - self.a[i]))
+    }
+}
+
+/// The guide of leg `i`: the segment `G_i` from `B_i + q_min,i·u_i` to `B_i + q_max,i·u_i`.
+pub fn guide(params: &Params, i: usize) -> Segment {
+    let b = Vector3::from(params.base[i]);
+    let u = Vector3::from(params.guide[i]);
+    let [lo, hi] = params.stroke[i];
+    Segment::new(b + lo * u, b + hi * u)
+}
+
+/// Every leg's guide ([`guide`]).
+pub fn guides(params: &Params) -> [Segment; LEGS] {
+    core::array::from_fn(|i| guide(params, i))
+}
+
+/// A clearance: the smallest distance between two parts' surfaces, negative where they
+/// overlap, with the parts and (over a run) the time.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Clearance {
+    /// The clearance (m): the distance between the parts' axes or centres less their radii.
+    pub value_m: f64,
+    /// The legs of the two parts, 1–6: `[i, j]` with `i < j` for parts of one kind; for a
+    /// rod and a guide, the rod's leg first.
+    pub pair: [usize; 2],
+    /// When it occurs (s): the first sample at which it does, for clearances that change
+    /// with the pose; none for the guides' and at a single pose.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub t_s: Option<f64>,
+}
+
+impl Clearance {
+    /// What nothing has been compared with yet: infinite.
+    const NONE: Clearance = Clearance {
+        value_m: f64::INFINITY,
+        pair: [0, 0],
+        t_s: None,
+    };
+}
+
+/// The smallest of `value(i, j)` over the pairs `i < j` (0-based), the first pair on ties.
+#[inline(always)]
+fn min_over_pairs(mut value: impl FnMut(usize, usize) -> f64) -> Clearance {
+    let (mut best, mut at) = (f64::INFINITY, 0);
+    for (k, [i, j]) in PAIRS.into_iter().enumerate() {
+        let v = value(i, j);
+        if v < best {
+            (best, at) = (v, k);
+        }
+    }
+    let [i, j] = PAIRS[at];
+    Clearance {
+        value_m: best,
+        pair: [i + 1, j + 1],
+        t_s: None,
+    }
+}
+
+/// guide–guide clearance: `min over i < j of dist(G_i, G_j) − 2·r_g` (the geometry alone).
+pub fn guide_guide(params: &Params, env: &Envelopes) -> Clearance {
+    let g: [Prepared; LEGS] = core::array::from_fn(|i| Prepared::new(&guide(params, i)));
+    min_over_pairs(|i, j| g[i].closest(&g[j]).0.sqrt() - 2.0 * env.guide_radius)
+}
+
+/// slider–slider clearance at one pose: `min over i < j of |A_i − A_j| − 2·r_s`.
+pub fn slider_slider(env: &Envelopes, g: &PoseGeometry) -> Clearance {
+    let mut best = min_over_pairs(|i, j| (g.a[i] - g.a[j]).norm_squared());
+    best.value_m = best.value_m.sqrt() - 2.0 * env.slider_radius;
+    best
+}
+
+/// rod–rod clearance at one pose: `min over i < j of dist(A_iC_i, A_jC_j) − d_i/2 − d_j/2`.
+pub fn rod_rod(env: &Envelopes, g: &PoseGeometry) -> Clearance {
+    let rods = g.rods();
+    let d = &env.rod_diameter;
+    min_over_pairs(|i, j| rods[i].closest(&rods[j]).0.sqrt() - 0.5 * (d[i] + d[j]))
+}
+
+/// rod–guide clearance at one pose: `min over i ≠ j of dist(A_iC_i, G_j) − d_i/2 − r_g`
+/// (the pair names the rod's leg first; a rod and its own guide are not compared).
+pub fn rod_guide(params: &Params, env: &Envelopes, g: &PoseGeometry) -> Clearance {
+    let guides: [Prepared; LEGS] = core::array::from_fn(|i| Prepared::new(&guide(params, i)));
+    let (value_m, pair) = min_rod_guide(&g.rods(), &guides, env);
+    Clearance {
+        value_m,
+        pair,
+        t_s: None,
+    }
+}
+
+/// [`rod_guide`]'s minimum over the 30 ordered pairs (rod first), the first on ties.
+#[inline(always)]
+fn min_rod_guide(
+    rods: &[Prepared; LEGS],
+    guides: &[Prepared; LEGS],
+    env: &Envelopes,
+) -> (f64, [usize; 2]) {
+    let mut best = (f64::INFINITY, [0, 0]);
+    for (i, rod) in rods.iter().enumerate() {
+        let r = 0.5 * env.rod_diameter[i] + env.guide_radius;
+        for (j, guide) in guides.iter().enumerate() {
+            if i != j {
+                let v = rod.closest(guide).0.sqrt() - r;
+                if v < best.0 {
+                    best = (v, [i + 1, j + 1]);
+                }
+            }
+        }
+    }
+    best
+}
+
+/// The angle between `a` and `b` (rad, in [0, π]), `atan2(|a × b|, a·b)`: accurate near
+/// 0 and π, where `acos` of the normalised dot product loses half the digits. Neither
+/// vector needs to be of unit length.
+#[inline]
+pub fn angle(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    a.cross(b).norm().atan2(a.dot(b))
+}
+
+/// The rods' directions at the joints' mounting pose `x_h`, what the joint angles are
+/// measured from: `n_i(x_h)` in OXYZ (the slider joints translate with the slider, so
+/// they keep OXYZ's axes) and `R_hᵀ·n_i(x_h)` in oxyz (the platform joints turn with it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Home {
+    /// `n_i(x_h) = (C_i − A_i)/ρ_i` at `x_h`, in OXYZ.
+    pub slider: [Vector3<f64>; LEGS],
+    /// `R_hᵀ·n_i(x_h)`, in oxyz.
+    pub platform: [Vector3<f64>; LEGS],
+    /// `1/ρ_i`: every pose's `n_i` is scaled by the same factor as the home's, so that at
+    /// the home pose the angles are exactly 0.
+    inv_rod: [f64; LEGS],
+}
+
+impl Home {
+    /// The directions of `robot`'s rods at the home pose `env.home` (in the robot's
+    /// convention), by its checked inverse kinematics. An error when a leg cannot reach
+    /// the home pose or would leave its stroke there, naming the pose and the leg.
+    pub fn new(robot: &Robot, env: &Envelopes) -> Result<Home> {
+        let x = env.home;
+        let g = PoseGeometry::at(robot, &x).map_err(|e| {
+            Error::model(
+                format!(
+                    "joints.home: the home pose (X, Y, Z = {}, {}, {} m; a1, a2, a3 = {}°, {}°, {}°)",
+                    x[0],
+                    x[1],
+                    x[2],
+                    x[3].to_degrees(),
+                    x[4].to_degrees(),
+                    x[5].to_degrees()
+                ),
+                e,
+            )
+        })?;
+        Ok(Home::of(robot.params(), &g))
+    }
+
+    /// The directions of the rods of `params` in the geometry `g` of the home pose.
+    pub fn of(params: &Params, g: &PoseGeometry) -> Home {
+        let inv_rod: [f64; LEGS] = core::array::from_fn(|i| 1.0 / params.rod[i]);
+        let slider: [Vector3<f64>; LEGS] = core::array::from_fn(|i| (g.c[i] - g.a[i]) * inv_rod[i]);
+        Home {
+            slider,
+            platform: core::array::from_fn(|i| g.rotation.tr_mul(&slider[i])),
+            inv_rod,
+        }
+    }
+}
+
+/// Leg `i`'s joint angle pairs `(y, x)`, proportional to `(sin β, cos β)`: the slider
+/// joint's `|n × n_h|, n·n_h` and the platform joint's `|Rᵀn × R_hᵀn_h|, Rᵀn·R_hᵀn_h`, with
+/// `n = (C_i − A_i)/ρ_i`.
+#[inline(always)]
+fn joint_pairs(home: &Home, g: &PoseGeometry, i: usize) -> [(f64, f64); 2] {
+    let n = (g.c[i] - g.a[i]) * home.inv_rod[i];
+    let m = g.rotation.tr_mul(&n);
+    let s = &home.slider[i];
+    let p = &home.platform[i];
+    [(n.cross(s).norm(), n.dot(s)), (m.cross(p).norm(), m.dot(p))]
+}
+
+/// Every leg's joint angles at one pose (degrees): `(β_s,i, β_p,i)`, the slider joint's
+/// `angle(n_i, n_i(x_h))` and the platform joint's `angle(Rᵀn_i, R_hᵀn_i(x_h))`
+/// (docs/model.md section 11), `n_i = (C_i − A_i)/ρ_i`.
+pub fn joint_angles(home: &Home, g: &PoseGeometry) -> [(f64, f64); LEGS] {
+    core::array::from_fn(|i| {
+        let [(ys, xs), (yp, xp)] = joint_pairs(home, g, i);
+        (ys.atan2(xs).to_degrees(), yp.atan2(xp).to_degrees())
+    })
+}
+
+/// Whether the angle of `(y1, x1)` exceeds that of `(y2, x2)`, both `y ≥ 0` (angles in
+/// `[0, π]`, lengths arbitrary), without computing either: `sin(β1 − β2) > 0`, or the
+/// angles differ by π or not at all and `cos β1 < cos β2`.
+#[inline(always)]
+fn wider((y1, x1): (f64, f64), (y2, x2): (f64, f64)) -> bool {
+    let s = y1 * x2 - x1 * y2;
+    s > 0.0 || (s == 0.0 && x1 * y2.hypot(x2) < x2 * y1.hypot(x1))
+}
+
+/// The largest angle of one kind of joint, with its leg and time.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct JointAngle {
+    /// The angle (degrees).
+    pub value_deg: f64,
+    /// The leg, 1–6.
+    pub leg: usize,
+    /// When it first occurs (s); none at a single pose.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub t_s: Option<f64>,
+}
+
+/// The running maximum of a joint's angle: its `(y, x)` pair ([`joint_pairs`]), the leg
+/// (1-based) and the time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Widest {
+    pair: (f64, f64),
+    leg: usize,
+    t: Option<f64>,
+}
+
+impl Widest {
+    /// Nothing compared yet (`leg == 0`): the first sample's angle is always taken.
+    const NONE: Widest = Widest {
+        pair: (0.0, 1.0),
+        leg: 0,
+        t: None,
+    };
+
+    fn angle(&self) -> JointAngle {
+        JointAngle {
+            value_deg: self.pair.0.atan2(self.pair.1).to_degrees(),
+            leg: self.leg,
+            t_s: self.t,
+        }
+    }
+}
+
+/// The clearances of a run, each with its pair and time (`guide_guide` without).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Clearances {
+    /// Between the guides ([`guide_guide`]).
+    #[serde(rename = "guide_guide_m")]
+    pub guide_guide: Clearance,
+    /// Between the sliders ([`slider_slider`]).
+    #[serde(rename = "slider_slider_m")]
+    pub slider_slider: Clearance,
+    /// Between the rods ([`rod_rod`]).
+    #[serde(rename = "rod_rod_m")]
+    pub rod_rod: Clearance,
+    /// Between a rod and another leg's guide ([`rod_guide`]).
+    #[serde(rename = "rod_guide_m")]
+    pub rod_guide: Clearance,
+}
+
+/// Which parts a clearance is between.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClearanceKind {
+    /// Two guides.
+    GuideGuide,
+    /// Two sliders.
+    SliderSlider,
+    /// Two rods.
+    RodRod,
+    /// A rod (the pair's first leg) and a guide (its second).
+    RodGuide,
+}
+
+impl ClearanceKind {
+    /// The two parts in words: `guides 1 and 2`, `rod 2 and guide 3`.
+    fn parts(self, [i, j]: [usize; 2]) -> String {
+        match self {
+            ClearanceKind::GuideGuide => format!("guides {i} and {j}"),
+            ClearanceKind::SliderSlider => format!("sliders {i} and {j}"),
+            ClearanceKind::RodRod => format!("rods {i} and {j}"),
+            ClearanceKind::RodGuide => format!("rod {i} and guide {j}"),
+        }
+    }
+}
+
+impl Clearances {
+    /// The smallest of the four and its kind; on ties the first in the order guide–guide,
+    /// slider–slider, rod–rod, rod–guide.
+    pub fn smallest(&self) -> (ClearanceKind, Clearance) {
+        [
+            (ClearanceKind::GuideGuide, self.guide_guide),
+            (ClearanceKind::SliderSlider, self.slider_slider),
+            (ClearanceKind::RodRod, self.rod_rod),
+            (ClearanceKind::RodGuide, self.rod_guide),
+        ]
+        .into_iter()
+        .reduce(|best, c| {
+            if c.1.value_m < best.1.value_m {
+                c
+            } else {
+                best
+            }
+        })
+        .expect("four clearances")
+    }
+}
+
+/// The geometry checks of a run (docs/model.md section 11): each clearance's minimum with
+/// its pair and time, the smallest of them, the largest joint angles with leg and time,
+/// and the verdicts. Serialised with the keys `clearances` (`guide_guide_m`,
+/// `slider_slider_m`, `rod_rod_m`, `rod_guide_m`, each `{value_m, pair, t_s}`),
+/// `min_clearance_m`, `interferes`, `max_slider_joint_angle_deg` and
+/// `max_platform_joint_angle_deg` (each `{value_deg, leg, t_s}`), `joint_limit_exceeded`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct GeometryReport {
+    /// Each clearance's minimum.
+    pub clearances: Clearances,
+    /// The smallest of the four clearances (m).
+    pub min_clearance_m: f64,
+    /// Whether the design interferes: `min_clearance_m < 0`.
+    pub interferes: bool,
+    /// The largest slider joint angle `β_s`.
+    pub max_slider_joint_angle_deg: JointAngle,
+    /// The largest platform joint angle `β_p`.
+    pub max_platform_joint_angle_deg: JointAngle,
+    /// Whether some joint angle exceeds `β_max`.
+    pub joint_limit_exceeded: bool,
+    /// `β_max` (degrees), for [`GeometryReport::reason`].
+    #[serde(skip)]
+    pub max_joint_angle_limit_deg: f64,
+}
+
+/// `v` rounded to `decimals` with the trailing zeros dropped (`-0.004`, `0.41`), or in
+/// scientific notation when it rounds to zero but is not.
+fn short(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    };
+    if v != 0.0 && s.trim_start_matches('-') == "0" {
+        format!("{v:.1e}")
+    } else {
+        s
+    }
+}
+
+/// ` at t = 0.41 s`, or nothing without a time.
+fn at_time(t: Option<f64>) -> String {
+    t.map(|t| format!(" at t = {} s", short(t, 3)))
+        .unwrap_or_default()
+}
+
+impl GeometryReport {
+    /// Why the design is infeasible, in the order docs/model.md section 13 checks (the
+    /// joint angles, then the clearances), or `None` when it is not:
+    /// `joint limit: leg 4 slider joint 93.2° > 90° at t = 0.41 s` (the wider of the two
+    /// kinds of joint where both exceed it), or
+    /// `interference: rods 2 and 3, clearance -0.004 m at t = 0.41 s` (the smallest
+    /// clearance; clearances to 0.1 mm, times to 1 ms, angles to 0.1°).
+    pub fn reason(&self) -> Option<String> {
+        if self.joint_limit_exceeded {
+            let (s, p) = (
+                &self.max_slider_joint_angle_deg,
+                &self.max_platform_joint_angle_deg,
+            );
+            let (kind, a) = if p.value_deg > s.value_deg {
+                ("platform", p)
+            } else {
+                ("slider", s)
+            };
+            return Some(format!(
+                "joint limit: leg {} {kind} joint {:.1}° > {}°{}",
+                a.leg,
+                a.value_deg,
+                self.max_joint_angle_limit_deg,
+                at_time(a.t_s)
+            ));
+        }
+        if self.interferes {
+            let (kind, c) = self.clearances.smallest();
+            return Some(format!(
+                "interference: {}, clearance {} m{}",
+                kind.parts(c.pair),
+                short(c.value_m, 4),
+                at_time(c.t_s)
+            ));
+        }
+        None
+    }
+}
+
+impl fmt::Display for GeometryReport {
+    /// The reason, or `geometry: clearance 0.012 m, joints 23.4° / 31.0°`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.reason() {
+            Some(r) => f.write_str(&r),
+            None => write!(
+                f,
+                "geometry: clearance {} m, slider joints up to {:.1}°, platform joints up to {:.1}°",
+                short(self.min_clearance_m, 4),
+                self.max_slider_joint_angle_deg.value_deg,
+                self.max_platform_joint_angle_deg.value_deg
+            ),
+        }
+    }
+}
+
+/// How far a computed distance may lie below the true one by rounding, with room to
+/// spare (m): a pair is skipped only when its bound clears the minimum by this much.
+fn rounding_margin(v: f64) -> f64 {
+    1e-9 + 1e-12 * v.abs()
+}
+
+/// The rods' ends of a sample: the sliders `A_i` and the platform joints `C_i`.
+type RodEnds = ([Vector3<f64>; LEGS], [Vector3<f64>; LEGS]);
+
+/// What lets [`GeometryTracker`] skip the segment distances that cannot be a new minimum.
+/// When the endpoints of two segments each move by at most `δ₁`, `δ₂`, so does every point
+/// of each (a point is a convex combination of the endpoints), and their distance changes by
+/// at most `δ₁ + δ₂`. So each rod accumulates a bound of how far it has moved
+/// (`drift`: the sum over the samples of its larger endpoint displacement), each pair keeps
+/// its distance when it was last computed plus the drifts then, and the pair's distance now
+/// is at least that less the drifts now. Along a run the rods move little from sample to
+/// sample, so most pairs stay well clear of the minimum for many samples and are skipped;
+/// the minima are the same as with every pair computed (a pair is skipped only when it
+/// cannot be below the minimum, with a margin for rounding).
+#[derive(Clone, Debug, PartialEq)]
+struct Skip {
+    /// The previous sample's sliders and platform joints (none before the first).
+    last: Option<RodEnds>,
+    /// Per rod, the bound of how far it has moved since the first sample (m).
+    drift: [f64; LEGS],
+    /// Per pair of rods (in [`PAIRS`]' order), the distance when last computed plus both
+    /// drifts then (m); −∞ until computed.
+    rod_rod: [f64; PAIRS.len()],
+    /// Per rod and guide of another leg, the distance when last computed plus the rod's
+    /// drift then (m); −∞ until computed.
+    rod_guide: [[f64; LEGS]; LEGS],
+}
+
+impl Skip {
+    const NONE: Skip = Skip {
+        last: None,
+        drift: [0.0; LEGS],
+        rod_rod: [f64::NEG_INFINITY; PAIRS.len()],
+        rod_guide: [[f64::NEG_INFINITY; LEGS]; LEGS],
+    };
+
+    /// Adds the displacements of the rods from the previous sample to `g`.
+    #[inline(always)]
+    fn moved_to(&mut self, g: &PoseGeometry) {
+        if let Some((a, c)) = &self.last {
+            for i in 0..LEGS {
+                let da = (g.a[i] - a[i]).norm_squared();
+                let dc = (g.c[i] - c[i]).norm_squared();
+                self.drift[i] += da.max(dc).sqrt();
+            }
+        }
+        self.last = Some((g.a, g.c));
+    }
+}
+
+/// The geometry checks over the samples of a run, fed one by one in time order
+/// ([`GeometryTracker::add`]): the minimum of each clearance with its pair and time and the
+/// largest joint angles with leg and time. Nothing is allocated. A sample costs the
+/// rotation and the legs' points, 15 point distances, 12 joint angle comparisons (no
+/// trigonometry beyond the rotation's) and the segment distances (15 rod–rod, 30
+/// rod–guide) of the pairs that can be a new minimum: a pair that was, when last computed,
+/// farther from the minimum than the rods have moved since is skipped (exactly, see
+/// [`Skip`]), so along a run most samples compute few of them. The results are those of
+/// [`slider_slider`], [`rod_rod`], [`rod_guide`] and [`joint_angles`] at every sample, to
+/// the bit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeometryTracker {
+    robot: Robot,
+    env: Envelopes,
+    home: Home,
+    guides: [Prepared; LEGS],
+    guide_guide: Clearance,
+    slider_slider: Clearance,
+    rod_rod: Clearance,
+    rod_guide: Clearance,
+    slider_joint: Widest,
+    platform_joint: Widest,
+    samples: usize,
+    skip: Skip,
+}
+
+impl GeometryTracker {
+    /// A tracker for `robot` with the envelopes `env` (validated, [`Envelopes::validate`]),
+    /// the rods' home directions computed at `env.home` ([`Home::new`]: an error when the
+    /// home pose is not reachable or outside the strokes) and the guide–guide clearance.
+    pub fn new(robot: &Robot, env: &Envelopes) -> Result<GeometryTracker> {
+        env.validate()?;
+        let home = Home::new(robot, env)?;
+        let p = robot.params();
+        Ok(GeometryTracker {
+            robot: *robot,
+            env: *env,
+            home,
+            guides: core::array::from_fn(|i| Prepared::new(&guide(p, i))),
+            guide_guide: guide_guide(p, env),
+            slider_slider: Clearance::NONE,
+            rod_rod: Clearance::NONE,
+            rod_guide: Clearance::NONE,
+            slider_joint: Widest::NONE,
+            platform_joint: Widest::NONE,
+            samples: 0,
+            skip: Skip::NONE,
+        })
+    }
+
+    /// The home directions the joint angles are measured from.
+    pub fn home(&self) -> &Home {
+        &self.home
+    }
+
+    /// How many samples were added.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// Adds the sample at time `t` (s; NaN for a pose without one, e.g. of a static grid)
+    /// with pose `x` (m, rad, the robot's convention) and actuator positions `q` (m), the
+    /// inverse kinematics' at `x` as the run computed them. Both must be finite.
+    #[inline]
+    pub fn add(&mut self, t: f64, q: &[f64; LEGS], x: &[f64; 6]) {
+        debug_assert!(q.iter().chain(x).all(|v| v.is_finite()));
+        let g = PoseGeometry::new(self.robot.params(), self.robot.convention(), q, x);
+        self.add_geometry(t, &g);
+    }
+
+    /// [`GeometryTracker::add`] of a sample whose legs are already computed.
+    #[inline]
+    pub fn add_geometry(&mut self, t: f64, g: &PoseGeometry) {
+        let t = t.is_finite().then_some(t);
+        let mut s = slider_slider(&self.env, g);
+        if s.value_m < self.slider_slider.value_m {
+            s.t_s = t;
+            self.slider_slider = s;
+        }
+        self.skip.moved_to(g);
+        let rods = g.rods();
+        self.add_rod_rod(t, &rods);
+        self.add_rod_guide(t, &rods);
+        for i in 0..LEGS {
+            let [slider, platform] = joint_pairs(&self.home, g, i);
+            for (pair, best) in [
+                (slider, &mut self.slider_joint),
+                (platform, &mut self.platform_joint),
+            ] {
+                if best.leg == 0 || wider(pair, best.pair) {
+                    *best = Widest {
+                        pair,
+                        leg: i + 1,
+                        t,
+                    };
+                }
+            }
+        }
+        self.samples += 1;
+    }
+
+    /// The rod pairs of a sample at time `t` into the rod–rod minimum, in [`PAIRS`]' order
+    /// (so the first pair on ties, as [`rod_rod`]), skipping those that cannot be below it.
+    #[inline(always)]
+    fn add_rod_rod(&mut self, t: Option<f64>, rods: &[Prepared; LEGS]) {
+        let (d, drift) = (&self.env.rod_diameter, &self.skip.drift);
+        let best = &mut self.rod_rod;
+        for (k, [i, j]) in PAIRS.into_iter().enumerate() {
+            let r = 0.5 * (d[i] + d[j]);
+            let bound = &mut self.skip.rod_rod[k];
+            if *bound - drift[i] - drift[j] - r >= best.value_m + rounding_margin(best.value_m) {
+                continue;
+            }
+            let dist = rods[i].closest(&rods[j]).0.sqrt();
+            *bound = dist + drift[i] + drift[j];
+            if dist - r < best.value_m {
+                *best = Clearance {
+                    value_m: dist - r,
+                    pair: [i + 1, j + 1],
+                    t_s: t,
+                };
+            }
+        }
+    }
+
+    /// The rod–guide pairs of a sample at time `t` into their minimum, rod by rod and guide
+    /// by guide (as [`rod_guide`]), skipping those that cannot be below it.
+    #[inline(always)]
+    fn add_rod_guide(&mut self, t: Option<f64>, rods: &[Prepared; LEGS]) {
+        let best = &mut self.rod_guide;
+        for (i, rod) in rods.iter().enumerate() {
+            let r = 0.5 * self.env.rod_diameter[i] + self.env.guide_radius;
+            let drift = self.skip.drift[i];
+            for (j, guide) in self.guides.iter().enumerate() {
+                let bound = &mut self.skip.rod_guide[i][j];
+                if i == j || *bound - drift - r >= best.value_m + rounding_margin(best.value_m) {
+                    continue;
+                }
+                let dist = rod.closest(guide).0.sqrt();
+                *bound = dist + drift;
+                if dist - r < best.value_m {
+                    *best = Clearance {
+                        value_m: dist - r,
+                        pair: [i + 1, j + 1],
+                        t_s: t,
+                    };
+                }
+            }
+        }
+    }
+
+    /// Takes in the samples of `later`, a tracker of the same robot and envelopes fed the
+    /// samples that follow this one's (a run's chunks tracked in parallel, merged in time
+    /// order): the result is that of one tracker fed all the samples.
+    pub fn merge(&mut self, later: &GeometryTracker) {
+        for (mine, theirs) in [
+            (&mut self.slider_slider, later.slider_slider),
+            (&mut self.rod_rod, later.rod_rod),
+            (&mut self.rod_guide, later.rod_guide),
+        ] {
+            if theirs.value_m < mine.value_m {
+                *mine = theirs;
+            }
+        }
+        for (mine, theirs) in [
+            (&mut self.slider_joint, later.slider_joint),
+            (&mut self.platform_joint, later.platform_joint),
+        ] {
+            if theirs.leg != 0 && (mine.leg == 0 || wider(theirs.pair, mine.pair)) {
+                *mine = theirs;
+            }
+        }
+        self.samples += later.samples;
+    }
+
+    /// The report of the samples added so far, `None` before the first.
+    pub fn report(&self) -> Option<GeometryReport> {
+        if self.samples == 0 {
+            return None;
+        }
+        let clearances = Clearances {
+            guide_guide: self.guide_guide,
+            slider_slider: self.slider_slider,
+            rod_rod: self.rod_rod,
+            rod_guide: self.rod_guide,
+        };
+        let min_clearance_m = clearances.smallest().1.value_m;
+        let slider = self.slider_joint.angle();
+        let platform = self.platform_joint.angle();
+        let limit = self.env.max_joint_angle_deg;
+        Some(GeometryReport {
+            clearances,
+            min_clearance_m,
+            interferes: min_clearance_m < 0.0,
+            max_slider_joint_angle_deg: slider,
+            max_platform_joint_angle_deg: platform,
+            joint_limit_exceeded: slider.value_deg > limit || platform.value_deg > limit,
+            max_joint_angle_limit_deg: limit,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pairs_are_the_fifteen_in_order() {
+        assert_eq!(PAIRS[0], [0, 1]);
+        assert_eq!(PAIRS[4], [0, 5]);
+        assert_eq!(PAIRS[5], [1, 2]);
+        assert_eq!(PAIRS[14], [4, 5]);
+        assert!(PAIRS.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    #[test]
+    fn wider_orders_angles_like_atan2() {
+        let mut rng = pgk_testkit::Rng::new(11);
+        let mut pairs: Vec<(f64, f64)> = (0..400)
+            .map(|_| {
+                let b = rng.range(0.0, core::f64::consts::PI);
+                let len = rng.range(0.1, 10.0);
+                (len * b.sin().abs(), len * b.cos())
+            })
+            .collect();
+        // The ends of the range: 0 and π, at different lengths.
+        pairs.extend([(0.0, 2.0), (0.0, -3.0), (0.0, 0.5), (0.0, -0.25)]);
+        for &a in &pairs {
+            for &b in &pairs {
+                let (ta, tb) = (a.0.atan2(a.1), b.0.atan2(b.1));
+                if (ta - tb).abs() > 1e-12 {
+                    assert_eq!(wider(a, b), ta > tb, "{a:?} {b:?}");
+                }
+            }
+        }
+        assert!(wider((0.0, -1.0), (0.0, 1.0)));
+        assert!(!wider((0.0, 1.0), (0.0, -1.0)));
+        assert!(!wider((0.0, 1.0), (0.0, 5.0)));
+    }
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short(-0.004, 4), "-0.004");
+        assert_eq!(short(0.41, 3), "0.41");
+        assert_eq!(short(2.0, 3), "2");
+        assert_eq!(short(0.0, 3), "0");
+        assert_eq!(short(-0.00001234, 4), "-1.2e-5");
+        assert_eq!(short(0.01234567, 4), "0.0123");
+    }
+}
