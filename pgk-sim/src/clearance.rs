@@ -329,14 +329,6 @@ fn min_rod_guide(
     best
 }
 
-/// The angle between `a` and `b` (rad, in [0, π]), `atan2(|a × b|, a·b)`: accurate near
-/// 0 and π, where `acos` of the normalised dot product loses half the digits. Neither
-/// vector needs to be of unit length.
-#[inline]
-pub fn angle(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
-    a.cross(b).norm().atan2(a.dot(b))
-}
-
 /// The rods' directions at the joints' mounting pose `x_h`, what the joint angles are
 /// measured from: `n_i(x_h)` in OXYZ (the slider joints translate with the slider, so
 /// they keep OXYZ's axes) and `R_hᵀ·n_i(x_h)` in oxyz (the platform joints turn with it).
@@ -388,7 +380,8 @@ impl Home {
 
 /// Leg `i`'s joint angle pairs `(y, x)`, proportional to `(sin β, cos β)`: the slider
 /// joint's `|n × n_h|, n·n_h` and the platform joint's `|Rᵀn × R_hᵀn_h|, Rᵀn·R_hᵀn_h`, with
-/// `n = (C_i − A_i)/ρ_i`.
+/// `n = (C_i − A_i)/ρ_i`. The angle is `atan2(y, x)`, accurate near 0 and 180°, where
+/// `acos` of the normalised dot product loses half the digits.
 #[inline(always)]
 fn joint_pairs(home: &Home, g: &PoseGeometry, i: usize) -> [(f64, f64); 2] {
     let n = (g.c[i] - g.a[i]) * home.inv_rod[i];
@@ -606,7 +599,8 @@ impl GeometryReport {
 }
 
 impl fmt::Display for GeometryReport {
-    /// The reason, or `geometry: clearance 0.012 m, joints 23.4° / 31.0°`.
+    /// The reason ([`GeometryReport::reason`]) of an infeasible design, else the margins:
+    /// `geometry: clearance 0.0987 m, slider joints up to 10.4°, platform joints up to 13.5°`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.reason() {
             Some(r) => f.write_str(&r),

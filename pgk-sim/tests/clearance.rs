@@ -981,6 +981,13 @@ fn report_keys_and_reasons() {
     tracker.add_geometry(0.41, &PoseGeometry::at(&robot, &x).expect("reachable"));
     let r = tracker.report().expect("a sample");
     assert_eq!(r.reason(), None);
+    let margins = format!(
+        "geometry: clearance {} m, slider joints up to {:.1}°, platform joints up to {:.1}°",
+        (r.min_clearance_m * 1e4).round() / 1e4,
+        r.max_slider_joint_angle_deg.value_deg,
+        r.max_platform_joint_angle_deg.value_deg
+    );
+    assert_eq!(r.to_string(), margins);
     let text = toml::to_string(&r).expect("serialises");
     for key in [
         "min_clearance_m",
@@ -1015,6 +1022,7 @@ fn report_keys_and_reasons() {
         bad.reason().as_deref(),
         Some("interference: rods 2 and 3, clearance -0.004 m at t = 0.41 s")
     );
+    assert_eq!(Some(bad.to_string()), bad.reason());
     bad.max_slider_joint_angle_deg = clearance::JointAngle {
         value_deg: 93.2,
         leg: 4,
