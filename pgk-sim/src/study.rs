@@ -565,8 +565,16 @@ fn axis_spec(a: &RawAxis, file: &str, axis: &str, shape: KeyShape, grid: bool) -
                 }
             }
             if grid {
+                // By value (0 and -0 alike; the values are finite), in O(n log n): a file
+                // may hold a hundred thousand values.
+                let mut first = std::collections::BTreeMap::new();
                 for (j, v) in values.iter().enumerate() {
-                    if let Some(i) = values[..j].iter().position(|w| w == v) {
+                    let bits = |x: f64| (x + 0.0).to_bits();
+                    let key = match v {
+                        AxisValue::One(x) => (false, [bits(*x); 6]),
+                        AxisValue::Legs(l) => (true, l.map(bits)),
+                    };
+                    if let Some(i) = first.insert(key, j) {
                         return Err(bad(
                             file,
                             &at("values"),
@@ -902,10 +910,11 @@ impl Study {
             })
             .collect();
         let mut tasks: Vec<Task> = Vec::with_capacity(raw.task.len());
+        let mut names = std::collections::BTreeSet::new();
         for (k, t) in raw.task.into_iter().enumerate() {
             let where_ = format!("task[{}]", k + 1);
             for task in tasks_of(t, &file, &where_)? {
-                if tasks.iter().any(|t| t.name == task.name) {
+                if !names.insert(task.name.clone()) {
                     return Err(bad(
                         &file,
                         &format!("{where_}.name"),

@@ -300,3 +300,35 @@ fn what_is_meant_is_still_accepted() {
     }
     std::fs::remove_dir_all(&dir).expect("clean up");
 }
+
+/// A value repeated among a hundred thousand is found at once (by value, not by
+/// comparing every pair), `0` and `-0` alike.
+#[test]
+fn a_repeated_value_among_many_is_found_at_once() {
+    let dir = scratch("many");
+    let values: Vec<String> = (0..100_000).map(|i| i.to_string()).collect();
+    for (last, repeats) in [
+        ("7", "value 100001 repeats value 8"),
+        ("-0.0", "value 100001 repeats value 1"),
+    ] {
+        let study = format!(
+            "{ROBOT}max_designs = 1000000\n{TASK}[[axis]]\nkey = \"guide.tilt_deg\"\nvalues = [{}, {last}]\n",
+            values.join(", ")
+        );
+        let t = std::time::Instant::now();
+        let e = load(&dir, &study)
+            .map(|_| ())
+            .expect_err("refused")
+            .to_string();
+        assert!(
+            e.contains("key `axis[1].values`") && e.contains(repeats),
+            "{e}"
+        );
+        assert!(
+            t.elapsed() < std::time::Duration::from_secs(1),
+            "{:?}",
+            t.elapsed()
+        );
+    }
+    std::fs::remove_dir_all(&dir).expect("clean up");
+}
