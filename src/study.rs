@@ -60,14 +60,13 @@ pub struct RunRecord {
 impl RunRecord {
     /// The record of this pgk running `study` (read from `study_path`) as `shard`.
     fn of(study_path: &Path, study: &Study, shard: Option<(u64, u64)>) -> Result<RunRecord> {
-        let text = pgk_sim::input::read_text(study_path)
-            .map_err(|e| Error::io(study_path, e))?
-            .into_bytes();
+        // The text that was loaded and checked, not the file read again.
+        let text = study.text.as_bytes();
         Ok(RunRecord {
             pgk_version: env!("CARGO_PKG_VERSION").to_owned(),
             command: output::command_line(),
-            study_fingerprint: fingerprint(&text, study, shard),
-            study_sha256: sha256_hex(&text),
+            study_fingerprint: fingerprint(text, study, shard),
+            study_sha256: sha256_hex(text),
             robot_sha256: sha256_hex(study.robot_text.as_bytes()),
             shard: shard.map(|(k, n)| [k, n]),
         })
