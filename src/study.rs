@@ -58,18 +58,18 @@ pub struct RunRecord {
 }
 
 impl RunRecord {
-    /// The record of this pgk running `study` (read from `study_path`) as `shard`.
-    fn of(study_path: &Path, study: &Study, shard: Option<(u64, u64)>) -> Result<RunRecord> {
+    /// The record of this pgk running `study` as `shard`.
+    fn of(study: &Study, shard: Option<(u64, u64)>) -> RunRecord {
         // The text that was loaded and checked, not the file read again.
         let text = study.text.as_bytes();
-        Ok(RunRecord {
+        RunRecord {
             pgk_version: env!("CARGO_PKG_VERSION").to_owned(),
             command: output::command_line(),
             study_fingerprint: fingerprint(text, study, shard),
             study_sha256: sha256_hex(text),
             robot_sha256: sha256_hex(study.robot_text.as_bytes()),
             shard: shard.map(|(k, n)| [k, n]),
-        })
+        }
     }
 
     /// The record of a partial run in `dir`, if it has one pgk can read (a regular file,
@@ -489,7 +489,7 @@ pub struct Outcome {
 /// Runs the study at `study_path` into `out_dir`.
 pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<Outcome> {
     let study = Study::load(study_path)?;
-    let mut record = RunRecord::of(study_path, &study, opts.shard)?;
+    let mut record = RunRecord::of(&study, opts.shard);
     if opts.partial == Partial::Resume
         && let Some(done) = finished(out_dir, &record)?
     {
@@ -750,7 +750,7 @@ pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool)
                 "shard {k}/{their_of}, but {of} shards are merged"
             )));
         }
-        let ours = RunRecord::of(study_path, &study, Some((k, of)))?;
+        let ours = RunRecord::of(&study, Some((k, of)));
         if let Some(why) = record.differs_from(&ours) {
             return Err(bad(format!(
                 "not a shard of {} ({why})",
@@ -802,7 +802,7 @@ pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool)
     }
     w.flush().map_err(|e| Error::io(&path, e))?;
     drop(w);
-    RunRecord::of(study_path, &study, None)?.write(&out)?;
+    RunRecord::of(&study, None).write(&out)?;
     // The rows were checked by the shards' manifests and records; what the ranking still
     // finds wrong is said of the output the user named, not of the staging directory.
     finish(&study, &out, None).map_err(|e| {
