@@ -661,6 +661,7 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
         name: robot.name.clone(),
         design: paper::with_tilt(&robot.design, &config),
         drive: robot.drive.clone(),
+        envelopes: robot.envelopes,
     };
     output::write(&out.join("robot.toml"), robot_file::to_toml(&tilted))?;
     output::write(&out.join("motion.toml"), config.resolved().to_toml())?;

@@ -19,6 +19,7 @@ use pgk_params::{Design, LEGS};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 
+use crate::clearance::Envelopes;
 use crate::drive::{Capacities, Capacity};
 use crate::error::{Error, Result};
 pub use crate::tomlio::MAX_FILE_BYTES;
@@ -34,7 +35,9 @@ pub const MAX_NAME_CHARS: usize = 200;
 pub fn unit(key: &str) -> Option<&'static str> {
     Some(match key {
         "gravity" => "m/s²",
-        "base.radius" | "guide.stroke" | "platform.radius" | "rod.length" | "payload.point" => "m",
+        "base.radius" | "guide.stroke" | "platform.radius" | "rod.length" | "payload.point"
+        | "guide.radius" | "slider.radius" | "rod.diameter" => "m",
+        "joints.max_angle_deg" => "°",
         "base.angles_deg" | "guide.tilt_deg" | "platform.angles_deg" => "°",
         "platform.mass" | "slider.mass" | "payload.mass" => "kg",
         "platform.inertia" | "drive.rotor_inertia" => "kg·m²",
@@ -99,10 +102,11 @@ struct RawRobot {
     guide: Option<RawGuide>,
     platform: Option<RawPlatform>,
     rod: Option<RawRod>,
-    slider: Option<RawMass>,
+    slider: Option<RawSlider>,
     payload: Option<RawPayload>,
     actuator: Option<RawActuator>,
     drive: Option<RawDrive>,
+    joints: Option<RawJoints>,
 }
 
 #[derive(Deserialize)]
@@ -118,6 +122,7 @@ struct RawGuide {
     tilt_deg: Option<Numbers>,
     stroke: Option<Numbers>,
     branch: Option<Numbers>,
+    radius: Option<Numbers>,
 }
 
 #[derive(Deserialize)]
@@ -133,12 +138,21 @@ struct RawPlatform {
 #[serde(deny_unknown_fields)]
 struct RawRod {
     length: Option<Numbers>,
+    diameter: Option<Numbers>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawMass {
+struct RawSlider {
     mass: Option<Numbers>,
+    radius: Option<Numbers>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawJoints {
+    max_angle_deg: Option<Numbers>,
+    home: Option<Numbers>,
 }
 
 #[derive(Deserialize)]
@@ -165,7 +179,7 @@ struct RawDrive {
 }
 
 /// The per-leg keys: an array index in them is a leg.
-pub const PER_LEG_KEYS: [&str; 14] = [
+pub const PER_LEG_KEYS: [&str; 15] = [
     "base.radius",
     "base.angles_deg",
     "guide.tilt_deg",
@@ -174,6 +188,7 @@ pub const PER_LEG_KEYS: [&str; 14] = [
     "platform.radius",
     "platform.angles_deg",
     "rod.length",
+    "rod.diameter",
     "slider.mass",
     "actuator.max_force",
     "drive.lead",
@@ -183,7 +198,14 @@ pub const PER_LEG_KEYS: [&str; 14] = [
 ];
 
 /// The keys holding one number.
-pub const NUMBER_KEYS: [&str; 3] = ["gravity", "platform.mass", "payload.mass"];
+pub const NUMBER_KEYS: [&str; 6] = [
+    "gravity",
+    "platform.mass",
+    "payload.mass",
+    "guide.radius",
+    "slider.radius",
+    "joints.max_angle_deg",
+];
 
 /// The keys holding three numbers.
 pub const VECTOR_KEYS: [&str; 2] = ["platform.inertia", "payload.point"];
@@ -204,6 +226,8 @@ pub enum KeyShape {
     Stroke,
     /// Force-against-speed curves: `drive.capacity`.
     Curves,
+    /// A pose `(X, Y, Z, roll, pitch, yaw)` (m, degrees): `joints.home`.
+    Pose,
 }
 
 /// The shape of the value at the dotted robot-file key `key`, or `None` when it is not a
@@ -213,6 +237,7 @@ pub fn key_shape(key: &str) -> Option<KeyShape> {
         "name" => KeyShape::Text,
         "guide.stroke" => KeyShape::Stroke,
         "drive.capacity" => KeyShape::Curves,
+        "joints.home" => KeyShape::Pose,
         k if PER_LEG_KEYS.contains(&k) => KeyShape::PerLeg,
         k if NUMBER_KEYS.contains(&k) => KeyShape::Number,
         k if VECTOR_KEYS.contains(&k) => KeyShape::Vector3,
@@ -230,6 +255,10 @@ pub struct RobotDescription {
     pub design: Design,
     /// The `[drive]` table as written, if the file has one.
     pub drive: Option<Drive>,
+    /// The parts' sizes and the joints' limit and mounting pose (docs/model.md section
+    /// 11; each key optional, section 11's default where absent). The home pose's angles
+    /// are roll, pitch, yaw (`rpy`) in radians here, degrees in the file.
+    pub envelopes: Envelopes,
 }
 
 /// A robot file's `[drive]` table (docs/model.md section 9), every key optional and per
@@ -255,6 +284,7 @@ impl RobotDescription {
             name: DEFAULT_NAME.to_owned(),
             design: Design::default_robot(),
             drive: None,
+            envelopes: Envelopes::default(),
         }
     }
 
@@ -529,6 +559,10 @@ impl Checker<'_> {
         let stroke = stroke(required(&guide.stroke, "guide.stroke")?, "guide.stroke")?;
         let branch = per_leg(required(&guide.branch, "guide.branch")?, "guide.branch")?;
         let branch = each(branch, "guide.branch", rules::BRANCH)?;
+        let mut envelopes = Envelopes::default();
+        if let Some(r) = &guide.radius {
+            envelopes.guide_radius = size(scalar(r, "guide.radius")?, "guide.radius", None)?;
+        }
 
         let platform = table(
             &raw.platform,
@@ -580,10 +614,35 @@ impl Checker<'_> {
         let rod = table(&raw.rod, "rod", "`length`")?;
         let rod_length = per_leg(required(&rod.length, "rod.length")?, "rod.length")?;
         let rod_length = each(rod_length, "rod.length", rules::ROD_LENGTH)?;
+        if let Some(d) = &rod.diameter {
+            let d = per_leg(d, "rod.diameter")?;
+            for (i, &v) in d.iter().enumerate() {
+                envelopes.rod_diameter[i] = size(v, "rod.diameter", Some(i + 1))?;
+            }
+        }
 
         let slider = table(&raw.slider, "slider", "`mass`")?;
         let slider_mass = per_leg(required(&slider.mass, "slider.mass")?, "slider.mass")?;
         let slider_mass = each(slider_mass, "slider.mass", rules::MASS)?;
+        if let Some(r) = &slider.radius {
+            envelopes.slider_radius = size(scalar(r, "slider.radius")?, "slider.radius", None)?;
+        }
+        if let Some(j) = &raw.joints {
+            if let Some(b) = &j.max_angle_deg {
+                let b = scalar(b, "joints.max_angle_deg")?;
+                if !(b > 0.0 && b <= 180.0) {
+                    return Err(Bad(
+                        "joints.max_angle_deg",
+                        None,
+                        format!("must be > 0 and ≤ 180 degrees (got {b})"),
+                    ));
+                }
+                envelopes.max_joint_angle_deg = b;
+            }
+            if let Some(h) = &j.home {
+                envelopes.home = pose6(h, "joints.home")?;
+            }
+        }
 
         let payload = table(&raw.payload, "payload", "`mass`, `point`")?;
         let payload_mass = scalar(required(&payload.mass, "payload.mass")?, "payload.mass")?;
@@ -612,6 +671,7 @@ impl Checker<'_> {
         let robot = RobotDescription {
             name,
             drive,
+            envelopes,
             design: Design {
                 base_radius,
                 base_angle: radians(base_angle),
@@ -634,8 +694,67 @@ impl Checker<'_> {
             },
         };
         model_accepts(&robot.design)?;
+        home_reachable(&robot)?;
         Ok(robot)
     }
+}
+
+/// A size of a part (m): finite and ≥ 0.
+fn size(v: f64, key: &'static str, leg: Option<usize>) -> Checked<f64> {
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(Bad(key, leg, format!("must be ≥ 0 (m) (got {v})")))
+    }
+}
+
+/// `joints.home`: six finite numbers `[X, Y, Z, roll, pitch, yaw]` (m, degrees), returned
+/// with the angles in radians.
+fn pose6(n: &Numbers, key: &'static str) -> Checked<[f64; 6]> {
+    let says = "expected six numbers [X, Y, Z, roll_deg, pitch_deg, yaw_deg] (m, degrees)";
+    let Numbers::List(items) = n else {
+        return Err(Bad(key, None, says.into()));
+    };
+    if items.len() != 6 {
+        return Err(Bad(
+            key,
+            None,
+            format!("{says}, got {} values", items.len()),
+        ));
+    }
+    let mut out = [0.0; 6];
+    for (k, item) in items.iter().enumerate() {
+        match item {
+            Numbers::One(v) if v.is_finite() => out[k] = *v,
+            _ => {
+                return Err(Bad(key, None, format!("element {}: {says}", k + 1)));
+            }
+        }
+    }
+    for a in &mut out[3..] {
+        *a = a.to_radians();
+    }
+    Ok(out)
+}
+
+/// The joints' mounting pose must be reachable by every leg inside its stroke.
+fn home_reachable(robot: &RobotDescription) -> Checked<()> {
+    let model = pgk_generated::Robot::new(robot.design.params(), pgk_generated::Convention::Rpy)
+        .map_err(|e| Bad("joints.home", None, e.to_string()))?;
+    crate::clearance::Home::new(&model, &robot.envelopes)
+        .map(|_| ())
+        .map_err(|e| {
+            let text = e.to_string();
+            let text = text
+                .strip_prefix("joints.home: ")
+                .unwrap_or(&text)
+                .to_owned();
+            Bad(
+                "joints.home",
+                None,
+                format!("{text} (set [joints] home to a pose the robot reaches)"),
+            )
+        })
 }
 
 /// The reflected rotor masses `J_r·(2π/ℓ)²` (kg), refused where one overflows (a lead
@@ -792,15 +911,29 @@ pub fn to_toml(robot: &RobotDescription) -> String {
     let _ = writeln!(s, "[guide]\ntilt_deg = {}", list(&deg(d.tilt)));
     let _ = writeln!(s, "stroke = [{}]", strokes.join(", "));
     let _ = writeln!(s, "branch = {}", list(&d.branch));
+    let env = &robot.envelopes;
+    let _ = writeln!(s, "radius = {:?}", env.guide_radius);
     let _ = writeln!(s, "[platform]\nradius = {}", list(&d.platform_radius));
     let _ = writeln!(s, "angles_deg = {}", list(&deg(d.platform_angle)));
     let _ = writeln!(s, "mass = {:?}", d.platform_mass);
     let _ = writeln!(s, "inertia = {}", list(&d.inertia));
     let _ = writeln!(s, "[rod]\nlength = {}", list(&d.rod_length));
+    let _ = writeln!(s, "diameter = {}", list(&env.rod_diameter));
     let _ = writeln!(s, "[slider]\nmass = {}", list(&d.slider_mass));
+    let _ = writeln!(s, "radius = {:?}", env.slider_radius);
     let _ = writeln!(s, "[payload]\nmass = {:?}", d.payload_mass);
     let _ = writeln!(s, "point = {}", list(&d.tool_point));
     let _ = writeln!(s, "[actuator]\nmax_force = {}", list(&d.max_force));
+    let mut home = env.home;
+    for a in &mut home[3..] {
+        *a = a.to_degrees();
+    }
+    let _ = writeln!(
+        s,
+        "[joints]\nmax_angle_deg = {:?}\nhome = {}",
+        env.max_joint_angle_deg,
+        list(&home)
+    );
     if let Some(drive) = &robot.drive {
         let _ = writeln!(s, "[drive]");
         for (key, v) in [

@@ -43,6 +43,7 @@ fn axis_key(key: &str) -> std::result::Result<KeyShape, String> {
         Some(KeyShape::Vector3) => "a 3-vector",
         Some(KeyShape::Stroke) => "a pair [q_min, q_max] per leg",
         Some(KeyShape::Curves) => "a capacity curve of points [speed, force] per leg",
+        Some(KeyShape::Pose) => "a pose of six numbers",
     };
     Err(format!(
         "`{key}` is {what}: an axis varies one number (every leg) or six (one per leg)"

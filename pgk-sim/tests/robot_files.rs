@@ -143,3 +143,68 @@ fn every_key_of_a_robot_file_has_its_shape() {
         Some(KeyShape::Curves)
     );
 }
+
+/// The parts' sizes and the joints of docs/model.md section 11: section 11's defaults
+/// where a file has none (the default robot gains them), read where given, checked
+/// naming the key (and leg), and written back by `to_toml`.
+#[test]
+fn envelopes_and_joints_default_read_check_and_round_trip() {
+    use pgk_sim::clearance::Envelopes;
+    let default = robot_file::parse(robot_file::DEFAULT_TOML, "d.toml").expect("default");
+    assert_eq!(default.envelopes, Envelopes::default());
+    let text = edited(
+        "[rod]\n",
+        "[rod]\ndiameter = [0.01, 0.02, 0.01, 0.02, 0.01, 0.02]\n",
+    )
+    .replacen("[guide]\n", "[guide]\nradius = 0.03\n", 1)
+    .replacen("[slider]\n", "[slider]\nradius = 0.04\n", 1)
+        + "[joints]\nmax_angle_deg = 45\nhome = [0, 0, 0.45, 0, 0, 10]\n";
+    let r = robot_file::parse(&text, "r.toml").expect("valid");
+    let e = r.envelopes;
+    assert_eq!(e.guide_radius, 0.03);
+    assert_eq!(e.slider_radius, 0.04);
+    assert_eq!(e.rod_diameter, [0.01, 0.02, 0.01, 0.02, 0.01, 0.02]);
+    assert_eq!(e.max_joint_angle_deg, 45.0);
+    assert_eq!(e.home, [0.0, 0.0, 0.45, 0.0, 0.0, 10f64.to_radians()]);
+    let back = robot_file::parse(&robot_file::to_toml(&r), "back.toml").expect("back");
+    assert_eq!(back.envelopes.rod_diameter, e.rod_diameter);
+    assert_eq!(back.envelopes.guide_radius, e.guide_radius);
+    assert!((back.envelopes.home[5] - e.home[5]).abs() < 1e-15);
+    for (old, new, wanted) in [
+        (
+            "[guide]\n",
+            "[guide]\nradius = -0.01\n",
+            &["guide.radius", "≥ 0"][..],
+        ),
+        (
+            "[slider]\n",
+            "[slider]\nradius = nan\n",
+            &["slider.radius", "finite"][..],
+        ),
+        (
+            "[rod]\n",
+            "[rod]\ndiameter = [0.01, 0.01, -1, 0.01, 0.01, 0.01]\n",
+            &["rod.diameter", "leg 3"][..],
+        ),
+        (
+            "[rod]\n",
+            "[rod]\ndiameter = [0.01, 0.01]\n",
+            &["rod.diameter", "six"][..],
+        ),
+    ] {
+        refused(&edited(old, new), wanted);
+    }
+    for (joints, wanted) in [
+        (
+            "max_angle_deg = 0",
+            &["joints.max_angle_deg", "> 0 and ≤ 180"][..],
+        ),
+        ("max_angle_deg = 181", &["joints.max_angle_deg"][..]),
+        ("home = [0, 0, 0.5]", &["joints.home", "six numbers"][..]),
+        ("home = [0, 0, 5, 0, 0, 0]", &["joints.home", "reaches"][..]),
+        ("home = [0, 0, inf, 0, 0, 0]", &["joints.home"][..]),
+        ("stiff = 1", &["stiff"][..]),
+    ] {
+        refused(&format!("{BALLSCREW}[joints]\n{joints}\n"), wanted);
+    }
+}
