@@ -6,6 +6,8 @@ use nalgebra::{Matrix6, Vector6};
 
 use crate::Convention;
 use crate::Error;
+use crate::MAX_CONDITION;
+use crate::lu::{Lu, norm1};
 use crate::robot::{Robot, arr, generated, mat6, solve_checked, solve_rows};
 
 /// Largest residual (m) at which Newton–Raphson that stops short of the tolerance at an
@@ -165,12 +167,80 @@ impl Robot {
     fn unique(&self, sol: FkSolution, l: &[f64; 36]) -> Result<FkSolution, Error> {
         let x: [f64; 6] = sol.pose.into();
         self.check_orientation(&x)?;
+        let l = rows(l);
+        // `L`: the test of `solve_rows` (a cheap bound first, Hager's estimate where it is
+        // inconclusive), keeping the factorisation and the bound.
+        let lu = Lu::new(&l).ok_or(Error::Singular {
+            condition: f64::INFINITY,
+        })?;
+        let (norm, inverse_bound) = (norm1(&l), lu.inverse_norm1_bound());
+        let conclusive = norm * inverse_bound <= MAX_CONDITION; // false for NaN
+        if !conclusive {
+            let condition = norm * lu.inverse_norm1_estimate();
+            if condition.is_nan() || condition > MAX_CONDITION {
+                return Err(Error::Singular { condition });
+            }
+        }
+        // Almost everywhere a bound from `L` shows that `Jᵀ` passes, without evaluating
+        // `J` (a control loop's forward kinematics stays as fast); the factor 2 covers
+        // the rounding of the bound and of the estimate it stands for.
+        let bound = self.transposed_twist_condition_bound(&sol.pose, &l, inverse_bound);
+        if 2.0 * bound <= MAX_CONDITION {
+            return Ok(sol);
+        }
         let zero = [0.0; 6];
-        solve_rows(&rows(l), &zero)?;
         let j = self.twist_jacobian(&sol.pose)?;
         let jt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| j[(k, i)]));
         solve_rows(&jt, &zero)?;
         Ok(sol)
+    }
+
+    /// An upper bound on the 1-norm condition number of `Jᵀ` at `pose` from `L` there
+    /// (`l`, rows), or infinity: `L = J·D` with `D = blockdiag(I, H)`, so
+    /// `cond₁(Jᵀ) = ‖J‖∞·‖J⁻¹‖∞ ≤ ‖L‖∞·‖D⁻¹‖∞ · ‖D‖∞·6‖L⁻¹‖₁`, and `‖L⁻¹‖₁` is bounded
+    /// from above by `inverse_bound` ([`Lu::inverse_norm1_bound`]). Since Hager's estimate, which
+    /// [`Robot::actuator_forces`] compares with [`MAX_CONDITION`], is at most the
+    /// condition number, a bound below the threshold means `Jᵀ` is accepted there.
+    fn transposed_twist_condition_bound(
+        &self,
+        pose: &Vector6<f64>,
+        l: &[[f64; 6]; 6],
+        inverse_bound: f64,
+    ) -> f64 {
+        let Ok(h) = self.angular_velocity_matrix(pose) else {
+            return f64::INFINITY;
+        };
+        // H⁻¹ = adj(H)/det H.
+        let c = |i: usize, j: usize| {
+            let (i1, i2, j1, j2) = ((i + 1) % 3, (i + 2) % 3, (j + 1) % 3, (j + 2) % 3);
+            h[(j1, i1)] * h[(j2, i2)] - h[(j1, i2)] * h[(j2, i1)]
+        };
+        let det = h[(0, 0)] * c(0, 0) + h[(0, 1)] * c(1, 0) + h[(0, 2)] * c(2, 0);
+        // The largest row sum, NaN if any element is.
+        let norm_inf = |m: &dyn Fn(usize, usize) -> f64, n: usize| {
+            (0..n)
+                .map(|i| (0..n).map(|j| m(i, j).abs()).sum::<f64>())
+                .fold(0.0, |a: f64, r| {
+                    if a.is_nan() || r.is_nan() {
+                        f64::NAN
+                    } else {
+                        a.max(r)
+                    }
+                })
+        };
+        let h_norm = norm_inf(&|i, j| h[(i, j)], 3);
+        let h_inv_norm = norm_inf(&|i, j| c(i, j) / det, 3);
+        let l_norm = norm_inf(&|i, j| l[i][j], 6);
+        let bound = l_norm * h_inv_norm.max(1.0) * h_norm.max(1.0) * 6.0 * inverse_bound;
+        if det != 0.0
+            && [h_norm, h_inv_norm, l_norm, bound]
+                .iter()
+                .all(|v| v.is_finite())
+        {
+            bound
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// Whether `sol` is in `guess`'s assembly mode: near it and upright.
@@ -368,5 +438,84 @@ impl Robot {
             v += m * qi * u[2];
         }
         Ok((t, p.gravity * v))
+    }
+}
+
+#[cfg(all(test, feature = "std"))]
+#[allow(clippy::unwrap_used, reason = "tests")]
+mod tests {
+    use super::*;
+    use crate::Params;
+
+    /// `cond₁(Jᵀ)` from the exact inverse.
+    fn condition(robot: &Robot, x: &Vector6<f64>) -> f64 {
+        let jt = robot.twist_jacobian(x).unwrap().transpose();
+        let inv = jt.try_inverse().unwrap();
+        let norm1 = |m: &Matrix6<f64>| {
+            (0..6)
+                .map(|j| (0..6).map(|i| m[(i, j)].abs()).sum::<f64>())
+                .fold(0.0, f64::max)
+        };
+        norm1(&jt) * norm1(&inv)
+    }
+
+    /// The bound that lets forward kinematics skip evaluating `J` is never below the
+    /// condition number it stands for: on random poses of both conventions, near the
+    /// `zxz` singularity and along the roll to the parallel singularity; and it spares
+    /// the evaluation at nine poses in ten.
+    #[test]
+    fn the_bound_from_l_is_never_below_the_condition_of_jt() {
+        let mut rng = pgk_testkit::Rng::new(0x5EED_F0F0_1234_0001);
+        let mut p = Params::default();
+        for s in &mut p.stroke {
+            *s = [-10.0, 10.0];
+        }
+        let (mut checked, mut skipped) = (0, 0);
+        for conv in [Convention::Rpy, Convention::Zxz] {
+            let robot = Robot::new(p, conv).unwrap();
+            let mut poses: std::vec::Vec<Vector6<f64>> = (0..300)
+                .map(|_| {
+                    Vector6::new(
+                        rng.range(-0.1, 0.1),
+                        rng.range(-0.1, 0.1),
+                        rng.range(0.2, 0.7),
+                        rng.range(-0.6, 0.6),
+                        rng.range(-0.6, 0.6),
+                        rng.range(-0.6, 0.6),
+                    )
+                })
+                .collect();
+            poses.extend([1e-3, 1e-6, 1e-9].map(|t| Vector6::new(0.0, 0.0, 0.3, 0.2, -0.2, t)));
+            poses.extend(
+                [1.0, 1.5, 1.55, 1.558, 1.559].map(|a| Vector6::new(0.0, 0.0, 0.3, a, 0.0, 0.0)),
+            );
+            for x in &poses {
+                let (mut q, mut l, mut reach) = ([0.0; 6], [0.0; 36], [0.0; 6]);
+                let xa: [f64; 6] = (*x).into();
+                generated!(
+                    robot,
+                    kinematics(robot.params(), &xa, &mut q, &mut l, &mut reach)
+                );
+                if reach.iter().any(|d| d.is_nan() || *d < 0.0) || robot.orientation_singular(&xa) {
+                    continue;
+                }
+                let l = rows(&l);
+                let Some(lu) = Lu::new(&l) else { continue };
+                let bound = robot.transposed_twist_condition_bound(x, &l, lu.inverse_norm1_bound());
+                let exact = condition(&robot, x);
+                assert!(
+                    bound >= exact * (1.0 - 1e-9),
+                    "{conv:?} {x:?}: bound {bound:e} < {exact:e}"
+                );
+                checked += 1;
+                skipped += usize::from(2.0 * bound <= MAX_CONDITION);
+            }
+        }
+        assert!(checked > 500, "{checked} poses checked");
+        // And it is tight enough to spare evaluating `J` almost everywhere.
+        assert!(
+            skipped * 10 >= checked * 9,
+            "{skipped} of {checked} skipped"
+        );
     }
 }
