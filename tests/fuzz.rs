@@ -156,13 +156,21 @@ proptest! {
     }
 
     #[test]
-    fn written_robot_files_read_back(name in any_text(), k in 0.5..2.0_f64) {
-        // Any name, any scaled design: the robot.toml pgk writes is read back as the same
-        // robot (angles through degrees, so to rounding).
+    fn written_robot_files_read_back(name in any_text(), k in 0.5..1.4_f64) {
+        // Any name, any scaled design whose joints' home pose it still reaches (rods up to
+        // 1.4 times as long; longer ones push a slider past its stroke there): the
+        // robot.toml pgk writes is read back as the same robot (angles through degrees, so
+        // to rounding).
         let mut r = robot_file::RobotDescription::default_robot();
         r.name = name;
         r.design.rod_length = r.design.rod_length.map(|x| x * k);
         let back = robot_file::parse(&robot_file::to_toml(&r), "written.toml");
+        if r.name.chars().any(char::is_control) {
+            // No robot file can give such a name (the reader refuses it, naming the key).
+            let e = back.expect_err("a control character refused").to_string();
+            prop_assert!(e.contains("key `name`") && !e.contains('\n'), "{e}");
+            return Ok(());
+        }
         let back = back.map_err(|e| TestCaseError::fail(e.to_string()))?;
         prop_assert_eq!(&back.name, &r.name);
         prop_assert_eq!(back.design.rod_length, r.design.rod_length);
@@ -188,6 +196,12 @@ proptest! {
             ..MotionConfig::default()
         }
         .resolved();
+        if c.label.as_ref().is_some_and(|l| l.chars().any(char::is_control)) {
+            // Refused as a run's label (the command line's `--label` too), so never written.
+            let e = c.motion().expect_err("a control character refused").to_string();
+            prop_assert!(e.contains("label") && !e.contains('\n'), "{e}");
+            return Ok(());
+        }
         let back = MotionConfig::parse(&c.to_toml(), "motion.toml")
             .map_err(|e| TestCaseError::fail(e.to_string()))?;
         prop_assert_eq!(&back, &c);

@@ -759,6 +759,20 @@ impl MotionConfig {
                 ),
             );
         }
+        if let Some(c) = self
+            .label
+            .as_ref()
+            .and_then(|l| l.chars().find(|c| c.is_control()))
+        {
+            return bad(
+                "label",
+                format!(
+                    "contains a control character (U+{:04X}); a label goes into CSV cells, \
+                     JSON, plot titles and one-line messages",
+                    u32::from(c)
+                ),
+            );
+        }
         let length = Range {
             lo: 0.0,
             closed: false,
