@@ -144,17 +144,17 @@ pub enum StudyCommand {
 }
 
 fn parse_shard(s: &str) -> std::result::Result<(u64, u64), String> {
+    // clap quotes the value itself; the message says what is wrong with it.
     let (k, n) = s.split_once('/').ok_or("expected K/N, e.g. 3/8")?;
-    let k: u64 = k
-        .trim()
-        .parse()
-        .map_err(|_| format!("K in `{s}` is not a whole number"))?;
-    let n: u64 = n
-        .trim()
-        .parse()
-        .map_err(|_| format!("N in `{s}` is not a whole number"))?;
+    let whole = |what: &str, v: &str| {
+        v.trim().parse::<u64>().map_err(|e| match e.kind() {
+            std::num::IntErrorKind::PosOverflow => format!("{what} is too large"),
+            _ => format!("{what} is not a whole number"),
+        })
+    };
+    let (k, n) = (whole("K", k)?, whole("N", n)?);
     if n == 0 || k == 0 || k > n {
-        return Err(format!("`{s}`: need 1 ≤ K ≤ N"));
+        return Err(format!("need 1 ≤ K ≤ N, got K = {k}, N = {n}"));
     }
     Ok((k, n))
 }

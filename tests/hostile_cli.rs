@@ -216,6 +216,14 @@ fn study_without_its_arguments_is_a_usage_error() {
     refused(&pgk(&["study", "--out", "somewhere"]), 2, &["STUDY.toml"]);
     refused(&pgk(&["study", "some.toml"]), 2, &["--out"]);
     refused(&pgk(&["study", "merge"]), 2, &["--out"]);
+    // A shard count beyond u64 is too large, not "not a whole number".
+    let shard = |s: &str| pgk(&["study", "some.toml", "--out", "somewhere", "--shard", s]);
+    refused(
+        &shard("1/99999999999999999999"),
+        2,
+        &["--shard", "N is too large"],
+    );
+    refused(&shard("3/2"), 2, &["--shard", "K = 3, N = 2"]);
 }
 
 /// `q` as a flag's value, digits that read back as the same numbers.
