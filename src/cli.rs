@@ -211,6 +211,11 @@ pub struct PaperArgs {
     /// after writing the outputs [default: a warning on stderr, status 0].
     #[arg(long)]
     pub fail_on_saturation: bool,
+    /// Exit with an error (status 1) when the parts of a run collide or a joint exceeds
+    /// its limit (docs/model.md section 11), after writing the outputs [default: a
+    /// warning on stderr, status 0].
+    #[arg(long)]
+    pub fail_on_interference: bool,
     /// Write into an existing directory that pgk did not write (file by file, never over
     /// an input) [default: refuse].
     #[arg(long)]
@@ -238,6 +243,11 @@ pub struct SimulateArgs {
     /// the outputs [default: a warning on stderr, status 0].
     #[arg(long)]
     pub fail_on_saturation: bool,
+    /// Exit with an error (status 1) when the run's parts collide or a joint exceeds its
+    /// limit (docs/model.md section 11), after writing the outputs [default: a warning on
+    /// stderr, status 0].
+    #[arg(long)]
+    pub fail_on_interference: bool,
     /// Write into an existing directory that pgk did not write (file by file, never over
     /// an input) [default: refuse].
     #[arg(long)]
@@ -248,7 +258,8 @@ pub struct SimulateArgs {
 /// optional (unset means the motion file's value, else the default). They become a
 /// [`MotionConfig`], whose keys are the same names with `_` for `-`. A flag that would do
 /// nothing in the motion (a rectilinear flag on the curvilinear path, `--ramp` with
-/// another law, …) is refused, naming it ([`MotionConfig::check_combination`]).
+/// another law, …) is refused, naming it ([`MotionConfig::check_combination`]). Positions
+/// and lengths lie within ±1e6 m, angles within ±360°.
 #[derive(Clone, Debug, Default, Args)]
 pub struct MotionArgs {
     /// A label for the outputs [default: `PATH, LAW, T = PERIOD s`].
@@ -264,14 +275,15 @@ pub struct MotionArgs {
     /// in [1e-6, 0.5] [default: 0.3333…].
     #[arg(long)]
     pub ramp: Option<f64>,
-    /// Duration T of the motion (s) [default: 20].
+    /// Duration T of the motion (s), in [1e-3, 1e6] [default: 20].
     #[arg(long)]
     pub period: Option<f64>,
     /// Number of equally spaced samples from t = 0 to t = T, both ends included
     /// [default: 401].
     #[arg(long)]
     pub samples: Option<usize>,
-    /// Cutting force F_c (N), applied at P against the direction of travel [default: 50].
+    /// Cutting force F_c (N), applied at P against the direction of travel, in [0, 1e9]
+    /// [default: 50].
     #[arg(long)]
     pub cutting_force: Option<f64>,
     /// Height Z_p of the path (m): the rectilinear path's Z and the curvilinear path's
@@ -604,7 +616,34 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
     dir.commit()?;
     print(&output::table(&rows))?;
     let runs: Vec<&Run> = figures.iter().flat_map(|f| &f.runs).collect();
-    saturation(&runs, a.fail_on_saturation)
+    if let Some(line) = output::geometry_summary(&runs) {
+        print(&format!("{line}\n"))?;
+    }
+    verdicts(&runs, a.fail_on_saturation, a.fail_on_interference)
+}
+
+/// The warnings of [`saturation`] and [`interference`], then the first failure asked for.
+fn verdicts(runs: &[&Run], fail_on_saturation: bool, fail_on_interference: bool) -> Result<()> {
+    let saturated = saturation(runs, fail_on_saturation);
+    let interfering = interference(runs, fail_on_interference);
+    saturated.and(interfering)
+}
+
+/// Warns on stderr of every run whose parts collide or whose joints exceed their limit;
+/// with `fail`, that is an error.
+fn interference(runs: &[&Run], fail: bool) -> Result<()> {
+    let warnings: Vec<String> = runs
+        .iter()
+        .filter_map(|r| output::geometry_warning(r))
+        .collect();
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    match warnings.len() {
+        0 => Ok(()),
+        n if fail => Err(Error::Interference(n)),
+        _ => Ok(()),
+    }
 }
 
 /// Warns on stderr of every run that saturates; with `fail`, saturation is an error.
@@ -636,7 +675,7 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
         .map_err(|e| motion_error(e, &flags, &file, a.motion.as_deref()))?;
     let label = config.label_for(&motion);
     let job = paper::job(&robot, &label, &config)?;
-    let run = simulate::simulate_with(&job.robot, &job.capacities, &job.motion, &label)?;
+    let run = simulate::run_job(&job)?;
     let mut inputs: Vec<&Path> = a.robot.iter().map(PathBuf::as_path).collect();
     inputs.extend(a.motion.as_deref());
     let dir = OutputDir::create(&a.out, &inputs, a.force)?;
@@ -669,7 +708,10 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
     dir.commit()?;
     print(&output::table(&[("simulate".to_owned(), s)]))?;
     print(&output::sizing_table(&runs[0]))?;
-    saturation(&[&runs[0]], a.fail_on_saturation)
+    if let Some(line) = output::geometry_summary(&[&runs[0]]) {
+        print(&format!("{line}\n"))?;
+    }
+    verdicts(&[&runs[0]], a.fail_on_saturation, a.fail_on_interference)
 }
 
 /// A motion's refusal, naming the value as the user gave it: the flag (`--rise`) when a

@@ -85,6 +85,8 @@ fn every_numeric_motion_flag_names_itself_and_why() {
         (&["--tilt-deg", "1e300"], "--tilt-deg", "1e300"),
         (&["--period", "inf"], "--period", "inf"),
         (&["--period", "1e-300"], "--period", "1e-300"),
+        (&["--period", "1e-100"], "--period", "[1e-3, 1e6] s"),
+        (&["--period", "1e300"], "--period", "1e300"),
         (&["--cutting-force", "-1e300"], "--cutting-force", "-1e300"),
         (&["--cutting-force", "1e300"], "--cutting-force", "1e300"),
         (&["--law", t, "--ramp", "nan"], "--ramp", "NaN"),

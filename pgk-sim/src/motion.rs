@@ -181,7 +181,7 @@ pub struct Motion {
     pub path: Path,
     /// The motion law.
     pub law: Law,
-    /// Duration `T` (s), > 0.
+    /// Duration `T` (s), in `[MIN_PERIOD, MAX_PERIOD]`.
     pub period: f64,
     /// Number of equally spaced samples from `t = 0` to `t = T`, both included (≥ 2).
     pub samples: usize,
@@ -193,10 +193,15 @@ impl Motion {
     /// Checks the motion's numbers.
     pub fn validate(&self) -> Result<()> {
         let bad = |key: &'static str, message: String| Err(Error::Motion { key, message });
-        if !(self.period.is_finite() && self.period > 0.0) {
+        if !(MIN_PERIOD..=MAX_PERIOD).contains(&self.period) {
             return bad(
                 "period",
-                format!("must be > 0 (s), got {}", compact(self.period)),
+                format!(
+                    "must be in [{}, {}] s, got {}",
+                    compact(MIN_PERIOD),
+                    compact(MAX_PERIOD),
+                    compact(self.period)
+                ),
             );
         }
         if self.samples < 2 {
@@ -452,12 +457,13 @@ pub struct MotionConfig {
     /// Trapezoidal law only: fraction of T spent accelerating, and again decelerating,
     /// in [1e-6, 0.5] [default: 0.3333…].
     pub ramp: Option<f64>,
-    /// Duration T of the motion (s) [default: 20].
+    /// Duration T of the motion (s), in [1e-3, 1e6] [default: 20].
     pub period: Option<f64>,
     /// Number of equally spaced samples from t = 0 to t = T, both ends included
     /// [default: 401].
     pub samples: Option<usize>,
-    /// Cutting force F_c (N), applied at P against the direction of travel [default: 50].
+    /// Cutting force F_c (N), applied at P against the direction of travel, in [0, 1e9]
+    /// [default: 50].
     pub cutting_force: Option<f64>,
     /// Height Z_p of the path (m): the rectilinear path's Z and the curvilinear path's
     /// Z_start; not with `start`, whose Z is then the height [default: 0.3].
@@ -555,6 +561,13 @@ impl Range {
 /// a larger value is a typo. It is refused by name here, where it would otherwise overflow
 /// inside the model (`1e308` squared) and fail at sample 0 as a leg that cannot reach.
 pub const MAX_EXTENT: f64 = 1e6;
+/// Shortest duration `T` of a motion (s): a millisecond. Over the default path a motion
+/// that short already accelerates at about 10⁵ g; far shorter ones (`1e-100`) give forces
+/// of hundreds of digits, so they are a typo rather than a motion.
+pub const MIN_PERIOD: f64 = 1e-3;
+/// Longest duration `T` of a motion (s): about eleven days, so that a typo (`1e300`) is
+/// refused rather than tabulated.
+pub const MAX_PERIOD: f64 = 1e6;
 /// Largest cutting force `F_c` (N): a million times a machining force, so a larger value
 /// is a typo; the actuator forces it gives stay numbers a table can print.
 pub const MAX_CUTTING_FORCE: f64 = 1e9;
