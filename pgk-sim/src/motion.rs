@@ -197,9 +197,7 @@ impl Motion {
             return bad(
                 "period",
                 format!(
-                    "must be in [{}, {}] s, got {}",
-                    compact(MIN_PERIOD),
-                    compact(MAX_PERIOD),
+                    "must be in [{MIN_PERIOD:e}, {MAX_PERIOD:e}] s, got {}",
                     compact(self.period)
                 ),
             );
