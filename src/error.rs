@@ -27,6 +27,9 @@ pub enum Error {
     /// Runs saturated and the command was asked to fail on saturation.
     #[error("{0} run(s) exceed an actuator's capacity (see the warnings above)")]
     Saturated(usize),
+    /// Runs interfere or exceed a joint limit and the command was asked to fail on that.
+    #[error("{0} run(s) interfere or exceed a joint limit (see the warnings above)")]
+    Interference(usize),
     /// Serialising JSON failed.
     #[error("writing JSON: {0}")]
     Json(#[from] serde_json::Error),

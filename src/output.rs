@@ -30,6 +30,11 @@ pub struct RunSummary {
     pub min_inverse_condition: f64,
     /// Legs 1–6 in order.
     pub actuators: Vec<ActuatorSummary>,
+    /// The clearances and joint angles (docs/model.md section 11): `clearances`,
+    /// `min_clearance_m`, `interferes`, `max_slider_joint_angle_deg`,
+    /// `max_platform_joint_angle_deg`, `joint_limit_exceeded`.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub geometry: Option<pgk_sim::clearance::GeometryReport>,
     /// The motion that was simulated.
     pub inputs: MotionSummary,
 }
@@ -182,6 +187,7 @@ impl RunSummary {
             all_actuator_min_afi_percent: z.all_actuator_min_afi,
             min_inverse_condition: z.min_inverse_condition,
             actuators: z.actuators.iter().map(ActuatorSummary::of).collect(),
+            geometry: run.geometry,
             inputs: MotionSummary::of(&run.motion, &run.params),
         }
     }
@@ -206,6 +212,59 @@ pub fn saturation_warning(run: &Run) -> Option<String> {
         worst.time_over_capacity,
         worst.peak_force,
         worst.peak_force_time
+    ))
+}
+
+/// One line on the geometry of `run` when its parts collide or a joint exceeds its limit
+/// (`LABEL: interference: rods 2 and 3, clearance -0.004 m at t = 0.41 s`), else `None`.
+pub fn geometry_warning(run: &Run) -> Option<String> {
+    let reason = run.geometry?.reason()?;
+    Some(format!("{}: {reason}", run.label))
+}
+
+/// One line on the geometry of `runs`: the smallest clearance and the largest joint
+/// angles, each with the run where it occurs when there are several (`None` when no run
+/// has its geometry).
+pub fn geometry_summary(runs: &[&Run]) -> Option<String> {
+    let with: Vec<(&Run, pgk_sim::clearance::GeometryReport)> = runs
+        .iter()
+        .filter_map(|r| Some((*r, r.geometry?)))
+        .collect();
+    let worst = |value: &dyn Fn(&pgk_sim::clearance::GeometryReport) -> f64, lower: bool| {
+        with.iter().copied().reduce(|a, b| {
+            let (va, vb) = (value(&a.1), value(&b.1));
+            if (lower && vb < va) || (!lower && vb > va) {
+                b
+            } else {
+                a
+            }
+        })
+    };
+    let (rc, c) = worst(&|g| g.min_clearance_m, true)?;
+    let (rs, s) = worst(&|g| g.max_slider_joint_angle_deg.value_deg, false)?;
+    let (rp, p) = worst(&|g| g.max_platform_joint_angle_deg.value_deg, false)?;
+    let of = |r: &Run| {
+        if with.len() > 1 {
+            format!(" ({})", r.label)
+        } else {
+            String::new()
+        }
+    };
+    let (kind, pair) = c.clearances.smallest();
+    Some(format!(
+        "geometry: smallest clearance {} m, {}{}{}; largest joint angles: slider {:.1}° (leg {}){}, platform {:.1}° (leg {}){}",
+        decimal((c.min_clearance_m * 1e4).round() / 1e4),
+        kind.parts(pair.pair),
+        pair.t_s
+            .map(|t| format!(" at t = {} s", decimal((t * 1e3).round() / 1e3)))
+            .unwrap_or_default(),
+        of(rc),
+        s.max_slider_joint_angle_deg.value_deg,
+        s.max_slider_joint_angle_deg.leg,
+        of(rs),
+        p.max_platform_joint_angle_deg.value_deg,
+        p.max_platform_joint_angle_deg.leg,
+        of(rp),
     ))
 }
 

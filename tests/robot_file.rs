@@ -53,13 +53,15 @@ fn per_leg_arrays_six_pairs_and_integers_are_accepted() {
         "stroke = [[0.1, 1.6], [0.1, 1.6], [0.2, 1.5], [0.1, 1.6], [0.1, 1.6], [0, 2]]",
         1,
     );
-    let text = text.replacen("branch = 1 ", "branch = [1, 1, -1, 1, 1, 1] ", 1);
+    // Six branches as an array of integers (a −1 would put its slider outside the stroke
+    // at the joints' home pose, which the file must reach).
+    let text = text.replacen("branch = 1 ", "branch = [1, 1, 1, 1, 1, 1] ", 1);
     let text = text.replacen("tilt_deg = 0.0", "tilt_deg = [0, 0, 0, 0, 0, 9]", 1);
     let r = parse(&text).expect("valid variations");
     assert_eq!(r.design.base_radius[5], 0.6);
     assert_eq!(r.design.stroke[2], [0.2, 1.5]);
     assert_eq!(r.design.stroke[5], [0.0, 2.0]);
-    assert_eq!(r.design.branch, [1.0, 1.0, -1.0, 1.0, 1.0, 1.0]);
+    assert_eq!(r.design.branch, [1.0; 6]);
     assert!((r.design.tilt[5] - 9f64.to_radians()).abs() < 1e-15);
     // Zero masses are allowed as long as the platform and payload are not both massless.
     let r = parse(&edited("mass = 1.5", "mass = 0")).expect("massless sliders");

@@ -480,7 +480,7 @@ pub enum ClearanceKind {
 
 impl ClearanceKind {
     /// The two parts in words: `guides 1 and 2`, `rod 2 and guide 3`.
-    fn parts(self, [i, j]: [usize; 2]) -> String {
+    pub fn parts(self, [i, j]: [usize; 2]) -> String {
         match self {
             ClearanceKind::GuideGuide => format!("guides {i} and {j}"),
             ClearanceKind::SliderSlider => format!("sliders {i} and {j}"),

@@ -92,6 +92,11 @@ pub enum Error {
         #[source]
         source: pgk_generated::Error,
     },
+    /// A run's geometry (docs/model.md section 11): its parts collide or a joint leaves
+    /// its limit (`interference: rods 2 and 3, clearance -0.004 m at t = 0.41 s`), or
+    /// the joints' home pose is out of reach.
+    #[error("{0}")]
+    Geometry(String),
 }
 
 fn line_prefix(line: Option<usize>) -> Prefix {

@@ -169,6 +169,7 @@ pub fn job_with(
         robot: model,
         capacities: robot.capacities(),
         motion,
+        envelopes: robot.envelopes,
     })
 }
 

@@ -8,6 +8,7 @@
 use pgk_generated::{DynamicState, Evaluation, Params, Robot};
 use rayon::prelude::*;
 
+use crate::clearance::{Envelopes, GeometryReport, GeometryTracker};
 pub use crate::conditioning::inverse_condition;
 use crate::drive::{Capacities, force_index};
 use crate::error::{Error, Result};
@@ -28,6 +29,9 @@ pub struct Run {
     pub sizing: RunSizing,
     /// The parameters of the robot simulated.
     pub params: Params,
+    /// Its clearances and joint angles over the samples (docs/model.md section 11):
+    /// [`run_job`]'s runs have them; `None` from [`simulate_on`], which has no envelopes.
+    pub geometry: Option<GeometryReport>,
 }
 
 /// Where an extreme value occurs.
@@ -334,7 +338,33 @@ pub fn simulate_on(
         samples,
         sizing,
         params: *robot.params(),
+        geometry: None,
     })
+}
+
+/// The clearances and joint angles of `samples` (in time order) of a run on `robot` with
+/// the envelopes `env` (docs/model.md section 11); an error when the joints' home pose
+/// is not reached by `robot` inside its strokes.
+pub fn geometry_of(robot: &Robot, env: &Envelopes, samples: &[Sample]) -> Result<GeometryReport> {
+    let mut tracker = GeometryTracker::new(robot, env)?;
+    for s in samples {
+        tracker.add(s.state.t, &s.q.into(), &s.state.x.into());
+    }
+    // A run has at least one sample.
+    tracker
+        .report()
+        .ok_or_else(|| Error::Geometry("a run without samples has no geometry".into()))
+}
+
+/// `job` simulated ([`simulate_with`]) with its clearances and joint angles
+/// ([`Run::geometry`]).
+pub fn run_job(job: &Job) -> Result<Run> {
+    let mut run = simulate_with(&job.robot, &job.capacities, &job.motion, &job.label)?;
+    run.geometry = Some(
+        geometry_of(&job.robot, &job.envelopes, &run.samples)
+            .map_err(|e| Error::Geometry(format!("{}: {e}", job.label)))?,
+    );
+    Ok(run)
 }
 
 /// The sizing metrics of `motion` on `robot` by `evaluator`, without its samples: what
@@ -483,13 +513,13 @@ pub struct Job {
     pub capacities: Capacities,
     /// The motion.
     pub motion: Motion,
+    /// The parts' sizes and the joints (docs/model.md section 11).
+    pub envelopes: Envelopes,
 }
 
-/// Runs every job in parallel; results in the jobs' order.
+/// Runs every job in parallel ([`run_job`]); results in the jobs' order.
 pub fn sweep(jobs: &[Job]) -> Vec<Result<Run>> {
-    jobs.par_iter()
-        .map(|j| simulate_with(&j.robot, &j.capacities, &j.motion, &j.label))
-        .collect()
+    jobs.par_iter().map(run_job).collect()
 }
 
 #[cfg(test)]
@@ -507,6 +537,7 @@ mod tests {
             motion: crate::motion::MotionConfig::default()
                 .motion()
                 .expect("valid"),
+            envelopes: Envelopes::default(),
         };
         let alone = sizing_of_job(&job, Evaluator::default()).expect("runs");
         // Inside `with_scratch` the thread's buffers are borrowed: a second borrow of them

@@ -1,0 +1,129 @@
+//! A run's clearances and joint angles (docs/model.md section 11) reach its outputs:
+//! `summary.json`'s keys, one line on stdout, a warning on stderr when the parts collide
+//! and `--fail-on-interference` failing after the outputs are written.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn pgk(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pgk"))
+        .args(args)
+        .output()
+        .expect("the pgk binary runs")
+}
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary");
+    serde_json::from_str(&text).expect("json")
+}
+
+#[test]
+fn a_run_reports_its_clearances_and_joint_angles() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    let o = pgk(&["simulate", "--samples", "21", "--out", &s(&out)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("geometry: smallest clearance"))
+        .expect("the geometry line");
+    assert!(line.contains("largest joint angles"), "{line}");
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v = summary(&out);
+    for key in [
+        "guide_guide_m",
+        "slider_slider_m",
+        "rod_rod_m",
+        "rod_guide_m",
+    ] {
+        let c = &v["clearances"][key];
+        assert!(c["value_m"].as_f64().is_some(), "{key}: {c}");
+        assert_eq!(c["pair"].as_array().map(Vec::len), Some(2), "{key}");
+        // Only the guides' clearance is of the geometry alone, without a time.
+        assert_eq!(c["t_s"].is_null(), key == "guide_guide_m", "{key}: {c}");
+    }
+    let min = v["min_clearance_m"].as_f64().expect("min");
+    assert!(min > 0.0 && v["interferes"] == false, "{v}");
+    assert_eq!(v["joint_limit_exceeded"], false);
+    for key in ["max_slider_joint_angle_deg", "max_platform_joint_angle_deg"] {
+        assert!(
+            v[key]["value_deg"].as_f64().is_some_and(|a| a >= 0.0),
+            "{key}"
+        );
+        assert!(
+            v[key]["leg"].as_u64().is_some_and(|l| (1..=6).contains(&l)),
+            "{key}"
+        );
+    }
+    // The same numbers as the library's checks of the same run.
+    let robot = pgk_sim::robot_file::RobotDescription::default_robot();
+    let config = pgk_sim::motion::MotionConfig {
+        samples: Some(21),
+        ..Default::default()
+    };
+    let job = pgk_sim::paper::job(&robot, "run", &config).expect("job");
+    let run = pgk_sim::simulate::run_job(&job).expect("run");
+    let g = run.geometry.expect("geometry");
+    assert_eq!(g.min_clearance_m, min);
+    assert_eq!(
+        g.clearances.rod_rod.value_m,
+        v["clearances"]["rod_rod_m"]["value_m"]
+            .as_f64()
+            .expect("rod")
+    );
+}
+
+#[test]
+fn interference_warns_and_fails_only_when_asked() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // Guides mirrored by ±30°: those of legs 1 and 6 cross (docs/model.md section 11).
+    let robot = dir.path().join("mirrored.toml");
+    let text = pgk_sim::robot_file::DEFAULT_TOML.replacen(
+        "tilt_deg = 0.0",
+        "tilt_deg = [30, -30, 30, -30, 30, -30]",
+        1,
+    );
+    assert_ne!(text, pgk_sim::robot_file::DEFAULT_TOML);
+    std::fs::write(&robot, text).expect("write");
+    for fail in [false, true] {
+        let out = dir.path().join(format!("run-{fail}"));
+        let mut args = vec!["simulate", "--samples", "21", "--robot"];
+        let (r, o) = (s(&robot), s(&out));
+        args.extend([r.as_str(), "--out", o.as_str()]);
+        if fail {
+            args.push("--fail-on-interference");
+        }
+        let o = pgk(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.success(), !fail, "{err}");
+        let warning = err
+            .lines()
+            .find(|l| l.starts_with("warning: "))
+            .expect("a warning");
+        assert!(
+            warning.contains("interference: guides") && warning.contains("clearance -"),
+            "{warning}"
+        );
+        if fail {
+            assert!(err.contains("error: 1 run(s) interfere"), "{err}");
+        }
+        // Written either way.
+        let v = summary(&out);
+        assert_eq!(v["interferes"], true);
+        assert!(
+            v["clearances"]["guide_guide_m"]["value_m"]
+                .as_f64()
+                .expect("gg")
+                < 0.0
+        );
+    }
+}
