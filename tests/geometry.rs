@@ -127,3 +127,72 @@ fn interference_warns_and_fails_only_when_asked() {
         );
     }
 }
+
+/// In a study a design whose parts collide is infeasible, on every task (motions and pose
+/// grids), with a reason naming the kind, the pair and, where it depends on time, when;
+/// the others rank as before.
+#[test]
+fn an_interfering_design_is_infeasible_with_its_reason() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(
+        dir.path().join("robot.toml"),
+        pgk_sim::robot_file::DEFAULT_TOML,
+    )
+    .expect("write");
+    let study = dir.path().join("study.toml");
+    std::fs::write(
+        &study,
+        r#"
+robot = "robot.toml"
+
+[[axis]]
+key = "guide.tilt_deg"
+values = [0, [30, -30, 30, -30, 30, -30]]
+
+[[task]]
+name = "line"
+path = "rectilinear"
+period = 2.0
+samples = 21
+
+[[task]]
+name = "at rest"
+[task.poses]
+x = { range = [-0.05, 0.05], steps = 2 }
+z = 0.35
+"#,
+    )
+    .expect("write");
+    let out = dir.path().join("out");
+    let o = pgk(&["study", &s(&study), "--out", &s(&out)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("results.csv")).expect("results");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let (design, feasible, reason) = (col("design"), col("feasible"), col("reason"));
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| {
+            pgk::output::csv_cells(l)
+                .into_iter()
+                .map(|c| c.into_owned())
+                .collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        // Design 0 (vertical guides) is clear; design 1's mirrored guides cross.
+        if r[design] == "0" {
+            assert_eq!(r[feasible], "true", "{r:?}");
+        } else {
+            assert_eq!(r[feasible], "false", "{r:?}");
+            let why = &r[reason];
+            assert!(
+                why.starts_with("interference: guides ") && why.contains("clearance -0.04 m"),
+                "{why}"
+            );
+        }
+    }
+    let summary = summary(&out);
+    assert_eq!(summary["feasible_designs"], 1);
+}

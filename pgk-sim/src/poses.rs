@@ -115,7 +115,17 @@ impl PoseGrid {
     /// grid order. The metrics' times are not times here: the peak's and the minimum
     /// index's times and the time over capacity are NaN, the RMS force is over the poses,
     /// the speeds, powers and work are zero (see [`sizing::of_static`]).
-    pub fn sizing(&self, robot: &Robot, capacities: &Capacities, label: &str) -> Result<RunSizing> {
+    ///
+    /// The poses' clearances and joint angles are checked with `envelopes` (docs/model.md
+    /// section 11): a grid where parts collide or a joint leaves its limit at some pose is
+    /// an [`crate::Error::Geometry`] with the reason.
+    pub fn sizing(
+        &self,
+        robot: &Robot,
+        capacities: &Capacities,
+        envelopes: &crate::clearance::Envelopes,
+        label: &str,
+    ) -> Result<RunSizing> {
         let last = self.len() - 1;
         let wrench = Vector6::from(self.wrench);
         let mut samples = Vec::with_capacity(self.len());
@@ -137,6 +147,10 @@ impl PoseGrid {
                 source,
             })?;
             samples.push(s);
+        }
+        let geometry = crate::simulate::geometry_of(robot, envelopes, &samples)?;
+        if let Some(reason) = geometry.reason() {
+            return Err(crate::Error::Geometry(reason));
         }
         Ok(sizing::of_static(&samples, robot.params()))
     }

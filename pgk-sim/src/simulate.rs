@@ -382,20 +382,26 @@ pub fn sizing_on(
     evaluator: Evaluator,
 ) -> Result<RunSizing> {
     motion.validate()?;
-    sizing_in(robot, capacities, motion, label, evaluator)
+    sizing_in(robot, capacities, motion, label, evaluator, None)
 }
 
 /// [`sizing_on`] of a job made by `paper::job`, whose motion it validated
 /// (`MotionConfig::motion`), so it is not validated again here: the validation samples
 /// 101 states of the motion, a quarter of a 401-sample run's (measured 2.8 µs a run, about
 /// 2 % of a study's time).
-pub(crate) fn sizing_of_job(job: &Job, evaluator: Evaluator) -> Result<RunSizing> {
+///
+/// With `checked`, the geometry of docs/model.md section 11 is checked too, with the job's
+/// envelopes: a run whose parts collide or whose joints leave their limit is an
+/// [`Error::Geometry`] with the reason (`interference: rods 2 and 3, clearance -0.004 m
+/// at t = 0.41 s`), as a study's infeasible design.
+pub(crate) fn sizing_of_job(job: &Job, evaluator: Evaluator, checked: bool) -> Result<RunSizing> {
     sizing_in(
         &job.robot,
         &job.capacities,
         &job.motion,
         &job.label,
         evaluator,
+        checked.then_some(&job.envelopes),
     )
 }
 
@@ -440,7 +446,11 @@ fn sizing_in(
     motion: &Motion,
     label: &str,
     evaluator: Evaluator,
+    envelopes: Option<&Envelopes>,
 ) -> Result<RunSizing> {
+    let mut tracker = envelopes
+        .map(|env| GeometryTracker::new(robot, env))
+        .transpose()?;
     with_scratch(|scratch| {
         let Scratch {
             states,
@@ -483,6 +493,13 @@ fn sizing_in(
                 });
             }
             let times = &times[first..];
+            if let Some(tracker) = tracker.as_mut() {
+                for (k, r) in results.iter().enumerate() {
+                    if let Ok(e) = r {
+                        tracker.add(times[k], &e.q.into(), &states[k].x.into());
+                    }
+                }
+            }
             metrics.extend(
                 results.len(),
                 #[inline(always)]
@@ -492,6 +509,13 @@ fn sizing_in(
                     Err(_) => LegPoints::NAN,
                 },
             );
+        }
+        if let Some(reason) = tracker
+            .as_ref()
+            .and_then(GeometryTracker::report)
+            .and_then(|g| g.reason())
+        {
+            return Err(Error::Geometry(reason));
         }
         let actuators = metrics.finish();
         let jacobians = results.iter().flatten().map(|e| &e.forces.twist_jacobian);
@@ -539,11 +563,11 @@ mod tests {
                 .expect("valid"),
             envelopes: Envelopes::default(),
         };
-        let alone = sizing_of_job(&job, Evaluator::default()).expect("runs");
+        let alone = sizing_of_job(&job, Evaluator::default(), true).expect("runs");
         // Inside `with_scratch` the thread's buffers are borrowed: a second borrow of them
         // would panic.
         let nested =
-            with_scratch(|_in_use| sizing_of_job(&job, Evaluator::default()).expect("runs"));
+            with_scratch(|_in_use| sizing_of_job(&job, Evaluator::default(), true).expect("runs"));
         assert_eq!(format!("{alone:?}"), format!("{nested:?}"));
         assert!(SCRATCH.with(|c| c.try_borrow_mut().is_ok()));
     }

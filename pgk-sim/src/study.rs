@@ -779,12 +779,15 @@ impl Task {
         self.sizing_on(robot, Evaluator::default())
     }
 
-    /// [`Task::sizing`], a motion's samples evaluated by `evaluator`.
+    /// [`Task::sizing`], a motion's samples evaluated by `evaluator`. A task whose parts
+    /// collide or whose joints leave their limit (docs/model.md section 11) is an
+    /// [`Error::Geometry`] naming the kind, the pair or leg and the time: the design is
+    /// infeasible for it.
     pub fn sizing_on(&self, robot: &RobotDescription, evaluator: Evaluator) -> Result<RunSizing> {
         match &self.kind {
             TaskKind::Motion(m) => {
                 let job = crate::paper::job(robot, &self.name, m)?;
-                crate::simulate::sizing_of_job(&job, evaluator)
+                crate::simulate::sizing_of_job(&job, evaluator, true)
             }
             TaskKind::Poses(grid) => {
                 let model = pgk_generated::Robot::new(
@@ -792,7 +795,7 @@ impl Task {
                     pgk_generated::Convention::Rpy,
                 )
                 .map_err(|e| Error::model(format!("{}: the robot", self.name), e))?;
-                grid.sizing(&model, &robot.capacities(), &self.name)
+                grid.sizing(&model, &robot.capacities(), &robot.envelopes, &self.name)
             }
         }
     }
@@ -1063,7 +1066,7 @@ impl Study {
             .map(|(t, motion)| match (&t.kind, motion) {
                 (TaskKind::Motion(config), Some(Ok(motion))) => {
                     crate::paper::job_with(&robot, &t.name, config, *motion)
-                        .and_then(|job| crate::simulate::sizing_of_job(&job, self.evaluator))
+                        .and_then(|job| crate::simulate::sizing_of_job(&job, self.evaluator, true))
                         .map_err(|e| e.to_string())
                 }
                 (_, Some(Err(e))) => Err(e.clone()),
