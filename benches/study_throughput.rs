@@ -106,6 +106,24 @@ fn main() {
             (*robot, d)
         })
         .collect();
+    // The geometry side's inputs: every sample's pose and actuator positions, and each
+    // run's robot with its envelopes.
+    let envelopes = pgk_sim::clearance::Envelopes::default();
+    let legs: Vec<Vec<([f64; 6], [f64; 6], f64)>> = cases
+        .iter()
+        .map(|(robot, states)| {
+            states
+                .iter()
+                .map(|s| {
+                    (
+                        robot.actuator_positions(&s.x).unwrap().into(),
+                        s.x.into(),
+                        s.t,
+                    )
+                })
+                .collect()
+        })
+        .collect();
     let motions: Vec<pgk_sim::motion::Motion> = (0..designs)
         .flat_map(|d| {
             let robot = study.design(d).unwrap();
@@ -174,6 +192,19 @@ fn main() {
         }
         t.elapsed().as_secs_f64()
     };
+    // The clearances and joint angles alone (docs/model.md section 11), as a study's
+    // tracker takes them.
+    let geometry = || {
+        let t = Instant::now();
+        for ((robot, _), run) in cases.iter().zip(&legs) {
+            let mut tracker = pgk_sim::clearance::GeometryTracker::new(robot, &envelopes).unwrap();
+            for (q, x, t) in run {
+                tracker.add(*t, black_box(q), black_box(x));
+            }
+            black_box(tracker.report());
+        }
+        t.elapsed().as_secs_f64()
+    };
     // The motions' states alone.
     let states = || {
         let t = Instant::now();
@@ -193,7 +224,7 @@ fn main() {
     // conditioning alone and end to end with one checked call per sample.
     let (mut ratios, mut e2e, mut raw) = (Vec::new(), Vec::new(), Vec::new());
     let (mut cond, mut per_call_ratios, mut gains) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut evals, mut motion) = (Vec::new(), Vec::new());
+    let (mut evals, mut motion, mut shapes) = (Vec::new(), Vec::new(), Vec::new());
     one.install(|| {
         end_to_end();
         bare();
@@ -201,6 +232,7 @@ fn main() {
         for _ in 0..BLOCKS {
             let (a, b, c) = (end_to_end(), bare(), conditioning());
             let (e, m) = (evaluation(), states());
+            shapes.push(geometry() / a);
             evals.push(e / b);
             motion.push(m / b);
             let p = end_to_end_on(&per_call);
@@ -250,6 +282,10 @@ fn main() {
         "  of which (each alone, in bare-tau times): the batched checked evaluation {:.2}, the motions' states {:.2}, the smallest 1/cond2(J) of every run {c:.2}",
         median(&mut evals),
         median(&mut motion)
+    );
+    println!(
+        "  the clearances and joint angles alone (docs/model.md section 11): {:.2} of the end-to-end time (median of block ratios)",
+        median(&mut shapes)
     );
     println!(
         "one thread, per-call path (one checked call per sample): end to end / bare time = {pr:.2}; per-call / batched time = {g:.2}"
