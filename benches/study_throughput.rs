@@ -50,6 +50,9 @@ samples = 401
 
 const BLOCKS: usize = 45;
 
+/// One sample as the geometry tracker takes it: actuator positions, pose and time.
+type Leg = ([f64; 6], [f64; 6], f64);
+
 fn main() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(
@@ -109,7 +112,7 @@ fn main() {
     // The geometry side's inputs: every sample's pose and actuator positions, and each
     // run's robot with its envelopes.
     let envelopes = pgk_sim::clearance::Envelopes::default();
-    let legs: Vec<Vec<([f64; 6], [f64; 6], f64)>> = cases
+    let legs: Vec<Vec<Leg>> = cases
         .iter()
         .map(|(robot, states)| {
             states
