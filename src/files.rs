@@ -11,31 +11,16 @@
 //! with `O_NOFOLLOW | O_NONBLOCK` and must be regular files, so a FIFO never hangs a run
 //! and a device node is never read.
 
-use std::fs::{File, FileType, OpenOptions};
+use std::fs::{File, OpenOptions};
 use std::io;
-use std::os::unix::fs::{FileTypeExt as _, MetadataExt as _, OpenOptionsExt as _};
+use std::os::unix::fs::{MetadataExt as _, OpenOptionsExt as _};
 use std::path::Path;
 
 /// The longest name `--out` may have (bytes): the staging name beside it,
 /// `.NAME.pgk-resumable` or `.NAME.pgk-partial-PID`, must fit the file system's 255.
 pub const MAX_NAME_BYTES: usize = 200;
 
-/// What a directory entry is, in words: `a symbolic link`, `a FIFO`, ….
-pub fn kind(t: FileType) -> &'static str {
-    if t.is_symlink() {
-        "a symbolic link"
-    } else if t.is_dir() {
-        "a directory"
-    } else if t.is_fifo() {
-        "a FIFO"
-    } else if t.is_socket() {
-        "a socket"
-    } else if t.is_block_device() || t.is_char_device() {
-        "a device node"
-    } else {
-        "a regular file"
-    }
-}
+pub use pgk_sim::input::kind;
 
 /// The error for an entry pgk does not write through or read: names what it is.
 fn not_regular(what: &str) -> io::Error {
@@ -82,8 +67,13 @@ pub fn write_new(path: &Path, contents: &[u8]) -> io::Result<()> {
 /// Opens `path`, a file pgk wrote, to read it: refused (never opened, never blocking) if
 /// it is a symbolic link, a FIFO, a device node, a socket or a directory.
 pub fn open_own(path: &Path) -> io::Result<File> {
-    let f = OpenOptions::new()
-        .read(true)
+    open_regular(path, OpenOptions::new().read(true))
+}
+
+/// `path` opened with `options`, `O_NOFOLLOW` and `O_NONBLOCK`, and kept only if it is a
+/// regular file.
+fn open_regular(path: &Path, options: &mut OpenOptions) -> io::Result<File> {
+    let f = options
         .custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK)
         .open(path)
         .map_err(|e| opening_error(path, e))?;
@@ -105,16 +95,8 @@ pub fn read_own(path: &Path) -> io::Result<String> {
 /// Opens `path`, a file pgk wrote and now continues, to write: as [`open_own`], and
 /// only if the file has no other name (a hard link's other names are never written).
 pub fn open_own_to_continue(path: &Path) -> io::Result<File> {
-    let f = OpenOptions::new()
-        .write(true)
-        .custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK)
-        .open(path)
-        .map_err(|e| opening_error(path, e))?;
-    let m = f.metadata()?;
-    if !m.is_file() {
-        return Err(not_regular(kind(m.file_type())));
-    }
-    if m.nlink() != 1 {
+    let f = open_regular(path, OpenOptions::new().write(true))?;
+    if f.metadata()?.nlink() != 1 {
         return Err(not_regular("a file with other names (a hard link)"));
     }
     Ok(f)

@@ -20,9 +20,13 @@ use std::path::Path;
 /// machine's memory and minutes before an error.
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
-/// What a file that is not a regular file is, in words: `a FIFO`, `a directory`, ….
-fn kind(t: FileType) -> &'static str {
-    if t.is_dir() {
+/// What a directory entry is, in words: `a FIFO`, `a directory`, `a symbolic link`, ….
+pub fn kind(t: FileType) -> &'static str {
+    if t.is_symlink() {
+        "a symbolic link"
+    } else if t.is_file() {
+        "a regular file"
+    } else if t.is_dir() {
         "a directory"
     } else if t.is_fifo() {
         "a FIFO"
