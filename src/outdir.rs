@@ -173,8 +173,12 @@ impl OutputDir {
                 )));
             }
             Ok(m) if !m.is_dir() => {
+                let what = match files::kind(m.file_type()) {
+                    "a regular file" => "a file",
+                    other => other,
+                };
                 return Err(refuse(format!(
-                    "--out {} is a file, not a directory; pgk does not overwrite it",
+                    "--out {} is {what}, not a directory; pgk does not overwrite it",
                     target.display()
                 )));
             }

@@ -623,3 +623,30 @@ fn force_never_writes_into_a_linked_subdirectory_or_over_a_fifo() {
         "a file moved before the refusal"
     );
 }
+
+/// `--out` that is a FIFO or a device node: refused at once, naming what it is.
+#[test]
+fn an_out_that_is_a_fifo_or_a_device_is_named() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let fifo = dir.path().join("fifo");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .expect("mkfifo")
+            .success()
+    );
+    for args in [
+        vec!["simulate", "--samples", "5", "--out"],
+        vec!["paper", "--out"],
+    ] {
+        for (target, what) in [
+            (s(&fifo), "is a FIFO"),
+            ("/dev/null".to_owned(), "is a device node"),
+        ] {
+            let mut a = args.clone();
+            a.push(&target);
+            refused(&pgk(&a), &[what, "not a directory"]);
+        }
+    }
+}
