@@ -379,6 +379,9 @@ mod tests {
                 saturated: k.is_multiple_of(2),
                 all_actuator_min_afi: x.sqrt(),
                 min_inverse_condition: 1.0 / (1.0 + x),
+                min_clearance: x * 1e-3 - 0.01,
+                // Unchecked geometry is null.
+                max_joint_angle: if k.is_multiple_of(7) { f64::NAN } else { x },
             })
         };
         Row {
@@ -445,6 +448,13 @@ mod tests {
                     assert_eq!(f[j], &Field::Bool(z.saturated));
                     assert_eq!(f[j + 1], &Field::Double(z.all_actuator_min_afi));
                     assert_eq!(f[j + 2], &Field::Double(z.min_inverse_condition));
+                    assert_eq!(f[j + 3], &Field::Double(z.min_clearance));
+                    let angle = if z.max_joint_angle.is_nan() {
+                        Field::Null
+                    } else {
+                        Field::Double(z.max_joint_angle)
+                    };
+                    assert_eq!(f[j + 4], &angle);
                 }
             }
             count += 1;

@@ -242,7 +242,12 @@ pub fn row(
                 }
             }
             let _ = write!(s, ",{}", z.saturated);
-            for x in [z.all_actuator_min_afi, z.min_inverse_condition] {
+            for x in [
+                z.all_actuator_min_afi,
+                z.min_inverse_condition,
+                z.min_clearance,
+                z.max_joint_angle,
+            ] {
                 s.push(',');
                 push_cell(&mut s, x);
             }
@@ -362,6 +367,8 @@ impl RowReader {
                     saturated,
                     all_actuator_min_afi: num(&cells[k + 1])?,
                     min_inverse_condition: num(&cells[k + 2])?,
+                    min_clearance: num(&cells[k + 3])?,
+                    max_joint_angle: num(&cells[k + 4])?,
                 })
             }
             other => return Err(format!("feasible `{other}`")),

@@ -196,3 +196,84 @@ z = 0.35
     let summary = summary(&out);
     assert_eq!(summary["feasible_designs"], 1);
 }
+
+/// `min_clearance_m` and `max_joint_angle_deg` are study metrics: columns of
+/// `results.csv` equal to the run's own geometry, usable as the objective and in
+/// constraints.
+#[test]
+fn clearance_and_joint_angle_are_study_metrics() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(
+        dir.path().join("robot.toml"),
+        pgk_sim::robot_file::DEFAULT_TOML,
+    )
+    .expect("write");
+    let study = dir.path().join("study.toml");
+    std::fs::write(
+        &study,
+        r#"
+robot = "robot.toml"
+
+[[axis]]
+key = "guide.tilt_deg"
+values = [0, 10]
+
+[[task]]
+name = "line"
+path = "rectilinear"
+period = 2.0
+samples = 21
+
+[rank]
+objective = "min_clearance_m"
+second = "max_joint_angle_deg"
+
+[[rank.constraint]]
+metric = "max_joint_angle_deg"
+at_most = 90
+"#,
+    )
+    .expect("write");
+    let out = dir.path().join("out");
+    let o = pgk(&["study", &s(&study), "--out", &s(&out)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("results.csv")).expect("results");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let (c, a) = (col("min_clearance_m"), col("max_joint_angle_deg"));
+    let robot = pgk_sim::robot_file::RobotDescription::default_robot();
+    let mut clearances = Vec::new();
+    for (d, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        let mut r = robot.clone();
+        r.design.tilt = [(10.0 * d as f64).to_radians(); 6];
+        let config = pgk_sim::motion::MotionConfig {
+            path: Some(pgk_sim::motion::PathKind::Rectilinear),
+            period: Some(2.0),
+            samples: Some(21),
+            ..Default::default()
+        };
+        let job = pgk_sim::paper::job(&r, "line", &config).expect("job");
+        let g = pgk_sim::simulate::run_job(&job)
+            .expect("run")
+            .geometry
+            .expect("geometry");
+        let clearance: f64 = cells[c].parse().expect("clearance");
+        assert_eq!(clearance, g.min_clearance_m, "design {d}");
+        let angle: f64 = cells[a].parse().expect("angle");
+        assert_eq!(
+            angle,
+            g.max_slider_joint_angle_deg
+                .value_deg
+                .max(g.max_platform_joint_angle_deg.value_deg),
+            "design {d}"
+        );
+        clearances.push(clearance);
+    }
+    assert_eq!(clearances.len(), 2);
+    assert_ne!(clearances[0], clearances[1]);
+    // The larger clearance ranks first.
+    let best = if clearances[0] > clearances[1] { 0 } else { 1 };
+    assert_eq!(summary(&out)["best"][0]["design"], best);
+}

@@ -55,6 +55,11 @@ pub enum Metric {
     AllActuatorMinAfi,
     /// `min_t 1/cond₂(J)`.
     MinInverseCondition,
+    /// The smallest clearance between the parts (m; docs/model.md section 11).
+    MinClearance,
+    /// The largest joint angle, slider or platform, from the mounting pose (degrees;
+    /// docs/model.md section 11).
+    MaxJointAngle,
 }
 
 impl Metric {
@@ -76,10 +81,12 @@ impl Metric {
     ];
 
     /// The run-level metrics, in the order of a study's columns.
-    pub const RUN: [Metric; 3] = [
+    pub const RUN: [Metric; 5] = [
         Metric::Saturated,
         Metric::AllActuatorMinAfi,
         Metric::MinInverseCondition,
+        Metric::MinClearance,
+        Metric::MaxJointAngle,
     ];
 
     /// Every metric: the per-actuator ones, then the run-level ones.
@@ -106,6 +113,8 @@ impl Metric {
             Metric::Saturated => "saturated",
             Metric::AllActuatorMinAfi => "all_actuator_min_afi_percent",
             Metric::MinInverseCondition => "min_inverse_condition",
+            Metric::MinClearance => "min_clearance_m",
+            Metric::MaxJointAngle => "max_joint_angle_deg",
         }
     }
 
@@ -122,7 +131,8 @@ impl Metric {
             Metric::PeakPower => "W",
             Metric::PositiveWork => "J",
             Metric::MinAfi | Metric::AllActuatorMinAfi => "%",
-            Metric::StrokeMargin => "m",
+            Metric::StrokeMargin | Metric::MinClearance => "m",
+            Metric::MaxJointAngle => "°",
             Metric::MinInverseCondition => "1",
             Metric::Saturated => "–",
         }
@@ -148,12 +158,14 @@ impl Metric {
             | Metric::PositiveWork
             | Metric::TimeOverCapacity
             | Metric::RodForceMax
-            | Metric::Saturated => Worse::Higher,
+            | Metric::Saturated
+            | Metric::MaxJointAngle => Worse::Higher,
             Metric::MinAfi
             | Metric::StrokeMargin
             | Metric::RodForceMin
             | Metric::AllActuatorMinAfi
-            | Metric::MinInverseCondition => Worse::Lower,
+            | Metric::MinInverseCondition
+            | Metric::MinClearance => Worse::Lower,
             Metric::PeakForceTime | Metric::Capacity | Metric::MinAfiTime => Worse::Neither,
         }
     }
@@ -174,7 +186,11 @@ impl Metric {
             Metric::StrokeMargin => a.stroke_margin,
             Metric::RodForceMin => a.rod_force_min,
             Metric::RodForceMax => a.rod_force_max,
-            Metric::Saturated | Metric::AllActuatorMinAfi | Metric::MinInverseCondition => f64::NAN,
+            Metric::Saturated
+            | Metric::AllActuatorMinAfi
+            | Metric::MinInverseCondition
+            | Metric::MinClearance
+            | Metric::MaxJointAngle => f64::NAN,
         }
     }
 
@@ -194,7 +210,11 @@ impl Metric {
             Metric::StrokeMargin => &mut a.stroke_margin,
             Metric::RodForceMin => &mut a.rod_force_min,
             Metric::RodForceMax => &mut a.rod_force_max,
-            Metric::Saturated | Metric::AllActuatorMinAfi | Metric::MinInverseCondition => {
+            Metric::Saturated
+            | Metric::AllActuatorMinAfi
+            | Metric::MinInverseCondition
+            | Metric::MinClearance
+            | Metric::MaxJointAngle => {
                 return;
             }
         };
@@ -209,6 +229,8 @@ impl Metric {
             Metric::Saturated => f64::from(u8::from(z.saturated)),
             Metric::AllActuatorMinAfi => z.all_actuator_min_afi,
             Metric::MinInverseCondition => z.min_inverse_condition,
+            Metric::MinClearance => z.min_clearance,
+            Metric::MaxJointAngle => z.max_joint_angle,
             m => {
                 let values = z.actuators.iter().map(|a| m.of_actuator(a));
                 match m.worse() {

@@ -152,6 +152,6 @@ impl PoseGrid {
         if let Some(reason) = geometry.reason() {
             return Err(crate::Error::Geometry(reason));
         }
-        Ok(sizing::of_static(&samples, robot.params()))
+        Ok(sizing::of_static(&samples, robot.params()).with_geometry(&geometry))
     }
 }

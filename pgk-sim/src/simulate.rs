@@ -360,10 +360,10 @@ pub fn geometry_of(robot: &Robot, env: &Envelopes, samples: &[Sample]) -> Result
 /// ([`Run::geometry`]).
 pub fn run_job(job: &Job) -> Result<Run> {
     let mut run = simulate_with(&job.robot, &job.capacities, &job.motion, &job.label)?;
-    run.geometry = Some(
-        geometry_of(&job.robot, &job.envelopes, &run.samples)
-            .map_err(|e| Error::Geometry(format!("{}: {e}", job.label)))?,
-    );
+    let g = geometry_of(&job.robot, &job.envelopes, &run.samples)
+        .map_err(|e| Error::Geometry(format!("{}: {e}", job.label)))?;
+    run.sizing = run.sizing.with_geometry(&g);
+    run.geometry = Some(g);
     Ok(run)
 }
 
@@ -510,19 +510,20 @@ fn sizing_in(
                 },
             );
         }
-        if let Some(reason) = tracker
-            .as_ref()
-            .and_then(GeometryTracker::report)
-            .and_then(|g| g.reason())
-        {
+        let geometry = tracker.as_ref().and_then(GeometryTracker::report);
+        if let Some(reason) = geometry.and_then(|g| g.reason()) {
             return Err(Error::Geometry(reason));
         }
         let actuators = metrics.finish();
         let jacobians = results.iter().flatten().map(|e| &e.forces.twist_jacobian);
-        Ok(RunSizing::of_actuators(
+        let sizing = RunSizing::of_actuators(
             actuators,
             crate::conditioning::min_inverse_condition(jacobians),
-        ))
+        );
+        Ok(match geometry {
+            Some(g) => sizing.with_geometry(&g),
+            None => sizing,
+        })
     })
 }
 

@@ -59,6 +59,24 @@ pub struct RunSizing {
     /// `min_t 1/cond₂(J)`, `J` the rods' twist Jacobian: 1 for a perfectly conditioned
     /// pose, 0 at a parallel singularity.
     pub min_inverse_condition: f64,
+    /// The smallest clearance between the parts over the run (m; docs/model.md section
+    /// 11), NaN where the geometry was not checked.
+    pub min_clearance: f64,
+    /// The largest joint angle over the run, slider or platform (degrees; docs/model.md
+    /// section 11), NaN where the geometry was not checked.
+    pub max_joint_angle: f64,
+}
+
+impl RunSizing {
+    /// The run with the clearance and joint angle of its geometry `g`.
+    pub fn with_geometry(mut self, g: &crate::clearance::GeometryReport) -> RunSizing {
+        self.min_clearance = g.min_clearance_m;
+        self.max_joint_angle = g
+            .max_slider_joint_angle_deg
+            .value_deg
+            .max(g.max_platform_joint_angle_deg.value_deg);
+        self
+    }
 }
 
 impl RunSizing {
@@ -115,6 +133,8 @@ pub fn of_static(samples: &[Sample], params: &Params) -> RunSizing {
         min_inverse_condition: crate::conditioning::min_inverse_condition(
             samples.iter().map(|s| &s.twist_jacobian),
         ),
+        min_clearance: f64::NAN,
+        max_joint_angle: f64::NAN,
     }
 }
 
@@ -407,6 +427,8 @@ impl RunSizing {
                 .map(|a| a.min_afi)
                 .fold(f64::INFINITY, f64::min),
             min_inverse_condition,
+            min_clearance: f64::NAN,
+            max_joint_angle: f64::NAN,
         }
     }
 }
