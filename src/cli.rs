@@ -91,6 +91,11 @@ pub struct CompareArgs {
     /// Write into an existing directory that pgk did not write [default: refuse].
     #[arg(long)]
     pub force: bool,
+    /// Exit with an error (status 1) when a robot's parts collide or a joint exceeds its
+    /// limit on some task (docs/model.md section 11), after writing the outputs [default:
+    /// a warning on stderr, status 0].
+    #[arg(long)]
+    pub fail_on_interference: bool,
 }
 
 /// `pgk study`.
@@ -506,7 +511,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Fk(a) => run_fk(&a),
         Command::Study(a) => run_study(&a),
         Command::Compare(a) => {
-            let table = pgk::compare::run(
+            let compared = pgk::compare::run(
                 &pgk::compare::CompareOptions {
                     robots: a.robots.clone(),
                     study: a.study.clone(),
@@ -514,7 +519,14 @@ pub fn run(cli: Cli) -> Result<()> {
                 },
                 &a.out,
             )?;
-            print(&table)
+            print(&compared.table)?;
+            for w in &compared.warnings {
+                eprintln!("warning: {w}");
+            }
+            if a.fail_on_interference && !compared.warnings.is_empty() {
+                return Err(Error::Interference(compared.warnings.len()));
+            }
+            Ok(())
         }
     }
 }

@@ -65,8 +65,18 @@ pub struct CompareOptions {
     pub force: bool,
 }
 
-/// Runs the comparison into `out_dir`; returns the table printed on stdout.
-pub fn run(opts: &CompareOptions, out_dir: &Path) -> Result<String> {
+/// What a comparison prints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Compared {
+    /// The table for stdout.
+    pub table: String,
+    /// One line per robot and task whose parts collide or whose joints leave their limit
+    /// (`ROBOT, TASK: interference: …`), for stderr.
+    pub warnings: Vec<String>,
+}
+
+/// Runs the comparison into `out_dir`.
+pub fn run(opts: &CompareOptions, out_dir: &Path) -> Result<Compared> {
     if !(2..=MAX_ROBOTS).contains(&opts.robots.len()) {
         return Err(Error::Input(format!(
             "pgk compare needs 2 to {MAX_ROBOTS} robot files, got {}",
@@ -122,7 +132,18 @@ pub fn run(opts: &CompareOptions, out_dir: &Path) -> Result<String> {
     )?;
     output::write(&out.join("run.json"), &output::provenance()?)?;
     dir.commit()?;
-    Ok(table(&tasks, &names, &outcomes))
+    let mut warnings = Vec::new();
+    for (t, o) in tasks.iter().zip(&outcomes) {
+        for (name, o) in names.iter().zip(o) {
+            if let Some(reason) = o.run.as_ref().and_then(|r| r.geometry?.reason()) {
+                warnings.push(format!("{name}, {}: {reason}", t.name));
+            }
+        }
+    }
+    Ok(Compared {
+        table: table(&tasks, &names, &outcomes),
+        warnings,
+    })
 }
 
 /// Robot `robot` on task `t`: a motion's run (with its curves), or a pose grid's

@@ -277,3 +277,45 @@ at_most = 90
     let best = if clearances[0] > clearances[1] { 0 } else { 1 };
     assert_eq!(summary(&out)["best"][0]["design"], best);
 }
+
+/// `pgk compare` warns of each robot and task whose parts collide, compares their
+/// clearances in `differences.csv`, and fails on it only when asked.
+#[test]
+fn compare_warns_of_interference() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mirrored = dir.path().join("mirrored.toml");
+    std::fs::write(
+        &mirrored,
+        pgk_sim::robot_file::DEFAULT_TOML.replacen(
+            "tilt_deg = 0.0",
+            "tilt_deg = [30, -30, 30, -30, 30, -30]",
+            1,
+        ),
+    )
+    .expect("write");
+    let default = s(&root.join("robots/default.toml"));
+    for fail in [false, true] {
+        let out = dir.path().join(format!("cmp-{fail}"));
+        let mut args = vec!["compare", &default, "", "--out", ""];
+        let (m, o) = (s(&mirrored), s(&out));
+        args[2] = &m;
+        args[4] = &o;
+        if fail {
+            args.push("--fail-on-interference");
+        }
+        let o = pgk(&args);
+        assert_eq!(o.status.success(), !fail);
+        let err = String::from_utf8_lossy(&o.stderr);
+        let warnings: Vec<&str> = err.lines().filter(|l| l.starts_with("warning: ")).collect();
+        assert!(!warnings.is_empty(), "{err}");
+        assert!(
+            warnings
+                .iter()
+                .all(|w| w.starts_with("warning: mirrored, ") && w.contains(": interference: ")),
+            "{err}"
+        );
+        let diff = std::fs::read_to_string(out.join("differences.csv")).expect("written");
+        assert!(diff.contains(",all,min_clearance_m,"), "no clearance row");
+    }
+}

@@ -21,7 +21,7 @@ use crate::motion::MotionConfig;
 use crate::poses::PoseGrid;
 use crate::rank::{Rank, RawRank};
 use crate::robot_file::{self, KeyShape, RobotDescription};
-use crate::simulate::{Evaluator, simulate_with};
+use crate::simulate::Evaluator;
 use crate::sizing::RunSizing;
 
 /// Largest number of designs a study runs unless its file raises `max_designs`.
@@ -763,13 +763,14 @@ fn sampling_of(raw: &RawStudy, file: &str) -> Result<Sampling> {
 }
 
 impl Task {
-    /// The task's run on `robot`, every sample (`None` for a pose grid, which has no
-    /// time).
+    /// The task's run on `robot`, every sample, with its geometry ([`crate::simulate::run_job`];
+    /// `None` for a pose grid, which has no time).
     pub fn run(&self, robot: &RobotDescription) -> Option<Result<crate::simulate::Run>> {
         match &self.kind {
-            TaskKind::Motion(m) => Some(crate::paper::job(robot, &self.name, m).and_then(|job| {
-                simulate_with(&job.robot, &job.capacities, &job.motion, &self.name)
-            })),
+            TaskKind::Motion(m) => Some(
+                crate::paper::job(robot, &self.name, m)
+                    .and_then(|job| crate::simulate::run_job(&job)),
+            ),
             TaskKind::Poses(_) => None,
         }
     }
