@@ -427,3 +427,20 @@ fn six_test_sets_in_section_6_order_then_the_mirrored_tilts() {
         }
     }
 }
+
+/// A motion file's `start` is exactly three numbers: four or two are refused, naming the
+/// key and its line (the TOML reader alone would drop the fourth).
+#[test]
+fn a_start_of_other_than_three_numbers_is_refused() {
+    for bad in ["[0, 0, 0.3, 9]", "[0, 0.3]"] {
+        let text = format!("path = \"rectilinear\"\nstart = {bad}\n");
+        let e = pgk_sim::motion::MotionConfig::parse(&text, "m.toml")
+            .expect_err("refused")
+            .to_string();
+        assert!(e.starts_with("m.toml: line 2: key `start`"), "{e}");
+        assert!(e.contains("three numbers"), "{e}");
+    }
+    let ok =
+        pgk_sim::motion::MotionConfig::parse("start = [0, 0, 0.3]\n", "m.toml").expect("valid");
+    assert_eq!(ok.start, Some([0.0, 0.0, 0.3]));
+}

@@ -471,7 +471,8 @@ pub struct MotionConfig {
     /// Rectilinear: travel ΔS (m) [default: 0.2].
     pub length: Option<f64>,
     /// Rectilinear: start point X,Y,Z of P (m) [default: centred on OZ,
-    /// (−ΔS/2·cos α, −ΔS/2·sin α, Z_p)].
+    /// (−ΔS/2·cos α, −ΔS/2·sin α, Z_p)]. Exactly three numbers in a file.
+    #[serde(default, deserialize_with = "three_numbers")]
     pub start: Option<[f64; 3]>,
     /// Curvilinear: radius r of the half turn about OZ (m) [default: 0.1].
     pub radius: Option<f64>,
@@ -916,4 +917,18 @@ impl MotionConfig {
             label
         })
     }
+}
+
+/// `start` as written in a motion file: exactly three numbers (an array of any other
+/// length is refused, not cut or padded).
+fn three_numbers<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<[f64; 3]>, D::Error> {
+    use serde::Deserialize as _;
+    let v: Option<Vec<f64>> = Option::deserialize(d)?;
+    v.map(|v| {
+        <[f64; 3]>::try_from(v.as_slice())
+            .map_err(|_| serde::de::Error::invalid_length(v.len(), &"three numbers X, Y, Z (m)"))
+    })
+    .transpose()
 }
