@@ -238,6 +238,7 @@ impl OutputDir {
             std::fs::create_dir(&s).map_err(|e| Error::io(&s, e))?;
             (s, Some(pending))
         };
+        staged_as(&staging, target);
         Ok(OutputDir {
             target: target.to_owned(),
             staging,
@@ -363,6 +364,35 @@ impl Drop for OutputDir {
             let _ = std::fs::remove_dir_all(&self.staging);
         }
     }
+}
+
+/// The staging directories of this process and the targets they stand for, as text:
+/// what [`as_given`] rewrites.
+static STAGED: std::sync::Mutex<Vec<(String, String)>> = std::sync::Mutex::new(Vec::new());
+
+fn staged_as(staging: &Path, target: &Path) {
+    let mut staged = STAGED
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    staged.push((
+        format!("{}/", staging.display()),
+        format!("{}/", target.display()),
+    ));
+}
+
+/// `message` with the paths of files inside this process's staging directories written
+/// as the paths they will have in `--out`: an error writing
+/// `out/.run.pgk-partial-77/summary.json` names `out/run/summary.json`, the file the user
+/// asked for. A staging directory named on its own (an interrupted study's) is kept.
+pub fn as_given(message: &str) -> String {
+    let staged = STAGED
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    staged
+        .iter()
+        .fold(message.to_owned(), |m, (staging, target)| {
+            m.replace(staging, target)
+        })
 }
 
 /// A run killed between moving the previous result aside (`.NAME.pgk-old-PID`) and moving

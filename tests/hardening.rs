@@ -650,3 +650,17 @@ fn an_out_that_is_a_fifo_or_a_device_is_named() {
         }
     }
 }
+
+/// A write that fails names the file as the user will find it in `--out`, not the
+/// staging directory's name.
+#[test]
+fn a_failed_write_names_the_file_in_out() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    let o = pgk_env(
+        &["simulate", "--samples", "5", "--out", &s(&out)],
+        &[("PGK_INJECT_WRITE_FAILURE", "2")],
+    );
+    refused(&o, &[&format!("{}/", s(&out)), "no space left on device"]);
+    assert!(!stderr(&o).contains(".pgk-partial-"), "{}", stderr(&o));
+}
