@@ -775,9 +775,23 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
     let xd = Vector6::from(a.vel.unwrap_or([0.0; 6]));
     let xdd = Vector6::from(a.acc.unwrap_or([0.0; 6]));
     let w = Vector6::from(a.wrench.unwrap_or([0.0; 6]));
+    // An overflow from finite inputs names the flags the quantity is computed from.
     let m = |what: &str| {
+        let flags = match what {
+            "actuator velocities" | "Coriolis matrix" | "Coriolis vector" | "angular velocity" => {
+                "--vel"
+            }
+            "actuator accelerations" | "angular acceleration" => "--vel and --acc",
+            "generalized forces" | "actuator forces" => "--vel, --acc and --wrench",
+            _ => "",
+        };
         let what = what.to_owned();
-        move |e| Error::model(what, e)
+        move |e| match e {
+            pgk_generated::Error::NonFiniteResult if !flags.is_empty() => {
+                Error::Input(format!("{what}: {e}: {flags} too large for this pose"))
+            }
+            e => Error::model(what, e),
+        }
     };
     let q = robot
         .actuator_positions(&x)

@@ -350,3 +350,16 @@ fn fk_and_eval_name_the_flag_in_numbers_that_read() {
         &["--pose", "-1e100"],
     );
 }
+
+/// An overflow from finite velocities, accelerations or wrenches names the flags.
+#[test]
+fn an_overflow_in_eval_names_the_flags() {
+    let o = pgk(&[
+        "eval",
+        "--pose",
+        "0,0,0.3,0,0,0",
+        "--vel",
+        "1e300,0,0,0,0,0",
+    ]);
+    refused(&o, 1, &["--vel", "too large"]);
+}
