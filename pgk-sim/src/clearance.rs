@@ -427,6 +427,8 @@ pub struct JointAngle {
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Widest {
     pair: (f64, f64),
+    /// `|pair|²`, what [`Turns`] compares with.
+    norm_sq: f64,
     leg: usize,
     t: Option<f64>,
 }
@@ -435,6 +437,7 @@ impl Widest {
     /// Nothing compared yet (`leg == 0`): the first sample's angle is always taken.
     const NONE: Widest = Widest {
         pair: (0.0, 1.0),
+        norm_sq: 1.0,
         leg: 0,
         t: None,
     };
@@ -621,6 +624,17 @@ fn rounding_margin(v: f64) -> f64 {
     1e-9 + 1e-12 * v.abs()
 }
 
+/// The pairs `k` (bit `k`) whose `bound[k] − drift[k]`, a lower bound of their distance
+/// now, is below `limit`: those that can be a new minimum. Branch-free over the 15.
+#[inline(always)]
+fn below(bound: &[f64; PAIRS.len()], drift: &[f64; PAIRS.len()], limit: f64) -> u32 {
+    let mut out = 0;
+    for k in 0..PAIRS.len() {
+        out |= u32::from(bound[k] - drift[k] < limit) << k;
+    }
+    out
+}
+
 /// The rods' ends of a sample: the sliders `A_i` and the platform joints `C_i`.
 type RodEnds = ([Vector3<f64>; LEGS], [Vector3<f64>; LEGS]);
 
@@ -629,55 +643,206 @@ type RodEnds = ([Vector3<f64>; LEGS], [Vector3<f64>; LEGS]);
 /// of each (a point is a convex combination of the endpoints), and their distance changes by
 /// at most `δ₁ + δ₂`. So each rod accumulates a bound of how far it has moved
 /// (`drift`: the sum over the samples of its larger endpoint displacement), each pair keeps
-/// its distance when it was last computed plus the drifts then, and the pair's distance now
-/// is at least that less the drifts now. Along a run the rods move little from sample to
-/// sample, so most pairs stay well clear of the minimum for many samples and are skipped;
-/// the minima are the same as with every pair computed (a pair is skipped only when it
-/// cannot be below the minimum, with a margin for rounding).
+/// its distance (or clearance) when it was last computed plus the drifts then, and the
+/// pair's distance now is at least that less the drifts now. The sliders are the rods'
+/// ends, so the same drifts bound their motion. Along a run the rods move little from
+/// sample to sample, so most pairs stay well clear of the minimum for many samples and are
+/// skipped; the minima are the same as with every pair computed (a pair is skipped only
+/// when it cannot be below the minimum, with a margin for rounding, [`rounding_margin`];
+/// computing a pair that could have been skipped changes nothing either).
 #[derive(Clone, Debug, PartialEq)]
 struct Skip {
     /// The previous sample's sliders and platform joints (none before the first).
     last: Option<RodEnds>,
     /// Per rod, the bound of how far it has moved since the first sample (m).
     drift: [f64; LEGS],
-    /// Per pair of rods (in [`PAIRS`]' order), the distance when last computed plus both
+    /// Per pair of rods (in [`PAIRS`]' order), the clearance when last computed plus both
     /// drifts then (m); −∞ until computed.
-    rod_rod: [f64; PAIRS.len()],
-    /// Per rod and guide of another leg, the distance when last computed plus the rod's
-    /// drift then (m); −∞ until computed.
-    rod_guide: [[f64; LEGS]; LEGS],
+    rod_rod_clear: [f64; PAIRS.len()],
+    /// Per rod and guide, the clearance when last computed plus the rod's drift then (m);
+    /// −∞ until computed, ∞ for a rod and its own guide (never compared).
+    rod_guide_clear: [[f64; LEGS]; LEGS],
+    /// Per pair (in [`PAIRS`]' order), the sum of the two rods' drifts now (m).
+    pair_drift: [f64; PAIRS.len()],
+    /// Per pair of sliders (in [`PAIRS`]' order), the distance between their centres when
+    /// last computed plus both rods' drifts then (m); −∞ until computed. A slider is a
+    /// rod's end, so it moves by no more than its rod's drift.
+    slider_slider: [f64; PAIRS.len()],
+    /// The distance between the centres of the pair of sliders of the slider–slider
+    /// minimum (m, its square root as [`slider_slider`] takes it), ∞ before the first.
+    slider_best: f64,
+    /// The previous sample's rotation (the identity before the first).
+    last_rotation: Matrix3<f64>,
 }
 
 impl Skip {
     const NONE: Skip = Skip {
         last: None,
         drift: [0.0; LEGS],
-        rod_rod: [f64::NEG_INFINITY; PAIRS.len()],
-        rod_guide: [[f64::NEG_INFINITY; LEGS]; LEGS],
+        rod_rod_clear: [f64::NEG_INFINITY; PAIRS.len()],
+        rod_guide_clear: {
+            let mut out = [[f64::NEG_INFINITY; LEGS]; LEGS];
+            let mut i = 0;
+            while i < LEGS {
+                out[i][i] = f64::INFINITY;
+                i += 1;
+            }
+            out
+        },
+        pair_drift: [0.0; PAIRS.len()],
+        slider_slider: [f64::NEG_INFINITY; PAIRS.len()],
+        slider_best: f64::INFINITY,
+        last_rotation: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
     };
 
-    /// Adds the displacements of the rods from the previous sample to `g`.
+    /// Adds the displacements of the rods from the previous sample to `g`, and returns
+    /// them (each rod's larger endpoint displacement, m) with `‖R − R_prev‖_F`, the
+    /// Frobenius norm of the rotation's change (zeros at the first sample).
     #[inline(always)]
-    fn moved_to(&mut self, g: &PoseGeometry) {
+    fn moved_to(&mut self, g: &PoseGeometry) -> ([f64; LEGS], f64) {
+        let mut step = [0.0; LEGS];
+        let mut rotated = 0.0;
         if let Some((a, c)) = &self.last {
             for i in 0..LEGS {
                 let da = (g.a[i] - a[i]).norm_squared();
                 let dc = (g.c[i] - c[i]).norm_squared();
-                self.drift[i] += da.max(dc).sqrt();
+                step[i] = da.max(dc).sqrt();
+                self.drift[i] += step[i];
+            }
+            rotated = (g.rotation - self.last_rotation).norm();
+            for (k, [i, j]) in PAIRS.into_iter().enumerate() {
+                self.pair_drift[k] = self.drift[i] + self.drift[j];
             }
         }
         self.last = Some((g.a, g.c));
+        self.last_rotation = g.rotation;
+        (step, rotated)
+    }
+}
+
+/// How far below the largest angle so far (rad) a joint angle must provably stay for
+/// [`Turns`] to skip it; far above every rounding error of the angles, the bounds and
+/// their sums (each below 1e-14 rad along any run shorter than 10⁵ s at 1 ms).
+const ANGLE_MARGIN: f64 = 1e-9;
+
+/// What lets [`GeometryTracker`] skip the joint angles that cannot be a new largest one.
+///
+/// A joint angle is the angle between a rod direction and a fixed home direction: `n_i`
+/// and `n_i(x_h)` for the slider joint, `Rᵀn_i` and `R_hᵀn_i(x_h)` for the platform joint.
+/// By the triangle inequality for angles between directions, between two samples the
+/// angle changes by at most the angle the direction turned through, and over several
+/// samples by at most the sum of the turns of each step. So each joint keeps a *slack*:
+/// when its angle `β` is computed, the largest angle so far `β*` less `β` less
+/// [`ANGLE_MARGIN`]; every sample takes the step's turn bound off it; while it stays
+/// positive, the joint's angle is at least the margin below `β*` (and `β*` never
+/// decreases), so [`wider`] would not take it and it is skipped. [`wider`]'s test of two
+/// angles in `[0, π]` that differ by more than rounding gives their exact order: where
+/// `β₁ < β₂` its sine `y₁x₂ − x₁y₂` is negative beyond rounding, or, with `β₂ − β₁` within
+/// rounding of π, `x₁ > 0 > x₂` makes it ≤ 0 exactly and the tie test false. So a skipped
+/// joint is one that would not have changed the largest angle, its leg or time.
+///
+/// The turn of a step: the rod vector `v = C_i − A_i` changes by at most `d = |ΔA_i| +
+/// |ΔC_i| ≤ 2·step_i`, and a vector `v` turns by at most `asin(d/|v|)` when moved by `d`
+/// (the widest angle a ball of radius `d` about `v` subtends at the origin); for
+/// `d/|v| ≤ ½`, `asin(d/|v|) ≤ 1.0472·d/|v|`. With `|v| ≥ 0.99·ρ_i` (checked each sample:
+/// the inverse kinematics makes it `ρ_i`) the slider joint's turn is at most
+/// `1.05·d/(0.99·ρ_i)`; otherwise it counts as unbounded (the joint is computed). The
+/// platform direction `Rᵀv` turns by at most that plus the rotation angle `φ` of the step
+/// (`Rᵀv` against `R_prevᵀv_prev`: first `v` turns, then a rotation by `φ` turns any
+/// direction by at most `φ`), and `‖R − R_prev‖_F = 2√2·sin(φ/2)`, so for
+/// `‖ΔR‖_F ≤ √2`, `φ ≤ 2·1.0472·‖ΔR‖_F/(2√2) ≤ 0.75·‖ΔR‖_F`. Each bound is inflated by a
+/// relative 1e-9 and an absolute 1e-15 rad, more than the rounding of its computation and
+/// of its subtraction from a slack below 4.
+#[derive(Clone, Debug, PartialEq)]
+struct Turns {
+    /// Per leg, `(0.99·ρ_i)²`: the smallest `|v|²` the turn bound holds for.
+    min_len_sq: [f64; LEGS],
+    /// Per leg, `0.5·0.99·ρ_i`: the largest `d` it holds for.
+    max_d: [f64; LEGS],
+    /// Per leg, `1.05/(0.99·ρ_i)`, inflated.
+    per_m: [f64; LEGS],
+    /// Per leg, the slider joint's and the platform joint's slack (rad); −∞ until computed.
+    slack: [[f64; LEGS]; 2],
+}
+
+impl Turns {
+    fn new(params: &Params) -> Turns {
+        let rho = |i: usize| 0.99 * params.rod[i];
+        Turns {
+            min_len_sq: core::array::from_fn(|i| rho(i) * rho(i)),
+            max_d: core::array::from_fn(|i| 0.5 * rho(i)),
+            per_m: core::array::from_fn(|i| 1.05 / rho(i) * (1.0 + 1e-9)),
+            slack: [[f64::NEG_INFINITY; LEGS]; 2],
+        }
+    }
+
+    /// The rotation angle bound of a step whose rotation changed by `rotated` (rad).
+    #[inline(always)]
+    fn rotation(rotated: f64) -> f64 {
+        if rotated <= core::f64::consts::SQRT_2 {
+            0.75 * (1.0 + 1e-9) * rotated + 1e-15
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The turn bound of rod `i`'s direction over a step that moved its ends by at most
+    /// `step` each, `v` its vector now (rad).
+    #[inline(always)]
+    fn rod(&self, i: usize, step: f64, v: &Vector3<f64>) -> f64 {
+        let d = 2.0 * step;
+        if v.norm_squared() >= self.min_len_sq[i] && d <= self.max_d[i] {
+            self.per_m[i] * d + 1e-15
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// A sample's rods as segments for the distance computation ([`PoseGeometry::rods`]),
+/// each prepared when a pair first needs it: most samples skip every pair of some rods.
+/// A rod prepared here is the same, to the bit, as one prepared up front.
+struct Rods<'a> {
+    g: &'a PoseGeometry,
+    rods: [Option<Prepared>; LEGS],
+}
+
+impl<'a> Rods<'a> {
+    #[inline(always)]
+    fn new(g: &'a PoseGeometry) -> Rods<'a> {
+        Rods {
+            g,
+            rods: [None; LEGS],
+        }
+    }
+
+    /// Rod `i` (0-based).
+    #[inline(always)]
+    fn get(&mut self, i: usize) -> Prepared {
+        let g = self.g;
+        *self.rods[i].get_or_insert_with(|| Prepared::from_origin(g.a[i], g.c[i] - g.a[i]))
+    }
+
+    /// The squared distance and closest parameters of rods `i` and `j`, as
+    /// `rods[i].closest(&rods[j])`.
+    #[inline(always)]
+    fn pair(&mut self, i: usize, j: usize) -> (f64, f64, f64) {
+        let (p, q) = (self.get(i), self.get(j));
+        p.closest(&q)
     }
 }
 
 /// The geometry checks over the samples of a run, fed one by one in time order
 /// ([`GeometryTracker::add`]): the minimum of each clearance with its pair and time and the
 /// largest joint angles with leg and time. Nothing is allocated. A sample costs the
-/// rotation and the legs' points, 15 point distances, 12 joint angle comparisons (no
-/// trigonometry beyond the rotation's) and the segment distances (15 rod–rod, 30
-/// rod–guide) of the pairs that can be a new minimum: a pair that was, when last computed,
-/// farther from the minimum than the rods have moved since is skipped (exactly, see
-/// [`Skip`]), so along a run most samples compute few of them. The results are those of
+/// rotation and the legs' points, the rods' displacements, and of the 15 slider–slider
+/// point distances, 15 rod–rod and 30 rod–guide segment distances and 12 joint angles (no
+/// trigonometry beyond the rotation's) only those that can be a new minimum or maximum: a
+/// pair that was, when last computed, farther from the minimum than the rods have moved
+/// since is skipped (exactly, see [`Skip`]), and so is a joint whose angle was, when last
+/// computed, further below the largest than its rod can have turned since ([`Turns`]); a
+/// rod is prepared as a segment only when one of its pairs is computed. So along a run
+/// most samples compute few of them. The results are those of
 /// [`slider_slider`], [`rod_rod`], [`rod_guide`] and [`joint_angles`] at every sample, to
 /// the bit.
 #[derive(Clone, Debug, PartialEq)]
@@ -694,6 +859,7 @@ pub struct GeometryTracker {
     platform_joint: Widest,
     samples: usize,
     skip: Skip,
+    turns: Turns,
 }
 
 impl GeometryTracker {
@@ -717,6 +883,7 @@ impl GeometryTracker {
             platform_joint: Widest::NONE,
             samples: 0,
             skip: Skip::NONE,
+            turns: Turns::new(p),
         })
     }
 
@@ -744,28 +911,40 @@ impl GeometryTracker {
     #[inline]
     pub fn add_geometry(&mut self, t: f64, g: &PoseGeometry) {
         let t = t.is_finite().then_some(t);
-        let mut s = slider_slider(&self.env, g);
-        if s.value_m < self.slider_slider.value_m {
-            s.t_s = t;
-            self.slider_slider = s;
-        }
-        self.skip.moved_to(g);
-        let rods = g.rods();
-        self.add_rod_rod(t, &rods);
-        self.add_rod_guide(t, &rods);
+        let (step, rotated) = self.skip.moved_to(g);
+        self.add_slider_slider(t, g);
+        let mut rods = Rods::new(g);
+        self.add_rod_rod(t, &mut rods);
+        self.add_rod_guide(t, &mut rods);
+        // The joint angles of joint_pairs, leg by leg, each skipped while its slack shows
+        // it cannot be wider (see Turns).
+        let phi = Turns::rotation(rotated);
+        let home = &self.home;
+        // Bit i: leg i's slider joint is computed; bit 6 + i: its platform joint. The two
+        // kinds keep separate maxima, each taken leg by leg in order.
+        let mut left = 0u32;
         for i in 0..LEGS {
-            let [slider, platform] = joint_pairs(&self.home, g, i);
-            for (pair, best) in [
-                (slider, &mut self.slider_joint),
-                (platform, &mut self.platform_joint),
-            ] {
-                if best.leg == 0 || wider(pair, best.pair) {
-                    *best = Widest {
-                        pair,
-                        leg: i + 1,
-                        t,
-                    };
-                }
+            let turn = self.turns.rod(i, step[i], &(g.c[i] - g.a[i]));
+            let [slider_slack, platform_slack] = &mut self.turns.slack;
+            slider_slack[i] -= turn;
+            platform_slack[i] -= turn + phi;
+            left |= u32::from(slider_slack[i] <= 0.0) << i;
+            left |= u32::from(platform_slack[i] <= 0.0) << (LEGS + i);
+        }
+        while left != 0 {
+            let b = left.trailing_zeros() as usize;
+            left &= left - 1;
+            let i = b % LEGS;
+            let n = (g.c[i] - g.a[i]) * home.inv_rod[i];
+            if b < LEGS {
+                let s = &home.slider[i];
+                let pair = (n.cross(s).norm(), n.dot(s));
+                self.turns.slack[0][i] = Self::widen(&mut self.slider_joint, pair, i, t);
+            } else {
+                let m = g.rotation.tr_mul(&n);
+                let p = &home.platform[i];
+                let pair = (m.cross(p).norm(), m.dot(p));
+                self.turns.slack[1][i] = Self::widen(&mut self.platform_joint, pair, i, t);
             }
         }
         self.samples += 1;
@@ -773,18 +952,91 @@ impl GeometryTracker {
 
     /// The rod pairs of a sample at time `t` into the rod–rod minimum, in [`PAIRS`]' order
     /// (so the first pair on ties, as [`rod_rod`]), skipping those that cannot be below it.
+    /// Leg `i`'s joint angle `pair` at time `t` into the largest so far, `best`; returns the
+    /// joint's new slack ([`Turns`]).
+    ///
+    /// The slack is a lower bound of `β* − β` less the margin, without trigonometry: with
+    /// `S = y*·x − x*·y = |p*||p|·sin(β* − β)` for the pairs `p* = (y*, x*)` of the largest
+    /// angle and `p = (y, x)` of this one, `β* − β ≥ sin(β* − β) = S/(|p*||p|)` when
+    /// `S > 0` (then `β* − β ∈ (0, π)`); when `S ≤ 0` the slack is negative either way and
+    /// the joint is computed again at the next sample.
     #[inline(always)]
-    fn add_rod_rod(&mut self, t: Option<f64>, rods: &[Prepared; LEGS]) {
-        let (d, drift) = (&self.env.rod_diameter, &self.skip.drift);
-        let best = &mut self.rod_rod;
-        for (k, [i, j]) in PAIRS.into_iter().enumerate() {
-            let r = 0.5 * (d[i] + d[j]);
-            let bound = &mut self.skip.rod_rod[k];
-            if *bound - drift[i] - drift[j] - r >= best.value_m + rounding_margin(best.value_m) {
-                continue;
+    fn widen(best: &mut Widest, pair: (f64, f64), i: usize, t: Option<f64>) -> f64 {
+        let norm_sq = pair.0 * pair.0 + pair.1 * pair.1;
+        if best.leg == 0 || wider(pair, best.pair) {
+            *best = Widest {
+                pair,
+                norm_sq,
+                leg: i + 1,
+                t,
+            };
+            return -ANGLE_MARGIN;
+        }
+        let s = best.pair.0 * pair.1 - best.pair.1 * pair.0;
+        s / (best.norm_sq * norm_sq).sqrt() - ANGLE_MARGIN
+    }
+
+    /// The slider pairs of a sample at time `t` into the slider–slider minimum, skipping
+    /// those that cannot be below it. [`slider_slider`] takes the pair of the smallest
+    /// squared distance (the first on ties) and the square root of that less `2·r_s`,
+    /// kept when below the minimum so far; here the same over the pairs not skipped. A
+    /// pair is skipped only when its distance is provably above the minimum's centre
+    /// distance `m` (its bound, the distance when computed less the drifts since, clears
+    /// `m` by the rounding margin), so its squared distance, had it been computed, would
+    /// exceed `m²` as computed, and its clearance, `√ − 2·r_s` being non-decreasing, could
+    /// not be below the minimum. Then the sample's result is unchanged: either its
+    /// smallest pair is not skipped, and is found first among the pairs not skipped (a
+    /// skipped pair cannot tie it, being above `m²`, unless the sample's minimum is itself
+    /// above `m²` and changes nothing), or it is skipped, and the sample changes nothing
+    /// either way.
+    #[inline(always)]
+    fn add_slider_slider(&mut self, t: Option<f64>, g: &PoseGeometry) {
+        let drifts = &self.skip.pair_drift;
+        let m = self.skip.slider_best;
+        let limit = m + rounding_margin(m);
+        let (mut best, mut at) = (f64::INFINITY, usize::MAX);
+        let mut left = below(&self.skip.slider_slider, drifts, limit);
+        while left != 0 {
+            let k = left.trailing_zeros() as usize;
+            left &= left - 1;
+            let [i, j] = PAIRS[k];
+            let sq = (g.a[i] - g.a[j]).norm_squared();
+            self.skip.slider_slider[k] = sq.sqrt() + drifts[k];
+            if sq < best {
+                (best, at) = (sq, k);
             }
-            let dist = rods[i].closest(&rods[j]).0.sqrt();
-            *bound = dist + drift[i] + drift[j];
+        }
+        if at == usize::MAX {
+            return;
+        }
+        let dist = best.sqrt();
+        let value_m = dist - 2.0 * self.env.slider_radius;
+        if value_m < self.slider_slider.value_m {
+            let [i, j] = PAIRS[at];
+            self.slider_slider = Clearance {
+                value_m,
+                pair: [i + 1, j + 1],
+                t_s: t,
+            };
+            self.skip.slider_best = dist;
+        }
+    }
+
+    #[inline(always)]
+    fn add_rod_rod(&mut self, t: Option<f64>, rods: &mut Rods) {
+        let (d, drifts) = (&self.env.rod_diameter, &self.skip.pair_drift);
+        let best = &mut self.rod_rod;
+        // The pairs that can be below the minimum as it was before this sample (a pair
+        // computed although the minimum fell in between changes nothing).
+        let limit = best.value_m + rounding_margin(best.value_m);
+        let mut left = below(&self.skip.rod_rod_clear, drifts, limit);
+        while left != 0 {
+            let k = left.trailing_zeros() as usize;
+            left &= left - 1;
+            let [i, j] = PAIRS[k];
+            let r = 0.5 * (d[i] + d[j]);
+            let dist = rods.pair(i, j).0.sqrt();
+            self.skip.rod_rod_clear[k] = dist - r + drifts[k];
             if dist - r < best.value_m {
                 *best = Clearance {
                     value_m: dist - r,
@@ -798,25 +1050,31 @@ impl GeometryTracker {
     /// The rod–guide pairs of a sample at time `t` into their minimum, rod by rod and guide
     /// by guide (as [`rod_guide`]), skipping those that cannot be below it.
     #[inline(always)]
-    fn add_rod_guide(&mut self, t: Option<f64>, rods: &[Prepared; LEGS]) {
+    fn add_rod_guide(&mut self, t: Option<f64>, rods: &mut Rods) {
         let best = &mut self.rod_guide;
-        for (i, rod) in rods.iter().enumerate() {
+        let drift = &self.skip.drift;
+        let limit = best.value_m + rounding_margin(best.value_m);
+        // Bit `6·i + j`: rod i and guide j can be below the minimum as it was before this
+        // sample (a rod and its own guide never: their bound is ∞).
+        let mut left = 0u64;
+        for (i, row) in self.skip.rod_guide_clear.iter().enumerate() {
+            for (j, bound) in row.iter().enumerate() {
+                left |= u64::from(*bound - drift[i] < limit) << (LEGS * i + j);
+            }
+        }
+        while left != 0 {
+            let b = left.trailing_zeros() as usize;
+            left &= left - 1;
+            let (i, j) = (b / LEGS, b % LEGS);
             let r = 0.5 * self.env.rod_diameter[i] + self.env.guide_radius;
-            let drift = self.skip.drift[i];
-            for (j, guide) in self.guides.iter().enumerate() {
-                let bound = &mut self.skip.rod_guide[i][j];
-                if i == j || *bound - drift - r >= best.value_m + rounding_margin(best.value_m) {
-                    continue;
-                }
-                let dist = rod.closest(guide).0.sqrt();
-                *bound = dist + drift;
-                if dist - r < best.value_m {
-                    *best = Clearance {
-                        value_m: dist - r,
-                        pair: [i + 1, j + 1],
-                        t_s: t,
-                    };
-                }
+            let dist = rods.get(i).closest(&self.guides[j]).0.sqrt();
+            self.skip.rod_guide_clear[i][j] = dist - r + drift[i];
+            if dist - r < best.value_m {
+                *best = Clearance {
+                    value_m: dist - r,
+                    pair: [i + 1, j + 1],
+                    t_s: t,
+                };
             }
         }
     }
@@ -825,6 +1083,9 @@ impl GeometryTracker {
     /// samples that follow this one's (a run's chunks tracked in parallel, merged in time
     /// order): the result is that of one tracker fed all the samples.
     pub fn merge(&mut self, later: &GeometryTracker) {
+        if later.slider_slider.value_m < self.slider_slider.value_m {
+            self.skip.slider_best = later.skip.slider_best;
+        }
         for (mine, theirs) in [
             (&mut self.slider_slider, later.slider_slider),
             (&mut self.rod_rod, later.rod_rod),
