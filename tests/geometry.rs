@@ -16,6 +16,14 @@ fn s(p: &Path) -> String {
     p.display().to_string()
 }
 
+/// `text` as `dir/study.toml`, beside the default robot's file as `dir/robot.toml`.
+fn study_file(dir: &Path, text: &str) -> std::path::PathBuf {
+    std::fs::write(dir.join("robot.toml"), pgk_sim::robot_file::DEFAULT_TOML).expect("write");
+    let study = dir.join("study.toml");
+    std::fs::write(&study, text).expect("write");
+    study
+}
+
 fn summary(dir: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary");
     serde_json::from_str(&text).expect("json")
@@ -134,14 +142,8 @@ fn interference_warns_and_fails_only_when_asked() {
 #[test]
 fn an_interfering_design_is_infeasible_with_its_reason() {
     let dir = tempfile::tempdir().expect("temp dir");
-    std::fs::write(
-        dir.path().join("robot.toml"),
-        pgk_sim::robot_file::DEFAULT_TOML,
-    )
-    .expect("write");
-    let study = dir.path().join("study.toml");
-    std::fs::write(
-        &study,
+    let study = study_file(
+        dir.path(),
         r#"
 robot = "robot.toml"
 
@@ -161,8 +163,7 @@ name = "at rest"
 x = { range = [-0.05, 0.05], steps = 2 }
 z = 0.35
 "#,
-    )
-    .expect("write");
+    );
     let out = dir.path().join("out");
     let o = pgk(&["study", &s(&study), "--out", &s(&out)]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -203,14 +204,8 @@ z = 0.35
 #[test]
 fn clearance_and_joint_angle_are_study_metrics() {
     let dir = tempfile::tempdir().expect("temp dir");
-    std::fs::write(
-        dir.path().join("robot.toml"),
-        pgk_sim::robot_file::DEFAULT_TOML,
-    )
-    .expect("write");
-    let study = dir.path().join("study.toml");
-    std::fs::write(
-        &study,
+    let study = study_file(
+        dir.path(),
         r#"
 robot = "robot.toml"
 
@@ -232,8 +227,7 @@ second = "max_joint_angle_deg"
 metric = "max_joint_angle_deg"
 at_most = 90
 "#,
-    )
-    .expect("write");
+    );
     let out = dir.path().join("out");
     let o = pgk(&["study", &s(&study), "--out", &s(&out)]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -287,15 +287,21 @@ fn shard(study: &Path, k: u64, n: u64, out: &Path) {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
+/// The study of [`STUDY`] in `dir` and its two shards `dir/a` and `dir/b`.
+fn two_shards(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    let path = study(dir, "study.toml", STUDY);
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    shard(&path, 1, 2, &a);
+    shard(&path, 2, 2, &b);
+    (path, a, b)
+}
+
 /// `study merge --out` that is, lies inside or contains one of the shards: refused,
 /// the shard intact.
 #[test]
 fn a_merge_never_writes_into_its_shards() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let path = study(dir.path(), "study.toml", STUDY);
-    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    shard(&path, 1, 2, &a);
-    shard(&path, 2, 2, &b);
+    let (path, a, b) = two_shards(dir.path());
     let before = contents(&a);
     let nested = dir.path().join("both");
     std::fs::create_dir(&nested).expect("mkdir");
@@ -341,10 +347,7 @@ fn a_merge_never_writes_into_its_shards() {
 #[test]
 fn shards_of_another_study_are_not_merged() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let path = study(dir.path(), "study.toml", STUDY);
-    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    shard(&path, 1, 2, &a);
-    shard(&path, 2, 2, &b);
+    let (path, a, b) = two_shards(dir.path());
     let merge = |shards: &[&Path]| {
         let out = dir.path().join("merged");
         let _ = std::fs::remove_dir_all(&out);
