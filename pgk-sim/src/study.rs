@@ -672,6 +672,55 @@ struct RawAxis {
     range: Option<Vec<f64>>,
     steps: Option<u64>,
     scale: Option<String>,
+    tilt_pattern: Option<String>,
+}
+
+/// An axis's `tilt_pattern`: `mirrored` (true) turns each tilt λ into (+λ, −λ, +λ, −λ,
+/// +λ, −λ), `uniform` (false, the default) gives every leg λ. Only on a `guide.tilt_deg`
+/// axis of one number per value.
+fn tilt_pattern(a: &RawAxis, file: &str, axis: &str) -> Result<bool> {
+    let Some(p) = &a.tilt_pattern else {
+        return Ok(false);
+    };
+    let at = format!("{axis}.tilt_pattern");
+    if a.key != "guide.tilt_deg" {
+        return Err(bad(
+            file,
+            &at,
+            format!("applies to a `guide.tilt_deg` axis, not to `{}`", a.key),
+        ));
+    }
+    let mirrored = match p.as_str() {
+        "mirrored" => true,
+        "uniform" => false,
+        other => {
+            return Err(bad(
+                file,
+                &at,
+                format!("`{other}`: expected `uniform` or `mirrored`"),
+            ));
+        }
+    };
+    if mirrored
+        && a.values
+            .as_ref()
+            .is_some_and(|v| v.iter().any(|x| x.is_array()))
+    {
+        return Err(bad(
+            file,
+            &at,
+            "a mirrored pattern takes one angle per value and makes the six; give numbers".into(),
+        ));
+    }
+    Ok(mirrored)
+}
+
+/// `v` as the mirrored pattern (+λ, −λ, +λ, −λ, +λ, −λ).
+fn mirror(v: AxisValue) -> AxisValue {
+    match v {
+        AxisValue::One(x) => AxisValue::Legs([x, -x, x, -x, x, -x]),
+        legs => legs,
+    }
 }
 
 fn bad(file: &str, key: &str, message: String) -> Error {
@@ -851,6 +900,7 @@ impl Study {
         }
         let grid = sampling == Sampling::Grid;
         let mut specs = Vec::with_capacity(raw.axis.len());
+        let mut mirrored = Vec::with_capacity(raw.axis.len());
         for (k, a) in raw.axis.iter().enumerate() {
             let axis = format!("axis[{}]", k + 1);
             let shape = axis_key(&a.key).map_err(|m| bad(&file, &format!("{axis}.key"), m))?;
@@ -866,6 +916,7 @@ impl Study {
                 ));
             }
             specs.push(axis_spec(a, &file, &axis, shape, grid)?);
+            mirrored.push(tilt_pattern(a, &file, &axis)?);
         }
         let designs = match sampling {
             Sampling::Grid => specs.iter().try_fold(1u64, |n, s| n.checked_mul(s.count())),
@@ -903,15 +954,23 @@ impl Study {
             .axis
             .iter()
             .zip(&specs)
+            .zip(&mirrored)
             .enumerate()
-            .map(|(k, (a, spec))| Axis {
-                key: a.key.clone(),
-                values: match sampling {
+            .map(|(k, ((a, spec), &mirrored))| {
+                let values = match sampling {
                     Sampling::Grid => spec.grid(),
                     Sampling::Random(n) | Sampling::Latin(n) => {
                         spec.sampled(n, seed, k, matches!(sampling, Sampling::Latin(_)))
                     }
-                },
+                };
+                Axis {
+                    key: a.key.clone(),
+                    values: if mirrored {
+                        values.into_iter().map(mirror).collect()
+                    } else {
+                        values
+                    },
+                }
             })
             .collect();
         let mut tasks: Vec<Task> = Vec::with_capacity(raw.task.len());

@@ -332,3 +332,59 @@ fn a_repeated_value_among_many_is_found_at_once() {
     }
     std::fs::remove_dir_all(&dir).expect("clean up");
 }
+
+/// `tilt_pattern = "mirrored"` makes each tilt λ of a `guide.tilt_deg` axis the pattern
+/// (+λ, −λ, +λ, −λ, +λ, −λ), on a grid and on a range; it is refused on another key, with
+/// six-value lists, or spelled otherwise.
+#[test]
+fn a_mirrored_tilt_is_one_number_per_value() {
+    use pgk_sim::study::AxisValue;
+    let dir = scratch("mirrored");
+    let axis = |body: &str| with_axes(&format!("[[axis]]\n{body}\n"));
+    let s = load(
+        &dir,
+        &axis("key = \"guide.tilt_deg\"\nvalues = [0, 15, 30]\ntilt_pattern = \"mirrored\""),
+    )
+    .expect("valid");
+    assert_eq!(
+        s.axes[0].values,
+        [0.0, 15.0, 30.0]
+            .map(|x| AxisValue::Legs([x, -x, x, -x, x, -x]))
+            .to_vec()
+    );
+    // The design's robot has the mirrored tilts.
+    let r = s.design(1).expect("design");
+    for (i, t) in r.design.tilt.iter().enumerate() {
+        let want = if i % 2 == 0 { 15f64 } else { -15.0 };
+        assert!((t - want.to_radians()).abs() < 1e-15, "leg {}: {t}", i + 1);
+    }
+    let s = load(
+        &dir,
+        &axis("key = \"guide.tilt_deg\"\nrange = [10, 20]\nsteps = 2\ntilt_pattern = \"uniform\""),
+    )
+    .expect("valid");
+    assert_eq!(
+        s.axes[0].values,
+        vec![AxisValue::One(10.0), AxisValue::One(20.0)]
+    );
+    for (body, wanted) in [
+        (
+            "key = \"rod.length\"\nvalues = [0.7]\ntilt_pattern = \"mirrored\"",
+            "applies to a `guide.tilt_deg` axis",
+        ),
+        (
+            "key = \"guide.tilt_deg\"\nvalues = [[1, 2, 3, 4, 5, 6]]\ntilt_pattern = \"mirrored\"",
+            "one angle per value",
+        ),
+        (
+            "key = \"guide.tilt_deg\"\nvalues = [10]\ntilt_pattern = \"alternate\"",
+            "expected `uniform` or `mirrored`",
+        ),
+    ] {
+        let e = load(&dir, &axis(body)).expect_err("refused").to_string();
+        assert!(
+            e.contains("axis[1].tilt_pattern") && e.contains(wanted),
+            "{e}"
+        );
+    }
+}
