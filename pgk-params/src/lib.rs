@@ -430,6 +430,12 @@ pub mod rules {
         holds: |x| x.is_finite() && x >= 0.0,
         says: "must be ≥ 0 (m)",
     };
+    /// The largest angle `β_max` a rod joint may turn through (degrees; docs/model.md
+    /// section 11).
+    pub const MAX_JOINT_ANGLE: Rule = Rule {
+        holds: |x| x > 0.0 && x <= 180.0,
+        says: "must be > 0 and ≤ 180 (degrees)",
+    };
     /// Viscous friction coefficients `c_v,i`.
     pub const VISCOUS: Rule = Rule {
         holds: |x| x.is_finite() && x >= 0.0,

@@ -102,11 +102,11 @@ impl Envelopes {
             radius("rod.diameter", d, Some(i + 1))?;
         }
         let b = self.max_joint_angle_deg;
-        if !(b > 0.0 && b <= 180.0) {
+        if !(rules::MAX_JOINT_ANGLE.holds)(b) {
             return Err(key(
                 "joints.max_angle_deg",
                 None,
-                format!("must be > 0 and ≤ 180 (degrees) (got {b})"),
+                format!("{} (got {b})", rules::MAX_JOINT_ANGLE.says),
             ));
         }
         if let Some(k) = self.home.iter().position(|v| !v.is_finite()) {

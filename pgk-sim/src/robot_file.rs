@@ -37,8 +37,9 @@ pub fn unit(key: &str) -> Option<&'static str> {
         "gravity" => "m/s²",
         "base.radius" | "guide.stroke" | "platform.radius" | "rod.length" | "payload.point"
         | "guide.radius" | "slider.radius" | "rod.diameter" => "m",
-        "joints.max_angle_deg" => "°",
-        "base.angles_deg" | "guide.tilt_deg" | "platform.angles_deg" => "°",
+        "base.angles_deg" | "guide.tilt_deg" | "platform.angles_deg" | "joints.max_angle_deg" => {
+            "°"
+        }
         "platform.mass" | "slider.mass" | "payload.mass" => "kg",
         "platform.inertia" | "drive.rotor_inertia" => "kg·m²",
         "actuator.max_force" | "drive.coulomb" => "N",
@@ -561,7 +562,8 @@ impl Checker<'_> {
         let branch = each(branch, "guide.branch", rules::BRANCH)?;
         let mut envelopes = Envelopes::default();
         if let Some(r) = &guide.radius {
-            envelopes.guide_radius = size(scalar(r, "guide.radius")?, "guide.radius", None)?;
+            envelopes.guide_radius =
+                one(scalar(r, "guide.radius")?, "guide.radius", rules::RADIUS)?;
         }
 
         let platform = table(
@@ -616,28 +618,21 @@ impl Checker<'_> {
         let rod_length = each(rod_length, "rod.length", rules::ROD_LENGTH)?;
         if let Some(d) = &rod.diameter {
             let d = per_leg(d, "rod.diameter")?;
-            for (i, &v) in d.iter().enumerate() {
-                envelopes.rod_diameter[i] = size(v, "rod.diameter", Some(i + 1))?;
-            }
+            envelopes.rod_diameter = each(d, "rod.diameter", rules::RADIUS)?;
         }
 
         let slider = table(&raw.slider, "slider", "`mass`")?;
         let slider_mass = per_leg(required(&slider.mass, "slider.mass")?, "slider.mass")?;
         let slider_mass = each(slider_mass, "slider.mass", rules::MASS)?;
         if let Some(r) = &slider.radius {
-            envelopes.slider_radius = size(scalar(r, "slider.radius")?, "slider.radius", None)?;
+            envelopes.slider_radius =
+                one(scalar(r, "slider.radius")?, "slider.radius", rules::RADIUS)?;
         }
         if let Some(j) = &raw.joints {
             if let Some(b) = &j.max_angle_deg {
                 let b = scalar(b, "joints.max_angle_deg")?;
-                if !(b > 0.0 && b <= 180.0) {
-                    return Err(Bad(
-                        "joints.max_angle_deg",
-                        None,
-                        format!("must be > 0 and ≤ 180 degrees (got {b})"),
-                    ));
-                }
-                envelopes.max_joint_angle_deg = b;
+                envelopes.max_joint_angle_deg =
+                    one(b, "joints.max_angle_deg", rules::MAX_JOINT_ANGLE)?;
             }
             if let Some(h) = &j.home {
                 envelopes.home = pose6(h, "joints.home")?;
@@ -696,15 +691,6 @@ impl Checker<'_> {
         model_accepts(&robot.design)?;
         home_reachable(&robot)?;
         Ok(robot)
-    }
-}
-
-/// A size of a part (m): finite and ≥ 0.
-fn size(v: f64, key: &'static str, leg: Option<usize>) -> Checked<f64> {
-    if v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(Bad(key, leg, format!("must be ≥ 0 (m) (got {v})")))
     }
 }
 
