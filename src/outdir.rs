@@ -490,28 +490,7 @@ fn manifest(root: &Path, files: &[String]) -> Result<String> {
 /// Checks that `dir` is a complete pgk result: its manifest lists exactly its files, with
 /// their sizes and hashes. `Err` says what differs.
 pub fn verify(dir: &Path) -> std::result::Result<(), String> {
-    let listed = listed_files(dir)?;
-    let mut names = Vec::new();
-    for f in listed {
-        let name = f["name"].as_str().ok_or("a file without a name")?;
-        let (bytes, hex) = sha256(&dir.join(name)).map_err(|e| format!("{name}: {e}"))?;
-        if f["bytes"].as_u64() != Some(bytes) {
-            return Err(format!("{name}: size differs"));
-        }
-        if f["sha256"].as_str() != Some(hex.as_str()) {
-            return Err(format!("{name}: content differs"));
-        }
-        names.push(name.to_owned());
-    }
-    let mut present = list(dir, dir).map_err(|e| e.to_string())?;
-    present.retain(|n| n != MANIFEST);
-    names.sort();
-    if present != names {
-        return Err(format!(
-            "files {present:?} but the manifest lists {names:?}"
-        ));
-    }
-    Ok(())
+    matches_manifest(dir, Depth::Contents)
 }
 
 /// The `files` of `dir`'s manifest.
@@ -529,15 +508,33 @@ fn listed_files(dir: &Path) -> std::result::Result<Vec<serde_json::Value>, Strin
 /// each a regular file of the listed size (no hashing: this is asked of every target
 /// before it is replaced). `Err` names the first file that is not.
 pub fn wholly_pgks(dir: &Path) -> std::result::Result<(), String> {
-    let listed =
-        listed_files(dir).map_err(|e| match std::fs::symlink_metadata(dir.join(MANIFEST)) {
+    matches_manifest(dir, Depth::Sizes).map_err(|e| {
+        match std::fs::symlink_metadata(dir.join(MANIFEST)) {
             Err(_) => format!("it has no {MANIFEST}"),
             Ok(_) => e,
-        })?;
+        }
+    })
+}
+
+/// How closely [`matches_manifest`] compares each listed file.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Depth {
+    /// Its kind (a regular file) and size.
+    Sizes,
+    /// Its kind, size and SHA-256.
+    Contents,
+}
+
+/// Checks `dir` against its manifest: every listed file is there, a regular file of the
+/// listed size (and, at [`Depth::Contents`], hash), and nothing else is. `Err` names the
+/// first file that differs.
+fn matches_manifest(dir: &Path, depth: Depth) -> std::result::Result<(), String> {
+    let listed = listed_files(dir)?;
     let mut names = Vec::with_capacity(listed.len());
     for f in &listed {
         let name = f["name"].as_str().ok_or("a file without a name")?;
-        let m = std::fs::symlink_metadata(dir.join(name))
+        let path = dir.join(name);
+        let m = std::fs::symlink_metadata(&path)
             .map_err(|_| format!("{name} is listed in {MANIFEST} but absent"))?;
         if !m.is_file() {
             return Err(format!("{name} is {}", files::kind(m.file_type())));
@@ -545,10 +542,19 @@ pub fn wholly_pgks(dir: &Path) -> std::result::Result<(), String> {
         if f["bytes"].as_u64() != Some(m.len()) {
             return Err(format!("{name} is not the size {MANIFEST} lists"));
         }
+        if depth == Depth::Contents {
+            let (_, hex) = sha256(&path).map_err(|e| format!("{name}: {e}"))?;
+            if f["sha256"].as_str() != Some(hex.as_str()) {
+                return Err(format!("{name}: content differs"));
+            }
+        }
         names.push(name.to_owned());
     }
-    let present = list(dir, dir).map_err(|e| e.to_string())?;
     names.sort();
+    if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+        return Err(format!("{} is listed twice in {MANIFEST}", w[0]));
+    }
+    let present = list(dir, dir).map_err(|e| e.to_string())?;
     match present
         .iter()
         .find(|n| *n != MANIFEST && names.binary_search(n).is_err())
