@@ -424,15 +424,17 @@ fn fingerprint(text: &[u8], study: &Study, shard: Option<(u64, u64)>) -> String 
         h.update((part.len() as u64).to_le_bytes());
         h.update(part);
     }
-    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    hex(&h.finalize())
 }
 
 /// SHA-256 of `bytes`, in hex.
 fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    hex(&Sha256::digest(bytes))
+}
+
+/// `bytes` in lower-case hex.
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// The complete designs of a partial `results.csv`: the byte length up to the end of the
@@ -513,6 +515,15 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<Outco
     let range = opts.shard.map_or(0..n, |s| shard_range(n, s));
     let header = results_header(&study);
     let results = staging.join(RESULTS);
+    // The partial rows, reopened only as pgk's own regular file (never through a link).
+    let continue_results = || {
+        crate::files::open_own_to_continue(&results).map_err(|e| {
+            Error::Input(format!(
+                "{}: {e}; pass --restart to discard the interrupted run",
+                results.display()
+            ))
+        })
+    };
     // What an earlier run left.
     let left = RunRecord::read(&staging);
     let mut start = range.start;
@@ -555,12 +566,7 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<Outco
                             ))
                         },
                     )?;
-                let f = crate::files::open_own_to_continue(&results).map_err(|e| {
-                    Error::Input(format!(
-                        "{}: {e}; pass --restart to discard the interrupted run",
-                        results.display()
-                    ))
-                })?;
+                let f = continue_results()?;
                 f.set_len(bytes).map_err(|e| Error::io(&results, e))?;
                 start = range.start + designs;
             }
@@ -575,12 +581,7 @@ pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<Outco
         record.write(&staging)?;
         output::write(&results, &header)?;
     }
-    let mut file = crate::files::open_own_to_continue(&results).map_err(|e| {
-        Error::Input(format!(
-            "{}: {e}; pass --restart to discard the interrupted run",
-            results.display()
-        ))
-    })?;
+    let mut file = continue_results()?;
     std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0))
         .map_err(|e| Error::io(&results, e))?;
     let mut w = std::io::BufWriter::new(file);
@@ -810,14 +811,7 @@ pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool)
     w.flush().map_err(|e| Error::io(&path, e))?;
     drop(w);
     RunRecord::of(&study, None).write(&out)?;
-    // The rows were checked by the shards' manifests and records; what the ranking still
-    // finds wrong is said of the output the user named, not of the staging directory.
-    finish(&study, &out, None).map_err(|e| {
-        Error::Input(
-            e.to_string()
-                .replace(&out.display().to_string(), &out_dir.display().to_string()),
-        )
-    })?;
+    finish(&study, &out, None)?;
     dir.commit()
 }
 
