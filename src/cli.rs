@@ -520,13 +520,11 @@ pub fn run(cli: Cli) -> Result<()> {
                 &a.out,
             )?;
             print(&compared.table)?;
-            for w in &compared.warnings {
-                eprintln!("warning: {w}");
-            }
-            if a.fail_on_interference && !compared.warnings.is_empty() {
-                return Err(Error::Interference(compared.warnings.len()));
-            }
-            Ok(())
+            warn(
+                &compared.warnings,
+                a.fail_on_interference,
+                Error::Interference,
+            )
         }
     }
 }
@@ -634,42 +632,34 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
     verdicts(&runs, a.fail_on_saturation, a.fail_on_interference)
 }
 
-/// The warnings of [`saturation`] and [`interference`], then the first failure asked for.
+/// The warnings of every run that saturates and of every run whose parts collide or
+/// whose joints exceed their limit, then the first failure asked for.
 fn verdicts(runs: &[&Run], fail_on_saturation: bool, fail_on_interference: bool) -> Result<()> {
-    let saturated = saturation(runs, fail_on_saturation);
-    let interfering = interference(runs, fail_on_interference);
+    let each = |warning: fn(&Run) -> Option<String>| -> Vec<String> {
+        runs.iter().filter_map(|r| warning(r)).collect()
+    };
+    let saturated = warn(
+        &each(output::saturation_warning),
+        fail_on_saturation,
+        Error::Saturated,
+    );
+    let interfering = warn(
+        &each(output::geometry_warning),
+        fail_on_interference,
+        Error::Interference,
+    );
     saturated.and(interfering)
 }
 
-/// Warns on stderr of every run whose parts collide or whose joints exceed their limit;
-/// with `fail`, that is an error.
-fn interference(runs: &[&Run], fail: bool) -> Result<()> {
-    let warnings: Vec<String> = runs
-        .iter()
-        .filter_map(|r| output::geometry_warning(r))
-        .collect();
-    for w in &warnings {
+/// Prints each of `warnings` as a `warning:` line on stderr; with `fail`, any warning
+/// is the error `failure` of their count.
+fn warn(warnings: &[String], fail: bool, failure: fn(usize) -> Error) -> Result<()> {
+    for w in warnings {
         eprintln!("warning: {w}");
     }
     match warnings.len() {
         0 => Ok(()),
-        n if fail => Err(Error::Interference(n)),
-        _ => Ok(()),
-    }
-}
-
-/// Warns on stderr of every run that saturates; with `fail`, saturation is an error.
-fn saturation(runs: &[&Run], fail: bool) -> Result<()> {
-    let warnings: Vec<String> = runs
-        .iter()
-        .filter_map(|r| output::saturation_warning(r))
-        .collect();
-    for w in &warnings {
-        eprintln!("warning: {w}");
-    }
-    match warnings.len() {
-        0 => Ok(()),
-        n if fail => Err(Error::Saturated(n)),
+        n if fail => Err(failure(n)),
         _ => Ok(()),
     }
 }
