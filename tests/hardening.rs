@@ -120,15 +120,18 @@ enum Plant {
     Fifo,
 }
 
+/// Makes a FIFO at `path`.
+fn mkfifo(path: &Path) {
+    let made = Command::new("mkfifo").arg(path).status().expect("mkfifo");
+    assert!(made.success(), "mkfifo {}", path.display());
+}
+
 fn plant(how: Plant, at: &Path, victim: &Path) {
     std::fs::remove_file(at).expect("rm");
     match how {
         Plant::Symlink => std::os::unix::fs::symlink(victim, at).expect("symlink"),
         Plant::HardLink => std::fs::hard_link(victim, at).expect("hard link"),
-        Plant::Fifo => {
-            let ok = Command::new("mkfifo").arg(at).status().expect("mkfifo");
-            assert!(ok.success());
-        }
+        Plant::Fifo => mkfifo(at),
     }
 }
 
@@ -515,13 +518,7 @@ fn generated_sources_go_to_regular_files_only() {
     .expect("write");
     let robot = s(&dir.path().join("robot.toml"));
     let fifo = dir.path().join("fifo.rs");
-    assert!(
-        Command::new("mkfifo")
-            .arg(&fifo)
-            .status()
-            .expect("mkfifo")
-            .success()
-    );
+    mkfifo(&fifo);
     let socket = dir.path().join("socket.rs");
     let _listener = std::os::unix::net::UnixListener::bind(&socket).expect("socket");
     let device = dir.path().join("null.rs");
@@ -606,13 +603,7 @@ fn force_never_writes_into_a_linked_subdirectory_or_over_a_fifo() {
     assert_eq!(contents(&mine), before, "a file moved before the refusal");
     std::fs::remove_file(mine.join("motions")).expect("rm");
     let fifo = mine.join("summary.json");
-    assert!(
-        Command::new("mkfifo")
-            .arg(&fifo)
-            .status()
-            .expect("mkfifo")
-            .success()
-    );
+    mkfifo(&fifo);
     let o = pgk(&["simulate", "--samples", "5", "--out", &s(&mine), "--force"]);
     refused(&o, &["summary.json is a FIFO"]);
     assert!(
@@ -632,13 +623,7 @@ fn force_never_writes_into_a_linked_subdirectory_or_over_a_fifo() {
 fn an_out_that_is_a_fifo_or_a_device_is_named() {
     let dir = tempfile::tempdir().expect("temp dir");
     let fifo = dir.path().join("fifo");
-    assert!(
-        Command::new("mkfifo")
-            .arg(&fifo)
-            .status()
-            .expect("mkfifo")
-            .success()
-    );
+    mkfifo(&fifo);
     for args in [
         vec!["simulate", "--samples", "5", "--out"],
         vec!["paper", "--out"],
