@@ -390,18 +390,18 @@ pub fn sizing_on(
 /// 101 states of the motion, a quarter of a 401-sample run's (measured 2.8 µs a run, about
 /// 2 % of a study's time).
 ///
-/// With `checked`, the geometry of docs/model.md section 11 is checked too, with the job's
-/// envelopes: a run whose parts collide or whose joints leave their limit is an
+/// The geometry of docs/model.md section 11 is checked too, with the job's envelopes: a
+/// run whose parts collide or whose joints leave their limit is an
 /// [`Error::Geometry`] with the reason (`interference: rods 2 and 3, clearance -0.004 m
 /// at t = 0.41 s`), as a study's infeasible design.
-pub(crate) fn sizing_of_job(job: &Job, evaluator: Evaluator, checked: bool) -> Result<RunSizing> {
+pub(crate) fn sizing_of_job(job: &Job, evaluator: Evaluator) -> Result<RunSizing> {
     sizing_in(
         &job.robot,
         &job.capacities,
         &job.motion,
         &job.label,
         evaluator,
-        checked.then_some(&job.envelopes),
+        Some(&job.envelopes),
     )
 }
 
@@ -564,11 +564,11 @@ mod tests {
                 .expect("valid"),
             envelopes: Envelopes::default(),
         };
-        let alone = sizing_of_job(&job, Evaluator::default(), true).expect("runs");
+        let alone = sizing_of_job(&job, Evaluator::default()).expect("runs");
         // Inside `with_scratch` the thread's buffers are borrowed: a second borrow of them
         // would panic.
         let nested =
-            with_scratch(|_in_use| sizing_of_job(&job, Evaluator::default(), true).expect("runs"));
+            with_scratch(|_in_use| sizing_of_job(&job, Evaluator::default()).expect("runs"));
         assert_eq!(format!("{alone:?}"), format!("{nested:?}"));
         assert!(SCRATCH.with(|c| c.try_borrow_mut().is_ok()));
     }

@@ -837,7 +837,7 @@ impl Task {
         match &self.kind {
             TaskKind::Motion(m) => {
                 let job = crate::paper::job(robot, &self.name, m)?;
-                crate::simulate::sizing_of_job(&job, evaluator, true)
+                crate::simulate::sizing_of_job(&job, evaluator)
             }
             TaskKind::Poses(grid) => {
                 let model = pgk_generated::Robot::new(
@@ -1126,7 +1126,7 @@ impl Study {
             .map(|(t, motion)| match (&t.kind, motion) {
                 (TaskKind::Motion(config), Some(Ok(motion))) => {
                     crate::paper::job_with(&robot, &t.name, config, *motion)
-                        .and_then(|job| crate::simulate::sizing_of_job(&job, self.evaluator, true))
+                        .and_then(|job| crate::simulate::sizing_of_job(&job, self.evaluator))
                         .map_err(|e| e.to_string())
                 }
                 (_, Some(Err(e))) => Err(e.clone()),
