@@ -75,7 +75,7 @@ fn refuse(message: String) -> Error {
 
 /// `path` made absolute and, where it exists, canonical (symlinks resolved); where it
 /// does not, its parent canonical and its name joined.
-pub fn resolved(path: &Path) -> PathBuf {
+fn resolved(path: &Path) -> PathBuf {
     if let Ok(p) = std::fs::canonicalize(path) {
         return p;
     }
