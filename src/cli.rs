@@ -356,6 +356,11 @@ pub struct MotionArgs {
     /// [default: uniform].
     #[arg(long, value_parser = choice(TiltPattern::ALL, TiltPattern::name))]
     pub tilt_pattern: Option<TiltPattern>,
+    /// The tolerance on the deflection of P under the cutting force (m; docs/model.md
+    /// section 12; with --trajectory too): a run whose largest deflection exceeds it is
+    /// written, then fails (status 1) naming the deflection and its time [default: none].
+    #[arg(long, value_name = "M")]
+    pub max_deflection_m: Option<f64>,
 }
 
 impl MotionArgs {
@@ -377,6 +382,7 @@ impl MotionArgs {
             rise: self.rise,
             tilt_deg: self.tilt_deg,
             tilt_pattern: self.tilt_pattern,
+            max_deflection_m: self.max_deflection_m,
         }
     }
 }
@@ -597,6 +603,11 @@ fn plots(
         &format!("{title}: all-actuator minimum force index ({name})"),
         &dir.join(format!("{prefix}min_afi")),
     )?;
+    pgk::plot_deflection::deflection(
+        runs,
+        &format!("{title}: deflection of P under the cutting force ({name})"),
+        &dir.join(format!("{prefix}deflection")),
+    )?;
     Ok(())
 }
 
@@ -668,6 +679,9 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
     if let Some(line) = output::geometry_summary(&runs) {
         print(&format!("{line}\n"))?;
     }
+    if let Some(line) = output::stiffness_summary(&runs) {
+        print(&format!("{line}\n"))?;
+    }
     verdicts(&runs, a.fail_on_saturation, a.fail_on_interference)
 }
 
@@ -687,7 +701,10 @@ fn verdicts(runs: &[&Run], fail_on_saturation: bool, fail_on_interference: bool)
         fail_on_interference,
         Error::Interference,
     );
-    saturated.and(interfering)
+    // A tolerance the task gives is always a failure when exceeded (like a stroke
+    // violation), after the outputs are written.
+    let deflecting = warn(&each(output::deflection_failure), true, Error::Deflection);
+    saturated.and(interfering).and(deflecting)
 }
 
 /// Prints each of `warnings` as a `warning:` line on stderr; with `fail`, any warning
@@ -715,11 +732,13 @@ fn run_simulate(a: &SimulateArgs) -> Result<()> {
             .unwrap_or_else(|| format!("trajectory {}", trajectory.name));
         pgk_sim::motion::MotionConfig {
             label: Some(label.clone()),
+            max_deflection_m: a.config.max_deflection_m,
             ..MotionConfig::default()
         }
         .check_values()
         .map_err(|e| motion_error(e, &a.config.config(), &MotionConfig::default(), None))?;
-        let job = simulate::Job::new(&robot, &robot.design, &label, trajectory.into())?;
+        let mut job = simulate::Job::new(&robot, &robot.design, &label, trajectory.into())?;
+        job.max_deflection = a.config.max_deflection_m;
         inputs.push(path);
         return write_simulation(a, &robot, &job, &inputs, None);
     }
@@ -788,6 +807,9 @@ fn write_simulation(
     print(&output::table(&[("simulate".to_owned(), s)]))?;
     print(&output::sizing_table(&runs[0]))?;
     if let Some(line) = output::geometry_summary(&[&runs[0]]) {
+        print(&format!("{line}\n"))?;
+    }
+    if let Some(line) = output::stiffness_summary(&[&runs[0]]) {
         print(&format!("{line}\n"))?;
     }
     verdicts(&[&runs[0]], a.fail_on_saturation, a.fail_on_interference)

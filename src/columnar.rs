@@ -382,6 +382,12 @@ mod tests {
                 min_clearance: x * 1e-3 - 0.01,
                 // Unchecked geometry is null.
                 max_joint_angle: if k.is_multiple_of(7) { f64::NAN } else { x },
+                max_deflection: x * 1e-6,
+                min_translational_stiffness: if k.is_multiple_of(3) {
+                    f64::NAN
+                } else {
+                    1e6 * x
+                },
             })
         };
         Row {
@@ -455,6 +461,13 @@ mod tests {
                         Field::Double(z.max_joint_angle)
                     };
                     assert_eq!(f[j + 4], &angle);
+                    assert_eq!(f[j + 5], &Field::Double(z.max_deflection));
+                    let k_min = if z.min_translational_stiffness.is_nan() {
+                        Field::Null
+                    } else {
+                        Field::Double(z.min_translational_stiffness)
+                    };
+                    assert_eq!(f[j + 6], &k_min);
                 }
             }
             count += 1;

@@ -30,6 +30,9 @@ pub enum Error {
     /// Runs interfere or exceed a joint limit and the command was asked to fail on that.
     #[error("{0} run(s) interfere or exceed a joint limit (see the warnings above)")]
     Interference(usize),
+    /// Runs exceed the task's tolerance on the deflection of P (`max_deflection_m`).
+    #[error("{0} run(s) exceed the tolerance on the deflection of P (see the warnings above)")]
+    Deflection(usize),
     /// Serialising JSON failed.
     #[error("writing JSON: {0}")]
     Json(#[from] serde_json::Error),

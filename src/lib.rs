@@ -20,6 +20,7 @@ pub mod layout;
 pub mod outdir;
 pub mod output;
 pub mod plot;
+pub mod plot_deflection;
 pub mod study;
 mod study_plot;
 

@@ -37,8 +37,48 @@ pub struct RunSummary {
     /// `max_platform_joint_angle_deg`, `joint_limit_exceeded`.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub geometry: Option<pgk_sim::clearance::GeometryReport>,
+    /// The stiffness (docs/model.md section 12): `max_deflection_m` and
+    /// `max_deflection_time_s`, `min_translational_stiffness_N_per_m` and
+    /// `min_translational_stiffness_time_s`, and with a tolerance `max_deflection_limit_m`
+    /// and `deflection_exceeds_limit`.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<StiffnessSummary>,
     /// The motion or trajectory that was simulated.
     pub inputs: Inputs,
+}
+
+/// A run's stiffness as `summary.json` states it (docs/model.md section 12).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[allow(non_snake_case, reason = "the keys carry their units: `_N_per_m`")]
+pub struct StiffnessSummary {
+    /// The largest translational deflection of P under the run's wrench (m).
+    pub max_deflection_m: f64,
+    /// When it first occurs (s).
+    pub max_deflection_time_s: Option<f64>,
+    /// The smallest translational stiffness of P (N/m).
+    pub min_translational_stiffness_N_per_m: f64,
+    /// When it first occurs (s).
+    pub min_translational_stiffness_time_s: Option<f64>,
+    /// The task's tolerance on the deflection (m), when it gives one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_deflection_limit_m: Option<f64>,
+    /// Whether the deflection exceeds the tolerance (only with one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deflection_exceeds_limit: Option<bool>,
+}
+
+impl StiffnessSummary {
+    /// The summary of the report `k`.
+    pub fn of(k: &pgk_sim::stiffness::StiffnessReport) -> StiffnessSummary {
+        StiffnessSummary {
+            max_deflection_m: k.max_deflection.value,
+            max_deflection_time_s: k.max_deflection.t,
+            min_translational_stiffness_N_per_m: k.min_translational_stiffness.value,
+            min_translational_stiffness_time_s: k.min_translational_stiffness.t,
+            max_deflection_limit_m: k.limit,
+            deflection_exceeds_limit: k.limit.map(|_| k.exceeds_limit()),
+        }
+    }
 }
 
 /// What a run sampled, as its summary states it.
@@ -252,6 +292,7 @@ impl RunSummary {
             min_inverse_condition: z.min_inverse_condition,
             actuators: z.actuators.iter().map(ActuatorSummary::of).collect(),
             geometry: run.geometry,
+            stiffness: run.stiffness.as_ref().map(StiffnessSummary::of),
             inputs: Inputs::of(&run.motion, &run.params),
         }
     }
@@ -284,6 +325,58 @@ pub fn saturation_warning(run: &Run) -> Option<String> {
 pub fn geometry_warning(run: &Run) -> Option<String> {
     let reason = run.geometry?.reason()?;
     Some(format!("{}: {reason}", run.label))
+}
+
+/// One line on the deflection of `run` when it exceeds the task's tolerance
+/// (`LABEL: deflection: 12.3 µm > 10 µm (max_deflection_m = 1e-5) at t = 0.41 s`), else
+/// `None`.
+pub fn deflection_failure(run: &Run) -> Option<String> {
+    let reason = run.stiffness?.reason()?;
+    Some(format!("{}: {reason}", run.label))
+}
+
+/// One line on the stiffness of `runs`: the largest deflection of P and the smallest
+/// translational stiffness, each with its time and, when there are several runs, the run
+/// where it occurs (`None` when no run has its stiffness).
+pub fn stiffness_summary(runs: &[&Run]) -> Option<String> {
+    let with: Vec<(&Run, pgk_sim::stiffness::StiffnessReport)> = runs
+        .iter()
+        .filter_map(|r| Some((*r, r.stiffness?)))
+        .collect();
+    let (rd, d) = with.iter().copied().reduce(|a, b| {
+        if b.1.max_deflection.value > a.1.max_deflection.value {
+            b
+        } else {
+            a
+        }
+    })?;
+    let (rk, k) = with.iter().copied().reduce(|a, b| {
+        if b.1.min_translational_stiffness.value < a.1.min_translational_stiffness.value {
+            b
+        } else {
+            a
+        }
+    })?;
+    let of = |r: &Run| {
+        if with.len() > 1 {
+            format!(" ({})", r.label)
+        } else {
+            String::new()
+        }
+    };
+    let at = |t: Option<f64>| {
+        t.map(|t| format!(" at t = {} s", decimal((t * 1e3).round() / 1e3)))
+            .unwrap_or_default()
+    };
+    Some(format!(
+        "stiffness: largest deflection of P {} µm{}{}; smallest translational stiffness {:.3e} N/m{}{}",
+        decimal((d.max_deflection.value * 1e7).round() / 10.0),
+        at(d.max_deflection.t),
+        of(rd),
+        k.min_translational_stiffness.value,
+        at(k.min_translational_stiffness.t),
+        of(rk),
+    ))
 }
 
 /// One line on the geometry of `runs`: the smallest clearance and the largest joint
@@ -427,6 +520,7 @@ pub fn csv_header() -> String {
     ] {
         cols.extend((1..=6).map(|i| format!("{name}{i}_{unit}")));
     }
+    cols.extend(["deflection_m".to_owned(), "stiffness_N_per_m".to_owned()]);
     cols.join(",")
 }
 
@@ -452,8 +546,16 @@ fn tilts_deg(p: &Params) -> [f64; 6] {
         } else {
             u[0].hypot(u[1])
         };
-        sin.atan2(u[2]).to_degrees()
+        as_given(sin.atan2(u[2]).to_degrees())
     })
+}
+
+/// A value in degrees recovered from its radians as the user wrote it: rounded to 12
+/// significant digits, so a tilt given as 60° reads `60`, not `59.99999999999999` (the
+/// round trip through radians and the guide's direction moves it by a few units in the
+/// 16th digit; a value given with more than 12 digits keeps its first 12).
+fn as_given(deg: f64) -> f64 {
+    format!("{deg:.11e}").parse().unwrap_or(deg)
 }
 
 /// `x` as the shortest text that reads back as the same `f64`: plain decimal notation
@@ -545,6 +647,7 @@ fn write_csv_to(out: &mut impl std::io::Write, runs: &[Run]) -> std::io::Result<
             ] {
                 v.extend(vec.iter());
             }
+            v.extend([s.deflection, s.stiffness]);
             line.clear();
             let _ = write!(line, "{label},{params},{}", s.index);
             for x in v {
@@ -908,6 +1011,15 @@ mod tests {
             prop_assert!(text.len() <= 24, "{text}");
             let back: f64 = text.parse().expect("a number");
             prop_assert!(back == x, "{x:?} → {text} → {back:?}");
+        }
+    }
+
+    #[test]
+    fn degrees_read_as_given() {
+        for given in [60.0, -30.0, 15.0, 0.1, 45.5, 0.0, 12.345678901] {
+            let rad: f64 = f64::to_radians(given);
+            let (s, c) = rad.sin_cos();
+            assert_eq!(super::as_given(s.atan2(c).to_degrees()), given);
         }
     }
 }

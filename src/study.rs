@@ -261,14 +261,10 @@ pub fn row(
                 }
             }
             let _ = write!(s, ",{}", z.saturated);
-            for x in [
-                z.all_actuator_min_afi,
-                z.min_inverse_condition,
-                z.min_clearance,
-                z.max_joint_angle,
-            ] {
+            // `saturated` is Metric::RUN's first, written above as true or false.
+            for m in &Metric::RUN[1..] {
                 s.push(',');
-                push_cell(&mut s, x);
+                push_cell(&mut s, m.worst_in(z));
             }
         }
         Err(reason) => {
@@ -381,14 +377,20 @@ impl RowReader {
                     "false" => false,
                     other => return Err(format!("saturated `{other}`")),
                 };
-                Ok(RunSizing {
+                let mut z = RunSizing {
                     actuators,
                     saturated,
-                    all_actuator_min_afi: num(&cells[k + 1])?,
-                    min_inverse_condition: num(&cells[k + 2])?,
-                    min_clearance: num(&cells[k + 3])?,
-                    max_joint_angle: num(&cells[k + 4])?,
-                })
+                    all_actuator_min_afi: f64::NAN,
+                    min_inverse_condition: f64::NAN,
+                    min_clearance: f64::NAN,
+                    max_joint_angle: f64::NAN,
+                    max_deflection: f64::NAN,
+                    min_translational_stiffness: f64::NAN,
+                };
+                for (j, m) in Metric::RUN[1..].iter().enumerate() {
+                    m.set_run(&mut z, num(&cells[k + 1 + j])?);
+                }
+                Ok(z)
             }
             other => return Err(format!("feasible `{other}`")),
         };

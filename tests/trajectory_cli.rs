@@ -394,7 +394,9 @@ fn a_bad_trajectory_task_names_the_study_key_or_the_csv_line() {
     refused(
         &o,
         1,
-        &["key `task[1].period`: a trajectory task takes only `name` and `trajectory`"],
+        &[
+            "key `task[1].period`: a trajectory task takes only `name`, `trajectory` and `max_deflection_m`",
+        ],
     );
     let o = with(&STUDY.replace("trajectory = \"paths/pocket.csv\"", "trajectory = 3"));
     refused(&o, 1, &["key `task[1].trajectory`: must be a string"]);

@@ -110,6 +110,11 @@ pub enum Error {
     /// the joints' home pose is out of reach.
     #[error("{0}")]
     Geometry(String),
+    /// A run's deflection of P exceeds the task's tolerance `max_deflection_m`
+    /// (docs/model.md section 12): `deflection: 12.3 µm > 10 µm (max_deflection_m =
+    /// 1e-5) at t = 0.41 s`.
+    #[error("{0}")]
+    Deflection(String),
 }
 
 /// `, column 3 (`x2`)` or nothing.

@@ -60,6 +60,11 @@ pub enum Metric {
     /// The largest joint angle, slider or platform, from the mounting pose (degrees;
     /// docs/model.md section 11).
     MaxJointAngle,
+    /// The largest translational deflection of P under the run's wrench (m; docs/model.md
+    /// section 12).
+    MaxDeflection,
+    /// The smallest translational stiffness of P (N/m; docs/model.md section 12).
+    MinTranslationalStiffness,
 }
 
 impl Metric {
@@ -81,12 +86,14 @@ impl Metric {
     ];
 
     /// The run-level metrics, in the order of a study's columns.
-    pub const RUN: [Metric; 5] = [
+    pub const RUN: [Metric; 7] = [
         Metric::Saturated,
         Metric::AllActuatorMinAfi,
         Metric::MinInverseCondition,
         Metric::MinClearance,
         Metric::MaxJointAngle,
+        Metric::MaxDeflection,
+        Metric::MinTranslationalStiffness,
     ];
 
     /// Every metric: the per-actuator ones, then the run-level ones.
@@ -115,6 +122,8 @@ impl Metric {
             Metric::MinInverseCondition => "min_inverse_condition",
             Metric::MinClearance => "min_clearance_m",
             Metric::MaxJointAngle => "max_joint_angle_deg",
+            Metric::MaxDeflection => "max_deflection_m",
+            Metric::MinTranslationalStiffness => "min_translational_stiffness_N_per_m",
         }
     }
 
@@ -131,7 +140,8 @@ impl Metric {
             Metric::PeakPower => "W",
             Metric::PositiveWork => "J",
             Metric::MinAfi | Metric::AllActuatorMinAfi => "%",
-            Metric::StrokeMargin | Metric::MinClearance => "m",
+            Metric::StrokeMargin | Metric::MinClearance | Metric::MaxDeflection => "m",
+            Metric::MinTranslationalStiffness => "N/m",
             Metric::MaxJointAngle => "°",
             Metric::MinInverseCondition => "1",
             Metric::Saturated => "–",
@@ -159,13 +169,15 @@ impl Metric {
             | Metric::TimeOverCapacity
             | Metric::RodForceMax
             | Metric::Saturated
-            | Metric::MaxJointAngle => Worse::Higher,
+            | Metric::MaxJointAngle
+            | Metric::MaxDeflection => Worse::Higher,
             Metric::MinAfi
             | Metric::StrokeMargin
             | Metric::RodForceMin
             | Metric::AllActuatorMinAfi
             | Metric::MinInverseCondition
-            | Metric::MinClearance => Worse::Lower,
+            | Metric::MinClearance
+            | Metric::MinTranslationalStiffness => Worse::Lower,
             Metric::PeakForceTime | Metric::Capacity | Metric::MinAfiTime => Worse::Neither,
         }
     }
@@ -190,7 +202,9 @@ impl Metric {
             | Metric::AllActuatorMinAfi
             | Metric::MinInverseCondition
             | Metric::MinClearance
-            | Metric::MaxJointAngle => f64::NAN,
+            | Metric::MaxJointAngle
+            | Metric::MaxDeflection
+            | Metric::MinTranslationalStiffness => f64::NAN,
         }
     }
 
@@ -214,7 +228,9 @@ impl Metric {
             | Metric::AllActuatorMinAfi
             | Metric::MinInverseCondition
             | Metric::MinClearance
-            | Metric::MaxJointAngle => {
+            | Metric::MaxJointAngle
+            | Metric::MaxDeflection
+            | Metric::MinTranslationalStiffness => {
                 return;
             }
         };
@@ -231,6 +247,8 @@ impl Metric {
             Metric::MinInverseCondition => z.min_inverse_condition,
             Metric::MinClearance => z.min_clearance,
             Metric::MaxJointAngle => z.max_joint_angle,
+            Metric::MaxDeflection => z.max_deflection,
+            Metric::MinTranslationalStiffness => z.min_translational_stiffness,
             m => {
                 let values = z.actuators.iter().map(|a| m.of_actuator(a));
                 match m.worse() {
@@ -239,6 +257,21 @@ impl Metric {
                 }
             }
         }
+    }
+
+    /// Sets the value of a run-level metric other than `saturated` on `z` (a
+    /// per-actuator metric and `saturated` are ignored): what reads a results row back.
+    pub fn set_run(self, z: &mut RunSizing, v: f64) {
+        let field = match self {
+            Metric::AllActuatorMinAfi => &mut z.all_actuator_min_afi,
+            Metric::MinInverseCondition => &mut z.min_inverse_condition,
+            Metric::MinClearance => &mut z.min_clearance,
+            Metric::MaxJointAngle => &mut z.max_joint_angle,
+            Metric::MaxDeflection => &mut z.max_deflection,
+            Metric::MinTranslationalStiffness => &mut z.min_translational_stiffness,
+            _ => return,
+        };
+        *field = v;
     }
 
     /// The worse of two values.

@@ -493,6 +493,10 @@ pub struct MotionConfig {
     pub tilt_deg: Option<f64>,
     /// How `tilt_deg` is laid on the legs (only with `tilt_deg`) [default: uniform].
     pub tilt_pattern: Option<TiltPattern>,
+    /// The tolerance on the deflection of P under the cutting force (m, docs/model.md
+    /// section 12): a run whose largest deflection exceeds it fails, like a stroke
+    /// violation [default: none].
+    pub max_deflection_m: Option<f64>,
 }
 
 /// `x` for a label: the shortest decimal that reads back as `x` between 1e-3 and 1e6,
@@ -682,6 +686,7 @@ impl MotionConfig {
             tilt_pattern: self
                 .tilt_deg
                 .map(|_| self.tilt_pattern.unwrap_or(TiltPattern::Uniform)),
+            max_deflection_m: self.max_deflection_m,
         }
     }
 
@@ -703,6 +708,7 @@ impl MotionConfig {
             rise: over.rise.or(self.rise),
             tilt_deg: over.tilt_deg.or(self.tilt_deg),
             tilt_pattern: over.tilt_pattern.or(self.tilt_pattern),
+            max_deflection_m: over.max_deflection_m.or(self.max_deflection_m),
         }
     }
 
@@ -870,6 +876,14 @@ impl MotionConfig {
                     .into(),
             );
         }
+        if let Some(d) = self.max_deflection_m
+            && !(d > 0.0 && d.is_finite())
+        {
+            return bad(
+                "max-deflection-m",
+                format!("must be finite and > 0 (m), got {}", compact(d)),
+            );
+        }
         if self.tilt_pattern.is_some() && self.tilt_deg.is_none() {
             return bad(
                 "tilt-pattern",
@@ -897,6 +911,7 @@ impl MotionConfig {
             "rise" => self.rise.is_some(),
             "tilt-deg" => self.tilt_deg.is_some(),
             "tilt-pattern" => self.tilt_pattern.is_some(),
+            "max-deflection-m" => self.max_deflection_m.is_some(),
             _ => false,
         }
     }

@@ -160,12 +160,14 @@ pub fn job_with(
     config: &MotionConfig,
     motion: crate::motion::Motion,
 ) -> Result<Job> {
-    Job::new(
+    let mut job = Job::new(
         robot,
         &with_tilt(&robot.design, config),
         label,
         motion.into(),
-    )
+    )?;
+    job.max_deflection = config.max_deflection_m;
+    Ok(job)
 }
 
 /// A test set's results.

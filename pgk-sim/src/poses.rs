@@ -118,12 +118,17 @@ impl PoseGrid {
     ///
     /// The poses' clearances and joint angles are checked with `envelopes` (docs/model.md
     /// section 11): a grid where parts collide or a joint leaves its limit at some pose is
-    /// an [`crate::Error::Geometry`] with the reason.
+    /// an [`crate::Error::Geometry`] with the reason. The stiffness at each pose is that of
+    /// `stiffness` under the grid's wrench (docs/model.md section 12): a grid whose
+    /// deflection exceeds `max_deflection` (m) at some pose is an
+    /// [`crate::Error::Deflection`].
     pub fn sizing(
         &self,
         robot: &Robot,
         capacities: &Capacities,
         envelopes: &crate::clearance::Envelopes,
+        stiffness: &crate::stiffness::Stiffness,
+        max_deflection: Option<f64>,
         label: &str,
     ) -> Result<RunSizing> {
         let last = self.len() - 1;
@@ -152,6 +157,19 @@ impl PoseGrid {
         if let Some(reason) = geometry.reason() {
             return Err(crate::Error::Geometry(reason));
         }
-        Ok(sizing::of_static(&samples, robot.params()).with_geometry(&geometry))
+        let sizing = sizing::of_static(&samples, robot.params()).with_geometry(&geometry);
+        let Some(k) = crate::simulate::stiffness_of(
+            robot.params(),
+            envelopes.rod_diameter,
+            *stiffness,
+            max_deflection,
+            &mut samples,
+        ) else {
+            return Ok(sizing);
+        };
+        if let Some(reason) = k.reason() {
+            return Err(crate::Error::Deflection(reason));
+        }
+        Ok(sizing.with_stiffness(&k))
     }
 }

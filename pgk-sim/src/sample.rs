@@ -36,6 +36,12 @@ pub struct Sample {
     /// evaluation computed them (`Evaluation::joints`): with `q` and the pose, what the
     /// geometry checks take (`GeometryTracker::add_joints`).
     pub joints: [Vector3<f64>; 6],
+    /// The translational deflection `|δp|` of P under the sample's wrench (m;
+    /// docs/model.md section 12), NaN where the run's stiffness was not computed.
+    pub deflection: f64,
+    /// The smallest translational stiffness of P at the sample's pose (N/m; docs/model.md
+    /// section 12), NaN where the run's stiffness was not computed.
+    pub stiffness: f64,
 }
 
 impl Sample {
@@ -55,6 +61,8 @@ impl Sample {
             twist_jacobian: Matrix6::repeat(f64::NAN),
             rotation: Matrix3::repeat(f64::NAN),
             joints: [Vector3::repeat(f64::NAN); 6],
+            deflection: f64::NAN,
+            stiffness: f64::NAN,
         }
     }
 }

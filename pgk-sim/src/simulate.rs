@@ -17,6 +17,7 @@ use crate::robot_file::RobotDescription;
 pub use crate::sample::Sample;
 use crate::sizing::{self, LegPoints, Metrics, RunSizing};
 use crate::source::Source;
+use crate::stiffness::{Stiffness, StiffnessReport, StiffnessTracker};
 
 /// A simulated motion or trajectory.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,6 +35,9 @@ pub struct Run {
     /// Its clearances and joint angles over the samples (docs/model.md section 11):
     /// [`run_job`]'s runs have them; `None` from [`simulate_on`], which has no envelopes.
     pub geometry: Option<GeometryReport>,
+    /// Its stiffness over the samples (docs/model.md section 12): [`run_job`]'s runs have
+    /// it (and each sample its deflection and stiffness); `None` from [`simulate_on`].
+    pub stiffness: Option<StiffnessReport>,
 }
 
 /// Where an extreme value occurs.
@@ -341,6 +345,7 @@ pub fn simulate_on(
         sizing,
         params: *robot.params(),
         geometry: None,
+        stiffness: None,
     })
 }
 
@@ -364,14 +369,59 @@ pub fn geometry_of(robot: &Robot, env: &Envelopes, samples: &[Sample]) -> Result
         .ok_or_else(|| Error::Geometry("a run without samples has no geometry".into()))
 }
 
+/// The stiffness of `samples` (in time order) of a run on the robot `params` with rods of
+/// diameters `diameter` (m), the moduli and actuators of `stiffness` and the tolerance
+/// `limit` (m): each sample's deflection under its wrench and smallest translational
+/// stiffness set, and the run's extremes (docs/model.md section 12). A sample the model
+/// refused (NaN) is skipped. `None` without samples.
+pub fn stiffness_of(
+    params: &Params,
+    diameter: [f64; 6],
+    stiffness: Stiffness,
+    limit: Option<f64>,
+    samples: &mut [Sample],
+) -> Option<StiffnessReport> {
+    let mut tracker = StiffnessTracker::new(params, &diameter, &stiffness, limit);
+    for s in samples.iter_mut().filter(|s| s.q[0].is_finite()) {
+        let x: [f64; 6] = s.state.x.into();
+        let g = crate::clearance::PoseGeometry::from_joints(
+            params,
+            &s.q.into(),
+            &x,
+            &s.rotation,
+            &s.joints,
+        );
+        let p = nalgebra::Vector3::new(x[0], x[1], x[2]);
+        let t = s.state.t.is_finite().then_some(s.state.t);
+        let k = tracker.add(t, &g, &p, &s.state.wrench);
+        s.deflection = k.deflection;
+        s.stiffness = k.stiffness;
+    }
+    tracker.report()
+}
+
 /// `job` simulated ([`simulate_with`]) with its clearances and joint angles
-/// ([`Run::geometry`]).
+/// ([`Run::geometry`]) and its stiffness ([`Run::stiffness`]). A run that exceeds the
+/// job's tolerance on the deflection is still a run (its report says so,
+/// [`StiffnessReport::exceeds_limit`]): the caller decides, as `pgk simulate` writes it
+/// before it fails and a study's sizing ([`Task::sizing_on`](crate::study::Task::sizing_on))
+/// makes the design infeasible.
 pub fn run_job(job: &Job) -> Result<Run> {
     let mut run = simulate_with(&job.robot, &job.capacities, &job.motion, &job.label)?;
     let g = geometry_of(&job.robot, &job.envelopes, &run.samples)
         .map_err(|e| Error::Geometry(format!("{}: {e}", job.label)))?;
     run.sizing = run.sizing.with_geometry(&g);
     run.geometry = Some(g);
+    run.stiffness = stiffness_of(
+        job.robot.params(),
+        job.envelopes.rod_diameter,
+        job.stiffness,
+        job.max_deflection,
+        &mut run.samples,
+    );
+    if let Some(k) = &run.stiffness {
+        run.sizing = run.sizing.with_stiffness(k);
+    }
     Ok(run)
 }
 
@@ -393,6 +443,15 @@ pub fn sizing_on(
     sizing_in(robot, capacities, motion, label, evaluator, None)
 }
 
+/// What a job's sizing checks beyond the forces: the geometry with its envelopes
+/// (docs/model.md section 11) and the stiffness with the tolerance on the deflection
+/// (section 12).
+struct Checks<'a> {
+    envelopes: &'a Envelopes,
+    stiffness: &'a Stiffness,
+    max_deflection: Option<f64>,
+}
+
 /// [`sizing_on`] of a job made by `paper::job`, whose motion it validated
 /// (`MotionConfig::motion`), so it is not validated again here: the validation samples
 /// 101 states of the motion, a quarter of a 401-sample run's (measured 2.8 µs a run, about
@@ -402,14 +461,18 @@ pub fn sizing_on(
 /// run whose parts collide or whose joints leave their limit is an
 /// [`Error::Geometry`] with the reason (`interference: rods 2 and 3, clearance -0.004 m
 /// at t = 0.41 s`), as a study's infeasible design.
-pub(crate) fn sizing_of_job(job: &Job, evaluator: Evaluator) -> Result<RunSizing> {
+pub fn sizing_of_job(job: &Job, evaluator: Evaluator) -> Result<RunSizing> {
     sizing_in(
         &job.robot,
         &job.capacities,
         &job.motion,
         &job.label,
         evaluator,
-        Some(&job.envelopes),
+        Some(Checks {
+            envelopes: &job.envelopes,
+            stiffness: &job.stiffness,
+            max_deflection: job.max_deflection,
+        }),
     )
 }
 
@@ -454,11 +517,20 @@ fn sizing_in(
     motion: &Source,
     label: &str,
     evaluator: Evaluator,
-    envelopes: Option<&Envelopes>,
+    checks: Option<Checks>,
 ) -> Result<RunSizing> {
-    let mut tracker = envelopes
-        .map(|env| GeometryTracker::new(robot, env))
+    let mut tracker = checks
+        .as_ref()
+        .map(|c| GeometryTracker::new(robot, c.envelopes))
         .transpose()?;
+    let mut stiffness = checks.as_ref().map(|c| {
+        StiffnessTracker::new(
+            robot.params(),
+            &c.envelopes.rod_diameter,
+            c.stiffness,
+            c.max_deflection,
+        )
+    });
     with_scratch(|scratch| {
         let Scratch {
             states,
@@ -500,10 +572,15 @@ fn sizing_in(
                 });
             }
             let times = &times[first..];
-            if let Some(tracker) = tracker.as_mut() {
+            if let (Some(tracker), Some(stiffness)) = (tracker.as_mut(), stiffness.as_mut()) {
+                let params = robot.params();
                 for (k, r) in results.iter().enumerate() {
                     if let Ok(e) = r {
-                        tracker.add_evaluation(times[k], &states[k].x.into(), e);
+                        let x: [f64; 6] = states[k].x.into();
+                        let g = crate::clearance::PoseGeometry::of_evaluation(params, &x, e);
+                        tracker.add_geometry(times[k], &g);
+                        let p = nalgebra::Vector3::new(x[0], x[1], x[2]);
+                        stiffness.add(Some(times[k]), &g, &p, &states[k].wrench);
                     }
                 }
             }
@@ -521,14 +598,22 @@ fn sizing_in(
         if let Some(reason) = geometry.and_then(|g| g.reason()) {
             return Err(Error::Geometry(reason));
         }
+        let stiffness = stiffness.as_ref().and_then(StiffnessTracker::report);
+        if let Some(reason) = stiffness.and_then(|k| k.reason()) {
+            return Err(Error::Deflection(reason));
+        }
         let actuators = metrics.finish();
         let jacobians = results.iter().flatten().map(|e| &e.forces.twist_jacobian);
         let sizing = RunSizing::of_actuators(
             actuators,
             crate::conditioning::min_inverse_condition(jacobians),
         );
-        Ok(match geometry {
+        let sizing = match geometry {
             Some(g) => sizing.with_geometry(&g),
+            None => sizing,
+        };
+        Ok(match stiffness {
+            Some(k) => sizing.with_stiffness(&k),
             None => sizing,
         })
     })
@@ -547,6 +632,11 @@ pub struct Job {
     pub motion: Source,
     /// The parts' sizes and the joints (docs/model.md section 11).
     pub envelopes: Envelopes,
+    /// What the legs' stiffness is made of (docs/model.md section 12).
+    pub stiffness: Stiffness,
+    /// The tolerance on the deflection of P (m), the task's `max_deflection_m`, if any:
+    /// a run that exceeds it fails ([`Error::Deflection`]).
+    pub max_deflection: Option<f64>,
 }
 
 impl Job {
@@ -567,6 +657,8 @@ impl Job {
             capacities: robot.capacities(),
             motion,
             envelopes: robot.envelopes,
+            stiffness: robot.stiffness,
+            max_deflection: None,
         })
     }
 }
@@ -593,6 +685,8 @@ mod tests {
                 .expect("valid")
                 .into(),
             envelopes: Envelopes::default(),
+            stiffness: Stiffness::default(),
+            max_deflection: None,
         };
         let alone = sizing_of_job(&job, Evaluator::default()).expect("runs");
         // Inside `with_scratch` the thread's buffers are borrowed: a second borrow of them

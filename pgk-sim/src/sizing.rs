@@ -65,9 +65,22 @@ pub struct RunSizing {
     /// The largest joint angle over the run, slider or platform (degrees; docs/model.md
     /// section 11), NaN where the geometry was not checked.
     pub max_joint_angle: f64,
+    /// The largest translational deflection of P under the run's wrench (m; docs/model.md
+    /// section 12), NaN where the stiffness was not computed.
+    pub max_deflection: f64,
+    /// The smallest translational stiffness of P over the run (N/m; docs/model.md section
+    /// 12), NaN where the stiffness was not computed.
+    pub min_translational_stiffness: f64,
 }
 
 impl RunSizing {
+    /// The run with the deflection and stiffness extremes of `k`.
+    pub fn with_stiffness(mut self, k: &crate::stiffness::StiffnessReport) -> RunSizing {
+        self.max_deflection = k.max_deflection.value;
+        self.min_translational_stiffness = k.min_translational_stiffness.value;
+        self
+    }
+
     /// The run with the clearance and joint angle of its geometry `g`.
     pub fn with_geometry(mut self, g: &crate::clearance::GeometryReport) -> RunSizing {
         self.min_clearance = g.min_clearance_m;
@@ -135,6 +148,8 @@ pub fn of_static(samples: &[Sample], params: &Params) -> RunSizing {
         ),
         min_clearance: f64::NAN,
         max_joint_angle: f64::NAN,
+        max_deflection: f64::NAN,
+        min_translational_stiffness: f64::NAN,
     }
 }
 
@@ -429,6 +444,8 @@ impl RunSizing {
             min_inverse_condition,
             min_clearance: f64::NAN,
             max_joint_angle: f64::NAN,
+            max_deflection: f64::NAN,
+            min_translational_stiffness: f64::NAN,
         }
     }
 }

@@ -77,6 +77,9 @@ pub struct Task {
     pub name: String,
     /// What the design is run through.
     pub kind: TaskKind,
+    /// The tolerance on the deflection of P (m, `max_deflection_m`; docs/model.md section
+    /// 12): a design whose run exceeds it is infeasible for the task.
+    pub max_deflection: Option<f64>,
 }
 
 /// What a task runs.
@@ -236,6 +239,7 @@ pub fn paper_tasks() -> Vec<Task> {
         for v in set.variants {
             tasks.push(Task {
                 name: format!("{} {}", set.id, v.label),
+                max_deflection: v.config.max_deflection_m,
                 kind: TaskKind::Motion(v.config),
             });
         }
@@ -380,11 +384,12 @@ fn tasks_of(
     let name =
         name.ok_or_else(|| bad(file, &format!("{where_}.name"), "missing (a string)".into()))?;
     if let Some(v) = t.remove("trajectory") {
+        let max_deflection = max_deflection_of(&mut t, file, where_)?;
         if let Some(k) = t.keys().next() {
             return Err(bad(
                 file,
                 &format!("{where_}.{k}"),
-                "a trajectory task takes only `name` and `trajectory`".into(),
+                "a trajectory task takes only `name`, `trajectory` and `max_deflection_m`".into(),
             ));
         }
         let key = format!("{where_}.trajectory");
@@ -416,22 +421,57 @@ fn tasks_of(
         return Ok(vec![Task {
             name,
             kind: TaskKind::Trajectory(Arc::new(trajectory)),
+            max_deflection,
         }]);
     }
-    let kind = match t.remove("poses") {
+    let (kind, max_deflection) = match t.remove("poses") {
         Some(poses) => {
+            let max_deflection = max_deflection_of(&mut t, file, where_)?;
             if let Some(k) = t.keys().next() {
                 return Err(bad(
                     file,
                     &format!("{where_}.{k}"),
-                    "a pose-grid task takes only `name` and `poses`".into(),
+                    "a pose-grid task takes only `name`, `poses` and `max_deflection_m`".into(),
                 ));
             }
-            TaskKind::Poses(pose_grid(poses, file, where_)?)
+            (
+                TaskKind::Poses(pose_grid(poses, file, where_)?),
+                max_deflection,
+            )
         }
-        None => TaskKind::Motion(task_motion(t, file, where_)?),
+        None => {
+            let config = task_motion(t, file, where_)?;
+            let max_deflection = config.max_deflection_m;
+            (TaskKind::Motion(config), max_deflection)
+        }
     };
-    Ok(vec![Task { name, kind }])
+    Ok(vec![Task {
+        name,
+        kind,
+        max_deflection,
+    }])
+}
+
+/// A trajectory's or a pose grid's `max_deflection_m` (m), taken out of its table and
+/// checked: finite and > 0 (a motion task's is one of its motion keys).
+fn max_deflection_of(t: &mut toml::Table, file: &str, where_: &str) -> Result<Option<f64>> {
+    let Some(v) = t.remove("max_deflection_m") else {
+        return Ok(None);
+    };
+    let key = format!("{where_}.max_deflection_m");
+    match number(&v) {
+        Some(d) if d > 0.0 && d.is_finite() => Ok(Some(d)),
+        Some(d) => Err(bad(
+            file,
+            &key,
+            format!("must be finite and > 0 (m), got {d}"),
+        )),
+        None => Err(bad(
+            file,
+            &key,
+            format!("must be a number (m), got {}", type_of(&v)),
+        )),
+    }
 }
 
 /// A study, read from its file.
@@ -877,8 +917,12 @@ impl Task {
                     .and_then(|job| crate::simulate::run_job(&job)),
             ),
             TaskKind::Trajectory(t) => Some(
-                Job::new(robot, &robot.design, &self.name, Arc::clone(t).into())
-                    .and_then(|job| crate::simulate::run_job(&job)),
+                Job::new(robot, &robot.design, &self.name, Arc::clone(t).into()).and_then(
+                    |mut job| {
+                        job.max_deflection = self.max_deflection;
+                        crate::simulate::run_job(&job)
+                    },
+                ),
             ),
             TaskKind::Poses(_) => None,
         }
@@ -900,7 +944,8 @@ impl Task {
                 crate::simulate::sizing_of_job(&job, evaluator)
             }
             TaskKind::Trajectory(t) => {
-                let job = Job::new(robot, &robot.design, &self.name, Arc::clone(t).into())?;
+                let mut job = Job::new(robot, &robot.design, &self.name, Arc::clone(t).into())?;
+                job.max_deflection = self.max_deflection;
                 crate::simulate::sizing_of_job(&job, evaluator)
             }
             TaskKind::Poses(grid) => {
@@ -909,7 +954,14 @@ impl Task {
                     pgk_generated::Convention::Rpy,
                 )
                 .map_err(|e| Error::model(format!("{}: the robot", self.name), e))?;
-                grid.sizing(&model, &robot.capacities(), &robot.envelopes, &self.name)
+                grid.sizing(
+                    &model,
+                    &robot.capacities(),
+                    &robot.envelopes,
+                    &robot.stiffness,
+                    self.max_deflection,
+                    &self.name,
+                )
             }
         }
     }

@@ -59,6 +59,8 @@ fn samples(
                 )),
                 rotation: nalgebra::Matrix3::identity(),
                 joints: [nalgebra::Vector3::zeros(); 6],
+                deflection: f64::NAN,
+                stiffness: f64::NAN,
             }
         })
         .collect()
