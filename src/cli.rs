@@ -584,7 +584,10 @@ fn plots(
     }
     if let Some(first) = runs.first() {
         let caps = robot.capacities();
-        let capacity = |i: usize, v: f64| caps.at(&first.params, i, v);
+        let capacity = |r: usize, i: usize, v: f64| {
+            let params = runs.get(r).map_or(&first.params, |run| &run.params);
+            caps.at(params, i, v)
+        };
         plot::force_speed(
             runs,
             &capacity,
@@ -607,6 +610,30 @@ fn layout(run: &Run, robot: &RobotDescription, title: &str, dir: &Path) -> Resul
         pgk::layout::draw(&scene, title, &dir.join("layout"))?;
     }
     Ok(())
+}
+
+/// `<fig>_layout_<k>.svg`/`.png` for each variant `k` of each figure whose variants are
+/// different robots (the tilted and mirrored guides of Fig. 5–6): each variant's robot
+/// at the pose of its smallest clearance, drawn side by side.
+fn variant_layouts(figures: &[paper::Figure], robot: &RobotDescription, out: &Path) -> Result<()> {
+    use rayon::prelude::*;
+    let jobs: Vec<(&str, usize, &Run)> = figures
+        .iter()
+        .filter(|f| f.runs.windows(2).any(|w| w[0].params != w[1].params))
+        .flat_map(|f| f.runs.iter().enumerate().map(move |(k, r)| (f.id, k, r)))
+        .collect();
+    let drawn: Vec<Result<()>> = jobs
+        .par_iter()
+        .map(|&(id, k, run)| {
+            let Some(scene) = pgk::layout::Scene::of_run(run, &robot.envelopes) else {
+                return Ok(());
+            };
+            let title = format!("{}: {id}, variant {} ({})", robot.name, k + 1, run.label);
+            pgk::layout::draw(&scene, &title, &out.join(format!("{id}_layout_{}", k + 1)))?;
+            Ok(())
+        })
+        .collect();
+    drawn.into_iter().collect()
 }
 
 fn run_paper(a: &PaperArgs) -> Result<()> {
@@ -643,6 +670,7 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
         }
     }
     output::write(&out.join("run.json"), &output::provenance()?)?;
+    variant_layouts(&figures, &robot, &out)?;
     // The run whose parts come closest, of every figure (the first on ties).
     let closest = figures
         .iter()

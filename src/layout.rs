@@ -22,7 +22,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::error::Result;
-use crate::plot::{Drawn, figure};
+use crate::plot::figure;
+use crate::plot_style::{Drawn, draw_mesh, fitted_text};
 
 /// A part of the robot, by leg (1–6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -250,8 +251,6 @@ const PANEL: (u32, u32) = (
 );
 /// The picture (pixels).
 const SIZE: (u32, u32) = (2 * PANEL.0, HEAD + PANEL.1 + LEGEND);
-/// Characters of the title per line: what fits the picture's width at its font size.
-const TITLE_CHARS: usize = 100;
 
 const GUIDE: RGBColor = RGBColor(127, 127, 127);
 const ROD: RGBColor = RGBColor(255, 127, 14);
@@ -260,20 +259,9 @@ const PLATFORM: RGBColor = RGBColor(44, 160, 44);
 const MARKED: RGBColor = RGBColor(214, 39, 40);
 
 /// Writes `<stem>.svg` and `<stem>.png`: `scene` from above and from the side under
-/// `title` (cut to two lines that fit).
+/// `title` (in smaller type, or cut, where it would not fit the width).
 pub fn draw(scene: &Scene, title: &str, stem: &Path) -> Result<Vec<PathBuf>> {
     figure(stem, SIZE, |root| draw_scene(root, scene, title))
-}
-
-/// `text` cut to `n` characters, with an ellipsis where it was cut.
-fn fit(text: &str, n: usize) -> String {
-    if text.chars().count() <= n {
-        text.to_owned()
-    } else {
-        let mut s: String = text.chars().take(n - 1).collect();
-        s.push('…');
-        s
-    }
 }
 
 /// The legend's words for the scene's smallest clearance.
@@ -299,23 +287,22 @@ fn draw_scene<DB: DrawingBackend>(
     root.fill(&WHITE)?;
     let (head, rest) = root.split_vertically(HEAD);
     let (views, legend) = rest.split_vertically(PANEL.1);
-    let title_font = ("sans-serif", 24).into_font();
-    head.draw(&Text::new(fit(title, TITLE_CHARS), (30, 14), title_font))?;
+    let width = SIZE.0 - 60;
+    fitted_text(&head, title, (30, 14), 24, width)?;
     let when = match scene.closest {
         Some((_, c)) if c.t_s.is_none() => "(the guides' clearance, the same at every pose)",
         _ => "(the pose of the run's smallest clearance)",
     };
-    head.draw(&Text::new(
-        fit(
-            &format!(
-                "at t = {} s {when}; the parts as the envelopes the clearances are measured between",
-                pgk_sim::motion::compact(scene.t)
-            ),
-            TITLE_CHARS + 30,
+    fitted_text(
+        &head,
+        &format!(
+            "at t = {} s {when}; the parts as the envelopes the clearances are measured between",
+            pgk_sim::motion::compact(scene.t)
         ),
         (30, 50),
-        ("sans-serif", 17).into_font(),
-    ))?;
+        17,
+        width,
+    )?;
     let (top, side) = views.split_horizontally(PANEL.0);
     draw_view(&top, scene, View::Top)?;
     draw_view(&side, scene, View::Side)?;
@@ -343,18 +330,7 @@ fn draw_view<DB: DrawingBackend>(
         .x_label_area_size(X_LABELS)
         .y_label_area_size(Y_LABELS)
         .build_cartesian_2d(wx[0]..wx[1], wy[0]..wy[1])?;
-    let tick = |v: &f64| format!("{:.1}", if v.abs() < 1e-9 { 0.0 } else { *v });
-    chart
-        .configure_mesh()
-        .x_desc("X (m)")
-        .y_desc(y_name)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.08))
-        .draw()?;
+    draw_mesh(&mut chart, ("X (m)", y_name), (10, 10), 15, None)?;
     let legs = &scene.legs;
     let p = &scene.params;
     // The platform through its joints C_i, and the tool point P.
@@ -532,7 +508,7 @@ fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, scene: &Scene)
             "platform through its joints C_i; + the tool point P".into(),
         ),
         (BLACK, "guide base point B_i, numbered by leg".into()),
-        (MARKED, fit(&closest_words(scene), 80)),
+        (MARKED, closest_words(scene)),
     ];
     for (k, (colour, text)) in items.iter().enumerate() {
         // Two columns of three; the marked pair alone on the last line, full width.
@@ -548,11 +524,12 @@ fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, scene: &Scene)
             [(x, y), (x + 28, y + 16)],
             colour.mix(0.6).filled(),
         ))?;
-        area.draw(&Text::new(
-            text.clone(),
-            (x + 40, y),
-            ("sans-serif", 18).into_font(),
-        ))?;
+        let room = if k == 5 || k >= 3 {
+            SIZE.0 as i32 - x - 70
+        } else {
+            PANEL.0 as i32 - x - 50
+        };
+        fitted_text(area, text, (x + 40, y), 18, room.max(1) as u32)?;
     }
     Ok(())
 }

@@ -20,7 +20,9 @@ pub mod layout;
 pub mod outdir;
 pub mod output;
 pub mod plot;
+pub mod plot_style;
 pub mod study;
+mod study_curves;
 mod study_plot;
 
 pub use error::{Error, Result};

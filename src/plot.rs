@@ -9,12 +9,14 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
-use plotters::coord::types::RangedCoordf64;
-use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use crate::error::{Error, Result};
+pub(crate) use crate::plot_style::Drawn;
+use crate::plot_style::{
+    Chart, Key, Swatch, curve_style, draw_curve, draw_mesh, headline, limit_style,
+};
 use pgk_sim::simulate::Run;
 
 /// DejaVu Sans (Bitstream Vera license, `assets/fonts/DejaVuSans-LICENSE.txt`).
@@ -62,35 +64,15 @@ fn register_font() -> Result<()> {
     }
 }
 
-const COLORS: [RGBColor; 3] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-];
-
-/// Distinct colours for the curves of one panel, in order.
-pub(crate) const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-];
-
 /// Most points drawn per curve.
 const MAX_POINTS: usize = 101;
 
 /// Image size (pixels).
 const SIZE: (u32, u32) = (1500, 960);
 
-/// Writes `<stem>.svg` and `<stem>.png`: `quantity` of each run (at most six runs are
-/// styled distinctly) against time for actuators 1–6. The x axis is `t` (s) when the runs
-/// share one period, else `t/T`.
+/// Writes `<stem>.svg` and `<stem>.png`: `quantity` of each run (curves styled by
+/// [`plot_style::curve_style`]) against time for actuators 1–6. The x axis is `t` (s)
+/// when the runs share one period, else `t/T`.
 pub fn plot(runs: &[Run], quantity: Quantity, title: &str, stem: &Path) -> Result<Vec<PathBuf>> {
     figure(stem, SIZE, |root| draw(root, runs, quantity, title))
 }
@@ -122,11 +104,7 @@ fn render_png(text: &str, png: &Path) -> Result<()> {
         path: png.display().to_string(),
         message,
     };
-    let mut opt = resvg::usvg::Options::default();
-    let db = opt.fontdb_mut();
-    db.load_font_data(FONT.to_vec());
-    db.set_sans_serif_family("DejaVu Sans");
-    let tree = resvg::usvg::Tree::from_str(text, &opt).map_err(|e| fail(e.to_string()))?;
+    let tree = svg_tree(text).map_err(fail)?;
     let size = tree.size().to_int_size();
     let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height())
         .ok_or_else(|| fail("empty image".into()))?;
@@ -139,6 +117,16 @@ fn render_png(text: &str, png: &Path) -> Result<()> {
     crate::output::write(png, bytes)
 }
 
+/// SVG `text` parsed and laid out as the PNG is rendered: with the embedded font as the
+/// only font.
+pub fn svg_tree(text: &str) -> std::result::Result<resvg::usvg::Tree, String> {
+    let mut opt = resvg::usvg::Options::default();
+    let db = opt.fontdb_mut();
+    db.load_font_data(FONT.to_vec());
+    db.set_sans_serif_family("DejaVu Sans");
+    resvg::usvg::Tree::from_str(text, &opt).map_err(|e| e.to_string())
+}
+
 fn plot_error<E: std::error::Error + Send + Sync>(
     path: &Path,
     e: DrawingAreaErrorKind<E>,
@@ -149,78 +137,8 @@ fn plot_error<E: std::error::Error + Send + Sync>(
     }
 }
 
-/// Fills `root` white, writes `title` in a 60-pixel band at the top (`size`-pixel text)
-/// and returns the area below it.
-pub(crate) fn titled<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    title: &str,
-    size: u32,
-) -> std::result::Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {
-    root.fill(&WHITE)?;
-    let (head, body) = root.split_vertically(60);
-    head.draw(&Text::new(
-        title.to_owned(),
-        (30, 14),
-        ("sans-serif", size).into_font(),
-    ))?;
-    Ok(body)
-}
-
-/// What a drawing function returns.
-pub(crate) type Drawn<DB> =
-    std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
-
-fn style(k: usize) -> ShapeStyle {
-    let c = COLORS[k % COLORS.len()];
-    // Wide, then medium, then thin lines: where runs coincide every one stays visible.
-    let width = [6, 3, 2][k % 3];
-    let alpha = [0.4, 0.85, 1.0][k % 3];
-    c.mix(alpha).stroke_width(width)
-}
-
-/// Dash and gap (pixels) of run `k`: solid, dashed, dotted, so that the runs differ by
-/// line style as well as colour (and print in grey).
-fn dashes(k: usize) -> Option<(u32, u32)> {
-    [None, Some((14, 7)), Some((4, 5))][k % 3]
-}
-
-/// Draws `points` in run `k`'s colour, width and dash pattern.
-fn draw_curve<DB: DrawingBackend, I>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
-    points: I,
-    k: usize,
-) -> Drawn<DB>
-where
-    I: Iterator<Item = (f64, f64)> + Clone,
-{
-    match dashes(k) {
-        None => chart.draw_series(LineSeries::new(points, style(k)))?,
-        Some((dash, gap)) => {
-            chart.draw_series(DashedLineSeries::new(points, dash, gap, style(k)))?
-        }
-    };
-    Ok(())
-}
-
-/// Run `k`'s legend sample, `width` pixels long from `(x, y)`.
-fn legend_sample<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    (x, y): (i32, i32),
-    width: i32,
-    k: usize,
-) -> Drawn<DB> {
-    let path = vec![(x, y), (x + width, y)];
-    match dashes(k) {
-        None => area.draw(&PathElement::new(path, style(k))),
-        Some((dash, gap)) => area.draw(&DashedPathElement::new(path, dash, gap, style(k))),
-    }
-}
-
-/// The capacity limits' line: dark grey, dashed.
-fn limit_style() -> ShapeStyle {
-    BLACK.mix(0.55).stroke_width(2)
-}
-
+/// `max |v_k − v_0|` over samples, actuators and runs `k ≥ 1` sampled alike; `None` for
+/// fewer than two runs or different sample counts.
 /// `max |v_k − v_0|` over samples, actuators and runs `k ≥ 1` sampled alike; `None` for
 /// fewer than two runs or different sample counts.
 pub fn largest_difference(runs: &[Run], quantity: Quantity) -> Option<f64> {
@@ -240,78 +158,74 @@ pub fn largest_difference(runs: &[Run], quantity: Quantity) -> Option<f64> {
     Some(d)
 }
 
-/// `12.34`, `0.0123` or `1.2e-13`.
+/// `12.34`, `5`, `0.0123` or `1.2e-13`: two decimals at most, trailing zeros dropped.
 fn readable(v: f64) -> String {
     if v == 0.0 {
         "0".into()
     } else if v.abs() >= 0.01 {
-        format!("{v:.2}")
+        crate::plot_style::tick(v, 1.0)
     } else {
         format!("{v:.1e}")
     }
 }
 
-/// Decimals for tick labels over a range of width `span`.
-fn decimals(span: f64) -> usize {
-    if span >= 20.0 {
-        0
-    } else if span >= 2.0 {
-        1
-    } else {
-        2
+/// The keys of `runs`' curves, then the limits `(mark, label)`, then `note` if any.
+fn keys(runs: &[Run], (mark, limit): (Swatch, &str), note: Option<String>) -> Vec<Key> {
+    let mut keys: Vec<Key> = runs
+        .iter()
+        .enumerate()
+        .map(|(k, r)| Key(Swatch::Curve(k), r.label.clone()))
+        .collect();
+    keys.push(Key(mark, limit.to_owned()));
+    keys.extend(note.map(|n| Key(Swatch::Note, n)));
+    keys
+}
+
+/// How the runs' time is drawn: against `t` (s) when they share one span of time, else
+/// against the fraction of each run's own span `t/T`.
+struct TimeAxis {
+    same_period: bool,
+}
+
+impl TimeAxis {
+    fn of(runs: &[Run]) -> TimeAxis {
+        let span = |r: &Run| (r.motion.start(), r.motion.duration());
+        TimeAxis {
+            same_period: runs.windows(2).all(|w| span(&w[0]) == span(&w[1])),
+        }
+    }
+
+    fn label(&self) -> &'static str {
+        if self.same_period {
+            "time t (s)"
+        } else {
+            "normalised time t / T"
+        }
+    }
+
+    fn range(&self, runs: &[Run]) -> (f64, f64) {
+        match runs.first() {
+            Some(r) if self.same_period => {
+                (r.motion.start(), r.motion.start() + r.motion.duration())
+            }
+            _ => (0.0, 1.0),
+        }
+    }
+
+    fn at(&self, run: &Run, t: f64) -> f64 {
+        if self.same_period {
+            t
+        } else {
+            (t - run.motion.start()) / run.motion.duration()
+        }
     }
 }
 
-/// How the limits appear in a legend.
-#[derive(Clone, Copy)]
-enum LimitMark {
-    /// A dashed grey line (the capacity).
-    Dashed,
-    /// A light red swatch (the saturated region).
-    Shaded,
-}
-
-/// Draws a figure's title and legend into `head` (one line sample and label per run, then
-/// the limits); returns where the legend ends.
-fn heading<DB: DrawingBackend>(
-    head: &DrawingArea<DB, Shift>,
-    title: &str,
-    runs: &[Run],
-    (mark, limit): (LimitMark, &str),
-) -> std::result::Result<i32, DrawingAreaErrorKind<DB::ErrorType>> {
-    head.draw(&Text::new(
-        title.to_owned(),
-        (30, 14),
-        ("sans-serif", 30).into_font(),
-    ))?;
-    let mut x = 30;
-    for (k, run) in runs.iter().enumerate() {
-        legend_sample(head, (x, 75), 60, k)?;
-        head.draw(&Text::new(
-            run.label.clone(),
-            (x + 70, 64),
-            ("sans-serif", 22).into_font(),
-        ))?;
-        x += 90 + 13 * run.label.chars().count() as i32;
-    }
-    match mark {
-        LimitMark::Dashed => head.draw(&DashedPathElement::new(
-            vec![(x, 75), (x + 60, 75)],
-            10,
-            6,
-            limit_style(),
-        ))?,
-        LimitMark::Shaded => head.draw(&Rectangle::new(
-            [(x, 64), (x + 60, 86)],
-            RED.mix(0.12).filled(),
-        ))?,
-    }
-    head.draw(&Text::new(
-        limit.to_owned(),
-        (x + 70, 64),
-        ("sans-serif", 22).into_font(),
-    ))?;
-    Ok(x + 90 + 13 * limit.chars().count() as i32)
+/// At most `n` of `run`'s sample indices, evenly spaced, the last one always.
+fn thinned(run: &Run, n: usize) -> impl Iterator<Item = usize> + Clone {
+    let len = run.samples.len();
+    let step = len.div_ceil(n).max(1);
+    (0..len).filter(move |&i| i % step == 0 || i + 1 == len)
 }
 
 fn draw<DB: DrawingBackend>(
@@ -320,42 +234,34 @@ fn draw<DB: DrawingBackend>(
     quantity: Quantity,
     title: &str,
 ) -> Drawn<DB> {
-    root.fill(&WHITE)?;
-    let (head, body) = root.split_vertically(110);
+    // One grey capacity where the runs share it, else each run's in its colour.
+    let shared = runs.windows(2).all(|w| {
+        w[0].samples.len() == w[1].samples.len()
+            && w[0]
+                .samples
+                .iter()
+                .zip(&w[1].samples)
+                .all(|(a, b)| a.capacity == b.capacity)
+    });
     let limit = match quantity {
-        Quantity::Force => (LimitMark::Dashed, "± capacity"),
-        Quantity::Afi => (LimitMark::Shaded, "AFI < 0: saturated"),
+        Quantity::Force if shared => (Swatch::Dashed, "± capacity"),
+        Quantity::Force => (Swatch::Dashed, "± capacity (thin, in each curve's colour)"),
+        Quantity::Afi => (Swatch::Shaded, "AFI < 0: saturated"),
     };
-    let x = heading(&head, title, runs, limit)?;
-    if let Some(d) = largest_difference(runs, quantity) {
+    let note = largest_difference(runs, quantity).map(|d| {
         let unit = match quantity {
             Quantity::Force => "N",
             Quantity::Afi => "%",
         };
-        head.draw(&Text::new(
-            format!(
-                "largest difference from the first curve at equal t/T: {} {unit}",
-                readable(d)
-            ),
-            (x + 20, 64),
-            ("sans-serif", 20).into_font().color(&BLACK.mix(0.7)),
-        ))?;
-    }
+        format!(
+            "largest difference from the first curve at equal t/T: {} {unit}",
+            readable(d)
+        )
+    });
+    let body = headline(root, title, &keys(runs, limit, note))?;
 
-    // Runs over the same span of time share its axis; others are drawn against the
-    // fraction of their own span (a trajectory may start at any t).
-    let span = |r: &Run| (r.motion.start(), r.motion.duration());
-    let same_period = runs.windows(2).all(|w| span(&w[0]) == span(&w[1]));
-    let xlabel = if same_period {
-        "time t (s)"
-    } else {
-        "normalised time t / T"
-    };
-    let (xmin, xmax) = match runs.first() {
-        Some(r) if same_period => (r.motion.start(), r.motion.start() + r.motion.duration()),
-        _ => (0.0, 1.0),
-    };
-
+    let time = TimeAxis::of(runs);
+    let (xmin, xmax) = time.range(runs);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut capacity: f64 = 0.0;
     for run in runs {
@@ -384,10 +290,6 @@ fn draw<DB: DrawingBackend>(
         }
         Quantity::Afi => (lo.clamp(-500.0, -25.0) - 5.0, hi.max(100.0) + 5.0),
     };
-    let ydigits = decimals(hi - lo);
-    let xdigits = decimals(xmax - xmin);
-    let yfmt = |v: &f64| format!("{v:.ydigits$}");
-    let xfmt = |v: &f64| format!("{v:.xdigits$}");
     let panels = body.split_evenly((2, 3));
     for (leg, panel) in panels.iter().enumerate() {
         let mut chart = ChartBuilder::on(panel)
@@ -397,26 +299,16 @@ fn draw<DB: DrawingBackend>(
             .x_label_area_size(48)
             .y_label_area_size(72)
             .build_cartesian_2d(xmin..xmax, lo..hi)?;
-        chart
-            .configure_mesh()
-            .x_desc(if leg >= 3 { xlabel } else { "" })
-            .y_desc(if leg % 3 == 0 { quantity.axis() } else { "" })
-            .x_labels(6)
-            .y_labels(8)
-            .x_label_formatter(&xfmt)
-            .y_label_formatter(&yfmt)
-            .label_style(("sans-serif", 16))
-            .axis_desc_style(("sans-serif", 18))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()?;
-        let time = |run: &Run, t: f64| {
-            if same_period {
-                t
-            } else {
-                (t - run.motion.start()) / run.motion.duration()
-            }
-        };
+        draw_mesh(
+            &mut chart,
+            (
+                if leg >= 3 { time.label() } else { "" },
+                if leg % 3 == 0 { quantity.axis() } else { "" },
+            ),
+            (6, 8),
+            16,
+            None,
+        )?;
         // The zero line, and the limits: ± the capacity of the first run, or the
         // saturated region of the force index with each run's time over capacity.
         chart.draw_series(LineSeries::new(
@@ -425,29 +317,37 @@ fn draw<DB: DrawingBackend>(
         ))?;
         match quantity {
             Quantity::Force => {
-                if let Some(run) = runs.first() {
+                let drawn = if shared {
+                    &runs[..runs.len().min(1)]
+                } else {
+                    runs
+                };
+                for (k, run) in drawn.iter().enumerate() {
+                    let style = if shared {
+                        limit_style()
+                    } else {
+                        curve_style(k).color.stroke_width(2)
+                    };
                     for sign in [1.0, -1.0] {
-                        let points: Vec<(f64, f64)> = run
-                            .samples
-                            .iter()
-                            .map(|s| (time(run, s.state.t), sign * s.capacity[leg]))
+                        let points: Vec<(f64, f64)> = thinned(run, MAX_POINTS)
+                            .map(|i| {
+                                let s = &run.samples[i];
+                                (time.at(run, s.state.t), sign * s.capacity[leg])
+                            })
                             .collect();
-                        chart.draw_series(DashedLineSeries::new(points, 10, 6, limit_style()))?;
+                        chart.draw_series(DashedLineSeries::new(points, 10, 6, style))?;
                     }
                 }
             }
             Quantity::Afi => {
-                chart.draw_series(std::iter::once(Rectangle::new(
-                    [(xmin, lo), (xmax, 0.0)],
-                    RED.mix(0.06).filled(),
-                )))?;
+                shade_saturated(&mut chart, (xmin, xmax), lo)?;
                 for (k, run) in runs.iter().enumerate() {
-                    let c = COLORS[k % COLORS.len()].mix(0.18).filled();
+                    let c = curve_style(k).color.mix(0.18).filled();
                     // Consecutive saturated sample intervals merged into one span each.
                     let mut spans: Vec<(f64, f64)> = Vec::new();
                     for w in run.samples.windows(2) {
                         if w[0].afi[leg] < 0.0 || w[1].afi[leg] < 0.0 {
-                            let (t0, t1) = (time(run, w[0].state.t), time(run, w[1].state.t));
+                            let (t0, t1) = (time.at(run, w[0].state.t), time.at(run, w[1].state.t));
                             match spans.last_mut() {
                                 Some(last) if last.1 == t0 => last.1 = t1,
                                 _ => spans.push((t0, t1)),
@@ -465,120 +365,43 @@ fn draw<DB: DrawingBackend>(
         for (k, run) in runs.iter().enumerate() {
             // Thick lines are polygonised on integer pixels, where samples closer than a
             // pixel make spikes: draw at most MAX_POINTS of them (the CSV has them all).
-            let n = run.samples.len();
-            let step = n.div_ceil(MAX_POINTS).max(1);
-            let points = (0..n).filter(|&i| i % step == 0 || i + 1 == n).map(|i| {
-                let s = &run.samples[i];
-                (time(run, s.state.t), quantity.value(run, i, leg).max(lo))
-            });
-            draw_curve(&mut chart, points, k)?;
+            let points: Vec<(f64, f64)> = thinned(run, MAX_POINTS)
+                .map(|i| {
+                    let s = &run.samples[i];
+                    (time.at(run, s.state.t), quantity.value(run, i, leg).max(lo))
+                })
+                .collect();
+            draw_curve(&mut chart, &points, k, runs.len())?;
         }
     }
     Ok(())
 }
 
-/// One panel of [`time_series`]: a y-axis label and named curves `(t, y)`.
-#[derive(Clone, Debug)]
-pub struct Panel {
-    /// Y-axis label, with units.
-    pub y_label: String,
-    /// `(name, points)` per curve.
-    pub series: Vec<(String, Vec<(f64, f64)>)>,
-}
-
-/// Writes `<stem>.svg` and `<stem>.png`: the panels stacked vertically against time t (s),
-/// one legend per panel.
-pub fn time_series(stem: &Path, title: &str, panels: &[Panel]) -> Result<Vec<PathBuf>> {
-    figure(stem, SIZE, |root| draw_series(root, title, panels))
-}
-
-fn draw_series<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    title: &str,
-    panels: &[Panel],
+/// Shades the saturated region `AFI < 0` (down to `lo`) over `[x0, x1]` and draws the
+/// zero line.
+fn shade_saturated<DB: DrawingBackend>(
+    chart: &mut Chart<'_, '_, DB>,
+    (x0, x1): (f64, f64),
+    lo: f64,
 ) -> Drawn<DB> {
-    draw_series_with(root, title, panels, None)
-}
-
-/// [`draw_series`], with a fixed y range (which then also shows the zero line and shades
-/// the negative region).
-fn draw_series_with<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    title: &str,
-    panels: &[Panel],
-    fixed: Option<(f64, f64)>,
-) -> Drawn<DB> {
-    let body = titled(root, title, 30)?;
-    for (panel, area) in panels
-        .iter()
-        .zip(body.split_evenly((panels.len().max(1), 1)))
-    {
-        let pts = panel.series.iter().flat_map(|(_, p)| p.iter());
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for &(x, y) in pts {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
-        if x0 > x1 {
-            continue;
-        }
-        let pad = ((y1 - y0) * 0.05).max(1e-9);
-        let (ylo, yhi) = match fixed {
-            Some((lo, hi)) => (lo.min(y0 - pad), hi.max(y1 + pad)),
-            None => (y0 - pad, y1 + pad),
-        };
-        let mut chart = ChartBuilder::on(&area)
-            .margin(20)
-            .x_label_area_size(50)
-            .y_label_area_size(90)
-            .build_cartesian_2d(x0..x1.max(x0 + 1e-9), ylo..yhi)?;
-        chart
-            .configure_mesh()
-            .x_desc("time t (s)")
-            .y_desc(panel.y_label.as_str())
-            .label_style(("sans-serif", 20))
-            .axis_desc_style(("sans-serif", 22))
-            .draw()?;
-        if fixed.is_some() {
-            chart.draw_series(std::iter::once(Rectangle::new(
-                [(x0, ylo), (x1, 0.0)],
-                RED.mix(0.06).filled(),
-            )))?;
-            chart.draw_series(LineSeries::new(
-                [(x0, 0.0), (x1, 0.0)],
-                BLACK.mix(0.6).stroke_width(1),
-            ))?;
-        }
-        for (k, (name, points)) in panel.series.iter().enumerate() {
-            let color = PALETTE[k % PALETTE.len()];
-            chart
-                .draw_series(LineSeries::new(
-                    points.iter().copied(),
-                    color.stroke_width(2),
-                ))?
-                .label(name.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 30, y)], color.stroke_width(3))
-                });
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .label_font(("sans-serif", 18))
-            .draw()?;
-    }
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(x0, lo), (x1, 0.0)],
+        RED.mix(0.06).filled(),
+    )))?;
+    chart.draw_series(LineSeries::new(
+        [(x0, 0.0), (x1, 0.0)],
+        BLACK.mix(0.6).stroke_width(1),
+    ))?;
     Ok(())
 }
 
 /// Writes `<stem>.svg` and `<stem>.png`: per actuator, the operating points `(q̇_i, τ_i)`
-/// of each run over its motion, against the capacity `±C_i(|q̇|)` (`capacity(i, speed)`,
-/// N): the picture a motor is chosen from. One scale for all six panels.
+/// of each run over its motion, against the capacity `±C_i(|q̇|)` of each run's robot
+/// (`capacity(run, i, speed)`, N): the picture a motor is chosen from. One scale for all
+/// six panels.
 pub fn force_speed(
     runs: &[Run],
-    capacity: &dyn Fn(usize, f64) -> f64,
+    capacity: &dyn Fn(usize, usize, f64) -> f64,
     title: &str,
     stem: &Path,
 ) -> Result<Vec<PathBuf>> {
@@ -590,13 +413,11 @@ pub fn force_speed(
 fn draw_force_speed<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     runs: &[Run],
-    capacity: &dyn Fn(usize, f64) -> f64,
+    capacity: &dyn Fn(usize, usize, f64) -> f64,
     title: &str,
 ) -> Drawn<DB> {
-    root.fill(&WHITE)?;
-    let (head, body) = root.split_vertically(110);
-    heading(&head, title, runs, (LimitMark::Dashed, "± capacity C(|q̇|)"))?;
-
+    let limit = (Swatch::Dashed, "± capacity C(|q̇|)");
+    let body = headline(root, title, &keys(runs, limit, None))?;
     let (mut vmax, mut fmax) = (0.0_f64, 0.0_f64);
     for run in runs {
         for s in &run.samples {
@@ -616,9 +437,6 @@ fn draw_force_speed<DB: DrawingBackend>(
     } else {
         1.0
     };
-    let (vfmt, ffmt) = (decimals(2.0 * vmax) + 1, decimals(2.0 * fmax));
-    let xfmt = |v: &f64| format!("{v:.vfmt$}");
-    let yfmt = |v: &f64| format!("{v:.ffmt$}");
     for (leg, panel) in body.split_evenly((2, 3)).iter().enumerate() {
         let mut chart = ChartBuilder::on(panel)
             .caption(format!("actuator {}", leg + 1), ("sans-serif", 22))
@@ -627,79 +445,179 @@ fn draw_force_speed<DB: DrawingBackend>(
             .x_label_area_size(48)
             .y_label_area_size(72)
             .build_cartesian_2d(-vmax..vmax, -fmax..fmax)?;
-        chart
-            .configure_mesh()
-            .x_desc(if leg >= 3 {
-                "actuator velocity q̇ (m/s)"
-            } else {
-                ""
-            })
-            .y_desc(if leg % 3 == 0 {
-                "actuator force τ (N)"
-            } else {
-                ""
-            })
-            .x_labels(7)
-            .y_labels(8)
-            .x_label_formatter(&xfmt)
-            .y_label_formatter(&yfmt)
-            .label_style(("sans-serif", 16))
-            .axis_desc_style(("sans-serif", 18))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()?;
+        draw_mesh(
+            &mut chart,
+            (
+                if leg >= 3 {
+                    "actuator velocity q̇ (m/s)"
+                } else {
+                    ""
+                },
+                if leg % 3 == 0 {
+                    "actuator force τ (N)"
+                } else {
+                    ""
+                },
+            ),
+            (7, 8),
+            16,
+            None,
+        )?;
         for axis in [[(-vmax, 0.0), (vmax, 0.0)], [(0.0, -fmax), (0.0, fmax)]] {
             chart.draw_series(LineSeries::new(axis, BLACK.mix(0.6).stroke_width(1)))?;
         }
         let n = 200;
-        for sign in [1.0, -1.0] {
-            let points: Vec<(f64, f64)> = (0..=n)
-                .map(|k| {
-                    let v = -vmax + 2.0 * vmax * k as f64 / n as f64;
-                    (v, sign * capacity(leg, v))
-                })
-                .collect();
-            chart.draw_series(DashedLineSeries::new(points, 10, 6, limit_style()))?;
+        for r in 0..runs.len() {
+            for sign in [1.0, -1.0] {
+                let points: Vec<(f64, f64)> = (0..=n)
+                    .map(|k| {
+                        let v = -vmax + 2.0 * vmax * k as f64 / n as f64;
+                        (v, sign * capacity(r, leg, v))
+                    })
+                    .collect();
+                chart.draw_series(DashedLineSeries::new(points, 10, 6, limit_style()))?;
+            }
         }
         for (k, run) in runs.iter().enumerate() {
-            let n = run.samples.len();
-            let step = n.div_ceil(MAX_POINTS).max(1);
-            let points = (0..n)
-                .filter(|&i| i % step == 0 || i + 1 == n)
-                .map(|i| (run.samples[i].qd[leg], run.samples[i].tau[leg]));
-            draw_curve(&mut chart, points, k)?;
+            let points: Vec<(f64, f64)> = thinned(run, MAX_POINTS)
+                .map(|i| (run.samples[i].qd[leg], run.samples[i].tau[leg]))
+                .collect();
+            draw_curve(&mut chart, &points, k, runs.len())?;
         }
     }
     Ok(())
 }
 
+/// Most buckets of samples a minimum force index curve is drawn from.
+const MIN_AFI_BUCKETS: usize = 300;
+
 /// Writes `<stem>.svg` and `<stem>.png`: the all-actuator minimum force index
 /// `min_i AFI_i(t)` of each run, the index that accounts for every actuator at once, on the
-/// force index's fixed scale with the saturated region shaded.
+/// force index's fixed scale with the saturated region shaded, against `t` (s) when the
+/// runs share one period, else `t/T`.
 pub fn min_afi(runs: &[Run], title: &str, stem: &Path) -> Result<Vec<PathBuf>> {
-    let panels = [Panel {
-        y_label: "min over actuators of AFI (%)".into(),
-        series: runs
+    figure(stem, (1500, 760), |root| draw_min_afi(root, runs, title))
+}
+
+/// `(t, min_i AFI_i)` of `run` on `time`'s axis: at most [`MIN_AFI_BUCKETS`] buckets of
+/// samples, each drawn at its smallest index (clipped at −500 %), so that no dip is lost.
+fn min_afi_curve(run: &Run, time: &TimeAxis) -> Vec<(f64, f64)> {
+    let step = run.samples.len().div_ceil(MIN_AFI_BUCKETS).max(1);
+    run.samples
+        .chunks(step)
+        .filter_map(|c| {
+            c.iter()
+                .map(|s| (time.at(run, s.state.t), s.afi.min().max(-500.0)))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+        })
+        .collect()
+}
+
+fn draw_min_afi<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    runs: &[Run],
+    title: &str,
+) -> Drawn<DB> {
+    let time = TimeAxis::of(runs);
+    let curves: Vec<Vec<(f64, f64)>> = runs.iter().map(|r| min_afi_curve(r, &time)).collect();
+    let note = (curves.len() > 1 && curves.iter().all(|c| c.len() == curves[0].len())).then(|| {
+        let d = curves[1..]
             .iter()
-            .map(|r| {
-                // At most MAX_BUCKETS buckets of samples, each drawn at its smallest
-                // index, so a long run is drawn cheaply and no dip is lost.
-                const MAX_BUCKETS: usize = 1000;
-                let step = r.samples.len().div_ceil(MAX_BUCKETS).max(1);
-                let points = r
-                    .samples
-                    .chunks(step)
-                    .filter_map(|c| {
-                        c.iter()
-                            .map(|s| (s.state.t, s.afi.min().max(-500.0)))
-                            .min_by(|a, b| a.1.total_cmp(&b.1))
-                    })
-                    .collect();
-                (r.label.clone(), points)
-            })
-            .collect(),
-    }];
-    figure(stem, (1500, 700), |root| {
-        draw_series_with(root, title, &panels, Some((-30.0, 105.0)))
-    })
+            .flat_map(|c| c.iter().zip(&curves[0]).map(|(a, b)| (a.1 - b.1).abs()))
+            .fold(0.0, f64::max);
+        format!(
+            "largest difference from the first curve at equal t/T: {} %",
+            readable(d)
+        )
+    });
+    let limit = (Swatch::Shaded, "AFI < 0: saturated");
+    let body = headline(root, title, &keys(runs, limit, note))?;
+    let (x0, x1) = time.range(runs);
+    let lo = curves.iter().flatten().map(|p| p.1).fold(-25.0, f64::min) - 5.0;
+    let hi = curves.iter().flatten().map(|p| p.1).fold(100.0, f64::max) + 5.0;
+    let mut chart = ChartBuilder::on(&body)
+        .margin(20)
+        .margin_right(40)
+        .x_label_area_size(56)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x0..x1, lo..hi)?;
+    draw_mesh(
+        &mut chart,
+        (time.label(), "min over actuators of AFI_i (%)"),
+        (10, 8),
+        18,
+        None,
+    )?;
+    shade_saturated(&mut chart, (x0, x1), lo)?;
+    for (k, points) in curves.iter().enumerate() {
+        draw_curve(&mut chart, points, k, curves.len())?;
+    }
+    Ok(())
+}
+
+/// One panel of [`time_series`]: a y-axis label and named curves `(t, y)`.
+#[derive(Clone, Debug)]
+pub struct Panel {
+    /// Y-axis label, with units.
+    pub y_label: String,
+    /// `(name, points)` per curve.
+    pub series: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+/// Writes `<stem>.svg` and `<stem>.png`: the panels stacked vertically against time t (s),
+/// every curve with its own style (numbered across the panels) and named in the headline.
+pub fn time_series(stem: &Path, title: &str, panels: &[Panel]) -> Result<Vec<PathBuf>> {
+    figure(stem, SIZE, |root| draw_series(root, title, panels))
+}
+
+fn draw_series<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    panels: &[Panel],
+) -> Drawn<DB> {
+    let keys: Vec<Key> = panels
+        .iter()
+        .flat_map(|p| p.series.iter().map(|(name, _)| name.clone()))
+        .enumerate()
+        .map(|(k, name)| Key(Swatch::Curve(k), name))
+        .collect();
+    let body = headline(root, title, &keys)?;
+    let mut first = 0;
+    for (panel, area) in panels
+        .iter()
+        .zip(body.split_evenly((panels.len().max(1), 1)))
+    {
+        let pts = panel.series.iter().flat_map(|(_, p)| p.iter());
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for &(x, y) in pts {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        let n = panel.series.len();
+        if x0 > x1 {
+            first += n;
+            continue;
+        }
+        let pad = ((y1 - y0) * 0.05).max(1e-9);
+        let mut chart = ChartBuilder::on(&area)
+            .margin(20)
+            .margin_right(40)
+            .x_label_area_size(50)
+            .y_label_area_size(90)
+            .build_cartesian_2d(x0..x1.max(x0 + 1e-9), (y0 - pad)..(y1 + pad))?;
+        draw_mesh(
+            &mut chart,
+            ("time t (s)", &panel.y_label),
+            (10, 8),
+            18,
+            None,
+        )?;
+        for (k, (_, points)) in panel.series.iter().enumerate() {
+            draw_curve(&mut chart, points, first + k, first + n)?;
+        }
+        first += n;
+    }
+    Ok(())
 }

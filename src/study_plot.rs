@@ -1,10 +1,13 @@
-//! A study's pictures: each axis against the objective, the Pareto front of the two
-//! objectives, and the best designs' force and force-index curves overlaid per motion
-//! task on one fixed scale for every task.
+//! A study's pictures: each axis against the objective and the Pareto front of the two
+//! objectives (the best designs' curves per task are [`crate::study_curves`]'s).
 //!
 //! Scatter plots draw at most [`MAX_POINTS`] designs: all of them when there are fewer,
 //! otherwise every k-th by rank (the best one always), and the title says how many of how
-//! many. Infeasible designs are not drawn; the title counts them.
+//! many. Infeasible designs are not drawn; the title counts them. The legend is in the
+//! headline, above the plot area, so it never covers a design. In the picture of one
+//! axis the designs are coloured and marked by another axis with few values, and set side
+//! by side within a column where the axis has few values, so that the designs of one
+//! column are told apart.
 
 use std::path::Path;
 
@@ -12,12 +15,19 @@ use plotters::prelude::*;
 use rayon::prelude::*;
 
 use crate::error::Result;
-use crate::plot::{Drawn, PALETTE, figure, titled};
+use crate::plot::figure;
+use crate::plot_style::{Drawn, Key, Swatch, draw_markers, draw_mesh, headline};
 use pgk_sim::rank::Entry;
-use pgk_sim::study::{AxisValue, Study, TaskKind};
+use pgk_sim::study::{AxisValue, Study};
 
 /// Most designs one scatter plot draws.
 pub const MAX_POINTS: usize = 5_000;
+
+/// Most values an axis may have to colour another axis's picture.
+const MAX_GROUPS: usize = 8;
+
+/// Most distinct values of an axis whose columns are spread by group.
+const MAX_COLUMNS: usize = 20;
 
 /// Image size (pixels).
 const SIZE: (u32, u32) = (1500, 960);
@@ -73,22 +83,53 @@ pub fn draw(study: &Study, out: &Path, entries: &[Entry]) -> Result<()> {
                 .collect();
             front.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
             let title = format!("Pareto front ({count}; {} on the front)", front.len());
+            let groups = [Group {
+                name: "a feasible design".into(),
+                points,
+            }];
             figure(&out.join("pareto"), SIZE, |root| {
                 scatter(
                     root,
                     &title,
-                    &points,
-                    None,
-                    &front,
+                    &groups,
+                    (None, &front),
                     (&objective, &metric_label(second)),
                     &[],
                 )
             })?;
         }
-        best_curves(study, out, entries)
+        crate::study_curves::draw(study, out, entries)
     };
     let (axes, rest) = rayon::join(axes, rest);
     axes.and(rest)
+}
+
+/// The distinct values of `values`, in the order they first appear.
+fn distinct(values: &[AxisValue]) -> Vec<&AxisValue> {
+    let mut out: Vec<&AxisValue> = Vec::new();
+    for v in values {
+        if !out.contains(&v) {
+            out.push(v);
+        }
+    }
+    out
+}
+
+/// The axis other than `k` that colours `k`'s picture: the one with the fewest distinct
+/// values, at least 2 and at most [`MAX_GROUPS`] (the first such in the file), if any.
+fn colour_axis(study: &Study, k: usize) -> Option<usize> {
+    (0..study.axes.len())
+        .filter(|&j| j != k)
+        .map(|j| (distinct(&study.axes[j].values).len(), j))
+        .filter(|&(n, _)| (2..=MAX_GROUPS).contains(&n))
+        .min()
+        .map(|(_, j)| j)
+}
+
+/// Designs drawn alike: their legend words and `(x, objective)` points.
+struct Group {
+    name: String,
+    points: Vec<(f64, f64)>,
 }
 
 /// The picture of axis `k` against the objective, `shown` the entries drawn and `count`
@@ -107,16 +148,9 @@ fn axis_figure(
     let unit = pgk_sim::robot_file::unit(&axis.key).unwrap_or("1");
     // An axis with per-leg values is categorical: its distinct values, in the order
     // they first appear, at x = 0, 1, 2, … and named on the axis.
-    let mut distinct: Vec<&AxisValue> = Vec::new();
-    if per_leg {
-        for v in &axis.values {
-            if !distinct.contains(&v) {
-                distinct.push(v);
-            }
-        }
-    }
+    let columns = distinct(&axis.values);
     let x_of = |v: &AxisValue| match v {
-        _ if per_leg => distinct.iter().position(|d| *d == v).unwrap_or(0) as f64,
+        _ if per_leg => columns.iter().position(|d| *d == v).unwrap_or(0) as f64,
         AxisValue::One(x) => *x,
         AxisValue::Legs(l) => l[0],
     };
@@ -125,23 +159,66 @@ fn axis_figure(
     } else {
         format!("{} ({unit})", axis.key)
     };
-    let categories: Vec<String> = distinct.iter().map(|v| value_label(v)).collect();
-    let points: Vec<(f64, f64)> = shown
-        .iter()
-        .map(|e| (x_of(&axis.values[study.choice(e.design)[k]]), e.objective))
-        .collect();
-    let best = entries
-        .first()
-        .map(|e| (x_of(&axis.values[study.choice(e.design)[k]]), e.objective));
+    let categories: Vec<String> = if per_leg {
+        columns.iter().map(|v| value_label(v)).collect()
+    } else {
+        Vec::new()
+    };
+    // The designs of one column set apart by the colouring axis's value: by a fraction
+    // of the smallest gap between columns.
+    let by = colour_axis(study, k);
+    let groups_n = by.map_or(1, |j| distinct(&study.axes[j].values).len());
+    let mut xs: Vec<f64> = columns.iter().map(|v| x_of(v)).collect();
+    xs.sort_by(f64::total_cmp);
+    let gap = xs
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| *d > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let spread = if columns.len() <= MAX_COLUMNS && gap.is_finite() && groups_n > 1 {
+        0.6 * gap / groups_n as f64
+    } else {
+        0.0
+    };
+    let group_of = |e: &Entry| -> usize {
+        by.map_or(0, |j| {
+            let values = distinct(&study.axes[j].values);
+            let v = &study.axes[j].values[study.choice(e.design)[j]];
+            values.iter().position(|d| *d == v).unwrap_or(0)
+        })
+    };
+    let point = |e: &Entry| {
+        let g = group_of(e) as f64 - (groups_n as f64 - 1.0) / 2.0;
+        (
+            x_of(&axis.values[study.choice(e.design)[k]]) + g * spread,
+            e.objective,
+        )
+    };
+    let mut groups: Vec<Group> = match by {
+        Some(j) => distinct(&study.axes[j].values)
+            .iter()
+            .map(|v| Group {
+                name: format!("{} = {}", study.axes[j].key, value_label(v)),
+                points: Vec::new(),
+            })
+            .collect(),
+        None => vec![Group {
+            name: "a feasible design".into(),
+            points: Vec::new(),
+        }],
+    };
+    for e in shown {
+        groups[group_of(e)].points.push(point(e));
+    }
+    let best = entries.first().map(point);
     let title = format!("objective against {} ({count})", axis.key);
     let stem = out.join(format!("objective_vs_{}", file_safe(&axis.key)));
     figure(&stem, SIZE, |root| {
         scatter(
             root,
             &title,
-            &points,
-            best,
-            &[],
+            &groups,
+            (best, &[]),
             (&x_name, objective),
             &categories,
         )
@@ -164,11 +241,22 @@ fn metric_label(m: pgk_sim::metric::Metric) -> String {
 }
 
 /// An axis value for a label: the number, or the six legs' numbers.
-fn value_label(v: &AxisValue) -> String {
+pub(crate) fn value_label(v: &AxisValue) -> String {
     match v {
         AxisValue::One(x) => short(*x),
         AxisValue::Legs(l) => l.iter().map(|&x| short(x)).collect::<Vec<_>>().join(", "),
     }
+}
+
+/// `x` with at most four decimals, trailing zeros dropped, never `-0`.
+pub(crate) fn short(x: f64) -> String {
+    let s = format!("{x:.4}");
+    let t = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &s
+    };
+    if t == "-0" { "0".into() } else { t.to_owned() }
 }
 
 /// A file-name-safe form of a key: letters, digits, `_` and `-` kept, others `_`.
@@ -184,18 +272,43 @@ fn file_safe(key: &str) -> String {
         .collect()
 }
 
-/// A scatter plot of `points`, the best design ringed, a front drawn as a line.
+/// The grey of the designs of a picture with one group.
+const GREY: RGBColor = RGBColor(110, 110, 110);
+/// The Pareto front's colour.
+const FRONT: RGBColor = RGBColor(213, 94, 0);
+
+/// A scatter plot of `groups` (one group in grey dots, several in [`draw_markers`]'s
+/// marker styles), the best design ringed, a front drawn as a line, the legend in the
+/// headline.
 fn scatter<DB: DrawingBackend>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
-    points: &[(f64, f64)],
-    best: Option<(f64, f64)>,
-    front: &[(f64, f64)],
+    groups: &[Group],
+    (best, front): (Option<(f64, f64)>, &[(f64, f64)]),
     (x_label, y_label): (&str, &str),
     categories: &[String],
 ) -> Drawn<DB> {
-    let body = titled(root, title, 26)?;
-    let all = || points.iter().chain(front);
+    let one = groups.len() == 1;
+    let mut keys: Vec<Key> = groups
+        .iter()
+        .enumerate()
+        .map(|(g, group)| {
+            let swatch = if one {
+                Swatch::Dot(GREY)
+            } else {
+                Swatch::Marker(g)
+            };
+            Key(swatch, group.name.clone())
+        })
+        .collect();
+    if !front.is_empty() {
+        keys.push(Key(Swatch::Line(FRONT), "Pareto front".into()));
+    }
+    if best.is_some() {
+        keys.push(Key(Swatch::Ring(BLACK), "the best design".into()));
+    }
+    let body = headline(root, title, &keys)?;
+    let all = || groups.iter().flat_map(|g| g.points.iter()).chain(front);
     let (x0, x1) = if categories.is_empty() {
         span(all().map(|p| p.0))
     } else {
@@ -204,6 +317,7 @@ fn scatter<DB: DrawingBackend>(
     let (y0, y1) = span(all().map(|p| p.1));
     let mut chart = ChartBuilder::on(&body)
         .margin(20)
+        .margin_right(40)
         .x_label_area_size(60)
         .y_label_area_size(110)
         .build_cartesian_2d(x0..x1, y0..y1)?;
@@ -215,246 +329,33 @@ fn scatter<DB: DrawingBackend>(
             String::new()
         }
     };
-    let mut mesh = chart.configure_mesh();
-    if !categories.is_empty() {
-        mesh.x_labels(categories.len() * 2 + 1)
-            .x_label_formatter(&category);
+    let (x_labels, x_format): (usize, Option<&dyn Fn(&f64) -> String>) = if categories.is_empty() {
+        (10, None)
+    } else {
+        (categories.len() * 2 + 1, Some(&category))
+    };
+    draw_mesh(&mut chart, (x_label, y_label), (x_labels, 10), 20, x_format)?;
+    for (g, group) in groups.iter().enumerate() {
+        if one {
+            chart.draw_series(
+                group
+                    .points
+                    .iter()
+                    .map(|&p| Circle::new(p, 4, GREY.mix(0.5).filled())),
+            )?;
+        } else {
+            draw_markers(&mut chart, &group.points, g)?;
+        }
     }
-    mesh.x_desc(x_label)
-        .y_desc(y_label)
-        .label_style(("sans-serif", 20))
-        .axis_desc_style(("sans-serif", 22))
-        .draw()?;
-    let grey = RGBColor(90, 90, 90);
-    chart
-        .draw_series(
-            points
-                .iter()
-                .map(|&p| Circle::new(p, 4, grey.mix(0.5).filled())),
-        )?
-        .label("a feasible design")
-        .legend(move |(x, y)| Circle::new((x + 15, y), 5, grey.mix(0.5).filled()));
     if !front.is_empty() {
-        let red = RGBColor(214, 39, 40);
-        chart
-            .draw_series(LineSeries::new(front.iter().copied(), red.stroke_width(3)))?
-            .label("Pareto front")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], red.stroke_width(3)));
-        chart.draw_series(front.iter().map(|&p| Circle::new(p, 6, red.filled())))?;
+        chart.draw_series(LineSeries::new(
+            front.iter().copied(),
+            FRONT.stroke_width(3),
+        ))?;
+        chart.draw_series(front.iter().map(|&p| Circle::new(p, 6, FRONT.filled())))?;
     }
     if let Some(b) = best {
-        let blue = RGBColor(31, 119, 180);
-        chart
-            .draw_series(std::iter::once(Circle::new(b, 12, blue.stroke_width(3))))?
-            .label("the best design")
-            .legend(move |(x, y)| Circle::new((x + 15, y), 8, blue.stroke_width(3)));
+        chart.draw_series(std::iter::once(Circle::new(b, 13, BLACK.stroke_width(3))))?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .label_font(("sans-serif", 18))
-        .draw()?;
-    Ok(())
-}
-
-/// One best design's envelope curves on one task: `(t, max_i |τ_i|)`, `(t, min_i AFI_i)`.
-struct Envelope {
-    design: u64,
-    axes: Vec<String>,
-    force: Vec<(f64, f64)>,
-    afi: Vec<(f64, f64)>,
-}
-
-/// Most points per curve.
-const CURVE_POINTS: usize = 201;
-
-/// Design `d`'s axis values in words, `key = value`, per-leg values in brackets.
-fn axes_label(study: &Study, d: u64) -> Vec<String> {
-    let choice = study.choice(d);
-    study
-        .axes
-        .iter()
-        .zip(&choice)
-        .map(|(a, &c)| match &a.values[c] {
-            AxisValue::One(x) => format!("{} = {}", a.key, short(*x)),
-            AxisValue::Legs(l) => format!(
-                "{} = [{}]",
-                a.key,
-                l.iter().map(|&x| short(x)).collect::<Vec<_>>().join(", ")
-            ),
-        })
-        .collect()
-}
-
-/// `x` with at most four decimals, trailing zeros dropped.
-fn short(x: f64) -> String {
-    let s = format!("{x:.4}");
-    let t = if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.')
-    } else {
-        &s
-    };
-    t.to_owned()
-}
-
-/// `best_task_<k>.png` for each motion or trajectory task: the best designs' largest actuator force and
-/// smallest force index against the fraction of the task's period, one scale for all
-/// tasks.
-fn best_curves(study: &Study, out: &Path, entries: &[Entry]) -> Result<()> {
-    let best: Vec<&Entry> = entries.iter().take(study.rank.best).collect();
-    // The runs of the best designs, task by task side by side.
-    let per_task: Vec<(usize, Vec<Envelope>)> = study
-        .tasks
-        .par_iter()
-        .enumerate()
-        .filter(|(_, task)| matches!(task.kind, TaskKind::Motion(_) | TaskKind::Trajectory(_)))
-        .map(|(t, task)| {
-            let mut curves = Vec::new();
-            for e in &best {
-                let Ok(robot) = study.design(e.design) else {
-                    continue;
-                };
-                let Some(Ok(run)) = task.run(&robot) else {
-                    continue;
-                };
-                let (start, period) = (run.motion.start(), run.motion.duration());
-                let step = run.samples.len().div_ceil(CURVE_POINTS).max(1);
-                let pick = |f: &dyn Fn(&pgk_sim::simulate::Sample) -> f64| {
-                    let mut v: Vec<(f64, f64)> = run
-                        .samples
-                        .iter()
-                        .step_by(step)
-                        .map(|s| ((s.state.t - start) / period, f(s)))
-                        .collect();
-                    if let Some(s) = run.samples.last()
-                        && v.last()
-                            .is_some_and(|p| p.0 != (s.state.t - start) / period)
-                    {
-                        v.push(((s.state.t - start) / period, f(s)));
-                    }
-                    v
-                };
-                curves.push(Envelope {
-                    design: e.design,
-                    axes: axes_label(study, e.design),
-                    force: pick(&|s| s.tau.iter().fold(0.0, |m: f64, x| m.max(x.abs()))),
-                    afi: pick(&|s| s.afi.iter().copied().fold(f64::INFINITY, f64::min)),
-                });
-            }
-            (t, curves)
-        })
-        .collect();
-    // One scale for every task.
-    let f_max = per_task
-        .iter()
-        .flat_map(|(_, c)| c.iter().flat_map(|e| e.force.iter().map(|p| p.1)))
-        .fold(0.0, f64::max);
-    let a_min = per_task
-        .iter()
-        .flat_map(|(_, c)| c.iter().flat_map(|e| e.afi.iter().map(|p| p.1)))
-        .fold(0.0, f64::min);
-    let drawn: Vec<Result<()>> = per_task
-        .par_iter()
-        .enumerate()
-        .map(|(k, (t, curves))| {
-            let name = &study.tasks[*t].name;
-            let title = format!(
-                "task `{name}`: the best {} designs (rank order), largest |τ_i| and smallest AFI_i over the legs",
-                curves.len()
-            );
-            let stem = out.join(format!("best_task_{}", k + 1));
-            figure(&stem, SIZE, |root| {
-                envelopes(root, &title, curves, (f_max * 1.05, a_min - 5.0))
-            })?;
-            Ok(())
-        })
-        .collect();
-    drawn.into_iter().collect()
-}
-
-fn envelopes<DB: DrawingBackend>(
-    root: &DrawingArea<DB, plotters::coord::Shift>,
-    title: &str,
-    curves: &[Envelope],
-    (f_max, a_min): (f64, f64),
-) -> Drawn<DB> {
-    let body = titled(root, title, 24)?;
-    let (plots, legend) = body.split_horizontally(1040);
-    let panels = plots.split_evenly((2, 1));
-    let specs = [
-        (
-            "largest actuator force max_i |τ_i| (N)",
-            0.0,
-            f_max.max(1.0),
-        ),
-        (
-            "smallest force index min_i AFI_i (%)",
-            a_min.min(-5.0),
-            105.0,
-        ),
-    ];
-    for (p, (area, (label, y0, y1))) in panels.iter().zip(specs).enumerate() {
-        let mut chart = ChartBuilder::on(area)
-            .margin(20)
-            .x_label_area_size(50)
-            .y_label_area_size(100)
-            .build_cartesian_2d(0.0..1.0, y0..y1)?;
-        chart
-            .configure_mesh()
-            .x_desc("time over the task's period t/T (1)")
-            .y_desc(label)
-            .label_style(("sans-serif", 20))
-            .axis_desc_style(("sans-serif", 22))
-            .draw()?;
-        if p == 1 {
-            // AFI below 0: the force exceeds the capacity.
-            chart.draw_series(std::iter::once(Rectangle::new(
-                [(0.0, y0), (1.0, 0.0)],
-                RED.mix(0.06).filled(),
-            )))?;
-            chart.draw_series(LineSeries::new(
-                [(0.0, 0.0), (1.0, 0.0)],
-                BLACK.mix(0.6).stroke_width(2),
-            ))?;
-        }
-        for (k, e) in curves.iter().enumerate() {
-            let color = PALETTE[k % PALETTE.len()];
-            let pts = if p == 0 { &e.force } else { &e.afi };
-            chart.draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))?;
-        }
-    }
-    // One legend for both panels, beside them: rank, design, its axis values.
-    let mut y = 40;
-    for (k, e) in curves.iter().enumerate() {
-        let color = PALETTE[k % PALETTE.len()];
-        legend.draw(&PathElement::new(
-            vec![(10, y + 10), (50, y + 10)],
-            color.stroke_width(4),
-        ))?;
-        legend.draw(&Text::new(
-            format!("rank {}: design {}", k + 1, e.design),
-            (60, y),
-            ("sans-serif", 20).into_font(),
-        ))?;
-        for (i, part) in e.axes.iter().enumerate() {
-            legend.draw(&Text::new(
-                part.to_owned(),
-                (60, y + 24 * (i as i32 + 1)),
-                ("sans-serif", 16).into_font(),
-            ))?;
-        }
-        y += 24 * (e.axes.len() as i32 + 1) + 16;
-    }
-    legend.draw(&PathElement::new(
-        vec![(10, y + 10), (50, y + 10)],
-        BLACK.mix(0.6).stroke_width(2),
-    ))?;
-    legend.draw(&Text::new(
-        "AFI = 0: at capacity (shaded: over it)",
-        (60, y),
-        ("sans-serif", 18).into_font(),
-    ))?;
     Ok(())
 }

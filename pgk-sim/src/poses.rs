@@ -126,6 +126,22 @@ impl PoseGrid {
         envelopes: &crate::clearance::Envelopes,
         label: &str,
     ) -> Result<RunSizing> {
+        let samples = self.samples(robot, capacities, label)?;
+        let geometry = crate::simulate::geometry_of(robot, envelopes, &samples)?;
+        if let Some(reason) = geometry.reason() {
+            return Err(crate::Error::Geometry(reason));
+        }
+        Ok(sizing::of_static(&samples, robot.params()).with_geometry(&geometry))
+    }
+
+    /// The grid's poses evaluated on `robot` (`rpy`) in grid order (their times NaN), or
+    /// the first failing pose: the samples [`PoseGrid::sizing`] measures.
+    pub fn samples(
+        &self,
+        robot: &Robot,
+        capacities: &Capacities,
+        label: &str,
+    ) -> Result<Vec<crate::simulate::Sample>> {
         let last = self.len() - 1;
         let wrench = Vector6::from(self.wrench);
         let mut samples = Vec::with_capacity(self.len());
@@ -148,10 +164,6 @@ impl PoseGrid {
             })?;
             samples.push(s);
         }
-        let geometry = crate::simulate::geometry_of(robot, envelopes, &samples)?;
-        if let Some(reason) = geometry.reason() {
-            return Err(crate::Error::Geometry(reason));
-        }
-        Ok(sizing::of_static(&samples, robot.params()).with_geometry(&geometry))
+        Ok(samples)
     }
 }
