@@ -113,11 +113,13 @@ pub fn run(opts: &CompareOptions, out_dir: &Path) -> Result<Compared> {
                 .collect()
         })
         .collect();
+    let mut drawn = vec![false; tasks.len()];
     for (k, (t, o)) in tasks.iter().zip(&outcomes).enumerate() {
         let runs: Vec<Run> = o.iter().filter_map(|o| o.run.clone()).collect();
         if runs.is_empty() {
             continue;
         }
+        drawn[k] = true;
         for (q, what, suffix) in [
             (Quantity::Force, "actuator forces", "forces"),
             (Quantity::Afi, "actuator force index", "afi"),
@@ -126,6 +128,7 @@ pub fn run(opts: &CompareOptions, out_dir: &Path) -> Result<Compared> {
             plot::plot(&runs, q, &format!("{}: {what}", t.name), &stem)?;
         }
     }
+    output::write(&out.join("tasks.csv"), task_index(&tasks, &drawn))?;
     output::write(
         &out.join("differences.csv"),
         differences(&tasks, &names, &outcomes),
@@ -299,61 +302,99 @@ fn summary(
     })
 }
 
-/// The table on stdout: per task, each robot's worst peak force, RMS force and minimum
-/// force index over its actuators, and the others' change against the first.
+/// The note under the table: on what "better" rests.
+pub const BETTER_NOTE: &str = "✓: better than the first robot on that metric alone. The force index \
+AFI = 100 (C − |τ|)/C rests on each robot's own capacity C: a higher capacity alone makes AFI \
+better at equal forces; the forces, speeds and powers compare the mechanics alone.";
+
+/// The table on stdout: per task (its name in full on a line of its own), each robot's
+/// worst peak force, RMS force, peak speed, peak power and minimum force index over its
+/// actuators, and the others' change against the first; then [`BETTER_NOTE`].
 fn table(tasks: &[Task], names: &[String], outcomes: &[Vec<Outcome>]) -> String {
-    let metrics = [Metric::PeakForce, Metric::RmsForce, Metric::MinAfi];
+    let metrics = [
+        (Metric::PeakForce, 1),
+        (Metric::RmsForce, 1),
+        (Metric::PeakSpeed, 4),
+        (Metric::PeakPower, 1),
+        (Metric::MinAfi, 1),
+    ];
+    let w = names
+        .iter()
+        .map(|n| n.chars().count())
+        .chain(std::iter::once(5))
+        .max()
+        .unwrap_or(5);
     let mut s = String::new();
     let _ = writeln!(
         s,
         "worst over the actuators; in brackets the change against {} (✓: better)",
         names[0]
     );
-    let _ = write!(s, "{:<28} {:<16}", "task", "robot");
-    for m in metrics {
-        let _ = write!(s, " {:>22}", m.key());
+    let _ = write!(s, "  {:<w$}", "robot");
+    for (m, _) in metrics {
+        let _ = write!(s, " {:>24}", m.key());
     }
     s.push('\n');
-    for (t, per_robot) in tasks.iter().zip(outcomes) {
-        for (k, (n, o)) in names.iter().zip(per_robot).enumerate() {
-            let task: String = if k == 0 {
-                t.name.chars().take(28).collect()
-            } else {
-                String::new()
-            };
-            let _ = write!(
-                s,
-                "{task:<28} {:<16}",
-                n.chars().take(16).collect::<String>()
-            );
+    for (k, (t, per_robot)) in tasks.iter().zip(outcomes).enumerate() {
+        let _ = writeln!(s, "task {}: {}", k + 1, t.name);
+        for (r, (n, o)) in names.iter().zip(per_robot).enumerate() {
+            let _ = write!(s, "  {n:<w$}");
             match (&o.sizing, &per_robot[0].sizing) {
                 (Err(_), _) => {
-                    let _ = write!(s, " {:>22}", "failed");
+                    let _ = write!(s, " {:>24}", "failed");
                 }
                 (Ok(z), first) => {
-                    for m in metrics {
+                    for (m, digits) in metrics {
                         let v = m.worst_in(z);
                         let change = match first {
-                            Ok(f) if k > 0 => {
+                            Ok(f) if r > 0 => {
                                 let f = m.worst_in(f);
                                 let better = match m.worse() {
                                     Worse::Lower => v > f,
                                     _ => v < f,
                                 };
-                                format!(
-                                    " ({:+.1}%{})",
-                                    100.0 * (v - f) / f.abs(),
-                                    if better { " ✓" } else { "" }
-                                )
+                                let pct = if f != 0.0 {
+                                    output::table_number(100.0 * (v - f) / f.abs(), 1)
+                                } else {
+                                    "n/a".into()
+                                };
+                                let zero = pct.parse::<f64>().is_ok_and(|p| p == 0.0);
+                                let sign = if pct.starts_with('-') || zero || pct == "n/a" {
+                                    ""
+                                } else {
+                                    "+"
+                                };
+                                let unit = if pct == "n/a" { "" } else { "%" };
+                                let mark = if better { " ✓" } else { "" };
+                                format!(" ({sign}{pct}{unit}{mark})")
                             }
                             _ => String::new(),
                         };
-                        let _ = write!(s, " {:>22}", format!("{v:.1}{change}"));
+                        let cell = format!("{}{change}", output::table_number(v, digits));
+                        let _ = write!(s, " {cell:>24}");
                     }
                 }
             }
             s.push('\n');
         }
     }
+    s.push_str(BETTER_NOTE);
+    s.push('\n');
     s
+}
+
+/// `tasks.csv`: task number N (as in the `task_N_*` file names), the task's name, and
+/// its pictures (none for a pose grid, which has no curves).
+fn task_index(tasks: &[Task], drawn: &[bool]) -> String {
+    let mut csv = String::from("n,task,forces,afi\n");
+    for (k, (t, &d)) in tasks.iter().zip(drawn).enumerate() {
+        let n = k + 1;
+        let (f, a) = if d {
+            (format!("task_{n}_forces.png"), format!("task_{n}_afi.png"))
+        } else {
+            (String::new(), String::new())
+        };
+        let _ = writeln!(csv, "{n},{},{f},{a}", csv_field(&t.name));
+    }
+    csv
 }

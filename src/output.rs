@@ -351,27 +351,27 @@ pub fn sizing_table(run: &Run) -> String {
     for a in &run.sizing.actuators {
         let _ = writeln!(
             s,
-            "{:>3}  {:>11.3}  {:>8.4}  {:>9.3}  {:>10.4}  {:>10.3}  {:>9.3}  {:>8.1}  {:>9.4}  {:>8.2}  {:>8.4}",
+            "{:>3}  {:>11}  {:>8}  {:>9}  {:>10}  {:>10}  {:>9}  {:>8}  {:>9}  {:>8}  {:>8}",
             a.leg,
-            a.peak_force,
-            a.peak_force_time,
-            a.rms_force,
-            a.peak_speed,
-            a.peak_power,
-            a.positive_work,
-            a.capacity,
-            a.time_over_capacity,
-            a.min_afi,
-            a.stroke_margin
+            table_number(a.peak_force, 3),
+            table_number(a.peak_force_time, 4),
+            table_number(a.rms_force, 3),
+            table_number(a.peak_speed, 4),
+            table_number(a.peak_power, 3),
+            table_number(a.positive_work, 3),
+            table_number(a.capacity, 1),
+            table_number(a.time_over_capacity, 4),
+            table_number(a.min_afi, 2),
+            table_number(a.stroke_margin, 4)
         );
     }
     let z = &run.sizing;
     let _ = writeln!(
         s,
-        "saturated: {}; all-actuator min AFI {:.2} %; min 1/cond(J) {:.4}",
+        "saturated: {}; all-actuator min AFI {} %; min 1/cond(J) {}",
         if z.saturated { "yes" } else { "no" },
-        z.all_actuator_min_afi,
-        z.min_inverse_condition
+        table_number(z.all_actuator_min_afi, 2),
+        table_number(z.min_inverse_condition, 4)
     );
     s
 }
@@ -463,6 +463,25 @@ pub fn decimal(x: f64) -> String {
     let mut s = String::new();
     push_decimal(&mut s, x);
     s
+}
+
+/// `x` for a table on stdout: `digits` decimals for `1e-4 ≤ |x| < 1e7` (and 0),
+/// scientific notation with `digits` decimals outside that range (`1.2e-7`, `3.5e9`),
+/// never `-0` (a value that rounds to zero is `0`, whatever its sign); `inf` and `NaN` as
+/// such.
+pub fn table_number(x: f64, digits: usize) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    let s = if x == 0.0 || (1e-4..1e7).contains(&x.abs()) {
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.digits$e}")
+    };
+    match s.strip_prefix('-') {
+        Some(rest) if rest.parse::<f64>().is_ok_and(|v| v == 0.0) => rest.to_owned(),
+        _ => s,
+    }
 }
 
 /// [`decimal`] appended to `s` (no string of its own: a row of `results.csv` is built in
@@ -731,8 +750,12 @@ pub fn table(rows: &[(String, RunSummary)]) -> String {
             .fold(0.0, f64::max);
         let _ = writeln!(
             s,
-            "{fig:<g$}  {:<w$}  {:>14.3}  {:>12.3}  {:>15.4}  {:>13.4}",
-            r.label, r.max_abs_force, r.min_afi, over, r.min_inverse_condition
+            "{fig:<g$}  {:<w$}  {:>14}  {:>12}  {:>15}  {:>13}",
+            r.label,
+            table_number(r.max_abs_force, 3),
+            table_number(r.min_afi, 3),
+            table_number(over, 4),
+            table_number(r.min_inverse_condition, 4)
         );
     }
     s
@@ -797,6 +820,7 @@ fn quoted_cell(line: &str, start: usize) -> (String, Option<usize>) {
 
 #[cfg(test)]
 mod tests {
+    use super::table_number;
     use proptest::prelude::*;
 
     /// The plain splitter: one state machine over the whole line, every cell its own
@@ -880,6 +904,25 @@ mod tests {
         );
         for m in pgk_sim::metric::Metric::ACTUATOR {
             assert_eq!(v[m.key()].as_f64(), Some(m.of_actuator(&a)), "{}", m.key());
+        }
+    }
+
+    #[test]
+    fn table_numbers_are_fixed_inside_1e_4_to_1e7_and_never_negative_zero() {
+        let cases: &[(f64, usize, &str)] = &[
+            (547.123, 1, "547.1"),
+            (0.0, 3, "0.000"),
+            (-0.0, 3, "0.000"),
+            (-0.00004, 3, "-4.000e-5"),
+            (-0.0004, 1, "0.0"),
+            (0.0001, 4, "0.0001"),
+            (9_999_999.0, 0, "9999999"),
+            (12_345_678.0, 2, "1.23e7"),
+            (-2.5e-9, 1, "-2.5e-9"),
+            (f64::INFINITY, 1, "inf"),
+        ];
+        for &(x, d, want) in cases {
+            assert_eq!(table_number(x, d), want, "table_number({x}, {d})");
         }
     }
 

@@ -781,12 +781,33 @@ fn compare_two_robots() {
         stdout.contains("ballscrew") && stdout.contains("peak_force_N"),
         "{stdout}"
     );
+    // Peak speed and power too, every task's name in full, and on what "better" rests.
+    for want in ["peak_speed_m_s", "peak_power_W", pgk::compare::BETTER_NOTE] {
+        assert!(stdout.contains(want), "{want}: {stdout}");
+    }
+    let st = Study::load(&study).expect("study");
+    for (k, t) in st.tasks.iter().enumerate() {
+        assert!(
+            stdout.contains(&format!("task {}: {}\n", k + 1, t.name)),
+            "{stdout}"
+        );
+    }
+    // The index from N of the task_N files to the task.
+    let index = rows(&out.join("tasks.csv"));
+    assert_eq!(index[0], ["n", "task", "forces", "afi"]);
+    assert_eq!(index.len(), st.tasks.len() + 1);
+    for (k, t) in st.tasks.iter().enumerate() {
+        assert_eq!(index[k + 1][0], (k + 1).to_string());
+        assert_eq!(index[k + 1][1], t.name);
+        if !index[k + 1][2].is_empty() {
+            assert!(out.join(&index[k + 1][2]).is_file());
+        }
+    }
     let table = rows(&out.join("differences.csv"));
     assert_eq!(
         table[0][..5],
         ["task", "leg", "metric", "default", "ballscrew"]
     );
-    let st = Study::load(&study).expect("study");
     let robots = [
         pgk_sim::robot_file::load(&a).expect("a"),
         pgk_sim::robot_file::load(&b).expect("b"),
