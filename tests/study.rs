@@ -1206,3 +1206,50 @@ fn study_export_refuses_what_it_cannot_export() {
         &["study.toml", "has changed since the study"],
     );
 }
+
+/// A range axis is written as the numbers meant: the ends as given and round steps
+/// exact (0.9, not 0.8999999999999999), a log range's round points round (10, 100).
+#[test]
+fn range_axes_are_written_as_short_decimals() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let study = setup(
+        dir.path(),
+        r#"
+robot = "robot.toml"
+
+[[axis]]
+key = "payload.mass"
+range = [0.1, 1.0]
+steps = 10
+
+[[axis]]
+key = "actuator.max_force"
+range = [1, 1000]
+steps = 4
+scale = "log"
+
+[[task]]
+name = "line"
+path = "rectilinear"
+period = 2.0
+samples = 11
+"#,
+    );
+    let out = dir.path().join("out");
+    let o = pgk(&["study", &s(&study), "--out", &s(&out)], None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = rows(&out.join("results.csv"));
+    let column = |key: &str| {
+        let c = table[0].iter().position(|h| h == key).expect(key);
+        let mut v: Vec<String> = table[1..].iter().map(|r| r[c].clone()).collect();
+        v.dedup();
+        v.sort_by(|a, b| a.parse::<f64>().unwrap().total_cmp(&b.parse().unwrap()));
+        v.dedup();
+        v
+    };
+    assert_eq!(
+        column("payload.mass"),
+        ["0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9", "1"]
+    );
+    assert_eq!(column("actuator.max_force"), ["1", "10", "100", "1000"]);
+}

@@ -45,6 +45,7 @@ pub mod input;
 pub mod metric;
 pub mod motion;
 pub mod paper;
+pub mod points;
 pub mod poses;
 pub mod rank;
 pub mod robot_file;

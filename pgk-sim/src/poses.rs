@@ -52,11 +52,8 @@ impl PoseGrid {
             let i = k % n;
             k /= n;
             let [lo, hi] = self.ranges[c];
-            x[c] = if n == 1 {
-                lo
-            } else {
-                lo + (hi - lo) * i as f64 / (n - 1) as f64
-            };
+            // Ends as given, round steps exact.
+            x[c] = crate::points::linear(lo, hi, i as u64, n as u64);
         }
         x
     }

@@ -515,14 +515,19 @@ impl Spec {
     fn grid(&self) -> Vec<AxisValue> {
         match self {
             Spec::Values(v) => v.clone(),
-            &Spec::Range { steps: n, .. } => (0..n)
+            &Spec::Range {
+                lo,
+                hi,
+                log,
+                steps: n,
+            } => (0..n)
                 .map(|i| {
-                    let f = if n == 1 {
-                        0.0
+                    // Ends as written, round steps exact (crate::points).
+                    AxisValue::One(if log {
+                        crate::points::logarithmic(lo, hi, i, n)
                     } else {
-                        i as f64 / (n - 1) as f64
-                    };
-                    AxisValue::One(self.at(f))
+                        crate::points::linear(lo, hi, i, n)
+                    })
                 })
                 .collect(),
         }
