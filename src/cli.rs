@@ -803,10 +803,7 @@ fn write_simulation(
         &out,
     )?;
     let s = RunSummary::of(&runs[0]);
-    output::write(
-        &out.join("summary.json"),
-        &(serde_json::to_string_pretty(&s)? + "\n"),
-    )?;
+    output::write(&out.join("summary.json"), &output::json_text(&s)?)?;
     output::write(&out.join("robot.toml"), robot_file::to_toml(robot))?;
     if let Some(text) = motion_toml {
         output::write(&out.join("motion.toml"), text)?;
@@ -952,7 +949,7 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
         "angular_velocity": v3(&omega),
         "angular_acceleration": v3(&eps),
     });
-    print(&(serde_json::to_string(&json)? + "\n"))
+    print(&output::json_line(&json)?)
 }
 
 fn run_fk(a: &FkArgs) -> Result<()> {
@@ -975,7 +972,7 @@ fn run_fk(a: &FkArgs) -> Result<()> {
         "iterations": sol.iterations,
         "residual": sol.residual,
     });
-    print(&(serde_json::to_string(&json)? + "\n"))
+    print(&output::json_line(&json)?)
 }
 
 /// Forward kinematics' refusal, naming the flag at fault (`guess_given`: whether

@@ -135,7 +135,7 @@ pub fn run(opts: &CompareOptions, out_dir: &Path) -> Result<Compared> {
     )?;
     output::write(
         &out.join("summary.json"),
-        &(serde_json::to_string_pretty(&summary(&tasks, &names, &opts.robots, &outcomes))? + "\n"),
+        &output::json_text(&summary(&tasks, &names, &opts.robots, &outcomes))?,
     )?;
     output::write(&out.join("run.json"), &output::provenance()?)?;
     dir.commit()?;

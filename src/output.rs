@@ -720,7 +720,35 @@ pub fn create_dir(dir: &Path) -> Result<()> {
 
 /// `summary.json` of the paper run: `{ "fig3": [ {label, max_abs_force, min_afi}, … ], … }`.
 pub fn summary_json(figures: &BTreeMap<String, Vec<RunSummary>>) -> Result<String> {
-    Ok(serde_json::to_string_pretty(figures)? + "\n")
+    json_text(figures)
+}
+
+/// `value` as pretty-printed JSON text with a final newline, every `-0` written as `0`.
+pub fn json_text<T: serde::Serialize + ?Sized>(value: &T) -> Result<String> {
+    let mut v = serde_json::to_value(value)?;
+    no_negative_zero(&mut v);
+    Ok(serde_json::to_string_pretty(&v)? + "\n")
+}
+
+/// `value` as one line of JSON text with a final newline, every `-0` written as `0`.
+pub fn json_line<T: serde::Serialize + ?Sized>(value: &T) -> Result<String> {
+    let mut v = serde_json::to_value(value)?;
+    no_negative_zero(&mut v);
+    Ok(serde_json::to_string(&v)? + "\n")
+}
+
+/// Replaces every negative zero in `v` by zero.
+fn no_negative_zero(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Number(n)
+            if n.as_f64().is_some_and(|x| x == 0.0 && x.is_sign_negative()) =>
+        {
+            *v = serde_json::json!(0.0);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(no_negative_zero),
+        serde_json::Value::Object(o) => o.values_mut().for_each(no_negative_zero),
+        _ => {}
+    }
 }
 
 /// The summary as a text table (one row per run): the headline numbers and the worst
@@ -924,6 +952,16 @@ mod tests {
         for &(x, d, want) in cases {
             assert_eq!(table_number(x, d), want, "table_number({x}, {d})");
         }
+    }
+
+    #[test]
+    fn json_has_no_negative_zero() {
+        let text = super::json_text(&serde_json::json!({"a": [-0.0, 1.5], "b": {"c": -0.0}}))
+            .expect("json");
+        assert!(!text.contains("-0"), "{text}");
+        assert!(text.contains("0.0") && text.contains("1.5"));
+        let line = super::json_line(&[-0.0_f64]).expect("json");
+        assert_eq!(line, "[0.0]\n");
     }
 
     #[test]

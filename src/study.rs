@@ -1084,10 +1084,7 @@ fn finish(
             "designs": [range.start, range.end],
         });
     }
-    output::write(
-        &out.join("summary.json"),
-        &(serde_json::to_string_pretty(&summary)? + "\n"),
-    )?;
+    output::write(&out.join("summary.json"), &output::json_text(&summary)?)?;
     // Pictures of the feasible designs, when there are any (a shard's are drawn by the
     // merge).
     if shard.is_none() && !entries.is_empty() {
