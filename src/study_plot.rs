@@ -272,6 +272,12 @@ fn file_safe(key: &str) -> String {
         .collect()
 }
 
+/// A point of a scatter plot (its axes' units).
+type Point = (f64, f64);
+
+/// A tick label's text.
+type Format<'a> = &'a dyn Fn(&f64) -> String;
+
 /// The grey of the designs of a picture with one group.
 const GREY: RGBColor = RGBColor(110, 110, 110);
 /// The Pareto front's colour.
@@ -284,7 +290,7 @@ fn scatter<DB: DrawingBackend>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     groups: &[Group],
-    (best, front): (Option<(f64, f64)>, &[(f64, f64)]),
+    (best, front): (Option<Point>, &[Point]),
     (x_label, y_label): (&str, &str),
     categories: &[String],
 ) -> Drawn<DB> {
@@ -329,7 +335,7 @@ fn scatter<DB: DrawingBackend>(
             String::new()
         }
     };
-    let (x_labels, x_format): (usize, Option<&dyn Fn(&f64) -> String>) = if categories.is_empty() {
+    let (x_labels, x_format): (usize, Option<Format<'_>>) = if categories.is_empty() {
         (10, None)
     } else {
         (categories.len() * 2 + 1, Some(&category))

@@ -588,6 +588,9 @@ pub struct GeometryReport {
 /// `v` rounded to `decimals` with the trailing zeros dropped (`-0.004`, `0.41`), or in
 /// scientific notation when it rounds to zero but is not.
 fn short(v: f64, decimals: usize) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
     let s = format!("{v:.decimals$}");
     let s = if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_owned()
