@@ -431,7 +431,8 @@ fn labels(scene: &Scene, view: View) -> Vec<(String, (f64, f64), Pos)> {
                 let sin_tilt = u[0] * b.y / r - u[1] * b.x / r;
                 let tilt = sin_tilt.atan2(u[2]).to_degrees();
                 let text = if u[0].hypot(u[1]) > 1e-12 {
-                    format!("{} (λ = {tilt:.0}°)", i + 1)
+                    let deg = crate::plot_style::tick(tilt, 100.0);
+                    format!("{} (λ = {deg}°)", i + 1)
                 } else {
                     format!("{}", i + 1)
                 };
