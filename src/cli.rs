@@ -590,7 +590,10 @@ fn plots(
     }
     if let Some(first) = runs.first() {
         let caps = robot.capacities();
-        let capacity = |i: usize, v: f64| caps.at(&first.params, i, v);
+        let capacity = |r: usize, i: usize, v: f64| {
+            let params = runs.get(r).map_or(&first.params, |run| &run.params);
+            caps.at(params, i, v)
+        };
         plot::force_speed(
             runs,
             &capacity,
@@ -618,6 +621,30 @@ fn layout(run: &Run, robot: &RobotDescription, title: &str, dir: &Path) -> Resul
         pgk::layout::draw(&scene, title, &dir.join("layout"))?;
     }
     Ok(())
+}
+
+/// `<fig>_layout_<k>.svg`/`.png` for each variant `k` of each figure whose variants are
+/// different robots (the tilted and mirrored guides of Fig. 5–6): each variant's robot
+/// at the pose of its smallest clearance, drawn side by side.
+fn variant_layouts(figures: &[paper::Figure], robot: &RobotDescription, out: &Path) -> Result<()> {
+    use rayon::prelude::*;
+    let jobs: Vec<(&str, usize, &Run)> = figures
+        .iter()
+        .filter(|f| f.runs.windows(2).any(|w| w[0].params != w[1].params))
+        .flat_map(|f| f.runs.iter().enumerate().map(move |(k, r)| (f.id, k, r)))
+        .collect();
+    let drawn: Vec<Result<()>> = jobs
+        .par_iter()
+        .map(|&(id, k, run)| {
+            let Some(scene) = pgk::layout::Scene::of_run(run, &robot.envelopes) else {
+                return Ok(());
+            };
+            let title = format!("{}: {id}, variant {} ({})", robot.name, k + 1, run.label);
+            pgk::layout::draw(&scene, &title, &out.join(format!("{id}_layout_{}", k + 1)))?;
+            Ok(())
+        })
+        .collect();
+    drawn.into_iter().collect()
 }
 
 fn run_paper(a: &PaperArgs) -> Result<()> {
@@ -654,6 +681,7 @@ fn run_paper(a: &PaperArgs) -> Result<()> {
         }
     }
     output::write(&out.join("run.json"), &output::provenance()?)?;
+    variant_layouts(&figures, &robot, &out)?;
     // The run whose parts come closest, of every figure (the first on ties).
     let closest = figures
         .iter()
@@ -794,10 +822,7 @@ fn write_simulation(
         &out,
     )?;
     let s = RunSummary::of(&runs[0]);
-    output::write(
-        &out.join("summary.json"),
-        &(serde_json::to_string_pretty(&s)? + "\n"),
-    )?;
+    output::write(&out.join("summary.json"), &output::json_text(&s)?)?;
     output::write(&out.join("robot.toml"), robot_file::to_toml(robot))?;
     if let Some(text) = motion_toml {
         output::write(&out.join("motion.toml"), text)?;
@@ -946,7 +971,7 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
         "angular_velocity": v3(&omega),
         "angular_acceleration": v3(&eps),
     });
-    print(&(serde_json::to_string(&json)? + "\n"))
+    print(&output::json_line(&json)?)
 }
 
 fn run_fk(a: &FkArgs) -> Result<()> {
@@ -969,7 +994,7 @@ fn run_fk(a: &FkArgs) -> Result<()> {
         "iterations": sol.iterations,
         "residual": sol.residual,
     });
-    print(&(serde_json::to_string(&json)? + "\n"))
+    print(&output::json_line(&json)?)
 }
 
 /// Forward kinematics' refusal, naming the flag at fault (`guess_given`: whether

@@ -444,27 +444,27 @@ pub fn sizing_table(run: &Run) -> String {
     for a in &run.sizing.actuators {
         let _ = writeln!(
             s,
-            "{:>3}  {:>11.3}  {:>8.4}  {:>9.3}  {:>10.4}  {:>10.3}  {:>9.3}  {:>8.1}  {:>9.4}  {:>8.2}  {:>8.4}",
+            "{:>3}  {:>11}  {:>8}  {:>9}  {:>10}  {:>10}  {:>9}  {:>8}  {:>9}  {:>8}  {:>8}",
             a.leg,
-            a.peak_force,
-            a.peak_force_time,
-            a.rms_force,
-            a.peak_speed,
-            a.peak_power,
-            a.positive_work,
-            a.capacity,
-            a.time_over_capacity,
-            a.min_afi,
-            a.stroke_margin
+            table_number(a.peak_force, 3),
+            table_number(a.peak_force_time, 4),
+            table_number(a.rms_force, 3),
+            table_number(a.peak_speed, 4),
+            table_number(a.peak_power, 3),
+            table_number(a.positive_work, 3),
+            table_number(a.capacity, 1),
+            table_number(a.time_over_capacity, 4),
+            table_number(a.min_afi, 2),
+            table_number(a.stroke_margin, 4)
         );
     }
     let z = &run.sizing;
     let _ = writeln!(
         s,
-        "saturated: {}; all-actuator min AFI {:.2} %; min 1/cond(J) {:.4}",
+        "saturated: {}; all-actuator min AFI {} %; min 1/cond(J) {}",
         if z.saturated { "yes" } else { "no" },
-        z.all_actuator_min_afi,
-        z.min_inverse_condition
+        table_number(z.all_actuator_min_afi, 2),
+        table_number(z.min_inverse_condition, 4)
     );
     s
 }
@@ -565,6 +565,25 @@ pub fn decimal(x: f64) -> String {
     let mut s = String::new();
     push_decimal(&mut s, x);
     s
+}
+
+/// `x` for a table on stdout: `digits` decimals for `1e-4 ≤ |x| < 1e7` (and 0),
+/// scientific notation with `digits` decimals outside that range (`1.2e-7`, `3.5e9`),
+/// never `-0` (a value that rounds to zero is `0`, whatever its sign); `inf` and `NaN` as
+/// such.
+pub fn table_number(x: f64, digits: usize) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    let s = if x == 0.0 || (1e-4..1e7).contains(&x.abs()) {
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.digits$e}")
+    };
+    match s.strip_prefix('-') {
+        Some(rest) if rest.parse::<f64>().is_ok_and(|v| v == 0.0) => rest.to_owned(),
+        _ => s,
+    }
 }
 
 /// [`decimal`] appended to `s` (no string of its own: a row of `results.csv` is built in
@@ -804,7 +823,80 @@ pub fn create_dir(dir: &Path) -> Result<()> {
 
 /// `summary.json` of the paper run: `{ "fig3": [ {label, max_abs_force, min_afi}, … ], … }`.
 pub fn summary_json(figures: &BTreeMap<String, Vec<RunSummary>>) -> Result<String> {
-    Ok(serde_json::to_string_pretty(figures)? + "\n")
+    json_text(figures)
+}
+
+/// `value` as pretty-printed JSON text with a final newline, every `-0` written as `0`,
+/// the keys in the order the value gives them (a struct's fields in their order).
+pub fn json_text<T: serde::Serialize + ?Sized>(value: &T) -> Result<String> {
+    let formatter = NoNegativeZero(serde_json::ser::PrettyFormatter::new());
+    Ok(json_with(value, formatter)? + "\n")
+}
+
+/// `value` as one line of JSON text with a final newline, every `-0` written as `0`.
+pub fn json_line<T: serde::Serialize + ?Sized>(value: &T) -> Result<String> {
+    Ok(json_with(value, NoNegativeZero(serde_json::ser::CompactFormatter))? + "\n")
+}
+
+fn json_with<T: serde::Serialize + ?Sized, F: serde_json::ser::Formatter>(
+    value: &T,
+    formatter: F,
+) -> Result<String> {
+    let mut out = Vec::new();
+    let mut ser = serde_json::Serializer::with_formatter(&mut out, formatter);
+    value.serialize(&mut ser)?;
+    // serde_json writes UTF-8.
+    Ok(String::from_utf8(out).unwrap_or_default())
+}
+
+/// A JSON formatter that writes a negative zero as `0.0` and is `F` otherwise.
+struct NoNegativeZero<F>(F);
+
+impl<F: serde_json::ser::Formatter> serde_json::ser::Formatter for NoNegativeZero<F> {
+    fn write_f64<W: ?Sized + std::io::Write>(&mut self, w: &mut W, v: f64) -> std::io::Result<()> {
+        self.0.write_f64(w, if v == 0.0 { 0.0 } else { v })
+    }
+    fn write_f32<W: ?Sized + std::io::Write>(&mut self, w: &mut W, v: f32) -> std::io::Result<()> {
+        self.0.write_f32(w, if v == 0.0 { 0.0 } else { v })
+    }
+    fn begin_array<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.0.begin_array(w)
+    }
+    fn end_array<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.0.end_array(w)
+    }
+    fn begin_array_value<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        self.0.begin_array_value(w, first)
+    }
+    fn end_array_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.0.end_array_value(w)
+    }
+    fn begin_object<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.0.begin_object(w)
+    }
+    fn end_object<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.0.end_object(w)
+    }
+    fn begin_object_key<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        self.0.begin_object_key(w, first)
+    }
+    fn end_object_key<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.0.end_object_key(w)
+    }
+    fn begin_object_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.0.begin_object_value(w)
+    }
+    fn end_object_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.0.end_object_value(w)
+    }
 }
 
 /// The summary as a text table (one row per run): the headline numbers and the worst
@@ -834,8 +926,12 @@ pub fn table(rows: &[(String, RunSummary)]) -> String {
             .fold(0.0, f64::max);
         let _ = writeln!(
             s,
-            "{fig:<g$}  {:<w$}  {:>14.3}  {:>12.3}  {:>15.4}  {:>13.4}",
-            r.label, r.max_abs_force, r.min_afi, over, r.min_inverse_condition
+            "{fig:<g$}  {:<w$}  {:>14}  {:>12}  {:>15}  {:>13}",
+            r.label,
+            table_number(r.max_abs_force, 3),
+            table_number(r.min_afi, 3),
+            table_number(over, 4),
+            table_number(r.min_inverse_condition, 4)
         );
     }
     s
@@ -900,6 +996,7 @@ fn quoted_cell(line: &str, start: usize) -> (String, Option<usize>) {
 
 #[cfg(test)]
 mod tests {
+    use super::table_number;
     use proptest::prelude::*;
 
     /// The plain splitter: one state machine over the whole line, every cell its own
@@ -984,6 +1081,35 @@ mod tests {
         for m in pgk_sim::metric::Metric::ACTUATOR {
             assert_eq!(v[m.key()].as_f64(), Some(m.of_actuator(&a)), "{}", m.key());
         }
+    }
+
+    #[test]
+    fn table_numbers_are_fixed_inside_1e_4_to_1e7_and_never_negative_zero() {
+        let cases: &[(f64, usize, &str)] = &[
+            (547.123, 1, "547.1"),
+            (0.0, 3, "0.000"),
+            (-0.0, 3, "0.000"),
+            (-0.00004, 3, "-4.000e-5"),
+            (-0.0004, 1, "0.0"),
+            (0.0001, 4, "0.0001"),
+            (9_999_999.0, 0, "9999999"),
+            (12_345_678.0, 2, "1.23e7"),
+            (-2.5e-9, 1, "-2.5e-9"),
+            (f64::INFINITY, 1, "inf"),
+        ];
+        for &(x, d, want) in cases {
+            assert_eq!(table_number(x, d), want, "table_number({x}, {d})");
+        }
+    }
+
+    #[test]
+    fn json_has_no_negative_zero() {
+        let text = super::json_text(&serde_json::json!({"a": [-0.0, 1.5], "b": {"c": -0.0}}))
+            .expect("json");
+        assert!(!text.contains("-0"), "{text}");
+        assert!(text.contains("0.0") && text.contains("1.5"));
+        let line = super::json_line(&[-0.0_f64]).expect("json");
+        assert_eq!(line, "[0.0]\n");
     }
 
     #[test]

@@ -781,12 +781,33 @@ fn compare_two_robots() {
         stdout.contains("ballscrew") && stdout.contains("peak_force_N"),
         "{stdout}"
     );
+    // Peak speed and power too, every task's name in full, and on what "better" rests.
+    for want in ["peak_speed_m_s", "peak_power_W", pgk::compare::BETTER_NOTE] {
+        assert!(stdout.contains(want), "{want}: {stdout}");
+    }
+    let st = Study::load(&study).expect("study");
+    for (k, t) in st.tasks.iter().enumerate() {
+        assert!(
+            stdout.contains(&format!("task {}: {}\n", k + 1, t.name)),
+            "{stdout}"
+        );
+    }
+    // The index from N of the task_N files to the task.
+    let index = rows(&out.join("tasks.csv"));
+    assert_eq!(index[0], ["n", "task", "forces", "afi"]);
+    assert_eq!(index.len(), st.tasks.len() + 1);
+    for (k, t) in st.tasks.iter().enumerate() {
+        assert_eq!(index[k + 1][0], (k + 1).to_string());
+        assert_eq!(index[k + 1][1], t.name);
+        if !index[k + 1][2].is_empty() {
+            assert!(out.join(&index[k + 1][2]).is_file());
+        }
+    }
     let table = rows(&out.join("differences.csv"));
     assert_eq!(
         table[0][..5],
         ["task", "leg", "metric", "default", "ballscrew"]
     );
-    let st = Study::load(&study).expect("study");
     let robots = [
         pgk_sim::robot_file::load(&a).expect("a"),
         pgk_sim::robot_file::load(&b).expect("b"),
@@ -1184,4 +1205,53 @@ fn study_export_refuses_what_it_cannot_export() {
         export(&out, "1", &file, &["--force"]),
         &["study.toml", "has changed since the study"],
     );
+}
+
+/// A range axis is written as the numbers meant: the ends as given and round steps
+/// exact (0.9, not 0.8999999999999999), a log range's round points round (10, 100).
+#[test]
+fn range_axes_are_written_as_short_decimals() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let study = setup(
+        dir.path(),
+        r#"
+robot = "robot.toml"
+
+[[axis]]
+key = "payload.mass"
+range = [0.1, 1.0]
+steps = 10
+
+[[axis]]
+key = "actuator.max_force"
+range = [1, 1000]
+steps = 4
+scale = "log"
+
+[[task]]
+name = "line"
+path = "rectilinear"
+period = 2.0
+samples = 11
+"#,
+    );
+    let out = dir.path().join("out");
+    let o = pgk(&["study", &s(&study), "--out", &s(&out)], None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = rows(&out.join("results.csv"));
+    let column = |key: &str| {
+        let c = table[0].iter().position(|h| h == key).expect(key);
+        let mut v: Vec<String> = table[1..].iter().map(|r| r[c].clone()).collect();
+        v.dedup();
+        v.sort_by(|a, b| a.parse::<f64>().unwrap().total_cmp(&b.parse().unwrap()));
+        v.dedup();
+        v
+    };
+    assert_eq!(
+        column("payload.mass"),
+        [
+            "0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9", "1"
+        ]
+    );
+    assert_eq!(column("actuator.max_force"), ["1", "10", "100", "1000"]);
 }

@@ -52,11 +52,8 @@ impl PoseGrid {
             let i = k % n;
             k /= n;
             let [lo, hi] = self.ranges[c];
-            x[c] = if n == 1 {
-                lo
-            } else {
-                lo + (hi - lo) * i as f64 / (n - 1) as f64
-            };
+            // Ends as given, round steps exact.
+            x[c] = crate::points::linear(lo, hi, i as u64, n as u64);
         }
         x
     }
@@ -131,6 +128,35 @@ impl PoseGrid {
         max_deflection: Option<f64>,
         label: &str,
     ) -> Result<RunSizing> {
+        let mut samples = self.samples(robot, capacities, label)?;
+        let geometry = crate::simulate::geometry_of(robot, envelopes, &samples)?;
+        if let Some(reason) = geometry.reason() {
+            return Err(crate::Error::Geometry(reason));
+        }
+        let sizing = sizing::of_static(&samples, robot.params()).with_geometry(&geometry);
+        let Some(k) = crate::simulate::stiffness_of(
+            robot.params(),
+            envelopes.rod_diameter,
+            *stiffness,
+            max_deflection,
+            &mut samples,
+        ) else {
+            return Ok(sizing);
+        };
+        if let Some(reason) = k.reason() {
+            return Err(crate::Error::Deflection(reason));
+        }
+        Ok(sizing.with_stiffness(&k))
+    }
+
+    /// The grid's poses evaluated on `robot` (`rpy`) in grid order (their times NaN), or
+    /// the first failing pose: the samples [`PoseGrid::sizing`] measures.
+    pub fn samples(
+        &self,
+        robot: &Robot,
+        capacities: &Capacities,
+        label: &str,
+    ) -> Result<Vec<crate::simulate::Sample>> {
         let last = self.len() - 1;
         let wrench = Vector6::from(self.wrench);
         let mut samples = Vec::with_capacity(self.len());
@@ -153,23 +179,6 @@ impl PoseGrid {
             })?;
             samples.push(s);
         }
-        let geometry = crate::simulate::geometry_of(robot, envelopes, &samples)?;
-        if let Some(reason) = geometry.reason() {
-            return Err(crate::Error::Geometry(reason));
-        }
-        let sizing = sizing::of_static(&samples, robot.params()).with_geometry(&geometry);
-        let Some(k) = crate::simulate::stiffness_of(
-            robot.params(),
-            envelopes.rod_diameter,
-            *stiffness,
-            max_deflection,
-            &mut samples,
-        ) else {
-            return Ok(sizing);
-        };
-        if let Some(reason) = k.reason() {
-            return Err(crate::Error::Deflection(reason));
-        }
-        Ok(sizing.with_stiffness(&k))
+        Ok(samples)
     }
 }
