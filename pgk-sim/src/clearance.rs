@@ -248,7 +248,7 @@ impl PoseGeometry {
 
     /// The rods as segments for the distance computation.
     #[inline(always)]
-    fn rods(&self) -> [Prepared; LEGS] {
+    pub(crate) fn rods(&self) -> [Prepared; LEGS] {
         core::array::from_fn(|i| Prepared::from_origin(self.a[i], self.c[i] - self.a[i]))
     }
 }
@@ -354,7 +354,7 @@ pub fn rod_guide(params: &Params, env: &Envelopes, g: &PoseGeometry) -> Clearanc
 
 /// [`rod_guide`]'s minimum over the 30 ordered pairs (rod first), the first on ties.
 #[inline(always)]
-fn min_rod_guide(
+pub(crate) fn min_rod_guide(
     rods: &[Prepared; LEGS],
     guides: &[Prepared; LEGS],
     env: &Envelopes,

@@ -110,6 +110,16 @@ pub enum Error {
     /// the joints' home pose is out of reach.
     #[error("{0}")]
     Geometry(String),
+    /// An input of a workspace is refused (docs/model.md section 13), named as its caller
+    /// names it: a flag of `pgk workspace` (`--step`) or a study key
+    /// (`study.toml: task[2].workspace.step`).
+    #[error("{field}: {message}")]
+    Workspace {
+        /// The flag or key.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// `, column 3 (`x2`)` or nothing.

@@ -29,6 +29,8 @@
 //! - [`export`]: a study's design written out as a complete robot file.
 //! - [`stiffness`]: the Cartesian stiffness at P and the tool point's deflection
 //!   (docs/model.md section 12).
+//! - [`workspace`]: the constant-orientation workspace on a grid of positions
+//!   (docs/model.md section 13): reach, stroke, joints, clearances, conditioning.
 //!
 //! Units are SI (m, kg, s, N, rad) unless a name says otherwise; legs are numbered 1–6.
 //!
@@ -58,5 +60,6 @@ pub mod stiffness;
 pub mod study;
 mod tomlio;
 pub mod trajectory;
+pub mod workspace;
 
 pub use error::{Error, Result};
