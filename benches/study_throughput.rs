@@ -141,7 +141,7 @@ fn main() {
                     TaskKind::Motion(m) => {
                         Some(pgk_sim::paper::job(&robot, &t.name, m).unwrap().motion)
                     }
-                    TaskKind::Poses(_) | TaskKind::Trajectory(_) => None,
+                    TaskKind::Poses(_) | TaskKind::Trajectory(_) | TaskKind::Workspace(_) => None,
                 })
                 .collect::<Vec<_>>()
         })

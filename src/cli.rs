@@ -77,6 +77,44 @@ pub enum Command {
     /// test sets, or a study file's tasks: curves overlaid per task in DIR, the
     /// differences per task, actuator and metric in DIR/differences.csv.
     Compare(CompareArgs),
+    /// The constant-orientation workspace (docs/model.md section 13): every point of a box
+    /// grid of P positions (cell centres) checked for reach, stroke, joint angles,
+    /// clearances and conditioning; DIR/workspace.csv and DIR/workspace.parquet (one row
+    /// per point), DIR/summary.json (volume, counts per reason, the inside's bounds, the
+    /// largest ball on the box's axis) and pictures (slices, a section, a 3-D view).
+    Workspace(WorkspaceArgs),
+}
+
+/// `pgk workspace`.
+#[derive(Debug, Args)]
+pub struct WorkspaceArgs {
+    /// Robot file (TOML, docs/model.md section 8).
+    #[arg(value_name = "ROBOT.toml")]
+    pub robot: PathBuf,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Write into an existing directory that pgk did not write [default: refuse].
+    #[arg(long)]
+    pub force: bool,
+    /// Orientation convention of the angles.
+    #[arg(long, value_parser = convention(), default_value_t = Convention::Rpy)]
+    pub convention: Convention,
+    /// The platform's orientation, the same at every point (degrees).
+    #[arg(long, value_name = "A1,A2,A3", value_parser = parse_vec3, allow_hyphen_values = true, default_value = "0,0,0")]
+    pub orientation: [f64; 3],
+    /// The box of P positions (m, OXYZ), each side a whole number of steps [default: the
+    /// box that holds every position the legs can reach at the orientation, its sides
+    /// moved out to multiples of the step].
+    #[arg(long = "box", value_name = "X0,X1,Y0,Y1,Z0,Z1", value_parser = parse_vec6, allow_hyphen_values = true)]
+    pub bounds: Option<[f64; 6]>,
+    /// The cells' side (m); the points are the cells' centres.
+    #[arg(long, value_name = "M", default_value_t = pgk_sim::workspace::DEFAULT_STEP)]
+    pub step: f64,
+    /// Count a point as outside where 1/cond₂(J) of the rods' Jacobian is below this
+    /// (0 to 1; 0: no conditioning check).
+    #[arg(long, value_name = "V", default_value_t = 0.0)]
+    pub min_inverse_condition: f64,
 }
 
 /// `pgk compare`.
@@ -546,6 +584,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Generate(a) => run_generate(&a),
         Command::Fk(a) => run_fk(&a),
         Command::Study(a) => run_study(&a),
+        Command::Workspace(a) => run_workspace(&a),
         Command::Compare(a) => {
             let compared = pgk::compare::run(
                 &pgk::compare::CompareOptions {
@@ -607,6 +646,34 @@ fn layout(run: &Run, robot: &RobotDescription, title: &str, dir: &Path) -> Resul
         pgk::layout::draw(&scene, title, &dir.join("layout"))?;
     }
     Ok(())
+}
+
+/// `pgk workspace`: the work is [`pgk::workspace::run`]'s; prints the headline numbers.
+fn run_workspace(a: &WorkspaceArgs) -> Result<()> {
+    let opts = pgk::workspace::WorkspaceOptions {
+        robot: Some(a.robot.clone()),
+        convention: a.convention,
+        orientation_deg: a.orientation,
+        bounds: a.bounds,
+        step: Some(a.step),
+        min_inverse_condition: a.min_inverse_condition,
+        force: a.force,
+        progress: true,
+    };
+    let s = pgk::workspace::run(&opts, &a.out)?;
+    let o = &s.outside;
+    print(&format!(
+        "workspace: {} of {} points inside, volume {} m³ ({:.2} % of the box); outside: reach {}, stroke {}, joint angle {}, clearance {}, conditioning {}\n",
+        s.inside,
+        s.points,
+        output::decimal(s.volume_m3),
+        100.0 * s.inside_fraction,
+        o.reach,
+        o.stroke,
+        o.joint_angle,
+        o.clearance,
+        o.conditioning
+    ))
 }
 
 fn run_paper(a: &PaperArgs) -> Result<()> {

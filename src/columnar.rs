@@ -382,6 +382,12 @@ mod tests {
                 min_clearance: x * 1e-3 - 0.01,
                 // Unchecked geometry is null.
                 max_joint_angle: if k.is_multiple_of(7) { f64::NAN } else { x },
+                workspace_volume_m3: f64::NAN,
+                workspace_inside_fraction: if k.is_multiple_of(3) {
+                    x * 1e-3
+                } else {
+                    f64::NAN
+                },
             })
         };
         Row {

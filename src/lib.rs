@@ -22,5 +22,8 @@ pub mod output;
 pub mod plot;
 pub mod study;
 mod study_plot;
+pub mod workspace;
+pub mod workspace_parquet;
+pub mod workspace_plot;
 
 pub use error::{Error, Result};

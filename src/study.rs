@@ -266,6 +266,8 @@ pub fn row(
                 z.min_inverse_condition,
                 z.min_clearance,
                 z.max_joint_angle,
+                z.workspace_volume_m3,
+                z.workspace_inside_fraction,
             ] {
                 s.push(',');
                 push_cell(&mut s, x);
@@ -388,6 +390,8 @@ impl RowReader {
                     min_inverse_condition: num(&cells[k + 2])?,
                     min_clearance: num(&cells[k + 3])?,
                     max_joint_angle: num(&cells[k + 4])?,
+                    workspace_volume_m3: num(&cells[k + 5])?,
+                    workspace_inside_fraction: num(&cells[k + 6])?,
                 })
             }
             other => return Err(format!("feasible `{other}`")),

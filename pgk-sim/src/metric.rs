@@ -14,7 +14,7 @@ use crate::sizing::{ActuatorSizing, RunSizing};
 pub enum Worse {
     /// Larger is worse (forces, speeds, power, work, time over capacity).
     Higher,
-    /// Smaller is worse (force indices, stroke margin, inverse condition).
+    /// Smaller is worse (force indices, stroke margin, inverse condition, workspace).
     Lower,
     /// Neither: a time or a capacity, reported but not ranked.
     Neither,
@@ -60,6 +60,10 @@ pub enum Metric {
     /// The largest joint angle, slider or platform, from the mounting pose (degrees;
     /// docs/model.md section 11).
     MaxJointAngle,
+    /// The volume of a constant-orientation workspace (m³; docs/model.md section 13).
+    WorkspaceVolume,
+    /// The fraction of a workspace grid's points inside (docs/model.md section 13).
+    WorkspaceInsideFraction,
 }
 
 impl Metric {
@@ -81,12 +85,14 @@ impl Metric {
     ];
 
     /// The run-level metrics, in the order of a study's columns.
-    pub const RUN: [Metric; 5] = [
+    pub const RUN: [Metric; 7] = [
         Metric::Saturated,
         Metric::AllActuatorMinAfi,
         Metric::MinInverseCondition,
         Metric::MinClearance,
         Metric::MaxJointAngle,
+        Metric::WorkspaceVolume,
+        Metric::WorkspaceInsideFraction,
     ];
 
     /// Every metric: the per-actuator ones, then the run-level ones.
@@ -115,6 +121,8 @@ impl Metric {
             Metric::MinInverseCondition => "min_inverse_condition",
             Metric::MinClearance => "min_clearance_m",
             Metric::MaxJointAngle => "max_joint_angle_deg",
+            Metric::WorkspaceVolume => "workspace_volume_m3",
+            Metric::WorkspaceInsideFraction => "workspace_inside_fraction",
         }
     }
 
@@ -133,7 +141,8 @@ impl Metric {
             Metric::MinAfi | Metric::AllActuatorMinAfi => "%",
             Metric::StrokeMargin | Metric::MinClearance => "m",
             Metric::MaxJointAngle => "°",
-            Metric::MinInverseCondition => "1",
+            Metric::MinInverseCondition | Metric::WorkspaceInsideFraction => "1",
+            Metric::WorkspaceVolume => "m³",
             Metric::Saturated => "–",
         }
     }
@@ -165,7 +174,9 @@ impl Metric {
             | Metric::RodForceMin
             | Metric::AllActuatorMinAfi
             | Metric::MinInverseCondition
-            | Metric::MinClearance => Worse::Lower,
+            | Metric::MinClearance
+            | Metric::WorkspaceVolume
+            | Metric::WorkspaceInsideFraction => Worse::Lower,
             Metric::PeakForceTime | Metric::Capacity | Metric::MinAfiTime => Worse::Neither,
         }
     }
@@ -190,7 +201,9 @@ impl Metric {
             | Metric::AllActuatorMinAfi
             | Metric::MinInverseCondition
             | Metric::MinClearance
-            | Metric::MaxJointAngle => f64::NAN,
+            | Metric::MaxJointAngle
+            | Metric::WorkspaceVolume
+            | Metric::WorkspaceInsideFraction => f64::NAN,
         }
     }
 
@@ -214,7 +227,9 @@ impl Metric {
             | Metric::AllActuatorMinAfi
             | Metric::MinInverseCondition
             | Metric::MinClearance
-            | Metric::MaxJointAngle => {
+            | Metric::MaxJointAngle
+            | Metric::WorkspaceVolume
+            | Metric::WorkspaceInsideFraction => {
                 return;
             }
         };
@@ -231,6 +246,8 @@ impl Metric {
             Metric::MinInverseCondition => z.min_inverse_condition,
             Metric::MinClearance => z.min_clearance,
             Metric::MaxJointAngle => z.max_joint_angle,
+            Metric::WorkspaceVolume => z.workspace_volume_m3,
+            Metric::WorkspaceInsideFraction => z.workspace_inside_fraction,
             m => {
                 let values = z.actuators.iter().map(|a| m.of_actuator(a));
                 match m.worse() {

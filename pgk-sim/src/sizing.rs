@@ -65,6 +65,11 @@ pub struct RunSizing {
     /// The largest joint angle over the run, slider or platform (degrees; docs/model.md
     /// section 11), NaN where the geometry was not checked.
     pub max_joint_angle: f64,
+    /// The volume of a constant-orientation workspace (m³, docs/model.md section 13), NaN
+    /// for a task that is not one.
+    pub workspace_volume_m3: f64,
+    /// The fraction of a workspace grid's points inside, NaN for a task that is not one.
+    pub workspace_inside_fraction: f64,
 }
 
 impl RunSizing {
@@ -80,6 +85,38 @@ impl RunSizing {
 }
 
 impl RunSizing {
+    /// The metrics of a workspace task (docs/model.md section 13): its volume and inside
+    /// fraction; every other metric NaN (nothing moves, nothing is loaded).
+    pub fn of_workspace(s: &crate::workspace::Summary) -> RunSizing {
+        let nan = f64::NAN;
+        let actuators = core::array::from_fn(|i| ActuatorSizing {
+            leg: i + 1,
+            peak_force: nan,
+            peak_force_time: nan,
+            rms_force: nan,
+            peak_speed: nan,
+            peak_power: nan,
+            positive_work: nan,
+            capacity: nan,
+            time_over_capacity: nan,
+            min_afi: nan,
+            min_afi_time: nan,
+            stroke_margin: nan,
+            rod_force_min: nan,
+            rod_force_max: nan,
+        });
+        RunSizing {
+            actuators,
+            saturated: false,
+            all_actuator_min_afi: nan,
+            min_inverse_condition: nan,
+            min_clearance: nan,
+            max_joint_angle: nan,
+            workspace_volume_m3: s.volume_m3,
+            workspace_inside_fraction: s.inside_fraction,
+        }
+    }
+
     /// The actuators that saturate, worst (longest over capacity) first.
     pub fn saturating(&self) -> Vec<&ActuatorSizing> {
         let mut over: Vec<&ActuatorSizing> = self
@@ -135,6 +172,8 @@ pub fn of_static(samples: &[Sample], params: &Params) -> RunSizing {
         ),
         min_clearance: f64::NAN,
         max_joint_angle: f64::NAN,
+        workspace_volume_m3: f64::NAN,
+        workspace_inside_fraction: f64::NAN,
     }
 }
 
@@ -429,6 +468,8 @@ impl RunSizing {
             min_inverse_condition,
             min_clearance: f64::NAN,
             max_joint_angle: f64::NAN,
+            workspace_volume_m3: f64::NAN,
+            workspace_inside_fraction: f64::NAN,
         }
     }
 }

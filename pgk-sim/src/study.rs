@@ -89,6 +89,9 @@ pub enum TaskKind {
     /// A trajectory file (`trajectory = "FILE"`, relative to the study file), read and
     /// checked with the study (docs/model.md section 6.1).
     Trajectory(Arc<Trajectory>),
+    /// A constant-orientation workspace (`[task.workspace]`, docs/model.md section 13):
+    /// its volume and inside fraction.
+    Workspace(crate::workspace::WorkspaceTask),
 }
 
 /// Each task's motion (`None` for a pose grid), or why it is not valid, in words.
@@ -417,6 +420,17 @@ fn tasks_of(
             name,
             kind: TaskKind::Trajectory(Arc::new(trajectory)),
         }]);
+    }
+    if let Some(w) = t.remove("workspace") {
+        if let Some(k) = t.keys().next() {
+            return Err(bad(
+                file,
+                &format!("{where_}.{k}"),
+                "a workspace task takes only `name` and `workspace`".into(),
+            ));
+        }
+        let kind = TaskKind::Workspace(crate::workspace::WorkspaceTask::parse(w, file, where_)?);
+        return Ok(vec![Task { name, kind }]);
     }
     let kind = match t.remove("poses") {
         Some(poses) => {
@@ -880,7 +894,7 @@ impl Task {
                 Job::new(robot, &robot.design, &self.name, Arc::clone(t).into())
                     .and_then(|job| crate::simulate::run_job(&job)),
             ),
-            TaskKind::Poses(_) => None,
+            TaskKind::Poses(_) | TaskKind::Workspace(_) => None,
         }
     }
 
@@ -911,6 +925,7 @@ impl Task {
                 .map_err(|e| Error::model(format!("{}: the robot", self.name), e))?;
                 grid.sizing(&model, &robot.capacities(), &robot.envelopes, &self.name)
             }
+            TaskKind::Workspace(w) => w.sizing(robot),
         }
     }
 }
@@ -1087,7 +1102,7 @@ impl Study {
     fn check_tilt_axes(&self, file: &str) -> Result<()> {
         let every_task_tilts = self.tasks.iter().all(|t| match &t.kind {
             TaskKind::Motion(m) => m.tilt_deg.is_some(),
-            TaskKind::Poses(_) | TaskKind::Trajectory(_) => false,
+            TaskKind::Poses(_) | TaskKind::Trajectory(_) | TaskKind::Workspace(_) => false,
         });
         match self.axes.iter().position(|a| a.key == "guide.tilt_deg") {
             Some(k) if every_task_tilts => Err(bad(
@@ -1175,7 +1190,7 @@ impl Study {
             .iter()
             .map(|t| match &t.kind {
                 TaskKind::Motion(m) => Some(m.motion().map_err(|e| e.to_string())),
-                TaskKind::Poses(_) | TaskKind::Trajectory(_) => None,
+                TaskKind::Poses(_) | TaskKind::Trajectory(_) | TaskKind::Workspace(_) => None,
             })
             .collect()
     }

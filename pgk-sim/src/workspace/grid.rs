@@ -79,6 +79,19 @@ pub(crate) fn refuse(name: &dyn Fn(Field) -> String, field: Field, message: Stri
     }
 }
 
+/// Checks a conditioning threshold: a number from 0 (no check) to 1.
+pub(crate) fn check_threshold(v: f64, name: &dyn Fn(Field) -> String) -> Result<()> {
+    if v.is_finite() && (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(refuse(
+            name,
+            Field::MinInverseCondition,
+            format!("must be a number from 0 (no check) to 1, got {v}"),
+        ))
+    }
+}
+
 impl WorkspaceGrid {
     /// Checks the grid before any work, each refusal naming its field as `name` gives it:
     /// finite orientation; `step` finite and > 0; each side of the box finite, `lo < hi`

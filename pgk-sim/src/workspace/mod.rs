@@ -19,6 +19,7 @@
 mod check;
 mod grid;
 mod summary;
+mod task;
 
 use pgk_generated::Robot;
 use pgk_params::Convention;
@@ -30,6 +31,7 @@ use crate::stiffness::Stiffness;
 pub use check::{Point, Reason};
 pub use grid::{DEFAULT_STEP, Field, MAX_POINTS, WHOLE_STEPS, WorkspaceGrid};
 pub use summary::{Ball, ReasonCounts, Summary};
+pub use task::WorkspaceTask;
 
 use check::Checker;
 use summary::Tally;
@@ -67,13 +69,7 @@ impl Workspace {
         name: &dyn Fn(Field) -> String,
     ) -> Result<Workspace> {
         let counts = grid.check(name)?;
-        if !(min_inverse_condition.is_finite() && (0.0..=1.0).contains(&min_inverse_condition)) {
-            return Err(grid::refuse(
-                name,
-                Field::MinInverseCondition,
-                format!("must be a number from 0 (no check) to 1, got {min_inverse_condition}"),
-            ));
-        }
+        grid::check_threshold(min_inverse_condition, name)?;
         envelopes.validate()?;
         let robot = Robot::new(*params, convention).map_err(|e| Error::model("the robot", e))?;
         // The home pose's angles are the robot file's, roll, pitch and yaw.
