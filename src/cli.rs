@@ -109,11 +109,16 @@ pub struct WorkspaceArgs {
     #[arg(long = "box", value_name = "X0,X1,Y0,Y1,Z0,Z1", value_parser = parse_vec6, allow_hyphen_values = true)]
     pub bounds: Option<[f64; 6]>,
     /// The cells' side (m); the points are the cells' centres.
-    #[arg(long, value_name = "M", default_value_t = pgk_sim::workspace::DEFAULT_STEP)]
+    #[arg(long, value_name = "M", default_value_t = pgk_sim::workspace::DEFAULT_STEP, allow_hyphen_values = true)]
     pub step: f64,
     /// Count a point as outside where 1/cond₂(J) of the rods' Jacobian is below this
     /// (0 to 1; 0: no conditioning check).
-    #[arg(long, value_name = "V", default_value_t = 0.0)]
+    #[arg(
+        long,
+        value_name = "V",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
     pub min_inverse_condition: f64,
 }
 

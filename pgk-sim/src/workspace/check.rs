@@ -156,10 +156,15 @@ impl Checker {
 
     /// The checks of the point at `position` (m) whose checked inverse kinematics gave
     /// `ik` (`Robot::actuator_positions`, reach then stroke).
+    ///
+    /// `jacobi` is warm-started from the last point whose conditioning it computed: one
+    /// sweep or two instead of a cold start's five or six, the result the same to
+    /// rounding (the sweeps run to the same orthogonality whatever the start).
     pub(crate) fn point(
         &self,
         position: [f64; 3],
         ik: &Result<Vector6<f64>, pgk_generated::Error>,
+        jacobi: &mut Conditioning,
     ) -> Point {
         use pgk_generated::Error as E;
         let q: [f64; LEGS] = match ik {
@@ -197,7 +202,7 @@ impl Checker {
             out.reason = Some(Reason::Clearance);
             return out;
         }
-        out.inverse_condition = Conditioning::new().inverse_condition(&self.twist_jacobian(&g));
+        out.inverse_condition = jacobi.inverse_condition(&self.twist_jacobian(&g));
         let p = Vector3::from(position);
         out.min_translational_stiffness =
             PoseStiffness::new(params, &self.env.rod_diameter, &self.stiffness, &g, &p)

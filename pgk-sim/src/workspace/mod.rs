@@ -6,9 +6,10 @@
 //! **Key design decision:** the grid is scanned in fixed chunks of [`CHUNK`] points in
 //! grid order, a group of chunks at a time in parallel (rayon), and each chunk's points
 //! are handed on in order before the next group starts. A point's result depends on
-//! nothing but the point (its inverse kinematics batched over the lanes, the rest one
-//! point at a time, no warm starts across points), so the output is the same bytes for
-//! any number of threads, and memory is bounded by one group whatever the grid.
+//! nothing but the point and its chunk (its inverse kinematics batched over the lanes,
+//! the conditioning's Jacobi sweeps warm-started from the chunk's previous point and
+//! started cold at each chunk), so the output is the same bytes for any number of
+//! threads, and memory is bounded by one group whatever the grid.
 //!
 //! - [`WorkspaceGrid`]: the box, the step, the orientation; checked before any work, and
 //!   the default box from the robot's reach ([`WorkspaceGrid::default_bounds`]).
@@ -122,18 +123,35 @@ impl Workspace {
         ]
     }
 
-    /// The points `range` of the grid, in order, checked.
+    /// The points `range` of the grid, in order, checked: each the same as in
+    /// [`Workspace::scan`] (evaluated from the start of its chunk).
     pub fn points(&self, range: std::ops::Range<u64>) -> Vec<Point> {
+        let chunk = CHUNK as u64;
+        let mut out = Vec::with_capacity((range.end - range.start) as usize);
+        let mut start = range.start - range.start % chunk;
+        while start < range.end {
+            let end = (start + chunk).min(range.end);
+            let points = self.chunk(start..end);
+            let skip = range.start.saturating_sub(start) as usize;
+            out.extend_from_slice(&points[skip..]);
+            start = end;
+        }
+        out
+    }
+
+    /// The points `range`, within one chunk and starting at its beginning.
+    fn chunk(&self, range: std::ops::Range<u64>) -> Vec<Point> {
         let positions: Vec<[f64; 3]> = range.map(|k| self.position(k)).collect();
         let o = self.grid.orientation;
         let poses: Vec<nalgebra::Vector6<f64>> =
             positions.iter().map(|&p| self.checker.pose(p, o)).collect();
         let mut ik = vec![Err(pgk_generated::Error::NonFiniteResult); poses.len()];
         self.checker.robot.actuator_positions_batch(&poses, &mut ik);
+        let mut jacobi = crate::conditioning::Conditioning::new();
         positions
             .iter()
             .zip(&ik)
-            .map(|(&p, q)| self.checker.point(p, q))
+            .map(|(&p, q)| self.checker.point(p, q, &mut jacobi))
             .collect()
     }
 
@@ -169,7 +187,7 @@ impl Workspace {
             let end = (start + GROUP as u64).min(chunks);
             let group: Vec<Vec<Point>> = (start..end)
                 .into_par_iter()
-                .map(|c| self.points(c * chunk..((c + 1) * chunk).min(n)))
+                .map(|c| self.chunk(c * chunk..((c + 1) * chunk).min(n)))
                 .collect();
             for (c, points) in (start..end).zip(&group) {
                 let first = c * chunk;
