@@ -147,7 +147,7 @@ impl PointsParquet {
         let err = |e: parquet::errors::ParquetError| parquet_error(&path, e);
         let mut group = self.writer.next_row_group().map_err(err)?;
         let b = &mut self.buffer;
-        for k in 0..COLUMNS.len() {
+        for (k, name) in COLUMNS.iter().enumerate() {
             let mut col = group
                 .next_column()
                 .map_err(err)?
@@ -169,7 +169,7 @@ impl PointsParquet {
                 _ => {
                     return Err(parquet_error(
                         &path,
-                        format!("the schema's column `{}` has another type", COLUMNS[k]),
+                        format!("the schema's column `{name}` has another type"),
                     ));
                 }
             };

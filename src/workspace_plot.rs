@@ -217,7 +217,7 @@ impl Scale {
             lo = lo.min(v);
             hi = hi.max(v);
         }
-        if !(lo < hi) {
+        if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
             // One value or none: a span around it.
             let c = if lo.is_finite() { lo } else { 0.5 };
             (lo, hi) = ((c - 0.01).max(0.0), c + 0.01);

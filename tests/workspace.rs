@@ -4,6 +4,8 @@
 //! nalgebra's SVD. Then the command: its files, its errors, its bytes for one and two
 //! threads; and a study that ranks designs by their workspace volume.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
+// Legs are indices into several arrays at once, as in the model's equations.
+#![allow(clippy::needless_range_loop)]
 
 use std::path::Path;
 use std::process::{Command, Output};

@@ -181,7 +181,8 @@ impl Checker {
             let d = g.c[i] - Vector3::from(params.base[i]);
             let b = d.dot(&Vector3::from(params.guide[i]));
             let c = d.norm_squared() - params.rod[i] * params.rod[i];
-            if !(b * b - c > 0.0) {
+            let disc = b * b - c;
+            if disc.is_nan() || disc <= 0.0 {
                 return Point::failed(position, Reason::Reach);
             }
         }
@@ -198,7 +199,7 @@ impl Checker {
             .value_m
             .min(rod_rod(&self.env, &g).value_m)
             .min(rod_guide);
-        if !(out.min_clearance_m >= 0.0) {
+        if out.min_clearance_m.is_nan() || out.min_clearance_m < 0.0 {
             out.reason = Some(Reason::Clearance);
             return out;
         }
@@ -207,7 +208,8 @@ impl Checker {
         out.min_translational_stiffness =
             PoseStiffness::new(params, &self.env.rod_diameter, &self.stiffness, &g, &p)
                 .min_translational();
-        out.reason = (!(out.inverse_condition >= self.min_inverse_condition))
+        out.reason = (out.inverse_condition.is_nan()
+            || out.inverse_condition < self.min_inverse_condition)
             .then_some(Reason::Conditioning);
         out
     }

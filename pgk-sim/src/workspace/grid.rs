@@ -132,7 +132,7 @@ impl WorkspaceGrid {
                 ));
             }
             let cells = (hi - lo) / step;
-            if !(cells <= MAX_POINTS as f64) {
+            if cells.is_nan() || cells > MAX_POINTS as f64 {
                 return Err(refuse(
                     name,
                     Field::Step,
@@ -218,7 +218,10 @@ impl WorkspaceGrid {
                 b[1] = b[1].min(base + a.max(c) + across);
             }
         }
-        if bounds.iter().any(|[lo, hi]| !(lo < hi)) {
+        if bounds
+            .iter()
+            .any(|[lo, hi]| lo.partial_cmp(hi) != Some(core::cmp::Ordering::Less))
+        {
             return None;
         }
         Some(bounds.map(|[lo, hi]| [(lo / step).floor() * step, (hi / step).ceil() * step]))

@@ -257,12 +257,14 @@ mod tests {
                     })
                     .collect();
                 let d = lower_envelope(&f);
-                for k in 0..n {
-                    let want = (0..n)
-                        .map(|l| f[l] + (k as f64 - l as f64).powi(2))
+                for (k, &dk) in d.iter().enumerate() {
+                    let want = f
+                        .iter()
+                        .enumerate()
+                        .map(|(l, &fl)| fl + (k as f64 - l as f64).powi(2))
                         .fold(f64::INFINITY, f64::min);
                     assert!(
-                        (d[k] - want).abs() <= 1e-9 * want.max(1.0) || d[k] == want,
+                        (dk - want).abs() <= 1e-9 * want.max(1.0) || dk == want,
                         "{f:?} {k}"
                     );
                 }
