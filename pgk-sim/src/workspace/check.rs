@@ -9,7 +9,7 @@ use crate::clearance::{Envelopes, Home, PoseGeometry, joint_angles, min_rod_guid
 use crate::clearance::{guide, rotation, slider_slider};
 use crate::conditioning::Conditioning;
 use crate::segment::Prepared;
-use crate::stiffness::{PoseStiffness, Stiffness};
+use crate::stiffness::{PoseStiffness, Stiffness, rod_stiffness};
 
 /// Why a point is outside the workspace: the first check it fails, in the order of
 /// docs/model.md section 13.
@@ -204,14 +204,48 @@ impl Checker {
             return out;
         }
         out.inverse_condition = jacobi.inverse_condition(&self.twist_jacobian(&g));
-        let p = Vector3::from(position);
-        out.min_translational_stiffness =
-            PoseStiffness::new(params, &self.env.rod_diameter, &self.stiffness, &g, &p)
-                .min_translational();
+        out.min_translational_stiffness = self.min_translational(&g, &Vector3::from(position));
         out.reason = (out.inverse_condition.is_nan()
             || out.inverse_condition < self.min_inverse_condition)
             .then_some(Reason::Conditioning);
         out
+    }
+
+    /// The smallest translational stiffness at the geometry `g` with P at `p` (N/m,
+    /// docs/model.md section 12): `1/λ_max(C_tt)` with `C_tt` the translational block of
+    /// `K⁻¹`, which is the inverse of the Schur complement `S = K_tt − K_tr·K_rr⁻¹·K_rt`,
+    /// so it is `λ_min(S)`: a 3×3 solve and eigenproblem instead of `K`'s inverse. Where
+    /// `K_rr` is singular, [`PoseStiffness::min_translational`] itself; 0 where `S` is not
+    /// positive definite (the legs do not hold P).
+    pub(crate) fn min_translational(&self, g: &PoseGeometry, p: &Vector3<f64>) -> f64 {
+        let params = self.robot.params();
+        let (mut ktt, mut ktr, mut krr) = (Matrix3::zeros(), Matrix3::zeros(), Matrix3::zeros());
+        for i in 0..LEGS {
+            let rho = params.rod[i];
+            let n = (g.c[i] - g.a[i]) / rho;
+            let nu = n.dot(&Vector3::from(params.guide[i]));
+            let k_rod = rod_stiffness(
+                self.stiffness.youngs_modulus[i],
+                self.env.rod_diameter[i],
+                rho,
+            );
+            let k = 1.0 / (1.0 / k_rod + nu * nu / self.stiffness.actuator[i]);
+            let m = (g.c[i] - p).cross(&n);
+            ktt += k * n * n.transpose();
+            ktr += k * n * m.transpose();
+            krr += k * m * m.transpose();
+        }
+        let Some(c) = krr.cholesky() else {
+            return PoseStiffness::new(params, &self.env.rod_diameter, &self.stiffness, g, p)
+                .min_translational();
+        };
+        let s = ktt - ktr * c.solve(&ktr.transpose());
+        let smallest = ((s + s.transpose()) * 0.5).symmetric_eigenvalues().min();
+        if smallest > 0.0 && smallest.is_finite() {
+            smallest
+        } else {
+            0.0
+        }
     }
 
     /// The rods' twist Jacobian at the geometry `g` (docs/model.md section 9):

@@ -252,6 +252,30 @@ mod tests {
     }
 
     #[test]
+    fn min_translational_stiffness_is_the_stiffness_modules() {
+        let w = default_workspace(0.04, [0.05, 0.1, -0.2]);
+        let d = crate::robot_file::RobotDescription::default_robot();
+        let mut checked = 0;
+        for k in (0..w.len()).step_by(11) {
+            let p = w.position(k);
+            let Some(g) = w.geometry(p) else { continue };
+            let p = nalgebra::Vector3::from(p);
+            let want = crate::stiffness::PoseStiffness::new(
+                w.checker.robot.params(),
+                &d.envelopes.rod_diameter,
+                &d.stiffness,
+                &g,
+                &p,
+            )
+            .min_translational();
+            let got = w.checker.min_translational(&g, &p);
+            assert!((got - want).abs() <= 1e-9 * want, "{k}: {got} {want}");
+            checked += 1;
+        }
+        assert!(checked > 100, "{checked}");
+    }
+
+    #[test]
     fn the_default_box_holds_every_reachable_point() {
         // Points just outside the default box, on a grid around it: none reachable.
         let w = default_workspace(0.02, [0.0; 3]);
