@@ -513,3 +513,38 @@ fn a_bad_workspace_task_is_refused_naming_its_key() {
         assert!(e.contains(key), "{table}: {e}");
     }
 }
+
+#[test]
+fn a_failed_write_leaves_no_output_and_no_staging_directory() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let robot = dir.path().join("robot.toml");
+    std::fs::write(&robot, robot_file::DEFAULT_TOML).expect("write");
+    let out = dir.path().join("out");
+    // The second write of the process is workspace.parquet's creation, after workspace.csv's.
+    let o = Command::new(env!("CARGO_BIN_EXE_pgk"))
+        .args([
+            "workspace",
+            &s(&robot),
+            "--out",
+            &s(&out),
+            "--box",
+            BOX,
+            "--step",
+            "0.04",
+        ])
+        .env("PGK_INJECT_WRITE_FAILURE", "2")
+        .output()
+        .expect("runs");
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no space left on device"), "{err}");
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name())
+        .collect();
+    assert_eq!(
+        left,
+        vec![std::ffi::OsString::from("robot.toml")],
+        "{left:?}"
+    );
+}
