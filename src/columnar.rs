@@ -388,6 +388,12 @@ mod tests {
                 } else {
                     1e6 * x
                 },
+                workspace_volume_m3: f64::NAN,
+                workspace_inside_fraction: if k.is_multiple_of(3) {
+                    x * 1e-3
+                } else {
+                    f64::NAN
+                },
             })
         };
         Row {
@@ -468,6 +474,13 @@ mod tests {
                         Field::Double(z.min_translational_stiffness)
                     };
                     assert_eq!(f[j + 6], &k_min);
+                    assert_eq!(f[j + 7], &Field::Null);
+                    let fraction = if z.workspace_inside_fraction.is_nan() {
+                        Field::Null
+                    } else {
+                        Field::Double(z.workspace_inside_fraction)
+                    };
+                    assert_eq!(f[j + 8], &fraction);
                 }
             }
             count += 1;

@@ -25,5 +25,8 @@ pub mod plot_style;
 pub mod study;
 mod study_curves;
 mod study_plot;
+pub mod workspace;
+pub mod workspace_parquet;
+pub mod workspace_plot;
 
 pub use error::{Error, Result};

@@ -386,6 +386,8 @@ impl RowReader {
                     max_joint_angle: f64::NAN,
                     max_deflection: f64::NAN,
                     min_translational_stiffness: f64::NAN,
+                    workspace_volume_m3: f64::NAN,
+                    workspace_inside_fraction: f64::NAN,
                 };
                 for (j, m) in Metric::RUN[1..].iter().enumerate() {
                     m.set_run(&mut z, num(&cells[k + 1 + j])?);

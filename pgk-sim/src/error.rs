@@ -115,6 +115,16 @@ pub enum Error {
     /// 1e-5) at t = 0.41 s`.
     #[error("{0}")]
     Deflection(String),
+    /// An input of a workspace is refused (docs/model.md section 13), named as its caller
+    /// names it: a flag of `pgk workspace` (`--step`) or a study key
+    /// (`study.toml: task[2].workspace.step`).
+    #[error("{field}: {message}")]
+    Workspace {
+        /// The flag or key.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// `, column 3 (`x2`)` or nothing.

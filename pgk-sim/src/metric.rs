@@ -14,7 +14,7 @@ use crate::sizing::{ActuatorSizing, RunSizing};
 pub enum Worse {
     /// Larger is worse (forces, speeds, power, work, time over capacity).
     Higher,
-    /// Smaller is worse (force indices, stroke margin, inverse condition).
+    /// Smaller is worse (force indices, stroke margin, inverse condition, workspace).
     Lower,
     /// Neither: a time or a capacity, reported but not ranked.
     Neither,
@@ -65,6 +65,10 @@ pub enum Metric {
     MaxDeflection,
     /// The smallest translational stiffness of P (N/m; docs/model.md section 12).
     MinTranslationalStiffness,
+    /// The volume of a constant-orientation workspace (m³; docs/model.md section 13).
+    WorkspaceVolume,
+    /// The fraction of a workspace grid's points inside (docs/model.md section 13).
+    WorkspaceInsideFraction,
 }
 
 impl Metric {
@@ -86,7 +90,7 @@ impl Metric {
     ];
 
     /// The run-level metrics, in the order of a study's columns.
-    pub const RUN: [Metric; 7] = [
+    pub const RUN: [Metric; 9] = [
         Metric::Saturated,
         Metric::AllActuatorMinAfi,
         Metric::MinInverseCondition,
@@ -94,6 +98,8 @@ impl Metric {
         Metric::MaxJointAngle,
         Metric::MaxDeflection,
         Metric::MinTranslationalStiffness,
+        Metric::WorkspaceVolume,
+        Metric::WorkspaceInsideFraction,
     ];
 
     /// Every metric: the per-actuator ones, then the run-level ones.
@@ -124,6 +130,8 @@ impl Metric {
             Metric::MaxJointAngle => "max_joint_angle_deg",
             Metric::MaxDeflection => "max_deflection_m",
             Metric::MinTranslationalStiffness => "min_translational_stiffness_N_per_m",
+            Metric::WorkspaceVolume => "workspace_volume_m3",
+            Metric::WorkspaceInsideFraction => "workspace_inside_fraction",
         }
     }
 
@@ -143,7 +151,8 @@ impl Metric {
             Metric::StrokeMargin | Metric::MinClearance | Metric::MaxDeflection => "m",
             Metric::MinTranslationalStiffness => "N/m",
             Metric::MaxJointAngle => "°",
-            Metric::MinInverseCondition => "1",
+            Metric::MinInverseCondition | Metric::WorkspaceInsideFraction => "1",
+            Metric::WorkspaceVolume => "m³",
             Metric::Saturated => "–",
         }
     }
@@ -177,7 +186,9 @@ impl Metric {
             | Metric::AllActuatorMinAfi
             | Metric::MinInverseCondition
             | Metric::MinClearance
-            | Metric::MinTranslationalStiffness => Worse::Lower,
+            | Metric::MinTranslationalStiffness
+            | Metric::WorkspaceVolume
+            | Metric::WorkspaceInsideFraction => Worse::Lower,
             Metric::PeakForceTime | Metric::Capacity | Metric::MinAfiTime => Worse::Neither,
         }
     }
@@ -204,7 +215,9 @@ impl Metric {
             | Metric::MinClearance
             | Metric::MaxJointAngle
             | Metric::MaxDeflection
-            | Metric::MinTranslationalStiffness => f64::NAN,
+            | Metric::MinTranslationalStiffness
+            | Metric::WorkspaceVolume
+            | Metric::WorkspaceInsideFraction => f64::NAN,
         }
     }
 
@@ -230,7 +243,9 @@ impl Metric {
             | Metric::MinClearance
             | Metric::MaxJointAngle
             | Metric::MaxDeflection
-            | Metric::MinTranslationalStiffness => {
+            | Metric::MinTranslationalStiffness
+            | Metric::WorkspaceVolume
+            | Metric::WorkspaceInsideFraction => {
                 return;
             }
         };
@@ -249,6 +264,8 @@ impl Metric {
             Metric::MaxJointAngle => z.max_joint_angle,
             Metric::MaxDeflection => z.max_deflection,
             Metric::MinTranslationalStiffness => z.min_translational_stiffness,
+            Metric::WorkspaceVolume => z.workspace_volume_m3,
+            Metric::WorkspaceInsideFraction => z.workspace_inside_fraction,
             m => {
                 let values = z.actuators.iter().map(|a| m.of_actuator(a));
                 match m.worse() {
@@ -269,6 +286,8 @@ impl Metric {
             Metric::MaxJointAngle => &mut z.max_joint_angle,
             Metric::MaxDeflection => &mut z.max_deflection,
             Metric::MinTranslationalStiffness => &mut z.min_translational_stiffness,
+            Metric::WorkspaceVolume => &mut z.workspace_volume_m3,
+            Metric::WorkspaceInsideFraction => &mut z.workspace_inside_fraction,
             _ => return,
         };
         *field = v;
