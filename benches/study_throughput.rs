@@ -10,7 +10,7 @@
 //! block ratios (45 blocks: with 15, runs of the same code on this shared machine
 //! scattered from 1.15 to 1.42), with their quartiles, and the ratio of each side's
 //! fastest block (the least disturbed). Then the end-to-end rate on every thread, and the
-//! projected time of the 10,000-design and a 10⁶-design study.
+//! projected time of a 10,000-design and a 10⁶-design study.
 //!
 //! Run: `cargo bench --bench study_throughput` (under a minute); BENCHMARKS.md has the
 //! numbers.

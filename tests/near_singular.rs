@@ -1,4 +1,4 @@
-//! Near-singular poses (issue 7): the actuator forces stay right as the twist Jacobian `J`
+//! Near-singular poses: the actuator forces stay right as the twist Jacobian `J`
 //! approaches a singularity, against the independent reference, up to a 2-norm condition
 //! number of 1e6; beyond [`MAX_CONDITION`] (a 1-norm estimate, 1e8) they are refused with
 //! `Error::Singular` carrying the estimate, never returned wrong.

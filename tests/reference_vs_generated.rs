@@ -486,7 +486,7 @@ impl Stats {
 }
 
 // ---------------------------------------------------------------------------------------
-// Finite-difference helpers (4th-order central stencils).
+// Finite differences (4th-order central stencils).
 // ---------------------------------------------------------------------------------------
 
 /// `f'(0) ≈ (f(−2h) − 8f(−h) + 8f(h) − f(2h)) / 12h` on vectors.

@@ -1,4 +1,4 @@
-//! Small vector and matrix helpers over expressions, enough to write a mechanical model
+//! Small vector and matrix functions over expressions, enough to write a mechanical model
 //! naturally: 3-vectors, 3×3 matrices (rotations), dot and cross products, matrix
 //! products, gradients, Jacobians and Hessians.
 

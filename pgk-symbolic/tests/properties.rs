@@ -294,7 +294,7 @@ fn point<const N: usize>() -> impl Strategy<Value = [f64; N]> {
     prop::array::uniform(-2.0..=2.0_f64)
 }
 
-// ----- helpers -------------------------------------------------------------------------
+// ----- shared test code --------------------------------------------------------------
 
 const NAMES: [&str; 4] = ["x", "y", "z", "w"];
 
@@ -577,7 +577,7 @@ proptest! {
         prop_assert_eq!(g.jacobian(&[f], &syms)?, vec![grad]);
     }
 
-    /// Vector helpers agree with plain `f64` linear algebra on the evaluated operands
+    /// The vector functions agree with plain `f64` linear algebra on the evaluated operands
     /// (with the reference's error scale computed alongside, see [`V`]); `a·(a×b) = 0`;
     /// and `R·Rᵀ` is exactly the identity for a symbolic angle (the Pythagorean rule).
     #[test]
