@@ -35,7 +35,8 @@ pub enum Metric {
     PeakPower,
     /// `∫ max(τ_i·q̇_i, 0) dt` (J).
     PositiveWork,
-    /// The capacity at the peak force's speed (N).
+    /// `C_i(|q̇_i|)` at the peak force's sample, the first where `|τ_i|` is largest (N;
+    /// docs/model.md section 9).
     Capacity,
     /// Time with `|τ_i| > C_i` (s).
     TimeOverCapacity,

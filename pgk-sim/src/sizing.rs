@@ -29,8 +29,11 @@ pub struct ActuatorSizing {
     pub peak_power: f64,
     /// `∫ max(τ_i·q̇_i, 0) dt` (J): the work the actuator delivers.
     pub positive_work: f64,
-    /// The capacity the force index uses at the peak force's speed (N; `Q_max,i` without
-    /// a speed-dependent capacity).
+    /// `C_i(|q̇_i|)` at the peak force's sample (N): the capacity at the speed of the first
+    /// sample where `|τ_i|` reaches [`Self::peak_force`], the sample of
+    /// [`Self::peak_force_time`]; `Q_max,i` without a speed-dependent capacity
+    /// (docs/model.md section 9). Not the run's smallest capacity: the time over capacity
+    /// and the minimum force index account for every sample.
     pub capacity: f64,
     /// The measure of `{t : |τ_i(t)| > C_i(t)}` (s).
     pub time_over_capacity: f64,
