@@ -432,7 +432,7 @@ pub struct GenerateArgs {
     #[arg(long)]
     pub prefix: Option<String>,
     /// The scalar type: `f64` (`double` in C) or `f32` (`float`, for single-precision
-    /// FPUs; every constant the nearest f32; accuracy in README, "Single precision").
+    /// FPUs; every constant the nearest f32; accuracy in docs/codegen.md, "Single precision").
     #[arg(long, value_parser = choice(pgk_codegen::Scalar::ALL, pgk_codegen::Scalar::name), default_value_t = pgk_codegen::Scalar::F64)]
     pub scalar: pgk_codegen::Scalar,
 }

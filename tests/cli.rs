@@ -623,12 +623,13 @@ fn the_readme_quotes_the_committed_figures() {
     let summary = json(
         &std::fs::read_to_string(format!("{root}/docs/figures/summary.json")).expect("summary"),
     );
-    for doc in ["README.md", "docs/reproducing.md"] {
+    // docs/reproducing.md has every run of the paper; the README six of them.
+    for (doc, runs) in [("README.md", 6), ("docs/reproducing.md", 24)] {
         let text = std::fs::read_to_string(format!("{root}/{doc}")).expect("doc");
         assert_eq!(
             quoted_runs(&text, &summary),
-            24,
-            "{doc}: every run of the paper"
+            runs,
+            "{doc}: runs of the paper"
         );
     }
 }

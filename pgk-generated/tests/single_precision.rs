@@ -1,7 +1,7 @@
 //! The `f32` modules against their `f64` twins: every output of every function, on random
 //! robots and random states near the home pose, agrees to single precision. Both sides get
 //! the same inputs (the f64 side the f32 inputs widened back), so the difference is the
-//! arithmetic's alone; README ("Single precision") measures the whole error, input
+//! arithmetic's alone; docs/codegen.md ("Single precision") measures the whole error, input
 //! rounding included, along the paper's motions and near singular poses.
 #![cfg(feature = "f32")]
 #![allow(clippy::unwrap_used, missing_docs)]

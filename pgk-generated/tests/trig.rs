@@ -6,7 +6,7 @@
 //! subnormal values, the boundary of the scalar fallback, NaN and the infinities; with the
 //! path the CPU gets and with the baseline path. It also prints how far
 //! `libm::sincos` is from `std`'s `sin_cos` (glibc's on Linux) in ULP over the same
-//! arguments (README, BENCHMARKS.md).
+//! arguments (docs/codegen.md, BENCHMARKS.md).
 #![cfg(feature = "batch")]
 #![allow(clippy::unwrap_used, missing_docs)]
 

@@ -2,7 +2,7 @@
 //! positions q, the mass matrix M and the actuator forces τ along the paper's test motions
 //! (every sample of every variant of `paper::test_sets()`, default robot, `rpy`) and on
 //! random reachable states of random robots, binned by the conditioning of the twist
-//! Jacobian and by the stroke. Prints the README's table ("Single precision"):
+//! Jacobian and by the stroke. Prints docs/codegen.md's table ("Single precision"):
 //!
 //! ```sh
 //! cargo test --release -p pgk-sim --test single_precision -- --nocapture
@@ -202,7 +202,7 @@ fn random_errors(robots: usize, per_robot: usize) -> Vec<Errors> {
     out
 }
 
-/// Measured bounds (the command in the module doc; README has the table), each about 2×
+/// Measured bounds (the command in the module doc; docs/codegen.md has the table), each about 2×
 /// the largest error measured, for other libms and compilers. On the paper's test sets
 /// (all 8 × 3 × 401 samples) the largest errors were q 9.5e-8, M 9.2e-8, τ 1.7e-6 (the
 /// f32 solve of a Jacobian whose 1/cond₂ goes down to 0.014 there).

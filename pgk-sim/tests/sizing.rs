@@ -194,8 +194,8 @@ fn time_over_capacity_is_exact_for_linear_force() {
 
 #[test]
 fn a_saturating_simulation_reports_its_worst_actuator() {
-    // The saturating example of README and docs/commands.md: curvilinear, λ = 45°, T = 0.5 s, F_c = 200 N on the default
-    // robot reaches about 550 N against 400 N.
+    // The saturating example of docs/commands.md: curvilinear, λ = 45°, T = 0.5 s, F_c = 200 N
+    // on the default robot reaches about 550 N against 400 N.
     let config = MotionConfig {
         path: Some(PathKind::Curvilinear),
         law: Some(LawKind::Quintic),
