@@ -161,7 +161,8 @@ pub struct ActuatorSummary {
     pub peak_power_W: f64,
     /// `∫ max(τ_i·q̇_i, 0) dt` (J).
     pub positive_work_J: f64,
-    /// The capacity the force index uses (N).
+    /// The capacity at the peak force's sample, `C_i(|q̇_i|)` there (N; docs/model.md
+    /// section 9).
     pub capacity_N: f64,
     /// How long `|τ_i|` exceeds the capacity (s).
     pub time_over_capacity_s: f64,

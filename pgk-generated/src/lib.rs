@@ -97,7 +97,7 @@ pub mod rpy_default {
 /// (`f32` methods with `std`, libm's `sqrtf`/`sinf`/`cosf` without). Same signatures,
 /// units and frames as [`rpy`], over `[f32; N]` and [`Params<f32>`](Params)
 /// ([`Params::to_f32`]). For single-precision FPUs (Cortex-M4F/M7-class). Accuracy
-/// against `f64`, measured in README ("Single precision"): along the paper's motions q
+/// against `f64`, measured in docs/codegen.md ("Single precision"): along the paper's motions q
 /// and M to 1e-7 relative (norm-wise), τ (after an f32 solve of Jᵀ) to 2e-6; the error
 /// grows with the twist Jacobian's condition number (τ about cond₂(J)·2e-7).
 #[cfg(feature = "f32")]
