@@ -11,7 +11,6 @@ use rayon::prelude::*;
 use crate::error::Result;
 use crate::plot::figure;
 use crate::plot_style::{Drawn, draw_curve, draw_mesh, legend_sample, titled};
-use crate::study_plot::short;
 use pgk_sim::rank::Entry;
 use pgk_sim::simulate::Sample;
 use pgk_sim::study::{AxisValue, Study, Task, TaskKind};
@@ -231,4 +230,15 @@ fn envelopes<DB: DrawingBackend>(
         ("sans-serif", 17).into_font(),
     ))?;
     Ok(())
+}
+
+/// `x` with at most four decimals, trailing zeros dropped, never `-0`.
+pub(crate) fn short(x: f64) -> String {
+    let s = format!("{x:.4}");
+    let t = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &s
+    };
+    if t == "-0" { "0".into() } else { t.to_owned() }
 }

@@ -9,6 +9,7 @@
 //! by side within a column where the axis has few values, so that the designs of one
 //! column are told apart.
 
+use crate::study_curves::short;
 use std::path::Path;
 
 use plotters::prelude::*;
@@ -246,17 +247,6 @@ pub(crate) fn value_label(v: &AxisValue) -> String {
         AxisValue::One(x) => short(*x),
         AxisValue::Legs(l) => l.iter().map(|&x| short(x)).collect::<Vec<_>>().join(", "),
     }
-}
-
-/// `x` with at most four decimals, trailing zeros dropped, never `-0`.
-pub(crate) fn short(x: f64) -> String {
-    let s = format!("{x:.4}");
-    let t = if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.')
-    } else {
-        &s
-    };
-    if t == "-0" { "0".into() } else { t.to_owned() }
 }
 
 /// A file-name-safe form of a key: letters, digits, `_` and `-` kept, others `_`.

@@ -26,18 +26,8 @@ use crate::workspace_plot::Pictures;
 
 /// The rows' file.
 pub const CSV: &str = "workspace.csv";
-/// The rows' columns, in order.
-pub const COLUMNS: [&str; 9] = [
-    "x",
-    "y",
-    "z",
-    "inside",
-    "reason",
-    "inverse_condition",
-    "max_joint_angle_deg",
-    "min_clearance_m",
-    "min_translational_stiffness_N_per_m",
-];
+/// The rows' columns, in order (the Parquet file's too).
+pub use crate::workspace_parquet::COLUMNS;
 
 /// What `pgk workspace` was asked for: plain values, the flags' meaning.
 #[derive(Clone, Debug, PartialEq)]

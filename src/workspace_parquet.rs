@@ -23,7 +23,19 @@ use parquet::schema::types::{ColumnPath, Type};
 use pgk_sim::workspace::Point;
 
 use crate::error::{Error, Result};
-use crate::workspace::COLUMNS;
+
+/// The rows' columns, in order.
+pub const COLUMNS: [&str; 9] = [
+    "x",
+    "y",
+    "z",
+    "inside",
+    "reason",
+    "inverse_condition",
+    "max_joint_angle_deg",
+    "min_clearance_m",
+    "min_translational_stiffness_N_per_m",
+];
 
 /// The file's name.
 pub const PARQUET: &str = "workspace.parquet";

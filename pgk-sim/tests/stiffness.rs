@@ -2,14 +2,24 @@
 //! section's sum built from the reference's kinematics, the twist Jacobian's route
 //! `K = Jᵀ·diag(k_i (n_i·u_i)²)·J`, and the Hessian of the legs' spring energy by finite
 //! differences; the deflection and the smallest translational stiffness by their
-//! definitions; the robot-file keys.
+//! definitions; the robot-file keys. And a run's stiffness: the cheap per-sample route (the
+//! Schur complement and the 3×3 eigenvalue) against the full 6×6 inverse; a run's largest
+//! deflection and smallest translational stiffness against the section's definitions at
+//! every sample; a study's metrics against the run's; a task's `max_deflection_m`.
 
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use pgk_generated::{Convention, Robot};
 use pgk_reference::Reference;
 use pgk_sim::clearance::PoseGeometry;
 use pgk_sim::robot_file;
-use pgk_sim::stiffness::{PoseStiffness, Stiffness, rod_stiffness};
+use std::path::{Path, PathBuf};
+
+use pgk_sim::motion::MotionConfig;
+use pgk_sim::robot_file::RobotDescription;
+use pgk_sim::stiffness::{
+    PoseStiffness, Stiffness, Translational, largest_eigenvalue, rod_stiffness,
+};
+use pgk_sim::study::Study;
 use pgk_testkit::Rng;
 
 /// A random robot near the default, rods of 10–20 mm, moduli and actuators varied, and a
@@ -223,4 +233,258 @@ fn the_robot_file_keys_read_check_and_round_trip() {
             assert!(e.contains(w), "{e} lacks {w}");
         }
     }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn the_cheap_route_equals_the_full_inverse() {
+    let mut rng = Rng::new(0x5C_4E);
+    let mut near_singular = 0;
+    for _ in 0..500 {
+        let (robot, diameter, s, x) = case(&mut rng);
+        let g = PoseGeometry::at(&robot, &x).expect("reachable");
+        let p = Vector3::new(x[0], x[1], x[2]);
+        let w = Vector6::from_fn(|_, _| rng.signed(0.0, 200.0));
+        let full = PoseStiffness::new(robot.params(), &diameter, &s, &g, &p);
+        // Near a parallel singularity (cond(K) > 1e8: P moves metres under newtons) no
+        // two routes agree to 1e-9; such poses are counted, and must be rare.
+        let e = full.matrix.symmetric_eigenvalues();
+        if e.max() / e.min() > 1e8 {
+            near_singular += 1;
+            continue;
+        }
+        let cheap = Translational::new(robot.params(), &diameter, &s, &g, &p, &w);
+        let d = full.translation(&w).expect("regular");
+        assert!(rel(cheap.deflection, d) < 1e-9, "{} {d}", cheap.deflection);
+        let k = full.min_translational();
+        assert!(rel(cheap.stiffness, k) < 1e-9, "{} {k}", cheap.stiffness);
+    }
+    assert!(near_singular <= 10, "{near_singular}");
+}
+
+#[test]
+fn the_largest_eigenvalue_holds_where_eigenvalues_coincide() {
+    let mut rng = Rng::new(0xE16);
+    for _ in 0..2000 {
+        // A random rotation of eigenvalues spread over up to eight decades, some equal.
+        let spread = 10f64.powf(rng.range(0.0, 8.0));
+        let mut e = [1.0, rng.range(1.0, spread), spread];
+        let u = rng.range(0.0, 1.0);
+        if u < 0.2 {
+            // The two largest coincide (a symmetric robot's horizontal compliances).
+            e[1] = e[2];
+        } else if u < 0.3 {
+            // ... or nearly so.
+            e[1] = e[2] * (1.0 - 1e-9);
+        } else if u < 0.4 {
+            // The two smallest coincide.
+            e[1] = e[0];
+        } else if u < 0.5 {
+            // Nearly a multiple of the identity.
+            e = [spread, spread * (1.0 + 1e-7), spread * (1.0 - 2e-7)];
+        } else if u < 0.55 {
+            e = [spread; 3];
+        }
+        e.swap(0, (u * 1e4) as usize % 3);
+        let axis = Vector3::from_fn(|_, _| rng.signed(0.1, 1.0));
+        let r = nalgebra::Rotation3::new(axis).into_inner();
+        let a: Matrix3<f64> = r * Matrix3::from_diagonal(&Vector3::from(e)) * r.transpose();
+        let a = (a + a.transpose()) * 0.5;
+        let ours = largest_eigenvalue(&a);
+        let theirs = a.symmetric_eigenvalues().max();
+        assert!(rel(ours, theirs) < 1e-12, "{ours} {theirs} of {e:?}");
+    }
+    assert_eq!(largest_eigenvalue(&Matrix3::identity()), 1.0);
+    assert_eq!(
+        largest_eigenvalue(&Matrix3::from_diagonal(&Vector3::new(1.0, 5.0, 2.0))),
+        5.0
+    );
+}
+
+/// Section 12 at pose `x` from the reference's kinematics ([`independent`]) and a 6×6 LU
+/// inverse: `(|δp|, 1/λ_max(C_tt))` under `w`.
+fn independent_translational(
+    robot: &Robot,
+    diameter: &[f64; 6],
+    s: &Stiffness,
+    x: &[f64; 6],
+    w: &Vector6<f64>,
+) -> (f64, f64) {
+    let c = independent(robot, diameter, s, x)
+        .lu()
+        .try_inverse()
+        .expect("regular");
+    let d = c * w;
+    let ctt: Matrix3<f64> = c.fixed_view::<3, 3>(0, 0).into_owned();
+    let ctt = (ctt + ctt.transpose()) * 0.5;
+    (
+        d.fixed_rows::<3>(0).norm(),
+        1.0 / ctt.symmetric_eigenvalues().max(),
+    )
+}
+
+/// A robot near the default with rods and actuators of its own, as a robot description.
+fn description(rng: &mut Rng) -> RobotDescription {
+    let mut r = robot_file::parse(robot_file::DEFAULT_TOML, "default.toml").expect("default");
+    r.design = pgk_testkit::robot_near_default(rng);
+    r.envelopes.rod_diameter = core::array::from_fn(|_| rng.range(0.01, 0.02));
+    r.stiffness = Stiffness {
+        youngs_modulus: core::array::from_fn(|_| rng.range(70e9, 210e9)),
+        actuator: core::array::from_fn(|_| rng.range(5e7, 5e8)),
+    };
+    r
+}
+
+#[test]
+fn a_runs_extremes_are_the_definitions_at_every_sample() {
+    let mut rng = Rng::new(0xDEF1);
+    let mut compared = 0;
+    for k in 0..12 {
+        let mut robot = description(&mut rng);
+        if k % 3 == 0 {
+            // The default design, whose parts keep clear: the study's route runs.
+            robot.design = robot_file::parse(robot_file::DEFAULT_TOML, "d.toml")
+                .expect("default")
+                .design;
+        }
+        let config = MotionConfig {
+            path: Some(if k % 2 == 0 {
+                pgk_sim::motion::PathKind::Rectilinear
+            } else {
+                pgk_sim::motion::PathKind::Curvilinear
+            }),
+            samples: Some(61),
+            period: Some(rng.range(0.5, 5.0)),
+            cutting_force: Some(rng.range(10.0, 300.0)),
+            height: Some(rng.range(0.25, 0.35)),
+            ..MotionConfig::default()
+        };
+        let job = pgk_sim::paper::job(&robot, "run", &config).expect("job");
+        let run = pgk_sim::simulate::run_job(&job).expect("run");
+        let report = run.stiffness.expect("a run has its stiffness");
+        let model = &job.robot;
+        let (mut dmax, mut tmax, mut kmin, mut tmin) = (0.0, 0.0, f64::INFINITY, 0.0);
+        for s in &run.samples {
+            let x: [f64; 6] = s.state.x.into();
+            let (d, kk) = independent_translational(
+                model,
+                &robot.envelopes.rod_diameter,
+                &robot.stiffness,
+                &x,
+                &s.state.wrench,
+            );
+            assert!(rel(s.deflection, d) < 1e-9, "{} {d}", s.deflection);
+            assert!(rel(s.stiffness, kk) < 1e-9, "{} {kk}", s.stiffness);
+            if d > dmax {
+                (dmax, tmax) = (d, s.state.t);
+            }
+            if kk < kmin {
+                (kmin, tmin) = (kk, s.state.t);
+            }
+        }
+        assert!(rel(report.max_deflection.value, dmax) < 1e-9);
+        assert!(rel(report.min_translational_stiffness.value, kmin) < 1e-9);
+        // The time of the extreme, unless two samples are within rounding of it.
+        let near = |v: f64, f: &dyn Fn(&pgk_sim::simulate::Sample) -> f64| {
+            run.samples.iter().filter(|s| rel(f(s), v) < 1e-9).count()
+        };
+        if near(dmax, &|s| s.deflection) == 1 {
+            assert_eq!(report.max_deflection.t, Some(tmax));
+        }
+        if near(kmin, &|s| s.stiffness) == 1 {
+            assert_eq!(report.min_translational_stiffness.t, Some(tmin));
+        }
+        assert!(report.max_deflection.value > 0.0);
+        // The study's route (no samples kept) gives the run's numbers to the bit, or the
+        // run's geometry failure.
+        let evaluator = pgk_sim::simulate::Evaluator::default();
+        match pgk_sim::simulate::sizing_of_job(&job, evaluator) {
+            Ok(sizing) => {
+                compared += 1;
+                assert_eq!(sizing.max_deflection, run.sizing.max_deflection);
+                assert_eq!(
+                    sizing.min_translational_stiffness,
+                    run.sizing.min_translational_stiffness
+                );
+            }
+            Err(pgk_sim::Error::Geometry(reason)) => {
+                assert_eq!(run.geometry.and_then(|g| g.reason()), Some(reason));
+            }
+            Err(e) => panic!("{e}"),
+        }
+        assert_eq!(run.sizing.max_deflection, report.max_deflection.value);
+    }
+    assert!(compared >= 4, "{compared}");
+}
+
+/// A fresh directory holding `robot.toml` (the default robot).
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "pgk-sim-run-stiffness-{}-{name}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    std::fs::write(dir.join("robot.toml"), robot_file::DEFAULT_TOML).expect("write");
+    dir
+}
+
+fn load(dir: &Path, study: &str) -> Result<Study, pgk_sim::Error> {
+    let path = dir.join("study.toml");
+    std::fs::write(&path, study).expect("write");
+    Study::load(&path)
+}
+
+#[test]
+fn a_task_tolerance_makes_a_design_that_exceeds_it_infeasible() {
+    let dir = scratch("tolerance");
+    // The default robot's line at F_c = 50 N deflects P by 13.6 µm at most.
+    let study = |limit: &str| {
+        format!(
+            "robot = \"robot.toml\"\n\
+             [[axis]]\nkey = \"rod.length\"\nvalues = [0.75]\n\
+             [[task]]\nname = \"line\"\nsamples = 41\nmax_deflection_m = {limit}\n\
+             [[task]]\nname = \"still\"\nmax_deflection_m = {limit}\n\
+             [task.poses]\nx = 0.0\ny = 0.0\nz = {{ range = [0.3, 0.4], steps = 3 }}\n\
+             roll_deg = 0\npitch_deg = 0\nyaw_deg = 0\nwrench = [50.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n"
+        )
+    };
+    let loose = load(&dir, &study("1e-3")).expect("valid");
+    let rows = loose.evaluate(0);
+    let line = rows[0].as_ref().expect("feasible");
+    assert!(
+        line.max_deflection > 1e-6 && line.max_deflection < 1e-3,
+        "{}",
+        line.max_deflection
+    );
+    assert!(line.min_translational_stiffness > 1e6);
+    let still = rows[1].as_ref().expect("feasible");
+    assert!(still.max_deflection > 0.0);
+    let tight = load(&dir, &study("1e-7")).expect("valid");
+    for r in tight.evaluate(0) {
+        let reason = r.expect_err("infeasible");
+        assert!(reason.starts_with("deflection: "), "{reason}");
+        assert!(
+            reason.contains("> 0.1 µm (max_deflection_m = 1e-7)"),
+            "{reason}"
+        );
+    }
+    // The time of the largest deflection, for the motion.
+    let reason = tight.evaluate(0).remove(0).expect_err("infeasible");
+    assert!(reason.contains(" at t = "), "{reason}");
+    for (bad, wanted) in [
+        ("0", "> 0"),
+        ("-1e-5", "> 0"),
+        ("\"x\"", "\"x\""),
+        ("inf", "> 0"),
+    ] {
+        let e = load(&dir, &study(bad)).expect_err("refused").to_string();
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.contains("max_deflection_m"), "{e}");
+        assert!(e.contains(wanted), "{e} lacks {wanted}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
