@@ -547,16 +547,10 @@ fn tilts_deg(p: &Params) -> [f64; 6] {
         } else {
             u[0].hypot(u[1])
         };
-        as_given(sin.atan2(u[2]).to_degrees())
+        // As the user wrote it: 60, not 59.99999999999999 (the round trip through radians
+        // and the guide's direction moves it by a few units in the last place).
+        pgk_sim::points::snapped(sin.atan2(u[2]).to_degrees())
     })
-}
-
-/// A value in degrees recovered from its radians as the user wrote it: rounded to 12
-/// significant digits, so a tilt given as 60° reads `60`, not `59.99999999999999` (the
-/// round trip through radians and the guide's direction moves it by a few units in the
-/// 16th digit; a value given with more than 12 digits keeps its first 12).
-fn as_given(deg: f64) -> f64 {
-    format!("{deg:.11e}").parse().unwrap_or(deg)
 }
 
 /// `x` as the shortest text that reads back as the same `f64`: plain decimal notation
@@ -1146,7 +1140,7 @@ mod tests {
         for given in [60.0, -30.0, 15.0, 0.1, 45.5, 0.0, 12.345678901] {
             let rad: f64 = f64::to_radians(given);
             let (s, c) = rad.sin_cos();
-            assert_eq!(super::as_given(s.atan2(c).to_degrees()), given);
+            assert_eq!(pgk_sim::points::snapped(s.atan2(c).to_degrees()), given);
         }
     }
 }

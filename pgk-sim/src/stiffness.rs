@@ -81,16 +81,12 @@ impl PoseStiffness {
         g: &PoseGeometry,
         p: &Vector3<f64>,
     ) -> PoseStiffness {
+        let constants = Legs::new(params, diameter, stiffness);
         let mut legs = [0.0; LEGS];
         let mut matrix = Matrix6::zeros();
-        for i in 0..LEGS {
-            let rho = params.rod[i];
-            let n = (g.c[i] - g.a[i]) / rho;
-            let u = Vector3::from(params.guide[i]);
-            let nu = n.dot(&u);
-            let k_rod = rod_stiffness(stiffness.youngs_modulus[i], diameter[i], rho);
-            let k = 1.0 / (1.0 / k_rod + nu * nu / stiffness.actuator[i]);
-            legs[i] = k;
+        for (i, leg) in legs.iter_mut().enumerate() {
+            let (n, k) = constants.along_rod(i, g);
+            *leg = k;
             let m = (g.c[i] - p).cross(&n);
             let a = Vector6::new(n[0], n[1], n[2], m[0], m[1], m[2]);
             matrix += k * a * a.transpose();
@@ -181,9 +177,7 @@ impl Translational {
         let mut krr = [0.0; 6];
         let mut ktr = [[0.0; 3]; 3];
         for i in 0..LEGS {
-            let n = (g.c[i] - g.a[i]) * legs.inverse_length[i];
-            let nu = n.dot(&legs.guide[i]);
-            let k = 1.0 / (legs.rod_compliance[i] + nu * nu * legs.actuator_compliance[i]);
+            let (n, k) = legs.along_rod(i, g);
             let m = (g.c[i] - p).cross(&n);
             let (kn, km) = (k * n, k * m);
             add_outer(&mut ktt, &kn, &n);
@@ -256,6 +250,17 @@ impl Legs {
             }),
             actuator_compliance: core::array::from_fn(|i| 1.0 / stiffness.actuator[i]),
         }
+    }
+
+    /// Leg `i`'s rod direction `n_i = (C_i − A_i)/ρ_i` at the geometry `g` and its
+    /// stiffness along it, rod and actuator in series,
+    /// `k_i = 1/(1/k_rod,i + (n_i·u_i)²/k_act,i)` (N/m).
+    #[inline(always)]
+    fn along_rod(&self, i: usize, g: &PoseGeometry) -> (Vector3<f64>, f64) {
+        let n = (g.c[i] - g.a[i]) * self.inverse_length[i];
+        let nu = n.dot(&self.guide[i]);
+        let k = 1.0 / (self.rod_compliance[i] + nu * nu * self.actuator_compliance[i]);
+        (n, k)
     }
 }
 
