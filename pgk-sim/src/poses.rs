@@ -129,20 +129,12 @@ impl PoseGrid {
         label: &str,
     ) -> Result<RunSizing> {
         let mut samples = self.samples(robot, capacities, label)?;
-        let geometry = crate::simulate::geometry_of(robot, envelopes, &samples)?;
+        let (geometry, k) =
+            crate::simulate::checks_of(robot, envelopes, stiffness, max_deflection, &mut samples)?;
         if let Some(reason) = geometry.reason() {
             return Err(crate::Error::Geometry(reason));
         }
         let sizing = sizing::of_static(&samples, robot.params()).with_geometry(&geometry);
-        let Some(k) = crate::simulate::stiffness_of(
-            robot.params(),
-            envelopes.rod_diameter,
-            *stiffness,
-            max_deflection,
-            &mut samples,
-        ) else {
-            return Ok(sizing);
-        };
         if let Some(reason) = k.reason() {
             return Err(crate::Error::Deflection(reason));
         }

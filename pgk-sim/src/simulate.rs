@@ -350,39 +350,22 @@ pub fn simulate_on(
 }
 
 /// The clearances and joint angles of `samples` (in time order) of a run on `robot` with
-/// the envelopes `env` (docs/model.md section 11); an error when the joints' home pose
-/// is not reached by `robot` inside its strokes.
-pub fn geometry_of(robot: &Robot, env: &Envelopes, samples: &[Sample]) -> Result<GeometryReport> {
-    let mut tracker = GeometryTracker::new(robot, env)?;
-    for s in samples {
-        tracker.add_joints(
-            s.state.t,
-            &s.q.into(),
-            &s.state.x.into(),
-            &s.rotation,
-            &s.joints,
-        );
-    }
-    // A run has at least one sample.
-    tracker
-        .report()
-        .ok_or_else(|| Error::Geometry("a run without samples has no geometry".into()))
-}
-
-/// The stiffness of `samples` (in time order) of a run on the robot `params` with rods of
-/// diameters `diameter` (m), the moduli and actuators of `stiffness` and the tolerance
-/// `limit` (m): each sample's deflection under its wrench and smallest translational
-/// stiffness set, and the run's extremes (docs/model.md section 12). A sample the model
-/// refused (NaN) is skipped. `None` without samples.
-pub fn stiffness_of(
-    params: &Params,
-    diameter: [f64; 6],
-    stiffness: Stiffness,
+/// the envelopes `env` (docs/model.md section 11), and its stiffness with the moduli and
+/// actuators of `stiffness` and the tolerance `limit` (m; section 12): each sample's
+/// deflection under its wrench and smallest translational stiffness set. One pass, each
+/// sample's legs computed once for both. An error when the joints' home pose is not
+/// reached by `robot` inside its strokes.
+pub fn checks_of(
+    robot: &Robot,
+    env: &Envelopes,
+    stiffness: &Stiffness,
     limit: Option<f64>,
     samples: &mut [Sample],
-) -> Option<StiffnessReport> {
-    let mut tracker = StiffnessTracker::new(params, &diameter, &stiffness, limit);
-    for s in samples.iter_mut().filter(|s| s.q[0].is_finite()) {
+) -> Result<(GeometryReport, StiffnessReport)> {
+    let params = robot.params();
+    let mut geometry = GeometryTracker::new(robot, env)?;
+    let mut k = StiffnessTracker::new(params, &env.rod_diameter, stiffness, limit);
+    for s in samples.iter_mut() {
         let x: [f64; 6] = s.state.x.into();
         let g = crate::clearance::PoseGeometry::from_joints(
             params,
@@ -391,13 +374,18 @@ pub fn stiffness_of(
             &s.rotation,
             &s.joints,
         );
+        geometry.add_geometry(s.state.t, &g);
         let p = nalgebra::Vector3::new(x[0], x[1], x[2]);
         let t = s.state.t.is_finite().then_some(s.state.t);
-        let k = tracker.add(t, &g, &p, &s.state.wrench);
-        s.deflection = k.deflection;
-        s.stiffness = k.stiffness;
+        let at = k.add(t, &g, &p, &s.state.wrench);
+        s.deflection = at.deflection;
+        s.stiffness = at.stiffness;
     }
-    tracker.report()
+    // A run has at least one sample.
+    geometry
+        .report()
+        .zip(k.report())
+        .ok_or_else(|| Error::Geometry("a run without samples has no geometry".into()))
 }
 
 /// `job` simulated ([`simulate_with`]) with its clearances and joint angles
@@ -408,20 +396,17 @@ pub fn stiffness_of(
 /// makes the design infeasible.
 pub fn run_job(job: &Job) -> Result<Run> {
     let mut run = simulate_with(&job.robot, &job.capacities, &job.motion, &job.label)?;
-    let g = geometry_of(&job.robot, &job.envelopes, &run.samples)
-        .map_err(|e| Error::Geometry(format!("{}: {e}", job.label)))?;
-    run.sizing = run.sizing.with_geometry(&g);
-    run.geometry = Some(g);
-    run.stiffness = stiffness_of(
-        job.robot.params(),
-        job.envelopes.rod_diameter,
-        job.stiffness,
+    let (g, k) = checks_of(
+        &job.robot,
+        &job.envelopes,
+        &job.stiffness,
         job.max_deflection,
         &mut run.samples,
-    );
-    if let Some(k) = &run.stiffness {
-        run.sizing = run.sizing.with_stiffness(k);
-    }
+    )
+    .map_err(|e| Error::Geometry(format!("{}: {e}", job.label)))?;
+    run.sizing = run.sizing.with_geometry(&g).with_stiffness(&k);
+    run.geometry = Some(g);
+    run.stiffness = Some(k);
     Ok(run)
 }
 
