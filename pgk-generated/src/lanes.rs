@@ -1,6 +1,6 @@
 //! The lane type of the batched functions ([`crate::rpy_lanes`], [`crate::zxz_lanes`]):
 //! [`LANES`] `f64` values side by side, one state per lane, with element-wise arithmetic
-//! written as plain loops over the array, which LLVM turns into vector instructions
+//! written out lane by lane ([`lanewise!`]), which LLVM turns into vector instructions
 //! (SSE2's two lanes on the default x86-64 target, AVX2's four or AVX-512's eight with
 //! `-C target-cpu=native`; BENCHMARKS.md, "Batched evaluation").
 //!
@@ -12,16 +12,42 @@
 //! feature, `libm` without). So each lane of a batched function is bit-identical to the
 //! scalar function on that lane's state (`tests/batch.rs`, `tests/trig.rs`).
 
-#![allow(
-    clippy::needless_range_loop,
-    reason = "one indexed loop over the lanes per operation, the form LLVM's vectoriser reads"
-)]
-
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// Lanes per [`Lane`]: states per batched call. Four: on the default x86-64 target and
 /// with AVX-512 four beat eight (BENCHMARKS.md, "Batched evaluation", the lane count).
 pub const LANES: usize = 4;
+
+/// `[e(0), e(1), …, e(LANES − 1)]`: the expression `e` of `k` once per lane, written out
+/// without a loop. LLVM vectorises the straight-line lanes as it does loops over them, but
+/// a batched function's thousands of operations compile about 25 times faster without
+/// thousands of small loops to unroll first (BENCHMARKS.md, "Build times").
+macro_rules! lanewise {
+    (|$k:ident| $e:expr) => {
+        [
+            {
+                let $k = 0;
+                $e
+            },
+            {
+                let $k = 1;
+                $e
+            },
+            {
+                let $k = 2;
+                $e
+            },
+            {
+                let $k = 3;
+                $e
+            },
+        ]
+    };
+}
+pub(crate) use lanewise;
+
+// `lanewise!` writes four lanes.
+const _: () = assert!(LANES == 4);
 
 /// [`LANES`] values, one per state (structure of arrays: element `k` of every `Lane` of a
 /// batched call belongs to state `k`). Aligned to 32 bytes, one AVX register.
@@ -39,11 +65,7 @@ impl Lane {
     /// `f` of every lane.
     #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Lane {
-        let mut o = [0.0; LANES];
-        for k in 0..LANES {
-            o[k] = f(self.0[k]);
-        }
-        Lane(o)
+        Lane(lanewise!(|k| f(self.0[k])))
     }
 
     /// The square root of every lane (correctly rounded, as `f64::sqrt`).
@@ -85,33 +107,21 @@ macro_rules! binary {
             type Output = Lane;
             #[inline(always)]
             fn $method(self, r: Lane) -> Lane {
-                let mut o = [0.0; LANES];
-                for k in 0..LANES {
-                    o[k] = self.0[k] $op r.0[k];
-                }
-                Lane(o)
+                Lane(lanewise!(|k| self.0[k] $op r.0[k]))
             }
         }
         impl $trait<f64> for Lane {
             type Output = Lane;
             #[inline(always)]
             fn $method(self, r: f64) -> Lane {
-                let mut o = [0.0; LANES];
-                for k in 0..LANES {
-                    o[k] = self.0[k] $op r;
-                }
-                Lane(o)
+                Lane(lanewise!(|k| self.0[k] $op r))
             }
         }
         impl $trait<Lane> for f64 {
             type Output = Lane;
             #[inline(always)]
             fn $method(self, r: Lane) -> Lane {
-                let mut o = [0.0; LANES];
-                for k in 0..LANES {
-                    o[k] = self $op r.0[k];
-                }
-                Lane(o)
+                Lane(lanewise!(|k| self $op r.0[k]))
             }
         }
     };

@@ -12,27 +12,19 @@
 //! gets the scalar solve's result to the bit; every other lane is marked, and its state
 //! goes through the scalar solve itself (Hager's estimate, the errors).
 
-use crate::lanes::{LANES, Lane};
+use crate::lanes::{LANES, Lane, lanewise};
 use crate::lu::{MAX_GROWTH, MAX_MULTIPLIER};
 use crate::robot::MAX_CONDITION;
 
 /// `larger` of lu.rs, lane by lane: `b` where `b > a`, else `a`.
 #[inline(always)]
 fn larger(a: Lane, b: Lane) -> Lane {
-    let mut o = [0.0; LANES];
-    for k in 0..LANES {
-        o[k] = if b.0[k] > a.0[k] { b.0[k] } else { a.0[k] };
-    }
-    Lane(o)
+    Lane(lanewise!(|k| if b.0[k] > a.0[k] { b.0[k] } else { a.0[k] }))
 }
 
 #[inline(always)]
 fn abs(a: Lane) -> Lane {
-    let mut o = [0.0; LANES];
-    for k in 0..LANES {
-        o[k] = a.0[k].abs();
-    }
-    Lane(o)
+    Lane(lanewise!(|k| a.0[k].abs()))
 }
 
 /// Which lanes a lane solve answered as the scalar solve does.

@@ -36,7 +36,7 @@
     reason = "one indexed loop over the lanes per step; msun's constants as published"
 )]
 
-use crate::lanes::{LANES, Lane};
+use crate::lanes::{LANES, Lane, lanewise};
 
 /// `2/π` to 53 bits (msun's `6.36619772367581382433e-01`, `0x3FE45F30_6DC9C883`; also
 /// `core::f64::consts::FRAC_2_PI`).
@@ -103,51 +103,35 @@ type Mask = [u64; LANES];
 /// The mask of `f(k)` for every lane `k`.
 #[inline(always)]
 fn mask(f: impl Fn(usize) -> bool) -> Mask {
-    let mut m = [0; LANES];
-    for k in 0..LANES {
-        m[k] = if f(k) { u64::MAX } else { 0 };
-    }
-    m
+    lanewise!(|k| if f(k) { u64::MAX } else { 0 })
 }
 
 /// `a` where `m` holds, `b` elsewhere, bit for bit.
 #[inline(always)]
 fn select(m: Mask, a: Lane, b: Lane) -> Lane {
-    let mut o = [0.0; LANES];
-    for k in 0..LANES {
-        o[k] = f64::from_bits((a.0[k].to_bits() & m[k]) | (b.0[k].to_bits() & !m[k]));
-    }
-    Lane(o)
+    Lane(lanewise!(|k| f64::from_bits(
+        (a.0[k].to_bits() & m[k]) | (b.0[k].to_bits() & !m[k])
+    )))
 }
 
 /// `a` with its sign flipped where bit 0 of `flip` is set (exactly `-a` there).
 #[inline(always)]
 fn negate_where(flip: [u64; LANES], a: Lane) -> Lane {
-    let mut o = [0.0; LANES];
-    for k in 0..LANES {
-        o[k] = f64::from_bits(a.0[k].to_bits() ^ (flip[k] & 1) << 63);
-    }
-    Lane(o)
+    Lane(lanewise!(|k| f64::from_bits(
+        a.0[k].to_bits() ^ (flip[k] & 1) << 63
+    )))
 }
 
 /// The high word of every lane's `|x|`, as `e_rem_pio2.c` compares it.
 #[inline(always)]
 fn high_words(x: Lane) -> [i64; LANES] {
-    let mut o = [0; LANES];
-    for k in 0..LANES {
-        o[k] = ((x.0[k].to_bits() >> 32) & 0x7fff_ffff) as i64;
-    }
-    o
+    lanewise!(|k| ((x.0[k].to_bits() >> 32) & 0x7fff_ffff) as i64)
 }
 
 /// The biased exponent of every lane (its 11 exponent bits).
 #[inline(always)]
 fn exponent(x: Lane) -> [i64; LANES] {
-    let mut o = [0; LANES];
-    for k in 0..LANES {
-        o[k] = ((x.0[k].to_bits() >> 52) & 0x7ff) as i64;
-    }
-    o
+    lanewise!(|k| ((x.0[k].to_bits() >> 52) & 0x7ff) as i64)
 }
 
 /// One Cody–Waite step of `e_rem_pio2.c`'s `medium`, from `r` with `n·π/2`'s next part
