@@ -19,9 +19,10 @@ use core::ops::{Add, Div, Mul, Neg, Sub};
 pub const LANES: usize = 4;
 
 /// `[e(0), e(1), …, e(LANES − 1)]`: the expression `e` of `k` once per lane, written out
-/// without a loop. LLVM vectorises the straight-line lanes as it does loops over them, but
-/// a batched function's thousands of operations compile about 25 times faster without
-/// thousands of small loops to unroll first (BENCHMARKS.md, "Build times").
+/// without a loop. LLVM vectorises the straight-line lanes into the same instructions as
+/// it did loops over them, but without thousands of small loops to unroll first this crate
+/// with its batched kernels compiles in about a ninth of the time (BENCHMARKS.md, "Build
+/// times").
 macro_rules! lanewise {
     (|$k:ident| $e:expr) => {
         [
