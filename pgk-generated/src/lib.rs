@@ -42,6 +42,7 @@ mod lanes;
 mod lu;
 #[cfg(feature = "batch")]
 mod lu_lanes;
+mod regressor;
 mod robot;
 #[cfg(feature = "batch")]
 mod spd_lanes;
@@ -58,7 +59,8 @@ pub use forward::{FkOptions, FkSolution, State};
 #[cfg(feature = "batch")]
 pub use lanes::{LANES, Lane};
 pub use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-pub use pgk_params::{Convention, Design, LEGS, Params};
+pub use pgk_params::{Convention, Design, LEGS, Params, standard};
+pub use regressor::Regressor;
 pub use robot::{Forces, MAX_CONDITION, Robot};
 #[cfg(feature = "batch")]
 pub use spd_lanes::{gram_lanes, shifted_cholesky_solve};

@@ -66,7 +66,7 @@ pub(crate) fn arr(argument: &'static str, v: &Vector6<f64>) -> Result<[f64; 6], 
     Ok(a)
 }
 
-fn out<const N: usize>(v: [f64; N]) -> Result<[f64; N], Error> {
+pub(crate) fn out<const N: usize>(v: [f64; N]) -> Result<[f64; N], Error> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(v)
     } else {
@@ -664,6 +664,12 @@ pub(crate) fn solve_checked(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector
 
 /// [`solve_checked`] on row arrays.
 pub(crate) fn solve_rows(rows: &[[f64; 6]; 6], b: &[f64; 6]) -> Result<[f64; 6], Error> {
+    finite_solution(checked_lu(rows)?.solve(b))
+}
+
+/// The LU factors of `rows`, refusing a singular or ill-conditioned matrix (1-norm
+/// condition estimate above [`MAX_CONDITION`]), as [`solve_rows`] does.
+pub(crate) fn checked_lu(rows: &[[f64; 6]; 6]) -> Result<Lu, Error> {
     let lu = Lu::new(rows).ok_or(Error::Singular {
         condition: f64::INFINITY,
     })?;
@@ -678,7 +684,7 @@ pub(crate) fn solve_rows(rows: &[[f64; 6]; 6], b: &[f64; 6]) -> Result<[f64; 6],
             return Err(Error::Singular { condition });
         }
     }
-    finite_solution(lu.solve(b))
+    Ok(lu)
 }
 
 /// `y`, if every element is finite.

@@ -12,6 +12,8 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod standard;
+
 /// Number of legs.
 pub const LEGS: usize = 6;
 

@@ -32,6 +32,7 @@
 //! from its twist Jacobian `J`. Tests compare every one of them with the pose form above.
 
 pub mod orientation;
+pub mod regressor;
 pub mod twist;
 
 use pgk_params::{ELEMENTS, Element, Field, LEGS, Params};
@@ -1185,11 +1186,63 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     let mut functions = functions;
     if with_p {
         functions.extend(massless_rods(&mut g, &d.inputs, &functions)?);
+        functions.push(regressor_function(&mut g, &d, &p, [&x, &xd, &xdd])?);
     }
     Ok(Model {
         graph: g,
         functions,
     })
+}
+
+/// `regressor_terms`: what the checked API needs for the regressor `Y(x, ẋ, ẍ)` of the
+/// standard parameters (docs/model.md section 14, [`regressor`]), in one pass. Only in the
+/// parametric builds: a robot with its numbers folded in has no use for it.
+fn regressor_function(
+    g: &mut Graph,
+    d: &Derived,
+    p: &Input,
+    [x, xd, xdd]: [&Input; 3],
+) -> Result<Function> {
+    let mut lets = d.lets.clone();
+    let cols = regressor::derive(g, d, &mut lets)?;
+    let q: Vec<Id> = d.q_sym.iter().map(|&s| g.sym(s)).collect();
+    Ok(Function::new(
+        "regressor_terms",
+        "The regressor's generated part (docs/model.md section 14): q, q̇, the twist Jacobian \
+         J and, for each standard parameter π_k that enters the platform's wrench W or the \
+         sliders' forces f_s, its column ∂W/∂π_k and ∂f_s/∂π_k, so that \
+         Y_k = J⁻ᵀ·∂W/∂π_k + ∂f_s/∂π_k.",
+    )
+    .input(p.clone())
+    .input(x.clone())
+    .input(xd.clone())
+    .input(xdd.clone())
+    .lets(&lets)
+    .output("q", q, "q_i (m)")
+    .output("qd", d.twist.qd.clone(), "q̇_i (m/s)")
+    .output(
+        "j",
+        flatten(&d.twist.jacobian),
+        "J, 6×6 row-major: row i is ∂q̇_i/∂(v_P, ω) (m/m, m/rad)",
+    )
+    .output(
+        "yw",
+        cols.wrench,
+        "∂W/∂π_k, column by column (6 values each: force N, moment about P N·m, OXYZ), for \
+         the platform's m, h (oxyz), I about P (xx, xy, xz, yy, yz, zz) and the rods' masses \
+         1–6",
+    )
+    .output(
+        "ys",
+        cols.slider,
+        "∂f_s,i/∂π per leg (N per kg): the sliders' masses 1–6, the rotors' reflected masses \
+         1–6, the rods' masses 1–6",
+    )
+    .output(
+        "reach",
+        d.reach.clone(),
+        "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)",
+    ))
 }
 
 /// The functions that the checked API runs at every sample or step, once more with every

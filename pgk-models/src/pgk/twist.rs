@@ -90,6 +90,13 @@ pub struct Twist {
     /// The substitution that sets `ẍ = 0`: `ẍ_k ↦ 0` and the bound `ε` symbols to those of
     /// `ε` at `ä = 0`.
     pub no_acceleration: Vec<(Symbol, Id)>,
+    /// The time derivative in twist form as its seeds: `P → v`, `v → a_P`, `ω → ε`, each
+    /// body vector `b → ω × b`, `q_i → q̇_i` (bound as `qw_i`, held at zero themselves) and
+    /// the body angular velocity `Ω → Rᵀε`, for derivations beside this one
+    /// ([`super::regressor`]).
+    pub time_seeds: Vec<(Symbol, Id)>,
+    /// The bound symbols of the body angular velocity `Ω = Rᵀω`.
+    pub omega_body: [Symbol; 3],
 }
 
 fn bind3(g: &mut Graph, lets: &mut Vec<(Symbol, Id)>, name: &str, def: Vec3) -> [Symbol; 3] {
@@ -179,16 +186,16 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
     for (&sym, &def) in qw.iter().zip(&s.qd) {
         lets.push((sym, def));
     }
-    let mut dt = Derivation::new();
-    for &(sym, d) in &seeds {
-        dt.seed(sym, d);
-    }
     let zero = g.int(0);
     for (leg, &sym) in s.legs.iter().zip(&qw) {
         let e = g.sym(sym);
-        dt.seed(leg.0, e);
+        seeds.push((leg.0, e));
         // Held at zero: the second derivative of the closure without its q̈_i term.
-        dt.seed(sym, zero);
+        seeds.push((sym, zero));
+    }
+    let mut dt = Derivation::new();
+    for &(sym, d) in &seeds {
+        dt.seed(sym, d);
     }
     let qd: Vec<Id> = qw.iter().map(|&q| g.sym(q)).collect();
     let mut qdd = Vec::with_capacity(LEGS);
@@ -237,6 +244,7 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
     let ombd = g.mat_vec(&rt, eps_e);
     for k in 0..3 {
         dt.seed(omb[k], ombd[k]);
+        seeds.push((omb[k], ombd[k]));
     }
     let omb_e = vec3(g, omb);
     let mut rot_terms = Vec::new();
@@ -386,5 +394,7 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
         coriolis_vector,
         gravity,
         no_acceleration,
+        time_seeds: seeds,
+        omega_body: omb,
     })
 }

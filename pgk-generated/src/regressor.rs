@@ -1,0 +1,104 @@
+//! The regressor of the standard parameters (docs/model.md section 14):
+//! `τ = Y(x, ẋ, ẍ)·π` with `π` in [`pgk_params::standard`]'s order, from the generated
+//! `regressor_terms` and one checked solve of `Jᵀ` for the wrench columns.
+
+use nalgebra::{SMatrix, Vector6};
+use pgk_params::LEGS;
+use pgk_params::standard::{STANDARD, index};
+
+use crate::robot::{arr, checked_lu, generated, out};
+use crate::{Error, Robot};
+
+/// The regressor `Y` (6×[`STANDARD`]): column `k` is `∂τ/∂π_k` (N per unit of `π_k`),
+/// row `i` actuator `i`.
+pub type Regressor = SMatrix<f64, LEGS, STANDARD>;
+
+/// Number of the generated wrench columns: the platform's ten, then the rods' six.
+const WRENCH_COLUMNS: usize = 16;
+
+impl Robot {
+    /// The regressor `Y(x, ẋ, ẍ)` of the standard parameters, so that the actuator forces
+    /// without external wrench are `τ = Y·π` (N; docs/model.md section 14), friction
+    /// `c_v,i·q̇_i + F_c,i·sign(q̇_i)` and a force offset per leg included:
+    ///
+    /// - the platform's and rods' columns `J⁻ᵀ·∂W/∂π_k (+ ∂f_s/∂π_k)` from the generated
+    ///   twist terms, by one LU factorisation of `Jᵀ`;
+    /// - the payload's column equals the platform mass's (both are masses at P);
+    /// - the sliders', rotors', friction and offset columns are diagonal:
+    ///   `q̈_i + g·u_i,z`, `q̈_i`, `q̇_i`, `sign(q̇_i)` (`sign(0) = 0`), `1`.
+    ///
+    /// Refuses what [`Robot::actuator_forces`] refuses, in the same order.
+    pub fn regressor(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+    ) -> Result<Regressor, Error> {
+        let (x, xd, xdd) = (arr("x", x)?, arr("xd", xd)?, arr("xdd", xdd)?);
+        self.check_orientation(&x)?;
+        let (mut q, mut qd, mut j, mut reach) = ([0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6]);
+        let (mut yw, mut ys) = ([0.0; 6 * WRENCH_COLUMNS], [0.0; 3 * LEGS]);
+        generated!(
+            self,
+            regressor_terms(
+                self.params(),
+                &x,
+                &xd,
+                &xdd,
+                &mut q,
+                &mut qd,
+                &mut j,
+                &mut yw,
+                &mut ys,
+                &mut reach
+            )
+        );
+        self.check_reach(&reach)?;
+        self.check_stroke(&q)?;
+        let (qd, j, yw, ys) = (out(qd)?, out(j)?, out(yw)?, out(ys)?);
+        // Jᵀ·y = ∂W/∂π_k, column by column.
+        let jt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| j[6 * k + i]));
+        let lu = checked_lu(&jt)?;
+        let mut y = Regressor::zeros();
+        let mut put = |col: usize, w: &[f64]| {
+            let w: [f64; 6] = core::array::from_fn(|r| w[r]);
+            let s = lu.solve(&w);
+            for (r, v) in s.into_iter().enumerate() {
+                y[(r, col)] += v;
+            }
+        };
+        for c in 0..10 {
+            put(c, &yw[6 * c..6 * c + 6]);
+        }
+        for i in 0..LEGS {
+            put(index::ROD + i, &yw[6 * (10 + i)..6 * (11 + i)]);
+        }
+        for r in 0..LEGS {
+            y[(r, index::PAYLOAD)] = y[(r, index::PLATFORM_MASS)];
+        }
+        for i in 0..LEGS {
+            y[(i, index::SLIDER + i)] = ys[i];
+            y[(i, index::ROTOR + i)] = ys[LEGS + i];
+            y[(i, index::ROD + i)] += ys[2 * LEGS + i];
+            y[(i, index::VISCOUS + i)] = qd[i];
+            y[(i, index::COULOMB + i)] = sign(qd[i]);
+            y[(i, index::OFFSET + i)] = 1.0;
+        }
+        if y.iter().all(|v| v.is_finite()) {
+            Ok(y)
+        } else {
+            Err(Error::NonFiniteResult)
+        }
+    }
+}
+
+/// `sign(v)` with `sign(0) = 0`, as [`pgk_params::Params::friction`] has it.
+fn sign(v: f64) -> f64 {
+    if v > 0.0 {
+        1.0
+    } else if v < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
