@@ -83,6 +83,41 @@ pub enum Command {
     /// per point), DIR/summary.json (volume, counts per reason, the inside's bounds, the
     /// largest ball on the box's axis) and pictures (slices, a section, a 3-D view).
     Workspace(WorkspaceArgs),
+    /// Identify a built robot's dynamic parameters (docs/model.md section 14,
+    /// docs/identification.md): with --base, print its base parameters as expressions in
+    /// the standard ones; with --data, estimate them from measured poses and forces
+    /// (weighted least squares) and write DIR/summary.json, DIR/identified.toml and the
+    /// pictures.
+    #[command(group(clap::ArgGroup::new("what").required(true).args(["base", "data"])))]
+    Identify(IdentifyArgs),
+}
+
+/// `pgk identify`.
+#[derive(Debug, Args)]
+pub struct IdentifyArgs {
+    /// Robot file (TOML, docs/model.md section 8): the geometry, and the starting point of
+    /// identified.toml.
+    #[arg(long, value_name = "ROBOT.toml")]
+    pub robot: PathBuf,
+    /// Print the base parameters and stop.
+    #[arg(long, conflicts_with_all = ["data", "out", "validate"])]
+    pub base: bool,
+    /// Measurements: a CSV with columns t, x1..x6, optionally xd1..xd6 and xdd1..xdd6,
+    /// and tau1..tau6 (N).
+    #[arg(long, value_name = "RUN.csv", requires = "out")]
+    pub data: Option<PathBuf>,
+    /// Held-back measurements (the same columns) to validate the identified model on.
+    #[arg(long, value_name = "OTHER.csv", requires = "data")]
+    pub validate: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Write into an existing directory that pgk did not write [default: refuse].
+    #[arg(long)]
+    pub force: bool,
+    /// Orientation convention of the data's angles.
+    #[arg(long, value_parser = convention(), default_value_t = Convention::Rpy)]
+    pub convention: Convention,
 }
 
 /// `pgk workspace`.
@@ -596,6 +631,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Fk(a) => run_fk(&a),
         Command::Study(a) => run_study(&a),
         Command::Workspace(a) => run_workspace(&a),
+        Command::Identify(a) => run_identify(&a),
         Command::Compare(a) => {
             let compared = pgk::compare::run(
                 &pgk::compare::CompareOptions {
@@ -689,6 +725,39 @@ fn variant_layouts(figures: &[paper::Figure], robot: &RobotDescription, out: &Pa
         })
         .collect();
     drawn.into_iter().collect()
+}
+
+/// `pgk identify`: the work is [`pgk::identify`]'s; prints the base parameters, or the
+/// estimate's headline numbers.
+fn run_identify(a: &IdentifyArgs) -> Result<()> {
+    let opts = pgk::identify::IdentifyOptions {
+        robot: a.robot.clone(),
+        convention: a.convention,
+        data: a.data.clone(),
+        validate: a.validate.clone(),
+        force: a.force,
+    };
+    let (Some(data), Some(out)) = (&a.data, &a.out) else {
+        let robot = pgk_sim::robot_file::load(&a.robot)?;
+        let (_, base) = pgk::identify::base_of(&robot, a.convention)?;
+        return print(&pgk::identify::base_table(&base));
+    };
+    let done = pgk::identify::run(&opts, data, out)?;
+    let r = &done.result;
+    let mut text = format!(
+        "identify: {} base parameters from {} samples, cond(W) {:.3e}, residual RMS per actuator (N) {}\n",
+        r.base.len(),
+        r.samples,
+        r.condition,
+        r.wls.residual_rms.map(|v| format!("{v:.4}")).join(" ")
+    );
+    if let Some(v) = done.validation_rms {
+        text.push_str(&format!(
+            "validation RMS per actuator (N) {}\n",
+            v.map(|v| format!("{v:.4}")).join(" ")
+        ));
+    }
+    print(&text)
 }
 
 /// `pgk workspace`: the work is [`pgk::workspace::run`]'s; prints the headline numbers.

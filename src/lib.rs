@@ -16,6 +16,8 @@ pub mod compare;
 pub mod error;
 pub mod export;
 pub mod files;
+pub mod identify;
+mod identify_plot;
 pub mod layout;
 pub mod outdir;
 pub mod output;

@@ -96,3 +96,50 @@ fn columns_times_parameters_are_the_twist_terms() {
         }
     }
 }
+
+/// The regroupings of docs/model.md section 14 that hold symbolically: each slider's
+/// column is its rotor's plus `g·u_i,z` (the offset's column is 1), as one expression of
+/// the engine; and the payload's column `∂W/∂m_p` is the platform mass's (both masses at
+/// P), checked with the interpreter.
+#[test]
+fn slider_and_payload_regroupings() {
+    use pgk_params::Field;
+    let mut rng = Rng::new(29);
+    let (mut g, d) = derive(Convention::Rpy).unwrap();
+    let mut lets = d.lets.clone();
+    let cols = regressor::derive(&mut g, &d, &mut lets).unwrap();
+    let ps = &d.inputs.params;
+    let grav = g.sym(ps.scalar(Field::Gravity));
+    for i in 0..LEGS {
+        let diff = g.sub(cols.slider[i], cols.slider[LEGS + i]);
+        let uz = g.sym(ps.leg_vec3(Field::Guide, i)[2]);
+        let expected = g.mul(grav, uz);
+        assert_eq!(diff, expected, "leg {}: {}", i + 1, g.to_string(diff));
+    }
+    let payload: Vec<_> = d
+        .twist
+        .platform_wrench
+        .iter()
+        .map(|&w| g.diff(w, ps.scalar(Field::PayloadMass)).unwrap())
+        .collect();
+    let p = random_params(&mut rng);
+    let [x, xd, xdd, _] = state_near_home(&mut rng);
+    let mut e = Env::new();
+    for (s, v) in param_values(&d.inputs, &p) {
+        e.set(s, v);
+    }
+    e.set_all(&d.inputs.x, &x)
+        .set_all(&d.inputs.xd, &xd)
+        .set_all(&d.inputs.xdd, &xdd)
+        .set_all(&d.inputs.wrench, &[0.0; 6]);
+    let roots = [payload, cols.wrench[..6].to_vec()].concat();
+    let v = eval(&g, &lets, &mut e, &roots).unwrap();
+    for r in 0..6 {
+        assert!(
+            (v[r] - v[6 + r]).abs() <= TOL * v[r].abs().max(1.0),
+            "{r}: {} vs {}",
+            v[r],
+            v[6 + r]
+        );
+    }
+}

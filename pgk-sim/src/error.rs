@@ -125,6 +125,11 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// Identification refused its data (docs/model.md section 14): too few samples,
+    /// parameters the motion does not excite (named), a sample the model refuses (its
+    /// line named).
+    #[error("{0}")]
+    Identify(String),
 }
 
 /// `, column 3 (`x2`)` or nothing.

@@ -29,6 +29,8 @@
 //! - [`export`]: a study's design written out as a complete robot file.
 //! - [`stiffness`]: the Cartesian stiffness at P and the tool point's deflection
 //!   (docs/model.md section 12).
+//! - [`identify`]: the dynamic parameters of a built robot from its measurements: base
+//!   parameters, least squares (docs/model.md section 14).
 //! - [`workspace`]: the constant-orientation workspace on a grid of positions
 //!   (docs/model.md section 13): reach, stroke, joints, clearances, conditioning.
 //!
@@ -43,6 +45,7 @@ pub mod conditioning;
 pub mod drive;
 pub mod error;
 pub mod export;
+pub mod identify;
 pub mod input;
 pub mod metric;
 pub mod motion;
