@@ -7,7 +7,7 @@
 //! parameter with %σ < 10 % within 3σ of its true value, friction within 5 %. Also the
 //! command's refusals: too few samples, unexcited parameters, bad rows.
 
-#![allow(clippy::unwrap_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::needless_range_loop, missing_docs)]
 
 use std::fmt::Write as _;
 use std::process::Command;
@@ -19,10 +19,12 @@ use pgk_testkit::Rng;
 
 /// The perturbed robot: the default with every inertial parameter moved and friction on.
 fn true_robot() -> Params {
-    let mut p = Params::default();
-    p.platform_mass = 8.6;
-    p.inertia = [0.27, 0.24, 0.48];
-    p.payload_mass = 2.3;
+    let mut p = Params {
+        platform_mass: 8.6,
+        inertia: [0.27, 0.24, 0.48],
+        payload_mass: 2.3,
+        ..Params::default()
+    };
     for i in 0..6 {
         p.slider_mass[i] = 1.5 + 0.05 * i as f64;
         p.rotor_mass[i] = 3.0 + 0.2 * i as f64;
@@ -45,7 +47,7 @@ fn excitation(seed: u64, seconds: f64) -> Vec<[[f64; 6]; 3]> {
             core::array::from_fn(|l| {
                 (
                     amp / (l + 1) as f64 * rng.range(0.5, 1.0),
-                    rng.range(0.0, 6.28),
+                    rng.range(0.0, std::f64::consts::TAU),
                 )
             })
         })

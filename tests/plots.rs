@@ -188,3 +188,60 @@ fn the_canvas_check_finds_text_past_an_edge() {
     );
     assert_eq!(problems("zero", &svg(10, "-0.000")).len(), 1);
 }
+
+/// `pgk identify`'s pictures (forces, residuals, %σ bars, validation) on measurements of
+/// the default robot along a five-harmonic motion, its forces from the model.
+#[test]
+#[expect(
+    clippy::needless_range_loop,
+    reason = "pose, rate and acceleration indexed alike"
+)]
+fn identify_pictures_keep_their_text_inside() {
+    use pgk_generated::{Convention, Params, Robot, Vector6};
+    let robot = Robot::new(Params::default(), Convention::Rpy).expect("robot");
+    let mut csv = String::from(
+        "t,x1,x2,x3,x4,x5,x6,xd1,xd2,xd3,xd4,xd5,xd6,xdd1,xdd2,xdd3,xdd4,xdd5,xdd6,tau1,tau2,tau3,tau4,tau5,tau6\n",
+    );
+    for k in 0..2001 {
+        let t = k as f64 * 2e-3;
+        let mut s = [[0.0; 6]; 3];
+        s[0][2] = 0.5;
+        for c in 0..6 {
+            let a = if c < 3 { 0.02 } else { 0.04 };
+            for l in 1..=5 {
+                let (w, ph) = (2.5 * l as f64 + 0.3 * c as f64, 0.7 * (c * l) as f64);
+                s[0][c] += a / l as f64 * (w * t + ph).sin();
+                s[1][c] += a / l as f64 * w * (w * t + ph).cos();
+                s[2][c] -= a / l as f64 * w * w * (w * t + ph).sin();
+            }
+        }
+        let tau = robot
+            .actuator_forces(&s[0].into(), &s[1].into(), &s[2].into(), &Vector6::zeros())
+            .expect("forces");
+        // A little deterministic "noise" so that the residuals and %σ are not all zero.
+        let row: Vec<String> = std::iter::once(t)
+            .chain(s.iter().flatten().copied())
+            .chain((0..6).map(|i| tau[i] + 0.01 * ((k * 7 + i * 13) as f64).sin()))
+            .map(|v| format!("{v:?}"))
+            .collect();
+        csv.push_str(&row.join(","));
+        csv.push('\n');
+    }
+    let dir = tempfile::tempdir().expect("dir");
+    let data = dir.path().join("run.csv");
+    std::fs::write(&data, csv).expect("data");
+    let out = dir.path().join("id");
+    let o = pgk(&[
+        "identify",
+        "--robot",
+        &root("robots/default.toml"),
+        "--data",
+        &s(&data),
+        "--validate",
+        &s(&data),
+        "--out",
+        &s(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(check_pictures(&out), 4);
+}

@@ -155,8 +155,10 @@ fn params_from_pi_where_representable() {
     let mut rng = Rng::new(2803);
     let p = random_params(&mut rng);
     let pi = standard::from_params(&p);
-    let mut back = Params::default();
-    back.tool = p.tool;
+    let mut back = Params {
+        tool: p.tool,
+        ..Params::default()
+    };
     let un = standard::to_params(&pi, &mut back);
     for k in 0..3 {
         assert!((back.inertia[k] - p.inertia[k]).abs() < 1e-14);

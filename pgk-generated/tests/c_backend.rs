@@ -374,6 +374,15 @@ fn parametric_c_equals_the_rust_on_random_robots() {
         input.push_str(&numbers(&[x, xd, xdd, w].concat()));
         want.extend(rust_outputs!(rpy, &p; &x, &xd, &xdd, &w));
         want.extend(massless_rods_outputs!(rpy, &p; &x, &xd, &xdd, &w));
+        // The regressor's terms (docs/model.md section 14), the parametric model's last.
+        let (mut q, mut qd, mut j, mut reach) = ([0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6]);
+        let (mut yw, mut ys) = ([0.0; 96], [0.0; 18]);
+        rpy::regressor_terms(
+            &p, &x, &xd, &xdd, &mut q, &mut qd, &mut j, &mut yw, &mut ys, &mut reach,
+        );
+        for o in [&q[..], &qd, &j, &yw, &ys, &reach] {
+            want.extend_from_slice(o);
+        }
     }
     compare(&run(&exe, &input), &want, "rpy");
 }

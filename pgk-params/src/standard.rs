@@ -91,12 +91,14 @@ pub fn from_params(p: &Params) -> [f64; STANDARD] {
         pi[index::INERTIA + n] = diag - m * t[a] * t[b];
     }
     pi[index::PAYLOAD] = p.payload_mass;
-    for i in 0..LEGS {
-        pi[index::SLIDER + i] = p.slider_mass[i];
-        pi[index::ROTOR + i] = p.rotor_mass[i];
-        pi[index::ROD + i] = p.rod_mass[i];
-        pi[index::VISCOUS + i] = p.viscous[i];
-        pi[index::COULOMB + i] = p.coulomb[i];
+    for (at, v) in [
+        (index::SLIDER, &p.slider_mass),
+        (index::ROTOR, &p.rotor_mass),
+        (index::ROD, &p.rod_mass),
+        (index::VISCOUS, &p.viscous),
+        (index::COULOMB, &p.coulomb),
+    ] {
+        pi[at..at + LEGS].copy_from_slice(v);
     }
     pi
 }
@@ -138,13 +140,15 @@ pub fn to_params(pi: &[f64; STANDARD], p: &mut Params) -> Unrepresented {
     }
     p.platform_mass = m;
     p.payload_mass = pi[index::PAYLOAD];
-    for i in 0..LEGS {
-        p.slider_mass[i] = pi[index::SLIDER + i];
-        p.rotor_mass[i] = pi[index::ROTOR + i];
-        p.rod_mass[i] = pi[index::ROD + i];
-        p.viscous[i] = pi[index::VISCOUS + i];
-        p.coulomb[i] = pi[index::COULOMB + i];
-        un.offsets[i] = pi[index::OFFSET + i];
+    for (at, v) in [
+        (index::SLIDER, &mut p.slider_mass),
+        (index::ROTOR, &mut p.rotor_mass),
+        (index::ROD, &mut p.rod_mass),
+        (index::VISCOUS, &mut p.viscous),
+        (index::COULOMB, &mut p.coulomb),
+        (index::OFFSET, &mut un.offsets),
+    ] {
+        v.copy_from_slice(&pi[at..at + LEGS]);
     }
     un
 }
@@ -155,15 +159,19 @@ mod tests {
 
     #[test]
     fn params_round_trip_and_names() {
-        let mut p = Params::default();
-        p.tool = [0.01, -0.02, 0.05];
-        p.viscous = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        let mut p = Params {
+            tool: [0.01, -0.02, 0.05],
+            viscous: [1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
+            ..Params::default()
+        };
         p.rod_mass[2] = 0.4;
         let pi = from_params(&p);
         // Ixy about P = −m·x_p·y_p.
         assert!((pi[index::INERTIA + 1] - 8.0 * 0.01 * 0.02).abs() < 1e-15);
-        let mut q = Params::default();
-        q.tool = p.tool;
+        let mut q = Params {
+            tool: p.tool,
+            ..Params::default()
+        };
         let un = to_params(&pi, &mut q);
         for k in 0..3 {
             assert!((q.inertia[k] - p.inertia[k]).abs() < 1e-15);

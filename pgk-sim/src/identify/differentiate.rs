@@ -5,9 +5,10 @@
 //! no uniform spacing; near the ends the window keeps its size and shifts inwards.
 //!
 //! Its cutoff (the −3 dB frequency of the smoothing) is, for uniform spacing `Δt`,
-//! approximately `f_c = (N + 1)/(3.2·M − 4.6)·f_s/2` with `N = 3` and `f_s = 1/Δt`
-//! (R. W. Schafer, "What is a Savitzky–Golay filter?", IEEE Signal Processing Magazine,
-//! 2011); [`cutoff`] gives it and the tests measure it. A cubic is reproduced exactly, so
+//! approximately `f_c = (N + 1)/(3.2·M − 4.6)·f_s/2` with `f_s = 1/Δt` (R. W. Schafer,
+//! "What is a Savitzky–Golay filter?", IEEE Signal Processing Magazine, 2011) and `N = 2`:
+//! on a symmetric window the cubic's value at the centre is the quadratic's. [`cutoff`]
+//! gives it; the tests measure 50.9 Hz against its 54.7 Hz at 1 kHz sampling. A cubic is reproduced exactly, so
 //! the derivatives of a motion well below `f_c` are its own.
 
 use nalgebra::{Matrix4, Vector4};
@@ -23,7 +24,7 @@ pub fn cutoff(t: &[f64], m: usize) -> f64 {
         return f64::NAN;
     }
     let fs = (n - 1) as f64 / (t[n - 1] - t[0]);
-    4.0 / (3.2 * m as f64 - 4.6) * fs / 2.0
+    3.0 / (3.2 * m as f64 - 4.6) * fs / 2.0
 }
 
 /// `(ẋ, ẍ)` at every sample of `x` (sampled at `t`, strictly increasing; with fewer than

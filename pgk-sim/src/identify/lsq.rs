@@ -162,8 +162,8 @@ fn check_excited(r: &DMatrix<f64>, norms: &[f64]) -> Result<(), Unexcited> {
         });
     }
     let mut scaled = r.clone();
-    for k in 0..n {
-        scaled.column_mut(k).scale_mut(1.0 / norms[k]);
+    for (k, &norm) in norms.iter().enumerate() {
+        scaled.column_mut(k).scale_mut(1.0 / norm);
     }
     let svd = scaled.svd(false, true);
     let s = &svd.singular_values;
@@ -184,7 +184,8 @@ fn check_excited(r: &DMatrix<f64>, norms: &[f64]) -> Result<(), Unexcited> {
     };
     let mut columns = Vec::new();
     for (j, &sj) in s.iter().enumerate() {
-        if !(sj * MAX_SCALED_CONDITION > hi) {
+        // NaN counts as small.
+        if sj.is_nan() || sj * MAX_SCALED_CONDITION <= hi {
             for k in 0..n {
                 if vt[(j, k)].abs() > 0.2 && !columns.contains(&k) {
                     columns.push(k);
