@@ -124,6 +124,7 @@ pub fn rel_std_bars(
             .y_desc("relative standard deviation %σ (%)")
             .x_labels(2 * n + 1)
             .x_label_formatter(&label)
+            .y_label_formatter(&|v: &f64| crate::output::decimal(*v))
             .label_style(("sans-serif", 16))
             .axis_desc_style(("sans-serif", 18))
             .light_line_style(WHITE.mix(0.0))
