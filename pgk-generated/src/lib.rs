@@ -32,6 +32,7 @@ extern crate std;
 
 #[cfg(feature = "batch")]
 mod batch;
+mod derivatives;
 #[cfg(feature = "batch")]
 mod dispatch;
 mod error;
@@ -48,6 +49,9 @@ mod spd_lanes;
 #[cfg(feature = "batch")]
 mod trig;
 
+pub use derivatives::{
+    ForwardDynamicsDerivatives, InverseDynamicsDerivatives, ResidualDerivatives,
+};
 #[cfg(all(feature = "batch", feature = "std"))]
 pub use dispatch::with_baseline_lanes;
 #[cfg(feature = "batch")]

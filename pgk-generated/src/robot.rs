@@ -550,7 +550,7 @@ impl Robot {
 
     /// `τ − f_s = J⁻ᵀ·(W − W_ext)` and `f_s` from the generated twist terms, with every
     /// check of [`Robot::actuator_forces`].
-    fn twist_forces(
+    pub(crate) fn twist_forces(
         &self,
         x: &Vector6<f64>,
         xd: &Vector6<f64>,
@@ -664,6 +664,12 @@ pub(crate) fn solve_checked(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector
 
 /// [`solve_checked`] on row arrays.
 pub(crate) fn solve_rows(rows: &[[f64; 6]; 6], b: &[f64; 6]) -> Result<[f64; 6], Error> {
+    finite_solution(factor_checked(rows)?.solve(b))
+}
+
+/// The LU factorisation of `rows`, refused as [`solve_checked`] refuses: singular, or a
+/// 1-norm condition estimate above [`MAX_CONDITION`].
+pub(crate) fn factor_checked(rows: &[[f64; 6]; 6]) -> Result<Lu, Error> {
     let lu = Lu::new(rows).ok_or(Error::Singular {
         condition: f64::INFINITY,
     })?;
@@ -678,7 +684,7 @@ pub(crate) fn solve_rows(rows: &[[f64; 6]; 6], b: &[f64; 6]) -> Result<[f64; 6],
             return Err(Error::Singular { condition });
         }
     }
-    finite_solution(lu.solve(b))
+    Ok(lu)
 }
 
 /// `y`, if every element is finite.

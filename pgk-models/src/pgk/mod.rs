@@ -31,6 +31,7 @@
 //! `q̈`, `C·ẋ`, `G`, `Q` and the actuator-force terms come from it; `L = J·blockdiag(I, H)`
 //! from its twist Jacobian `J`. Tests compare every one of them with the pose form above.
 
+pub mod derivatives;
 pub mod orientation;
 pub mod twist;
 
@@ -1184,6 +1185,12 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     ];
     let mut functions = functions;
     if with_p {
+        functions.push(residual_derivatives(
+            &mut g,
+            &d,
+            &p,
+            [&x, &xd, &xdd, &wrench],
+        )?);
         functions.extend(massless_rods(&mut g, &d.inputs, &functions)?);
     }
     Ok(Model {
@@ -1192,10 +1199,57 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     })
 }
 
+/// The one generated function of the derivatives ([`derivatives`], docs/model.md section
+/// 14), in the parametric builds only: the residual `r = Q − Lᵀ·τ` at a given `τ` and its
+/// partials in `x`, `ẋ` and `ẍ`, `L`, `∂q̇/∂x` and the reach margins.
+fn residual_derivatives(
+    g: &mut Graph,
+    d: &Derived,
+    p: &Input,
+    [x, xd, xdd, wrench]: [&Input; 4],
+) -> Result<Function> {
+    let dv = derivatives::derive(g, d)?;
+    let tau = Input::array("tau", &dv.tau);
+    Ok(Function::new(
+        "residual_derivatives",
+        "The implicit residual r = Q − Lᵀ·τ = M·ẍ + C·ẋ + G − Q_ext − Lᵀ·τ at the actuator \
+         forces τ (N) and its partial derivatives, derived in forward mode from Q \
+         (docs/model.md section 14): ∂r/∂x, ∂r/∂ẋ, ∂r/∂ẍ = M; ∂r/∂τ = −Lᵀ from L; and \
+         ∂q̇/∂x for the drive's viscous friction. No linear solve: the checked API turns \
+         these into the derivatives of τ and of ẍ by one factorisation.",
+    )
+    .input(p.clone())
+    .input(x.clone())
+    .input(xd.clone())
+    .input(xdd.clone())
+    .input(wrench.clone())
+    .input(tau)
+    .lets(&d.lets)
+    .output("r", dv.residual, "r = Q − Lᵀ·τ (N, N·m per rad)")
+    .output(
+        "dr_dx",
+        flatten(&dv.d_pose),
+        "∂r/∂x, 6×6 row-major: row k is r_k, column j is x_j",
+    )
+    .output("dr_dxd", flatten(&dv.d_vel), "∂r/∂ẋ, 6×6 row-major")
+    .output("m", flatten(&dv.d_acc), "∂r/∂ẍ = M, 6×6 row-major")
+    .output("l", flatten(&d.l), "L, 6×6 row-major (∂r/∂τ = −Lᵀ)")
+    .output(
+        "dqd_dx",
+        flatten(&dv.d_qd_d_pose),
+        "∂q̇/∂x, 6×6 row-major: row i is leg i (1/s, m/(rad·s))",
+    )
+    .output(
+        "reach",
+        d.reach.clone(),
+        "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)",
+    ))
+}
+
 /// The functions that the checked API runs at every sample or step, once more with every
 /// rod's mass zero (docs/model.md section 10), named `…_massless_rods`: the API runs these
 /// when every rod is massless, so the rods' terms cost nothing there.
-pub const MASSLESS_RODS: [&str; 7] = [
+pub const MASSLESS_RODS: [&str; 8] = [
     "mass_matrix",
     "coriolis_vector",
     "gravity",
@@ -1203,6 +1257,7 @@ pub const MASSLESS_RODS: [&str; 7] = [
     "dynamics_terms",
     "inverse_dynamics",
     "simulation_terms",
+    "residual_derivatives",
 ];
 
 /// [`MASSLESS_RODS`]'s functions of `functions` with the rods' masses substituted by zero.

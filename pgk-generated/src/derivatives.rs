@@ -1,0 +1,316 @@
+//! The derivatives of the dynamics for model-predictive control, optimal control and
+//! identification (docs/model.md section 14): the implicit residual with its partials from
+//! the one generated function `residual_derivatives`, and from it, by one factorisation
+//! here, the derivatives of inverse and forward dynamics.
+//!
+//! Coordinates are those of the rest of the API: the pose `x` of the robot's convention
+//! (m, rad), its rates `ẋ` and accelerations `ẍ` (angle rates, not angular velocity), the
+//! wrench `(F, N)` at P in OXYZ and the actuator forces `τ` along the guides (N). A matrix
+//! `d_a_d_b` has row `k` for output `a_k` and column `j` for input `b_j`.
+
+use nalgebra::{Cholesky, Matrix6, U6, Vector6};
+
+use crate::robot::{actuator_from, arr, by_rods, factor_checked, generated, mat6};
+use crate::{Error, Robot, State};
+
+/// The implicit residual `r = M·ẍ + C·ẋ + G − Q_ext − Lᵀ·τ` of the equations of motion
+/// in pose coordinates (N, N·m per rad) and its partial derivatives
+/// ([`Robot::residual_derivatives`]): what a collocation method or an implicit integrator
+/// needs, without a linear solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ResidualDerivatives {
+    /// `r` (N, N·m per rad); zero where `τ` are the actuator forces of the state.
+    pub residual: Vector6<f64>,
+    /// `∂r/∂x`.
+    pub d_pose: Matrix6<f64>,
+    /// `∂r/∂ẋ`.
+    pub d_vel: Matrix6<f64>,
+    /// `∂r/∂ẍ = M`, the mass matrix (kg, kg·m, kg·m²).
+    pub d_acc: Matrix6<f64>,
+    /// `∂r/∂τ = −Lᵀ` (m/m, m/rad).
+    pub d_force: Matrix6<f64>,
+}
+
+/// The actuator forces of a state and their derivatives
+/// ([`Robot::inverse_dynamics_derivatives`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InverseDynamicsDerivatives {
+    /// `τ` (N).
+    pub tau: Vector6<f64>,
+    /// `∂τ/∂x` (N/m, N/rad).
+    pub d_pose: Matrix6<f64>,
+    /// `∂τ/∂ẋ` (N·s/m, N·s/rad).
+    pub d_vel: Matrix6<f64>,
+    /// `∂τ/∂ẍ` (N·s²/m, N·s²/rad).
+    pub d_acc: Matrix6<f64>,
+}
+
+/// The accelerations of forward dynamics and their derivatives
+/// ([`Robot::forward_dynamics_derivatives`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForwardDynamicsDerivatives {
+    /// `ẍ` (m/s², rad/s²), as [`Robot::forward_dynamics`] gives it.
+    pub xdd: Vector6<f64>,
+    /// `∂ẍ/∂x` (1/s², …).
+    pub d_pose: Matrix6<f64>,
+    /// `∂ẍ/∂ẋ` (1/s).
+    pub d_vel: Matrix6<f64>,
+    /// `∂ẍ/∂τ` (m/(N·s²), rad/(N·s²)).
+    pub d_force: Matrix6<f64>,
+}
+
+/// The generated `residual_derivatives` outputs `(r, ∂r/∂x, ∂r/∂ẋ, M, L, ∂q̇/∂x)`.
+struct Raw {
+    r: [f64; 6],
+    dr_dx: [f64; 36],
+    dr_dxd: [f64; 36],
+    m: [f64; 36],
+    l: [f64; 36],
+    dqd_dx: [f64; 36],
+}
+
+/// `a`, if every element is finite.
+fn finite<const N: usize>(a: [f64; N]) -> Result<[f64; N], Error> {
+    if a.iter().all(|v| v.is_finite()) {
+        Ok(a)
+    } else {
+        Err(Error::NonFiniteResult)
+    }
+}
+
+/// `m`, if every element is finite.
+fn finite_matrix(m: Matrix6<f64>) -> Result<Matrix6<f64>, Error> {
+    if m.iter().all(|v| v.is_finite()) {
+        Ok(m)
+    } else {
+        Err(Error::NonFiniteResult)
+    }
+}
+
+impl Raw {
+    /// Every output finite, or [`Error::NonFiniteResult`].
+    fn checked(self) -> Result<Raw, Error> {
+        Ok(Raw {
+            r: finite(self.r)?,
+            dr_dx: finite(self.dr_dx)?,
+            dr_dxd: finite(self.dr_dxd)?,
+            m: finite(self.m)?,
+            l: finite(self.l)?,
+            dqd_dx: finite(self.dqd_dx)?,
+        })
+    }
+}
+
+impl Robot {
+    /// The generated `residual_derivatives` at one state, its reachability checked.
+    fn residual_raw(
+        &self,
+        x: &[f64; 6],
+        xd: &[f64; 6],
+        xdd: &[f64; 6],
+        w: &[f64; 6],
+        tau: &[f64; 6],
+    ) -> Result<Raw, Error> {
+        let mut o = Raw {
+            r: [0.0; 6],
+            dr_dx: [0.0; 36],
+            dr_dxd: [0.0; 36],
+            m: [0.0; 36],
+            l: [0.0; 36],
+            dqd_dx: [0.0; 36],
+        };
+        let mut reach = [0.0; 6];
+        by_rods!(
+            generated,
+            self,
+            residual_derivatives
+                | residual_derivatives_massless_rods(
+                    self.params(),
+                    x,
+                    xd,
+                    xdd,
+                    w,
+                    tau,
+                    &mut o.r,
+                    &mut o.dr_dx,
+                    &mut o.dr_dxd,
+                    &mut o.m,
+                    &mut o.l,
+                    &mut o.dqd_dx,
+                    &mut reach
+                )
+        );
+        self.check_reach(&reach)?;
+        o.checked()
+    }
+
+    /// The implicit residual `r = M·ẍ + C·ẋ + G − Q_ext − Lᵀ·τ` (docs/model.md section 14)
+    /// at actuator forces `τ` (N) and its partial derivatives `∂r/∂x`, `∂r/∂ẋ`,
+    /// `∂r/∂ẍ = M` and `∂r/∂τ = −Lᵀ`, from one generated call. The rigid-body residual:
+    /// `τ` is what the actuators apply to the sliders, net of the drive's friction.
+    /// Checks what [`Robot::generalized_forces`] checks: finite inputs, reachability,
+    /// finite results.
+    pub fn residual_derivatives(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+        tau: &Vector6<f64>,
+    ) -> Result<ResidualDerivatives, Error> {
+        let (x, xd, xdd, w, tau) = (
+            arr("x", x)?,
+            arr("xd", xd)?,
+            arr("xdd", xdd)?,
+            arr("wrench", wrench)?,
+            arr("tau", tau)?,
+        );
+        let o = self.residual_raw(&x, &xd, &xdd, &w, &tau)?;
+        Ok(ResidualDerivatives {
+            residual: o.r.into(),
+            d_pose: mat6(&o.dr_dx),
+            d_vel: mat6(&o.dr_dxd),
+            d_acc: mat6(&o.m),
+            d_force: -mat6(&o.l).transpose(),
+        })
+    }
+
+    /// The rigid-body actuator forces `τ` of [`Robot::actuator_forces`] without the
+    /// drive's friction (docs/model.md section 4) and their derivatives in `x`, `ẋ`, `ẍ`:
+    /// `τ` solves `r = 0`, so `∂τ/∂(x, ẋ, ẍ) = L⁻ᵀ·∂r/∂(x, ẋ, ẍ)` at that `τ`, through
+    /// one LU factorisation of `Lᵀ`.
+    ///
+    /// Checks what [`Robot::actuator_forces`] checks, and refuses an `Lᵀ` as it refuses
+    /// `Jᵀ` ([`Error::Singular`]; `L = J·blockdiag(I, H)`, so this also refuses angles
+    /// within about 1e-8 rad of the convention's singularity).
+    pub fn inverse_dynamics_derivatives_rigid(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<InverseDynamicsDerivatives, Error> {
+        Ok(self.inverse_parts(x, xd, xdd, wrench)?.0)
+    }
+
+    /// The rigid derivatives and the generated outputs they came from.
+    fn inverse_parts(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<(InverseDynamicsDerivatives, Raw), Error> {
+        let tau = actuator_from(&self.twist_forces(x, xd, xdd, wrench)?)?;
+        let (x, xd, xdd, w) = (
+            arr("x", x)?,
+            arr("xd", xd)?,
+            arr("xdd", xdd)?,
+            arr("wrench", wrench)?,
+        );
+        let o = self.residual_raw(&x, &xd, &xdd, &w, &tau.into())?;
+        let lt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| o.l[6 * k + i]));
+        let lu = factor_checked(&lt)?;
+        let solve = |a: &[f64; 36]| -> Result<Matrix6<f64>, Error> {
+            let mut s = Matrix6::zeros();
+            for j in 0..6 {
+                let col: [f64; 6] = core::array::from_fn(|k| a[6 * k + j]);
+                s.set_column(j, &Vector6::from(lu.solve(&col)));
+            }
+            finite_matrix(s)
+        };
+        let d = InverseDynamicsDerivatives {
+            tau,
+            d_pose: solve(&o.dr_dx)?,
+            d_vel: solve(&o.dr_dxd)?,
+            d_acc: solve(&o.m)?,
+        };
+        Ok((d, o))
+    }
+
+    /// The actuator forces with the drive's friction, `τ = τ_rigid + c_v·q̇ + F_c·sign(q̇)`
+    /// (docs/model.md section 9; `τ_rigid` of
+    /// [`Robot::inverse_dynamics_derivatives_rigid`]), and their derivatives: the
+    /// friction's own step adds `∂(c_v q̇)/∂x = diag(c_v)·∂q̇/∂x` and
+    /// `∂(c_v q̇)/∂ẋ = diag(c_v)·L` (`∂q̇/∂x` from the same generated call). The Coulomb
+    /// term's derivative is zero wherever `q̇_i ≠ 0`; at `q̇_i = 0` it has none, and it is
+    /// taken as zero there too (the one-sided slopes are zero; the jump is
+    /// `2·F_c,i`). Without a drive (zero friction) this is the rigid call's result.
+    pub fn inverse_dynamics_derivatives(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<InverseDynamicsDerivatives, Error> {
+        let (mut d, o) = self.inverse_parts(x, xd, xdd, wrench)?;
+        let p = self.params();
+        let l = mat6(&o.l);
+        let qd = l * xd;
+        let dqd_dx = mat6(&o.dqd_dx);
+        for i in 0..6 {
+            d.tau[i] += p.friction(i, qd[i]);
+            let cv = p.viscous[i];
+            for j in 0..6 {
+                d.d_pose[(i, j)] += cv * dqd_dx[(i, j)];
+                d.d_vel[(i, j)] += cv * l[(i, j)];
+            }
+        }
+        if d.tau.iter().all(|v| v.is_finite()) {
+            Ok(d)
+        } else {
+            Err(Error::NonFiniteResult)
+        }
+    }
+
+    /// Forward dynamics' `ẍ` ([`Robot::forward_dynamics`], to the bit) and its
+    /// derivatives: `ẍ` solves `r = 0` too, so `∂ẍ/∂x = −M⁻¹·∂r/∂x`, `∂ẍ/∂ẋ = −M⁻¹·∂r/∂ẋ`
+    /// and `∂ẍ/∂τ = M⁻¹·Lᵀ` at that `ẍ`, all through the one Cholesky factorisation of `M`
+    /// that gives `ẍ`. `τ` is what the actuators apply to the sliders, as in
+    /// [`Robot::forward_dynamics`]. Checks and refuses what it does.
+    pub fn forward_dynamics_derivatives(
+        &self,
+        state: &State,
+        tau: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<ForwardDynamicsDerivatives, Error> {
+        let (x, xd, tau_a, w) = (
+            arr("x", &state.x)?,
+            arr("xd", &state.xd)?,
+            arr("tau", tau)?,
+            arr("wrench", wrench)?,
+        );
+        let (mut m, mut l, mut bias, mut reach) = ([0.0; 36], [0.0; 36], [0.0; 6], [0.0; 6]);
+        by_rods!(
+            generated,
+            self,
+            dynamics_terms
+                | dynamics_terms_massless_rods(
+                    self.params(),
+                    &x,
+                    &xd,
+                    &w,
+                    &mut m,
+                    &mut l,
+                    &mut bias,
+                    &mut reach
+                )
+        );
+        self.check_reach(&reach)?;
+        // The operations of Robot::forward_dynamics, so that ẍ is the same to the bit.
+        let lt = mat6(&l).transpose();
+        let rhs = lt * Vector6::from(tau_a) - Vector6::from(bias);
+        let chol: Cholesky<f64, U6> = mat6(&m).cholesky().ok_or(Error::MassNotPositiveDefinite)?;
+        let xdd = chol.solve(&rhs);
+        if !xdd.iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFiniteResult);
+        }
+        let o = self.residual_raw(&x, &xd, &xdd.into(), &w, &tau_a)?;
+        Ok(ForwardDynamicsDerivatives {
+            xdd,
+            d_pose: finite_matrix(-chol.solve(&mat6(&o.dr_dx)))?,
+            d_vel: finite_matrix(-chol.solve(&mat6(&o.dr_dxd)))?,
+            d_force: finite_matrix(chol.solve(&lt))?,
+        })
+    }
+}
