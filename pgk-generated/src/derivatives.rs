@@ -274,6 +274,33 @@ impl Robot {
         tau: &Vector6<f64>,
         wrench: &Vector6<f64>,
     ) -> Result<ForwardDynamicsDerivatives, Error> {
+        self.forward_parts(state, tau, wrench, false)
+    }
+
+    /// Forward dynamics with the drive's friction, the inverse of
+    /// [`Robot::inverse_dynamics_derivatives`]' map: `ẍ` solves
+    /// `M·ẍ = Lᵀ·(τ − c_v·q̇ − F_c·sign(q̇)) − (C·ẋ + G − Q_ext)` for the drives' forces `τ`
+    /// (N), and its derivatives add the friction's own step to those of
+    /// [`Robot::forward_dynamics_derivatives`]: `−M⁻¹·Lᵀ·diag(c_v)·∂q̇/∂x` and
+    /// `−M⁻¹·Lᵀ·diag(c_v)·L` (the Coulomb term's derivative taken as zero, as there).
+    /// `q̇ = L·ẋ`. Without a drive this is [`Robot::forward_dynamics_derivatives`].
+    pub fn forward_dynamics_derivatives_with_friction(
+        &self,
+        state: &State,
+        tau: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<ForwardDynamicsDerivatives, Error> {
+        self.forward_parts(state, tau, wrench, true)
+    }
+
+    /// Forward dynamics' derivatives, with or without the drive's friction.
+    fn forward_parts(
+        &self,
+        state: &State,
+        tau: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+        friction: bool,
+    ) -> Result<ForwardDynamicsDerivatives, Error> {
         let (x, xd, tau_a, w) = (
             arr("x", &state.x)?,
             arr("xd", &state.xd)?,
@@ -297,19 +324,35 @@ impl Robot {
                 )
         );
         self.check_reach(&reach)?;
+        let l = mat6(&l);
+        let qd = l * state.xd;
+        let p = self.params();
+        // The sliders' net force: the drives' less their friction.
+        let net = if friction {
+            Vector6::from_fn(|i, _| tau_a[i] - p.friction(i, qd[i]))
+        } else {
+            Vector6::from(tau_a)
+        };
         // The operations of Robot::forward_dynamics, so that ẍ is the same to the bit.
-        let lt = mat6(&l).transpose();
-        let rhs = lt * Vector6::from(tau_a) - Vector6::from(bias);
+        let lt = l.transpose();
+        let rhs = lt * net - Vector6::from(bias);
         let chol: Cholesky<f64, U6> = mat6(&m).cholesky().ok_or(Error::MassNotPositiveDefinite)?;
         let xdd = chol.solve(&rhs);
         if !xdd.iter().all(|v| v.is_finite()) {
             return Err(Error::NonFiniteResult);
         }
-        let o = self.residual_raw(&x, &xd, &xdd.into(), &w, &tau_a)?;
+        let o = self.residual_raw(&x, &xd, &xdd.into(), &w, &net.into())?;
+        let (mut dr_dx, mut dr_dxd) = (mat6(&o.dr_dx), mat6(&o.dr_dxd));
+        if friction {
+            // r = Q − Lᵀ·(τ − f(q̇)): the friction's step adds Lᵀ·diag(c_v)·∂q̇/∂(x, ẋ).
+            let cv = Matrix6::from_diagonal(&Vector6::from(p.viscous));
+            dr_dx += lt * cv * mat6(&o.dqd_dx);
+            dr_dxd += lt * cv * l;
+        }
         Ok(ForwardDynamicsDerivatives {
             xdd,
-            d_pose: finite_matrix(-chol.solve(&mat6(&o.dr_dx)))?,
-            d_vel: finite_matrix(-chol.solve(&mat6(&o.dr_dxd)))?,
+            d_pose: finite_matrix(-chol.solve(&dr_dx))?,
+            d_vel: finite_matrix(-chol.solve(&dr_dxd))?,
             d_force: finite_matrix(chol.solve(&lt))?,
         })
     }

@@ -30,6 +30,10 @@ mod tol {
     /// the difference's own error estimate |R(h) − R(2h)| (which covers the most curved
     /// states: rpy case 9, ∂τ/∂Z ≈ 3e5 N/m, is off by 1.5e-8 at h = 1e-4).
     pub const FINITE_DIFFERENCES: f64 = 1e-8;
+    /// Forward dynamics with friction against the inverse of inverse dynamics' derivatives
+    /// (a 6×6 inverse of M·L⁻ᵀ's transpose, condition up to ~1e3 here, and τ's own
+    /// rounding through two different solves): rounding only.
+    pub const INVERSE: f64 = 1e-9;
     /// The relative rounding of the checked functions' values that a difference divides
     /// by h: a few hundred ulps (a 6×6 solve of condition up to ~1e2 on terms that cancel
     /// to a tenth of their size). Measured: 3e-8 N·s/m at |τ| ≈ 1e4 N, h = 1e-4, i.e.
@@ -292,6 +296,49 @@ fn finite_differences(conv: Convention, seed: u64) {
         close_fd(&what("∂ẍ/∂x"), &fwd.d_pose, &fd_x, fd, abs);
         close_fd(&what("∂ẍ/∂ẋ"), &fwd.d_vel, &fd_xd, fd, abs);
         close_fd(&what("∂ẍ/∂τ"), &fwd.d_force, &fd_tau, fd, abs);
+
+        // With the drive's friction: the forward dynamics that inverts the full τ. At the
+        // full τ of the state it gives back ẍ, and its derivatives are those of the
+        // inverse function, (∂τ/∂ẍ)⁻¹ and −(∂τ/∂ẍ)⁻¹·∂τ/∂(x, ẋ).
+        let fwf = robot
+            .forward_dynamics_derivatives_with_friction(&state, &full.tau, &w)
+            .unwrap();
+        let inv = full.d_acc.try_inverse().unwrap();
+        let tol = tol::INVERSE;
+        assert!(
+            (fwf.xdd - xdd).amax() <= tol * xdd.amax(),
+            "{}",
+            what("ẍ with friction")
+        );
+        close_columns(&what("∂ẍ/∂τ = (∂τ/∂ẍ)⁻¹"), &fwf.d_force, &inv, tol, 0.0);
+        close_columns(
+            &what("∂ẍ/∂x = −(∂τ/∂ẍ)⁻¹·∂τ/∂x"),
+            &fwf.d_pose,
+            &(-inv * full.d_pose),
+            tol,
+            0.0,
+        );
+        close_columns(
+            &what("∂ẍ/∂ẋ = −(∂τ/∂ẍ)⁻¹·∂τ/∂ẋ"),
+            &fwf.d_vel,
+            &(-inv * full.d_vel),
+            tol,
+            0.0,
+        );
+        // And against differences of forward_dynamics at the drives' force less friction.
+        let acc_f = |x: &Vector6<f64>, xd: &Vector6<f64>, tau: &Vector6<f64>| {
+            let qd = robot.actuator_velocities(x, xd).unwrap();
+            let net = tau - Vector6::from_fn(|i, _| robot.params().friction(i, qd[i]));
+            acc(x, xd, &net)
+        };
+        let abs = rounding(fwf.xdd.amax());
+        let fd_x = richardson(&|v| acc_f(v, &xd, &tau), &x, H);
+        let fd_xd = richardson(&|v| acc_f(&x, v, &tau), &xd, H);
+        let fwf = robot
+            .forward_dynamics_derivatives_with_friction(&state, &tau, &w)
+            .unwrap();
+        close_fd(&what("∂ẍ/∂x with friction"), &fwf.d_pose, &fd_x, fd, abs);
+        close_fd(&what("∂ẍ/∂ẋ with friction"), &fwf.d_vel, &fd_xd, fd, abs);
 
         // The residual on its own, at that τ and a random ẍ.
         let res = robot.residual_derivatives(&x, &xd, &xdd, &w, &tau).unwrap();
