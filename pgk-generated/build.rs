@@ -42,7 +42,12 @@ fn run() -> Result<(), String> {
         (Convention::Rpy, Some(&default_robot), "rpy_default"),
     ];
     for (conv, fold, name) in builds {
-        let m = model(conv, fold).map_err(|e| format!("deriving the {name} model: {e}"))?;
+        let mut m = model(conv, fold).map_err(|e| format!("deriving the {name} model: {e}"))?;
+        if fold.is_some() {
+            // The checked API never runs the folded build's derivatives; `pgk generate`
+            // emits them for a user's robot.
+            m.functions.retain(|f| f.name != "residual_derivatives");
+        }
         let what = match fold {
             None => "all robot parameters symbolic",
             Some(_) => "the default robot's numbers (docs/model.md section 7) folded in",

@@ -451,6 +451,11 @@ pub struct EvalArgs {
     /// External wrench at P in OXYZ: force (N) and moment (N·m) [default: 0].
     #[arg(long, value_name = "FX,FY,FZ,NX,NY,NZ", value_parser = parse_vec6, allow_hyphen_values = true)]
     pub wrench: Option<[f64; 6]>,
+    /// Also print the derivatives of the actuator forces in x, ẋ, ẍ and of the forward
+    /// dynamics' ẍ in x, ẋ, τ, the drive's friction included (docs/model.md section 14):
+    /// d_actuator_forces_d_pose, …, d_acc_d_force, each 6×6 as rows.
+    #[arg(long)]
+    pub derivatives: bool,
 }
 
 /// `pgk generate`.
@@ -1025,7 +1030,7 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
         &Vector3::new(a.pose[0], a.pose[1], a.pose[2]),
     );
     let deflection = k.deflection(&w).map(|d| v6(&d));
-    let json = serde_json::json!({
+    let mut json = serde_json::json!({
         "stiffness_matrix": rows6(&k.matrix),
         "deflection": deflection,
         "min_translational_stiffness_N_per_m": k.min_translational(),
@@ -1043,7 +1048,40 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
         "angular_velocity": v3(&omega),
         "angular_acceleration": v3(&eps),
     });
+    if a.derivatives {
+        derivative_keys(&robot, [&x, &xd, &xdd, &w], &mut json)?;
+    }
     print(&output::json_line(&json)?)
+}
+
+/// `pgk eval --derivatives` (docs/model.md section 14): the derivatives of the actuator
+/// forces with the drive's friction (`Robot::inverse_dynamics_derivatives`), and of the
+/// forward dynamics that inverts them at those forces
+/// (`Robot::forward_dynamics_derivatives_with_friction`), each 6×6 as rows.
+fn derivative_keys(
+    robot: &Robot,
+    [x, xd, xdd, w]: [&Vector6<f64>; 4],
+    json: &mut serde_json::Value,
+) -> Result<()> {
+    let inv = robot
+        .inverse_dynamics_derivatives(x, xd, xdd, w)
+        .map_err(|e| Error::model("the actuator forces' derivatives", e))?;
+    let state = pgk_generated::State { x: *x, xd: *xd };
+    let fwd = robot
+        .forward_dynamics_derivatives_with_friction(&state, &inv.tau, w)
+        .map_err(|e| Error::model("the forward dynamics' derivatives", e))?;
+    let keys = [
+        ("d_actuator_forces_d_pose", inv.d_pose),
+        ("d_actuator_forces_d_vel", inv.d_vel),
+        ("d_actuator_forces_d_acc", inv.d_acc),
+        ("d_acc_d_pose", fwd.d_pose),
+        ("d_acc_d_vel", fwd.d_vel),
+        ("d_acc_d_force", fwd.d_force),
+    ];
+    for (key, m) in keys {
+        json[key] = serde_json::json!(rows6(&m));
+    }
+    Ok(())
 }
 
 fn run_fk(a: &FkArgs) -> Result<()> {

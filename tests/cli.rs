@@ -124,6 +124,66 @@ fn eval_prints_every_key() {
     assert!(d[2] < 0.0 && d[2] > -1e-5, "δZ = {}", d[2]);
 }
 
+/// `--derivatives` adds the six 6×6 derivatives (docs/model.md section 14), equal to the
+/// checked API's at the same state (JSON round-trips every f64), and nothing else changes.
+#[test]
+fn eval_derivatives_are_the_apis() {
+    let args = [
+        "eval",
+        "--pose",
+        "0.01,-0.02,0.35,0.05,-0.03,0.02",
+        "--vel",
+        "0.1,0,0.05,0,0.5,0",
+        "--acc",
+        "0,0,-1,0.2,0,0",
+        "--wrench",
+        "10,0,-5,0,0,1",
+    ];
+    let plain = json(&stdout(&pgk(&args)));
+    let o = pgk(&[&args[..], &["--derivatives"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&stdout(&o));
+    let robot = pgk_generated::Robot::new(
+        pgk_generated::Params::default(),
+        pgk_generated::Convention::Rpy,
+    )
+    .unwrap();
+    let x = nalgebra::Vector6::new(0.01, -0.02, 0.35, 0.05, -0.03, 0.02);
+    let xd = nalgebra::Vector6::new(0.1, 0.0, 0.05, 0.0, 0.5, 0.0);
+    let xdd = nalgebra::Vector6::new(0.0, 0.0, -1.0, 0.2, 0.0, 0.0);
+    let w = nalgebra::Vector6::new(10.0, 0.0, -5.0, 0.0, 0.0, 1.0);
+    let inv = robot
+        .inverse_dynamics_derivatives(&x, &xd, &xdd, &w)
+        .unwrap();
+    let state = pgk_generated::State { x, xd };
+    let fwd = robot
+        .forward_dynamics_derivatives_with_friction(&state, &inv.tau, &w)
+        .unwrap();
+    let keys = [
+        ("d_actuator_forces_d_pose", inv.d_pose),
+        ("d_actuator_forces_d_vel", inv.d_vel),
+        ("d_actuator_forces_d_acc", inv.d_acc),
+        ("d_acc_d_pose", fwd.d_pose),
+        ("d_acc_d_vel", fwd.d_vel),
+        ("d_acc_d_force", fwd.d_force),
+    ];
+    for (key, m) in keys {
+        let rows = v[key].as_array().unwrap_or_else(|| panic!("{key}"));
+        assert_eq!(rows.len(), 6, "{key}");
+        for (i, row) in rows.iter().enumerate() {
+            let row = numbers(row);
+            let want: Vec<f64> = (0..6).map(|j| m[(i, j)]).collect();
+            assert_eq!(row, want, "{key} row {i}");
+        }
+        assert!(m.iter().any(|e| *e != 0.0), "{key} is zero");
+    }
+    let (mut with, plain) = (v.as_object().unwrap().clone(), plain.as_object().unwrap());
+    for (key, _) in keys {
+        with.remove(key);
+    }
+    assert_eq!(&with, plain);
+}
+
 #[test]
 fn eval_with_rates_and_a_wrench() {
     let o = pgk(&[

@@ -283,6 +283,35 @@ macro_rules! massless_rods_outputs {
     }};
 }
 
+/// The signature of the generated `residual_derivatives` and its `…_massless_rods` twin.
+type Residual = fn(
+    &Params,
+    &[f64; 6],
+    &[f64; 6],
+    &[f64; 6],
+    &[f64; 6],
+    &[f64; 6],
+    &mut [f64; 6],
+    &mut [f64; 36],
+    &mut [f64; 36],
+    &mut [f64; 36],
+    &mut [f64; 36],
+    &mut [f64; 36],
+    &mut [f64; 6],
+);
+
+/// The outputs of `f` (`residual_derivatives` or its twin) in order.
+fn residual_outputs(f: Residual, p: &Params, [x, xd, xdd, w, tau]: [&[f64; 6]; 5]) -> Vec<f64> {
+    let (mut r, mut reach) = ([0.0; 6], [0.0; 6]);
+    let mut m: [[f64; 36]; 5] = [[0.0; 36]; 5];
+    let [a, b, c, d, e] = &mut m;
+    f(p, x, xd, xdd, w, tau, &mut r, a, b, c, d, e, &mut reach);
+    let mut out = r.to_vec();
+    out.extend(m.iter().flatten());
+    out.extend(reach);
+    out
+}
+
 /// The driver's output for `input`, each line parsed as a double.
 fn run(driver: &Path, input: &str) -> Vec<f64> {
     run_lines(driver, input)
@@ -338,7 +367,10 @@ fn numbers(v: &[f64]) -> String {
 
 #[test]
 fn c_of_the_default_robot_equals_the_rust() {
-    let m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
+    let mut m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
+    // As pgk-generated's folded build, which has no residual_derivatives (the parametric
+    // test below checks its C).
+    m.functions.retain(|f| f.name != "residual_derivatives");
     let dir = tempfile::tempdir().expect("temp dir");
     write_c(dir.path(), &m, "robot");
     let exe = build(dir.path(), "robot", &driver(&m, "robot", "pgk_"));
@@ -371,9 +403,20 @@ fn parametric_c_equals_the_rust_on_random_robots() {
         let values: Vec<f64> = fields.iter().map(|e| e.get(&p)).collect();
         input.push_str(&numbers(&values));
         let [x, xd, xdd, w] = pgk_testkit::state_near_home(&mut rng);
-        input.push_str(&numbers(&[x, xd, xdd, w].concat()));
+        let tau: [f64; 6] = core::array::from_fn(|_| rng.range(-300.0, 300.0));
+        input.push_str(&numbers(&[x, xd, xdd, w, tau].concat()));
         want.extend(rust_outputs!(rpy, &p; &x, &xd, &xdd, &w));
+        want.extend(residual_outputs(
+            rpy::residual_derivatives,
+            &p,
+            [&x, &xd, &xdd, &w, &tau],
+        ));
         want.extend(massless_rods_outputs!(rpy, &p; &x, &xd, &xdd, &w));
+        want.extend(residual_outputs(
+            rpy::residual_derivatives_massless_rods,
+            &p,
+            [&x, &xd, &xdd, &w, &tau],
+        ));
     }
     compare(&run(&exe, &input), &want, "rpy");
 }
@@ -433,7 +476,8 @@ fn the_c_computed_torque_example_agrees_with_the_rust_api() {
 #[test]
 fn float_c_of_the_default_robot_equals_the_f32_rust() {
     use pgk_generated::rpy_default_f32;
-    let m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
+    let mut m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
+    m.functions.retain(|f| f.name != "residual_derivatives");
     let dir = tempfile::tempdir().expect("temp dir");
     let files = write_c_of(dir.path(), &m, "robot", Scalar::F32);
     assert!(!files.source.contains("double"), "float throughout");

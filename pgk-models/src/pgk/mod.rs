@@ -960,6 +960,14 @@ impl Outputs {
     }
 }
 
+/// Each parameter symbol with `params`' number as a constant.
+fn fold_map(g: &mut Graph, inputs: &Inputs, params: &Params) -> Result<Vec<(Symbol, Id)>> {
+    param_values(inputs, params)
+        .iter()
+        .map(|&(s, v)| g.constant(v).map(|c| (s, c)))
+        .collect()
+}
+
 /// Substitutes `params`' numbers for the parameter symbols in the bindings and the
 /// outputs (a specialised build).
 fn fold_params(
@@ -969,10 +977,7 @@ fn fold_params(
     lets: &mut [(Symbol, Id)],
     outs: &mut Outputs,
 ) -> Result<()> {
-    let map: Vec<(Symbol, Id)> = param_values(inputs, params)
-        .iter()
-        .map(|&(s, v)| g.constant(v).map(|c| (s, c)))
-        .collect::<Result<_>>()?;
+    let map = fold_map(g, inputs, params)?;
     let let_exprs: Vec<Id> = lets.iter().map(|&(_, e)| e).collect();
     let new_lets = g.substitute(&let_exprs, &map)?;
     for (l, e) in lets.iter_mut().zip(new_lets) {
@@ -1184,13 +1189,15 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         .output("reach", reach, reach_doc),
     ];
     let mut functions = functions;
+    let ins = [&x, &xd, &xdd, &wrench];
+    let fold_with = match fold {
+        Some(params) => Some(fold_map(&mut g, &d.inputs, params)?),
+        None => None,
+    };
+    let p_input = with_p.then_some(&p);
+    let rd = residual_derivatives(&mut g, &d, p_input, ins, &lets, fold_with.as_deref())?;
+    functions.push(rd);
     if with_p {
-        functions.push(residual_derivatives(
-            &mut g,
-            &d,
-            &p,
-            [&x, &xd, &xdd, &wrench],
-        )?);
         functions.extend(massless_rods(&mut g, &d.inputs, &functions)?);
     }
     Ok(Model {
@@ -1200,50 +1207,70 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
 }
 
 /// The one generated function of the derivatives ([`derivatives`], docs/model.md section
-/// 14), in the parametric builds only: the residual `r = Q − Lᵀ·τ` at a given `τ` and its
-/// partials in `x`, `ẋ` and `ẍ`, `L`, `∂q̇/∂x` and the reach margins.
+/// 14): the residual `r = Q − Lᵀ·τ` at a given `τ` and its partials in `x`, `ẋ` and `ẍ`,
+/// `L`, `∂q̇/∂x` and the reach margins; with `fold`, one robot's numbers substituted (the
+/// bindings `lets` then hold them already).
 fn residual_derivatives(
     g: &mut Graph,
     d: &Derived,
-    p: &Input,
+    p: Option<&Input>,
     [x, xd, xdd, wrench]: [&Input; 4],
+    lets: &[(Symbol, Id)],
+    fold: Option<&[(Symbol, Id)]>,
 ) -> Result<Function> {
     let dv = derivatives::derive(g, d)?;
     let tau = Input::array("tau", &dv.tau);
-    Ok(Function::new(
+    let mut outs = [
+        dv.residual,
+        flatten(&dv.d_pose),
+        flatten(&dv.d_vel),
+        flatten(&dv.d_acc),
+        flatten(&d.l),
+        flatten(&dv.d_qd_d_pose),
+        d.reach.clone(),
+    ];
+    if let Some(map) = fold {
+        for o in &mut outs {
+            *o = g.substitute(o, map)?;
+        }
+    }
+    let [r, dr_dx, dr_dxd, m, l, dqd_dx, reach] = outs;
+    let mut f = Function::new(
         "residual_derivatives",
         "The implicit residual r = Q − Lᵀ·τ = M·ẍ + C·ẋ + G − Q_ext − Lᵀ·τ at the actuator \
          forces τ (N) and its partial derivatives, derived in forward mode from Q \
          (docs/model.md section 14): ∂r/∂x, ∂r/∂ẋ, ∂r/∂ẍ = M; ∂r/∂τ = −Lᵀ from L; and \
          ∂q̇/∂x for the drive's viscous friction. No linear solve: the checked API turns \
          these into the derivatives of τ and of ẍ by one factorisation.",
-    )
-    .input(p.clone())
-    .input(x.clone())
-    .input(xd.clone())
-    .input(xdd.clone())
-    .input(wrench.clone())
-    .input(tau)
-    .lets(&d.lets)
-    .output("r", dv.residual, "r = Q − Lᵀ·τ (N, N·m per rad)")
-    .output(
-        "dr_dx",
-        flatten(&dv.d_pose),
-        "∂r/∂x, 6×6 row-major: row k is r_k, column j is x_j",
-    )
-    .output("dr_dxd", flatten(&dv.d_vel), "∂r/∂ẋ, 6×6 row-major")
-    .output("m", flatten(&dv.d_acc), "∂r/∂ẍ = M, 6×6 row-major")
-    .output("l", flatten(&d.l), "L, 6×6 row-major (∂r/∂τ = −Lᵀ)")
-    .output(
-        "dqd_dx",
-        flatten(&dv.d_qd_d_pose),
-        "∂q̇/∂x, 6×6 row-major: row i is leg i (1/s, m/(rad·s))",
-    )
-    .output(
-        "reach",
-        d.reach.clone(),
-        "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)",
-    ))
+    );
+    if let Some(p) = p {
+        f = f.input(p.clone());
+    }
+    Ok(f.input(x.clone())
+        .input(xd.clone())
+        .input(xdd.clone())
+        .input(wrench.clone())
+        .input(tau)
+        .lets(lets)
+        .output("r", r, "r = Q − Lᵀ·τ (N, N·m per rad)")
+        .output(
+            "dr_dx",
+            dr_dx,
+            "∂r/∂x, 6×6 row-major: row k is r_k, column j is x_j",
+        )
+        .output("dr_dxd", dr_dxd, "∂r/∂ẋ, 6×6 row-major")
+        .output("m", m, "∂r/∂ẍ = M, 6×6 row-major")
+        .output("l", l, "L, 6×6 row-major (∂r/∂τ = −Lᵀ)")
+        .output(
+            "dqd_dx",
+            dqd_dx,
+            "∂q̇/∂x, 6×6 row-major: row i is leg i (1/s, m/(rad·s))",
+        )
+        .output(
+            "reach",
+            reach,
+            "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)",
+        ))
 }
 
 /// The functions that the checked API runs at every sample or step, once more with every
