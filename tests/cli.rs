@@ -125,7 +125,7 @@ fn eval_prints_every_key() {
 }
 
 /// `--derivatives` adds the six 6×6 derivatives (docs/model.md section 14), equal to the
-/// checked API's at the same state (JSON round-trips every f64), and nothing else changes.
+/// checked API's at the same state, and nothing else changes.
 #[test]
 fn eval_derivatives_are_the_apis() {
     let args = [
@@ -171,9 +171,15 @@ fn eval_derivatives_are_the_apis() {
         let rows = v[key].as_array().unwrap_or_else(|| panic!("{key}"));
         assert_eq!(rows.len(), 6, "{key}");
         for (i, row) in rows.iter().enumerate() {
-            let row = numbers(row);
-            let want: Vec<f64> = (0..6).map(|j| m[(i, j)]).collect();
-            assert_eq!(row, want, "{key} row {i}");
+            // serde_json's reader (without its float_roundtrip feature) may be an ulp off
+            // the shortest decimal the command printed.
+            for (j, got) in numbers(row).into_iter().enumerate() {
+                let want = m[(i, j)];
+                assert!(
+                    (got - want).abs() <= 2.0 * f64::EPSILON * want.abs(),
+                    "{key}[{i}][{j}]: printed {got}, API {want}"
+                );
+            }
         }
         assert!(m.iter().any(|e| *e != 0.0), "{key} is zero");
     }
