@@ -15,6 +15,8 @@ use std::hint::black_box;
 
 use pgk_generated::{Convention, Params, Robot, State, Vector6, rpy, zxz};
 
+// The shared states; the shared reference calls are for the other benches.
+#[allow(dead_code)]
 mod common;
 use common::{Case, states};
 #[path = "common/paired.rs"]

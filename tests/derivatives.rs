@@ -12,6 +12,8 @@
 //! |---|---|---|
 //! | every derivative | 1e-8 of the column + rounding + the difference's error estimate | truncation O(h⁴) of the extrapolated difference (h = 1e-4), below 1e-12 at most states; the reference's rounding (a few hundred ulps of its values, [`ROUNDING`]) divided by h; the estimate `|R(h) − R(2h)|` covers the most curved states |
 
+#![allow(clippy::unwrap_used)]
+
 use nalgebra::{Matrix6, Vector6};
 use pgk_generated::{Convention, Design, Params, Robot, State};
 use pgk_reference::Reference;

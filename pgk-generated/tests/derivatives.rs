@@ -436,8 +436,10 @@ fn refusals_are_those_of_the_checked_functions() {
 /// derivatives equal the rigid ones and τ differs by `F_c·sign(q̇)`.
 #[test]
 fn coulomb_friction_has_zero_derivative() {
-    let mut p = Params::default();
-    p.coulomb = [10.0, 20.0, 30.0, 40.0, 50.0, 60.0];
+    let p = Params {
+        coulomb: [10.0, 20.0, 30.0, 40.0, 50.0, 60.0],
+        ..Params::default()
+    };
     let robot = Robot::new(p, Convention::Rpy).unwrap();
     let x = robot.home_pose();
     let xd = Vector6::new(0.1, -0.2, 0.05, 0.1, 0.0, -0.1);
