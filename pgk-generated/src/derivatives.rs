@@ -181,8 +181,9 @@ impl Robot {
     /// one LU factorisation of `Lᵀ`.
     ///
     /// Checks what [`Robot::actuator_forces`] checks, and refuses an `Lᵀ` as it refuses
-    /// `Jᵀ` ([`Error::Singular`]; `L = J·blockdiag(I, H)`, so this also refuses angles
-    /// within about 1e-8 rad of the convention's singularity).
+    /// `Jᵀ` ([`Error::Singular`]; `L = J·blockdiag(I, H)`, so this also refuses angles so
+    /// close to the convention's singularity that `H` takes Lᵀ's condition past
+    /// [`crate::MAX_CONDITION`], where `actuator_forces` still answers).
     pub fn inverse_dynamics_derivatives_rigid(
         &self,
         x: &Vector6<f64>,
