@@ -1,4 +1,4 @@
-//! `pgk identify`: a built robot's base parameters (docs/model.md section 14) printed
+//! `pgk identify`: a built robot's base parameters (docs/model.md section 15) printed
 //! (`--base`), or estimated from measurements and written out: `summary.json`,
 //! `identified.toml` (the robot file with every parameter identifiable on its own
 //! replaced), `base_parameters.csv`, `run.json` and the pictures of
@@ -57,7 +57,7 @@ pub fn base_of(
 /// standard parameters the forces do not depend on.
 pub fn base_table(base: &BaseParameters) -> String {
     let mut s = format!(
-        "{} base parameters of {} standard parameters (docs/model.md section 14):\n",
+        "{} base parameters of {} standard parameters (docs/model.md section 15):\n",
         base.len(),
         STANDARD
     );

@@ -1,4 +1,4 @@
-//! The regressor `Y(x, ẋ, ẍ)` of the standard parameters (docs/model.md section 14)
+//! The regressor `Y(x, ẋ, ẍ)` of the standard parameters (docs/model.md section 15)
 //! against the actuator forces: `Y·π` equals the rigid forces of `Robot::actuator_forces`
 //! plus `Params::friction` (added here explicitly, so the check holds whether or not the
 //! forces include friction), and the reference's forces plus friction, on random robots

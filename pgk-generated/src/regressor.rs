@@ -1,4 +1,4 @@
-//! The regressor of the standard parameters (docs/model.md section 14):
+//! The regressor of the standard parameters (docs/model.md section 15):
 //! `τ = Y(x, ẋ, ẍ)·π` with `π` in [`pgk_params::standard`]'s order, from the generated
 //! `regressor_terms` and one checked solve of `Jᵀ` for the wrench columns.
 
@@ -18,7 +18,7 @@ const WRENCH_COLUMNS: usize = 16;
 
 impl Robot {
     /// The regressor `Y(x, ẋ, ẍ)` of the standard parameters, so that the actuator forces
-    /// without external wrench are `τ = Y·π` (N; docs/model.md section 14), friction
+    /// without external wrench are `τ = Y·π` (N; docs/model.md section 15), friction
     /// `c_v,i·q̇_i + F_c,i·sign(q̇_i)` and a force offset per leg included:
     ///
     /// - the platform's and rods' columns `J⁻ᵀ·∂W/∂π_k (+ ∂f_s/∂π_k)` from the generated

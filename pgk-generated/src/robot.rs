@@ -550,7 +550,7 @@ impl Robot {
 
     /// `τ − f_s = J⁻ᵀ·(W − W_ext)` and `f_s` from the generated twist terms, with every
     /// check of [`Robot::actuator_forces`].
-    fn twist_forces(
+    pub(crate) fn twist_forces(
         &self,
         x: &Vector6<f64>,
         xd: &Vector6<f64>,

@@ -1,4 +1,4 @@
-//! The regressor's columns (docs/model.md section 14) against the twist form they come
+//! The regressor's columns (docs/model.md section 15) against the twist form they come
 //! from, with the engine's interpreter: `Σ_k ∂W/∂π_k·π_k = W` and `Σ_k ∂f_s/∂π_k·π_k = f_s`
 //! for `π` of random robots (rods with mass, tool point off the axis), in both conventions;
 //! and no column mentions a platform symbol.
@@ -97,7 +97,7 @@ fn columns_times_parameters_are_the_twist_terms() {
     }
 }
 
-/// The regroupings of docs/model.md section 14 that hold symbolically: each slider's
+/// The regroupings of docs/model.md section 15 that hold symbolically: each slider's
 /// column is its rotor's plus `g·u_i,z` (the offset's column is 1), as one expression of
 /// the engine; and the payload's column `∂W/∂m_p` is the platform mass's (both masses at
 /// P), checked with the interpreter.

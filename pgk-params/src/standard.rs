@@ -1,4 +1,4 @@
-//! The standard parameters `π` of identification (docs/model.md section 14): the inertial,
+//! The standard parameters `π` of identification (docs/model.md section 15): the inertial,
 //! friction and offset parameters that the actuator forces are linear in,
 //! `τ = Y(x, ẋ, ẍ)·π`, in one fixed order.
 //!

@@ -125,7 +125,7 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
-    /// Identification refused its data (docs/model.md section 14): too few samples,
+    /// Identification refused its data (docs/model.md section 15): too few samples,
     /// parameters the motion does not excite (named), a sample the model refuses (its
     /// line named).
     #[error("{0}")]

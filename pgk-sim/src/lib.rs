@@ -30,7 +30,7 @@
 //! - [`stiffness`]: the Cartesian stiffness at P and the tool point's deflection
 //!   (docs/model.md section 12).
 //! - [`identify`]: the dynamic parameters of a built robot from its measurements: base
-//!   parameters, least squares (docs/model.md section 14).
+//!   parameters, least squares (docs/model.md section 15).
 //! - [`workspace`]: the constant-orientation workspace on a grid of positions
 //!   (docs/model.md section 13): reach, stroke, joints, clearances, conditioning.
 //!

@@ -31,6 +31,7 @@
 //! `q̈`, `C·ẋ`, `G`, `Q` and the actuator-force terms come from it; `L = J·blockdiag(I, H)`
 //! from its twist Jacobian `J`. Tests compare every one of them with the pose form above.
 
+pub mod derivatives;
 pub mod orientation;
 pub mod regressor;
 pub mod twist;
@@ -960,6 +961,14 @@ impl Outputs {
     }
 }
 
+/// Each parameter symbol with `params`' number as a constant.
+fn fold_map(g: &mut Graph, inputs: &Inputs, params: &Params) -> Result<Vec<(Symbol, Id)>> {
+    param_values(inputs, params)
+        .iter()
+        .map(|&(s, v)| g.constant(v).map(|c| (s, c)))
+        .collect()
+}
+
 /// Substitutes `params`' numbers for the parameter symbols in the bindings and the
 /// outputs (a specialised build).
 fn fold_params(
@@ -969,10 +978,7 @@ fn fold_params(
     lets: &mut [(Symbol, Id)],
     outs: &mut Outputs,
 ) -> Result<()> {
-    let map: Vec<(Symbol, Id)> = param_values(inputs, params)
-        .iter()
-        .map(|&(s, v)| g.constant(v).map(|c| (s, c)))
-        .collect::<Result<_>>()?;
+    let map = fold_map(g, inputs, params)?;
     let let_exprs: Vec<Id> = lets.iter().map(|&(_, e)| e).collect();
     let new_lets = g.substitute(&let_exprs, &map)?;
     for (l, e) in lets.iter_mut().zip(new_lets) {
@@ -1184,6 +1190,14 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
         .output("reach", reach, reach_doc),
     ];
     let mut functions = functions;
+    let ins = [&x, &xd, &xdd, &wrench];
+    let fold_with = match fold {
+        Some(params) => Some(fold_map(&mut g, &d.inputs, params)?),
+        None => None,
+    };
+    let p_input = with_p.then_some(&p);
+    let rd = residual_derivatives(&mut g, &d, p_input, ins, &lets, fold_with.as_deref())?;
+    functions.push(rd);
     if with_p {
         functions.extend(massless_rods(&mut g, &d.inputs, &functions)?);
         functions.push(regressor_function(&mut g, &d, &p, [&x, &xd, &xdd])?);
@@ -1195,7 +1209,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
 }
 
 /// `regressor_terms`: what the checked API needs for the regressor `Y(x, ẋ, ẍ)` of the
-/// standard parameters (docs/model.md section 14, [`regressor`]), in one pass. Only in the
+/// standard parameters (docs/model.md section 15, [`regressor`]), in one pass. Only in the
 /// parametric builds: a robot with its numbers folded in has no use for it.
 fn regressor_function(
     g: &mut Graph,
@@ -1208,7 +1222,7 @@ fn regressor_function(
     let q: Vec<Id> = d.q_sym.iter().map(|&s| g.sym(s)).collect();
     Ok(Function::new(
         "regressor_terms",
-        "The regressor's generated part (docs/model.md section 14): q, q̇, the twist Jacobian \
+        "The regressor's generated part (docs/model.md section 15): q, q̇, the twist Jacobian \
          J and, for each standard parameter π_k that enters the platform's wrench W or the \
          sliders' forces f_s, its column ∂W/∂π_k and ∂f_s/∂π_k, so that \
          Y_k = J⁻ᵀ·∂W/∂π_k + ∂f_s/∂π_k.",
@@ -1245,10 +1259,77 @@ fn regressor_function(
     ))
 }
 
+/// The one generated function of the derivatives ([`derivatives`], docs/model.md section
+/// 14): the residual `r = Q − Lᵀ·τ` at a given `τ` and its partials in `x`, `ẋ` and `ẍ`,
+/// `L`, `∂q̇/∂x` and the reach margins; with `fold`, one robot's numbers substituted (the
+/// bindings `lets` then hold them already).
+fn residual_derivatives(
+    g: &mut Graph,
+    d: &Derived,
+    p: Option<&Input>,
+    [x, xd, xdd, wrench]: [&Input; 4],
+    lets: &[(Symbol, Id)],
+    fold: Option<&[(Symbol, Id)]>,
+) -> Result<Function> {
+    let dv = derivatives::derive(g, d)?;
+    let tau = Input::array("tau", &dv.tau);
+    let mut outs = [
+        dv.residual,
+        flatten(&dv.d_pose),
+        flatten(&dv.d_vel),
+        flatten(&dv.d_acc),
+        flatten(&d.l),
+        flatten(&dv.d_qd_d_pose),
+        d.reach.clone(),
+    ];
+    if let Some(map) = fold {
+        for o in &mut outs {
+            *o = g.substitute(o, map)?;
+        }
+    }
+    let [r, dr_dx, dr_dxd, m, l, dqd_dx, reach] = outs;
+    let mut f = Function::new(
+        "residual_derivatives",
+        "The implicit residual r = Q − Lᵀ·τ = M·ẍ + C·ẋ + G − Q_ext − Lᵀ·τ at the actuator \
+         forces τ (N) and its partial derivatives, derived in forward mode from Q \
+         (docs/model.md section 14): ∂r/∂x, ∂r/∂ẋ, ∂r/∂ẍ = M; ∂r/∂τ = −Lᵀ from L; and \
+         ∂q̇/∂x for the drive's viscous friction. No linear solve: the checked API turns \
+         these into the derivatives of τ and of ẍ by one factorisation.",
+    );
+    if let Some(p) = p {
+        f = f.input(p.clone());
+    }
+    Ok(f.input(x.clone())
+        .input(xd.clone())
+        .input(xdd.clone())
+        .input(wrench.clone())
+        .input(tau)
+        .lets(lets)
+        .output("r", r, "r = Q − Lᵀ·τ (N, N·m per rad)")
+        .output(
+            "dr_dx",
+            dr_dx,
+            "∂r/∂x, 6×6 row-major: row k is r_k, column j is x_j",
+        )
+        .output("dr_dxd", dr_dxd, "∂r/∂ẋ, 6×6 row-major")
+        .output("m", m, "∂r/∂ẍ = M, 6×6 row-major")
+        .output("l", l, "L, 6×6 row-major (∂r/∂τ = −Lᵀ)")
+        .output(
+            "dqd_dx",
+            dqd_dx,
+            "∂q̇/∂x, 6×6 row-major: row i is leg i (1/s, m/(rad·s))",
+        )
+        .output(
+            "reach",
+            reach,
+            "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)",
+        ))
+}
+
 /// The functions that the checked API runs at every sample or step, once more with every
 /// rod's mass zero (docs/model.md section 10), named `…_massless_rods`: the API runs these
 /// when every rod is massless, so the rods' terms cost nothing there.
-pub const MASSLESS_RODS: [&str; 7] = [
+pub const MASSLESS_RODS: [&str; 8] = [
     "mass_matrix",
     "coriolis_vector",
     "gravity",
@@ -1256,6 +1337,7 @@ pub const MASSLESS_RODS: [&str; 7] = [
     "dynamics_terms",
     "inverse_dynamics",
     "simulation_terms",
+    "residual_derivatives",
 ];
 
 /// [`MASSLESS_RODS`]'s functions of `functions` with the rods' masses substituted by zero.

@@ -1,4 +1,4 @@
-//! The regressor of the inertial parameters (docs/model.md section 14): the columns
+//! The regressor of the inertial parameters (docs/model.md section 15): the columns
 //! `∂W/∂π_k` and `∂f_s/∂π_k` of the twist-form wrench and slider forces of [`super::twist`],
 //! for the standard parameters `π` that enter them linearly.
 //!

@@ -1,4 +1,4 @@
-//! The base parameters of a robot (docs/model.md section 14): which standard parameters
+//! The base parameters of a robot (docs/model.md section 15): which standard parameters
 //! the actuator forces do not depend on, and which combinations of them they do.
 //!
 //! **Method.** The regressor `Y` of many random states of the robot, stacked, its columns
@@ -9,7 +9,7 @@
 //! the nearest fraction with a denominator up to 1000 when it lies within `1e-9` of one
 //! (the exact rational reconstruction), else kept as computed: such a coefficient depends
 //! on the robot's geometry, and the two kinds the 6-PGK has are derived symbolically in
-//! docs/model.md section 14 (the payload joins the platform's mass with coefficient 1;
+//! docs/model.md section 15 (the payload joins the platform's mass with coefficient 1;
 //! a slider's mass splits into its rotor's column and `g·u_i,z` times its offset's).
 //!
 //! Why a fixed order and not the column pivoting of a rank-revealing QR: pivoting picks

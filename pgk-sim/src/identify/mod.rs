@@ -1,5 +1,5 @@
 //! Identification of a built robot's dynamic parameters from measurements (docs/model.md
-//! section 14, docs/identification.md): the regressor of pgk-generated reduced to the
+//! section 15, docs/identification.md): the regressor of pgk-generated reduced to the
 //! base parameters ([`base`]), measured samples read and differentiated ([`data`],
 //! [`differentiate`]), and ordinary and weighted least squares in one pass ([`lsq`]).
 
