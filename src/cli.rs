@@ -3,7 +3,6 @@
 //! the flags are turned into them here. `src/main.rs` parses the arguments and turns
 //! every error into one line on stderr.
 
-use std::collections::BTreeMap;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -12,13 +11,10 @@ use clap::{Args, Parser, Subcommand};
 use nalgebra::{Matrix6, Vector3, Vector6};
 use pgk::error::{Error, Result};
 use pgk::outdir::OutputDir;
-use pgk::output::{self, RunSummary};
-use pgk::plot::{self, Quantity};
+use pgk::output;
 use pgk_generated::{Convention, Robot};
 use pgk_sim::motion::{LawKind, MAX_EXTENT, MotionConfig, PathKind, TiltPattern, compact};
-use pgk_sim::paper;
 use pgk_sim::robot_file::{self, RobotDescription};
-use pgk_sim::simulate::{self, Run};
 
 /// The 6-PGK parallel robot: inverse dynamics of the paper's test motions, single-state
 /// evaluation and code generation. Units are SI (m, kg, s, N, rad) unless a flag's name
@@ -615,82 +611,6 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// The plots of one set of runs: forces and force index against time, force against
-/// speed, and the all-actuator minimum force index.
-fn plots(
-    runs: &[Run],
-    title: &str,
-    robot: &RobotDescription,
-    dir: &Path,
-    prefix: &str,
-) -> Result<()> {
-    let name = &robot.name;
-    for (q, what, suffix) in [
-        (Quantity::Force, "actuator forces", "forces"),
-        (Quantity::Afi, "actuator force index", "afi"),
-    ] {
-        let stem = dir.join(format!("{prefix}{suffix}"));
-        plot::plot(runs, q, &format!("{title}: {what} ({name})"), &stem)?;
-    }
-    if let Some(first) = runs.first() {
-        let caps = robot.capacities();
-        let capacity = |r: usize, i: usize, v: f64| {
-            let params = runs.get(r).map_or(&first.params, |run| &run.params);
-            caps.at(params, i, v)
-        };
-        plot::force_speed(
-            runs,
-            &capacity,
-            &format!("{title}: force against speed ({name})"),
-            &dir.join(format!("{prefix}force_speed")),
-        )?;
-    }
-    plot::min_afi(
-        runs,
-        &format!("{title}: all-actuator minimum force index ({name})"),
-        &dir.join(format!("{prefix}min_afi")),
-    )?;
-    pgk::plot_deflection::deflection(
-        runs,
-        &format!("{title}: deflection of P under the cutting force ({name})"),
-        &dir.join(format!("{prefix}deflection")),
-    )?;
-    Ok(())
-}
-
-/// `layout.svg`/`.png`: `run`'s robot (with the envelopes of `robot`) from above and from
-/// the side at the pose of its smallest clearance, the closest pair marked.
-fn layout(run: &Run, robot: &RobotDescription, title: &str, dir: &Path) -> Result<()> {
-    if let Some(scene) = pgk::layout::Scene::of_run(run, &robot.envelopes) {
-        pgk::layout::draw(&scene, title, &dir.join("layout"))?;
-    }
-    Ok(())
-}
-
-/// `<fig>_layout_<k>.svg`/`.png` for each variant `k` of each figure whose variants are
-/// different robots (the tilted and mirrored guides of Fig. 5–6): each variant's robot
-/// at the pose of its smallest clearance, drawn side by side.
-fn variant_layouts(figures: &[paper::Figure], robot: &RobotDescription, out: &Path) -> Result<()> {
-    use rayon::prelude::*;
-    let jobs: Vec<(&str, usize, &Run)> = figures
-        .iter()
-        .filter(|f| f.runs.windows(2).any(|w| w[0].params != w[1].params))
-        .flat_map(|f| f.runs.iter().enumerate().map(move |(k, r)| (f.id, k, r)))
-        .collect();
-    let drawn: Vec<Result<()>> = jobs
-        .par_iter()
-        .map(|&(id, k, run)| {
-            let Some(scene) = pgk::layout::Scene::of_run(run, &robot.envelopes) else {
-                return Ok(());
-            };
-            let title = format!("{}: {id}, variant {} ({})", robot.name, k + 1, run.label);
-            pgk::layout::draw(&scene, &title, &out.join(format!("{id}_layout_{}", k + 1)))?;
-            Ok(())
-        })
-        .collect();
-    drawn.into_iter().collect()
-}
-
 /// `pgk workspace`: the work is [`pgk::workspace::run`]'s; prints the headline numbers.
 fn run_workspace(a: &WorkspaceArgs) -> Result<()> {
     let opts = pgk::workspace::WorkspaceOptions {
@@ -719,91 +639,34 @@ fn run_workspace(a: &WorkspaceArgs) -> Result<()> {
     ))
 }
 
+/// `pgk paper`: the work is [`pgk::run::paper`]'s; prints its summary and warnings.
 fn run_paper(a: &PaperArgs) -> Result<()> {
-    let robot = load_robot(a.robot.as_deref())?;
-    let inputs: Vec<&Path> = a.robot.iter().map(PathBuf::as_path).collect();
-    let dir = OutputDir::create(&a.out, &inputs, a.force)?;
-    let out = dir.staging().to_owned();
-    let figures = paper::run(&robot)?;
-    let mut summary = BTreeMap::new();
-    let mut rows = Vec::new();
-    for fig in &figures {
-        output::write_csv(&out.join(format!("{}.csv", fig.id)), &fig.runs)?;
-        plots(&fig.runs, fig.title, &robot, &out, &format!("{}_", fig.id))?;
-        let s: Vec<RunSummary> = fig.runs.iter().map(RunSummary::of).collect();
-        rows.extend(s.iter().map(|r| (fig.id.to_owned(), r.clone())));
-        summary.insert(fig.id.to_owned(), s);
-    }
-    output::write(&out.join("summary.json"), &output::summary_json(&summary)?)?;
-    output::write(&out.join("robot.toml"), robot_file::to_toml(&robot))?;
-    // Each variant's motion as a motion file (`pgk simulate --robot robot.toml --motion
-    // motions/fig5_2.toml` reruns it).
-    let motions = out.join("motions");
-    output::create_dir(&motions)?;
-    for set in paper::test_sets() {
-        for (k, v) in set.variants.iter().enumerate() {
-            let config = pgk_sim::motion::MotionConfig {
-                label: Some(v.label.clone()),
-                ..v.config.clone()
-            };
-            output::write(
-                &motions.join(format!("{}_{}.toml", set.id, k + 1)),
-                config.resolved().to_toml(),
-            )?;
-        }
-    }
-    output::write(&out.join("run.json"), &output::provenance()?)?;
-    variant_layouts(&figures, &robot, &out)?;
-    // The run whose parts come closest, of every figure (the first on ties).
-    let closest = figures
-        .iter()
-        .flat_map(|f| f.runs.iter().map(move |r| (f.id, r)))
-        .min_by(|a, b| {
-            let c = |r: &Run| r.geometry.map_or(f64::INFINITY, |g| g.min_clearance_m);
-            c(a.1).total_cmp(&c(b.1))
-        });
-    if let Some((id, run)) = closest {
-        layout(
-            run,
-            &robot,
-            &format!(
-                "{}: {id} {}, the paper's run whose parts come closest",
-                robot.name, run.label
-            ),
-            &out,
-        )?;
-    }
-    dir.commit()?;
-    print(&output::table(&rows))?;
-    let runs: Vec<&Run> = figures.iter().flat_map(|f| &f.runs).collect();
-    if let Some(line) = output::geometry_summary(&runs) {
-        print(&format!("{line}\n"))?;
-    }
-    if let Some(line) = output::stiffness_summary(&runs) {
-        print(&format!("{line}\n"))?;
-    }
-    verdicts(&runs, a.fail_on_saturation, a.fail_on_interference)
+    let opts = pgk::run::PaperOptions {
+        robot: a.robot.clone(),
+        force: a.force,
+        command: None,
+    };
+    let report = pgk::run::paper(&opts, &a.out)?;
+    print(&report.text)?;
+    verdicts(&report, a.fail_on_saturation, a.fail_on_interference)
 }
 
 /// The warnings of every run that saturates and of every run whose parts collide or
 /// whose joints exceed their limit, then the first failure asked for.
-fn verdicts(runs: &[&Run], fail_on_saturation: bool, fail_on_interference: bool) -> Result<()> {
-    let each = |warning: fn(&Run) -> Option<String>| -> Vec<String> {
-        runs.iter().filter_map(|r| warning(r)).collect()
-    };
-    let saturated = warn(
-        &each(output::saturation_warning),
-        fail_on_saturation,
-        Error::Saturated,
-    );
+fn verdicts(
+    report: &pgk::run::Report,
+    fail_on_saturation: bool,
+    fail_on_interference: bool,
+) -> Result<()> {
+    let saturated = warn(&report.saturation, fail_on_saturation, Error::Saturated);
     let interfering = warn(
-        &each(output::geometry_warning),
+        &report.interference,
         fail_on_interference,
         Error::Interference,
     );
     // A tolerance the task gives is always a failure when exceeded (like a stroke
     // violation), after the outputs are written.
-    let deflecting = warn(&each(output::deflection_failure), true, Error::Deflection);
+    let deflecting = warn(&report.deflection, true, Error::Deflection);
     saturated.and(interfering).and(deflecting)
 }
 
@@ -820,125 +683,19 @@ fn warn(warnings: &[String], fail: bool, failure: fn(usize) -> Error) -> Result<
     }
 }
 
+/// `pgk simulate`: the work is [`pgk::run::simulate`]'s; prints its summary and warnings.
 fn run_simulate(a: &SimulateArgs) -> Result<()> {
-    let robot = load_robot(a.robot.as_deref())?;
-    let mut inputs: Vec<&Path> = a.robot.iter().map(PathBuf::as_path).collect();
-    if let Some(path) = &a.trajectory {
-        let trajectory = pgk_sim::trajectory::Trajectory::load(path)?;
-        let label = a
-            .config
-            .label
-            .clone()
-            .unwrap_or_else(|| format!("trajectory {}", trajectory.name));
-        pgk_sim::motion::MotionConfig {
-            label: Some(label.clone()),
-            max_deflection_m: a.config.max_deflection_m,
-            ..MotionConfig::default()
-        }
-        .check_values()
-        .map_err(|e| motion_error(e, &a.config.config(), &MotionConfig::default(), None))?;
-        let mut job = simulate::Job::new(&robot, &robot.design, &label, trajectory.into())?;
-        job.max_deflection = a.config.max_deflection_m;
-        inputs.push(path);
-        return write_simulation(a, &robot, &job, &inputs, None);
-    }
-    let file = match &a.motion {
-        Some(p) => MotionConfig::load_checked(p)?,
-        None => MotionConfig::default(),
+    let opts = pgk::run::SimulateOptions {
+        robot: a.robot.clone(),
+        motion: a.motion.clone(),
+        trajectory: a.trajectory.clone(),
+        config: a.config.config(),
+        force: a.force,
+        command: None,
     };
-    let flags = a.config.config();
-    let config = file.clone().overridden_by(flags.clone());
-    let motion = config
-        .motion()
-        .map_err(|e| motion_error(e, &flags, &file, a.motion.as_deref()))?;
-    let label = config.label_for(&motion);
-    let job = paper::job(&robot, &label, &config)?;
-    inputs.extend(a.motion.as_deref());
-    let tilted = RobotDescription {
-        name: robot.name.clone(),
-        design: paper::with_tilt(&robot.design, &config),
-        drive: robot.drive.clone(),
-        envelopes: robot.envelopes,
-        rod_density: robot.rod_density,
-        stiffness: robot.stiffness,
-    };
-    write_simulation(
-        a,
-        &tilted,
-        &job,
-        &inputs,
-        Some(&config.resolved().to_toml()),
-    )
-}
-
-/// `job` run and its outputs written into `--out` (never over one of `inputs`): the CSV of
-/// every sample, the plots, the layout, `summary.json`, `robot` as simulated (`robot.toml`), the motion file `motion_toml`
-/// when the run is a test motion, `run.json`; then the tables and the warnings.
-fn write_simulation(
-    a: &SimulateArgs,
-    robot: &RobotDescription,
-    job: &simulate::Job,
-    inputs: &[&Path],
-    motion_toml: Option<&str>,
-) -> Result<()> {
-    let run = simulate::run_job(job)?;
-    let dir = OutputDir::create(&a.out, inputs, a.force)?;
-    let out = dir.staging().to_owned();
-    let runs = [run];
-    output::write_csv(&out.join("motion.csv"), &runs)?;
-    plots(&runs, &job.label, robot, &out, "")?;
-    layout(
-        &runs[0],
-        robot,
-        &format!("{}: {}", robot.name, runs[0].label),
-        &out,
-    )?;
-    let s = RunSummary::of(&runs[0]);
-    output::write(&out.join("summary.json"), &output::json_text(&s)?)?;
-    output::write(&out.join("robot.toml"), robot_file::to_toml(robot))?;
-    if let Some(text) = motion_toml {
-        output::write(&out.join("motion.toml"), text)?;
-    }
-    output::write(&out.join("run.json"), &output::provenance()?)?;
-    dir.commit()?;
-    print(&output::table(&[("simulate".to_owned(), s)]))?;
-    print(&output::sizing_table(&runs[0]))?;
-    if let Some(line) = output::geometry_summary(&[&runs[0]]) {
-        print(&format!("{line}\n"))?;
-    }
-    if let Some(line) = output::stiffness_summary(&[&runs[0]]) {
-        print(&format!("{line}\n"))?;
-    }
-    verdicts(&[&runs[0]], a.fail_on_saturation, a.fail_on_interference)
-}
-
-/// A motion's refusal, naming the value as the user gave it: the flag (`--rise`) when a
-/// flag set it, else the motion file's key when the file did (a value no motion can have
-/// was refused when the file was read; here it is one that does nothing in the merged
-/// motion, or its combination with the others), else the parameter, whose default is at
-/// fault.
-fn motion_error(
-    e: pgk_sim::Error,
-    flags: &MotionConfig,
-    file: &MotionConfig,
-    file_path: Option<&Path>,
-) -> Error {
-    match e {
-        pgk_sim::Error::Motion { key, message } if flags.is_set(key) => {
-            Error::Input(format!("--{key}: {message}"))
-        }
-        pgk_sim::Error::Motion { key, message } => match file_path {
-            Some(path) if file.is_set(key) => Error::Sim(pgk_sim::Error::Key {
-                file: path.display().to_string(),
-                line: None,
-                key: key.replace('-', "_"),
-                leg: None,
-                message,
-            }),
-            _ => Error::Sim(pgk_sim::Error::Motion { key, message }),
-        },
-        e => Error::Sim(e),
-    }
+    let report = pgk::run::simulate(&opts, &a.out)?;
+    print(&report.text)?;
+    verdicts(&report, a.fail_on_saturation, a.fail_on_interference)
 }
 
 fn v6(v: &Vector6<f64>) -> Vec<f64> {
@@ -1256,6 +1013,7 @@ fn run_study(a: &StudyArgs) -> Result<()> {
             (false, false) => pgk::study::Partial::Refuse,
         },
         progress: true,
+        command: None,
     };
     let pgk::study::Outcome {
         designs: n,

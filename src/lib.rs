@@ -1,10 +1,13 @@
-//! The presentation side of the `pgk` command, as a library so that the examples draw
-//! and write the same way the command does: plots with the embedded font ([`plot`]) and
+//! What the `pgk` command does, as a library that every front (the command line, the
+//! Python package pgk-py, the examples) calls: a run and the paper's test sets
+//! ([`run`]), a study ([`study`]), a comparison ([`compare`]), a workspace
+//! ([`workspace`]), each reading its inputs, writing its output directory and returning
+//! what the command prints; plots with the embedded font ([`plot`]) and
 //! the result files (CSV, `summary.json`, the summary table: [`output`]), written so that
 //! an output directory is complete or absent ([`outdir`]), never written through a link
-//! ([`files`]) and removed when a signal stops the run ([`cleanup`]). The command
-//! line itself is the binary's (`src/main.rs`, `src/cli.rs`) and is not library API; the
-//! robot files, motions and simulations it runs are pgk-sim's.
+//! ([`files`]) and removed when a signal stops the run ([`cleanup`]). The command line
+//! itself (clap's flags, printing) is the binary's (`src/main.rs`, `src/cli.rs`) and is
+//! not library API; the robot files, motions and simulations it runs are pgk-sim's.
 //!
 //! Units are SI (m, kg, s, N, rad) unless a name says otherwise; legs are numbered 1–6.
 #![deny(missing_docs)]
@@ -22,6 +25,7 @@ pub mod output;
 pub mod plot;
 pub mod plot_deflection;
 pub mod plot_style;
+pub mod run;
 pub mod study;
 mod study_curves;
 mod study_plot;

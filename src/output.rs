@@ -677,9 +677,15 @@ fn write_csv_to(out: &mut impl std::io::Write, runs: &[Run]) -> std::io::Result<
 /// `run.json`: what reproduces an output directory besides its robot and motion files,
 /// the pgk version and the command line as given.
 pub fn provenance() -> Result<String> {
+    provenance_of(None)
+}
+
+/// [`provenance`] recording `command` as the command line, if given (a front other than
+/// the command line records the `pgk` command that does what it did).
+pub fn provenance_of(command: Option<&[String]>) -> Result<String> {
     let v = serde_json::json!({
         "pgk_version": env!("CARGO_PKG_VERSION"),
-        "command": command_line(),
+        "command": command.map_or_else(command_line, <[String]>::to_vec),
     });
     Ok(serde_json::to_string_pretty(&v)? + "\n")
 }

@@ -67,13 +67,14 @@ pub struct RunRecord {
 }
 
 impl RunRecord {
-    /// The record of this pgk running `study` as `shard`.
-    fn of(study: &Study, shard: Option<(u64, u64)>) -> RunRecord {
+    /// The record of this pgk running `study` as `shard`, recording `command` as the
+    /// command line [default: this process's].
+    fn of(study: &Study, shard: Option<(u64, u64)>, command: Option<&[String]>) -> RunRecord {
         // The text that was loaded and checked, not the file read again.
         let text = study.text.as_bytes();
         RunRecord {
             pgk_version: env!("CARGO_PKG_VERSION").to_owned(),
-            command: output::command_line(),
+            command: command.map_or_else(output::command_line, <[String]>::to_vec),
             study_fingerprint: fingerprint(text, study, shard),
             study_file: std::path::absolute(&study.path)
                 .unwrap_or_else(|_| study.path.clone())
@@ -426,6 +427,9 @@ pub struct RunOptions {
     pub partial: Partial,
     /// Show a progress bar on stderr (drawn only when it is a terminal).
     pub progress: bool,
+    /// The command line `run.json` records [default: this process's; a resumed run keeps
+    /// the first run's].
+    pub command: Option<Vec<String>>,
 }
 
 /// The designs of block `k` of `n` (1-based) of a study of `designs` designs.
@@ -561,7 +565,7 @@ pub struct Outcome {
 /// Runs the study at `study_path` into `out_dir`.
 pub fn run(study_path: &Path, out_dir: &Path, opts: &RunOptions) -> Result<Outcome> {
     let study = Study::load(study_path)?;
-    let mut record = RunRecord::of(&study, opts.shard);
+    let mut record = RunRecord::of(&study, opts.shard, opts.command.as_deref());
     if opts.partial == Partial::Resume
         && let Some(done) = finished(out_dir, &record)?
     {
@@ -806,6 +810,19 @@ fn progress_bar(show: bool, len: u64, done: u64) -> indicatif::ProgressBar {
 /// this study (its `run.json` of this pgk version, this study file, this robot file and
 /// its shard of N), and `out_dir` must not be, hold or lie inside a shard.
 pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool) -> Result<()> {
+    merge_recording(study_path, shards, out_dir, force, None)
+}
+
+/// [`merge`], its `run.json` recording `command` as the command line [default: this
+/// process's] (a front that ran the shards itself records the one-machine `pgk study`
+/// command whose result the merge is).
+pub fn merge_recording(
+    study_path: &Path,
+    shards: &[PathBuf],
+    out_dir: &Path,
+    force: bool,
+    command: Option<&[String]>,
+) -> Result<()> {
     let study = Study::load(study_path)?;
     let n = study.designs();
     let of = shards.len() as u64;
@@ -823,7 +840,7 @@ pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool)
                 "shard {k}/{their_of}, but {of} shards are merged"
             )));
         }
-        let ours = RunRecord::of(&study, Some((k, of)));
+        let ours = RunRecord::of(&study, Some((k, of)), None);
         if let Some(why) = record.differs_from(&ours) {
             return Err(bad(format!(
                 "not a shard of {} ({why})",
@@ -876,7 +893,7 @@ pub fn merge(study_path: &Path, shards: &[PathBuf], out_dir: &Path, force: bool)
     }
     w.flush().map_err(|e| Error::io(&path, e))?;
     drop(w);
-    RunRecord::of(&study, None).write(&out)?;
+    RunRecord::of(&study, None, command).write(&out)?;
     finish(&study, &out, None)?;
     dir.commit()
 }
