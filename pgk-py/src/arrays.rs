@@ -63,23 +63,16 @@ impl<'py> Input<'py> {
 /// `obj` as a float64 array: a numpy array of dtype float64 as it is, any other sequence
 /// of numbers converted by `numpy.asarray`; another dtype is a `TypeError` naming `name`.
 pub fn input<'py>(py: Python<'py>, name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Input<'py>> {
-    let np = py.import("numpy")?;
-    let ndarray = np.getattr("ndarray")?;
-    let arr = if obj.is_instance(&ndarray)? {
-        obj.clone()
-    } else {
-        np.call_method1("asarray", (obj,)).map_err(|e| {
-            PyTypeError::new_err(format!("{name}: expected an array of numbers ({e})"))
-        })?
+    // A float64 array, the common case, without a look at numpy's module.
+    let converted;
+    let array = match obj.cast::<PyArrayDyn<f64>>() {
+        Ok(a) => a,
+        Err(_) => {
+            converted = convert(py, name, obj)?;
+            &converted
+        }
     };
-    let dtype: String = arr.getattr("dtype")?.str()?.extract()?;
-    let array = arr
-        .cast::<PyArrayDyn<f64>>()
-        .map_err(|_| {
-            PyTypeError::new_err(format!(
-                "{name}: expected a float64 array, got dtype {dtype}"
-            ))
-        })?
+    let array = array
         .try_readonly()
         .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
     let shape = array.shape().to_vec();
@@ -89,6 +82,32 @@ pub fn input<'py>(py: Python<'py>, name: &str, obj: &Bound<'py, PyAny>) -> PyRes
         Some(array.as_array().iter().copied().collect())
     };
     Ok(Input { array, copy, shape })
+}
+
+/// `obj`, not a float64 array, as one: a sequence of numbers by `numpy.asarray`; a numpy
+/// array of another dtype is a `TypeError` naming `name`.
+fn convert<'py>(
+    py: Python<'py>,
+    name: &str,
+    obj: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let np = py.import("numpy")?;
+    let arr = if obj.is_instance(&np.getattr("ndarray")?)? {
+        obj.clone()
+    } else {
+        np.call_method1("asarray", (obj,)).map_err(|e| {
+            PyTypeError::new_err(format!("{name}: expected an array of numbers ({e})"))
+        })?
+    };
+    match arr.cast::<PyArrayDyn<f64>>() {
+        Ok(a) => Ok(a.clone()),
+        Err(_) => {
+            let dtype: String = arr.getattr("dtype")?.str()?.extract()?;
+            Err(PyTypeError::new_err(format!(
+                "{name}: expected a float64 array, got dtype {dtype}"
+            )))
+        }
+    }
 }
 
 /// A batch of states of width `width`: shape `(width,)` (one state, `single`) or
