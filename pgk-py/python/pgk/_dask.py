@@ -44,10 +44,12 @@ def study_on_cluster(
     force: bool,
     resume: bool,
     restart: bool,
+    progress: bool,
     command: list[str],
 ) -> None:
     """The study ``path`` into ``out`` on the workers of ``client`` (``chunks`` shards),
-    with Dask's retries of a lost worker's shard; merged, then the shards removed."""
+    with Dask's retries of a lost worker's shard and, with ``progress``, Dask's progress
+    bar; merged, then the shards removed."""
     if resume and restart:
         raise ValueError("resume and restart: give at most one of them")
     designs = _pgk.study_designs(path)
@@ -87,6 +89,10 @@ def study_on_cluster(
         )
         for k, d in enumerate(dirs, start=1)
     ]
+    if progress:
+        import distributed
+
+        distributed.progress(futures)
     client.gather(futures)
     _pgk.study_merge(path, dirs, out, force=force, command=command)
     shutil.rmtree(base)

@@ -178,6 +178,7 @@ def study(
             force=force,
             resume=resume,
             restart=restart,
+            progress=progress,
             command=command,
         )
         return read_results(out)
