@@ -45,7 +45,9 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Evaluate the model at one state and print one JSON object: q (m), qd (m/s),
     /// qdd (m/s²), inverse_jacobian, mass_matrix, coriolis_matrix, coriolis_vector,
-    /// gravity, generalized_forces, actuator_forces (N), afi (%), angular_velocity
+    /// gravity, generalized_forces, actuator_forces (N, the drives' friction included),
+    /// friction (N, c_v·q̇ + F_c·sign(q̇) of the robot's [drive]), actuator_forces_rigid
+    /// (N, without it), afi (%, of actuator_forces), angular_velocity
     /// (rad/s), angular_acceleration (rad/s²), and the stiffness at P (docs/model.md
     /// section 12): stiffness_matrix (for the twist at P), deflection under the wrench
     /// (m, rad; null where the legs do not hold P), min_translational_stiffness_N_per_m.
@@ -53,7 +55,10 @@ pub enum Command {
     Eval(EvalArgs),
     /// Write the model with one robot's numbers folded in, as a standalone no_std Rust
     /// source (`--lang rust`, the default: math from the `libm` crate) or a C99 header and
-    /// source (`--lang c`); functions without a parameters argument.
+    /// source (`--lang c`); functions without a parameters argument. The C also holds the
+    /// controller's kit: PREFIXactuator_forces (checked, the drive's friction included, as
+    /// pgk eval reports it), PREFIXforward_kinematics, PREFIXcheck_state, PREFIXfriction
+    /// and the robot's limits (docs/codegen.md).
     Generate(GenerateArgs),
     /// Forward kinematics: the pose (m, rad) whose actuator positions are Q1..Q6 (m), by
     /// Newton–Raphson on the leg closures; prints JSON {"pose": [...], "iterations": n,
@@ -1000,10 +1005,10 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
     let gf = robot
         .generalized_forces(&x, &xd, &xdd, &w)
         .map_err(m("generalized forces"))?;
-    let tau = robot
-        .actuator_forces(&x, &xd, &xdd, &w)
+    let forces = robot
+        .actuator_forces_split(&x, &xd, &xdd, &w)
         .map_err(m("actuator forces"))?;
-    let afi = robot.afi(&tau);
+    let afi = robot.afi(&forces.total);
     let omega = robot
         .angular_velocity(&x, &xd)
         .map_err(m("angular velocity"))?;
@@ -1038,7 +1043,9 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
         "coriolis_vector": v6(&cv),
         "gravity": v6(&g),
         "generalized_forces": v6(&gf),
-        "actuator_forces": v6(&tau),
+        "actuator_forces": v6(&forces.total),
+        "friction": v6(&forces.friction),
+        "actuator_forces_rigid": v6(&forces.rigid),
         "afi": v6(&afi),
         "angular_velocity": v3(&omega),
         "angular_acceleration": v3(&eps),
@@ -1147,7 +1154,7 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
     );
     if a.lang == Lang::C {
         let dir = OutputDir::create(&a.out, &[a.robot.as_path()], a.force)?;
-        let files = pgk_codegen::generate_c(
+        let mut files = pgk_codegen::generate_c(
             &m.graph,
             &m.functions,
             &pgk_codegen::COptions {
@@ -1157,11 +1164,13 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
                     robot_line,
                     "C99, no allocation, math.h only; C++ includes the header as well. Poses x = (X, Y, Z, a1, a2, a3) (m, rad), rates and accelerations likewise; wrench (F, N) at P in OXYZ (N, N·m); matrices row-major.".into(),
                     "Written by `pgk generate --lang c`; each function is the Rust function of the same name without the prefix, with the same arguments in the same order.".into(),
+                    format!("At the end, the controller's kit: {prefix}actuator_forces (the drives' friction included, as pgk eval and pgk simulate report it), {prefix}forward_kinematics, {prefix}check_state, {prefix}friction, the limits, with the checks of the Rust API (docs/codegen.md)."),
                 ],
                 scalar: a.scalar,
             },
         )
         .map_err(|e| Error::Codegen(e.to_string()))?;
+        pgk::c_kit::add(&mut files, &params, conv, prefix, a.scalar).map_err(Error::Codegen)?;
         let out = dir.staging().to_owned();
         output::write(&out.join(format!("{name}.h")), &files.header)?;
         output::write(&out.join(format!("{name}.c")), &files.source)?;

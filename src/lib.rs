@@ -10,6 +10,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod c_kit;
 pub mod cleanup;
 pub mod columnar;
 pub mod compare;

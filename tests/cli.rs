@@ -62,6 +62,8 @@ fn eval_prints_every_key() {
         "gravity",
         "generalized_forces",
         "actuator_forces",
+        "friction",
+        "actuator_forces_rigid",
         "afi",
         "angular_velocity",
         "angular_acceleration",

@@ -391,7 +391,11 @@ impl Robot {
     /// [`Robot::actuator_forces`] of every state of `states`, into `out` (one result per
     /// state, equal to the scalar call's). The generated terms and the solve of `Jᵀ` run
     /// over lanes; a state whose solve needs pivoting or the condition estimate is solved
-    /// by the scalar code.
+    /// by the scalar code. For a robot with friction the terms are
+    /// [`Robot::evaluation_batch`]'s (the scalar call's `simulation_terms`, with `q̇`),
+    /// a block at a time into a buffer on the stack, the friction added by
+    /// [`Robot::with_friction`]; a state the evaluation refuses goes through the scalar
+    /// call, for its own first error.
     ///
     /// # Panics
     /// If `states` and `out` differ in length.
@@ -400,6 +404,9 @@ impl Robot {
         states: &[DynamicState],
         out: &mut [Result<Vector6<f64>, Error>],
     ) {
+        if self.has_friction() {
+            return self.actuator_forces_with_friction_batch(states, out);
+        }
         let mut scratch = ForcesScratch::new();
         batched(
             states,
@@ -407,6 +414,38 @@ impl Robot {
             |s, o| self.forces_block(&mut scratch, s, o, actuator_from),
             |s| self.actuator_forces(&s.x, &s.xd, &s.xdd, &s.wrench),
         );
+    }
+
+    /// [`Robot::actuator_forces_batch`] of a robot with friction.
+    fn actuator_forces_with_friction_batch(
+        &self,
+        states: &[DynamicState],
+        out: &mut [Result<Vector6<f64>, Error>],
+    ) {
+        assert_eq!(
+            states.len(),
+            out.len(),
+            "a batched call needs one output per state"
+        );
+        let mut eval = [Err(Error::NonFiniteResult); BLOCK * LANES];
+        for (s, o) in states
+            .chunks(BLOCK * LANES)
+            .zip(out.chunks_mut(BLOCK * LANES))
+        {
+            let eval = &mut eval[..s.len()];
+            self.evaluation_batch(s, eval);
+            for ((st, e), o) in s.iter().zip(eval.iter()).zip(o) {
+                *o = match e {
+                    // Every check of the scalar call passed in the evaluation, on the
+                    // same generated terms; what is left is the sum's.
+                    Ok(e) => {
+                        let tau = self.with_friction(&e.forces.actuator.into(), &e.qd.into());
+                        finite_solution(tau).map(Vector6::from)
+                    }
+                    Err(_) => self.actuator_forces(&st.x, &st.xd, &st.xdd, &st.wrench),
+                };
+            }
+        }
     }
 
     /// [`Robot::forces`] (actuator forces, rod forces, twist Jacobian) of every state of

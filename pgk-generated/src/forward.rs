@@ -92,7 +92,10 @@ impl Robot {
     /// Levenberg–Marquardt); when that fails or lands farther than `max_distance` from the
     /// guess, continuation: the actuator positions are moved from the guess's to `q` in
     /// 4, 16 and then 64 equal steps, each solved from the last, which follows the guess's
-    /// assembly mode however far `q` is.
+    /// assembly mode however far `q` is. Once an iterate is within the tolerance, one more
+    /// Newton step, kept when it does not increase the residual and is not counted in
+    /// [`FkSolution::iterations`], brings the pose from within the tolerance to within
+    /// rounding of the root.
     ///
     /// Refuses a pose that `q` does not determine, where the forward kinematics has no
     /// unique solution: an orientation on the convention's singularity
@@ -281,7 +284,7 @@ impl Robot {
                     iterations: it,
                     residual,
                 };
-                return Ok((sol, l));
+                return Ok(self.refined(target, sol, &l, &r));
             }
             let diverging = residual.is_nan() || residual >= 10.0 * prev.max(1e-3);
             if it == options.max_iterations || unreachable || diverging {
@@ -318,6 +321,40 @@ impl Robot {
             iterations,
             residual: best,
         })
+    }
+
+    /// `sol` (within the tolerance at its pose, `l` and `r = target − q` there) after one
+    /// more Newton step, kept when it leaves every leg reaching the pose and the residual
+    /// no larger; else `sol`. Not counted as an iteration. The step takes the pose from
+    /// within the tolerance (which leaves the angles uncertain by about
+    /// `tolerance·‖L⁻¹‖`) to within rounding of the root, so that two computations of
+    /// it, the C kit's and this, agree to rounding rather than to the tolerance.
+    fn refined(
+        &self,
+        target: &[f64; 6],
+        sol: FkSolution,
+        l: &[f64; 36],
+        r: &Vector6<f64>,
+    ) -> (FkSolution, [f64; 36]) {
+        let Ok(step) = solve_rows(&rows(l), &(*r).into()) else {
+            return (sol, *l);
+        };
+        let x: [f64; 6] = core::array::from_fn(|k| sol.pose[k] + step[k]);
+        let (mut qx, mut lx, mut reach) = ([0.0; 6], [0.0; 36], [0.0; 6]);
+        generated!(
+            self,
+            kinematics(self.params(), &x, &mut qx, &mut lx, &mut reach)
+        );
+        let residual = Vector6::from_fn(|i, _| target[i] - qx[i]).amax();
+        if reach.iter().any(|d| d.is_nan() || *d < 0.0) || !(residual <= sol.residual) {
+            return (sol, *l);
+        }
+        let refined = FkSolution {
+            pose: Vector6::from(x),
+            residual,
+            ..sol
+        };
+        (refined, lx)
     }
 
     /// `R₂₂`, the OXYZ z component of the platform's z axis: negative when upside down.

@@ -59,7 +59,7 @@ pub use forward::{FkOptions, FkSolution, State};
 pub use lanes::{LANES, Lane};
 pub use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 pub use pgk_params::{Convention, Design, LEGS, Params};
-pub use robot::{Forces, MAX_CONDITION, Robot};
+pub use robot::{ActuatorForces, Forces, MAX_CONDITION, Robot};
 #[cfg(feature = "batch")]
 pub use spd_lanes::{gram_lanes, shifted_cholesky_solve};
 #[cfg(feature = "batch")]

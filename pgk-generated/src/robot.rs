@@ -51,6 +51,8 @@ pub struct Robot {
     convention: Convention,
     /// Every rod's mass is zero: the hot functions run without the rods' terms.
     massless_rods: bool,
+    /// Whether leg `i`'s drive has friction (`c_v,i` or `F_c,i` nonzero).
+    friction: [bool; 6],
 }
 
 fn finite(argument: &'static str, v: &[f64]) -> Result<(), Error> {
@@ -144,6 +146,40 @@ impl Robot {
             params,
             convention,
             massless_rods: params.rod_mass.iter().all(|&m| m == 0.0),
+            friction: core::array::from_fn(|i| {
+                params.viscous[i] != 0.0 || params.coulomb[i] != 0.0
+            }),
+        })
+    }
+
+    /// Whether some leg's drive has friction (`c_v,i` or `F_c,i` nonzero, docs/model.md
+    /// section 9): then [`Robot::actuator_forces`] adds it to the rigid-body forces.
+    pub fn has_friction(&self) -> bool {
+        self.friction.iter().any(|&f| f)
+    }
+
+    /// The drives' friction forces (N, along each guide) at actuator velocities `qd`
+    /// (m/s): [`Params::friction`], `c_v,i·q̇_i + F_c,i·sign(q̇_i)`, and exactly zero for a
+    /// leg without friction.
+    pub fn friction(&self, qd: &Vector6<f64>) -> Vector6<f64> {
+        Vector6::from_fn(|i, _| {
+            if self.friction[i] {
+                self.params.friction(i, qd[i])
+            } else {
+                0.0
+            }
+        })
+    }
+
+    /// `rigid` (N) plus the drives' friction at actuator velocities `qd` (m/s), leg by
+    /// leg: the one place the friction is added to the actuator forces (the checked
+    /// API's and every simulation's). A leg without friction keeps its force exactly
+    /// (no `+ 0.0`, which would turn `−0` into `+0`).
+    #[inline(always)]
+    pub fn with_friction(&self, rigid: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
+        core::array::from_fn(|i| {
+            let with = rigid[i] + self.params.friction(i, qd[i]);
+            if self.friction[i] { with } else { rigid[i] }
         })
     }
 
@@ -470,13 +506,15 @@ impl Robot {
         self.vector_from(gf, reach)
     }
 
-    /// Actuator forces `τ = L⁻ᵀ·Q` (N, along each guide; docs/model.md section 4, eq. 18).
+    /// Actuator forces (N, along each guide): the rigid-body `τ = L⁻ᵀ·Q` of
+    /// [`Robot::actuator_forces_rigid`] plus, when the robot's drives have friction
+    /// ([`Robot::has_friction`]), the friction at the actuators' velocities
+    /// ([`Robot::with_friction`]): what a drive must deliver, the force `pgk simulate`
+    /// writes and `pgk eval` reports. Without friction it is
+    /// [`Robot::actuator_forces_rigid`] to the bit.
     ///
-    /// Computed as `τ = J⁻ᵀ·(W − W_ext) + f_s` from the generated twist-coordinate terms
-    /// (`L = J·blockdiag(I, H)`, so the two are equal wherever `H` is regular), by a
-    /// fixed-size LU solve of `Jᵀ`. Checks reachability, the strokes, the orientation
-    /// convention's singularity (where docs/model.md section 1 leaves `τ = L⁻ᵀ·Q` undetermined)
-    /// and the conditioning of `Jᵀ` ([`MAX_CONDITION`]).
+    /// Refuses what [`Robot::actuator_forces_rigid`] refuses, in the same order, and a
+    /// non-finite velocity or sum ([`Error::NonFiniteResult`]).
     pub fn actuator_forces(
         &self,
         x: &Vector6<f64>,
@@ -484,8 +522,106 @@ impl Robot {
         xdd: &Vector6<f64>,
         wrench: &Vector6<f64>,
     ) -> Result<Vector6<f64>, Error> {
-        let t = self.twist_forces(x, xd, xdd, wrench)?;
-        actuator_from(&t)
+        Ok(self.actuator_forces_split(x, xd, xdd, wrench)?.total)
+    }
+
+    /// [`Robot::actuator_forces`] and its two parts from one evaluation: the rigid-body
+    /// forces, the friction, and their sum (`total = rigid + friction` leg by leg, to
+    /// the bit; for a leg without friction `total = rigid` and `friction = 0`).
+    pub fn actuator_forces_split(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<ActuatorForces, Error> {
+        if !self.has_friction() {
+            let rigid = actuator_from(&self.twist_forces(x, xd, xdd, wrench)?)?;
+            return Ok(ActuatorForces {
+                total: rigid,
+                rigid,
+                friction: Vector6::zeros(),
+            });
+        }
+        let (t, qd) = self.twist_forces_and_rates(x, xd, xdd, wrench)?;
+        let rigid = actuator_from(&t)?;
+        let qd = out(qd)?;
+        let total = self.with_friction(&rigid.into(), &qd);
+        Ok(ActuatorForces {
+            total: out(total)?.into(),
+            rigid,
+            friction: self.friction(&qd.into()),
+        })
+    }
+
+    /// Rigid-body actuator forces `τ = L⁻ᵀ·Q` (N, along each guide; docs/model.md
+    /// section 4, eq. 18), without the drives' friction.
+    ///
+    /// Computed as `τ = J⁻ᵀ·(W − W_ext) + f_s` from the generated twist-coordinate terms
+    /// (`L = J·blockdiag(I, H)`, so the two are equal wherever `H` is regular), by a
+    /// fixed-size LU solve of `Jᵀ`. Checks reachability, the strokes, the orientation
+    /// convention's singularity (where docs/model.md section 1 leaves `τ = L⁻ᵀ·Q` undetermined)
+    /// and the conditioning of `Jᵀ` ([`MAX_CONDITION`]). For a robot with friction the
+    /// terms come from the generated `simulation_terms` (which also gives `q̇`), so that
+    /// [`Robot::actuator_forces`] is this plus the friction to the bit; they equal
+    /// `inverse_dynamics`'s to rounding.
+    pub fn actuator_forces_rigid(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<Vector6<f64>, Error> {
+        if self.has_friction() {
+            actuator_from(&self.twist_forces_and_rates(x, xd, xdd, wrench)?.0)
+        } else {
+            actuator_from(&self.twist_forces(x, xd, xdd, wrench)?)
+        }
+    }
+
+    /// [`Robot::twist_forces`] from the generated `simulation_terms`, with the actuator
+    /// velocities `q̇` it computes on the way (unchecked): the same checks in the same
+    /// order, the terms a simulation's sample gets.
+    fn twist_forces_and_rates(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<(TwistForces, [f64; 6]), Error> {
+        let (x, xd, xdd, w) = (
+            arr("x", x)?,
+            arr("xd", xd)?,
+            arr("xdd", xdd)?,
+            arr("wrench", wrench)?,
+        );
+        self.check_orientation(&x)?;
+        let (mut q, mut qd, mut qdd, mut j, mut pw, mut fs, mut reach) = (
+            [0.0; 6], [0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6],
+        );
+        let (mut r, mut sj) = ([0.0; 9], [0.0; 18]);
+        by_rods!(
+            generated,
+            self,
+            simulation_terms
+                | simulation_terms_massless_rods(
+                    &self.params,
+                    &x,
+                    &xd,
+                    &xdd,
+                    &w,
+                    &mut q,
+                    &mut qd,
+                    &mut qdd,
+                    &mut j,
+                    &mut pw,
+                    &mut fs,
+                    &mut r,
+                    &mut sj,
+                    &mut reach
+                )
+        );
+        Ok((self.twist_forces_from(&(q, j, pw, fs), reach)?, qd))
     }
 
     /// The rods' axial forces (N, tension positive) in the same state: rod `i` applies
@@ -509,7 +645,9 @@ impl Robot {
     /// The actuator forces, the rods' axial forces and the twist Jacobian of one state
     /// from one evaluation of the generated terms and one solve: what
     /// [`Robot::actuator_forces`], [`Robot::rod_forces`] and [`Robot::twist_jacobian`]
-    /// give separately, for callers that need all three (the simulations).
+    /// give separately, for callers that need all three; the actuator forces without the
+    /// drives' friction (for a robot without friction, [`Robot::actuator_forces_rigid`]
+    /// to the bit).
     pub fn forces(
         &self,
         x: &Vector6<f64>,
@@ -611,11 +749,24 @@ impl Robot {
     }
 }
 
-/// The actuator forces (N), the rods' axial forces (N, tension positive) and the rods'
-/// twist Jacobian of one state ([`Robot::forces`]).
+/// The actuator forces of one state and their parts ([`Robot::actuator_forces_split`]),
+/// each along its guide (N).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActuatorForces {
+    /// `τ`, the rigid-body forces plus the drives' friction ([`Robot::actuator_forces`]).
+    pub total: Vector6<f64>,
+    /// The rigid-body forces `L⁻ᵀ·Q` ([`Robot::actuator_forces_rigid`]).
+    pub rigid: Vector6<f64>,
+    /// The drives' friction at the actuators' velocities ([`Robot::friction`]).
+    pub friction: Vector6<f64>,
+}
+
+/// The rigid-body actuator forces (N), the rods' axial forces (N, tension positive) and
+/// the rods' twist Jacobian of one state ([`Robot::forces`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Forces {
-    /// `τ` along each guide (N).
+    /// The rigid-body `τ` along each guide (N), without the drives' friction
+    /// ([`Robot::actuator_forces_rigid`]; [`Robot::with_friction`] adds it).
     pub actuator: Vector6<f64>,
     /// Each rod's axial force (N, tension positive).
     pub rod: Vector6<f64>,

@@ -126,14 +126,24 @@ fn kind<T>(r: &Result<T, Error>) -> &'static str {
     }
 }
 
-/// Round `round`'s robot in convention `conv`: the default one first, then random ones.
+/// Round `round`'s robot in convention `conv`: the default one first, then random ones;
+/// those of odd rounds with friction on legs 1–5 (not on leg 6), so that the forces go
+/// through the friction's path of the batched and the scalar API.
 fn robot(rng: &mut Rng, conv: Convention, round: usize) -> Robot {
-    let p = if round == 0 {
+    let mut p = if round == 0 {
         Params::default()
     } else {
         random_params(rng)
     };
-    Robot::new(p, conv).unwrap()
+    if round % 2 == 1 {
+        for i in 0..5 {
+            p.viscous[i] = 10.0 * i as f64;
+            p.coulomb[i] = 20.0 - 4.0 * i as f64;
+        }
+    }
+    let robot = Robot::new(p, conv).unwrap();
+    assert_eq!(robot.has_friction(), round % 2 == 1);
+    robot
 }
 
 /// Every kind of result the scalar API can give, met at least five times.

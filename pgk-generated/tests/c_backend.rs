@@ -378,57 +378,6 @@ fn parametric_c_equals_the_rust_on_random_robots() {
     compare(&run(&exe, &input), &want, "rpy");
 }
 
-#[test]
-fn the_c_computed_torque_example_agrees_with_the_rust_api() {
-    // examples/c/computed_torque.c on the C of the default robot, against Robot.
-    let m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
-    let dir = tempfile::tempdir().expect("temp dir");
-    write_c(dir.path(), &m, "pgk_robot");
-    let example = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../examples/c/computed_torque.c"
-    );
-    let o = Command::new("cc")
-        .args([
-            "-std=c99",
-            "-Wall",
-            "-Wextra",
-            "-Werror",
-            "-O2",
-            "-I.",
-            example,
-            "pgk_robot.c",
-            "-lm",
-            "-o",
-            "ct",
-        ])
-        .current_dir(dir.path())
-        .output()
-        .expect("cc runs");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let tau_c = run(&dir.path().join("ct"), "");
-    // The example's state and gains.
-    let x = [0.01, -0.005, 0.302, 0.002, -0.001, 0.003];
-    let xd = [0.02, 0.01, 0.0, 0.0, 0.0, 0.01];
-    let (x_d, xd_d, xdd_d) = (
-        [0.0, 0.0, 0.3, 0.0, 0.0, 0.0],
-        [0.025, 0.012, 0.0, 0.0, 0.0, 0.0],
-        [0.1, -0.05, 0.0, 0.0, 0.0, 0.0],
-    );
-    let wrench = [-43.3, -25.0, 0.0, 0.0, 0.0, 0.0];
-    let a: [f64; 6] =
-        core::array::from_fn(|i| xdd_d[i] + 40.0 * (xd_d[i] - xd[i]) + 400.0 * (x_d[i] - x[i]));
-    let robot = pgk_generated::Robot::new(Params::default(), pgk_generated::Convention::Rpy)
-        .expect("robot");
-    let v = pgk_generated::Vector6::from;
-    let tau = robot
-        .actuator_forces(&v(x), &v(xd), &v(a), &v(wrench))
-        .expect("forces");
-    // Different 6×6 solves (partial pivoting here, the API's LU): rounding of a solve of
-    // condition ≈ 20.
-    compare(&tau_c, tau.as_slice(), "computed torque");
-}
-
 #[cfg(feature = "f32")]
 #[test]
 fn float_c_of_the_default_robot_equals_the_f32_rust() {

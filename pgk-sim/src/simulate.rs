@@ -146,12 +146,10 @@ fn fill(points: &Points, e: &Evaluation, s: &mut Sample) {
 }
 
 /// What turns the checked API's evaluations into sizing values, decided once for a
-/// run: which drives have friction, and the capacities when they do not depend on speed.
+/// run: the capacities when they do not depend on speed.
 struct Points<'a> {
     robot: &'a Robot,
     capacities: &'a Capacities,
-    /// Whether leg `i`'s drive has friction.
-    friction: [bool; 6],
     /// The capacities `Q_max,i`, when they do not depend on speed.
     constant: Option<[f64; 6]>,
 }
@@ -162,7 +160,6 @@ impl<'a> Points<'a> {
         Points {
             robot,
             capacities,
-            friction: core::array::from_fn(|i| p.viscous[i] != 0.0 || p.coulomb[i] != 0.0),
             constant: capacities
                 .as_curves()
                 .is_none()
@@ -177,12 +174,9 @@ impl<'a> Points<'a> {
     fn legs(&self, t: f64, e: &Evaluation) -> LegPoints {
         let p = self.robot.params();
         let qd: [f64; 6] = e.qd.into();
-        let rigid: [f64; 6] = e.forces.actuator.into();
-        // Without friction the force is left exactly as computed (no `+ 0.0`).
-        let tau: [f64; 6] = core::array::from_fn(|i| {
-            let with = rigid[i] + p.friction(i, qd[i]);
-            if self.friction[i] { with } else { rigid[i] }
-        });
+        // The one sum of `Robot::actuator_forces` (legs without friction left exactly as
+        // computed), so a sample's force is the checked API's to the bit.
+        let tau = self.robot.with_friction(&e.forces.actuator.into(), &qd);
         let capacity: [f64; 6] = match self.constant {
             Some(c) => c,
             None => core::array::from_fn(|i| self.capacities.at(p, i, qd[i])),

@@ -3,7 +3,7 @@
 //! added, the friction law, and the force index against the speed-dependent capacity.
 
 use nalgebra::Vector6;
-use pgk_generated::Convention;
+use pgk_generated::{Convention, DynamicState};
 use pgk_reference::Reference;
 use pgk_sim::drive::force_index;
 use pgk_sim::motion::{MotionConfig, PathKind};
@@ -71,6 +71,52 @@ fn rotor_mass_and_friction_add_what_the_drive_model_says() {
     );
 }
 
+/// The friction is added in one place: every sample's force of a run with a drive is
+/// the checked `Robot::actuator_forces` of its state to the bit (and its rigid-body
+/// share `Robot::actuator_forces_rigid`, the friction `Robot::friction` at the sample's
+/// q̇), per call and batched.
+#[test]
+fn a_samples_force_is_the_checked_apis_to_the_bit() {
+    let drive = robot_file::parse(BALLSCREW, "robots/ballscrew.toml").expect("valid");
+    let config = curvilinear(1.0);
+    let run = run(&drive, &config);
+    let robot = paper::job(&drive, "drive", &config).expect("job").robot;
+    assert!(robot.has_friction());
+    let states: Vec<DynamicState> = run
+        .samples
+        .iter()
+        .map(|s| DynamicState {
+            x: s.state.x,
+            xd: s.state.xd,
+            xdd: s.state.xdd,
+            wrench: s.state.wrench,
+        })
+        .collect();
+    let mut batch = vec![Err(pgk_generated::Error::NonFiniteResult); states.len()];
+    robot.actuator_forces_batch(&states, &mut batch);
+    let mut moving = 0;
+    for ((sample, st), b) in run.samples.iter().zip(&states).zip(&batch) {
+        let split = robot
+            .actuator_forces_split(&st.x, &st.xd, &st.xdd, &st.wrench)
+            .expect("the API");
+        assert_eq!(sample.tau.map(f64::to_bits), split.total.map(f64::to_bits));
+        assert_eq!(
+            b.as_ref().expect("batched").map(f64::to_bits),
+            split.total.map(f64::to_bits)
+        );
+        let rigid = robot
+            .actuator_forces_rigid(&st.x, &st.xd, &st.xdd, &st.wrench)
+            .expect("the API");
+        assert_eq!(rigid, split.rigid);
+        assert_eq!(split.friction, robot.friction(&sample.qd));
+        for i in 0..6 {
+            assert_eq!(split.total[i], split.rigid[i] + split.friction[i]);
+        }
+        moving += usize::from(sample.qd.iter().any(|v| v.abs() > 1e-3));
+    }
+    assert!(moving > 100, "{moving} samples with the actuators moving");
+}
+
 #[test]
 fn generated_rotor_term_matches_the_reference_with_the_rotor_added() {
     // The rigid-body forces of the checked API (the rotor derived into the generated
@@ -87,7 +133,7 @@ fn generated_rotor_term_matches_the_reference_with_the_rotor_added() {
             .state(k as f64 / 200.0);
         let got = job
             .robot
-            .actuator_forces(&s.x, &s.xd, &s.xdd, &s.wrench)
+            .actuator_forces_rigid(&s.x, &s.xd, &s.xdd, &s.wrench)
             .expect("generated");
         let want: Vector6<f64> = reference
             .actuator_forces(&s.x, &s.xd, &s.xdd, &s.wrench)

@@ -1,0 +1,845 @@
+//! The controller's kit of `pgk generate --lang c` against the Rust API it stands for:
+//! for random robots (pgk-testkit's, with and without a drive's friction, both
+//! conventions) the generated C, compiled with `cc -std=c99 -Wall -Wextra -Werror
+//! -pedantic` with the driver `tests/c_kit/driver.c`, computes `pgk_actuator_forces`,
+//! `pgk_actuator_forces_rigid`, `pgk_forward_kinematics`, `pgk_check_state` and
+//! `pgk_friction` on random and hostile states; every result equals the Rust call's
+//! (`Robot::actuator_forces`, `…_rigid`, `forward_kinematics`, `actuator_positions` then
+//! `actuator_velocities`, `friction`): the same status with the same leg and argument,
+//! values within 1e-12 of the result's largest magnitude (a forward kinematics pose
+//! where its inverse amplifies the rounding more: a solution of the Rust model within
+//! the tolerance), and every kind of refusal met but forward kinematics' other assembly
+//! mode.
+//! The C of a robot is the robot's numbers folded in, the Rust the parametric functions,
+//! so the two round differently and are compared to that tolerance, not to the bit.
+//! Also: the `float` kit compiles as well and agrees to single precision, and a
+//! simulation's CSV rows, recomputed by the checked API, give its forces to the bit.
+
+use std::collections::BTreeMap;
+use std::io::Write as _;
+use std::path::Path;
+use std::process::{Command, Stdio};
+
+use nalgebra::Vector6;
+use pgk_generated::{Convention, Error, FkOptions, Robot};
+use pgk_sim::robot_file::{self, Drive, RobotDescription};
+use pgk_testkit::Rng;
+
+const DRIVER: &str = include_str!("c_kit/driver.c");
+
+/// Relative agreement of the C kit and the Rust API: both compute the same operations
+/// on the same model, the C with the robot's numbers folded into the constants.
+const TOL: f64 = 1e-12;
+
+fn pgk(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_pgk"))
+        .args(args)
+        .output()
+        .expect("the pgk binary runs")
+}
+
+/// A random robot near the default one; with `friction`, a `[drive]` table with a
+/// rotor, viscous and Coulomb friction on legs 1–5 (none on leg 6).
+fn random_robot(rng: &mut Rng, friction: bool) -> RobotDescription {
+    let mut r = RobotDescription::default_robot();
+    r.name = "c kit test robot".into();
+    r.design = pgk_testkit::robot_near_default(rng);
+    if friction {
+        let lead = 0.02;
+        let reflected = (2.0 * std::f64::consts::PI / lead).powi(2);
+        let leg = |i: usize, v: f64| if i < 5 { v } else { 0.0 };
+        r.drive = Some(Drive {
+            lead: Some([lead; 6]),
+            rotor_inertia: Some(core::array::from_fn(|i| r.design.rotor_mass[i] / reflected)),
+            viscous: Some(core::array::from_fn(|i| leg(i, rng.range(5.0, 40.0)))),
+            coulomb: Some(core::array::from_fn(|i| leg(i, rng.range(2.0, 20.0)))),
+            capacity: None,
+        });
+    } else {
+        r.design.rotor_mass = [0.0; 6];
+    }
+    r
+}
+
+/// The robot file of `r` in `dir`, and the robot as `pgk generate` reads it back.
+fn write_robot(dir: &Path, r: &RobotDescription) -> (std::path::PathBuf, RobotDescription) {
+    let path = dir.join("robot.toml");
+    std::fs::write(&path, robot_file::to_toml(r)).expect("robot file");
+    let back = robot_file::load(&path).expect("the written robot file reads back");
+    (path, back)
+}
+
+/// Generates the C of `robot` (`--scalar scalar`) into `dir/gen` and compiles the
+/// driver against it; the driver's path.
+fn build(dir: &Path, robot: &Path, conv: Convention, scalar: &str) -> std::path::PathBuf {
+    let gen_dir = dir.join(format!("gen_{scalar}"));
+    let o = pgk(&[
+        "generate",
+        "--lang",
+        "c",
+        "--robot",
+        robot.to_str().expect("UTF-8"),
+        "--convention",
+        conv.name(),
+        "--scalar",
+        scalar,
+        "--out",
+        gen_dir.to_str().expect("UTF-8"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let driver = dir.join("driver.c");
+    std::fs::write(&driver, DRIVER).expect("driver");
+    let exe = dir.join(format!("driver_{scalar}"));
+    let real = if scalar == "f32" { "float" } else { "double" };
+    let o = Command::new("cc")
+        .args([
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-pedantic",
+            "-O2",
+            &format!("-DREAL={real}"),
+            &format!("-I{}", gen_dir.display()),
+            driver.to_str().expect("UTF-8"),
+            gen_dir.join("pgk_robot.c").to_str().expect("UTF-8"),
+            "-lm",
+            "-o",
+            exe.to_str().expect("UTF-8"),
+        ])
+        .output()
+        .expect("cc runs");
+    assert!(
+        o.status.success(),
+        "cc: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    exe
+}
+
+/// One result line of the driver: the status, the error's fields, the numbers after.
+#[derive(Debug)]
+struct Line {
+    status: i32,
+    leg: usize,
+    argument: String,
+    index: usize,
+    value: f64,
+    min: f64,
+    max: f64,
+    iterations: usize,
+    values: Vec<f64>,
+}
+
+fn number(s: &str) -> f64 {
+    s.parse().unwrap_or_else(|_| panic!("a number: {s:?}"))
+}
+
+/// Runs the driver on `input` (one call a line); its lines.
+fn run(exe: &Path, input: &str) -> Vec<Line> {
+    let mut child = Command::new(exe)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("the driver runs");
+    // Written from another thread, so that neither pipe fills while the other waits.
+    let mut stdin = child.stdin.take().expect("stdin");
+    let text = input.to_owned();
+    let writer = std::thread::spawn(move || stdin.write_all(text.as_bytes()));
+    let o = child.wait_with_output().expect("the driver ends");
+    writer.join().expect("the writer").expect("input");
+    assert!(o.status.success(), "the driver exited with {:?}", o.status);
+    String::from_utf8(o.stdout)
+        .expect("UTF-8")
+        .lines()
+        .map(|l| {
+            let t: Vec<&str> = l.split_whitespace().collect();
+            Line {
+                status: t[0].parse().expect("status"),
+                leg: t[1].parse().expect("leg"),
+                argument: t[2].to_owned(),
+                index: t[3].parse().expect("index"),
+                value: number(t[4]),
+                min: number(t[5]),
+                max: number(t[6]),
+                iterations: t[7].parse().expect("iterations"),
+                values: t[8..].iter().map(|s| number(s)).collect(),
+            }
+        })
+        .collect()
+}
+
+/// The C status of a Rust error (`enum pgk_status`).
+fn status(e: &Error) -> i32 {
+    match e {
+        Error::NonFinite { .. } => 1,
+        Error::Unreachable { .. } => 2,
+        Error::Stroke { .. } => 3,
+        Error::Singular { .. } => 4,
+        Error::OrientationSingular { .. } => 5,
+        Error::NonFiniteResult => 6,
+        Error::NoConvergence { .. } => 7,
+        Error::GuessUnreachable { .. } => 8,
+        Error::AssemblyMode { .. } => 9,
+        other => panic!("no C status for {other:?}"),
+    }
+}
+
+/// `a` and `b` within `tol` of `b`'s magnitude (both non-finite alike).
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    if !b.is_finite() {
+        return a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+    }
+    (a - b).abs() <= tol * b.abs().max(f64::MIN_POSITIVE)
+}
+
+/// The C line `c` says what the Rust result `r` says: its status and error's fields, or
+/// the values within [`TOL`] of their largest magnitude. `what` names the case.
+fn agree(what: &str, c: &Line, r: &Result<Vec<f64>, Error>, worst: &mut f64) {
+    match r {
+        Ok(v) => {
+            assert_eq!(c.status, 0, "{what}: C refused: {c:?}, Rust gave {v:?}");
+            let scale = v.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(1e-300);
+            for (k, (a, b)) in c.values.iter().zip(v).enumerate() {
+                let d = (a - b).abs() / scale;
+                *worst = worst.max(d);
+                assert!(d <= TOL, "{what}: value {k}: C {a:e}, Rust {b:e} ({d:e})");
+            }
+        }
+        Err(e) => {
+            assert_eq!(c.status, status(e), "{what}: C {c:?}, Rust {e:?}");
+            assert!(
+                c.values.iter().take(6).all(|v| v.is_nan()),
+                "{what}: a refused call's output is NaN: {c:?}"
+            );
+            let fields_ok = match *e {
+                Error::NonFinite { argument, index } => c.argument == argument && c.index == index,
+                Error::Unreachable { leg, discriminant } => {
+                    c.leg == leg && close(c.value, discriminant, 1e-9)
+                }
+                Error::Stroke { leg, q, min, max } => {
+                    c.leg == leg && close(c.value, q, 1e-9) && c.min == min && c.max == max
+                }
+                // The estimate of a matrix this ill-conditioned, whose entries the two
+                // models round differently, is itself uncertain (1e-3 relative at 1e9
+                // at the edge of the reach): both above the threshold, or both infinite.
+                Error::Singular { condition } => {
+                    let limit = pgk_generated::MAX_CONDITION;
+                    (c.value > limit && condition > limit)
+                        || (c.value.is_infinite() && condition.is_infinite())
+                }
+                Error::NoConvergence {
+                    iterations,
+                    residual,
+                } => {
+                    c.iterations == iterations && (residual.is_infinite() == c.value.is_infinite())
+                }
+                Error::GuessUnreachable { leg } => c.leg == leg,
+                Error::AssemblyMode { distance } => close(c.value, distance, 1e-9),
+                _ => true,
+            };
+            assert!(fields_ok, "{what}: C {c:?}, Rust {e:?}");
+        }
+    }
+}
+
+fn line(tag: char, parts: &[&[f64]]) -> String {
+    let mut s = String::from(tag);
+    for p in parts {
+        for v in *p {
+            s.push_str(&format!(" {v:?}"));
+        }
+    }
+    s.push('\n');
+    s
+}
+
+/// A random state of `conv` near the home pose (the zxz tilt θ away from zero).
+fn state(rng: &mut Rng, conv: Convention) -> [[f64; 6]; 4] {
+    let mut s = pgk_testkit::state_near_home(rng);
+    if conv == Convention::Zxz {
+        s[0][5] = rng.signed(0.15, 0.4);
+    }
+    s
+}
+
+/// States that meet every refusal of the forces: non-finite inputs, unreachable and
+/// out-of-stroke poses, the orientation singularity, a scan of the roll towards the
+/// parallel singularity, overflowing accelerations.
+fn hostile_states(rng: &mut Rng, conv: Convention) -> Vec<[[f64; 6]; 4]> {
+    let mut out = Vec::new();
+    for arg in 0..4 {
+        let mut s = state(rng, conv);
+        s[arg][(rng.unit() * 6.0) as usize] = [f64::NAN, f64::INFINITY, -f64::INFINITY][arg % 3];
+        out.push(s);
+    }
+    for z in [-2.0, -0.5, 0.0, 0.05, 1.0, 1.4, 2.0, 5.0] {
+        let mut s = state(rng, conv);
+        s[0][2] = z;
+        out.push(s);
+    }
+    for x in [0.6, 1.0, -3.0] {
+        let mut s = state(rng, conv);
+        s[0][0] = x;
+        out.push(s);
+    }
+    let mut s = state(rng, conv);
+    match conv {
+        Convention::Rpy => s[0][4] = std::f64::consts::FRAC_PI_2,
+        Convention::Zxz => s[0][5] = 0.0,
+    }
+    out.push(s);
+    for k in 0..=150 {
+        let mut s = state(rng, conv);
+        s[0][..3].copy_from_slice(&[0.0, 0.0, 0.3]);
+        s[0][3] = 1.0 + 0.004 * f64::from(k);
+        s[0][4] = 0.0;
+        if conv == Convention::Zxz {
+            s[0][5] = 0.2;
+        }
+        out.push(s);
+    }
+    for big in [1e300, -1.7e308, f64::MAX] {
+        let mut s = state(rng, conv);
+        s[2] = [big; 6];
+        out.push(s);
+    }
+    out
+}
+
+/// The last pose of a yaw twist before a leg loses the pose (by bisection on the Rust
+/// API's answer): its rod nearly perpendicular to its guide, so `Jᵀ` is singular or
+/// nearly so.
+fn edge_of_reach(robot: &Robot, conv: Convention) -> [f64; 6] {
+    let at = |yaw: f64| {
+        let mut x = [0.0, 0.0, 0.35, 0.0, 0.0, 0.0];
+        match conv {
+            Convention::Rpy => x[5] = yaw,
+            Convention::Zxz => {
+                x[3] = yaw;
+                x[5] = 0.2;
+            }
+        }
+        x
+    };
+    let unreachable = |yaw: f64| {
+        matches!(
+            robot.actuator_positions(&Vector6::from(at(yaw))),
+            Err(Error::Unreachable { .. })
+        )
+    };
+    let (mut lo, mut hi) = (0.0, 3.0);
+    assert!(
+        !unreachable(lo) && unreachable(hi),
+        "a twist loses the pose"
+    );
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if unreachable(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    // Back from the edge, where the C's reach margin, rounded differently, could already
+    // be negative: the farthest pose of 1e-15·2ᵏ back whose Jᵀ has a condition estimate
+    // still well above the threshold (1e9), so that both refuse it as singular.
+    let zero = Vector6::zeros();
+    let mut best = at(lo);
+    for k in 0..60 {
+        let x = at(lo - 1e-15 * 2f64.powi(k));
+        match robot.actuator_forces(&Vector6::from(x), &zero, &zero, &zero) {
+            Err(Error::Singular { condition }) if condition >= 1e9 => best = x,
+            _ => break,
+        }
+    }
+    best
+}
+
+/// Per kind of result (by C status), how often it was met.
+type Kinds = BTreeMap<i32, usize>;
+
+fn forces_cases(
+    robot: &Robot,
+    exe: &Path,
+    states: &[[[f64; 6]; 4]],
+    kinds: &mut Kinds,
+    worst: &mut f64,
+) {
+    let mut input = String::new();
+    for s in states {
+        input.push_str(&line('F', &[&s[0], &s[1], &s[2], &s[3]]));
+        input.push_str(&line('R', &[&s[0], &s[1], &s[2], &s[3]]));
+        input.push_str(&line('S', &[&s[0], &s[1]]));
+        input.push_str(&line('D', &[&s[1]]));
+    }
+    let lines = run(exe, &input);
+    assert_eq!(lines.len(), 4 * states.len());
+    for (s, c) in states.iter().zip(lines.chunks(4)) {
+        let v = s.map(Vector6::from);
+        let what = format!("state {s:?}");
+        let tau = robot.actuator_forces(&v[0], &v[1], &v[2], &v[3]);
+        *kinds
+            .entry(tau.as_ref().map_or_else(status, |_| 0))
+            .or_default() += 1;
+        let vec = |r: Result<Vector6<f64>, Error>| r.map(|t| t.iter().copied().collect::<Vec<_>>());
+        agree(&format!("forces at {what}"), &c[0], &vec(tau), worst);
+        let rigid = robot.actuator_forces_rigid(&v[0], &v[1], &v[2], &v[3]);
+        agree(
+            &format!("rigid forces at {what}"),
+            &c[1],
+            &vec(rigid),
+            worst,
+        );
+        let checked: Result<Vec<f64>, Error> = robot.actuator_positions(&v[0]).and_then(|q| {
+            let qd = robot.actuator_velocities(&v[0], &v[1])?;
+            Ok(q.iter().chain(qd.iter()).copied().collect())
+        });
+        agree(&format!("state check at {what}"), &c[2], &checked, worst);
+        let f = robot.friction(&v[1]);
+        for i in 0..6 {
+            assert_eq!(
+                c[3].values[i].to_bits(),
+                f[i].to_bits(),
+                "friction at {what}"
+            );
+        }
+    }
+}
+
+/// Forward kinematics from random poses' actuator positions and guesses near them, far
+/// from them, unreachable and non-finite, and positions outside the strokes or of no
+/// pose.
+#[allow(clippy::too_many_arguments, reason = "the counters of one test")]
+fn fk_cases(
+    robot: &Robot,
+    exe: &Path,
+    rng: &mut Rng,
+    conv: Convention,
+    kinds: &mut Kinds,
+    worst: &mut f64,
+    amplified: &mut usize,
+    worst_fk: &mut f64,
+) {
+    let mut cases: Vec<([f64; 6], [f64; 6])> = Vec::new();
+    let home: [f64; 6] = robot.home_pose().into();
+    for k in 0..60 {
+        let x = state(rng, conv)[0];
+        let Ok(q) = robot.actuator_positions(&Vector6::from(x)) else {
+            continue;
+        };
+        let q: [f64; 6] = q.into();
+        let near: [f64; 6] = core::array::from_fn(|i| x[i] + rng.signed(0.0, 0.02));
+        cases.push((q, near));
+        let mut guess = if k % 3 == 0 { home } else { near };
+        match k % 10 {
+            1 => guess[(rng.unit() * 6.0) as usize] = f64::NAN,
+            2 => {
+                let mut bad = q;
+                bad[(rng.unit() * 6.0) as usize] = f64::INFINITY;
+                cases.push((bad, guess));
+            }
+            3 => guess[2] = 4.0,
+            4 => guess[0] += 0.8,
+            5 => {
+                let mut bad = q;
+                let i = (rng.unit() * 6.0) as usize;
+                bad[i] = robot.params().stroke[i][1] + 0.01;
+                cases.push((bad, guess));
+            }
+            6 => {
+                let mut bad = q;
+                bad[0] += 0.3;
+                bad[3] -= 0.3;
+                cases.push((bad, guess));
+            }
+            7 => guess[3] += 2.5,
+            _ => {}
+        }
+        cases.push((q, guess));
+    }
+    // At the edge of the reach, where L is singular or nearly so.
+    let edge = edge_of_reach(robot, conv);
+    if let Ok(q) = robot.actuator_positions(&Vector6::from(edge)) {
+        cases.push((q.into(), edge));
+    }
+    // Towards the parallel singularity: the roll scan's positions.
+    for k in 0..=40 {
+        let mut x = [0.0, 0.0, 0.3, 1.4 + 0.004 * f64::from(k), 0.0, 0.0];
+        if conv == Convention::Zxz {
+            x[5] = 0.2;
+        }
+        if let Ok(q) = robot.actuator_positions(&Vector6::from(x)) {
+            cases.push((q.into(), x));
+        }
+    }
+    let input: String = cases.iter().map(|(q, g)| line('K', &[q, g])).collect();
+    let lines = run(exe, &input);
+    assert_eq!(lines.len(), cases.len());
+    for ((q, g), c) in cases.iter().zip(&lines) {
+        let r = robot.forward_kinematics(
+            &Vector6::from(*q),
+            &Vector6::from(*g),
+            &FkOptions::default(),
+        );
+        *kinds
+            .entry(r.as_ref().map_or_else(status, |_| 0))
+            .or_default() += 1;
+        let what = format!("fk of q {q:?} from {g:?}");
+        // The C's q(x) has the robot's numbers folded in and differs from the Rust's by
+        // rounding, about 1e-16 m, which the forward kinematics amplifies by ‖L⁻¹‖ (1e3
+        // rad/m and more near the singularities): so a pose either equals the Rust's
+        // within 1e-12 of its largest magnitude or, where the amplification is larger, is
+        // a solution of the Rust model itself: its q within the tolerance of the target,
+        // the same pose within 1e-9.
+        let pose: Result<Vec<f64>, Error> = r.map(|s| s.pose.iter().copied().collect());
+        if let (Ok(p), 0) = (&pose, c.status) {
+            let scale = p.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            let d = p
+                .iter()
+                .zip(&c.values)
+                .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+            if d > TOL * scale {
+                let xc = Vector6::from_fn(|i, _| c.values[i]);
+                let qc = robot
+                    .actuator_positions(&xc)
+                    .expect("the C pose is reachable");
+                let residual = (qc - Vector6::from(*q)).amax();
+                assert!(
+                    residual <= FkOptions::default().tolerance && d <= 1e-9,
+                    "{what}: C pose {:?} off by {d:e}, its Rust residual {residual:e}",
+                    &c.values[..6]
+                );
+                *amplified += 1;
+                *worst_fk = worst_fk.max(d / scale);
+            }
+        } else {
+            agree(&what, c, &pose, worst);
+        }
+        if let Ok(s) = r {
+            assert!(
+                c.values[7] <= FkOptions::default().tolerance,
+                "{what}: C residual {}",
+                c.values[7]
+            );
+            assert!(
+                (c.values[6] - s.iterations as f64).abs() <= 1.0,
+                "{what}: C {} iterations, Rust {}",
+                c.values[6],
+                s.iterations
+            );
+        }
+    }
+}
+
+#[test]
+fn the_c_kit_equals_the_rust_api_on_random_robots() {
+    let mut rng = Rng::new(0xC0DE_C417);
+    let (mut forces, mut fk) = (Kinds::new(), Kinds::new());
+    let (mut worst, mut worst_fk, mut amplified) = (0.0_f64, 0.0_f64, 0);
+    for (k, conv) in [
+        Convention::Rpy,
+        Convention::Zxz,
+        Convention::Rpy,
+        Convention::Zxz,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let tmp = tempfile::tempdir().expect("temp dir");
+        let desc = random_robot(&mut rng, k < 2);
+        let (path, back) = write_robot(tmp.path(), &desc);
+        let robot = Robot::new(back.design.params(), conv).expect("robot");
+        assert_eq!(robot.has_friction(), desc.drive.is_some());
+        let exe = build(tmp.path(), &path, conv, "f64");
+        let mut states: Vec<[[f64; 6]; 4]> = (0..150).map(|_| state(&mut rng, conv)).collect();
+        states.extend(hostile_states(&mut rng, conv));
+        forces_cases(&robot, &exe, &states, &mut forces, &mut worst);
+        // At the edge of the reach only the refusal is compared: q = … ± √(b² − c)
+        // there amplifies the two models' rounding past any tolerance.
+        let edge = edge_of_reach(&robot, conv);
+        let zero = [0.0; 6];
+        let c = run(&exe, &line('F', &[&edge, &zero, &zero, &zero]));
+        let z = Vector6::zeros();
+        let tau = robot.actuator_forces(&Vector6::from(edge), &z, &z, &z);
+        assert!(matches!(tau, Err(Error::Singular { .. })), "{tau:?}");
+        *forces.entry(4).or_default() += 1;
+        agree(
+            "forces at the edge of the reach",
+            &c[0],
+            &tau.map(|t| t.iter().copied().collect()),
+            &mut worst,
+        );
+        fk_cases(
+            &robot,
+            &exe,
+            &mut rng,
+            conv,
+            &mut fk,
+            &mut worst,
+            &mut amplified,
+            &mut worst_fk,
+        );
+    }
+    println!(
+        "forces by status: {forces:?}; fk by status: {fk:?}; largest relative difference \
+         {worst:e}; {amplified} poses beyond 1e-12 (largest {worst_fk:e}), each a solution \
+         of the Rust model"
+    );
+    for s in 0..=6 {
+        assert!(
+            forces.get(&s).copied().unwrap_or(0) >= 1,
+            "forces: no status {s}: {forces:?}"
+        );
+    }
+    // Every refusal but another assembly mode (9), which these cases do not meet.
+    for s in [0, 1, 3, 4, 7, 8] {
+        assert!(
+            fk.get(&s).copied().unwrap_or(0) >= 1,
+            "fk: no status {s}: {fk:?}"
+        );
+    }
+}
+
+/// The `float` kit (`--scalar f32`) compiles as strictly and gives the forces within
+/// single precision's reach (1e-3 of their largest magnitude at well-conditioned
+/// states), the same refusals at hostile inputs, and forward kinematics within its
+/// tolerance.
+#[test]
+fn the_float_kit_compiles_and_agrees_to_single_precision() {
+    let mut rng = Rng::new(0xF1_0A7);
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let desc = random_robot(&mut rng, true);
+    let (path, back) = write_robot(tmp.path(), &desc);
+    let robot = Robot::new(back.design.params(), Convention::Rpy).expect("robot");
+    let exe = build(tmp.path(), &path, Convention::Rpy, "f32");
+    let states: Vec<[[f64; 6]; 4]> = (0..100).map(|_| state(&mut rng, Convention::Rpy)).collect();
+    let mut input: String = states
+        .iter()
+        .map(|s| line('F', &[&s[0], &s[1], &s[2], &s[3]]))
+        .collect();
+    let poses: Vec<([f64; 6], [f64; 6])> = states
+        .iter()
+        .map(|s| {
+            let q: [f64; 6] = robot
+                .actuator_positions(&Vector6::from(s[0]))
+                .expect("q")
+                .into();
+            (q, core::array::from_fn(|i| s[0][i] + 0.01))
+        })
+        .collect();
+    input.extend(poses.iter().map(|(q, g)| line('K', &[q, g])));
+    let mut nan = states[0];
+    nan[1][2] = f64::NAN;
+    input.push_str(&line('F', &[&nan[0], &nan[1], &nan[2], &nan[3]]));
+    let lines = run(&exe, &input);
+    let (f, rest) = lines.split_at(states.len());
+    let (k, last) = rest.split_at(poses.len());
+    for (s, c) in states.iter().zip(f) {
+        let v = s.map(Vector6::from);
+        let tau = robot
+            .actuator_forces(&v[0], &v[1], &v[2], &v[3])
+            .expect("τ");
+        assert_eq!(c.status, 0);
+        let scale = tau.amax();
+        for i in 0..6 {
+            assert!(
+                (c.values[i] - tau[i]).abs() <= 1e-3 * scale,
+                "{s:?}: {} vs {}",
+                c.values[i],
+                tau[i]
+            );
+        }
+    }
+    for ((_, _), (c, s)) in poses.iter().zip(k.iter().zip(&states)) {
+        assert_eq!(c.status, 0, "{c:?}");
+        for i in 0..6 {
+            assert!(
+                (c.values[i] - s[0][i]).abs() <= 1e-4,
+                "{c:?} against {:?}",
+                s[0]
+            );
+        }
+    }
+    assert_eq!(
+        (last[0].status, last[0].argument.as_str(), last[0].index),
+        (1, "xd", 2)
+    );
+}
+
+/// Friction in one place: the forces of a `pgk simulate` CSV with a drive (the
+/// ball-screw robot, which has viscous and Coulomb friction) are `Robot::actuator_forces`
+/// of each row's state to the bit, and the C kit's within 1e-12.
+#[test]
+fn a_simulations_forces_are_the_checked_apis_to_the_bit() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let out = tmp.path().join("run");
+    let robot_path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/ballscrew.toml");
+    let o = pgk(&[
+        "simulate",
+        "--robot",
+        robot_path,
+        "--path",
+        "curvilinear",
+        "--period",
+        "1",
+        "--samples",
+        "101",
+        "--label",
+        "drive",
+        "--out",
+        out.to_str().expect("UTF-8"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_dir(&out)
+        .expect("the output")
+        .map(|e| e.expect("entry").path())
+        .find(|p| p.extension().is_some_and(|e| e == "csv"))
+        .expect("a CSV");
+    let text = std::fs::read_to_string(&csv).expect("CSV");
+    let mut rows = text.lines();
+    let header: Vec<&str> = rows.next().expect("header").split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{name}"))
+    };
+    let desc = robot_file::load(Path::new(robot_path)).expect("robot");
+    let robot = Robot::new(desc.design.params(), Convention::Rpy).expect("robot");
+    assert!(robot.has_friction());
+    let exe = build(tmp.path(), Path::new(robot_path), Convention::Rpy, "f64");
+    let get = |r: &[&str], names: [&str; 3]| -> [f64; 3] { names.map(|n| number(r[col(n)])) };
+    let mut input = String::new();
+    let mut expected = Vec::new();
+    let (mut moving, mut worst) = (0, 0.0_f64);
+    let mut angles = None;
+    for row in rows {
+        let r: Vec<&str> = row.split(',').collect();
+        let p = get(&r, ["X_m", "Y_m", "Z_m"]);
+        let a = get(&r, ["roll_rad", "pitch_rad", "yaw_rad"]);
+        // The motion keeps the orientation, so the angle rates the CSV leaves out are 0.
+        assert_eq!(*angles.get_or_insert(a), a, "a constant orientation");
+        let v = get(&r, ["Xd_m_s", "Yd_m_s", "Zd_m_s"]);
+        let acc = get(&r, ["Xdd_m_s2", "Ydd_m_s2", "Zdd_m_s2"]);
+        let f = get(&r, ["Fx_N", "Fy_N", "Fz_N"]);
+        let x = [p[0], p[1], p[2], a[0], a[1], a[2]];
+        let xd = [v[0], v[1], v[2], 0.0, 0.0, 0.0];
+        let xdd = [acc[0], acc[1], acc[2], 0.0, 0.0, 0.0];
+        let w = [f[0], f[1], f[2], 0.0, 0.0, 0.0];
+        let tau = robot
+            .actuator_forces(&x.into(), &xd.into(), &xdd.into(), &w.into())
+            .expect("τ");
+        for i in 0..6 {
+            let csv_tau = number(r[col(&format!("tau{}_N", i + 1))]);
+            assert_eq!(
+                csv_tau.to_bits(),
+                tau[i].to_bits(),
+                "row {row}: leg {}",
+                i + 1
+            );
+        }
+        let qd = number(r[col("qd1_m_s")]);
+        moving += usize::from(qd.abs() > 1e-3);
+        input.push_str(&line('F', &[&x, &xd, &xdd, &w]));
+        expected.push(tau);
+    }
+    assert!(moving > 50, "{moving} rows with leg 1 moving");
+    for (c, tau) in run(&exe, &input).iter().zip(&expected) {
+        agree(
+            "CSV row in C",
+            c,
+            &Ok(tau.iter().copied().collect()),
+            &mut worst,
+        );
+    }
+    println!("C against the CSV: largest difference {worst:e}");
+}
+
+/// examples/c/computed_torque.c on the C of the default robot: its forces are the Rust
+/// API's at the pose forward kinematics finds from the example's measured positions.
+#[test]
+fn the_c_computed_torque_example_agrees_with_the_rust_api() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let robot_path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/default.toml");
+    let gen_dir = tmp.path().join("gen");
+    let o = pgk(&[
+        "generate",
+        "--lang",
+        "c",
+        "--robot",
+        robot_path,
+        "--out",
+        gen_dir.to_str().expect("UTF-8"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/c/computed_torque.c");
+    let exe = tmp.path().join("ct");
+    let o = Command::new("cc")
+        .args([
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-pedantic",
+            "-O2",
+            &format!("-I{}", gen_dir.display()),
+            example,
+            gen_dir.join("pgk_robot.c").to_str().expect("UTF-8"),
+            "-lm",
+            "-o",
+            exe.to_str().expect("UTF-8"),
+        ])
+        .output()
+        .expect("cc runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(&exe).output().expect("the example runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let tau_c: Vec<f64> = String::from_utf8(o.stdout)
+        .expect("UTF-8")
+        .lines()
+        .map(number)
+        .collect();
+    // The example's state, guess and gains.
+    let x_true = [0.01, -0.005, 0.302, 0.002, -0.001, 0.003];
+    let xd = [0.02, 0.01, 0.0, 0.0, 0.0, 0.01];
+    let x_last = [0.0099, -0.0051, 0.302, 0.002, -0.001, 0.003];
+    let (x_d, xd_d, xdd_d) = (
+        [0.0, 0.0, 0.3, 0.0, 0.0, 0.0],
+        [0.025, 0.012, 0.0, 0.0, 0.0, 0.0],
+        [0.1, -0.05, 0.0, 0.0, 0.0, 0.0],
+    );
+    let wrench = [-43.3, -25.0, 0.0, 0.0, 0.0, 0.0];
+    let desc = robot_file::load(Path::new(robot_path)).expect("robot");
+    let robot = Robot::new(desc.design.params(), Convention::Rpy).expect("robot");
+    let v = Vector6::from;
+    let q = robot.actuator_positions(&v(x_true)).expect("q");
+    let x = robot
+        .forward_kinematics(&q, &v(x_last), &FkOptions::default())
+        .expect("fk")
+        .pose;
+    let a: Vector6<f64> =
+        Vector6::from_fn(|i, _| xdd_d[i] + 40.0 * (xd_d[i] - xd[i]) + 400.0 * (x_d[i] - x[i]));
+    let tau = robot
+        .actuator_forces(&x, &v(xd), &a, &v(wrench))
+        .expect("forces");
+    let mut worst = 0.0;
+    let c = Line {
+        status: 0,
+        leg: 0,
+        argument: "-".into(),
+        index: 0,
+        value: 0.0,
+        min: 0.0,
+        max: 0.0,
+        iterations: 0,
+        values: tau_c,
+    };
+    assert_eq!(c.values.len(), 6);
+    agree(
+        "the example",
+        &c,
+        &Ok(tau.iter().copied().collect()),
+        &mut worst,
+    );
+}
