@@ -85,7 +85,7 @@ fn measurements(
         .iter()
         .map(|s| {
             let (x, xd, xdd) = (s[0].into(), s[1].into(), s[2].into());
-            let t = robot.actuator_forces(&x, &xd, &xdd, &zero).unwrap();
+            let t = robot.actuator_forces_rigid(&x, &xd, &xdd, &zero).unwrap();
             let qd = robot.actuator_velocities(&x, &xd).unwrap();
             core::array::from_fn(|i| t[i] + p.friction(i, qd[i]))
         })

@@ -1,7 +1,7 @@
 //! The regressor `Y(x, ẋ, ẍ)` of the standard parameters (docs/model.md section 15)
-//! against the actuator forces: `Y·π` equals the rigid forces of `Robot::actuator_forces`
-//! plus `Params::friction` (added here explicitly, so the check holds whether or not the
-//! forces include friction), and the reference's forces plus friction, on random robots
+//! against the actuator forces: `Y·π` equals the rigid forces of `Robot::actuator_forces_rigid`
+//! plus `Params::friction` (added here explicitly to the rigid forces, which leave the
+//! friction out), and the reference's forces plus friction, on random robots
 //! with massive rods, an off-axis tool point and friction, in both conventions; and the
 //! platform's columns for a full inertia tensor and an arbitrary first moment against the
 //! Newton–Euler equations about P written out here.
@@ -70,7 +70,9 @@ fn y_times_pi_is_the_actuator_forces_with_friction() {
             let tau_y = y * pi;
             let qd = robot.actuator_velocities(&c.x, &c.xd).unwrap();
             let friction = Vector6::from_fn(|i, _| p.friction(i, qd[i]));
-            let rigid = robot.actuator_forces(&c.x, &c.xd, &c.xdd, &zero).unwrap();
+            let rigid = robot
+                .actuator_forces_rigid(&c.x, &c.xd, &c.xdd, &zero)
+                .unwrap();
             let by_ref = reference
                 .actuator_forces(&c.x, &c.xd, &c.xdd, &zero)
                 .unwrap();
