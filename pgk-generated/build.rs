@@ -1,7 +1,7 @@
 //! A shim, in cranelift's manner: pgk-models derives the 6-PGK functions, pgk-codegen
 //! writes them into OUT_DIR through the same `Config` a user's build script would use.
-//! One file per orientation convention with every robot parameter symbolic, plus a
-//! specialised `rpy` build with the default robot's numbers folded in; with the `f32`
+//! One file per orientation convention with every robot parameter symbolic, plus (with the
+//! `specialised` feature) an `rpy` build with the default robot's numbers folded in; with the `f32`
 //! feature each also in single precision (`*_f32.rs`), printed from the same lowering as
 //! its `f64` file; with the `batch` feature the parametric builds' simulation functions
 //! also over lanes (`*_lanes.rs`), from the same lowering. Set
@@ -36,12 +36,15 @@ fn run() -> Result<(), String> {
     let single = std::env::var_os("CARGO_FEATURE_F32").is_some();
     // And this when `batch` is on: the parametric builds also over lanes.
     let batch = std::env::var_os("CARGO_FEATURE_BATCH").is_some();
+    // And this when `specialised` is on: the default robot's numbers folded in too.
+    let specialised = std::env::var_os("CARGO_FEATURE_SPECIALISED").is_some();
     let builds = [
         (Convention::Rpy, None, "rpy"),
         (Convention::Zxz, None, "zxz"),
         (Convention::Rpy, Some(&default_robot), "rpy_default"),
     ];
-    for (conv, fold, name) in builds {
+    let builds = &builds[..if specialised { 3 } else { 2 }];
+    for &(conv, fold, name) in builds {
         let mut m = model(conv, fold).map_err(|e| format!("deriving the {name} model: {e}"))?;
         if fold.is_some() {
             // The checked API never runs the folded build's derivatives; `pgk generate`

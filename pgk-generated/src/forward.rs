@@ -346,7 +346,12 @@ impl Robot {
             kinematics(self.params(), &x, &mut qx, &mut lx, &mut reach)
         );
         let residual = Vector6::from_fn(|i, _| target[i] - qx[i]).amax();
-        if reach.iter().any(|d| d.is_nan() || *d < 0.0) || !(residual <= sol.residual) {
+        // Not at most the residual before (NaN included): keep the solution as it was.
+        let no_better = !matches!(
+            residual.partial_cmp(&sol.residual),
+            Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal)
+        );
+        if reach.iter().any(|d| d.is_nan() || *d < 0.0) || no_better {
             return (sol, *l);
         }
         let refined = FkSolution {

@@ -93,6 +93,9 @@ pub mod zxz {
 /// A specialised build: the `rpy` functions with the default robot's numbers (docs/model.md
 /// section 7, `Params::default()`) folded in as constants, so they take no `p`. For
 /// controllers of one robot, and to measure what folding gains (BENCHMARKS.md).
+///
+/// With the feature `specialised` only (the command does not use it).
+#[cfg(feature = "specialised")]
 #[allow(clippy::all, clippy::pedantic, reason = "generated code")]
 pub mod rpy_default {
     include!(concat!(env!("OUT_DIR"), "/rpy_default.rs"));
@@ -125,7 +128,8 @@ pub mod zxz_f32 {
 
 /// Single precision: the functions of [`rpy_default`] (the default robot's numbers folded
 /// in, each rounded to the nearest `f32`) over `f32`, as [`rpy_f32`] is to [`rpy`].
-#[cfg(feature = "f32")]
+/// With the features `f32` and `specialised`.
+#[cfg(all(feature = "f32", feature = "specialised"))]
 #[allow(clippy::all, clippy::pedantic, reason = "generated code")]
 pub mod rpy_default_f32 {
     include!(concat!(env!("OUT_DIR"), "/rpy_default_f32.rs"));
