@@ -10,6 +10,7 @@
 
 use nalgebra::{Cholesky, Matrix6, U6, Vector6};
 
+use crate::forward::DynamicsTerms;
 use crate::robot::{actuator_from, arr, by_rods, checked_lu, generated, mat6};
 use crate::{Error, Robot, State};
 
@@ -302,29 +303,15 @@ impl Robot {
         wrench: &Vector6<f64>,
         friction: bool,
     ) -> Result<ForwardDynamicsDerivatives, Error> {
-        let (x, xd, tau_a, w) = (
-            arr("x", &state.x)?,
-            arr("xd", &state.xd)?,
-            arr("tau", tau)?,
-            arr("wrench", wrench)?,
-        );
-        let (mut m, mut l, mut bias, mut reach) = ([0.0; 36], [0.0; 36], [0.0; 6], [0.0; 6]);
-        by_rods!(
-            generated,
-            self,
-            dynamics_terms
-                | dynamics_terms_massless_rods(
-                    self.params(),
-                    &x,
-                    &xd,
-                    &w,
-                    &mut m,
-                    &mut l,
-                    &mut bias,
-                    &mut reach
-                )
-        );
-        self.check_reach(&reach)?;
+        let DynamicsTerms {
+            x,
+            xd,
+            tau: tau_a,
+            wrench: w,
+            m,
+            l,
+            bias,
+        } = self.dynamics_terms_checked(state, tau, wrench)?;
         let l = mat6(&l);
         let qd = l * state.xd;
         let p = self.params();

@@ -54,6 +54,26 @@ pub struct FkSolution {
     pub residual: f64,
 }
 
+/// A state, actuator forces and wrench checked, and the generated `dynamics_terms` at them
+/// (row-major M and L, the bias C·ẋ + G − Q_ext), as [`Robot::dynamics_terms_checked`]
+/// gives them.
+pub(crate) struct DynamicsTerms {
+    /// The pose x (m, rad).
+    pub x: [f64; 6],
+    /// The pose rates ẋ.
+    pub xd: [f64; 6],
+    /// The actuator forces τ (N).
+    pub tau: [f64; 6],
+    /// The wrench at P (N, N·m), OXYZ.
+    pub wrench: [f64; 6],
+    /// M, 6×6 row-major.
+    pub m: [f64; 36],
+    /// L, 6×6 row-major.
+    pub l: [f64; 36],
+    /// C·ẋ + G − Q_ext.
+    pub bias: [f64; 6],
+}
+
 /// A state of the platform: pose and pose rates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State {
@@ -372,14 +392,15 @@ impl Robot {
         }
     }
 
-    /// Forward dynamics: `ẍ` from `M·ẍ = Lᵀ·τ + Q_ext − C·ẋ − G` by a fixed-size Cholesky
-    /// solve, for actuator forces `τ` (N) and the wrench `(F, N)` at P in OXYZ.
-    pub fn forward_dynamics(
+    /// The inputs of forward dynamics checked (x, ẋ, τ, the wrench, in that order) and the
+    /// generated `dynamics_terms` at them, the reach checked: what [`Robot::forward_dynamics`]
+    /// and its derivatives start from.
+    pub(crate) fn dynamics_terms_checked(
         &self,
         state: &State,
         tau: &Vector6<f64>,
         wrench: &Vector6<f64>,
-    ) -> Result<Vector6<f64>, Error> {
+    ) -> Result<DynamicsTerms, Error> {
         let (x, xd, tau, w) = (
             arr("x", &state.x)?,
             arr("xd", &state.xd)?,
@@ -403,6 +424,28 @@ impl Robot {
                 )
         );
         self.check_reach(&reach)?;
+        Ok(DynamicsTerms {
+            x,
+            xd,
+            tau,
+            wrench: w,
+            m,
+            l,
+            bias,
+        })
+    }
+
+    /// Forward dynamics: `ẍ` from `M·ẍ = Lᵀ·τ + Q_ext − C·ẋ − G` by a fixed-size Cholesky
+    /// solve, for actuator forces `τ` (N) and the wrench `(F, N)` at P in OXYZ.
+    pub fn forward_dynamics(
+        &self,
+        state: &State,
+        tau: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<Vector6<f64>, Error> {
+        let DynamicsTerms {
+            tau, m, l, bias, ..
+        } = self.dynamics_terms_checked(state, tau, wrench)?;
         let m = mat6(&m);
         let rhs = mat6(&l).transpose() * Vector6::from(tau) - Vector6::from(bias);
         let xdd = m
