@@ -28,6 +28,7 @@ pub mod output;
 pub mod plot;
 pub mod plot_deflection;
 pub mod plot_style;
+mod plot_text;
 pub mod run;
 pub mod study;
 mod study_curves;

@@ -2,8 +2,8 @@
 //! capacity drawn as limits and saturation shaded; force against speed with the capacity
 //! curve; the all-actuator minimum force index; a top view of the robot. Each is drawn as
 //! SVG by plotters and rendered to an anti-aliased PNG by resvg. Text is DejaVu Sans,
-//! embedded in the binary (`assets/fonts/`), so the plots render the same on a machine
-//! without system fonts.
+//! embedded in the binary (`assets/fonts/`) and outlined for the PNG (`plot_text`), so the
+//! plots render the same on a machine without system fonts.
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -97,14 +97,14 @@ pub(crate) fn figure(
     Ok(vec![svg, png])
 }
 
-/// Renders SVG `text` to the PNG file `png`, anti-aliased, with the embedded font as the
-/// only font (so the result does not depend on the machine).
+/// Renders SVG `text` to the PNG file `png`, anti-aliased, its text outlined from the
+/// embedded font (so the result does not depend on the machine's fonts).
 fn render_png(text: &str, png: &Path) -> Result<()> {
     let fail = |message: String| Error::Plot {
         path: png.display().to_string(),
         message,
     };
-    let tree = svg_tree(text).map_err(fail)?;
+    let (tree, _) = svg_tree(text).map_err(fail)?;
     let size = tree.size().to_int_size();
     let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height())
         .ok_or_else(|| fail("empty image".into()))?;
@@ -117,14 +117,14 @@ fn render_png(text: &str, png: &Path) -> Result<()> {
     crate::output::write(png, bytes)
 }
 
-/// SVG `text` parsed and laid out as the PNG is rendered: with the embedded font as the
-/// only font.
-pub fn svg_tree(text: &str) -> std::result::Result<resvg::usvg::Tree, String> {
-    let mut opt = resvg::usvg::Options::default();
-    let db = opt.fontdb_mut();
-    db.load_font_data(FONT.to_vec());
-    db.set_sans_serif_family("DejaVu Sans");
-    resvg::usvg::Tree::from_str(text, &opt).map_err(|e| e.to_string())
+/// SVG `text` parsed as the PNG is rendered: each text element outlined in the embedded
+/// font (`crate::plot_text`) as the path whose id is `pgk-text-K`, and the words of the
+/// `K`-th of them.
+pub fn svg_tree(text: &str) -> std::result::Result<(resvg::usvg::Tree, Vec<String>), String> {
+    let outlined = crate::plot_text::outline(text, FONT)?;
+    let opt = resvg::usvg::Options::default();
+    let tree = resvg::usvg::Tree::from_str(&outlined.svg, &opt).map_err(|e| e.to_string())?;
+    Ok((tree, outlined.words))
 }
 
 fn plot_error<E: std::error::Error + Send + Sync>(

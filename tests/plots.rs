@@ -1,6 +1,6 @@
 //! Every kind of picture the command writes (the paper's figures and variant layouts,
 //! `simulate`'s plots and layout, a study's pictures, `compare`'s plots), read back as the
-//! PNG is rendered (the SVG laid out with the embedded font): every text element lies
+//! PNG is rendered (each text element outlined in the embedded font): every text element lies
 //! inside the image, no number reads as negative zero and no number carries a bare
 //! trailing `.0`.
 
@@ -24,16 +24,16 @@ fn root(rel: &str) -> String {
     format!("{}/{rel}", env!("CARGO_MANIFEST_DIR"))
 }
 
-/// Every text element under `g`: its words and its box in image pixels.
-fn texts(g: &Group, out: &mut Vec<(String, resvg::usvg::Rect)>) {
+/// Every text element under `g` (outlined as the path `pgk-text-K`): its words (the
+/// `K`-th of `words`) and its box in image pixels.
+fn texts(g: &Group, words: &[String], out: &mut Vec<(String, resvg::usvg::Rect)>) {
     for node in g.children() {
-        match node {
-            Node::Group(g) => texts(g, out),
-            Node::Text(t) => {
-                let words: String = t.chunks().iter().map(|c| c.text()).collect();
-                out.push((words, t.abs_bounding_box()));
-            }
-            _ => {}
+        if let Node::Group(g) = node {
+            texts(g, words, out);
+        } else if let Some(k) = node.id().strip_prefix("pgk-text-") {
+            let k: usize = k.parse().expect("a text's index");
+            let b = node.abs_bounding_box().expect("a drawn text has a box");
+            out.push((words[k].clone(), b));
         }
     }
 }
@@ -72,13 +72,20 @@ fn bad_number(words: &str) -> Option<String> {
 
 /// What is wrong with the SVG picture `svg` named `name`, one line per text element.
 fn problems(name: &str, svg: &str) -> Vec<String> {
-    let tree = pgk::plot::svg_tree(svg).expect("parses");
+    let (tree, words) = pgk::plot::svg_tree(svg).expect("parses");
     let (w, h) = (tree.size().width(), tree.size().height());
     let mut found = Vec::new();
-    texts(tree.root(), &mut found);
+    texts(tree.root(), &words, &mut found);
     let mut out = Vec::new();
     if found.is_empty() {
         out.push(format!("{name}: no text"));
+    }
+    if found.len() != words.len() {
+        out.push(format!(
+            "{name}: {} texts outlined, {} drawn",
+            words.len(),
+            found.len()
+        ));
     }
     for (words, b) in found {
         if b.left() < 0.0 || b.top() < 0.0 || b.right() > w || b.bottom() > h {
