@@ -47,8 +47,21 @@ fn write_c(dir: &Path, m: &Model, name: &str) -> pgk_codegen::CFiles {
     write_c_of(dir, m, name, Scalar::F64)
 }
 
-/// Compiles `files` (and, as C++, the header) and the driver; returns the driver.
-fn build(dir: &Path, name: &str, driver: &str) -> std::path::PathBuf {
+/// How hard the C compiler optimises a model's source.
+#[derive(Clone, Copy)]
+enum Opt {
+    /// `-O2`, as a controller builds it: the optimiser's warnings (`-Wmaybe-uninitialized`
+    /// and the like) count as errors too.
+    Release,
+    /// `-O0`: the same IEEE operations in the same order (x86-64 SSE2, `-std=c99` does not
+    /// contract to FMA), for a fraction of the time: `cc -std=c99 -c` of the default
+    /// robot's 377 kB source took 18.5 s of CPU at `-O2` and 0.5 s at `-O0` (gcc, 2-core
+    /// Intel Xeon VM, 2026-12-21).
+    Quick,
+}
+
+/// Compiles `files` at `opt` (and, as C++, the header) and the driver; returns the driver.
+fn build(dir: &Path, name: &str, driver: &str, opt: Opt) -> std::path::PathBuf {
     let c = |args: &[&str]| {
         let o = Command::new("cc")
             .args(args)
@@ -63,13 +76,17 @@ fn build(dir: &Path, name: &str, driver: &str) -> std::path::PathBuf {
     };
     std::fs::write(dir.join("driver.c"), driver).expect("write");
     let (src, hdr) = (format!("{name}.c"), format!("{name}.h"));
+    let level = match opt {
+        Opt::Release => "-O2",
+        Opt::Quick => "-O0",
+    };
     c(&[
         "-std=c99",
         "-Wall",
         "-Wextra",
         "-Werror",
         "-pedantic",
-        "-O2",
+        level,
         "-c",
         &src,
     ]);
@@ -373,7 +390,12 @@ fn c_of_the_default_robot_equals_the_rust() {
     m.functions.retain(|f| f.name != "residual_derivatives");
     let dir = tempfile::tempdir().expect("temp dir");
     write_c(dir.path(), &m, "robot");
-    let exe = build(dir.path(), "robot", &driver(&m, "robot", "pgk_"));
+    let exe = build(
+        dir.path(),
+        "robot",
+        &driver(&m, "robot", "pgk_"),
+        Opt::Release,
+    );
     let mut rng = Rng::new(41);
     let (mut input, mut want) = (String::new(), Vec::new());
     for _ in 0..50 {
@@ -393,7 +415,7 @@ fn parametric_c_equals_the_rust_on_random_robots() {
         files.header.contains("typedef struct pgk_params"),
         "the parameter struct"
     );
-    let exe = build(dir.path(), "robot", &driver(&m, "robot", "pgk_"));
+    let exe = build(dir.path(), "robot", &driver(&m, "robot", "pgk_"), Opt::Quick);
     let fields: Vec<pgk_params::Element> = pgk_params::Element::all().to_vec();
     let mut rng = Rng::new(43);
     let (mut input, mut want) = (String::new(), Vec::new());
@@ -444,6 +466,7 @@ fn float_c_of_the_default_robot_equals_the_f32_rust() {
         dir.path(),
         "robot",
         &driver_of(&m, "robot", "pgk_", Scalar::F32),
+        Opt::Quick,
     );
     let mut rng = Rng::new(45);
     let (mut input, mut want) = (String::new(), Vec::new());
