@@ -1,8 +1,11 @@
-"""The type stubs (_pgk.pyi) name exactly what the native module has."""
+"""The type stubs (_pgk.pyi) name exactly what the native module has, and mypy's stubtest
+finds the signatures the module reports (PyO3's text signatures) in them."""
 
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pgk
@@ -32,3 +35,13 @@ def test_the_stubs_name_the_module() -> None:
     methods = {n for n in dir(_pgk.Robot) if not n.startswith("_")}
     assert robot == methods
     assert (STUB.parent / "py.typed").is_file()
+
+
+def test_stubtest_finds_the_stubs_true_to_the_module() -> None:
+    run = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "pgk._pgk"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert run.returncode == 0, run.stdout + run.stderr

@@ -2,7 +2,7 @@
 
 from collections.abc import Sequence
 from os import PathLike
-from typing import Any, Literal, overload
+from typing import Any, Literal, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -11,6 +11,23 @@ _Path = str | PathLike[str]
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
 _Errors = Literal["raise", "status"]
+
+__all__ = [
+    "Robot",
+    "Error",
+    "ModelError",
+    "InputError",
+    "FileError",
+    "CheckError",
+    "STATUS",
+    "BATCH_BLOCK",
+    "simulate",
+    "paper",
+    "study",
+    "study_merge",
+    "study_designs",
+    "__version__",
+]
 
 __version__: str
 STATUS: list[str]
@@ -22,6 +39,7 @@ class InputError(Error): ...
 class FileError(Error): ...
 class CheckError(Error): ...
 
+@final
 class Robot:
     @staticmethod
     def from_file(path: _Path, *, convention: Literal["rpy", "zxz"] = "rpy") -> Robot: ...
