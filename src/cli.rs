@@ -4,7 +4,7 @@
 //! every error into one line on stderr.
 
 use std::io::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
@@ -14,7 +14,7 @@ use pgk::outdir::OutputDir;
 use pgk::output;
 use pgk_generated::{Convention, Robot};
 use pgk_sim::motion::{LawKind, MAX_EXTENT, MotionConfig, PathKind, TiltPattern, compact};
-use pgk_sim::robot_file::{self, RobotDescription};
+use pgk_sim::robot_file;
 
 /// The 6-PGK parallel robot: inverse dynamics of the paper's test motions, single-state
 /// evaluation and code generation. Units are SI (m, kg, s, N, rad) unless a flag's name
@@ -611,13 +611,6 @@ fn parse_positions(s: &str) -> std::result::Result<[f64; 6], String> {
     parse_bounded(s, 6)
 }
 
-fn load_robot(path: Option<&Path>) -> Result<RobotDescription> {
-    match path {
-        Some(p) => Ok(robot_file::load(p)?),
-        None => Ok(RobotDescription::default_robot()),
-    }
-}
-
 /// Prints to stdout; a closed pipe (`pgk … | head`) is not an error.
 fn print(text: &str) -> Result<()> {
     let mut out = std::io::stdout().lock();
@@ -790,7 +783,7 @@ fn rows6(m: &Matrix6<f64>) -> Vec<Vec<f64>> {
 }
 
 fn run_eval(a: &EvalArgs) -> Result<()> {
-    let desc = load_robot(a.robot.as_deref())?;
+    let desc = pgk::run::load_robot(a.robot.as_deref())?;
     let robot =
         Robot::new(desc.design.params(), a.convention).map_err(|e| Error::model("the robot", e))?;
     let x = Vector6::from(a.pose);
@@ -918,7 +911,7 @@ fn derivative_keys(
 }
 
 fn run_fk(a: &FkArgs) -> Result<()> {
-    let desc = load_robot(a.robot.as_deref())?;
+    let desc = pgk::run::load_robot(a.robot.as_deref())?;
     let robot =
         Robot::new(desc.design.params(), a.convention).map_err(|e| Error::model("the robot", e))?;
     let guess = a

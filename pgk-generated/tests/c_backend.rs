@@ -415,7 +415,12 @@ fn parametric_c_equals_the_rust_on_random_robots() {
         files.header.contains("typedef struct pgk_params"),
         "the parameter struct"
     );
-    let exe = build(dir.path(), "robot", &driver(&m, "robot", "pgk_"), Opt::Quick);
+    let exe = build(
+        dir.path(),
+        "robot",
+        &driver(&m, "robot", "pgk_"),
+        Opt::Quick,
+    );
     let fields: Vec<pgk_params::Element> = pgk_params::Element::all().to_vec();
     let mut rng = Rng::new(43);
     let (mut input, mut want) = (String::new(), Vec::new());
