@@ -10,6 +10,7 @@
 //! column are told apart.
 
 use crate::study_curves::short;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use plotters::prelude::*;
@@ -105,15 +106,43 @@ pub fn draw(study: &Study, out: &Path, entries: &[Entry]) -> Result<()> {
     axes.and(rest)
 }
 
-/// The distinct values of `values`, in the order they first appear.
-fn distinct(values: &[AxisValue]) -> Vec<&AxisValue> {
+/// The distinct values of `values`, in the order they first appear, and for each value
+/// its place among them. Linear in the number of values: a sampled study's axis holds one
+/// value per design (10⁵ and more).
+fn distinct(values: &[AxisValue]) -> (Vec<&AxisValue>, Vec<usize>) {
+    let mut seen: HashMap<[u64; 6], usize> = HashMap::new();
     let mut out: Vec<&AxisValue> = Vec::new();
+    let place = values
+        .iter()
+        .map(|v| {
+            *seen.entry(bits(v)).or_insert_with(|| {
+                out.push(v);
+                out.len() - 1
+            })
+        })
+        .collect();
+    (out, place)
+}
+
+/// `v`'s numbers as bits, equal exactly when the values are (`-0` as `0`).
+fn bits(v: &AxisValue) -> [u64; 6] {
+    let b = |x: f64| (x + 0.0).to_bits();
+    match v {
+        AxisValue::One(x) => [b(*x), 0, 0, 0, 0, u64::MAX],
+        AxisValue::Legs(l) => l.map(b),
+    }
+}
+
+/// How many distinct values `values` has, counted up to `limit + 1`.
+fn count_distinct(values: &[AxisValue], limit: usize) -> usize {
+    let mut seen: HashSet<[u64; 6]> = HashSet::new();
     for v in values {
-        if !out.contains(&v) {
-            out.push(v);
+        seen.insert(bits(v));
+        if seen.len() > limit {
+            break;
         }
     }
-    out
+    seen.len()
 }
 
 /// The axis other than `k` that colours `k`'s picture: the one with the fewest distinct
@@ -121,7 +150,7 @@ fn distinct(values: &[AxisValue]) -> Vec<&AxisValue> {
 fn colour_axis(study: &Study, k: usize) -> Option<usize> {
     (0..study.axes.len())
         .filter(|&j| j != k)
-        .map(|j| (distinct(&study.axes[j].values).len(), j))
+        .map(|j| (count_distinct(&study.axes[j].values, MAX_GROUPS), j))
         .filter(|&(n, _)| (2..=MAX_GROUPS).contains(&n))
         .min()
         .map(|(_, j)| j)
@@ -149,9 +178,9 @@ fn axis_figure(
     let unit = pgk_sim::robot_file::unit(&axis.key).unwrap_or("1");
     // An axis with per-leg values is categorical: its distinct values, in the order
     // they first appear, at x = 0, 1, 2, … and named on the axis.
-    let columns = distinct(&axis.values);
-    let x_of = |v: &AxisValue| match v {
-        _ if per_leg => columns.iter().position(|d| *d == v).unwrap_or(0) as f64,
+    let (columns, column_of) = distinct(&axis.values);
+    let x_of = |i: usize| match &axis.values[i] {
+        _ if per_leg => column_of[i] as f64,
         AxisValue::One(x) => *x,
         AxisValue::Legs(l) => l[0],
     };
@@ -167,9 +196,19 @@ fn axis_figure(
     };
     // The designs of one column set apart by the colouring axis's value: by a fraction
     // of the smallest gap between columns.
-    let by = colour_axis(study, k);
-    let groups_n = by.map_or(1, |j| distinct(&study.axes[j].values).len());
-    let mut xs: Vec<f64> = columns.iter().map(|v| x_of(v)).collect();
+    let by = colour_axis(study, k).map(|j| (j, distinct(&study.axes[j].values)));
+    let groups_n = by.as_ref().map_or(1, |(_, (values, _))| values.len());
+    let mut xs: Vec<f64> = if per_leg {
+        (0..columns.len()).map(|c| c as f64).collect()
+    } else {
+        columns
+            .iter()
+            .map(|v| match v {
+                AxisValue::One(x) => *x,
+                AxisValue::Legs(l) => l[0],
+            })
+            .collect()
+    };
     xs.sort_by(f64::total_cmp);
     let gap = xs
         .windows(2)
@@ -182,24 +221,18 @@ fn axis_figure(
         0.0
     };
     let group_of = |e: &Entry| -> usize {
-        by.map_or(0, |j| {
-            let values = distinct(&study.axes[j].values);
-            let v = &study.axes[j].values[study.choice(e.design)[j]];
-            values.iter().position(|d| *d == v).unwrap_or(0)
-        })
+        by.as_ref()
+            .map_or(0, |(j, (_, place))| place[study.choice(e.design)[*j]])
     };
     let point = |e: &Entry| {
         let g = group_of(e) as f64 - (groups_n as f64 - 1.0) / 2.0;
-        (
-            x_of(&axis.values[study.choice(e.design)[k]]) + g * spread,
-            e.objective,
-        )
+        (x_of(study.choice(e.design)[k]) + g * spread, e.objective)
     };
-    let mut groups: Vec<Group> = match by {
-        Some(j) => distinct(&study.axes[j].values)
+    let mut groups: Vec<Group> = match &by {
+        Some((j, (values, _))) => values
             .iter()
             .map(|v| Group {
-                name: format!("{} = {}", study.axes[j].key, value_label(v)),
+                name: format!("{} = {}", study.axes[*j].key, value_label(v)),
                 points: Vec::new(),
             })
             .collect(),
@@ -354,4 +387,31 @@ fn scatter<DB: DrawingBackend>(
         chart.draw_series(std::iter::once(Circle::new(b, 13, BLACK.stroke_width(3))))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distinct_values_keep_their_first_order_and_each_value_its_place() {
+        let legs = AxisValue::Legs([30.0, -30.0, 30.0, -30.0, 30.0, -30.0]);
+        let values = [
+            AxisValue::One(0.5),
+            legs.clone(),
+            AxisValue::One(-0.0),
+            AxisValue::One(0.5),
+            AxisValue::One(0.0),
+            legs.clone(),
+        ];
+        let (out, place) = distinct(&values);
+        assert_eq!(out, [&values[0], &values[1], &values[2]]);
+        assert_eq!(place, [0, 1, 2, 0, 2, 1]);
+        assert_eq!(count_distinct(&values, 8), 3);
+        assert_eq!(
+            count_distinct(&values, 1),
+            2,
+            "counted up to the limit and one more"
+        );
+    }
 }
