@@ -8,7 +8,7 @@
 //! wrench `(F, N)` at P in OXYZ and the actuator forces `τ` along the guides (N). A matrix
 //! `d_a_d_b` has row `k` for output `a_k` and column `j` for input `b_j`.
 
-use nalgebra::{Cholesky, Matrix6, U6, Vector6};
+use nalgebra::{Cholesky, Matrix6, SMatrix, U6, Vector6};
 
 use crate::forward::DynamicsTerms;
 use crate::robot::{actuator_from, arr, by_rods, checked_lu, generated, mat6};
@@ -80,7 +80,7 @@ fn finite<const N: usize>(a: [f64; N]) -> Result<[f64; N], Error> {
 }
 
 /// `m`, if every element is finite.
-fn finite_matrix(m: Matrix6<f64>) -> Result<Matrix6<f64>, Error> {
+fn finite_matrix<const C: usize>(m: SMatrix<f64, 6, C>) -> Result<SMatrix<f64, 6, C>, Error> {
     if m.iter().all(|v| v.is_finite()) {
         Ok(m)
     } else {
@@ -213,19 +213,27 @@ impl Robot {
         let o = self.residual_raw(&x, &xd, &xdd, &w, &tau.into())?;
         let lt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| o.l[6 * k + i]));
         let lu = checked_lu(&lt)?;
-        let solve = |a: &[f64; 36]| -> Result<Matrix6<f64>, Error> {
-            let mut s = Matrix6::zeros();
-            for j in 0..6 {
-                let col: [f64; 6] = core::array::from_fn(|k| a[6 * k + j]);
-                s.set_column(j, &Vector6::from(lu.solve(&col)));
-            }
-            finite_matrix(s)
-        };
+        // The three right-hand sides ∂r/∂x, ∂r/∂ẋ, M side by side: one pass over the factors.
+        let b: [[f64; 18]; 6] = core::array::from_fn(|k| {
+            core::array::from_fn(|c| {
+                let j = c % 6;
+                match c / 6 {
+                    0 => o.dr_dx[6 * k + j],
+                    1 => o.dr_dxd[6 * k + j],
+                    _ => o.m[6 * k + j],
+                }
+            })
+        });
+        let s = lu.solve_columns(&b);
+        if !s.iter().flatten().all(|v| v.is_finite()) {
+            return Err(Error::NonFiniteResult);
+        }
+        let block = |from: usize| Matrix6::from_fn(|k, j| s[k][from + j]);
         let d = InverseDynamicsDerivatives {
             tau,
-            d_pose: solve(&o.dr_dx)?,
-            d_vel: solve(&o.dr_dxd)?,
-            d_acc: solve(&o.m)?,
+            d_pose: block(0),
+            d_vel: block(6),
+            d_acc: block(12),
         };
         Ok((d, o))
     }
@@ -337,11 +345,18 @@ impl Robot {
             dr_dx += lt * cv * mat6(&o.dqd_dx);
             dr_dxd += lt * cv * l;
         }
+        // The three right-hand sides side by side: one pass of the Cholesky solve.
+        let b = SMatrix::<f64, 6, 18>::from_fn(|k, c| match c / 6 {
+            0 => dr_dx[(k, c)],
+            1 => dr_dxd[(k, c - 6)],
+            _ => lt[(k, c - 12)],
+        });
+        let s = finite_matrix(chol.solve(&b))?;
         Ok(ForwardDynamicsDerivatives {
             xdd,
-            d_pose: finite_matrix(-chol.solve(&dr_dx))?,
-            d_vel: finite_matrix(-chol.solve(&dr_dxd))?,
-            d_force: finite_matrix(chol.solve(&lt))?,
+            d_pose: -s.fixed_columns::<6>(0),
+            d_vel: -s.fixed_columns::<6>(6),
+            d_force: s.fixed_columns::<6>(12).into_owned(),
         })
     }
 }

@@ -128,6 +128,38 @@ impl Lu {
         y
     }
 
+    /// `A⁻¹·B` for `N` right-hand sides side by side (`b[k][j]`: row `k` of column `j`),
+    /// in one pass over the factors: each column by the operations of [`Lu::solve`] in its
+    /// order, so each equals that column's [`Lu::solve`] to the bit.
+    pub(crate) fn solve_columns<const N: usize>(&self, b: &[[f64; N]; 6]) -> [[f64; N]; 6] {
+        let mut y = [[0.0; N]; 6];
+        for i in 0..6 {
+            let mut s = b[self.perm[i]];
+            for j in 0..i {
+                let f = self.lu[i][j];
+                for (sc, yc) in s.iter_mut().zip(&y[j]) {
+                    *sc -= f * yc;
+                }
+            }
+            y[i] = s;
+        }
+        for i in (0..6).rev() {
+            let mut s = y[i];
+            for j in i + 1..6 {
+                let f = self.lu[i][j];
+                for (sc, yc) in s.iter_mut().zip(&y[j]) {
+                    *sc -= f * yc;
+                }
+            }
+            let d = self.inv_diag[i];
+            for sc in &mut s {
+                *sc *= d;
+            }
+            y[i] = s;
+        }
+        y
+    }
+
     /// `A⁻ᵀ·b` (`Aᵀ = Uᵀ·Lᵀ·P`).
     fn solve_transposed(&self, b: &[f64; 6]) -> [f64; 6] {
         let mut w = [0.0; 6];
@@ -305,6 +337,13 @@ mod tests {
             let y = lu.solve(&b);
             let r = m * nalgebra::Vector6::from(y) - nalgebra::Vector6::from(b);
             assert!(r.amax() <= 1e-9 * exact.max(1.0), "residual {}", r.amax());
+            // Many right-hand sides at once: each column as its own solve, to the bit.
+            let many: [[f64; 3]; 6] = core::array::from_fn(|_| core::array::from_fn(|_| rnd()));
+            let ys = lu.solve_columns(&many);
+            for c in 0..3 {
+                let one = lu.solve(&core::array::from_fn(|k| many[k][c]));
+                assert!((0..6).all(|k| ys[k][c].to_bits() == one[k].to_bits()));
+            }
         }
         // Both factorisations were exercised.
         assert!(

@@ -56,18 +56,7 @@ enum Direction {
 /// are created in `g`).
 pub fn derive(g: &mut Graph, d: &Derived) -> Result<Derivatives> {
     let tau: [Symbol; LEGS] = core::array::from_fn(|i| g.symbol(&format!("tau_{}", i + 1)));
-    let residual: Vec<Id> = (0..6)
-        .map(|k| {
-            let terms: Vec<(Id, f64)> = (0..LEGS)
-                .map(|i| {
-                    let t = g.sym(tau[i]);
-                    (g.mul(d.l[i][k], t), -1.0)
-                })
-                .collect();
-            let lt = g.linear(0.0, &terms);
-            g.add(d.twist.forces[k], lt)
-        })
-        .collect();
+    let residual = residual_in_twist_form(g, d, &tau);
     let mut roots = residual.clone();
     roots.extend(&d.twist.qd);
     let lets = pgk_codegen::lower::needed_lets(g, &d.lets, &[roots]);
@@ -98,6 +87,36 @@ pub fn derive(g: &mut Graph, d: &Derived) -> Result<Derivatives> {
         d_acc: rows(&acc_cols, 0),
         d_qd_d_pose: rows(&pose_cols, 6),
     })
+}
+
+/// `r = Q − Lᵀ·τ` as `blockdiag(I, H)ᵀ·(W − W_ext + Jᵀ·(f_s − τ))`: the same residual,
+/// since `Q = blockdiag(I, H)ᵀ·(W − W_ext + Jᵀ·f_s)` and `L = J·blockdiag(I, H)`
+/// ([`super::twist`]), but with `τ` joining the sliders' forces before the one product with
+/// `Jᵀ`, so that no direction differentiates `L` a second time beside `J`.
+fn residual_in_twist_form(g: &mut Graph, d: &Derived, tau: &[Symbol; LEGS]) -> Vec<Id> {
+    let tw = &d.twist;
+    let net: Vec<Id> = (0..LEGS)
+        .map(|i| {
+            let t = g.sym(tau[i]);
+            g.sub(tw.slider_forces[i], t)
+        })
+        .collect();
+    let rho: Vec<Id> = (0..6)
+        .map(|k| {
+            let mut terms: Vec<Id> = (0..LEGS)
+                .map(|i| g.mul(tw.jacobian[i][k], net[i]))
+                .collect();
+            terms.push(tw.platform_wrench[k]);
+            g.sum(&terms)
+        })
+        .collect();
+    let h = &d.orientation.h;
+    let mut r = rho[..3].to_vec();
+    for j in 0..3 {
+        let terms: Vec<Id> = (0..3).map(|k| g.mul(h[k][j], rho[3 + k])).collect();
+        r.push(g.sum(&terms));
+    }
+    r
 }
 
 /// The derivation `∂/∂(input)_j` over every binding in `lets` (in order).
