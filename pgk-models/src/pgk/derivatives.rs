@@ -44,82 +44,169 @@ pub struct Derivatives {
     pub d_qd_d_pose: Vec<Vec<Id>>,
 }
 
-/// Which input a direction differentiates by.
+/// Which twist coordinate a direction differentiates by (`k` an axis of OXYZ).
 #[derive(Clone, Copy)]
 enum Direction {
-    Pose(usize),
-    Vel(usize),
-    Acc(usize),
+    /// `P_k`: the pose's position.
+    Position(usize),
+    /// `θ_k`: the platform turned about OXYZ's axis `k` (`R → [e_k]×·R`), `ω` and `ε` held.
+    Rotation(usize),
+    /// `v_k = Ẋ_k`.
+    Velocity(usize),
+    /// `ω_k`, `ε` held.
+    AngularVelocity(usize),
+    /// `a_P,k = Ẍ_k`.
+    Acceleration(usize),
+    /// `ε_k`.
+    AngularAcceleration(usize),
+}
+
+/// The derivatives of some expressions in the eighteen twist coordinates, `[k][n]`:
+/// direction `k` (an axis), expression `n`.
+struct TwistColumns {
+    position: Vec<Vec<Id>>,
+    rotation: Vec<Vec<Id>>,
+    velocity: Vec<Vec<Id>>,
+    angular_velocity: Vec<Vec<Id>>,
+    acceleration: Vec<Vec<Id>>,
+    angular_acceleration: Vec<Vec<Id>>,
 }
 
 /// Derives the residual and its partials from `d`'s twist-form `Q` (new symbols `tau_i`
 /// are created in `g`).
 pub fn derive(g: &mut Graph, d: &Derived) -> Result<Derivatives> {
     let tau: [Symbol; LEGS] = core::array::from_fn(|i| g.symbol(&format!("tau_{}", i + 1)));
-    let residual = residual_in_twist_form(g, d, &tau);
-    let mut roots = residual.clone();
-    roots.extend(&d.twist.qd);
-    let lets = pgk_codegen::lower::needed_lets(g, &d.lets, &[roots]);
-    let columns = |g: &mut Graph, dir: fn(usize) -> Direction, of: &[Id]| {
-        (0..6)
-            .map(|j| {
-                let mut der = direction(g, d, &lets, dir(j))?;
+    let rho = twist_residual(g, d, &tau);
+    // What is differentiated: ρ (6) and q̇ (6).
+    let mut of = rho.clone();
+    of.extend(&d.twist.qd);
+    let lets = pgk_codegen::lower::needed_lets(g, &d.lets, std::slice::from_ref(&of));
+    let cols = |g: &mut Graph, dir: fn(usize) -> Direction| {
+        (0..3)
+            .map(|k| {
+                let mut der = direction(g, d, &lets, dir(k))?;
                 of.iter().map(|&e| der.apply(g, e)).collect()
             })
             .collect::<Result<Vec<Vec<Id>>>>()
     };
-    let qd = d.twist.qd.clone();
-    let mut both = residual.clone();
-    both.extend(&qd);
-    let pose_cols = columns(g, Direction::Pose, &both)?;
-    let vel_cols = columns(g, Direction::Vel, &residual)?;
-    let acc_cols = columns(g, Direction::Acc, &residual)?;
-    let rows = |cols: &[Vec<Id>], from: usize| -> Vec<Vec<Id>> {
+    let tc = TwistColumns {
+        position: cols(g, Direction::Position)?,
+        rotation: cols(g, Direction::Rotation)?,
+        velocity: cols(g, Direction::Velocity)?,
+        angular_velocity: cols(g, Direction::AngularVelocity)?,
+        acceleration: cols(g, Direction::Acceleration)?,
+        angular_acceleration: cols(g, Direction::AngularAcceleration)?,
+    };
+    let pose = PoseColumns::of(g, d, &tc)?;
+    let residual = to_pose(g, d, &rho);
+    let h = &d.orientation.h;
+    let angles = [d.inputs.x[3], d.inputs.x[4], d.inputs.x[5]];
+    // r = blockdiag(I, H)ᵀ·ρ: each column of ρ's partials through Hᵀ, and the angles'
+    // columns also ∂Hᵀ/∂a_j·ρ.
+    let mut dr_dx = Vec::with_capacity(6);
+    for (j, col) in pose.pose.iter().enumerate() {
+        let mut c = to_pose(g, d, &col[..6]);
+        if j >= 3 {
+            for m in 0..3 {
+                let mut terms = vec![c[3 + m]];
+                for k in 0..3 {
+                    let dh = g.diff(h[k][m], angles[j - 3])?;
+                    terms.push(g.mul(dh, rho[3 + k]));
+                }
+                c[3 + m] = g.sum(&terms);
+            }
+        }
+        dr_dx.push(c);
+    }
+    let mut through_h = |cols: &[Vec<Id>]| -> Vec<Vec<Id>> {
+        cols.iter().map(|c| to_pose(g, d, &c[..6])).collect()
+    };
+    let dr_dxd = through_h(&pose.vel);
+    let dr_dxdd = through_h(&pose.acc);
+    let dqd: Vec<Vec<Id>> = pose.pose.iter().map(|c| c[6..].to_vec()).collect();
+    let rows = |cols: &[Vec<Id>]| -> Vec<Vec<Id>> {
         (0..6)
-            .map(|k| (0..6).map(|j| cols[j][from + k]).collect())
+            .map(|k| (0..6).map(|j| cols[j][k]).collect())
             .collect()
     };
     Ok(Derivatives {
         tau,
         residual,
-        d_pose: rows(&pose_cols, 0),
-        d_vel: rows(&vel_cols, 0),
-        d_acc: rows(&acc_cols, 0),
-        d_qd_d_pose: rows(&pose_cols, 6),
+        d_pose: rows(&dr_dx),
+        d_vel: rows(&dr_dxd),
+        d_acc: rows(&dr_dxdd),
+        d_qd_d_pose: rows(&dqd),
     })
 }
 
-/// `r = Q − Lᵀ·τ` as `blockdiag(I, H)ᵀ·(W − W_ext + Jᵀ·(f_s − τ))`: the same residual,
-/// since `Q = blockdiag(I, H)ᵀ·(W − W_ext + Jᵀ·f_s)` and `L = J·blockdiag(I, H)`
-/// ([`super::twist`]), but with `τ` joining the sliders' forces before the one product with
-/// `Jᵀ`, so that no direction differentiates `L` a second time beside `J`.
-fn residual_in_twist_form(g: &mut Graph, d: &Derived, tau: &[Symbol; LEGS]) -> Vec<Id> {
-    let tw = &d.twist;
-    let net: Vec<Id> = (0..LEGS)
-        .map(|i| {
-            let t = g.sym(tau[i]);
-            g.sub(tw.slider_forces[i], t)
-        })
-        .collect();
-    let rho: Vec<Id> = (0..6)
-        .map(|k| {
-            let mut terms: Vec<Id> = (0..LEGS)
-                .map(|i| g.mul(tw.jacobian[i][k], net[i]))
-                .collect();
-            terms.push(tw.platform_wrench[k]);
-            g.sum(&terms)
-        })
-        .collect();
-    let h = &d.orientation.h;
-    let mut r = rho[..3].to_vec();
-    for j in 0..3 {
-        let terms: Vec<Id> = (0..3).map(|k| g.mul(h[k][j], rho[3 + k])).collect();
-        r.push(g.sum(&terms));
-    }
-    r
+/// The partials in the pose coordinates `x`, `ẋ`, `ẍ` (column `j` for input `j`, each
+/// column the same expressions as [`TwistColumns`]'), from the twist columns by the chain
+/// rule through `ω(a, ȧ)` and `ε(a, ȧ, ä)`: turning the angle `a_j` turns the platform by
+/// `H_j` (`∂R/∂a_j = [H_j]×·R`, which is what `ω = H·ȧ` means) and changes `ω` and `ε` by
+/// their explicit partials, so
+///
+/// - `∂/∂a_j = Σ_k H_kj ∂/∂θ_k + ∂ω_k/∂a_j ∂/∂ω_k + ∂ε_k/∂a_j ∂/∂ε_k`,
+/// - `∂/∂ȧ_j = Σ_k ∂ω_k/∂ȧ_j ∂/∂ω_k + ∂ε_k/∂ȧ_j ∂/∂ε_k`,
+/// - `∂/∂ä_j = Σ_k ∂ε_k/∂ä_j ∂/∂ε_k`,
+///
+/// and the position, velocity and acceleration of P are twist coordinates themselves.
+struct PoseColumns {
+    pose: Vec<Vec<Id>>,
+    vel: Vec<Vec<Id>>,
+    acc: Vec<Vec<Id>>,
 }
 
-/// The derivation `∂/∂(input)_j` over every binding in `lets` (in order).
+impl PoseColumns {
+    fn of(g: &mut Graph, d: &Derived, tc: &TwistColumns) -> Result<PoseColumns> {
+        let or = &d.orientation;
+        let inp = &d.inputs;
+        let n = tc.position[0].len();
+        // The explicit partials of ω and ε in the angles, their rates and accelerations,
+        // `[k][j]` = ∂(·)_k/∂(·)_j.
+        let partials = |g: &mut Graph, v: &[Id; 3], s: &[Symbol; 6]| -> Result<[[Id; 3]; 3]> {
+            let mut m = [[v[0]; 3]; 3];
+            for (k, row) in m.iter_mut().enumerate() {
+                for (j, e) in row.iter_mut().enumerate() {
+                    *e = g.diff(v[k], s[3 + j])?;
+                }
+            }
+            Ok(m)
+        };
+        let w_a = partials(g, &or.omega, &inp.x)?;
+        let w_ad = partials(g, &or.omega, &inp.xd)?;
+        let e_a = partials(g, &or.epsilon, &inp.x)?;
+        let e_ad = partials(g, &or.epsilon, &inp.xd)?;
+        let e_add = partials(g, &or.epsilon, &inp.xdd)?;
+        let h = or.h;
+        // Σ over (columns, coefficients) pairs of Σ_k cols[k][·]·coef[k][j].
+        let combine = |g: &mut Graph, parts: &[(&Vec<Vec<Id>>, &[[Id; 3]; 3])], j: usize| {
+            (0..n)
+                .map(|e| {
+                    let mut terms = Vec::with_capacity(9);
+                    for (cols, coef) in parts {
+                        for k in 0..3 {
+                            terms.push(g.mul(cols[k][e], coef[k][j]));
+                        }
+                    }
+                    g.sum(&terms)
+                })
+                .collect::<Vec<Id>>()
+        };
+        let mut pose = tc.position.clone();
+        let mut vel = tc.velocity.clone();
+        let mut acc = tc.acceleration.clone();
+        let (rot, om, ep) = (&tc.rotation, &tc.angular_velocity, &tc.angular_acceleration);
+        for j in 0..3 {
+            pose.push(combine(g, &[(rot, &h), (om, &w_a), (ep, &e_a)], j));
+            vel.push(combine(g, &[(om, &w_ad), (ep, &e_ad)], j));
+            acc.push(combine(g, &[(ep, &e_add)], j));
+        }
+        Ok(PoseColumns { pose, vel, acc })
+    }
+}
+
+/// The derivation `∂/∂(twist coordinate)` over every binding in `lets` (in order), the
+/// bindings whose derivative the direction tells skipped.
 fn direction(
     g: &mut Graph,
     d: &Derived,
@@ -127,29 +214,101 @@ fn direction(
     dir: Direction,
 ) -> Result<Derivation> {
     let inputs = &d.inputs;
+    let tw = &d.twist;
     let mut der = Derivation::new();
     let one = g.int(1);
+    // Eq. 9: ∂q_i/∂(·) = the Jacobian's entry, not the derivative of the square root.
+    let mut told: Vec<Symbol> = d.q_sym.clone();
     match dir {
-        Direction::Pose(j) => {
-            der.seed(inputs.x[j], one);
-            // Eq. 9: ∂q_i/∂x_j = l_ij, not the derivative of the square root.
-            for (&q, row) in d.q_sym.iter().zip(&d.l) {
-                der.seed(q, row[j]);
+        Direction::Position(k) => {
+            der.seed(inputs.x[k], one);
+            for (&q, row) in d.q_sym.iter().zip(&tw.jacobian) {
+                der.seed(q, row[k]);
             }
         }
-        Direction::Vel(j) => {
-            der.seed(inputs.xd[j], one);
+        Direction::Rotation(k) => {
+            // A small turn δθ about axis k moves every body-fixed vector b by δθ·e_k × b,
+            // and so R's columns; q_i by J_i,3+k δθ (eq. 9 in twist form).
+            let zero = g.int(0);
+            let mut axis = [zero; 3];
+            axis[k] = one;
+            let mut turn = |g: &mut Graph, b: [Symbol; 3], told: &mut Vec<Symbol>| {
+                let be = b.map(|s| g.sym(s));
+                let db = g.cross(axis, be);
+                for m in 0..3 {
+                    der.seed(b[m], db[m]);
+                    told.push(b[m]);
+                }
+            };
+            for c in 0..3 {
+                let column = core::array::from_fn(|m| d.rotation[m][c]);
+                turn(g, column, &mut told);
+            }
+            turn(g, d.tool, &mut told);
+            for &s in &d.joints {
+                turn(g, s, &mut told);
+            }
+            for (&q, row) in d.q_sym.iter().zip(&tw.jacobian) {
+                der.seed(q, row[3 + k]);
+            }
         }
-        Direction::Acc(j) => {
-            der.seed(inputs.xdd[j], one);
+        Direction::Velocity(k) => {
+            der.seed(inputs.xd[k], one);
+        }
+        Direction::AngularVelocity(k) => {
+            der.seed(tw.omega[k], one);
+            told.extend(tw.omega);
+        }
+        Direction::Acceleration(k) => {
+            der.seed(inputs.xdd[k], one);
+        }
+        Direction::AngularAcceleration(k) => {
+            der.seed(tw.epsilon[k], one);
+            told.extend(tw.epsilon);
         }
     }
     for &(s, e) in lets {
-        if d.q_sym.contains(&s) {
+        if told.contains(&s) {
             continue;
         }
         let de = der.apply(g, e)?;
         der.seed(s, de);
     }
     Ok(der)
+}
+
+/// `blockdiag(I, H)ᵀ·v` of a twist-space 6-vector `v` (forces and moments about P) in pose
+/// coordinates (docs/model.md section 4).
+fn to_pose(g: &mut Graph, d: &Derived, v: &[Id]) -> Vec<Id> {
+    let h = &d.orientation.h;
+    let mut r = v[..3].to_vec();
+    for j in 0..3 {
+        let terms: Vec<Id> = (0..3).map(|k| g.mul(h[k][j], v[3 + k])).collect();
+        r.push(g.sum(&terms));
+    }
+    r
+}
+
+/// The residual in twist space, `ρ = W − W_ext + Jᵀ·(f_s − τ)`, with
+/// `r = blockdiag(I, H)ᵀ·ρ`: the same residual as `Q − Lᵀ·τ`, since
+/// `Q = blockdiag(I, H)ᵀ·(W − W_ext + Jᵀ·f_s)` and `L = J·blockdiag(I, H)` ([`super::twist`]),
+/// but with `τ` joining the sliders' forces before the one product with `Jᵀ`, so that no
+/// direction differentiates `L` beside `J`.
+fn twist_residual(g: &mut Graph, d: &Derived, tau: &[Symbol; LEGS]) -> Vec<Id> {
+    let tw = &d.twist;
+    let net: Vec<Id> = (0..LEGS)
+        .map(|i| {
+            let t = g.sym(tau[i]);
+            g.sub(tw.slider_forces[i], t)
+        })
+        .collect();
+    (0..6)
+        .map(|k| {
+            let mut terms: Vec<Id> = (0..LEGS)
+                .map(|i| g.mul(tw.jacobian[i][k], net[i]))
+                .collect();
+            terms.push(tw.platform_wrench[k]);
+            g.sum(&terms)
+        })
+        .collect()
 }

@@ -116,6 +116,9 @@ pub struct Derived {
     /// The bound symbols of the body vectors `s_i = R(c_i − p)` (`s1x … s6z`), leg by leg:
     /// the platform joints `C_i = P + s_i` relative to P, in OXYZ.
     pub joints: Vec<[Symbol; 3]>,
+    /// The bound symbols of the body vector `e = R·p` (`ex`, `ey`, `ez`), from the
+    /// platform's origin o to P, in OXYZ.
+    pub tool: [Symbol; 3],
 }
 
 fn vec3(g: &Graph, s: [Symbol; 3]) -> Vec3 {
@@ -322,7 +325,8 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         legs: cl.legs.clone(),
         v: en.v,
     };
-    let (rotation, joints) = (bind.r_symbols, bind.body[1..].to_vec());
+    let (rotation, joints, tool_vector) =
+        (bind.r_symbols, bind.body[1..].to_vec(), bind.body[0]);
     let mut lets = bind.lets;
     let twist = twist::derive(&mut g, &setup, &mut lets)?;
 
@@ -351,6 +355,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         twist,
         rotation,
         joints,
+        tool: tool_vector,
     };
     Ok((g, derived))
 }

@@ -97,6 +97,10 @@ pub struct Twist {
     pub time_seeds: Vec<(Symbol, Id)>,
     /// The bound symbols of the body angular velocity `Ω = Rᵀω`.
     pub omega_body: [Symbol; 3],
+    /// The bound symbols of `ω` (OXYZ).
+    pub omega: [Symbol; 3],
+    /// The bound symbols of `ε` (OXYZ).
+    pub epsilon: [Symbol; 3],
 }
 
 fn bind3(g: &mut Graph, lets: &mut Vec<(Symbol, Id)>, name: &str, def: Vec3) -> [Symbol; 3] {
@@ -396,5 +400,7 @@ pub(super) fn derive(g: &mut Graph, s: &Setup<'_>, lets: &mut Vec<(Symbol, Id)>)
         no_acceleration,
         time_seeds: seeds,
         omega_body: omb,
+        omega: w,
+        epsilon: eps,
     })
 }
