@@ -14,12 +14,19 @@
 //! `∂τ/∂(x, ẋ, ẍ) = L⁻ᵀ·∂r/∂(x, ẋ, ẍ)` at that `τ`; forward dynamics' `ẍ` solves it too, so
 //! `∂ẍ/∂(x, ẋ) = −M⁻¹·∂r/∂(x, ẋ)` and `∂ẍ/∂τ = M⁻¹·Lᵀ` at that `ẍ`.
 //!
-//! Each direction is one [`Derivation`] seeded with `1` for its input and carried through
-//! every binding of the model in order (a bound symbol's derivative is its definition's),
-//! except the actuator positions `q_i`, whose derivative in `x_j` is told: `l_ij`, the
-//! implicit rule of eq. 9 (`∂q_i/∂x_j = L_ij`), so that the square root of eq. 6 is never
-//! differentiated. The same derivations give `∂q̇/∂x` (the bound leg rates' derivatives,
-//! computed on the way), which the drive's viscous friction needs.
+//! What is differentiated is the twist-space residual `ρ = W − W_ext + Jᵀ·(f_s − τ)`, with
+//! `r = blockdiag(I, H)ᵀ·ρ` ([`twist_residual`]), and `q̇`. Each direction is one
+//! [`Derivation`] in one of the eighteen twist coordinates ([`Direction`]: the position of
+//! P, a turn of the platform about an axis of OXYZ with `ω` and `ε` held, `v`, `ω`, `a_P`,
+//! `ε`), carried through every binding of the model in order (a bound symbol's derivative
+//! is its definition's) except those whose derivative the direction tells: the actuator
+//! positions `q_i`, whose derivative is the twist Jacobian's entry (the implicit rule of
+//! eq. 9), so that the square root of eq. 6 is never differentiated, and, for a turn
+//! `δθ·e_k`, every body-fixed vector `b` (`R`'s columns, `R·p`, `R(c_i − p)`), which moves
+//! by `e_k × b`, and `ω`, `ε` for their own directions. [`PoseColumns`] carries the twist
+//! partials to `x`, `ẋ`, `ẍ` by the chain rule through `H`, `ω(a, ȧ)` and `ε(a, ȧ, ä)`,
+//! whose explicit partials the engine takes. The same derivations give `∂q̇/∂x`, which the
+//! drive's viscous friction needs.
 
 use pgk_params::LEGS;
 use pgk_symbolic::{Derivation, Graph, Id, Result, Symbol};

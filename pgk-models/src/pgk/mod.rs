@@ -325,8 +325,7 @@ pub fn derive(conv: Convention) -> Result<(Graph, Derived)> {
         legs: cl.legs.clone(),
         v: en.v,
     };
-    let (rotation, joints, tool_vector) =
-        (bind.r_symbols, bind.body[1..].to_vec(), bind.body[0]);
+    let (rotation, joints, tool_vector) = (bind.r_symbols, bind.body[1..].to_vec(), bind.body[0]);
     let mut lets = bind.lets;
     let twist = twist::derive(&mut g, &setup, &mut lets)?;
 
