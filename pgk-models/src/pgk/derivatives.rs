@@ -163,6 +163,10 @@ struct PoseColumns {
     acc: Vec<Vec<Id>>,
 }
 
+/// Three twist columns (one per axis) and the coefficients `[k][j]` of axis `k` in pose
+/// column `j`.
+type Part<'a> = (&'a Vec<Vec<Id>>, &'a [[Id; 3]; 3]);
+
 impl PoseColumns {
     fn of(g: &mut Graph, d: &Derived, tc: &TwistColumns) -> Result<PoseColumns> {
         let or = &d.orientation;
@@ -186,7 +190,7 @@ impl PoseColumns {
         let e_add = partials(g, &or.epsilon, &inp.xdd)?;
         let h = or.h;
         // Σ over (columns, coefficients) pairs of Σ_k cols[k][·]·coef[k][j].
-        let combine = |g: &mut Graph, parts: &[(&Vec<Vec<Id>>, &[[Id; 3]; 3])], j: usize| {
+        let combine = |g: &mut Graph, parts: &[Part<'_>], j: usize| {
             (0..n)
                 .map(|e| {
                     let mut terms = Vec::with_capacity(9);
@@ -287,10 +291,10 @@ fn direction(
 /// `blockdiag(I, H)ᵀ·v` of a twist-space 6-vector `v` (forces and moments about P) in pose
 /// coordinates (docs/model.md section 4).
 fn to_pose(g: &mut Graph, d: &Derived, v: &[Id]) -> Vec<Id> {
-    let h = &d.orientation.h;
+    let ht = g.transpose(&d.orientation.h);
     let mut r = v[..3].to_vec();
-    for j in 0..3 {
-        let terms: Vec<Id> = (0..3).map(|k| g.mul(h[k][j], v[3 + k])).collect();
+    for row in &ht {
+        let terms: Vec<Id> = (0..3).map(|k| g.mul(row[k], v[3 + k])).collect();
         r.push(g.sum(&terms));
     }
     r
