@@ -338,7 +338,9 @@ mod tests {
             let r = m * nalgebra::Vector6::from(y) - nalgebra::Vector6::from(b);
             assert!(r.amax() <= 1e-9 * exact.max(1.0), "residual {}", r.amax());
             // Many right-hand sides at once: each column as its own solve, to the bit.
-            let many: [[f64; 3]; 6] = core::array::from_fn(|_| core::array::from_fn(|_| rnd()));
+            // (Not from `rnd`, so that the other trials see the matrices they always saw.)
+            let many: [[f64; 3]; 6] =
+                core::array::from_fn(|k| core::array::from_fn(|c| a[k][c] - (c as f64) / 7.0));
             let ys = lu.solve_columns(&many);
             for c in 0..3 {
                 let one = lu.solve(&core::array::from_fn(|k| many[k][c]));
