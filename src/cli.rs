@@ -91,6 +91,56 @@ pub enum Command {
     /// pictures.
     #[command(group(clap::ArgGroup::new("what").required(true).args(["base", "data"])))]
     Identify(IdentifyArgs),
+    /// An exciting trajectory for identification (docs/identification.md, "Excitation"):
+    /// a periodic Fourier motion of the pose about a centre, at rest there at both ends,
+    /// whose coefficients minimise cond(W) of the stacked base regressor within the
+    /// strokes, speed limit, drive capacity, joint limits and clearances; writes
+    /// DIR/trajectory.csv (for `pgk simulate --trajectory`), DIR/excitation.json and
+    /// DIR/pose.svg/.png.
+    Excite(ExciteArgs),
+}
+
+/// `pgk excite`.
+#[derive(Debug, Args)]
+pub struct ExciteArgs {
+    /// Robot file (TOML, docs/model.md section 8): the geometry, masses and limits.
+    #[arg(long, value_name = "ROBOT.toml")]
+    pub robot: PathBuf,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Write into an existing directory that pgk did not write [default: refuse].
+    #[arg(long)]
+    pub force: bool,
+    /// Harmonics per pose coordinate, at least 2 [default: 5].
+    #[arg(long, value_name = "L")]
+    pub harmonics: Option<usize>,
+    /// Base frequency (Hz); the period is its inverse [default: 0.2].
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
+    pub frequency: Option<f64>,
+    /// The centre pose: X, Y, Z (m), roll, pitch, yaw (degrees) [default: the robot's
+    /// joints.home].
+    #[arg(long, value_name = "X,Y,Z,A1,A2,A3", value_parser = parse_vec6, allow_hyphen_values = true)]
+    pub center: Option<[f64; 6]>,
+    /// Intervals the period is sampled in; the trajectory has one row more [default: 200].
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// Largest actuator speed (m/s), every leg [default: the last speed of the drive's
+    /// capacity curve; none without one].
+    #[arg(long, value_name = "M/S", allow_hyphen_values = true)]
+    pub max_speed: Option<f64>,
+    /// Fraction of each limit's range kept free [default: 0.05].
+    #[arg(long, value_name = "FRACTION", allow_hyphen_values = true)]
+    pub margin: Option<f64>,
+    /// BFGS iterations per start [default: 40].
+    #[arg(long, value_name = "N")]
+    pub iterations: Option<usize>,
+    /// Random starts [default: 3].
+    #[arg(long, value_name = "N")]
+    pub restarts: Option<usize>,
+    /// Seed of the random starts [default: 1].
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
 }
 
 /// `pgk identify`.
@@ -638,6 +688,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Study(a) => run_study(&a),
         Command::Workspace(a) => run_workspace(&a),
         Command::Identify(a) => run_identify(&a),
+        Command::Excite(a) => run_excite(&a),
         Command::Compare(a) => {
             let compared = pgk::compare::run(
                 &pgk::compare::CompareOptions {
@@ -688,6 +739,38 @@ fn run_identify(a: &IdentifyArgs) -> Result<()> {
         ));
     }
     print(&text)
+}
+
+/// `pgk excite`: the work is [`pgk::excite::run`]'s; prints cond(W) and the path
+/// written.
+fn run_excite(a: &ExciteArgs) -> Result<()> {
+    let req = pgk::excite::ExciteRequest {
+        robot: a.robot.clone(),
+        harmonics: a.harmonics,
+        frequency: a.frequency,
+        center_deg: a.center,
+        samples: a.samples,
+        max_speed: a.max_speed,
+        margin: a.margin,
+        iterations: a.iterations,
+        restarts: a.restarts,
+        seed: a.seed,
+        force: a.force,
+    };
+    let done = pgk::excite::run(&req, &a.out)?;
+    let e = &done.excitation;
+    let (slack, what) = e.assessment.tightest();
+    print(&format!(
+        "excite: cond(W) {:.3e} -> {:.3e} ({} base parameters, {} samples over {} s); \
+         tightest limit: {what}, {:.1} % of its range left\nwrote {}\n",
+        e.initial_condition,
+        e.condition,
+        e.base_parameters,
+        e.options.samples + 1,
+        output::decimal(e.fourier.period()),
+        100.0 * slack,
+        done.trajectory.display()
+    ))
 }
 
 /// `pgk workspace`: the work is [`pgk::workspace::run`]'s; prints the headline numbers.

@@ -18,6 +18,7 @@ pub mod cleanup;
 pub mod columnar;
 pub mod compare;
 pub mod error;
+pub mod excite;
 pub mod export;
 pub mod files;
 pub mod identify;

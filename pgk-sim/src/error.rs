@@ -130,6 +130,10 @@ pub enum Error {
     /// line named).
     #[error("{0}")]
     Identify(String),
+    /// An excitation was refused (docs/identification.md, "Excitation"): an option (its
+    /// flag named), a centre pose out of reach or at a limit, limits that leave no motion.
+    #[error("{0}")]
+    Excite(String),
 }
 
 /// `, column 3 (`x2`)` or nothing.

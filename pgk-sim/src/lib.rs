@@ -29,6 +29,8 @@
 //! - [`export`]: a study's design written out as a complete robot file.
 //! - [`stiffness`]: the Cartesian stiffness at P and the tool point's deflection
 //!   (docs/model.md section 12).
+//! - [`excite`]: an exciting trajectory for identification: a periodic Fourier motion
+//!   whose coefficients minimise `cond₂` of the stacked base regressor within the limits.
 //! - [`identify`]: the dynamic parameters of a built robot from its measurements: base
 //!   parameters, least squares (docs/model.md section 15).
 //! - [`workspace`]: the constant-orientation workspace on a grid of positions
@@ -44,6 +46,7 @@ pub mod clearance;
 pub mod conditioning;
 pub mod drive;
 pub mod error;
+pub mod excite;
 pub mod export;
 pub mod identify;
 pub mod input;
