@@ -200,21 +200,34 @@ mod tests {
         }
     }
 
-    /// ẋ and ẍ against central differences of x and ẋ (step 1e-5 s: truncation about
-    /// h²·x⁽³⁾/6 ≈ 1e-10·(2π·0.3·5)³·0.1, rounding 1e-16/1e-5; 1e-7 holds both).
+    /// ẋ and ẍ against central differences of x and ẋ, step `h`, within the bound of
+    /// each: the truncation `h²/6·Σ_l |c_l|·(lω)³` (for ẋ; `(lω)⁴` for ẍ) plus the
+    /// rounding `4ε·max|·|/h`, times 2 for the bound's own rounding.
     #[test]
     fn rates_match_finite_differences() {
         for harmonics in [2, 3, 5, 8] {
             let f = motion(harmonics, harmonics as u64);
             let h = 1e-5;
-            for j in 0..40 {
-                let t = 0.0831 * j as f64;
-                let (lo, mid, hi) = (f.state(t - h), f.state(t), f.state(t + h));
-                for k in 0..6 {
+            let w = core::f64::consts::TAU * f.frequency;
+            for k in 0..6 {
+                let sum = |p: i32| -> f64 {
+                    (0..harmonics)
+                        .map(|l| {
+                            (f.sin[k][l].abs() + f.cos[k][l].abs())
+                                * (w * (l + 1) as f64).powi(p)
+                        })
+                        .sum()
+                };
+                let eps = f64::EPSILON;
+                let tol_xd = 2.0 * (h * h / 6.0 * sum(3) + 4.0 * eps * (1.0 + sum(0)) / h);
+                let tol_xdd = 2.0 * (h * h / 6.0 * sum(4) + 4.0 * eps * sum(1) / h);
+                for j in 0..40 {
+                    let t = 0.0831 * j as f64;
+                    let (lo, mid, hi) = (f.state(t - h), f.state(t), f.state(t + h));
                     let xd = (hi[0][k] - lo[0][k]) / (2.0 * h);
                     let xdd = (hi[1][k] - lo[1][k]) / (2.0 * h);
-                    assert!((xd - mid[1][k]).abs() < 1e-7, "L {harmonics} k {k} t {t}");
-                    assert!((xdd - mid[2][k]).abs() < 1e-7, "L {harmonics} k {k} t {t}");
+                    assert!((xd - mid[1][k]).abs() <= tol_xd, "L {harmonics} k {k} t {t}");
+                    assert!((xdd - mid[2][k]).abs() <= tol_xdd, "L {harmonics} k {k} t {t}");
                 }
             }
         }

@@ -289,20 +289,28 @@ pub fn excite(robot: &RobotDescription, opts: &ExciteOptions) -> Result<Excitati
 }
 
 /// The refusal when a start must be scaled below `1e-3` of its size (`alpha`) to keep
-/// the limits: the limit the smallest step beyond it exceeds, in words.
+/// the limits: the limit the smallest step beyond it breaks, in words.
 fn no_room(p: &optimise::Problem, drawn: &[f64], alpha: f64, opts: &ExciteOptions) -> Error {
     let beyond: Vec<f64> = drawn.iter().map(|v| v * (2.0 * alpha).max(1e-6)).collect();
     let why = match p.assess(&beyond) {
         Some(a) => {
             let (slack, what) = a.tightest();
-            format!("{what} ({:.1} % of its range left)", 100.0 * slack)
+            if slack < 0.0 {
+                format!("exceeds {what} by {:.1} % of its range", -100.0 * slack)
+            } else {
+                format!(
+                    "leaves {what} {:.1} % of its range, less than --margin {}",
+                    100.0 * slack,
+                    opts.margin
+                )
+            }
         }
-        None => "a pose out of reach or outside a stroke".into(),
+        None => "leaves the robot's reach or a stroke".into(),
     };
     Error::Excite(format!(
-        "--frequency {} Hz with --harmonics {}: no motion of more than a thousandth of the \
-         usual amplitude (0.05 m, 0.1 rad) keeps the limits: already a tiny one meets {why}; \
-         lower --frequency or --harmonics",
+        "--frequency {} Hz with --harmonics {}: no motion larger than a thousandth of \
+         0.05 m and 0.1 rad keeps the limits (one that small already {why}); lower \
+         --frequency or --harmonics",
         opts.frequency, opts.harmonics
     ))
 }
