@@ -118,9 +118,9 @@ pub struct ExciteArgs {
     /// Base frequency (Hz); the period is its inverse [default: 0.2].
     #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
     pub frequency: Option<f64>,
-    /// The centre pose: X, Y, Z (m), roll, pitch, yaw (degrees) [default: the robot's
+    /// The centre pose: X, Y, Z (m), roll, pitch, yaw (rad, `rpy`) [default: the robot's
     /// joints.home].
-    #[arg(long, value_name = "X,Y,Z,A1,A2,A3", value_parser = parse_vec6, allow_hyphen_values = true)]
+    #[arg(long, value_name = "X,Y,Z,A1,A2,A3", value_parser = parse_pose, allow_hyphen_values = true)]
     pub center: Option<[f64; 6]>,
     /// Intervals the period is sampled in; the trajectory has one row more [default: 200].
     #[arg(long, value_name = "N")]
@@ -748,7 +748,7 @@ fn run_excite(a: &ExciteArgs) -> Result<()> {
         robot: a.robot.clone(),
         harmonics: a.harmonics,
         frequency: a.frequency,
-        center_deg: a.center,
+        center: a.center,
         samples: a.samples,
         max_speed: a.max_speed,
         margin: a.margin,

@@ -27,8 +27,8 @@ pub struct ExciteRequest {
     pub harmonics: Option<usize>,
     /// Base frequency (Hz).
     pub frequency: Option<f64>,
-    /// The centre pose: X, Y, Z (m), roll, pitch, yaw (degrees).
-    pub center_deg: Option<[f64; 6]>,
+    /// The centre pose: X, Y, Z (m), roll, pitch, yaw (rad, `rpy`).
+    pub center: Option<[f64; 6]>,
     /// Intervals of the sampled period.
     pub samples: Option<usize>,
     /// Largest actuator speed (m/s).
@@ -49,20 +49,10 @@ impl ExciteRequest {
     /// The library's options for `robot`: the defaults where the request has none.
     pub fn options(&self, robot: &robot_file::RobotDescription) -> ExciteOptions {
         let d = ExciteOptions::default_for(robot);
-        let center = self.center_deg.map_or(d.center, |c| {
-            [
-                c[0],
-                c[1],
-                c[2],
-                c[3].to_radians(),
-                c[4].to_radians(),
-                c[5].to_radians(),
-            ]
-        });
         ExciteOptions {
             harmonics: self.harmonics.unwrap_or(d.harmonics),
             frequency: self.frequency.unwrap_or(d.frequency),
-            center,
+            center: self.center.unwrap_or(d.center),
             samples: self.samples.unwrap_or(d.samples),
             max_speed: self.max_speed.or(d.max_speed),
             margin: self.margin.unwrap_or(d.margin),

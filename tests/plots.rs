@@ -1,8 +1,8 @@
 //! Every kind of picture the command writes (the paper's figures and variant layouts,
-//! `simulate`'s plots and layout, a study's pictures, `compare`'s plots), read back as the
-//! PNG is rendered (the SVG laid out with the embedded font): every text element lies
-//! inside the image, no number reads as negative zero and no number carries a bare
-//! trailing `.0`.
+//! `simulate`'s plots and layout, a study's pictures, `compare`'s plots, `identify`'s and
+//! `excite`'s), read back as the PNG is rendered (the SVG laid out with the embedded
+//! font): every text element lies inside the image, no number reads as negative zero and
+//! no number carries a bare trailing `.0`.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -244,4 +244,28 @@ fn identify_pictures_keep_their_text_inside() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(check_pictures(&out), 4);
+}
+
+/// `pgk excite`'s picture of the six pose coordinates over one period.
+#[test]
+fn excite_picture_keeps_its_text_inside() {
+    let dir = tempfile::tempdir().expect("dir");
+    let out = dir.path().join("ex");
+    let o = pgk(&[
+        "excite",
+        "--robot",
+        &root("robots/default.toml"),
+        "--harmonics",
+        "3",
+        "--samples",
+        "40",
+        "--iterations",
+        "2",
+        "--restarts",
+        "1",
+        "--out",
+        &s(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(check_pictures(&out), 1);
 }

@@ -377,19 +377,7 @@ pub fn condition(w: &DMatrix<f64>) -> f64 {
     if lo > 0.0 { hi / lo } else { f64::INFINITY }
 }
 
-/// The centre pose in the flag's units: `X,Y,Z` in m, angles in degrees.
+/// The centre pose as the flag `--center` writes it: `X,Y,Z` in m, angles in rad.
 pub fn center_words(c: &[f64; 6]) -> String {
-    format!(
-        "{},{},{},{},{},{}",
-        c[0],
-        c[1],
-        c[2],
-        round_deg(c[3]),
-        round_deg(c[4]),
-        round_deg(c[5])
-    )
-}
-
-fn round_deg(rad: f64) -> f64 {
-    (rad.to_degrees() * 1e9).round() / 1e9
+    c.map(|v| v.to_string()).join(",")
 }
