@@ -1254,6 +1254,7 @@ mod tests {
                 Just("--q".to_owned()), Just("--robot".to_owned()), Just("--convention".to_owned()),
                 Just("zxz".to_owned()), Just("--period".to_owned()), Just("1,2,3,4,5,6".to_owned()),
                 Just("nan,1,1,1,1,1".to_owned()), Just("-1e400".to_owned()), Just("--".to_owned()),
+                Just("excite".to_owned()), Just("--center".to_owned()), Just("--frequency".to_owned()),
                 "[ -~]{0,12}",
             ], 0..6)) {
             // Parsing never panics; what it accepts is checked by the subcommands themselves.

@@ -8,7 +8,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use pgk_sim::excite::{self, Approach, ExciteOptions, Excitation, fourier::COORDINATES};
+use pgk_sim::excite::{self, Approach, Excitation, ExciteOptions, fourier::COORDINATES};
 use pgk_sim::robot_file;
 use serde::Serialize;
 
@@ -324,11 +324,7 @@ fn picture(name: &str, e: &Excitation, stem: &Path) -> Result<Vec<PathBuf>> {
     let panels = [
         Panel {
             y_label: "position − centre (mm)".into(),
-            series: vec![
-                series(0, "X", mm),
-                series(1, "Y", mm),
-                series(2, "Z", mm),
-            ],
+            series: vec![series(0, "X", mm), series(1, "Y", mm), series(2, "Z", mm)],
         },
         Panel {
             y_label: "angle − centre (°)".into(),

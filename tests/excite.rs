@@ -95,8 +95,10 @@ fn excite_then_simulate_then_identify_recovers_the_base_parameters() {
     assert_eq!(trajectory.len(), 61);
     assert_eq!(simulated.len(), trajectory.len());
     let col = |name: &str| sh.iter().position(|h| h == name).unwrap();
-    let (t_col, tau_cols): (usize, Vec<usize>) =
-        (col("t_s"), (1..=6).map(|i| col(&format!("tau{i}_N"))).collect());
+    let (t_col, tau_cols): (usize, Vec<usize>) = (
+        col("t_s"),
+        (1..=6).map(|i| col(&format!("tau{i}_N"))).collect(),
+    );
 
     // τ added: a measurement file.
     let mut data = th.join(",");
@@ -149,7 +151,11 @@ fn bad_options_give_one_line_naming_the_flag() {
     let dir = tempfile::tempdir().unwrap();
     for (flag, value, start) in [
         ("--harmonics", "0", "error: --harmonics 0: must be 2 to 50"),
-        ("--frequency", "-1", "error: --frequency -1: must be a finite"),
+        (
+            "--frequency",
+            "-1",
+            "error: --frequency -1: must be a finite",
+        ),
         (
             "--center",
             "2,0,0.5,0,0,0",
@@ -163,13 +169,24 @@ fn bad_options_give_one_line_naming_the_flag() {
     ] {
         let out_dir = dir.path().join("out");
         let out = pgk(
-            &["excite", "--robot", "robots/default.toml", flag, value, "--out"],
+            &[
+                "excite",
+                "--robot",
+                "robots/default.toml",
+                flag,
+                value,
+                "--out",
+            ],
             &[&out_dir],
         );
         let err = String::from_utf8(out.stderr).unwrap();
         assert!(!out.status.success(), "{flag} {value}");
         assert!(err.starts_with(start), "{flag} {value}: {err}");
         assert_eq!(err.lines().count(), 1, "{err}");
-        assert!(!out_dir.exists(), "{flag} {value} wrote {}", out_dir.display());
+        assert!(
+            !out_dir.exists(),
+            "{flag} {value} wrote {}",
+            out_dir.display()
+        );
     }
 }

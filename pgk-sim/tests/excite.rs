@@ -58,7 +58,11 @@ fn the_optimised_motion_lowers_the_condition_and_keeps_every_limit() {
     }
     let mut peak = 0.0_f64;
     for (t, s) in &samples {
-        let (x, xd, xdd) = (Vector6::from(s[0]), Vector6::from(s[1]), Vector6::from(s[2]));
+        let (x, xd, xdd) = (
+            Vector6::from(s[0]),
+            Vector6::from(s[1]),
+            Vector6::from(s[2]),
+        );
         let q = robot.actuator_positions(&x).unwrap();
         let qd = robot.actuator_velocities(&x, &xd).unwrap();
         let tau = robot
@@ -68,9 +72,17 @@ fn the_optimised_motion_lowers_the_condition_and_keeps_every_limit() {
             let [lo, hi] = p.stroke[i];
             let room = (q[i] - lo).min(hi - q[i]) / (hi - lo);
             assert!(room >= m, "stroke, leg {} at t = {t}: {room}", i + 1);
-            assert!(qd[i].abs() <= 0.4 * (1.0 - m), "speed, leg {} at t = {t}", i + 1);
+            assert!(
+                qd[i].abs() <= 0.4 * (1.0 - m),
+                "speed, leg {} at t = {t}",
+                i + 1
+            );
             let cap = p.max_force[i];
-            assert!(tau[i].abs() <= cap * (1.0 - m), "force, leg {} at t = {t}", i + 1);
+            assert!(
+                tau[i].abs() <= cap * (1.0 - m),
+                "force, leg {} at t = {t}",
+                i + 1
+            );
             peak = peak.max(qd[i].abs());
         }
         let g = PoseGeometry::at(&robot, &s[0]).unwrap();

@@ -168,7 +168,10 @@ impl RestBasis {
     pub fn coefficients(&self, z: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let c = &self.basis * DVector::from_column_slice(z);
         let l = self.harmonics;
-        (c.rows(0, l).iter().copied().collect(), c.rows(l, l).iter().copied().collect())
+        (
+            c.rows(0, l).iter().copied().collect(),
+            c.rows(l, l).iter().copied().collect(),
+        )
     }
 
     /// The free parameters closest to coefficients `(a, b)` (their projection onto the
@@ -213,8 +216,7 @@ mod tests {
                 let sum = |p: i32| -> f64 {
                     (0..harmonics)
                         .map(|l| {
-                            (f.sin[k][l].abs() + f.cos[k][l].abs())
-                                * (w * (l + 1) as f64).powi(p)
+                            (f.sin[k][l].abs() + f.cos[k][l].abs()) * (w * (l + 1) as f64).powi(p)
                         })
                         .sum()
                 };
@@ -226,8 +228,14 @@ mod tests {
                     let (lo, mid, hi) = (f.state(t - h), f.state(t), f.state(t + h));
                     let xd = (hi[0][k] - lo[0][k]) / (2.0 * h);
                     let xdd = (hi[1][k] - lo[1][k]) / (2.0 * h);
-                    assert!((xd - mid[1][k]).abs() <= tol_xd, "L {harmonics} k {k} t {t}");
-                    assert!((xdd - mid[2][k]).abs() <= tol_xdd, "L {harmonics} k {k} t {t}");
+                    assert!(
+                        (xd - mid[1][k]).abs() <= tol_xd,
+                        "L {harmonics} k {k} t {t}"
+                    );
+                    assert!(
+                        (xdd - mid[2][k]).abs() <= tol_xdd,
+                        "L {harmonics} k {k} t {t}"
+                    );
                 }
             }
         }

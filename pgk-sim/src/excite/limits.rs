@@ -138,7 +138,10 @@ impl Assessment {
         }
         take(
             &self.joint,
-            format!("the joint limit ({}°) of leg {}", self.joint.limit, self.joint.leg),
+            format!(
+                "the joint limit ({}°) of leg {}",
+                self.joint.limit, self.joint.leg
+            ),
         );
         let (c, kind, pair) = &self.clearance;
         take(c, format!("the clearance of {}", kind.parts(*pair)));
@@ -179,15 +182,9 @@ impl Limits {
             center_clearance: 1.0,
         };
         let at_rest = [(0.0, [*center, [0.0; 6], [0.0; 6]])];
-        let centre = |why: String| {
-            Error::Excite(format!(
-                "--center {}: {why}",
-                center_words(center)
-            ))
-        };
-        let (a, geometry) = limits
-            .assess(&at_rest)
-            .map_err(|r| centre(r.reason))?;
+        let centre =
+            |why: String| Error::Excite(format!("--center {}: {why}", center_words(center)));
+        let (a, geometry) = limits.assess(&at_rest).map_err(|r| centre(r.reason))?;
         let gg = geometry.clearances.guide_guide;
         if gg.value_m < 0.0 {
             return Err(Error::Excite(format!(
@@ -264,7 +261,11 @@ impl Limits {
                 t,
                 reason: e.to_string(),
             };
-            let (x, xd, xdd) = (Vector6::from(s[0]), Vector6::from(s[1]), Vector6::from(s[2]));
+            let (x, xd, xdd) = (
+                Vector6::from(s[0]),
+                Vector6::from(s[1]),
+                Vector6::from(s[2]),
+            );
             let e = self
                 .robot
                 .evaluation(&DynamicState {
@@ -349,7 +350,11 @@ fn moving_clearance(g: &GeometryReport) -> (ClearanceKind, crate::clearance::Cle
     ]
     .into_iter()
     .fold((ClearanceKind::SliderSlider, c.slider_slider), |best, k| {
-        if k.1.value_m < best.1.value_m { k } else { best }
+        if k.1.value_m < best.1.value_m {
+            k
+        } else {
+            best
+        }
     })
 }
 

@@ -133,10 +133,7 @@ impl ExciteOptions {
             ));
         }
         if self.restarts == 0 || self.restarts > 100 {
-            return bad(format!(
-                "--restarts {}: must be 1 to 100",
-                self.restarts
-            ));
+            return bad(format!("--restarts {}: must be 1 to 100", self.restarts));
         }
         Ok(())
     }
@@ -257,13 +254,21 @@ pub fn excite(robot: &RobotDescription, opts: &ExciteOptions) -> Result<Excitati
     let o = &outcomes[best];
     let fourier = problem.fourier(&o.best);
     let samples = fourier.sampled(opts.samples);
-    let (assessment, geometry) = limits
-        .assess(&samples)
-        .map_err(|r| Error::Excite(format!("the optimised motion at t = {} s: {}", r.t, r.reason)))?;
+    let (assessment, geometry) = limits.assess(&samples).map_err(|r| {
+        Error::Excite(format!(
+            "the optimised motion at t = {} s: {}",
+            r.t, r.reason
+        ))
+    })?;
     let start_samples = problem.fourier(&o.start).sampled(opts.samples);
     let initial = limits
         .assess(&start_samples)
-        .map_err(|r| Error::Excite(format!("the starting motion at t = {} s: {}", r.t, r.reason)))?
+        .map_err(|r| {
+            Error::Excite(format!(
+                "the starting motion at t = {} s: {}",
+                r.t, r.reason
+            ))
+        })?
         .0;
     Ok(Excitation {
         initial_condition: condition(&initial.regressor),
@@ -292,9 +297,11 @@ pub fn excite(robot: &RobotDescription, opts: &ExciteOptions) -> Result<Excitati
 /// the limits: the limit the smallest step beyond it breaks, in words.
 fn no_room(p: &optimise::Problem, drawn: &[f64], alpha: f64, opts: &ExciteOptions) -> Error {
     let beyond: Vec<f64> = drawn.iter().map(|v| v * (2.0 * alpha).max(1e-6)).collect();
+    let mut speed = false;
     let why = match p.assess(&beyond) {
         Some(a) => {
             let (slack, what) = a.tightest();
+            speed = what.starts_with("the speed limit");
             if slack < 0.0 {
                 format!("exceeds {what} by {:.1} % of its range", -100.0 * slack)
             } else {
@@ -310,7 +317,9 @@ fn no_room(p: &optimise::Problem, drawn: &[f64], alpha: f64, opts: &ExciteOption
     Error::Excite(format!(
         "--frequency {} Hz with --harmonics {}: no motion larger than a thousandth of \
          0.05 m and 0.1 rad keeps the limits (one that small already {why}); lower \
-         --frequency or --harmonics",
-        opts.frequency, opts.harmonics
+         --frequency or --harmonics{}",
+        opts.frequency,
+        opts.harmonics,
+        if speed { ", or raise --max-speed" } else { "" }
     ))
 }
