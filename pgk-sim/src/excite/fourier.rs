@@ -50,6 +50,10 @@ impl Fourier {
 
     /// The pose, its rate and its second derivative at time `t` (s): `(x, ẋ, ẍ)` in m,
     /// rad; m/s, rad/s; m/s², rad/s², exact from the series.
+    #[expect(
+        clippy::needless_range_loop,
+        reason = "pose, rate and acceleration indexed alike"
+    )]
     pub fn state(&self, t: f64) -> [[f64; 6]; 3] {
         let w = core::f64::consts::TAU * self.frequency;
         let mut out = [self.center, [0.0; 6], [0.0; 6]];
@@ -183,6 +187,10 @@ impl RestBasis {
 }
 
 #[cfg(test)]
+#[expect(
+    clippy::needless_range_loop,
+    reason = "pose, rate and acceleration indexed alike"
+)]
 mod tests {
     use super::*;
 

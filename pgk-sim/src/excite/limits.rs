@@ -366,10 +366,11 @@ pub fn gram_condition(w: &DMatrix<f64>) -> f64 {
     let (lo, hi) = e
         .iter()
         .fold((f64::INFINITY, 0.0_f64), |(a, b), &v| (a.min(v), b.max(v)));
-    if !(hi > 0.0) || !(lo > 1e-32 * hi) {
-        return 1e16;
+    if hi > 0.0 && lo > 1e-32 * hi {
+        (hi / lo).sqrt()
+    } else {
+        1e16
     }
-    (hi / lo).sqrt()
 }
 
 /// `cond₂(W) = σ_max/σ_min` from the singular values of `W` itself (what
