@@ -45,11 +45,8 @@ pub fn base_of(
             context: format!("robot `{}`", robot.name),
             source,
         })?;
-    let mut center = robot.envelopes.home;
-    for a in &mut center[3..] {
-        *a = a.to_radians();
-    }
-    let base = identify::base_parameters(&r, &center)?;
+    // The home pose, its angles in radians already (`Envelopes::home`).
+    let base = identify::base_parameters(&r, &robot.envelopes.home)?;
     Ok((r, base))
 }
 
