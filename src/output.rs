@@ -753,7 +753,8 @@ fn injected_stall(n: usize) {
 /// input of the command, and a file pgk did not write (it does not begin with `marker`)
 /// unless `force`; writes a temporary file in the same directory and renames it over, so
 /// the file is the old one or the new one, never a truncated mix, and no inode of the
-/// old file is written. The temporary file is removed if a signal stops the run.
+/// old file is written. The temporary file is removed if a signal stops the run. A missing
+/// directory on the way is made, as for an output directory.
 pub fn write_owned_file(
     path: &Path,
     text: &str,
@@ -791,6 +792,10 @@ pub fn write_owned_file(
         if !force && !begins_with(path, marker.as_bytes()) {
             return refuse("exists and was not written by pgk; pass --force to replace it");
         }
+    }
+    // The directory it goes into, made with its parents as for an output directory.
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        create_dir(parent)?;
     }
     let tmp = path.with_file_name(format!(".{name}.pgk-partial-{}", std::process::id()));
     let pending = crate::cleanup::Pending::new(&tmp);

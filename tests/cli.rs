@@ -307,7 +307,8 @@ fn help_texts_give_units() {
 #[test]
 fn generate_folds_the_robot_in() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let out = dir.path().join("robot.rs");
+    // Into a directory that does not exist yet: made, as for an output directory.
+    let out = dir.path().join("firmware/src/robot.rs");
     let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/default.toml");
     let o = pgk(&[
         "generate",
