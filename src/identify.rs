@@ -148,11 +148,15 @@ pub struct Identified {
 pub fn run(opts: &IdentifyOptions, data_path: &Path, out: &Path) -> Result<Identified> {
     let robot = robot_file::load(&opts.robot)?;
     let (r, base) = base_of(&robot, opts.convention)?;
-    let data = identify::data::load(data_path)?;
+    let kinematics = Some(identify::data::Kinematics {
+        robot: &r,
+        start: &robot.envelopes.home,
+    });
+    let data = identify::data::load(data_path, kinematics)?;
     let validation = opts
         .validate
         .as_deref()
-        .map(identify::data::load)
+        .map(|v| identify::data::load(v, kinematics))
         .transpose()?;
     let result = identify::identify(&r, &base, &data)?;
     let wls = &result.wls;

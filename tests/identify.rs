@@ -221,6 +221,81 @@ fn rates_from_the_differentiator_identify_too() {
 }
 
 #[test]
+fn actuator_positions_give_the_poses_by_forward_kinematics() {
+    // The same measurements with q1..q6 (the legs' positions at each pose) in place of
+    // x1..x6: the poses come back by forward kinematics, each from the one before.
+    let nominal = Robot::new(Params::default(), Convention::Rpy).unwrap();
+    let home = [0.0, 0.0, 0.5, 0.0, 0.0, 0.0];
+    let (text, _) = measurements(&true_robot(), &excitation(3, 2.0), 5, true);
+    let poses = identify::data::parse(&text, "x.csv").unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let mut q_text = header.replacen("t,x1,x2,x3,x4,x5,x6,", "t,q1,q2,q3,q4,q5,q6,", 1);
+    q_text.push('\n');
+    for (line, x) in lines.zip(&poses.x) {
+        let q = nominal.actuator_positions(&Vector6::from(*x)).unwrap();
+        let cells: Vec<&str> = line.split(',').collect();
+        let mut row = vec![cells[0].to_owned()];
+        row.extend(q.iter().map(|v| format!("{v:e}")));
+        row.extend(cells[7..].iter().map(|c| (*c).to_owned()));
+        q_text.push_str(&row.join(","));
+        q_text.push('\n');
+    }
+    assert!(
+        q_text.starts_with("t,q1,q2,q3,q4,q5,q6,xd1"),
+        "{}",
+        &q_text[..60]
+    );
+    let kinematics = identify::data::Kinematics {
+        robot: &nominal,
+        start: &home,
+    };
+    let from_q = identify::data::parse_with(&q_text, "q.csv", Some(kinematics)).unwrap();
+    assert!(from_q.poses_from_actuators && !poses.poses_from_actuators);
+    let worst = poses
+        .x
+        .iter()
+        .zip(&from_q.x)
+        .flat_map(|(a, b)| a.iter().zip(b).map(|(a, b)| (a - b).abs()))
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12, "poses from q differ by {worst:e}");
+    assert_eq!(from_q.tau, poses.tau);
+    // Without the robot, and with both kinds of columns, the file is refused.
+    let e = identify::data::parse(&q_text, "q.csv")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("q.csv: line 1: actuator positions q1..q6 need the robot"),
+        "{e}"
+    );
+    let both = q_text.replacen("t,q1,", "t,x1,q1,", 1);
+    let mut rows = both.lines();
+    let mut bad = format!("{}\n", rows.next().unwrap());
+    for r in rows {
+        let (t, rest) = r.split_once(',').unwrap();
+        bad.push_str(&format!("{t},0,{rest}\n"));
+    }
+    let e = identify::data::parse_with(&bad, "both.csv", Some(kinematics))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("both poses x1..x6 and actuator positions q1..q6"),
+        "{e}"
+    );
+    // A leg position no pose reaches is refused on its line.
+    let mut rows: Vec<String> = q_text.lines().map(str::to_owned).collect();
+    let cells: Vec<String> = rows[4].split(',').map(str::to_owned).collect();
+    rows[4] = format!("{},9.0,{}", cells[0], cells[2..].join(","));
+    let e = identify::data::parse_with(&rows.join("\n"), "far.csv", Some(kinematics))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("far.csv: line 5: forward kinematics of q1..q6:"),
+        "{e}"
+    );
+}
+
+#[test]
 fn bad_data_is_refused_naming_what() {
     let nominal = Robot::new(Params::default(), Convention::Rpy).unwrap();
     let base = base_parameters(&nominal, &[0.0, 0.0, 0.5, 0.0, 0.0, 0.0]).unwrap();

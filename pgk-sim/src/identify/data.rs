@@ -1,13 +1,27 @@
 //! Measurements for identification: a CSV file of samples `t`, the pose `x1..x6` (columns
-//! as `pgk simulate --trajectory` reads them, docs/model.md section 6.1), optional
-//! `xd1..xd6` and `xdd1..xdd6` (together), and the measured forces `tau1..tau6` (N). The
-//! first row names the columns, in any order. Every refusal names the file and the line.
-//! Without rates they come from [`super::differentiate`].
+//! as `pgk simulate --trajectory` reads them, docs/model.md section 6.1) or instead the
+//! measured actuator positions `q1..q6` (m; the poses then by forward kinematics, each
+//! sample's from the previous one's), optional `xd1..xd6` and `xdd1..xdd6` (together), and
+//! the measured forces `tau1..tau6` (N). The first row names the columns, in any order.
+//! Every refusal names the file and the line. Without rates they come from
+//! [`super::differentiate`].
 
 use std::path::Path;
 
+use pgk_generated::{FkOptions, Robot, Vector6};
+
 use crate::trajectory::MAX_TRAJECTORY_BYTES;
 use crate::{Error, Result};
+
+/// What turns measured actuator positions into poses: the robot, and the pose the first
+/// sample's forward kinematics starts from (m, rad; its home pose, say).
+#[derive(Clone, Copy)]
+pub struct Kinematics<'a> {
+    /// The robot measured.
+    pub robot: &'a Robot,
+    /// The first guess (m, rad).
+    pub start: &'a [f64; 6],
+}
 
 /// The fewest samples a file may have (the differentiator's window).
 pub const MIN_SAMPLES: usize = 7;
@@ -29,6 +43,8 @@ pub struct Data {
     pub tau: Vec<[f64; 6]>,
     /// Whether the file gave the rates.
     pub rates_given: bool,
+    /// Whether the poses came from measured actuator positions `q1..q6`.
+    pub poses_from_actuators: bool,
 }
 
 impl Data {
@@ -57,19 +73,26 @@ fn csv(file: &str, line: usize, message: String) -> Error {
     }
 }
 
-/// Reads `path` (at most [`MAX_TRAJECTORY_BYTES`]).
-pub fn load(path: &Path) -> Result<Data> {
+/// Reads `path` (at most [`MAX_TRAJECTORY_BYTES`]); `kinematics` solves the poses of a
+/// file of actuator positions.
+pub fn load(path: &Path, kinematics: Option<Kinematics>) -> Result<Data> {
     let file = path.display().to_string();
     let text = crate::input::read_text_limited(path, MAX_TRAJECTORY_BYTES, "measurement file")
         .map_err(|source| Error::Io {
             path: file.clone(),
             source,
         })?;
-    parse(&text, &file)
+    parse_with(&text, &file, kinematics)
 }
 
-/// Parses a measurement file's text; `file` names it in errors.
+/// Parses a measurement file's text of poses; `file` names it in errors.
 pub fn parse(text: &str, file: &str) -> Result<Data> {
+    parse_with(text, file, None)
+}
+
+/// Parses a measurement file's text; `file` names it in errors; `kinematics` solves the
+/// poses of a file of actuator positions (without it such a file is refused).
+pub fn parse_with(text: &str, file: &str, kinematics: Option<Kinematics>) -> Result<Data> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text.lines().map(|l| l.trim_end_matches('\r'));
     let header: Vec<String> = lines
@@ -81,7 +104,7 @@ pub fn parse(text: &str, file: &str) -> Result<Data> {
     let col = |name: &str| header.iter().position(|h| h == name);
     for (k, h) in header.iter().enumerate() {
         let known = h == "t"
-            || ["x", "xd", "xdd", "tau"]
+            || ["x", "q", "xd", "xdd", "tau"]
                 .iter()
                 .any(|p| (1..=6).any(|i| *h == format!("{p}{i}")));
         if !known {
@@ -89,7 +112,8 @@ pub fn parse(text: &str, file: &str) -> Result<Data> {
                 file,
                 1,
                 format!(
-                    "column {} `{h}` is not one of t, x1..x6, xd1..xd6, xdd1..xdd6, tau1..tau6",
+                    "column {} `{h}` is not one of t, x1..x6, q1..q6, xd1..xd6, xdd1..xdd6, \
+                     tau1..tau6",
                     k + 1
                 ),
             ));
@@ -109,7 +133,15 @@ pub fn parse(text: &str, file: &str) -> Result<Data> {
         }
         Ok(out)
     };
-    let x_cols = need("x")?;
+    let from_actuators = group("q").iter().any(Option::is_some);
+    if from_actuators && group("x").iter().any(Option::is_some) {
+        return Err(csv(
+            file,
+            1,
+            "both poses x1..x6 and actuator positions q1..q6: give one of them".into(),
+        ));
+    }
+    let x_cols = need(if from_actuators { "q" } else { "x" })?;
     let tau_cols = need("tau")?;
     let has_rates =
         group("xd").iter().any(Option::is_some) || group("xdd").iter().any(Option::is_some);
@@ -126,6 +158,7 @@ pub fn parse(text: &str, file: &str) -> Result<Data> {
         xdd: Vec::new(),
         tau: Vec::new(),
         rates_given: has_rates,
+        poses_from_actuators: from_actuators,
     };
     let mut ended = None;
     for (n, raw) in lines.enumerate() {
@@ -198,10 +231,43 @@ pub fn parse(text: &str, file: &str) -> Result<Data> {
             ),
         ));
     }
+    if from_actuators {
+        let k = kinematics.ok_or_else(|| {
+            csv(
+                file,
+                1,
+                "actuator positions q1..q6 need the robot to solve the poses".into(),
+            )
+        })?;
+        d.x = poses(&d, k)?;
+    }
     if !has_rates {
         let (xd, xdd) = super::differentiate::rates(&d.t, &d.x, super::differentiate::HALF_WIDTH);
         d.xd = xd;
         d.xdd = xdd;
     }
     Ok(d)
+}
+
+/// The poses whose actuator positions are `d.x` (read from `q1..q6`), by forward
+/// kinematics from the previous sample's pose (the first from `k.start`).
+fn poses(d: &Data, k: Kinematics) -> Result<Vec<[f64; 6]>> {
+    let options = FkOptions::default();
+    let mut guess = Vector6::from(*k.start);
+    let mut out = Vec::with_capacity(d.x.len());
+    for (s, q) in d.x.iter().enumerate() {
+        let sol = k
+            .robot
+            .forward_kinematics(&Vector6::from(*q), &guess, &options)
+            .map_err(|e| {
+                csv(
+                    &d.file,
+                    d.line(s),
+                    format!("forward kinematics of q1..q6: {e}"),
+                )
+            })?;
+        guess = sol.pose;
+        out.push(sol.pose.into());
+    }
+    Ok(out)
 }
