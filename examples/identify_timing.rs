@@ -67,6 +67,7 @@ fn main() {
         xdd: states.iter().map(|s| s[2]).collect(),
         tau: Vec::new(),
         rates_given: true,
+        poses_from_actuators: false,
     };
     let tau = identify::predict(&robot, &base, &values, &data).expect("forces");
     let data = Data { tau, ..data };
