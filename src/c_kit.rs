@@ -1,6 +1,8 @@
 //! The controller's kit of `pgk generate --lang c`: the checked actuator forces, forward
-//! kinematics, friction, limits and state check in C (`c_kit/kit.h`, `c_kit/kit.c`),
-//! added to the generated header and source.
+//! kinematics, friction, limits and state check in C (`c_kit/kit.h`, `c_kit/kit.c`), and
+//! the derivatives of inverse and forward dynamics over the generated
+//! `residual_derivatives` (`c_kit/derivatives.h`, `c_kit/derivatives.c`), added to the
+//! generated header and source.
 //!
 //! **Key design decision:** this is hand-written runtime around the generated functions,
 //! the C of `pgk_generated::Robot`'s checks, LU solve and Newton iteration (as robot.rs
@@ -14,10 +16,18 @@
 use pgk_codegen::{CFiles, Scalar};
 use pgk_generated::{Convention, Params};
 
-/// The declarations, inserted before the header's closing `extern "C"` block.
-const HEADER: &str = include_str!("c_kit/kit.h");
-/// The definitions, appended to the source.
-const SOURCE: &str = include_str!("c_kit/kit.c");
+/// The declarations, inserted before the header's closing `extern "C"` block, in this
+/// order.
+const HEADERS: [&str; 2] = [
+    include_str!("c_kit/kit.h"),
+    include_str!("c_kit/derivatives.h"),
+];
+/// The definitions, appended to the source in this order (the derivatives call the kit's
+/// static functions).
+const SOURCES: [&str; 2] = [
+    include_str!("c_kit/kit.c"),
+    include_str!("c_kit/derivatives.c"),
+];
 /// How the generated header ends (pgk-codegen's `generate_c`).
 const HEADER_END: &str = "#ifdef __cplusplus\n}\n#endif\n\n#endif\n";
 
@@ -156,8 +166,14 @@ pub fn add(
         ("limits", limits),
     ];
     pairs.extend(kind.math.iter().map(|(k, v)| (*k, (*v).to_owned())));
-    let header = fill(HEADER, &pairs)?;
-    let source = fill(SOURCE, &pairs)?;
+    let header = HEADERS
+        .iter()
+        .map(|t| fill(t, &pairs))
+        .collect::<Result<String, String>>()?;
+    let source = SOURCES
+        .iter()
+        .map(|t| fill(t, &pairs))
+        .collect::<Result<String, String>>()?;
     let Some(start) = files.header.strip_suffix(HEADER_END) else {
         return Err("the generated header does not end as pgk-codegen writes it".into());
     };

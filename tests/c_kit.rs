@@ -17,8 +17,9 @@
 
 use std::collections::BTreeMap;
 use std::io::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::OnceLock;
 
 use nalgebra::Vector6;
 use pgk_generated::{Convention, Error, FkOptions, Robot};
@@ -62,16 +63,42 @@ fn random_robot(rng: &mut Rng, friction: bool) -> RobotDescription {
 }
 
 /// The robot file of `r` in `dir`, and the robot as `pgk generate` reads it back.
-fn write_robot(dir: &Path, r: &RobotDescription) -> (std::path::PathBuf, RobotDescription) {
+fn write_robot(dir: &Path, r: &RobotDescription) -> (PathBuf, RobotDescription) {
     let path = dir.join("robot.toml");
     std::fs::write(&path, robot_file::to_toml(r)).expect("robot file");
     let back = robot_file::load(&path).expect("the written robot file reads back");
     (path, back)
 }
 
-/// Generates the C of `robot` (`--scalar scalar`) into `dir/gen` and compiles the
-/// driver against it; the driver's path.
-fn build(dir: &Path, robot: &Path, conv: Convention, scalar: &str) -> std::path::PathBuf {
+/// How every C file of the test is compiled: strictly, and at `-O1`, which compiles the
+/// generated source in about 60 % of `-O2`'s time and computes the same numbers (C99
+/// without `-ffast-math`: no contraction, no reassociation).
+const CFLAGS: [&str; 6] = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1"];
+
+/// The generated C of a robot, compiled once: its directory (for `-I`), the object of its
+/// source, and its scalar type.
+struct Kit {
+    dir: PathBuf,
+    object: PathBuf,
+    real: &'static str,
+}
+
+fn cc(args: &[&str]) {
+    let o = Command::new("cc")
+        .args(CFLAGS)
+        .args(args)
+        .output()
+        .expect("cc runs");
+    assert!(
+        o.status.success(),
+        "cc: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Generates the C of `robot` (`--scalar scalar`) into `dir/gen_<scalar>` and compiles
+/// its source to an object.
+fn compile_kit(dir: &Path, robot: &Path, conv: Convention, scalar: &str) -> Kit {
     let gen_dir = dir.join(format!("gen_{scalar}"));
     let o = pgk(&[
         "generate",
@@ -87,34 +114,63 @@ fn build(dir: &Path, robot: &Path, conv: Convention, scalar: &str) -> std::path:
         gen_dir.to_str().expect("UTF-8"),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let driver = dir.join("driver.c");
-    std::fs::write(&driver, DRIVER).expect("driver");
-    let exe = dir.join(format!("driver_{scalar}"));
+    let object = gen_dir.join("pgk_robot.o");
+    cc(&[
+        "-c",
+        gen_dir.join("pgk_robot.c").to_str().expect("UTF-8"),
+        "-o",
+        object.to_str().expect("UTF-8"),
+    ]);
     let real = if scalar == "f32" { "float" } else { "double" };
-    let o = Command::new("cc")
-        .args([
-            "-std=c99",
-            "-Wall",
-            "-Wextra",
-            "-Werror",
-            "-pedantic",
-            "-O2",
-            &format!("-DREAL={real}"),
-            &format!("-I{}", gen_dir.display()),
-            driver.to_str().expect("UTF-8"),
-            gen_dir.join("pgk_robot.c").to_str().expect("UTF-8"),
-            "-lm",
-            "-o",
-            exe.to_str().expect("UTF-8"),
-        ])
-        .output()
-        .expect("cc runs");
-    assert!(
-        o.status.success(),
-        "cc: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    exe
+    Kit {
+        dir: gen_dir,
+        object,
+        real,
+    }
+}
+
+/// `main` (a C file) compiled against `kit` and linked with its object into `exe`.
+fn link(kit: &Kit, main: &Path, exe: &Path) -> PathBuf {
+    cc(&[
+        &format!("-DREAL={}", kit.real),
+        &format!("-I{}", kit.dir.display()),
+        main.to_str().expect("UTF-8"),
+        kit.object.to_str().expect("UTF-8"),
+        "-lm",
+        "-o",
+        exe.to_str().expect("UTF-8"),
+    ]);
+    exe.to_owned()
+}
+
+/// The driver compiled against `kit` into `dir`; the executable's path.
+fn driver(dir: &Path, kit: &Kit) -> PathBuf {
+    let main = dir.join("driver.c");
+    std::fs::write(&main, DRIVER).expect("driver");
+    link(kit, &main, &dir.join(format!("driver_{}", kit.real)))
+}
+
+/// Generates and compiles the C of `robot` and the driver in `dir`; the driver's path.
+fn build(dir: &Path, robot: &Path, conv: Convention, scalar: &str) -> PathBuf {
+    driver(dir, &compile_kit(dir, robot, conv, scalar))
+}
+
+/// The ball-screw robot (a drive with friction and rotors), the robot of the C examples
+/// and of the simulation's CSV.
+const BALLSCREW: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/ballscrew.toml");
+
+/// The ball-screw robot's C (`rpy`, `double`), generated and compiled once for every test
+/// of this binary that uses it, in cargo's directory for integration tests' files.
+fn ballscrew_kit() -> &'static Kit {
+    static KIT: OnceLock<Kit> = OnceLock::new();
+    KIT.get_or_init(|| {
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("c_kit_ballscrew");
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir).expect("the last run's files removed");
+        }
+        std::fs::create_dir_all(&dir).expect("the directory");
+        compile_kit(&dir, Path::new(BALLSCREW), Convention::Rpy, "f64")
+    })
 }
 
 /// One result line of the driver: the status, the error's fields, the numbers after.
@@ -181,6 +237,7 @@ fn status(e: &Error) -> i32 {
         Error::NoConvergence { .. } => 7,
         Error::GuessUnreachable { .. } => 8,
         Error::AssemblyMode { .. } => 9,
+        Error::MassNotPositiveDefinite => 10,
         other => panic!("no C status for {other:?}"),
     }
 }
@@ -289,6 +346,24 @@ fn hostile_states(rng: &mut Rng, conv: Convention) -> Vec<[[f64; 6]; 4]> {
         Convention::Zxz => s[0][5] = 0.0,
     }
     out.push(s);
+    // Near it, where the forces are given but Lᵀ = blockdiag(I, H)ᵀ·Jᵀ of their
+    // derivatives is too ill-conditioned (|cos a2| or |sin a3| = 1e-10).
+    let mut s = state(rng, conv);
+    match conv {
+        Convention::Rpy => s[0][4] = std::f64::consts::FRAC_PI_2 - 1e-10,
+        Convention::Zxz => s[0][5] = 1e-10,
+    }
+    out.push(s);
+    // Onto it, where the mass matrix's Cholesky factorisation succeeds or fails by
+    // rounding (forward dynamics checks no orientation).
+    for k in -10..=10 {
+        let mut s = state(rng, conv);
+        match conv {
+            Convention::Rpy => s[0][4] = std::f64::consts::FRAC_PI_2 + f64::from(k) * 2e-16,
+            Convention::Zxz => s[0][5] = f64::from(k) * 1e-20,
+        }
+        out.push(s);
+    }
     for k in 0..=150 {
         let mut s = state(rng, conv);
         s[0][..3].copy_from_slice(&[0.0, 0.0, 0.3]);
@@ -403,6 +478,223 @@ fn forces_cases(
                 f[i].to_bits(),
                 "friction at {what}"
             );
+        }
+    }
+}
+
+/// A Rust result of derivatives as the driver prints it: the vector, then the three 6×6
+/// matrices row-major.
+type Blocks = Result<[Vec<f64>; 4], Error>;
+
+fn blocks(v: &Vector6<f64>, m: [&nalgebra::Matrix6<f64>; 3]) -> [Vec<f64>; 4] {
+    let rows = |a: &nalgebra::Matrix6<f64>| (0..36).map(|n| a[(n / 6, n % 6)]).collect();
+    [v.iter().copied().collect(), rows(m[0]), rows(m[1]), rows(m[2])]
+}
+
+/// The C line `c` of a derivatives call says what the Rust result `r` says: its status
+/// and error's fields (every output NaN), or each block (the vector, each matrix)
+/// within `tol` of that block's largest magnitude.
+fn agree_blocks(what: &str, c: &Line, r: &Blocks, tol: f64, worst: &mut f64) {
+    assert_eq!(c.values.len(), 114, "{what}: {c:?}");
+    match r {
+        Ok(b) => {
+            assert_eq!(c.status, 0, "{what}: C refused: {c:?}, Rust gave {b:?}");
+            let mut at = 0;
+            for (k, block) in b.iter().enumerate() {
+                let scale = block.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(1e-300);
+                for (n, (a, e)) in c.values[at..].iter().zip(block).enumerate() {
+                    let d = (a - e).abs() / scale;
+                    *worst = worst.max(d / tol * TOL);
+                    assert!(
+                        d <= tol,
+                        "{what}: block {k} value {n}: C {a:e}, Rust {e:e} ({d:e})"
+                    );
+                }
+                at += block.len();
+            }
+        }
+        Err(e) => {
+            assert!(
+                c.values.iter().all(|v| v.is_nan()),
+                "{what}: a refused call's outputs are NaN: {c:?}"
+            );
+            agree(what, c, &Err(*e), worst);
+        }
+    }
+}
+
+/// Per kind of result of the derivatives (by C status): inverse, forward dynamics.
+#[derive(Default)]
+struct DerivativeKinds {
+    inverse: Kinds,
+    forward: Kinds,
+    /// Forward dynamics at poses whose mass matrix has a condition number above
+    /// [`MASS_CONDITION_DECIDED`]: how often the C answered, and refused (status 10).
+    undecided: [usize; 2],
+    /// The same for the Rust API.
+    undecided_rust: [usize; 2],
+    /// The largest condition number of the mass matrix where forward dynamics was
+    /// compared.
+    largest_condition: f64,
+    /// How many calls were compared to their solve's forward error, above [`TOL`].
+    amplified: usize,
+}
+
+/// The relative rounding of the C's and the Rust's generated outputs (`M`, `L`, the
+/// bias, the residual's partials; the C has the robot's numbers folded into its
+/// constants, the Rust reads them), which each solve amplifies: inverse dynamics' by
+/// `cond₂(Lᵀ)`, forward dynamics' by [`forward_tolerance`]. The derivatives are compared
+/// to that forward error where it exceeds [`TOL`] (towards the parallel singularity),
+/// else to [`TOL`].
+const MODEL_ROUNDING: f64 = f64::EPSILON;
+
+/// The forward error of forward dynamics' `M·ẍ = Lᵀ·τ − bias` when `M`, `L` and the
+/// bias carry the relative rounding [`MODEL_ROUNDING`]: `cond(M)` times the
+/// right-hand side's own amplification `(‖Lᵀ‖·‖τ‖ + ‖bias‖)/‖M·ẍ‖` (∞-norms, the bias
+/// bounded by `‖Lᵀ‖·‖τ‖ + ‖M·ẍ‖`), which grows where large forces cancel: towards
+/// the parallel singularity. Zero for a refusal.
+fn forward_tolerance(
+    robot: &Robot,
+    x: &Vector6<f64>,
+    tau: &[f64; 6],
+    r: &Blocks,
+    condition: f64,
+) -> f64 {
+    let (Ok(b), Ok(m), Ok(l)) = (r, robot.mass_matrix(x), robot.inverse_jacobian(x)) else {
+        return 0.0;
+    };
+    let lt_tau = l.transpose().abs().column_sum().amax() * Vector6::from(*tau).amax();
+    let m_xdd = (m * Vector6::from_fn(|i, _| b[0][i])).amax().max(f64::MIN_POSITIVE);
+    MODEL_ROUNDING * condition * (2.0 * lt_tau + m_xdd) / m_xdd
+}
+
+/// The 2-norm condition number of the mass matrix above which its Cholesky
+/// factorisation's verdict, and forward dynamics' values, are the rounding's (cond·ε
+/// above 1e-4): met only at and next to a convention's singularity.
+const MASS_CONDITION_DECIDED: f64 = 1e12;
+
+/// The 2-norm condition number of the Rust API's mass matrix at `x`: infinite where it
+/// is not positive definite, zero where the API refuses the pose (a non-finite or
+/// unreachable one, which forward dynamics refuses first).
+fn mass_condition(robot: &Robot, x: &Vector6<f64>) -> f64 {
+    let Ok(m) = robot.mass_matrix(x) else {
+        return 0.0;
+    };
+    let e = m.symmetric_eigen().eigenvalues;
+    let (lo, hi) = (e.min(), e.max());
+    if lo > 0.0 && hi.is_finite() { hi / lo } else { f64::INFINITY }
+}
+
+/// `pgk_inverse_dynamics_derivatives` (`_rigid`) and `pgk_forward_dynamics_derivatives`
+/// (`_rigid`) at `states` against `Robot::inverse_dynamics_derivatives` (`_rigid`) and
+/// `Robot::forward_dynamics_derivatives_with_friction` (`forward_dynamics_derivatives`),
+/// forward dynamics under the state's actuator forces where they are given (else under
+/// forces made of its accelerations, so that a non-finite one reaches `tau`), and under
+/// forces that overflow.
+fn derivative_cases(
+    robot: &Robot,
+    exe: &Path,
+    states: &[[[f64; 6]; 4]],
+    kinds: &mut DerivativeKinds,
+    worst: &mut f64,
+) {
+    let v = |a: &[f64; 6]| Vector6::from(*a);
+    let forces = |s: &[[f64; 6]; 4], rigid: bool| -> [f64; 6] {
+        let f = if rigid {
+            robot.actuator_forces_rigid(&v(&s[0]), &v(&s[1]), &v(&s[2]), &v(&s[3]))
+        } else {
+            robot.actuator_forces(&v(&s[0]), &v(&s[1]), &v(&s[2]), &v(&s[3]))
+        };
+        f.map_or_else(|_| s[2].map(|a| 50.0 * a), Into::into)
+    };
+    let mut input = String::new();
+    let mut taus = Vec::new();
+    for (n, s) in states.iter().enumerate() {
+        let (mut tau, mut tau_rigid) = (forces(s, false), forces(s, true));
+        if n % 50 == 7 {
+            tau = [f64::MAX; 6];
+            tau_rigid = [-f64::MAX; 6];
+        }
+        input.push_str(&line('I', &[&s[0], &s[1], &s[2], &s[3]]));
+        input.push_str(&line('J', &[&s[0], &s[1], &s[2], &s[3]]));
+        input.push_str(&line('A', &[&s[0], &s[1], &tau, &s[3]]));
+        input.push_str(&line('B', &[&s[0], &s[1], &tau_rigid, &s[3]]));
+        taus.push((tau, tau_rigid));
+    }
+    let lines = run(exe, &input);
+    assert_eq!(lines.len(), 4 * states.len());
+    for ((s, (tau, tau_rigid)), c) in states.iter().zip(&taus).zip(lines.chunks(4)) {
+        let [x, xd, xdd, w] = s.map(Vector6::from);
+        let what = format!("state {s:?}");
+        let inverse = |r: Result<pgk_generated::InverseDynamicsDerivatives, Error>| -> Blocks {
+            r.map(|d| blocks(&d.tau, [&d.d_pose, &d.d_vel, &d.d_acc]))
+        };
+        let forward = |r: Result<pgk_generated::ForwardDynamicsDerivatives, Error>| -> Blocks {
+            r.map(|d| blocks(&d.xdd, [&d.d_pose, &d.d_vel, &d.d_force]))
+        };
+        let state = pgk_generated::State { x, xd };
+        let results = [
+            inverse(robot.inverse_dynamics_derivatives(&x, &xd, &xdd, &w)),
+            inverse(robot.inverse_dynamics_derivatives_rigid(&x, &xd, &xdd, &w)),
+            forward(robot.forward_dynamics_derivatives_with_friction(&state, &v(tau), &w)),
+            forward(robot.forward_dynamics_derivatives(&state, &v(tau_rigid), &w)),
+        ];
+        let condition = mass_condition(robot, &x);
+        let lt_condition = robot.inverse_jacobian(&x).map_or(0.0, |l| {
+            let sv = l.singular_values();
+            sv.max() / sv.min()
+        });
+        for (k, r) in results.iter().enumerate() {
+            let name = ["inverse", "rigid inverse", "forward", "rigid forward"][k];
+            let what = format!("{name} derivatives at {what}");
+            if k < 2 {
+                *kinds
+                    .inverse
+                    .entry(r.as_ref().map_or_else(status, |_| 0))
+                    .or_default() += 1;
+                if r.is_ok() && MODEL_ROUNDING * lt_condition > TOL {
+                    kinds.amplified += 1;
+                }
+            } else if condition > MASS_CONDITION_DECIDED {
+                // Only near a convention's singularity: whether M's Cholesky factorisation
+                // succeeds is decided by rounding, and where it does, ẍ and its
+                // derivatives carry the rounding times cond(M): each side refuses
+                // (status 10) or answers finitely.
+                let c_status = c[k].status;
+                let r_status = r.as_ref().map_or_else(status, |_| 0);
+                assert!(
+                    [0, 10].contains(&c_status) && [0, 10].contains(&r_status),
+                    "{what}: C {c_status}, Rust {r_status}"
+                );
+                let nan = c[k].values.iter().all(|v| v.is_nan());
+                let finite = c[k].values.iter().all(|v| v.is_finite());
+                assert!(
+                    if c_status == 10 { nan } else { finite },
+                    "{what}: {:?}",
+                    c[k]
+                );
+                kinds.undecided[usize::from(c_status == 10)] += 1;
+                kinds.undecided_rust[usize::from(r_status == 10)] += 1;
+                continue;
+            } else {
+                kinds.largest_condition = kinds.largest_condition.max(condition);
+                *kinds
+                    .forward
+                    .entry(r.as_ref().map_or_else(status, |_| 0))
+                    .or_default() += 1;
+                let tau = if k == 2 { tau } else { tau_rigid };
+                if forward_tolerance(robot, &x, tau, r, condition) > TOL {
+                    kinds.amplified += 1;
+                }
+            }
+            // Both solve a linear system of the two models' rounding: its forward error.
+            let tol = if k < 2 {
+                TOL.max(MODEL_ROUNDING * lt_condition)
+            } else {
+                let tau = if k == 2 { tau } else { tau_rigid };
+                TOL.max(forward_tolerance(robot, &x, tau, r, condition))
+            };
+            agree_blocks(&format!("{what} (cond(M) {condition:e})"), &c[k], r, tol, worst);
         }
     }
 }
@@ -537,6 +829,7 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
     let mut rng = Rng::new(0xC0DE_C417);
     let (mut forces, mut fk) = (Kinds::new(), Kinds::new());
     let (mut worst, mut worst_fk, mut amplified) = (0.0_f64, 0.0_f64, 0);
+    let (mut derivatives, mut worst_derivative) = (DerivativeKinds::default(), 0.0_f64);
     for (k, conv) in [
         Convention::Rpy,
         Convention::Zxz,
@@ -555,6 +848,7 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
         let mut states: Vec<[[f64; 6]; 4]> = (0..150).map(|_| state(&mut rng, conv)).collect();
         states.extend(hostile_states(&mut rng, conv));
         forces_cases(&robot, &exe, &states, &mut forces, &mut worst);
+        derivative_cases(&robot, &exe, &states, &mut derivatives, &mut worst_derivative);
         // At the edge of the reach only the refusal is compared: q = … ± √(b² − c)
         // there amplifies the two models' rounding past any tolerance.
         let edge = edge_of_reach(&robot, conv);
@@ -586,6 +880,42 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
          {worst:e}; {amplified} poses beyond 1e-12 (largest {worst_fk:e}), each a solution \
          of the Rust model"
     );
+    println!(
+        "derivatives by status: inverse {:?}, forward {:?} (at cond(M) up to {:e}); \
+         largest relative difference {worst_derivative:e} (of a block's largest \
+         magnitude, scaled to 1e-12 where cond(M) widened it: {} calls); forward \
+         dynamics where M's factorisation is the rounding's: C answered {}, refused {}; \
+         Rust answered {}, refused {}",
+        derivatives.inverse,
+        derivatives.forward,
+        derivatives.largest_condition,
+        derivatives.amplified,
+        derivatives.undecided[0],
+        derivatives.undecided[1],
+        derivatives.undecided_rust[0],
+        derivatives.undecided_rust[1],
+    );
+    // Every refusal each can give: the forces' and the singular Lᵀ; forward dynamics
+    // checks no stroke, orientation or conditioning, and refuses a mass matrix that is
+    // not positive definite.
+    for s in 0..=6 {
+        assert!(
+            derivatives.inverse.get(&s).copied().unwrap_or(0) >= 1,
+            "inverse derivatives: no status {s}: {:?}",
+            derivatives.inverse
+        );
+    }
+    for s in [0, 1, 2, 6] {
+        assert!(
+            derivatives.forward.get(&s).copied().unwrap_or(0) >= 1,
+            "forward derivatives: no status {s}: {:?}",
+            derivatives.forward
+        );
+    }
+    assert!(
+        derivatives.undecided[1] >= 1 && derivatives.undecided_rust[1] >= 1,
+        "forward derivatives: no refused mass matrix (status 10)"
+    );
     for s in 0..=6 {
         assert!(
             forces.get(&s).copied().unwrap_or(0) >= 1,
@@ -601,10 +931,10 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
     }
 }
 
-/// The `float` kit (`--scalar f32`) compiles as strictly and gives the forces within
-/// single precision's reach (1e-3 of their largest magnitude at well-conditioned
-/// states), the same refusals at hostile inputs, and forward kinematics within its
-/// tolerance.
+/// The `float` kit (`--scalar f32`) compiles as strictly and gives the forces and the
+/// derivatives of inverse and forward dynamics within single precision's reach (1e-3 of
+/// their largest magnitude, per vector or matrix, at well-conditioned states), the same
+/// refusals at hostile inputs, and forward kinematics within its tolerance.
 #[test]
 fn the_float_kit_compiles_and_agrees_to_single_precision() {
     let mut rng = Rng::new(0xF1_0A7);
@@ -629,12 +959,56 @@ fn the_float_kit_compiles_and_agrees_to_single_precision() {
         })
         .collect();
     input.extend(poses.iter().map(|(q, g)| line('K', &[q, g])));
+    // The derivatives: inverse dynamics at the state, forward dynamics under its forces.
+    let taus: Vec<[f64; 6]> = states
+        .iter()
+        .map(|s| {
+            let v = s.map(Vector6::from);
+            robot
+                .actuator_forces(&v[0], &v[1], &v[2], &v[3])
+                .expect("τ")
+                .into()
+        })
+        .collect();
+    for (s, tau) in states.iter().zip(&taus) {
+        input.push_str(&line('I', &[&s[0], &s[1], &s[2], &s[3]]));
+        input.push_str(&line('A', &[&s[0], &s[1], tau, &s[3]]));
+    }
     let mut nan = states[0];
     nan[1][2] = f64::NAN;
     input.push_str(&line('F', &[&nan[0], &nan[1], &nan[2], &nan[3]]));
     let lines = run(&exe, &input);
     let (f, rest) = lines.split_at(states.len());
-    let (k, last) = rest.split_at(poses.len());
+    let (k, rest) = rest.split_at(poses.len());
+    let (d, last) = rest.split_at(2 * states.len());
+    let mut worst = 0.0_f64;
+    for ((s, tau), c) in states.iter().zip(&taus).zip(d.chunks(2)) {
+        let [x, xd, xdd, w] = s.map(Vector6::from);
+        let state = pgk_generated::State { x, xd };
+        let inverse = robot
+            .inverse_dynamics_derivatives(&x, &xd, &xdd, &w)
+            .expect("∂τ");
+        let forward = robot
+            .forward_dynamics_derivatives_with_friction(&state, &Vector6::from(*tau), &w)
+            .expect("∂ẍ");
+        let expected = [
+            blocks(&inverse.tau, [&inverse.d_pose, &inverse.d_vel, &inverse.d_acc]),
+            blocks(&forward.xdd, [&forward.d_pose, &forward.d_vel, &forward.d_force]),
+        ];
+        for (e, c) in expected.iter().zip(c) {
+            assert_eq!(c.status, 0, "{c:?}");
+            let mut at = 0;
+            for block in e {
+                let scale = block.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+                for (a, b) in c.values[at..].iter().zip(block) {
+                    worst = worst.max((a - b).abs() / scale);
+                }
+                at += block.len();
+            }
+        }
+    }
+    println!("float derivatives: largest difference {worst:e} of a block's largest magnitude");
+    assert!(worst <= 1e-3, "{worst:e}");
     for (s, c) in states.iter().zip(f) {
         let v = s.map(Vector6::from);
         let tau = robot
@@ -674,7 +1048,7 @@ fn the_float_kit_compiles_and_agrees_to_single_precision() {
 fn a_simulations_forces_are_the_checked_apis_to_the_bit() {
     let tmp = tempfile::tempdir().expect("temp dir");
     let out = tmp.path().join("run");
-    let robot_path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/ballscrew.toml");
+    let robot_path = BALLSCREW;
     let o = pgk(&[
         "simulate",
         "--robot",
@@ -708,7 +1082,7 @@ fn a_simulations_forces_are_the_checked_apis_to_the_bit() {
     let desc = robot_file::load(Path::new(robot_path)).expect("robot");
     let robot = Robot::new(desc.design.params(), Convention::Rpy).expect("robot");
     assert!(robot.has_friction());
-    let exe = build(tmp.path(), Path::new(robot_path), Convention::Rpy, "f64");
+    let exe = driver(tmp.path(), ballscrew_kit());
     let get = |r: &[&str], names: [&str; 3]| -> [f64; 3] { names.map(|n| number(r[col(n)])) };
     let mut input = String::new();
     let mut expected = Vec::new();
@@ -756,50 +1130,24 @@ fn a_simulations_forces_are_the_checked_apis_to_the_bit() {
     println!("C against the CSV: largest difference {worst:e}");
 }
 
-/// examples/c/computed_torque.c on the C of the default robot: its forces are the Rust
+/// An example of examples/c compiled against the ball-screw robot's kit and run: its
+/// standard output.
+fn run_example(name: &str) -> String {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let main = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/c")
+        .join(format!("{name}.c"));
+    let exe = link(ballscrew_kit(), &main, &tmp.path().join(name));
+    let o = Command::new(&exe).output().expect("the example runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).expect("UTF-8")
+}
+
+/// examples/c/computed_torque.c on the C of the ball-screw robot: its forces are the Rust
 /// API's at the pose forward kinematics finds from the example's measured positions.
 #[test]
 fn the_c_computed_torque_example_agrees_with_the_rust_api() {
-    let tmp = tempfile::tempdir().expect("temp dir");
-    let robot_path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/default.toml");
-    let gen_dir = tmp.path().join("gen");
-    let o = pgk(&[
-        "generate",
-        "--lang",
-        "c",
-        "--robot",
-        robot_path,
-        "--out",
-        gen_dir.to_str().expect("UTF-8"),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/c/computed_torque.c");
-    let exe = tmp.path().join("ct");
-    let o = Command::new("cc")
-        .args([
-            "-std=c99",
-            "-Wall",
-            "-Wextra",
-            "-Werror",
-            "-pedantic",
-            "-O2",
-            &format!("-I{}", gen_dir.display()),
-            example,
-            gen_dir.join("pgk_robot.c").to_str().expect("UTF-8"),
-            "-lm",
-            "-o",
-            exe.to_str().expect("UTF-8"),
-        ])
-        .output()
-        .expect("cc runs");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = Command::new(&exe).output().expect("the example runs");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let tau_c: Vec<f64> = String::from_utf8(o.stdout)
-        .expect("UTF-8")
-        .lines()
-        .map(number)
-        .collect();
+    let tau_c: Vec<f64> = run_example("computed_torque").lines().map(number).collect();
     // The example's state, guess and gains.
     let x_true = [0.01, -0.005, 0.302, 0.002, -0.001, 0.003];
     let xd = [0.02, 0.01, 0.0, 0.0, 0.0, 0.01];
@@ -810,7 +1158,7 @@ fn the_c_computed_torque_example_agrees_with_the_rust_api() {
         [0.1, -0.05, 0.0, 0.0, 0.0, 0.0],
     );
     let wrench = [-43.3, -25.0, 0.0, 0.0, 0.0, 0.0];
-    let desc = robot_file::load(Path::new(robot_path)).expect("robot");
+    let desc = robot_file::load(Path::new(BALLSCREW)).expect("robot");
     let robot = Robot::new(desc.design.params(), Convention::Rpy).expect("robot");
     let v = Vector6::from;
     let q = robot.actuator_positions(&v(x_true)).expect("q");
@@ -823,8 +1171,18 @@ fn the_c_computed_torque_example_agrees_with_the_rust_api() {
     let tau = robot
         .actuator_forces(&x, &v(xd), &a, &v(wrench))
         .expect("forces");
-    let mut worst = 0.0;
-    let c = Line {
+    assert_eq!(tau_c.len(), 6);
+    agree(
+        "the example",
+        &values_line(tau_c),
+        &Ok(tau.iter().copied().collect()),
+        &mut 0.0,
+    );
+}
+
+/// A driver's line of an `Ok` with `values`.
+fn values_line(values: Vec<f64>) -> Line {
+    Line {
         status: 0,
         leg: 0,
         argument: "-".into(),
@@ -833,13 +1191,73 @@ fn the_c_computed_torque_example_agrees_with_the_rust_api() {
         min: 0.0,
         max: 0.0,
         iterations: 0,
-        values: tau_c,
+        values,
+    }
+}
+
+/// examples/c/implicit_euler.c: Gauss–Newton on the implicit-Euler collocation residual
+/// with the kit's derivatives converges quadratically (each residual at most 10⁻² N⁻¹
+/// times the last one squared, down to 1e-9 N), its step is one of the Rust model (the
+/// Rust API's forces with friction at the step's end are the drives' to 1e-9 N), its
+/// drives' forces are the Rust API's, and the forward dynamics there gives the step's
+/// acceleration back with ∂ẍ/∂τ the inverse of ∂τ/∂ẍ.
+#[test]
+fn the_c_implicit_euler_example_converges_to_a_step_of_the_rust_model() {
+    let text = run_example("implicit_euler");
+    let field = |name: &str| -> Vec<f64> {
+        let l = text
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(name))
+            .unwrap_or_else(|| panic!("no line {name}: {text}"));
+        l.split_whitespace().skip(1).map(number).collect()
     };
-    assert_eq!(c.values.len(), 6);
-    agree(
-        "the example",
-        &c,
-        &Ok(tau.iter().copied().collect()),
-        &mut worst,
+    let residuals: Vec<f64> = text
+        .lines()
+        .filter(|l| l.starts_with("residual "))
+        .map(|l| number(l.split_whitespace().nth(2).expect("a value")))
+        .collect();
+    assert_eq!(residuals.len(), 5, "{text}");
+    assert!(residuals[0] > 1.0, "{text}");
+    for k in 1..residuals.len() {
+        let r = residuals[k];
+        assert!(
+            r <= 1e-9 || r <= 1e-2 * residuals[k - 1].powi(2),
+            "not quadratic: {residuals:?}"
+        );
+    }
+    assert!(residuals[3] <= 1e-9, "{residuals:?}");
+    let (x0, xd0) = (
+        [0.01, -0.005, 0.302, 0.002, -0.001, 0.003],
+        [0.02, 0.01, 0.05, 0.0, 0.0, 0.01],
     );
+    let (wrench, a_cmd, h) = (
+        [-43.3, -25.0, 0.0, 0.0, 0.0, 0.0],
+        [0.5, -0.2, 0.3, 0.0, 0.0, 0.1],
+        0.01,
+    );
+    let desc = robot_file::load(Path::new(BALLSCREW)).expect("robot");
+    let robot = Robot::new(desc.design.params(), Convention::Rpy).expect("robot");
+    assert!(robot.has_friction());
+    let v6 = |v: &[f64]| Vector6::from_fn(|i, _| v[i]);
+    let tau = robot
+        .actuator_forces(&v6(&x0), &v6(&xd0), &v6(&a_cmd), &v6(&wrench))
+        .expect("τ");
+    agree(
+        "the drives' forces",
+        &values_line(field("tau")),
+        &Ok(tau.iter().copied().collect()),
+        &mut 0.0,
+    );
+    let (x1, v) = (v6(&field("x1")), v6(&field("v")));
+    let a1 = (v - v6(&xd0)) / h;
+    assert!((x1 - (v6(&x0) + v * h)).amax() <= 1e-15);
+    let at_end = robot
+        .actuator_forces(&x1, &v, &a1, &v6(&wrench))
+        .expect("τ at the step's end");
+    assert!(
+        (at_end - tau).amax() <= 1e-9,
+        "the step's forces {at_end:?} against {tau:?}"
+    );
+    assert!(field("forward_acc_error")[0] <= 1e-9, "{text}");
+    assert!(field("inverse_error")[0] <= 1e-12, "{text}");
 }

@@ -36,6 +36,7 @@ const char *@p@status_name(int status)
     case @P@NO_CONVERGENCE: return "no convergence";
     case @P@GUESS_UNREACHABLE: return "guess unreachable";
     case @P@ASSEMBLY_MODE: return "assembly mode";
+    case @P@MASS_NOT_POSITIVE_DEFINITE: return "mass not positive definite";
     default: return "unknown";
     }
 }
@@ -356,20 +357,30 @@ static KIT_REAL @p@norm1(const KIT_REAL a[6][6])
     return n;
 }
 
+/* robot.rs's checked_lu: the LU factors of a into *f, refusing a singular or
+ * ill-conditioned a. */
+static int @p@checked_lu(const KIT_REAL a[6][6], struct @p@lu *f, struct @p@error *err)
+{
+    if (!@p@lu_new(a, f))
+        return @p@refuse_value(err, @P@SINGULAR, 0, (KIT_REAL)INFINITY);
+    KIT_REAL norm = @p@norm1(a);
+    KIT_REAL bound = norm * @p@lu_inverse_norm1_bound(f);
+    if (!(bound <= @P@MAX_CONDITION)) {
+        KIT_REAL condition = norm * @p@lu_inverse_norm1_estimate(f);
+        if (isnan(condition) || condition > @P@MAX_CONDITION)
+            return @p@refuse_value(err, @P@SINGULAR, 0, condition);
+    }
+    return @P@OK;
+}
+
 /* robot.rs's solve_rows: a·y = b, refusing a singular or ill-conditioned a. */
 static int @p@solve_rows(const KIT_REAL a[6][6], const KIT_REAL b[6], KIT_REAL y[6],
                          struct @p@error *err)
 {
     struct @p@lu f;
-    if (!@p@lu_new(a, &f))
-        return @p@refuse_value(err, @P@SINGULAR, 0, (KIT_REAL)INFINITY);
-    KIT_REAL norm = @p@norm1(a);
-    KIT_REAL bound = norm * @p@lu_inverse_norm1_bound(&f);
-    if (!(bound <= @P@MAX_CONDITION)) {
-        KIT_REAL condition = norm * @p@lu_inverse_norm1_estimate(&f);
-        if (isnan(condition) || condition > @P@MAX_CONDITION)
-            return @p@refuse_value(err, @P@SINGULAR, 0, condition);
-    }
+    int s = @p@checked_lu(a, &f, err);
+    if (s != @P@OK)
+        return s;
     @p@lu_solve(&f, b, y);
     if (!@p@all_finite(y, 6))
         return @p@refuse(err, @P@NON_FINITE_RESULT);
@@ -525,9 +536,9 @@ static KIT_REAL @p@normal_z(const KIT_REAL x[6])
 #endif
 }
 
-/* Cholesky of the symmetric a (lower part read) and the solve of a·y = b, as nalgebra's;
- * 0 where a pivot is not positive. */
-static int @p@cholesky_solve(KIT_REAL a[6][6], const KIT_REAL b[6], KIT_REAL y[6])
+/* Cholesky of the symmetric a (lower part read) in place, as nalgebra's: a's lower
+ * triangle becomes the factor; 0 where a pivot is not positive. */
+static int @p@cholesky(KIT_REAL a[6][6])
 {
     for (int j = 0; j < 6; ++j) {
         for (int k = 0; k < j; ++k) {
@@ -543,6 +554,12 @@ static int @p@cholesky_solve(KIT_REAL a[6][6], const KIT_REAL b[6], KIT_REAL y[6
         for (int i = j + 1; i < 6; ++i)
             a[i][j] /= r;
     }
+    return 1;
+}
+
+/* The solve of a·y = b with the Cholesky factor of @p@cholesky, as nalgebra's. */
+static void @p@cholesky_solve_factored(const KIT_REAL a[6][6], const KIT_REAL b[6], KIT_REAL y[6])
+{
     for (int i = 0; i < 6; ++i)
         y[i] = b[i];
     for (int i = 0; i < 6; ++i) {
@@ -556,6 +573,15 @@ static int @p@cholesky_solve(KIT_REAL a[6][6], const KIT_REAL b[6], KIT_REAL y[6
             s -= a[k][i] * y[k];
         y[i] = s / a[i][i];
     }
+}
+
+/* Cholesky of a (overwritten) and the solve of a·y = b; 0 where a pivot is not
+ * positive. */
+static int @p@cholesky_solve(KIT_REAL a[6][6], const KIT_REAL b[6], KIT_REAL y[6])
+{
+    if (!@p@cholesky(a))
+        return 0;
+    @p@cholesky_solve_factored((const KIT_REAL(*)[6])a, b, y);
     return 1;
 }
 

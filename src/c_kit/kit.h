@@ -10,8 +10,8 @@
 /* Why a checked call refused (0: it did not). */
 enum @p@status {
     @P@OK = 0,
-    /* An input is NaN or infinite: err->argument ("x", "xd", "xdd", "wrench", "q",
-     * "guess") and err->index (its element, 0-5). */
+    /* An input is NaN or infinite: err->argument ("x", "xd", "xdd", "wrench", "tau",
+     * "q", "guess") and err->index (its element, 0-5). */
     @P@NON_FINITE_INPUT = 1,
     /* Leg err->leg cannot reach the pose: err->value = b² − c < 0 (m², docs/model.md
      * section 2). */
@@ -19,8 +19,8 @@ enum @p@status {
     /* Actuator err->leg would leave its stroke: err->value = q (m) outside
      * [err->min, err->max] (m). */
     @P@STROKE = 3,
-    /* The matrix solved (Jᵀ for the forces, L = ∂q/∂x in forward kinematics) is singular
-     * or its 1-norm condition estimate err->value exceeds @P@MAX_CONDITION (INFINITY when
+    /* The matrix solved (Jᵀ for the forces, Lᵀ for their derivatives, L = ∂q/∂x in
+     * forward kinematics) is singular or its 1-norm condition estimate err->value exceeds @P@MAX_CONDITION (INFINITY when
      * exactly singular). */
     @P@SINGULAR = 4,
     /* The orientation is on the convention's singularity (rpy: cos a2 = 0; zxz:
@@ -36,7 +36,10 @@ enum @p@status {
     @P@GUESS_UNREACHABLE = 8,
     /* Forward kinematics found q only in another assembly mode: err->value = its
      * distance from the guess (m and rad, max norm). */
-    @P@ASSEMBLY_MODE = 9
+    @P@ASSEMBLY_MODE = 9,
+    /* The mass matrix M is not positive definite (at a convention's singularity), so
+     * forward dynamics cannot solve M·ẍ = … for ẍ. */
+    @P@MASS_NOT_POSITIVE_DEFINITE = 10
 };
 
 /* What a refused call says. Fields a status does not name are 0 (argument NULL). */

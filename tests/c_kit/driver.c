@@ -6,9 +6,14 @@
  *   K q[6] guess[6]            pgk_forward_kinematics (default options)
  *   S x[6] xd[6]               pgk_check_state
  *   D qd[6]                    pgk_friction
+ *   I x[6] xd[6] xdd[6] w[6]   pgk_inverse_dynamics_derivatives
+ *   J x[6] xd[6] xdd[6] w[6]   pgk_inverse_dynamics_derivatives_rigid
+ *   A x[6] xd[6] tau[6] w[6]   pgk_forward_dynamics_derivatives
+ *   B x[6] xd[6] tau[6] w[6]   pgk_forward_dynamics_derivatives_rigid
  *
  * Output: status leg argument index value min max iterations, then the six results (and
- * for K the iterations and residual of the result, for S q then q̇). */
+ * for K the iterations and residual of the result, for S q then q̇, for I, J, A, B the
+ * three 6×6 derivatives after them, row-major). */
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,6 +22,9 @@
 #include "pgk_robot.h"
 
 typedef REAL real;
+
+typedef int (*derivatives_fn)(const real *, const real *, const real *, const real *, real *,
+                              real *, real *, real *, struct pgk_error *);
 
 static int read_numbers(char **p, real *v, int n)
 {
@@ -47,7 +55,7 @@ int main(void)
     static char line[8192];
     while (fgets(line, sizeof line, stdin)) {
         char *p = line + 1;
-        real a[24], out[12];
+        real a[24], out[12], d[2][114];
         struct pgk_error e;
         memset(&e, 0x5a, sizeof e); /* every field set by the call, or the test sees garbage */
         int s;
@@ -97,6 +105,23 @@ int main(void)
             print_error(0, &e);
             print_values(out, 6);
             break;
+        case 'I':
+        case 'J':
+        case 'A':
+        case 'B': {
+            derivatives_fn f = line[0] == 'I'   ? pgk_inverse_dynamics_derivatives
+                               : line[0] == 'J' ? pgk_inverse_dynamics_derivatives_rigid
+                               : line[0] == 'A' ? pgk_forward_dynamics_derivatives
+                                                : pgk_forward_dynamics_derivatives_rigid;
+            if (!read_numbers(&p, a, 24))
+                return 2;
+            s = f(a, a + 6, a + 12, a + 18, d[0], d[0] + 6, d[0] + 42, d[0] + 78, &e);
+            print_error(s, &e);
+            print_values(d[0], 114);
+            if (f(a, a + 6, a + 12, a + 18, d[1], d[1] + 6, d[1] + 42, d[1] + 78, NULL) != s)
+                return 3;
+            break;
+        }
         default:
             return 2;
         }

@@ -1,0 +1,164 @@
+"""The 6-PGK's inverse dynamics in CasADi SX and its Jacobians, as C, for the comparison
+with pgk's generated C in benches/casadi/harness.c (BENCHMARKS.md, "CasADi against pgk").
+
+The model is written here from the equations of docs/model.md (sections 1-4, massless
+rods, no drive), in the form pgk-reference uses (Newton-Euler and virtual power), not from
+pgk's generated code:
+
+    q_i = b_i + sigma_i sqrt(b_i^2 - c_i),  n_i = d_i - q_i u_i,  n_i.u_i = -sigma_i sqrt(.)
+    J row i = [n_i, r_i x n_i] / (n_i.u_i)             (q' = J (v_P, omega))
+    W = Newton-Euler wrench about P of platform (mass at o) and payload (at P)
+    f_s,i = m_i (q''_i + g u_i,z)
+    tau = J^-T (W - W_ext) + f_s
+
+with the robot's numbers as constants, as `pgk generate --lang c` folds them. CasADi's
+`jacobian` differentiates tau, its symbolic 6x6 solve included, in x, x' and x''.
+
+    python3 generate.py ROBOT.toml OUT_DIR
+
+writes OUT_DIR/casadi_id.c and casadi_id.h with two functions of (x, xd, xdd, w):
+`casadi_id_jac2` (tau, dtau/dx, dtau/dxd) and `casadi_id_jac3` (the same and dtau/dxdd,
+what pgk_inverse_dynamics_derivatives returns), matrices dense and column-major, and
+prints each function's operation count.
+"""
+
+import math
+import sys
+import tomllib
+from pathlib import Path
+
+import casadi as ca
+
+
+def per_leg(v):
+    """A robot file's per-leg value: one number for all legs or six."""
+    return list(v) if isinstance(v, list) else [v] * 6
+
+
+def robot(path):
+    """The numbers the model needs, from a robot file (docs/model.md section 8)."""
+    t = tomllib.loads(Path(path).read_text())
+    if "drive" in t or "mass" in t.get("rod", {}) or "density" in t.get("rod", {}):
+        sys.exit(f"{path}: this comparison's model has massless rods and no drive")
+    base_r, base_a = per_leg(t["base"]["radius"]), per_leg(t["base"]["angles_deg"])
+    plat_r, plat_a = per_leg(t["platform"]["radius"]), per_leg(t["platform"]["angles_deg"])
+    tilt = per_leg(t["guide"]["tilt_deg"])
+    branch = per_leg(t["guide"]["branch"])
+    rho = per_leg(t["rod"]["length"])
+    slider = per_leg(t["slider"]["mass"])
+    legs = []
+    for i in range(6):
+        dl, lam, dp = (math.radians(base_a[i]), math.radians(tilt[i]), math.radians(plat_a[i]))
+        legs.append(
+            {
+                "B": [base_r[i] * math.cos(dl), base_r[i] * math.sin(dl), 0.0],
+                "u": [math.sin(lam) * math.sin(dl), -math.sin(lam) * math.cos(dl), math.cos(lam)],
+                "c": [plat_r[i] * math.cos(dp), plat_r[i] * math.sin(dp), 0.0],
+                "rho": rho[i],
+                "sigma": float(branch[i]),
+                "m": slider[i],
+            }
+        )
+    return {
+        "legs": legs,
+        "p": t["payload"]["point"],
+        "m_o": t["platform"]["mass"],
+        "J": t["platform"]["inertia"],
+        "m_p": t["payload"]["mass"],
+        "g": t["gravity"],
+    }
+
+
+def rpy(a, ad):
+    """R = Rz(g) Ry(b) Rx(a), H with omega = H a', and H' (docs/model.md section 1)."""
+    sa, ca_ = ca.sin(a[0]), ca.cos(a[0])
+    sb, cb = ca.sin(a[1]), ca.cos(a[1])
+    sg, cg = ca.sin(a[2]), ca.cos(a[2])
+    rot = ca.vertcat(
+        ca.horzcat(cg * cb, cg * sb * sa - sg * ca_, cg * sb * ca_ + sg * sa),
+        ca.horzcat(sg * cb, sg * sb * sa + cg * ca_, sg * sb * ca_ - cg * sa),
+        ca.horzcat(-sb, cb * sa, cb * ca_),
+    )
+    h = ca.vertcat(
+        ca.horzcat(cb * cg, -sg, 0), ca.horzcat(cb * sg, cg, 0), ca.horzcat(-sb, 0, 1)
+    )
+    bd, gd = ad[1], ad[2]
+    hd = ca.vertcat(
+        ca.horzcat(-sb * cg * bd - cb * sg * gd, -cg * gd, 0),
+        ca.horzcat(-sb * sg * bd + cb * cg * gd, -sg * gd, 0),
+        ca.horzcat(-cb * bd, 0, 0),
+    )
+    return rot, h, hd
+
+
+def inverse_dynamics(r, x, xd, xdd, w):
+    """tau (N) at the state, the wrench w = (F, N) at P in OXYZ."""
+    pos, a = x[0:3], x[3:6]
+    v, ad = xd[0:3], xd[3:6]
+    acc, add = xdd[0:3], xdd[3:6]
+    rot, h, hd = rpy(a, ad)
+    omega = ca.mtimes(h, ad)
+    eps = ca.mtimes(h, add) + ca.mtimes(hd, ad)
+    p = ca.DM(r["p"])
+    rows, fs = [], []
+    for leg in r["legs"]:
+        u = ca.DM(leg["u"])
+        rv = ca.mtimes(rot, ca.DM(leg["c"]) - p)
+        d = pos + rv - ca.DM(leg["B"])
+        b = ca.dot(d, u)
+        c = ca.dot(d, d) - leg["rho"] ** 2
+        root = ca.sqrt(b * b - c)
+        q = b + leg["sigma"] * root
+        n = d - q * u
+        nu = -leg["sigma"] * root
+        cd = v + ca.cross(omega, rv)
+        qd = ca.dot(n, cd) / nu
+        ndot = cd - qd * u
+        cdd = acc + ca.cross(eps, rv) + ca.cross(omega, ca.cross(omega, rv))
+        qdd = (ca.dot(n, cdd) + ca.dot(ndot, ndot)) / nu
+        nn = n / nu
+        rows.append(ca.horzcat(nn.T, ca.cross(rv, nn).T))
+        fs.append(leg["m"] * (qdd + r["g"] * leg["u"][2]))
+    jac = ca.vertcat(*rows)
+    up = ca.DM([0.0, 0.0, r["g"]])
+    s = -ca.mtimes(rot, p)
+    iw = ca.mtimes(ca.mtimes(rot, ca.diag(ca.DM(r["J"]))), rot.T)
+    a_o = acc + ca.cross(eps, s) + ca.cross(omega, ca.cross(omega, s))
+    f_o = r["m_o"] * (a_o + up)
+    force = f_o + r["m_p"] * (acc + up)
+    moment = ca.cross(s, f_o) + ca.mtimes(iw, eps) + ca.cross(omega, ca.mtimes(iw, omega))
+    wrench = ca.vertcat(force - w[0:3], moment - w[3:6])
+    return ca.solve(jac.T, wrench) + ca.vertcat(*fs)
+
+
+def operations(f):
+    """The function's arithmetic: its instructions less inputs, outputs and constants."""
+    skip = {ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_CONST, ca.OP_PARAMETER}
+    return sum(1 for k in range(f.n_instructions()) if f.instruction_id(k) not in skip)
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit("usage: generate.py ROBOT.toml OUT_DIR")
+    r = robot(sys.argv[1])
+    out = Path(sys.argv[2])
+    x, xd, xdd, w = (ca.SX.sym(n, 6) for n in ("x", "xd", "xdd", "w"))
+    tau = inverse_dynamics(r, x, xd, xdd, w)
+    dx, dxd, dxdd = (ca.densify(ca.jacobian(tau, v)) for v in (x, xd, xdd))
+    ins = [x, xd, xdd, w]
+    funcs = [
+        ca.Function("casadi_id", ins, [tau]),
+        ca.Function("casadi_id_jac2", ins, [tau, dx, dxd]),
+        ca.Function("casadi_id_jac3", ins, [tau, dx, dxd, dxdd]),
+    ]
+    gen = ca.CodeGenerator("casadi_id.c", {"with_header": True})
+    for f in funcs:
+        gen.add(f)
+        print(f"{f.name()}: {operations(f)} operations ({f.n_instructions()} instructions)")
+    out.mkdir(parents=True, exist_ok=True)
+    gen.generate(str(out) + "/")
+    print(f"casadi {ca.__version__}: wrote {out}/casadi_id.c and casadi_id.h")
+
+
+if __name__ == "__main__":
+    main()

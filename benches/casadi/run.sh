@@ -1,0 +1,24 @@
+#!/bin/sh
+# CasADi against pgk (BENCHMARKS.md, "CasADi against pgk"): generates both C files for a
+# robot without a drive, compiles them with the same flags into one harness, runs it.
+#
+#   python3 -m venv /tmp/casadi-venv && /tmp/casadi-venv/bin/pip install casadi
+#   cargo build --release
+#   PYTHON=/tmp/casadi-venv/bin/python benches/casadi/run.sh [ROBOT.toml] [OUT_DIR]
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+robot=${1:-$root/robots/default.toml}
+out=${2:-/tmp/pgk-casadi}
+python=${PYTHON:-python3}
+cflags=${CFLAGS:--O3}
+rm -rf "$out"
+mkdir -p "$out"
+"$root/target/release/pgk" generate --lang c --robot "$robot" --out "$out/pgk"
+"$python" "$here/generate.py" "$robot" "$out/casadi"
+grep -E 'pgk_(inverse_dynamics|residual_derivatives|simulation_terms):' "$out/pgk/pgk_robot.h"
+echo "cc $cflags; $(cc --version | head -1)"
+# shellcheck disable=SC2086 # the flags are words
+cc -std=c99 $cflags -I"$out/pgk" -I"$out/casadi" "$here/harness.c" "$out/pgk/pgk_robot.c" \
+    "$out/casadi/casadi_id.c" -lm -o "$out/harness"
+"$out/harness"
