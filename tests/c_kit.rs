@@ -1,15 +1,22 @@
 //! The controller's kit of `pgk generate --lang c` against the Rust API it stands for:
-//! for random robots (pgk-testkit's, with and without a drive's friction, both
+//! for random robots (pgk-testkit's, with and without a drive's friction and rotors, both
 //! conventions) the generated C, compiled with `cc -std=c99 -Wall -Wextra -Werror
-//! -pedantic` with the driver `tests/c_kit/driver.c`, computes `pgk_actuator_forces`,
-//! `pgk_actuator_forces_rigid`, `pgk_forward_kinematics`, `pgk_check_state` and
-//! `pgk_friction` on random and hostile states; every result equals the Rust call's
-//! (`Robot::actuator_forces`, `…_rigid`, `forward_kinematics`, `actuator_positions` then
-//! `actuator_velocities`, `friction`): the same status with the same leg and argument,
+//! -pedantic -O1` with the driver `tests/c_kit/driver.c`, computes `pgk_actuator_forces`,
+//! `pgk_actuator_forces_rigid`, `pgk_forward_kinematics`, `pgk_check_state`,
+//! `pgk_friction`, `pgk_inverse_dynamics_derivatives` (`_rigid`) and
+//! `pgk_forward_dynamics_derivatives` (`_rigid`) on random and hostile states; every
+//! result equals the Rust call's (`Robot::actuator_forces`, `…_rigid`,
+//! `forward_kinematics`, `actuator_positions` then `actuator_velocities`, `friction`,
+//! `inverse_dynamics_derivatives` (`_rigid`), `forward_dynamics_derivatives_with_friction`
+//! and `forward_dynamics_derivatives`): the same status with the same leg and argument,
 //! values within 1e-12 of the result's largest magnitude (a forward kinematics pose
 //! where its inverse amplifies the rounding more: a solution of the Rust model within
-//! the tolerance), and every kind of refusal met but forward kinematics' other assembly
-//! mode.
+//! the tolerance; a derivative, per vector and matrix, where its solve's forward error
+//! is larger: within that), and every kind of refusal met but forward kinematics' other
+//! assembly mode. At a convention's singularity, where the mass matrix's Cholesky
+//! factorisation succeeds or fails by rounding, forward dynamics is only checked to
+//! answer finitely or refuse, each side meeting both.
+//! The ball-screw robot's C is generated and compiled once for the tests that use it.
 //! The C of a robot is the robot's numbers folded in, the Rust the parametric functions,
 //! so the two round differently and are compared to that tolerance, not to the bit.
 //! Also: the `float` kit compiles as well and agrees to single precision, and a
@@ -73,7 +80,14 @@ fn write_robot(dir: &Path, r: &RobotDescription) -> (PathBuf, RobotDescription) 
 /// How every C file of the test is compiled: strictly, and at `-O1`, which compiles the
 /// generated source in about 60 % of `-O2`'s time and computes the same numbers (C99
 /// without `-ffast-math`: no contraction, no reassociation).
-const CFLAGS: [&str; 6] = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1"];
+const CFLAGS: [&str; 6] = [
+    "-std=c99",
+    "-Wall",
+    "-Wextra",
+    "-Werror",
+    "-pedantic",
+    "-O1",
+];
 
 /// The generated C of a robot, compiled once: its directory (for `-I`), the object of its
 /// source, and its scalar type.
@@ -488,7 +502,12 @@ type Blocks = Result<[Vec<f64>; 4], Error>;
 
 fn blocks(v: &Vector6<f64>, m: [&nalgebra::Matrix6<f64>; 3]) -> [Vec<f64>; 4] {
     let rows = |a: &nalgebra::Matrix6<f64>| (0..36).map(|n| a[(n / 6, n % 6)]).collect();
-    [v.iter().copied().collect(), rows(m[0]), rows(m[1]), rows(m[2])]
+    [
+        v.iter().copied().collect(),
+        rows(m[0]),
+        rows(m[1]),
+        rows(m[2]),
+    ]
 }
 
 /// The C line `c` of a derivatives call says what the Rust result `r` says: its status
@@ -501,7 +520,10 @@ fn agree_blocks(what: &str, c: &Line, r: &Blocks, tol: f64, worst: &mut f64) {
             assert_eq!(c.status, 0, "{what}: C refused: {c:?}, Rust gave {b:?}");
             let mut at = 0;
             for (k, block) in b.iter().enumerate() {
-                let scale = block.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(1e-300);
+                let scale = block
+                    .iter()
+                    .fold(0.0_f64, |m, x| m.max(x.abs()))
+                    .max(1e-300);
                 for (n, (a, e)) in c.values[at..].iter().zip(block).enumerate() {
                     let d = (a - e).abs() / scale;
                     *worst = worst.max(d / tol * TOL);
@@ -538,6 +560,10 @@ struct DerivativeKinds {
     largest_condition: f64,
     /// How many calls were compared to their solve's forward error, above [`TOL`].
     amplified: usize,
+    /// The largest tolerance a compared call had, and how many calls had one above
+    /// 1e-10 (relative, of a block's largest magnitude).
+    largest_tolerance: f64,
+    wide: usize,
 }
 
 /// The relative rounding of the C's and the Rust's generated outputs (`M`, `L`, the
@@ -564,7 +590,9 @@ fn forward_tolerance(
         return 0.0;
     };
     let lt_tau = l.transpose().abs().column_sum().amax() * Vector6::from(*tau).amax();
-    let m_xdd = (m * Vector6::from_fn(|i, _| b[0][i])).amax().max(f64::MIN_POSITIVE);
+    let m_xdd = (m * Vector6::from_fn(|i, _| b[0][i]))
+        .amax()
+        .max(f64::MIN_POSITIVE);
     MODEL_ROUNDING * condition * (2.0 * lt_tau + m_xdd) / m_xdd
 }
 
@@ -582,7 +610,11 @@ fn mass_condition(robot: &Robot, x: &Vector6<f64>) -> f64 {
     };
     let e = m.symmetric_eigen().eigenvalues;
     let (lo, hi) = (e.min(), e.max());
-    if lo > 0.0 && hi.is_finite() { hi / lo } else { f64::INFINITY }
+    if lo > 0.0 && hi.is_finite() {
+        hi / lo
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// `pgk_inverse_dynamics_derivatives` (`_rigid`) and `pgk_forward_dynamics_derivatives`
@@ -694,7 +726,17 @@ fn derivative_cases(
                 let tau = if k == 2 { tau } else { tau_rigid };
                 TOL.max(forward_tolerance(robot, &x, tau, r, condition))
             };
-            agree_blocks(&format!("{what} (cond(M) {condition:e})"), &c[k], r, tol, worst);
+            if r.is_ok() {
+                kinds.largest_tolerance = kinds.largest_tolerance.max(tol);
+                kinds.wide += usize::from(tol > 1e-10);
+            }
+            agree_blocks(
+                &format!("{what} (cond(M) {condition:e})"),
+                &c[k],
+                r,
+                tol,
+                worst,
+            );
         }
     }
 }
@@ -848,7 +890,13 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
         let mut states: Vec<[[f64; 6]; 4]> = (0..150).map(|_| state(&mut rng, conv)).collect();
         states.extend(hostile_states(&mut rng, conv));
         forces_cases(&robot, &exe, &states, &mut forces, &mut worst);
-        derivative_cases(&robot, &exe, &states, &mut derivatives, &mut worst_derivative);
+        derivative_cases(
+            &robot,
+            &exe,
+            &states,
+            &mut derivatives,
+            &mut worst_derivative,
+        );
         // At the edge of the reach only the refusal is compared: q = … ± √(b² − c)
         // there amplifies the two models' rounding past any tolerance.
         let edge = edge_of_reach(&robot, conv);
@@ -883,13 +931,16 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
     println!(
         "derivatives by status: inverse {:?}, forward {:?} (at cond(M) up to {:e}); \
          largest relative difference {worst_derivative:e} (of a block's largest \
-         magnitude, scaled to 1e-12 where cond(M) widened it: {} calls); forward \
-         dynamics where M's factorisation is the rounding's: C answered {}, refused {}; \
-         Rust answered {}, refused {}",
+         magnitude, scaled to 1e-12 where the solve's forward error widened it: {} \
+         calls, {} of them beyond 1e-10, the widest {:e}); forward dynamics where M's \
+         factorisation is the rounding's: C answered {}, refused {}; Rust answered {}, \
+         refused {}",
         derivatives.inverse,
         derivatives.forward,
         derivatives.largest_condition,
         derivatives.amplified,
+        derivatives.wide,
+        derivatives.largest_tolerance,
         derivatives.undecided[0],
         derivatives.undecided[1],
         derivatives.undecided_rust[0],
@@ -992,8 +1043,14 @@ fn the_float_kit_compiles_and_agrees_to_single_precision() {
             .forward_dynamics_derivatives_with_friction(&state, &Vector6::from(*tau), &w)
             .expect("∂ẍ");
         let expected = [
-            blocks(&inverse.tau, [&inverse.d_pose, &inverse.d_vel, &inverse.d_acc]),
-            blocks(&forward.xdd, [&forward.d_pose, &forward.d_vel, &forward.d_force]),
+            blocks(
+                &inverse.tau,
+                [&inverse.d_pose, &inverse.d_vel, &inverse.d_acc],
+            ),
+            blocks(
+                &forward.xdd,
+                [&forward.d_pose, &forward.d_vel, &forward.d_force],
+            ),
         ];
         for (e, c) in expected.iter().zip(c) {
             assert_eq!(c.status, 0, "{c:?}");
