@@ -1318,3 +1318,53 @@ fn the_c_implicit_euler_example_converges_to_a_step_of_the_rust_model() {
     assert!(field("forward_acc_error")[0] <= 1e-9, "{text}");
     assert!(field("inverse_error")[0] <= 1e-12, "{text}");
 }
+
+/// `pgk_forward_kinematics` follows its guess: the actuator positions of one pose have a
+/// second solution in another assembly mode (the platform rolled by about 90°, found by
+/// the Rust API from a guess there), and from guesses near either pose the C kit
+/// converges to that pose, as the Rust API does, and reports it as the guess's mode
+/// (status 0), not the other.
+#[test]
+fn the_c_forward_kinematics_follows_the_guess_into_either_assembly_mode() {
+    let desc = robot_file::load(Path::new(BALLSCREW)).expect("robot");
+    let robot = Robot::new(desc.design.params(), Convention::Rpy).expect("robot");
+    let a = Vector6::new(0.01, -0.02, 0.35, 0.02, -0.01, 0.03);
+    let q = robot.actuator_positions(&a).expect("q");
+    let opts = FkOptions::default();
+    let b = robot
+        .forward_kinematics(&q, &Vector6::new(0.0, 0.0, 0.3, 1.6, 0.0, 0.0), &opts)
+        .expect("the other mode")
+        .pose;
+    assert!((b - a).amax() > 1.0, "another mode: {b:?}");
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let exe = driver(tmp.path(), ballscrew_kit());
+    let offsets = [0.02, -0.02, 0.01, -0.015];
+    let cases: Vec<(Vector6<f64>, [f64; 6])> = [a, b]
+        .iter()
+        .flat_map(|x| {
+            offsets.iter().enumerate().map(move |(k, d)| {
+                let g = Vector6::from_fn(|i, _| x[i] + if (i + k) % 2 == 0 { *d } else { -d });
+                (*x, g.into())
+            })
+        })
+        .collect();
+    let qa: [f64; 6] = q.into();
+    let input: String = cases.iter().map(|(_, g)| line('K', &[&qa, g])).collect();
+    for ((x, g), c) in cases.iter().zip(run(&exe, &input)) {
+        let rust = robot
+            .forward_kinematics(&q, &Vector6::from(*g), &opts)
+            .expect("the guess's mode")
+            .pose;
+        assert!(
+            (rust - x).amax() <= 1e-9,
+            "Rust from {g:?}: {rust:?}, not {x:?}"
+        );
+        assert_eq!(c.status, 0, "C from {g:?}: {c:?}");
+        let d = (0..6).fold(0.0_f64, |m, i| m.max((c.values[i] - x[i]).abs()));
+        assert!(
+            d <= 1e-9,
+            "C from {g:?}: {:?}, not {x:?} ({d:e})",
+            &c.values[..6]
+        );
+    }
+}
