@@ -1,7 +1,8 @@
 //! The controller's kit of `pgk generate --lang c` against the Rust API it stands for:
 //! for random robots (pgk-testkit's, with and without a drive's friction and rotors, both
 //! conventions) the generated C, compiled with `cc -std=c99 -Wall -Wextra -Werror
-//! -pedantic -O1` with the driver `tests/c_kit/driver.c`, computes `pgk_actuator_forces`,
+//! -pedantic` (`-O0`; the ball-screw robot's kit at `-O2`) with the driver
+//! `tests/c_kit/driver.c`, computes `pgk_actuator_forces`,
 //! `pgk_actuator_forces_rigid`, `pgk_forward_kinematics`, `pgk_check_state`,
 //! `pgk_friction`, `pgk_inverse_dynamics_derivatives` (`_rigid`) and
 //! `pgk_forward_dynamics_derivatives` (`_rigid`) on random and hostile states; every
@@ -77,29 +78,45 @@ fn write_robot(dir: &Path, r: &RobotDescription) -> (PathBuf, RobotDescription) 
     (path, back)
 }
 
-/// How every C file of the test is compiled: strictly, and at `-O1`, which compiles the
-/// generated source in about 60 % of `-O2`'s time and computes the same numbers (C99
-/// without `-ffast-math`: no contraction, no reassociation).
-const CFLAGS: [&str; 6] = [
-    "-std=c99",
-    "-Wall",
-    "-Wextra",
-    "-Werror",
-    "-pedantic",
-    "-O1",
-];
+/// How every C file of the test is compiled: strictly, at an optimisation level of its
+/// own ([`Opt`]).
+const CFLAGS: [&str; 5] = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"];
+
+/// How hard `cc` optimises a kit.
+#[derive(Clone, Copy)]
+enum Opt {
+    /// `-O2`, as a controller builds it: the optimiser's warnings count as errors too. The
+    /// ball-screw robot's kit, compiled once for the examples and the simulation's CSV.
+    Release,
+    /// `-O0`: the same numbers (C99 without `-ffast-math`: no contraction, no
+    /// reassociation; x86-64 SSE2 arithmetic), for the random robots' kits: `cc -c` of a
+    /// generated source of 377 kB took 18.5 s of CPU at `-O2`, 9.7 s at `-O1` and 0.5 s at
+    /// `-O0` (gcc 12.2, the 2-core Intel Xeon VM, 2026-12-21).
+    Quick,
+}
+
+impl Opt {
+    fn flag(self) -> &'static str {
+        match self {
+            Opt::Release => "-O2",
+            Opt::Quick => "-O0",
+        }
+    }
+}
 
 /// The generated C of a robot, compiled once: its directory (for `-I`), the object of its
-/// source, and its scalar type.
+/// source, its scalar type and how it was optimised.
 struct Kit {
     dir: PathBuf,
     object: PathBuf,
     real: &'static str,
+    opt: Opt,
 }
 
-fn cc(args: &[&str]) {
+fn cc(opt: Opt, args: &[&str]) {
     let o = Command::new("cc")
         .args(CFLAGS)
+        .arg(opt.flag())
         .args(args)
         .output()
         .expect("cc runs");
@@ -111,8 +128,8 @@ fn cc(args: &[&str]) {
 }
 
 /// Generates the C of `robot` (`--scalar scalar`) into `dir/gen_<scalar>` and compiles
-/// its source to an object.
-fn compile_kit(dir: &Path, robot: &Path, conv: Convention, scalar: &str) -> Kit {
+/// its source to an object at `opt`.
+fn compile_kit(dir: &Path, robot: &Path, conv: Convention, scalar: &str, opt: Opt) -> Kit {
     let gen_dir = dir.join(format!("gen_{scalar}"));
     let o = pgk(&[
         "generate",
@@ -129,31 +146,38 @@ fn compile_kit(dir: &Path, robot: &Path, conv: Convention, scalar: &str) -> Kit 
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let object = gen_dir.join("pgk_robot.o");
-    cc(&[
-        "-c",
-        gen_dir.join("pgk_robot.c").to_str().expect("UTF-8"),
-        "-o",
-        object.to_str().expect("UTF-8"),
-    ]);
+    cc(
+        opt,
+        &[
+            "-c",
+            gen_dir.join("pgk_robot.c").to_str().expect("UTF-8"),
+            "-o",
+            object.to_str().expect("UTF-8"),
+        ],
+    );
     let real = if scalar == "f32" { "float" } else { "double" };
     Kit {
         dir: gen_dir,
         object,
         real,
+        opt,
     }
 }
 
 /// `main` (a C file) compiled against `kit` and linked with its object into `exe`.
 fn link(kit: &Kit, main: &Path, exe: &Path) -> PathBuf {
-    cc(&[
-        &format!("-DREAL={}", kit.real),
-        &format!("-I{}", kit.dir.display()),
-        main.to_str().expect("UTF-8"),
-        kit.object.to_str().expect("UTF-8"),
-        "-lm",
-        "-o",
-        exe.to_str().expect("UTF-8"),
-    ]);
+    cc(
+        kit.opt,
+        &[
+            &format!("-DREAL={}", kit.real),
+            &format!("-I{}", kit.dir.display()),
+            main.to_str().expect("UTF-8"),
+            kit.object.to_str().expect("UTF-8"),
+            "-lm",
+            "-o",
+            exe.to_str().expect("UTF-8"),
+        ],
+    );
     exe.to_owned()
 }
 
@@ -164,9 +188,10 @@ fn driver(dir: &Path, kit: &Kit) -> PathBuf {
     link(kit, &main, &dir.join(format!("driver_{}", kit.real)))
 }
 
-/// Generates and compiles the C of `robot` and the driver in `dir`; the driver's path.
+/// Generates and compiles (quickly) the C of `robot` and the driver in `dir`; the driver's
+/// path.
 fn build(dir: &Path, robot: &Path, conv: Convention, scalar: &str) -> PathBuf {
-    driver(dir, &compile_kit(dir, robot, conv, scalar))
+    driver(dir, &compile_kit(dir, robot, conv, scalar, Opt::Quick))
 }
 
 /// The ball-screw robot (a drive with friction and rotors), the robot of the C examples
@@ -183,7 +208,13 @@ fn ballscrew_kit() -> &'static Kit {
             std::fs::remove_dir_all(&dir).expect("the last run's files removed");
         }
         std::fs::create_dir_all(&dir).expect("the directory");
-        compile_kit(&dir, Path::new(BALLSCREW), Convention::Rpy, "f64")
+        compile_kit(
+            &dir,
+            Path::new(BALLSCREW),
+            Convention::Rpy,
+            "f64",
+            Opt::Release,
+        )
     })
 }
 
