@@ -2,7 +2,7 @@
 //! section 5) against the inverse dynamics, paired: each pair runs in alternating blocks
 //! over the same 64 states of the default robot (`benches/common/paired.rs`), the ratio
 //! taken block by block. The base regressor `W` per sample as `pgk identify` forms it
-//! (`pgk_sim::identify::base_regressor`) against `Robot::actuator_forces` is the ratio the
+//! (`pgk_sim::identify::base_regressor_into`, one buffer reused) against `Robot::actuator_forces` is the ratio the
 //! requirement bounds (at most 2×); the other rows say where `W`'s time goes: the full
 //! `Robot::regressor` (6×47), and the generated `regressor_terms` alone against the
 //! generated `inverse_dynamics_massless_rods` the actuator forces run for this robot.
@@ -12,8 +12,9 @@
 
 use std::hint::black_box;
 
+use nalgebra::DMatrix;
 use pgk_generated::{Convention, Params, Robot, Vector6, rpy, zxz};
-use pgk_sim::identify::{base_parameters, base_regressor};
+use pgk_sim::identify::{base_parameters, base_regressor_into};
 
 // The shared states; the shared reference calls are for the other benches.
 #[allow(dead_code)]
@@ -56,11 +57,13 @@ fn main() {
         let mut forces = |k: &Case| {
             black_box(robot.actuator_forces(&v(&k.x), &v(&k.xd), &v(&k.xdd), &zero)).unwrap();
         };
+        let mut w = DMatrix::zeros(6, base.len());
         row(
-            "actuator_forces / base_regressor W (6×n_b)",
+            "actuator_forces / base_regressor_into W (6×n_b)",
             &mut forces,
             &mut |k| {
-                black_box(base_regressor(&robot, &base, &k.x, &k.xd, &k.xdd)).unwrap();
+                base_regressor_into(&robot, &base, &k.x, &k.xd, &k.xdd, &mut w).unwrap();
+                black_box(&w);
             },
         );
         row(

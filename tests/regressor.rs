@@ -177,3 +177,75 @@ fn params_from_pi_where_representable() {
     let un = standard::to_params(&pi2, &mut back);
     assert!((un.first_moment[0] - 0.1).abs() < 1e-14 && (un.products[0] - 0.01).abs() < 1e-14);
 }
+
+/// The base regressor `W` (pgk_sim's, the base columns of `Y`): `W·π_base` equals the
+/// actuator forces with friction to [`TOL`] on random robots of each convention, its
+/// buffer-reusing form writes the same bits as the allocating one, and
+/// `Robot::regressor_into` over a buffer full of NaN writes `Robot::regressor`'s bits.
+#[test]
+fn base_regressor_times_base_values_is_the_actuator_forces() {
+    use pgk_sim::identify::{base_parameters, base_regressor, base_regressor_into};
+    let mut rng = Rng::new(2802);
+    let zero = Vector6::zeros();
+    for conv in [Convention::Rpy, Convention::Zxz] {
+        let mut w_reused = nalgebra::DMatrix::zeros(0, 0);
+        let mut y_reused = pgk_generated::Regressor::from_element(f64::NAN);
+        let mut worst = 0.0_f64;
+        for robot_case in 0..4 {
+            let p = random_params(&mut rng);
+            let robot = Robot::new(p, conv).unwrap();
+            let center = [
+                0.0,
+                0.0,
+                0.35,
+                0.0,
+                0.0,
+                if conv == Convention::Zxz { 0.5 } else { 0.0 },
+            ];
+            let base = base_parameters(&robot, &center).unwrap();
+            assert_eq!(base.len(), 40, "{conv:?} robot {robot_case}");
+            let values = nalgebra::DVector::from_vec(base.values(&standard::from_params(&p)));
+            for case in 0..25 {
+                let c = random_case(&mut rng, conv);
+                let (x, xd, xdd) = (c.x.into(), c.xd.into(), c.xdd.into());
+                let w = base_regressor(&robot, &base, &x, &xd, &xdd).unwrap();
+                base_regressor_into(&robot, &base, &x, &xd, &xdd, &mut w_reused).unwrap();
+                assert_eq!(w.shape(), (6, 40));
+                assert!(
+                    w.iter()
+                        .zip(w_reused.iter())
+                        .all(|(a, b)| a.to_bits() == b.to_bits())
+                );
+                let y = robot.regressor(&c.x, &c.xd, &c.xdd).unwrap();
+                robot
+                    .regressor_into(&c.x, &c.xd, &c.xdd, &mut y_reused)
+                    .unwrap();
+                assert!(
+                    y.iter()
+                        .zip(y_reused.iter())
+                        .all(|(a, b)| a.to_bits() == b.to_bits())
+                );
+                for (b, &k) in base.columns.iter().enumerate() {
+                    assert_eq!(w.column(b), y.column(k), "{conv:?} base column {b}");
+                }
+                let tau_w = Vector6::from_iterator((&w * &values).iter().copied());
+                let qd = robot.actuator_velocities(&c.x, &c.xd).unwrap();
+                let friction = Vector6::from_fn(|i, _| p.friction(i, qd[i]));
+                let rigid = robot
+                    .actuator_forces_rigid(&c.x, &c.xd, &c.xdd, &zero)
+                    .unwrap();
+                let e = rel(&tau_w, &(rigid + friction));
+                assert!(e <= TOL, "{conv:?} robot {robot_case} case {case}: {e:e}");
+                worst = worst.max(e);
+            }
+        }
+        println!("{conv:?}: W·π_base, worst relative error {worst:.1e}");
+        // A refused state is refused by both forms alike.
+        let robot = Robot::new(Params::default(), conv).unwrap();
+        let far = Vector6::new(0.0, 0.0, 5.0, 0.0, 0.0, 0.5);
+        assert_eq!(
+            robot.regressor_into(&far, &zero, &zero, &mut y_reused),
+            robot.regressor(&far, &zero, &zero).map(|_| ())
+        );
+    }
+}

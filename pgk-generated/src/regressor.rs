@@ -34,6 +34,21 @@ impl Robot {
         xd: &Vector6<f64>,
         xdd: &Vector6<f64>,
     ) -> Result<Regressor, Error> {
+        let mut y = Regressor::zeros();
+        self.regressor_into(x, xd, xdd, &mut y)?;
+        Ok(y)
+    }
+
+    /// [`Robot::regressor`] written into `y`, every entry, so that a caller evaluating
+    /// many states keeps one matrix (6×47, 2.2 kB) instead of receiving one per state by
+    /// value. On an error `y` holds nothing meaningful.
+    pub fn regressor_into(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        y: &mut Regressor,
+    ) -> Result<(), Error> {
         let (x, xd, xdd) = (arr("x", x)?, arr("xd", xd)?, arr("xdd", xdd)?);
         self.check_orientation(&x)?;
         let (mut q, mut qd, mut j, mut reach) = ([0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6]);
@@ -55,26 +70,37 @@ impl Robot {
         );
         self.check_reach(&reach)?;
         self.check_stroke(&q)?;
-        let (qd, j, yw, ys) = (out(qd)?, out(j)?, out(yw)?, out(ys)?);
-        // Jᵀ·y = ∂W/∂π_k, column by column.
-        let jt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| j[6 * k + i]));
-        let lu = checked_lu(&jt)?;
-        let mut y = Regressor::zeros();
-        let mut put = |col: usize, w: &[f64]| {
-            let w: [f64; 6] = core::array::from_fn(|r| w[r]);
-            let s = lu.solve(&w);
-            for (r, v) in s.into_iter().enumerate() {
-                y[(r, col)] += v;
+        let (qd, j, ys) = (out(qd)?, out(j)?, out(ys)?);
+        // Jᵀ·y = ∂W/∂π_k for the sixteen columns at once: one LU, one pass over its
+        // factors (each column as a single solve would compute it, to the bit).
+        let mut jt = [[0.0; 6]; 6];
+        let mut rhs = [[0.0; WRENCH_COLUMNS]; 6];
+        for r in 0..6 {
+            for k in 0..6 {
+                jt[r][k] = j[6 * k + r];
             }
-        };
-        for c in 0..10 {
-            put(c, &yw[6 * c..6 * c + 6]);
+            for c in 0..WRENCH_COLUMNS {
+                rhs[r][c] = yw[6 * c + r];
+            }
         }
-        for i in 0..LEGS {
-            put(index::ROD + i, &yw[6 * (10 + i)..6 * (11 + i)]);
+        let lu = checked_lu(&jt)?;
+        let solved = lu.solve_columns(&rhs);
+        if !solved.iter().flatten().all(|v| v.is_finite()) {
+            return Err(Error::NonFiniteResult);
         }
-        for r in 0..LEGS {
-            y[(r, index::PAYLOAD)] = y[(r, index::PLATFORM_MASS)];
+        // Column-major: zero the diagonal blocks' columns (sliders and rotors, then
+        // friction and offsets); the dense columns are written whole below.
+        let entries = y.as_mut_slice();
+        entries[LEGS * index::SLIDER..LEGS * index::ROD].fill(0.0);
+        entries[LEGS * index::VISCOUS..].fill(0.0);
+        for (r, row) in solved.iter().enumerate() {
+            for c in 0..10 {
+                y[(r, c)] = row[c];
+            }
+            y[(r, index::PAYLOAD)] = row[index::PLATFORM_MASS];
+            for i in 0..LEGS {
+                y[(r, index::ROD + i)] = row[10 + i];
+            }
         }
         for i in 0..LEGS {
             y[(i, index::SLIDER + i)] = ys[i];
@@ -84,8 +110,10 @@ impl Robot {
             y[(i, index::COULOMB + i)] = sign(qd[i]);
             y[(i, index::OFFSET + i)] = 1.0;
         }
-        if y.iter().all(|v| v.is_finite()) {
-            Ok(y)
+        // Every other entry is a solved one (checked above), an output checked above or a
+        // constant; only the rods' sums with `ys` can still overflow.
+        if (0..LEGS).all(|i| y[(i, index::ROD + i)].is_finite()) {
+            Ok(())
         } else {
             Err(Error::NonFiniteResult)
         }

@@ -162,13 +162,24 @@ pub fn base_parameters(robot: &Robot, center: &[f64; 6]) -> Result<BaseParameter
         }
     }
     let yb = DMatrix::from_columns(&kept.iter().map(|&k| y.column(k)).collect::<Vec<_>>());
-    let svd = yb.clone().svd(true, true);
+    // The least squares on the columns scaled to unit norm, then unscaled: the columns'
+    // norms differ by orders of magnitude, and unscaled their condition would cost the
+    // coefficients digits that the forces `W·values` then miss.
+    let norms: Vec<f64> = yb.column_iter().map(|c| c.norm()).collect();
+    let mut scaled = yb.clone();
+    for (mut c, &n) in scaled.column_iter_mut().zip(&norms) {
+        c /= n;
+    }
+    let svd = scaled.svd(true, true);
     let mut terms: Vec<Vec<(usize, f64)>> = kept.iter().map(|&k| vec![(k, 1.0)]).collect();
     for &d in &dependent {
         let yd = y.column(d).into_owned();
-        let beta = svd
+        let mut beta = svd
             .solve(&yd, 1e-14)
             .map_err(|e| Error::Identify(format!("base parameters: {e}")))?;
+        for (b, &n) in beta.iter_mut().zip(&norms) {
+            *b /= n;
+        }
         let residual = (&yb * &beta - &yd).norm();
         if residual > 1e-7 * yd.norm() {
             return Err(Error::Identify(format!(

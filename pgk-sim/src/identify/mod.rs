@@ -8,8 +8,8 @@ pub mod data;
 pub mod differentiate;
 pub mod lsq;
 
-use nalgebra::{DMatrix, DVector, Vector6};
-use pgk_generated::Robot;
+use nalgebra::{DMatrix, Vector6};
+use pgk_generated::{Regressor, Robot};
 use rayon::prelude::*;
 
 pub use base::{BaseParameters, base_parameters};
@@ -36,7 +36,9 @@ pub struct Identification {
     pub samples: usize,
 }
 
-/// The base regressor `W` (6×n_b) of one state: the base columns of `Y`.
+/// The base regressor `W` (6×n_b) of one state: the base columns of `Y` (row `i`
+/// actuator `i`, N per unit of each base parameter). Allocates its matrix; over many
+/// samples, [`base_regressor_into`] reuses one.
 pub fn base_regressor(
     robot: &Robot,
     base: &BaseParameters,
@@ -44,14 +46,47 @@ pub fn base_regressor(
     xd: &[f64; 6],
     xdd: &[f64; 6],
 ) -> core::result::Result<DMatrix<f64>, pgk_generated::Error> {
-    let y = robot.regressor(
+    let mut w = DMatrix::zeros(6, base.len());
+    base_regressor_into(robot, base, x, xd, xdd, &mut w)?;
+    Ok(w)
+}
+
+/// [`base_regressor`] written into `w`, which is reshaped to 6×n_b only when its shape
+/// differs: a buffer reused over the samples is allocated once. On an error `w` is left
+/// as it was.
+pub fn base_regressor_into(
+    robot: &Robot,
+    base: &BaseParameters,
+    x: &[f64; 6],
+    xd: &[f64; 6],
+    xdd: &[f64; 6],
+    w: &mut DMatrix<f64>,
+) -> core::result::Result<(), pgk_generated::Error> {
+    let mut y = Regressor::zeros();
+    regressor_into(robot, x, xd, xdd, &mut y)?;
+    if w.shape() != (6, base.len()) {
+        *w = DMatrix::zeros(6, base.len());
+    }
+    for (c, &k) in base.columns.iter().enumerate() {
+        w.column_mut(c).copy_from(&y.column(k));
+    }
+    Ok(())
+}
+
+/// The full regressor `Y` of one state from plain arrays, into `y`.
+fn regressor_into(
+    robot: &Robot,
+    x: &[f64; 6],
+    xd: &[f64; 6],
+    xdd: &[f64; 6],
+    y: &mut Regressor,
+) -> core::result::Result<(), pgk_generated::Error> {
+    robot.regressor_into(
         &Vector6::from(*x),
         &Vector6::from(*xd),
         &Vector6::from(*xdd),
-    )?;
-    Ok(DMatrix::from_fn(6, base.len(), |r, c| {
-        y[(r, base.columns[c])]
-    }))
+        y,
+    )
 }
 
 fn refused(data: &Data, k: usize, e: pgk_generated::Error) -> Error {
@@ -72,12 +107,15 @@ fn factors_of(
 ) -> Result<[lsq::Factor; 6]> {
     let n = base.len();
     let mut rows: [DMatrix<f64>; 6] = core::array::from_fn(|_| DMatrix::zeros(range.len(), n + 1));
+    let mut y = Regressor::zeros();
     for (j, k) in range.clone().enumerate() {
-        let w = base_regressor(robot, base, &data.x[k], &data.xd[k], &data.xdd[k])
+        // W's base columns straight from Y into each actuator's rows: one Y for the block,
+        // no matrix per sample.
+        regressor_into(robot, &data.x[k], &data.xd[k], &data.xdd[k], &mut y)
             .map_err(|e| refused(data, k, e))?;
         for (i, r) in rows.iter_mut().enumerate() {
-            for c in 0..n {
-                r[(j, c)] = w[(i, c)];
+            for (c, &col) in base.columns.iter().enumerate() {
+                r[(j, c)] = y[(i, col)];
             }
             r[(j, n)] = data.tau[k][i];
         }
@@ -137,15 +175,22 @@ pub fn predict(
     values: &[f64],
     data: &Data,
 ) -> Result<Vec<[f64; 6]>> {
-    let v = DVector::from_column_slice(values);
     (0..data.len())
         .into_par_iter()
-        .map(|k| {
-            let w = base_regressor(robot, base, &data.x[k], &data.xd[k], &data.xdd[k])
-                .map_err(|e| refused(data, k, e))?;
-            let tau = w * &v;
-            Ok(core::array::from_fn(|i| tau[i]))
-        })
+        .map_init(
+            || DMatrix::zeros(6, base.len()),
+            |w, k| {
+                base_regressor_into(robot, base, &data.x[k], &data.xd[k], &data.xdd[k], w)
+                    .map_err(|e| refused(data, k, e))?;
+                // τ_i = Σ_c W_ic·v_c, column by column as a matrix-vector product adds them.
+                Ok(core::array::from_fn(|i| {
+                    values
+                        .iter()
+                        .enumerate()
+                        .fold(0.0, |t, (c, v)| t + w[(i, c)] * v)
+                }))
+            },
+        )
         .collect()
 }
 
