@@ -1,12 +1,14 @@
-//! Times identification (docs/identification.md, "Speed"): the regressor per sample
-//! against the actuator forces at the same states, and `pgk_sim::identify::identify` on
+//! Times identification (docs/identification.md, "Speed"): the regressor `Y` and the base
+//! regressor `W` (into one reused matrix, as `identify` forms it) per sample against the
+//! actuator forces at the same states, and `pgk_sim::identify::identify` on
 //! 10⁶ synthetic samples of the default robot (a five-harmonic motion about the home
 //! pose). `cargo run --release --example identify_timing`.
 
 use std::time::Instant;
 
+use nalgebra::DMatrix;
 use pgk_generated::{Convention, Params, Robot, Vector6};
-use pgk_sim::identify::{self, Data, base_parameters};
+use pgk_sim::identify::{self, Data, base_parameters, base_regressor_into};
 
 #[expect(
     clippy::needless_range_loop,
@@ -52,11 +54,18 @@ fn main() {
             .regressor(&s[0].into(), &s[1].into(), &s[2].into())
             .map_or(0.0, |y| y[(0, 0)])
     });
-    println!(
-        "actuator_forces {forces_ns:.0} ns/sample, regressor {regressor_ns:.0} ns/sample, ratio {:.2} ({a:.3} {b:.3})",
-        regressor_ns / forces_ns
-    );
     let base = base_parameters(&robot, &[0.0, 0.0, 0.5, 0.0, 0.0, 0.0]).expect("base parameters");
+    let w = std::cell::RefCell::new(DMatrix::zeros(6, base.len()));
+    let (base_ns, c) = per_call(&|s| {
+        let mut w = w.borrow_mut();
+        base_regressor_into(&robot, &base, &s[0], &s[1], &s[2], &mut w).map_or(0.0, |()| w[(0, 0)])
+    });
+    println!(
+        "actuator_forces {forces_ns:.0} ns/sample, regressor Y {regressor_ns:.0} ns/sample \
+         (ratio {:.2}), base regressor W {base_ns:.0} ns/sample (ratio {:.2}) ({a:.3} {b:.3} {c:.3})",
+        regressor_ns / forces_ns,
+        base_ns / forces_ns
+    );
     let pi = pgk_params::standard::from_params(robot.params());
     let values = base.values(&pi);
     let data = Data {
@@ -67,6 +76,7 @@ fn main() {
         xdd: states.iter().map(|s| s[2]).collect(),
         tau: Vec::new(),
         rates_given: true,
+        poses_from_actuators: false,
     };
     let tau = identify::predict(&robot, &base, &values, &data).expect("forces");
     let data = Data { tau, ..data };

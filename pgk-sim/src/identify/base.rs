@@ -5,7 +5,8 @@
 //! scaled to unit norm, is orthogonalised column by column in a fixed order of preference
 //! (modified Gram–Schmidt, twice): a column within `1e-8` of the span of those before it
 //! is dependent, and its coefficients `β` in those columns come from a least-squares
-//! solve. A base parameter is then `π_b + Σ_d β_bd·π_d`. Each coefficient is rounded to
+//! solve on those columns scaled to unit norm (unscaled, their norms differ by orders of
+//! magnitude and the coefficients would lose digits). A base parameter is then `π_b + Σ_d β_bd·π_d`. Each coefficient is rounded to
 //! the nearest fraction with a denominator up to 1000 when it lies within `1e-9` of one
 //! (the exact rational reconstruction), else kept as computed: such a coefficient depends
 //! on the robot's geometry, and the two kinds the 6-PGK has are derived symbolically in
