@@ -5,7 +5,9 @@
 //! (`pgk_sim::identify::base_regressor_into`, one buffer reused) against `Robot::actuator_forces` is the ratio the
 //! requirement bounds (at most 2×); the other rows say where `W`'s time goes: the full
 //! `Robot::regressor` (6×47), and the generated `regressor_terms` alone against the
-//! generated `inverse_dynamics_massless_rods` the actuator forces run for this robot.
+//! generated `inverse_dynamics_massless_rods` the actuator forces run for this robot; and
+//! the batched `Robot::regressor_batch` against the scalar call and against
+//! `Robot::actuator_forces_batch`, per state.
 //! Run: `cargo bench --bench regressor` (about a minute); BENCHMARKS.md has the table.
 
 #![allow(missing_docs, clippy::unwrap_used)]
@@ -13,7 +15,7 @@
 use std::hint::black_box;
 
 use nalgebra::DMatrix;
-use pgk_generated::{Convention, Params, Robot, Vector6, rpy, zxz};
+use pgk_generated::{Convention, DynamicState, Params, Regressor, Robot, Vector6, rpy, zxz};
 use pgk_sim::identify::{base_parameters, base_regressor_into};
 
 // The shared states; the shared reference calls are for the other benches.
@@ -22,7 +24,7 @@ mod common;
 use common::{Case, states};
 #[path = "common/paired.rs"]
 mod paired;
-use paired::paired;
+use paired::{paired, paired_blocks};
 
 fn main() {
     println!(
@@ -72,6 +74,55 @@ fn main() {
             &mut |k| {
                 black_box(robot.regressor(&v(&k.x), &v(&k.xd), &v(&k.xdd))).unwrap();
             },
+        );
+        let dynamic: Vec<DynamicState> = cases
+            .iter()
+            .map(|k| DynamicState {
+                x: v(&k.x),
+                xd: v(&k.xd),
+                xdd: v(&k.xdd),
+                wrench: zero,
+            })
+            .collect();
+        let mut y = Regressor::zeros();
+        let mut ys: Vec<Result<Regressor, pgk_generated::Error>> =
+            (0..cases.len()).map(|_| Ok(Regressor::zeros())).collect();
+        let mut taus = vec![Ok(Vector6::zeros()); cases.len()];
+        let (ta, tb, r) = paired_blocks(
+            &mut || {
+                for k in &cases {
+                    black_box(robot.regressor_into(&v(&k.x), &v(&k.xd), &v(&k.xdd), &mut y))
+                        .unwrap();
+                }
+            },
+            &mut || {
+                robot.regressor_batch(black_box(&dynamic), &mut ys);
+                black_box(&ys);
+            },
+        );
+        println!(
+            "| {} | regressor_into / regressor_batch, per state | {ta:.0} | {tb:.0} | {:.2}× ({:.2}–{:.2}) |",
+            conv.name(),
+            r[1],
+            r[0],
+            r[2]
+        );
+        let (ta, tb, r) = paired_blocks(
+            &mut || {
+                robot.actuator_forces_batch(black_box(&dynamic), &mut taus);
+                black_box(&taus);
+            },
+            &mut || {
+                robot.regressor_batch(black_box(&dynamic), &mut ys);
+                black_box(&ys);
+            },
+        );
+        println!(
+            "| {} | actuator_forces_batch / regressor_batch, per state | {ta:.0} | {tb:.0} | {:.2}× ({:.2}–{:.2}) |",
+            conv.name(),
+            r[1],
+            r[0],
+            r[2]
         );
         let c = usize::from(conv == Convention::Zxz);
         let inverse = [

@@ -13,8 +13,9 @@ use pgk_models::pgk::{Convention, model};
 
 /// The functions printed over lanes with the `batch` feature: what a simulation evaluates
 /// at every sample (`simulation_terms`, and the functions it gathers), the mass
-/// matrix, and the `…_massless_rods` variants of these that pgk-models makes.
-const BATCHED: [&str; 11] = [
+/// matrix, the `…_massless_rods` variants of these that pgk-models makes, and the
+/// regressor's terms (`Robot::regressor_batch`).
+const BATCHED: [&str; 12] = [
     "actuator_positions",
     "actuator_velocities",
     "actuator_accelerations",
@@ -26,6 +27,7 @@ const BATCHED: [&str; 11] = [
     "generalized_forces_massless_rods",
     "inverse_dynamics_massless_rods",
     "simulation_terms_massless_rods",
+    "regressor_terms",
 ];
 
 fn run() -> Result<(), String> {

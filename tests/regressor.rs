@@ -249,3 +249,73 @@ fn base_regressor_times_base_values_is_the_actuator_forces() {
         );
     }
 }
+
+/// `Robot::regressor_batch` equals `Robot::regressor` state by state to the bit, errors
+/// included, with the AVX2 copy of the lanes and the baseline one: random robots (massive
+/// rods, friction), 4·k + 3 states so that a tail goes through the scalar call, an
+/// unreachable, a non-finite and (zxz) an orientation-singular state inside the groups,
+/// over outputs that already hold matrices and errors.
+#[test]
+fn batched_regressor_is_the_scalar_one_to_the_bit() {
+    use pgk_generated::{DynamicState, Error, Regressor, with_baseline_lanes};
+    let mut rng = Rng::new(2803);
+    for conv in [Convention::Rpy, Convention::Zxz] {
+        for robot_case in 0..3 {
+            let p = random_params(&mut rng);
+            let robot = Robot::new(p, conv).unwrap();
+            let mut states: Vec<DynamicState> = (0..23)
+                .map(|_| {
+                    let c = random_case(&mut rng, conv);
+                    DynamicState {
+                        x: c.x,
+                        xd: c.xd,
+                        xdd: c.xdd,
+                        wrench: Vector6::zeros(),
+                    }
+                })
+                .collect();
+            states[1].x[2] = 5.0;
+            states[6].xd[3] = f64::NAN;
+            if conv == Convention::Zxz {
+                states[9].x[4] = 0.0;
+            }
+            let scalar: Vec<Result<Regressor, Error>> = states
+                .iter()
+                .map(|s| robot.regressor(&s.x, &s.xd, &s.xdd))
+                .collect();
+            assert!(scalar[1].is_err() && scalar[6].is_err());
+            assert!(scalar.iter().filter(|r| r.is_ok()).count() >= 18);
+            for baseline in [false, true] {
+                let mut out: Vec<Result<Regressor, Error>> = (0..states.len())
+                    .map(|k| {
+                        if k % 2 == 0 {
+                            Ok(Regressor::from_element(f64::NAN))
+                        } else {
+                            Err(Error::NonFiniteResult)
+                        }
+                    })
+                    .collect();
+                let mut run = || robot.regressor_batch(&states, &mut out);
+                if baseline {
+                    with_baseline_lanes(run);
+                } else {
+                    run();
+                }
+                for (k, (b, s)) in out.iter().zip(&scalar).enumerate() {
+                    let same = match (b, s) {
+                        (Ok(b), Ok(s)) => b
+                            .iter()
+                            .zip(s.iter())
+                            .all(|(u, v)| u.to_bits() == v.to_bits()),
+                        (Err(b), Err(s)) => b == s,
+                        _ => false,
+                    };
+                    assert!(
+                        same,
+                        "{conv:?} robot {robot_case} state {k} (baseline {baseline})"
+                    );
+                }
+            }
+        }
+    }
+}

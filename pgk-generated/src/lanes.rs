@@ -142,14 +142,12 @@ impl Neg for Lane {
 }
 
 /// Lane `k` of each of `v`: one state's values.
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[inline(always)]
 pub(crate) fn lane_of<const D: usize>(v: &[Lane; D], k: usize) -> [f64; D] {
     core::array::from_fn(|i| v[i].0[k])
 }
 
 /// Writes one state's values `s` into lane `k` of each of `v`.
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[inline(always)]
 pub(crate) fn set_lane<const D: usize>(v: &mut [Lane; D], k: usize, s: &[f64; D]) {
     for (v, s) in v.iter_mut().zip(s) {

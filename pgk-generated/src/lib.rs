@@ -44,6 +44,8 @@ mod lu;
 #[cfg(feature = "batch")]
 mod lu_lanes;
 mod regressor;
+#[cfg(feature = "batch")]
+mod regressor_batch;
 mod robot;
 #[cfg(feature = "batch")]
 mod spd_lanes;
@@ -249,13 +251,24 @@ macro_rules! lane_kernels {
                     r => r1, s => s1, reach => reach1
                 )
             }
+            #[doc = concat!("[`crate::", stringify!($scalar), "::regressor_terms`] over lanes: [`kernels::regressor_terms`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn regressor_terms(
+                p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6],
+                q: &mut [Lane; 6], qd: &mut [Lane; 6], j: &mut [Lane; 36],
+                yw: &mut [Lane; 96], ys: &mut [Lane; 18], reach: &mut [Lane; 6]
+            ) = kernels::regressor_terms, {
+                crate::lanes::per_lane!(
+                    crate::$scalar::regressor_terms; p; x, xd, xdd;
+                    q => q1, qd => qd1, j => j1, yw => yw1, ys => ys1, reach => reach1
+                )
+            }
         }
     };
 }
 
 /// Batched functions of [`rpy`]: `actuator_positions`, `actuator_velocities`,
-/// `actuator_accelerations`, `mass_matrix`, `generalized_forces`, `inverse_dynamics` and
-/// `simulation_terms`, printed from the same lowered program over [`Lane`], one state per lane (structure of
+/// `actuator_accelerations`, `mass_matrix`, `generalized_forces`, `inverse_dynamics`,
+/// `simulation_terms` and `regressor_terms`, printed from the same lowered program over [`Lane`], one state per lane (structure of
 /// arrays: `x[i].0[k]` is element `i` of state `k`'s pose). Same arguments, units and
 /// frames as [`rpy`]'s; the parameters stay one [`Params`]. Each lane's results are
 /// bit-identical to [`rpy`]'s function on that lane's state. Each call runs the copy

@@ -16,6 +16,37 @@ pub type Regressor = SMatrix<f64, LEGS, STANDARD>;
 /// Number of the generated wrench columns: the platform's ten, then the rods' six.
 const WRENCH_COLUMNS: usize = 16;
 
+/// The outputs of the generated `regressor_terms` for one state.
+#[derive(Clone, Copy)]
+pub(crate) struct Terms {
+    /// `q_i` (m).
+    pub q: [f64; 6],
+    /// `q̇_i` (m/s).
+    pub qd: [f64; 6],
+    /// The twist Jacobian `J`, row-major.
+    pub j: [f64; 36],
+    /// `∂W/∂π_k`, six values per column.
+    pub yw: [f64; 6 * WRENCH_COLUMNS],
+    /// `∂f_s,i/∂π` per leg: sliders, rotors, rods.
+    pub ys: [f64; 3 * LEGS],
+    /// The reach margins (m²).
+    pub reach: [f64; 6],
+}
+
+impl Terms {
+    /// Every value zero.
+    pub(crate) fn zeros() -> Terms {
+        Terms {
+            q: [0.0; 6],
+            qd: [0.0; 6],
+            j: [0.0; 36],
+            yw: [0.0; 6 * WRENCH_COLUMNS],
+            ys: [0.0; 3 * LEGS],
+            reach: [0.0; 6],
+        }
+    }
+}
+
 impl Robot {
     /// The regressor `Y(x, ẋ, ẍ)` of the standard parameters, so that the actuator forces
     /// without external wrench are `τ = Y·π` (N; docs/model.md section 15), friction
@@ -51,8 +82,7 @@ impl Robot {
     ) -> Result<(), Error> {
         let (x, xd, xdd) = (arr("x", x)?, arr("xd", xd)?, arr("xdd", xdd)?);
         self.check_orientation(&x)?;
-        let (mut q, mut qd, mut j, mut reach) = ([0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6]);
-        let (mut yw, mut ys) = ([0.0; 6 * WRENCH_COLUMNS], [0.0; 3 * LEGS]);
+        let mut t = Terms::zeros();
         generated!(
             self,
             regressor_terms(
@@ -60,17 +90,24 @@ impl Robot {
                 &x,
                 &xd,
                 &xdd,
-                &mut q,
-                &mut qd,
-                &mut j,
-                &mut yw,
-                &mut ys,
-                &mut reach
+                &mut t.q,
+                &mut t.qd,
+                &mut t.j,
+                &mut t.yw,
+                &mut t.ys,
+                &mut t.reach
             )
         );
-        self.check_reach(&reach)?;
-        self.check_stroke(&q)?;
-        let (qd, j, ys) = (out(qd)?, out(j)?, out(ys)?);
+        self.regressor_from(&t, y)
+    }
+
+    /// The regressor from the generated terms `t` of a state whose inputs and orientation
+    /// passed their checks, into `y`: the rest of [`Robot::regressor_into`]'s checks in
+    /// its order, the solve and the entries.
+    pub(crate) fn regressor_from(&self, t: &Terms, y: &mut Regressor) -> Result<(), Error> {
+        self.check_reach(&t.reach)?;
+        self.check_stroke(&t.q)?;
+        let (qd, j, ys, yw) = (out(t.qd)?, out(t.j)?, out(t.ys)?, &t.yw);
         // Jᵀ·y = ∂W/∂π_k for the sixteen columns at once: one LU, one pass over its
         // factors (each column as a single solve would compute it, to the bit).
         let mut jt = [[0.0; 6]; 6];

@@ -333,6 +333,11 @@ macro_rules! same_bits {
             p, &x, &xd, &xdd, &w, &mut sq, &mut sqd, &mut sqdd, &mut sj, &mut spw, &mut sfs,
             &mut sr, &mut ss, &mut r[6],
         );
+        let (mut yq, mut yqd, mut yj) = (z6(), z6(), z36());
+        let (mut yw, mut ys, mut yr) = ([Lane::splat(0.0); 96], [Lane::splat(0.0); 18], z6());
+        $lanes::regressor_terms(
+            p, &x, &xd, &xdd, &mut yq, &mut yqd, &mut yj, &mut yw, &mut ys, &mut yr,
+        );
         for (k, st) in s.iter().enumerate() {
             let [x, xd, xdd, w] = st;
             let (mut o6, mut o36, mut reach) = ([0.0; 6], [0.0; 36], [0.0; 6]);
@@ -378,6 +383,16 @@ macro_rules! same_bits {
             check("simulation terms R", &lane(&sr, k), &r2);
             check("simulation terms s", &lane(&ss, k), &s2);
             check("reach simulation terms", &lane(&r[6], k), &reach);
+            let (mut w96, mut s18) = ([0.0; 96], [0.0; 18]);
+            $scalar::regressor_terms(
+                p, x, xd, xdd, &mut q2, &mut qd2, &mut o36, &mut w96, &mut s18, &mut reach,
+            );
+            check("regressor terms q", &lane(&yq, k), &q2);
+            check("regressor terms q̇", &lane(&yqd, k), &qd2);
+            check("regressor terms J", &lane(&yj, k), &o36);
+            check("regressor terms ∂W/∂π", &lane(&yw, k), &w96);
+            check("regressor terms ∂f_s/∂π", &lane(&ys, k), &s18);
+            check("reach regressor terms", &lane(&yr, k), &reach);
         }
     }};
 }
