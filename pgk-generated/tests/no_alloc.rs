@@ -77,6 +77,7 @@ fn nothing_allocates() {
     #[cfg(feature = "batch")]
     let mut batch_out = batched::Outputs::new();
     let mut sink = 0.0;
+    let mut regressor = pgk_generated::Regressor::zeros();
     ALLOCATIONS.with(|c| c.set(Some(0)));
     for _ in 0..3 {
         let (mut o6, mut o36, mut o3, mut o9, mut r) =
@@ -134,6 +135,10 @@ fn nothing_allocates() {
                 wrench: wv,
             };
             sink += robot.evaluation(&state).unwrap().qd[0];
+            robot
+                .regressor_into(&xv, &xdv, &xddv, &mut regressor)
+                .unwrap();
+            sink += regressor[(0, 0)] + robot.regressor(&xv, &xdv, &xddv).unwrap()[(1, 0)];
             // Errors allocate nothing either.
             sink += f64::from(u8::from(
                 robot
@@ -180,8 +185,8 @@ fn single_precision(p: &pgk_params::Params<f32>) -> f32 {
 #[cfg(feature = "batch")]
 mod batched {
     use pgk_generated::{
-        DynamicState, Error, Evaluation, Forces, LANES, Lane, Matrix6, Params, Robot, Vector6,
-        rpy_lanes, zxz_lanes,
+        DynamicState, Error, Evaluation, Forces, LANES, Lane, Matrix6, Params, Regressor, Robot,
+        Vector6, rpy_lanes, zxz_lanes,
     };
 
     /// States per batch: one full group of lanes and a tail.
@@ -195,6 +200,7 @@ mod batched {
         m: Vec<Result<Matrix6<f64>, Error>>,
         f: Vec<Result<Forces, Error>>,
         e: Vec<Result<Evaluation, Error>>,
+        y: Vec<Result<Regressor, Error>>,
     }
 
     impl Outputs {
@@ -206,6 +212,7 @@ mod batched {
                 m: vec![Err(Error::NonFiniteResult); N],
                 f: vec![Err(Error::NonFiniteResult); N],
                 e: vec![Err(Error::NonFiniteResult); N],
+                y: vec![Err(Error::NonFiniteResult); N],
             }
         }
 
@@ -242,6 +249,8 @@ mod batched {
             sum += self.f[N - 1].unwrap().rod[0];
             robot.evaluation_batch(&self.states, &mut self.e);
             sum += self.e[0].unwrap().qd[0];
+            robot.regressor_batch(&self.states, &mut self.y);
+            sum += self.y[0].as_ref().unwrap()[(0, 0)];
             let l = |v: &Vector6<f64>| -> [Lane; 6] { core::array::from_fn(|i| Lane::splat(v[i])) };
             let (lx, lxd, lxdd, lw) = (l(x), l(xd), l(xdd), l(w));
             let z6 = || [Lane::splat(0.0); 6];
