@@ -67,8 +67,11 @@ pub fn base_regressor_into(
     if w.shape() != (6, base.len()) {
         *w = DMatrix::zeros(6, base.len());
     }
+    // Both column-major: each base column is six contiguous values of `Y`, copied as a
+    // slice (nalgebra's `copy_from` walks a generic strided iterator).
+    let (from, to) = (y.as_slice(), w.as_mut_slice());
     for (c, &k) in base.columns.iter().enumerate() {
-        w.column_mut(c).copy_from(&y.column(k));
+        to[6 * c..6 * c + 6].copy_from_slice(&from[6 * k..6 * k + 6]);
     }
     Ok(())
 }
