@@ -5,7 +5,8 @@
 //! scaled to unit norm, is orthogonalised column by column in a fixed order of preference
 //! (modified Gram–Schmidt, twice): a column within `1e-8` of the span of those before it
 //! is dependent, and its coefficients `β` in those columns come from a least-squares
-//! solve. A base parameter is then `π_b + Σ_d β_bd·π_d`. Each coefficient is rounded to
+//! solve on those columns scaled to unit norm (unscaled, their norms differ by orders of
+//! magnitude and the coefficients would lose digits). A base parameter is then `π_b + Σ_d β_bd·π_d`. Each coefficient is rounded to
 //! the nearest fraction with a denominator up to 1000 when it lies within `1e-9` of one
 //! (the exact rational reconstruction), else kept as computed: such a coefficient depends
 //! on the robot's geometry, and the two kinds the 6-PGK has are derived symbolically in
@@ -162,13 +163,24 @@ pub fn base_parameters(robot: &Robot, center: &[f64; 6]) -> Result<BaseParameter
         }
     }
     let yb = DMatrix::from_columns(&kept.iter().map(|&k| y.column(k)).collect::<Vec<_>>());
-    let svd = yb.clone().svd(true, true);
+    // The least squares on the columns scaled to unit norm, then unscaled: the columns'
+    // norms differ by orders of magnitude, and unscaled their condition would cost the
+    // coefficients digits that the forces `W·values` then miss.
+    let norms: Vec<f64> = yb.column_iter().map(|c| c.norm()).collect();
+    let mut scaled = yb.clone();
+    for (mut c, &n) in scaled.column_iter_mut().zip(&norms) {
+        c /= n;
+    }
+    let svd = scaled.svd(true, true);
     let mut terms: Vec<Vec<(usize, f64)>> = kept.iter().map(|&k| vec![(k, 1.0)]).collect();
     for &d in &dependent {
         let yd = y.column(d).into_owned();
-        let beta = svd
+        let mut beta = svd
             .solve(&yd, 1e-14)
             .map_err(|e| Error::Identify(format!("base parameters: {e}")))?;
+        for (b, &n) in beta.iter_mut().zip(&norms) {
+            *b /= n;
+        }
         let residual = (&yb * &beta - &yd).norm();
         if residual > 1e-7 * yd.norm() {
             return Err(Error::Identify(format!(
