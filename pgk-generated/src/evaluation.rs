@@ -5,7 +5,7 @@
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-use crate::robot::{Forces, TwistForces, arr, by_rods, generated};
+use crate::robot::{Forces, TwistForces, arr};
 use crate::{Error, Robot};
 
 /// A state for the dynamics: pose, its rates and accelerations, and the external wrench.
@@ -67,35 +67,12 @@ impl Robot {
         // The other inputs are checked where the scalar calls check them; until then a
         // non-finite one only makes the outputs that depend on it non-finite.
         let (xd, xdd, w) = (s.xd.into(), s.xdd.into(), s.wrench.into());
-        let (mut q, mut qd, mut qdd, mut j, mut pw, mut fs, mut reach) = (
-            [0.0; 6], [0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6],
-        );
-        let (mut r, mut sj) = ([0.0; 9], [0.0; 18]);
-        by_rods!(
-            generated,
-            self,
-            simulation_terms
-                | simulation_terms_massless_rods(
-                    self.params(),
-                    &x,
-                    &xd,
-                    &xdd,
-                    &w,
-                    &mut q,
-                    &mut qd,
-                    &mut qdd,
-                    &mut j,
-                    &mut pw,
-                    &mut fs,
-                    &mut r,
-                    &mut sj,
-                    &mut reach
-                )
-        );
-        self.evaluation_checked(s, [q, qd, qdd], reach, legs_from(&r, &sj), || {
+        let t = self.simulation_terms_at(&x, &xd, &xdd, &w);
+        let legs = legs_from(&t.r, &t.sj);
+        self.evaluation_checked(s, [t.q, t.qd, t.qdd], t.reach, legs, || {
             arr("wrench", &s.wrench)?;
             self.check_orientation(&x)?;
-            self.twist_forces_from(&(q, j, pw, fs), reach)
+            self.twist_forces_from(&(t.q, t.j, t.pw, t.fs), t.reach)
         })
     }
 

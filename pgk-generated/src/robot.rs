@@ -596,32 +596,55 @@ impl Robot {
             arr("wrench", wrench)?,
         );
         self.check_orientation(&x)?;
-        let (mut q, mut qd, mut qdd, mut j, mut pw, mut fs, mut reach) = (
-            [0.0; 6], [0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6], [0.0; 6], [0.0; 6],
-        );
-        let (mut r, mut sj) = ([0.0; 9], [0.0; 18]);
+        let s = self.simulation_terms_at(&x, &xd, &xdd, &w);
+        Ok((
+            self.twist_forces_from(&(s.q, s.j, s.pw, s.fs), s.reach)?,
+            s.qd,
+        ))
+    }
+
+    /// The generated `simulation_terms` (or its massless-rod variant) at one state,
+    /// unchecked: its outputs, in its order.
+    pub(crate) fn simulation_terms_at(
+        &self,
+        x: &[f64; 6],
+        xd: &[f64; 6],
+        xdd: &[f64; 6],
+        w: &[f64; 6],
+    ) -> SimulationTerms {
+        let mut s = SimulationTerms {
+            q: [0.0; 6],
+            qd: [0.0; 6],
+            qdd: [0.0; 6],
+            j: [0.0; 36],
+            pw: [0.0; 6],
+            fs: [0.0; 6],
+            r: [0.0; 9],
+            sj: [0.0; 18],
+            reach: [0.0; 6],
+        };
         by_rods!(
             generated,
             self,
             simulation_terms
                 | simulation_terms_massless_rods(
                     &self.params,
-                    &x,
-                    &xd,
-                    &xdd,
-                    &w,
-                    &mut q,
-                    &mut qd,
-                    &mut qdd,
-                    &mut j,
-                    &mut pw,
-                    &mut fs,
-                    &mut r,
-                    &mut sj,
-                    &mut reach
+                    x,
+                    xd,
+                    xdd,
+                    w,
+                    &mut s.q,
+                    &mut s.qd,
+                    &mut s.qdd,
+                    &mut s.j,
+                    &mut s.pw,
+                    &mut s.fs,
+                    &mut s.r,
+                    &mut s.sj,
+                    &mut s.reach
                 )
         );
-        Ok((self.twist_forces_from(&(q, j, pw, fs), reach)?, qd))
+        s
     }
 
     /// The rods' axial forces (N, tension positive) in the same state: rod `i` applies
@@ -892,4 +915,20 @@ mod tests {
         }
         assert!(singular.iter().all(|&n| n >= 4), "{singular:?}");
     }
+}
+
+/// The outputs of the generated `simulation_terms` at one state (docs/model.md sections 2,
+/// 3 and 11): `q` (m), `q̇` (m/s), `q̈` (m/s²), the twist Jacobian `J` (row-major), the
+/// platform's wrench `W` and the sliders' forces `f_s` (N, N·m; OXYZ), the rotation `R`
+/// (row-major), the platform joints `R(c_i − p)` (m) and the reach margins (m²).
+pub(crate) struct SimulationTerms {
+    pub(crate) q: [f64; 6],
+    pub(crate) qd: [f64; 6],
+    pub(crate) qdd: [f64; 6],
+    pub(crate) j: [f64; 36],
+    pub(crate) pw: [f64; 6],
+    pub(crate) fs: [f64; 6],
+    pub(crate) r: [f64; 9],
+    pub(crate) sj: [f64; 18],
+    pub(crate) reach: [f64; 6],
 }
