@@ -179,10 +179,17 @@ fn axis_figure(
     // An axis with per-leg values is categorical: its distinct values, in the order
     // they first appear, at x = 0, 1, 2, … and named on the axis.
     let (columns, column_of) = distinct(&axis.values);
-    let x_of = |i: usize| match &axis.values[i] {
-        _ if per_leg => column_of[i] as f64,
+    // A numeric axis's value (without per-leg values, every value is one number).
+    let number = |v: &AxisValue| match v {
         AxisValue::One(x) => *x,
         AxisValue::Legs(l) => l[0],
+    };
+    let x_of = |i: usize| {
+        if per_leg {
+            column_of[i] as f64
+        } else {
+            number(&axis.values[i])
+        }
     };
     let x_name = if per_leg {
         format!("{}, legs 1–6 ({unit})", axis.key)
@@ -201,13 +208,7 @@ fn axis_figure(
     let mut xs: Vec<f64> = if per_leg {
         (0..columns.len()).map(|c| c as f64).collect()
     } else {
-        columns
-            .iter()
-            .map(|v| match v {
-                AxisValue::One(x) => *x,
-                AxisValue::Legs(l) => l[0],
-            })
-            .collect()
+        columns.iter().map(|v| number(v)).collect()
     };
     xs.sort_by(f64::total_cmp);
     let gap = xs
