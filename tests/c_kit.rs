@@ -32,7 +32,7 @@ use std::sync::OnceLock;
 use nalgebra::Vector6;
 use pgk_generated::{Convention, Error, FkOptions, Robot};
 use pgk_sim::robot_file::{self, Drive, RobotDescription};
-use pgk_testkit::Rng;
+use pgk_testkit::{COpt, Rng};
 
 const DRIVER: &str = include_str!("c_kit/driver.c");
 
@@ -79,30 +79,9 @@ fn write_robot(dir: &Path, r: &RobotDescription) -> (PathBuf, RobotDescription) 
 }
 
 /// How every C file of the test is compiled: strictly, at an optimisation level of its
-/// own ([`Opt`]).
+/// own ([`COpt`]: the random robots' kits quickly, the ball-screw robot's kit, compiled once
+/// for the examples and the simulation's CSV, as a controller builds it).
 const CFLAGS: [&str; 5] = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"];
-
-/// How hard `cc` optimises a kit.
-#[derive(Clone, Copy)]
-enum Opt {
-    /// `-O2`, as a controller builds it: the optimiser's warnings count as errors too. The
-    /// ball-screw robot's kit, compiled once for the examples and the simulation's CSV.
-    Release,
-    /// `-O0`: the same numbers (C99 without `-ffast-math`: no contraction, no
-    /// reassociation; x86-64 SSE2 arithmetic), for the random robots' kits: `cc -c` of a
-    /// generated source of 377 kB took 18.5 s of CPU at `-O2`, 9.7 s at `-O1` and 0.5 s at
-    /// `-O0` (gcc 12.2, the 2-core Intel Xeon VM, 2026-12-21).
-    Quick,
-}
-
-impl Opt {
-    fn flag(self) -> &'static str {
-        match self {
-            Opt::Release => "-O2",
-            Opt::Quick => "-O0",
-        }
-    }
-}
 
 /// The generated C of a robot, compiled once: its directory (for `-I`), the object of its
 /// source, its scalar type and how it was optimised.
@@ -110,10 +89,10 @@ struct Kit {
     dir: PathBuf,
     object: PathBuf,
     real: &'static str,
-    opt: Opt,
+    opt: COpt,
 }
 
-fn cc(opt: Opt, args: &[&str]) {
+fn cc(opt: COpt, args: &[&str]) {
     let o = Command::new("cc")
         .args(CFLAGS)
         .arg(opt.flag())
@@ -129,7 +108,7 @@ fn cc(opt: Opt, args: &[&str]) {
 
 /// Generates the C of `robot` (`--scalar scalar`) into `dir/gen_<scalar>` and compiles
 /// its source to an object at `opt`.
-fn compile_kit(dir: &Path, robot: &Path, conv: Convention, scalar: &str, opt: Opt) -> Kit {
+fn compile_kit(dir: &Path, robot: &Path, conv: Convention, scalar: &str, opt: COpt) -> Kit {
     let gen_dir = dir.join(format!("gen_{scalar}"));
     let o = pgk(&[
         "generate",
@@ -191,7 +170,7 @@ fn driver(dir: &Path, kit: &Kit) -> PathBuf {
 /// Generates and compiles (quickly) the C of `robot` and the driver in `dir`; the driver's
 /// path.
 fn build(dir: &Path, robot: &Path, conv: Convention, scalar: &str) -> PathBuf {
-    driver(dir, &compile_kit(dir, robot, conv, scalar, Opt::Quick))
+    driver(dir, &compile_kit(dir, robot, conv, scalar, COpt::Quick))
 }
 
 /// The ball-screw robot (a drive with friction and rotors), the robot of the C examples
@@ -213,7 +192,7 @@ fn ballscrew_kit() -> &'static Kit {
             Path::new(BALLSCREW),
             Convention::Rpy,
             "f64",
-            Opt::Release,
+            COpt::Release,
         )
     })
 }

@@ -14,7 +14,7 @@ use std::process::{Command, Stdio};
 use pgk_codegen::{COptions, Input, Model, Scalar, generate_c};
 use pgk_generated::{Params, rpy, rpy_default};
 use pgk_models::pgk::{Convention, model};
-use pgk_testkit::Rng;
+use pgk_testkit::{COpt, Rng};
 
 /// Relative agreement of C and Rust: the same operations in the same order, both IEEE
 /// double; only the math library's sin/cos/sqrt may differ in the last bit (libm vs std),
@@ -47,21 +47,8 @@ fn write_c(dir: &Path, m: &Model, name: &str) -> pgk_codegen::CFiles {
     write_c_of(dir, m, name, Scalar::F64)
 }
 
-/// How hard the C compiler optimises a model's source.
-#[derive(Clone, Copy)]
-enum Opt {
-    /// `-O2`, as a controller builds it: the optimiser's warnings (`-Wmaybe-uninitialized`
-    /// and the like) count as errors too.
-    Release,
-    /// `-O0`: the same IEEE operations in the same order (x86-64 SSE2, `-std=c99` does not
-    /// contract to FMA), for a fraction of the time: `cc -std=c99 -c` of the default
-    /// robot's 377 kB source took 18.5 s of CPU at `-O2` and 0.5 s at `-O0` (gcc, 2-core
-    /// Intel Xeon VM, 2026-12-21).
-    Quick,
-}
-
 /// Compiles `files` at `opt` (and, as C++, the header) and the driver; returns the driver.
-fn build(dir: &Path, name: &str, driver: &str, opt: Opt) -> std::path::PathBuf {
+fn build(dir: &Path, name: &str, driver: &str, opt: COpt) -> std::path::PathBuf {
     let c = |args: &[&str]| {
         let o = Command::new("cc")
             .args(args)
@@ -76,10 +63,7 @@ fn build(dir: &Path, name: &str, driver: &str, opt: Opt) -> std::path::PathBuf {
     };
     std::fs::write(dir.join("driver.c"), driver).expect("write");
     let (src, hdr) = (format!("{name}.c"), format!("{name}.h"));
-    let level = match opt {
-        Opt::Release => "-O2",
-        Opt::Quick => "-O0",
-    };
+    let level = opt.flag();
     c(&[
         "-std=c99",
         "-Wall",
@@ -394,7 +378,7 @@ fn c_of_the_default_robot_equals_the_rust() {
         dir.path(),
         "robot",
         &driver(&m, "robot", "pgk_"),
-        Opt::Release,
+        COpt::Release,
     );
     let mut rng = Rng::new(41);
     let (mut input, mut want) = (String::new(), Vec::new());
@@ -419,7 +403,7 @@ fn parametric_c_equals_the_rust_on_random_robots() {
         dir.path(),
         "robot",
         &driver(&m, "robot", "pgk_"),
-        Opt::Quick,
+        COpt::Quick,
     );
     let fields: Vec<pgk_params::Element> = pgk_params::Element::all().to_vec();
     let mut rng = Rng::new(43);
@@ -471,7 +455,7 @@ fn float_c_of_the_default_robot_equals_the_f32_rust() {
         dir.path(),
         "robot",
         &driver_of(&m, "robot", "pgk_", Scalar::F32),
-        Opt::Quick,
+        COpt::Quick,
     );
     let mut rng = Rng::new(45);
     let (mut input, mut want) = (String::new(), Vec::new());

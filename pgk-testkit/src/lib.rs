@@ -1,12 +1,37 @@
 //! pgk-testkit: what the tests and benches share, so that each exists once: the seeded
-//! pseudo-random generator every randomised test draws its robots and states from, and
-//! the random robot near the default one that the backends' tests compare on.
+//! pseudo-random generator every randomised test draws its robots and states from, the
+//! random robot near the default one that the backends' tests compare on, and how the C
+//! tests optimise the generated C ([`COpt`]).
 //!
 //! **Key design decision:** a fixed seed per test, so a failure names a case that
 //! reproduces on every machine; the generator is `fastrand`'s (wyrand), wrapped to give
 //! the few draws the tests need, in SI units chosen by the caller.
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
+
+/// How hard the C tests' compiler optimises a generated source.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum COpt {
+    /// `-O2`, as a controller builds it: the optimiser's warnings (`-Wmaybe-uninitialized`
+    /// and the like) count as errors too.
+    Release,
+    /// `-O0`: the same IEEE operations in the same order (C99 without `-ffast-math`: no
+    /// contraction to FMA, no reassociation; x86-64 SSE2 arithmetic), for a fraction of the
+    /// time: `cc -std=c99 -c` of the default robot's 377 kB source took 18.5 s of CPU at
+    /// `-O2`, 9.7 s at `-O1` and 0.5 s at `-O0` (gcc 12.2, the 2-core Intel Xeon VM,
+    /// 2026-12-21).
+    Quick,
+}
+
+impl COpt {
+    /// The compiler flag.
+    pub fn flag(self) -> &'static str {
+        match self {
+            COpt::Release => "-O2",
+            COpt::Quick => "-O0",
+        }
+    }
+}
 
 /// A seeded pseudo-random generator (not for cryptography).
 #[derive(Clone, Debug)]
