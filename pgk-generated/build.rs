@@ -49,9 +49,10 @@ fn run() -> Result<(), String> {
     for &(conv, fold, name) in builds {
         let mut m = model(conv, fold).map_err(|e| format!("deriving the {name} model: {e}"))?;
         if fold.is_some() {
-            // The checked API never runs the folded build's derivatives; `pgk generate`
-            // emits them for a user's robot.
-            m.functions.retain(|f| f.name != "residual_derivatives");
+            // The checked API never runs the folded build's derivatives or regressor terms;
+            // `pgk generate` emits them for a user's robot.
+            m.functions
+                .retain(|f| !matches!(f.name.as_str(), "residual_derivatives" | "regressor_terms"));
         }
         let what = match fold {
             None => "all robot parameters symbolic",

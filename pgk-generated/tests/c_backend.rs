@@ -3,7 +3,9 @@
 //! `-std=c99 -Wall -Wextra -Werror` (and the header as C++ with `-Wall -Werror`), and a
 //! driver, written here from the model's function specifications, reads states on stdin
 //! and prints every output; they agree with the generated Rust to 1e-14 relative, on
-//! random states and, parametric, on random robots. Through a process rather than FFI, so
+//! random states and, parametric, on random robots (the folded `regressor_terms`, which
+//! pgk-generated's folded build lacks, with the parametric Rust at the robot's parameters,
+//! to 1e-12). Through a process rather than FFI, so
 //! the test needs no `unsafe`.
 
 use std::fmt::Write as _;
@@ -28,6 +30,12 @@ const C_TOL: f64 = 1e-14;
 /// 5e-6), for another C library.
 #[cfg(feature = "f32")]
 const C_TOL_F32: f64 = 5e-6;
+
+/// Relative agreement of a folded C function and the parametric Rust one at the same
+/// robot's parameters (`regressor_terms`, which pgk-generated's folded build does not
+/// have): folding turns parameter products into constants, so the two round differently,
+/// a few ulps of each output's scale (as pgk-generated/tests/specialised.rs).
+const FOLDED_TOL: f64 = 1e-12;
 
 /// Generates `m` as C of `scalar` into `dir` as `NAME.h` and `NAME.c`; returns the files.
 fn write_c_of(dir: &Path, m: &Model, name: &str, scalar: Scalar) -> pgk_codegen::CFiles {
@@ -313,6 +321,16 @@ fn residual_outputs(f: Residual, p: &Params, [x, xd, xdd, w, tau]: [&[f64; 6]; 5
     out
 }
 
+/// The outputs of the parametric `rpy::regressor_terms` in order.
+fn regressor_outputs(p: &Params, [x, xd, xdd]: [&[f64; 6]; 3]) -> Vec<f64> {
+    let (mut q, mut qd, mut j, mut reach) = ([0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6]);
+    let (mut yw, mut ys) = ([0.0; 96], [0.0; 18]);
+    rpy::regressor_terms(
+        p, x, xd, xdd, &mut q, &mut qd, &mut j, &mut yw, &mut ys, &mut reach,
+    );
+    [&q[..], &qd, &j, &yw, &ys, &reach].concat()
+}
+
 /// The driver's output for `input`, each line parsed as a double.
 fn run(driver: &Path, input: &str) -> Vec<f64> {
     run_lines(driver, input)
@@ -369,9 +387,14 @@ fn numbers(v: &[f64]) -> String {
 #[test]
 fn c_of_the_default_robot_equals_the_rust() {
     let mut m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
-    // As pgk-generated's folded build, which has no residual_derivatives (the parametric
-    // test below checks its C).
+    // As `pgk generate` emits it but without residual_derivatives (the parametric test
+    // below checks its C); regressor_terms last, which pgk-generated's folded build
+    // drops: compared with the parametric Rust at the default robot's parameters.
     m.functions.retain(|f| f.name != "residual_derivatives");
+    assert_eq!(
+        m.functions.last().map(|f| f.name.as_str()),
+        Some("regressor_terms")
+    );
     let dir = tempfile::tempdir().expect("temp dir");
     write_c(dir.path(), &m, "robot");
     let exe = build(
@@ -381,13 +404,30 @@ fn c_of_the_default_robot_equals_the_rust() {
         COpt::Release,
     );
     let mut rng = Rng::new(41);
-    let (mut input, mut want) = (String::new(), Vec::new());
+    let p = Params::default();
+    let (mut input, mut want, mut want_regressor) = (String::new(), Vec::new(), Vec::new());
     for _ in 0..50 {
         let [x, xd, xdd, w] = pgk_testkit::state_near_home(&mut rng);
         input.push_str(&numbers(&[x, xd, xdd, w].concat()));
-        want.extend(rust_outputs!(rpy_default; &x, &xd, &xdd, &w));
+        want.push(rust_outputs!(rpy_default; &x, &xd, &xdd, &w));
+        want_regressor.push(regressor_outputs(&p, [&x, &xd, &xdd]));
     }
-    compare(&run(&exe, &input), &want, "rpy_default");
+    let got = run(&exe, &input);
+    let per_case = want[0].len() + want_regressor[0].len();
+    assert_eq!(got.len(), per_case * want.len(), "output count");
+    let (mut folded, mut regressor) = (Vec::new(), Vec::new());
+    for case in got.chunks(per_case) {
+        let (a, b) = case.split_at(want[0].len());
+        folded.extend_from_slice(a);
+        regressor.extend_from_slice(b);
+    }
+    compare(&folded, &want.concat(), "rpy_default");
+    compare_to(
+        &regressor,
+        &want_regressor.concat(),
+        "rpy_default's regressor_terms against the parametric",
+        FOLDED_TOL,
+    );
 }
 
 #[test]
@@ -429,14 +469,7 @@ fn parametric_c_equals_the_rust_on_random_robots() {
             [&x, &xd, &xdd, &w, &tau],
         ));
         // The regressor's terms (docs/model.md section 15), the parametric model's last.
-        let (mut q, mut qd, mut j, mut reach) = ([0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6]);
-        let (mut yw, mut ys) = ([0.0; 96], [0.0; 18]);
-        rpy::regressor_terms(
-            &p, &x, &xd, &xdd, &mut q, &mut qd, &mut j, &mut yw, &mut ys, &mut reach,
-        );
-        for o in [&q[..], &qd, &j, &yw, &ys, &reach] {
-            want.extend_from_slice(o);
-        }
+        want.extend(regressor_outputs(&p, [&x, &xd, &xdd]));
     }
     compare(&run(&exe, &input), &want, "rpy");
 }
@@ -446,7 +479,9 @@ fn parametric_c_equals_the_rust_on_random_robots() {
 fn float_c_of_the_default_robot_equals_the_f32_rust() {
     use pgk_generated::rpy_default_f32;
     let mut m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
-    m.functions.retain(|f| f.name != "residual_derivatives");
+    // The functions of rpy_default_f32 (the double test above checks the other two's C).
+    m.functions
+        .retain(|f| !matches!(f.name.as_str(), "residual_derivatives" | "regressor_terms"));
     let dir = tempfile::tempdir().expect("temp dir");
     let files = write_c_of(dir.path(), &m, "robot", Scalar::F32);
     assert!(!files.source.contains("double"), "float throughout");

@@ -8,7 +8,7 @@
 use pgk_models::pgk::{Convention, derive, eval, param_values, regressor};
 use pgk_params::standard::{self, index};
 use pgk_params::{LEGS, Params};
-use pgk_symbolic::Env;
+use pgk_symbolic::{Env, Symbol};
 use pgk_testkit::{Rng, robot_near_default, state_near_home};
 
 /// Interpreter sums of terms of moderate size: a few ulps of the largest.
@@ -141,5 +141,73 @@ fn slider_and_payload_regroupings() {
             v[r],
             v[6 + r]
         );
+    }
+}
+
+/// `regressor_terms` with one robot's numbers folded in (as `pgk generate` emits it) has no
+/// parameters input and computes, with the interpreter, what the parametric function
+/// computes at that robot's parameters: folding substitutes constants only, so the two
+/// differ by rounding alone.
+#[test]
+fn folded_regressor_terms_are_the_parametric_at_the_robots_parameters() {
+    use pgk_codegen::{Function, Input};
+    use pgk_models::pgk::model;
+    let mut rng = Rng::new(30);
+    let find = |fs: &[Function]| -> Function {
+        fs.iter()
+            .find(|f| f.name == "regressor_terms")
+            .expect("regressor_terms")
+            .clone()
+    };
+    let arrays = |f: &Function| -> Vec<Vec<Symbol>> {
+        f.inputs
+            .iter()
+            .filter_map(|i| match i {
+                Input::Array { symbols, .. } => Some(symbols.clone()),
+                Input::Struct { .. } => None,
+            })
+            .collect()
+    };
+    for conv in [Convention::Rpy, Convention::Zxz] {
+        let p = random_params(&mut rng);
+        // The same derivation as model()'s, so the same parameter symbols.
+        let (_, d) = derive(conv).unwrap();
+        let parametric = model(conv, None).unwrap();
+        let folded = model(conv, Some(&p)).unwrap();
+        let (fp, ff) = (find(&parametric.functions), find(&folded.functions));
+        assert!(
+            ff.inputs.iter().all(|i| matches!(i, Input::Array { .. })),
+            "{conv:?}: the folded function takes no parameters"
+        );
+        assert_eq!(arrays(&ff).len(), 3, "{conv:?}: x, ẋ, ẍ");
+        let outs =
+            |f: &Function| -> Vec<_> { f.outputs.iter().flat_map(|o| o.values.clone()).collect() };
+        for case in 0..10 {
+            let [mut x, xd, xdd, _] = state_near_home(&mut rng);
+            if conv == Convention::Zxz {
+                x[5] += 0.5;
+            }
+            let run = |m: &pgk_codegen::Model, f: &Function, with_p: bool| -> Vec<f64> {
+                let mut e = Env::new();
+                if with_p {
+                    for (s, v) in param_values(&d.inputs, &p) {
+                        e.set(s, v);
+                    }
+                }
+                for (syms, vals) in arrays(f).iter().zip([&x, &xd, &xdd]) {
+                    e.set_all(syms, vals);
+                }
+                eval(&m.graph, &f.lets, &mut e, &outs(f)).unwrap()
+            };
+            let (a, b) = (run(&parametric, &fp, true), run(&folded, &ff, false));
+            assert_eq!(a.len(), 6 + 6 + 36 + 96 + 18 + 6);
+            let scale = a.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+            for (k, (u, v)) in a.iter().zip(&b).enumerate() {
+                assert!(
+                    (u - v).abs() <= TOL * scale,
+                    "{conv:?} case {case}: value {k}: parametric {u}, folded {v}"
+                );
+            }
+        }
     }
 }

@@ -1204,8 +1204,10 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     functions.push(rd);
     if with_p {
         functions.extend(massless_rods(&mut g, &d.inputs, &functions)?);
-        functions.push(regressor_function(&mut g, &d, &p, [&x, &xd, &xdd])?);
     }
+    let ins = [&x, &xd, &xdd];
+    let rt = regressor_function(&mut g, &d, p_input, ins, &lets, fold_with.as_deref())?;
+    functions.push(rt);
     Ok(Model {
         graph: g,
         functions,
@@ -1213,54 +1215,80 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
 }
 
 /// `regressor_terms`: what the checked API needs for the regressor `Y(x, ẋ, ẍ)` of the
-/// standard parameters (docs/model.md section 15, [`regressor`]), in one pass. Only in the
-/// parametric builds: a robot with its numbers folded in has no use for it.
+/// standard parameters (docs/model.md section 15, [`regressor`]), in one pass, over the
+/// bindings `lets`. With `fold`, one robot's numbers substituted into the bindings the
+/// regressor adds and into every output (`lets` then hold them already), and no `p` input:
+/// the same values as the parametric function at that robot's parameters.
 fn regressor_function(
     g: &mut Graph,
     d: &Derived,
-    p: &Input,
+    p: Option<&Input>,
     [x, xd, xdd]: [&Input; 3],
+    lets: &[(Symbol, Id)],
+    fold: Option<&[(Symbol, Id)]>,
 ) -> Result<Function> {
-    let mut lets = d.lets.clone();
+    let mut lets = lets.to_vec();
+    let given = lets.len();
     let cols = regressor::derive(g, d, &mut lets)?;
     let q: Vec<Id> = d.q_sym.iter().map(|&s| g.sym(s)).collect();
-    Ok(Function::new(
+    let mut outs = [
+        q,
+        d.twist.qd.clone(),
+        flatten(&d.twist.jacobian),
+        cols.wrench,
+        cols.slider,
+        d.reach.clone(),
+    ];
+    if let Some(map) = fold {
+        let added: Vec<Id> = lets[given..].iter().map(|&(_, e)| e).collect();
+        let folded = g.substitute(&added, map)?;
+        for (l, e) in lets[given..].iter_mut().zip(folded) {
+            l.1 = e;
+        }
+        for o in &mut outs {
+            *o = g.substitute(o, map)?;
+        }
+    }
+    let [q, qd, j, yw, ys, reach] = outs;
+    let mut f = Function::new(
         "regressor_terms",
         "The regressor's generated part (docs/model.md section 15): q, q̇, the twist Jacobian \
          J and, for each standard parameter π_k that enters the platform's wrench W or the \
          sliders' forces f_s, its column ∂W/∂π_k and ∂f_s/∂π_k, so that \
          Y_k = J⁻ᵀ·∂W/∂π_k + ∂f_s/∂π_k.",
-    )
-    .input(p.clone())
-    .input(x.clone())
-    .input(xd.clone())
-    .input(xdd.clone())
-    .lets(&lets)
-    .output("q", q, "q_i (m)")
-    .output("qd", d.twist.qd.clone(), "q̇_i (m/s)")
-    .output(
-        "j",
-        flatten(&d.twist.jacobian),
-        "J, 6×6 row-major: row i is ∂q̇_i/∂(v_P, ω) (m/m, m/rad)",
-    )
-    .output(
-        "yw",
-        cols.wrench,
-        "∂W/∂π_k, column by column (6 values each: force N, moment about P N·m, OXYZ), for \
-         the platform's m, h (oxyz), I about P (xx, xy, xz, yy, yz, zz) and the rods' masses \
-         1–6",
-    )
-    .output(
-        "ys",
-        cols.slider,
-        "∂f_s,i/∂π per leg (N per kg): the sliders' masses 1–6, the rotors' reflected masses \
-         1–6, the rods' masses 1–6",
-    )
-    .output(
-        "reach",
-        d.reach.clone(),
-        "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)",
-    ))
+    );
+    if let Some(p) = p {
+        f = f.input(p.clone());
+    }
+    Ok(f.input(x.clone())
+        .input(xd.clone())
+        .input(xdd.clone())
+        .lets(&lets)
+        .output("q", q, "q_i (m)")
+        .output("qd", qd, "q̇_i (m/s)")
+        .output(
+            "j",
+            j,
+            "J, 6×6 row-major: row i is ∂q̇_i/∂(v_P, ω) (m/m, m/rad)",
+        )
+        .output(
+            "yw",
+            yw,
+            "∂W/∂π_k, column by column (6 values each: force N, moment about P N·m, OXYZ), \
+             for the platform's m, h (oxyz), I about P (xx, xy, xz, yy, yz, zz) and the rods' \
+             masses 1–6",
+        )
+        .output(
+            "ys",
+            ys,
+            "∂f_s,i/∂π per leg (N per kg): the sliders' masses 1–6, the rotors' reflected \
+             masses 1–6, the rods' masses 1–6",
+        )
+        .output(
+            "reach",
+            reach,
+            "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)",
+        ))
 }
 
 /// The one generated function of the derivatives ([`derivatives`], docs/model.md section
