@@ -1,8 +1,9 @@
 //! The controller's kit of `pgk generate --lang c`: the checked actuator forces, forward
-//! kinematics, friction, limits and state check in C (`c_kit/kit.h`, `c_kit/kit.c`), and
-//! the derivatives of inverse and forward dynamics over the generated
-//! `residual_derivatives` (`c_kit/derivatives.h`, `c_kit/derivatives.c`), added to the
-//! generated header and source.
+//! kinematics, friction, limits and state check in C (`c_kit/kit.h`, `c_kit/kit.c`), the
+//! derivatives of inverse and forward dynamics over the generated
+//! `residual_derivatives` (`c_kit/derivatives.h`, `c_kit/derivatives.c`), and the
+//! regressor of the standard parameters over the generated `regressor_terms`
+//! (`c_kit/regressor.h`, `c_kit/regressor.c`), added to the generated header and source.
 //!
 //! **Key design decision:** this is hand-written runtime around the generated functions,
 //! the C of `pgk_generated::Robot`'s checks, LU solve and Newton iteration (as robot.rs
@@ -14,19 +15,23 @@
 //! that keeps one after the replacement is refused, so none reaches a file.
 
 use pgk_codegen::{CFiles, Scalar};
+use pgk_generated::standard::{self, STANDARD, index};
 use pgk_generated::{Convention, Params};
+use pgk_sim::identify::base::parameter_name;
 
 /// The declarations, inserted before the header's closing `extern "C"` block, in this
 /// order.
-const HEADERS: [&str; 2] = [
+const HEADERS: [&str; 3] = [
     include_str!("c_kit/kit.h"),
     include_str!("c_kit/derivatives.h"),
+    include_str!("c_kit/regressor.h"),
 ];
-/// The definitions, appended to the source in this order (the derivatives call the kit's
-/// static functions).
-const SOURCES: [&str; 2] = [
+/// The definitions, appended to the source in this order (the derivatives and the
+/// regressor call the kit's static functions).
+const SOURCES: [&str; 3] = [
     include_str!("c_kit/kit.c"),
     include_str!("c_kit/derivatives.c"),
+    include_str!("c_kit/regressor.c"),
 ];
 /// How the generated header ends (pgk-codegen's `generate_c`).
 const HEADER_END: &str = "#ifdef __cplusplus\n}\n#endif\n\n#endif\n";
@@ -165,6 +170,7 @@ pub fn add(
         ),
         ("limits", limits),
     ];
+    pairs.extend(standard_pairs(params, &number));
     pairs.extend(kind.math.iter().map(|(k, v)| (*k, (*v).to_owned())));
     let header = HEADERS
         .iter()
@@ -181,6 +187,37 @@ pub fn add(
     files.source.push('\n');
     files.source.push_str(&source);
     Ok(())
+}
+
+/// The regressor's placeholders: the number of standard parameters, the first column of
+/// each group, the names (as `pgk identify` prints them) and units as C string literals,
+/// and the robot's `π` (each value printed by `number`), one item a line.
+fn standard_pairs(params: &Params, number: &dyn Fn(f64) -> String) -> Vec<(&'static str, String)> {
+    let strings = |f: &dyn Fn(usize) -> String| -> String {
+        // Letters, digits, `_`, `·`, `/` and `²` only: nothing to escape in C.
+        let items: Vec<String> = (0..STANDARD).map(|k| format!("\"{}\"", f(k))).collect();
+        items.join(",\n    ")
+    };
+    let pi: Vec<String> = standard::from_params(params)
+        .iter()
+        .map(|&v| number(v))
+        .collect();
+    vec![
+        ("n_standard", STANDARD.to_string()),
+        ("index_payload", index::PAYLOAD.to_string()),
+        ("index_slider", index::SLIDER.to_string()),
+        ("index_rotor", index::ROTOR.to_string()),
+        ("index_rod", index::ROD.to_string()),
+        ("index_viscous", index::VISCOUS.to_string()),
+        ("index_coulomb", index::COULOMB.to_string()),
+        ("index_offset", index::OFFSET.to_string()),
+        ("standard_names", strings(&parameter_name)),
+        (
+            "standard_units",
+            strings(&|k| standard::name(k).1.to_owned()),
+        ),
+        ("robot_standard", pi.join(",\n    ")),
+    ]
 }
 
 /// `template` with every `@name@` of `pairs` replaced; an error naming any left.
@@ -215,5 +252,16 @@ mod tests {
         assert_eq!(fill("@p@x @P@Y", &pairs).unwrap(), "pgk_x PGK_Y");
         assert!(fill("@q@", &pairs).unwrap_err().contains("@q@"));
         assert!(fill("a @p", &pairs).is_err());
+    }
+
+    #[test]
+    fn the_standard_names_need_no_escape_in_c() {
+        let pairs = standard_pairs(&Params::default(), &|v| format!("{v:?}"));
+        for (key, value) in pairs {
+            assert!(
+                !value.contains(['\\', '\n']) && value.matches('"').count() % 2 == 0,
+                "{key}: {value}"
+            );
+        }
     }
 }

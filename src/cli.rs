@@ -1104,7 +1104,7 @@ fn run_generate(a: &GenerateArgs) -> Result<()> {
                     robot_line,
                     "C99, no allocation, math.h only; C++ includes the header as well. Poses x = (X, Y, Z, a1, a2, a3) (m, rad), rates and accelerations likewise; wrench (F, N) at P in OXYZ (N, N·m); matrices row-major.".into(),
                     "Written by `pgk generate --lang c`; each function is the Rust function of the same name without the prefix, with the same arguments in the same order.".into(),
-                    format!("At the end, the controller's kit: {prefix}actuator_forces (the drives' friction included, as pgk eval and pgk simulate report it), {prefix}forward_kinematics, {prefix}check_state, {prefix}friction, the limits, {prefix}inverse_dynamics_derivatives and {prefix}forward_dynamics_derivatives, with the checks of the Rust API (docs/codegen.md, docs/control.md)."),
+                    format!("At the end, the controller's kit: {prefix}actuator_forces (the drives' friction included, as pgk eval and pgk simulate report it), {prefix}forward_kinematics, {prefix}check_state, {prefix}friction, the limits, {prefix}inverse_dynamics_derivatives, {prefix}forward_dynamics_derivatives and {prefix}regressor (with {prefix}standard_names), with the checks of the Rust API (docs/codegen.md, docs/control.md)."),
                 ],
                 scalar: a.scalar,
             },

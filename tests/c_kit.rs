@@ -4,12 +4,13 @@
 //! -pedantic` (`-O0`; the ball-screw robot's kit at `-O2`) with the driver
 //! `tests/c_kit/driver.c`, computes `pgk_actuator_forces`,
 //! `pgk_actuator_forces_rigid`, `pgk_forward_kinematics`, `pgk_check_state`,
-//! `pgk_friction`, `pgk_inverse_dynamics_derivatives` (`_rigid`) and
-//! `pgk_forward_dynamics_derivatives` (`_rigid`) on random and hostile states; every
-//! result equals the Rust call's (`Robot::actuator_forces`, `…_rigid`,
+//! `pgk_friction`, `pgk_inverse_dynamics_derivatives` (`_rigid`),
+//! `pgk_forward_dynamics_derivatives` (`_rigid`) and `pgk_regressor` on random and hostile
+//! states; every result equals the Rust call's (`Robot::actuator_forces`, `…_rigid`,
 //! `forward_kinematics`, `actuator_positions` then `actuator_velocities`, `friction`,
-//! `inverse_dynamics_derivatives` (`_rigid`), `forward_dynamics_derivatives_with_friction`
-//! and `forward_dynamics_derivatives`): the same status with the same leg and argument,
+//! `inverse_dynamics_derivatives` (`_rigid`), `forward_dynamics_derivatives_with_friction`,
+//! `forward_dynamics_derivatives` and `regressor`, whose `Y·π` is also the kit's forces
+//! and whose refusals are theirs): the same status with the same leg and argument,
 //! values within 1e-12 of the result's largest magnitude (a forward kinematics pose
 //! where its inverse amplifies the rounding more: a solution of the Rust model within
 //! the tolerance; a derivative, per vector and matrix, where its solve's forward error
@@ -21,7 +22,8 @@
 //! The C of a robot is the robot's numbers folded in, the Rust the parametric functions,
 //! so the two round differently and are compared to that tolerance, not to the bit.
 //! Also: the `float` kit compiles as well and agrees to single precision, and a
-//! simulation's CSV rows, recomputed by the checked API, give its forces to the bit.
+//! simulation's CSV rows, recomputed by the checked API, give its forces to the bit, and
+//! the kit's names of the standard parameters are the Rust API's.
 
 use std::collections::BTreeMap;
 use std::io::Write as _;
@@ -30,6 +32,7 @@ use std::process::{Command, Stdio};
 use std::sync::OnceLock;
 
 use nalgebra::Vector6;
+use pgk_generated::standard::{self, STANDARD};
 use pgk_generated::{Convention, Error, FkOptions, Robot};
 use pgk_sim::robot_file::{self, Drive, RobotDescription};
 use pgk_testkit::{COpt, Rng};
@@ -751,6 +754,85 @@ fn derivative_cases(
     }
 }
 
+/// The regressor as the driver prints it: 6 × STANDARD, row-major.
+fn regressor_rows(y: &pgk_generated::Regressor) -> Vec<f64> {
+    (0..6 * STANDARD)
+        .map(|n| y[(n / STANDARD, n % STANDARD)])
+        .collect()
+}
+
+/// `pgk_regressor` at `states` against `Robot::regressor`: the same refusals, the values
+/// within [`TOL`] of the regressor's largest magnitude; its refusal the one of
+/// `pgk_actuator_forces` at the same state without an external wrench (same status, leg
+/// and argument), where that one is not a non-finite result (the forces and the
+/// regressor overflow at different accelerations); and, where both answer, `Y·π` of the
+/// kit's `pgk_robot_standard` (Rust's `standard::from_params` to the bit) its forces.
+fn regressor_cases(
+    robot: &Robot,
+    exe: &Path,
+    states: &[[[f64; 6]; 4]],
+    kinds: &mut Kinds,
+    worst: &mut f64,
+) {
+    let zero = [0.0; 6];
+    let mut input = String::from("P\n");
+    for s in states {
+        input.push_str(&line('Y', &[&s[0], &s[1], &s[2]]));
+        input.push_str(&line('F', &[&s[0], &s[1], &s[2], &zero]));
+    }
+    let lines = run(exe, &input);
+    assert_eq!(lines.len(), 1 + 2 * states.len());
+    let pi = standard::from_params(robot.params());
+    assert_eq!(lines[0].values.len(), STANDARD);
+    for (k, (c, r)) in lines[0].values.iter().zip(&pi).enumerate() {
+        assert_eq!(c.to_bits(), r.to_bits(), "π_{k}: C {c:e}, Rust {r:e}");
+    }
+    for (s, c) in states.iter().zip(lines[1..].chunks(2)) {
+        let [x, xd, xdd, _] = s.map(Vector6::from);
+        let what = format!("regressor at state {s:?}");
+        let (cy, cf) = (&c[0], &c[1]);
+        assert_eq!(cy.values.len(), 6 * STANDARD, "{what}: {cy:?}");
+        let y = robot.regressor(&x, &xd, &xdd);
+        *kinds
+            .entry(y.as_ref().map_or_else(status, |_| 0))
+            .or_default() += 1;
+        if y.is_err() {
+            assert!(
+                cy.values.iter().all(|v| v.is_nan()),
+                "{what}: a refused call's output is NaN: {cy:?}"
+            );
+        }
+        agree(&what, cy, &y.map(|y| regressor_rows(&y)), worst);
+        if (1..=5).contains(&cf.status) || (1..=5).contains(&cy.status) {
+            assert_eq!(
+                (cy.status, cy.leg, &cy.argument, cy.index),
+                (cf.status, cf.leg, &cf.argument, cf.index),
+                "{what}: the regressor refuses as the forces do"
+            );
+        }
+        if cy.status == 0 && cf.status == 0 {
+            let tau: Vec<f64> = (0..6)
+                .map(|i| {
+                    (0..STANDARD)
+                        .map(|k| cy.values[STANDARD * i + k] * pi[k])
+                        .sum()
+                })
+                .collect();
+            let scale = cf.values[..6]
+                .iter()
+                .fold(1.0_f64, |m, v| m.max(v.abs()));
+            for i in 0..6 {
+                assert!(
+                    (tau[i] - cf.values[i]).abs() <= TOL * scale,
+                    "{what}: (Y·π)_{i} {:e}, τ_{i} {:e}",
+                    tau[i],
+                    cf.values[i]
+                );
+            }
+        }
+    }
+}
+
 /// Forward kinematics from random poses' actuator positions and guesses near them, far
 /// from them, unreachable and non-finite, and positions outside the strokes or of no
 /// pose.
@@ -882,6 +964,7 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
     let (mut forces, mut fk) = (Kinds::new(), Kinds::new());
     let (mut worst, mut worst_fk, mut amplified) = (0.0_f64, 0.0_f64, 0);
     let (mut derivatives, mut worst_derivative) = (DerivativeKinds::default(), 0.0_f64);
+    let (mut regressor, mut worst_regressor) = (Kinds::new(), 0.0_f64);
     for (k, conv) in [
         Convention::Rpy,
         Convention::Zxz,
@@ -911,6 +994,9 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
         // there amplifies the two models' rounding past any tolerance.
         let edge = edge_of_reach(&robot, conv);
         let zero = [0.0; 6];
+        let mut at_edge = states.clone();
+        at_edge.push([edge, zero, zero, zero]);
+        regressor_cases(&robot, &exe, &at_edge, &mut regressor, &mut worst_regressor);
         let c = run(&exe, &line('F', &[&edge, &zero, &zero, &zero]));
         let z = Vector6::zeros();
         let tau = robot.actuator_forces(&Vector6::from(edge), &z, &z, &z);
@@ -983,6 +1069,15 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
             "forces: no status {s}: {forces:?}"
         );
     }
+    println!(
+        "regressor by status: {regressor:?}; largest relative difference {worst_regressor:e}"
+    );
+    for s in 0..=6 {
+        assert!(
+            regressor.get(&s).copied().unwrap_or(0) >= 1,
+            "regressor: no status {s}: {regressor:?}"
+        );
+    }
     // Every refusal but another assembly mode (9), which these cases do not meet.
     for s in [0, 1, 3, 4, 7, 8] {
         assert!(
@@ -992,9 +1087,10 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
     }
 }
 
-/// The `float` kit (`--scalar f32`) compiles as strictly and gives the forces and the
-/// derivatives of inverse and forward dynamics within single precision's reach (1e-3 of
-/// their largest magnitude, per vector or matrix, at well-conditioned states), the same
+/// The `float` kit (`--scalar f32`) compiles as strictly and gives the forces, the
+/// derivatives of inverse and forward dynamics and the regressor within single
+/// precision's reach (1e-3 of their largest magnitude, per vector or matrix, at
+/// well-conditioned states), the same
 /// refusals at hostile inputs, and forward kinematics within its tolerance.
 #[test]
 fn the_float_kit_compiles_and_agrees_to_single_precision() {
@@ -1038,10 +1134,26 @@ fn the_float_kit_compiles_and_agrees_to_single_precision() {
     let mut nan = states[0];
     nan[1][2] = f64::NAN;
     input.push_str(&line('F', &[&nan[0], &nan[1], &nan[2], &nan[3]]));
+    for s in &states {
+        input.push_str(&line('Y', &[&s[0], &s[1], &s[2]]));
+    }
     let lines = run(&exe, &input);
     let (f, rest) = lines.split_at(states.len());
     let (k, rest) = rest.split_at(poses.len());
-    let (d, last) = rest.split_at(2 * states.len());
+    let (d, rest) = rest.split_at(2 * states.len());
+    let (last, ys) = rest.split_at(1);
+    let mut worst_y = 0.0_f64;
+    for (s, c) in states.iter().zip(ys) {
+        let [x, xd, xdd, _] = s.map(Vector6::from);
+        let y = regressor_rows(&robot.regressor(&x, &xd, &xdd).expect("Y"));
+        assert_eq!(c.status, 0, "{c:?}");
+        let scale = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (a, b) in c.values.iter().zip(&y) {
+            worst_y = worst_y.max((a - b).abs() / scale);
+        }
+    }
+    println!("float regressor: largest difference {worst_y:e} of its largest magnitude");
+    assert!(worst_y <= 1e-3, "{worst_y:e}");
     let mut worst = 0.0_f64;
     for ((s, tau), c) in states.iter().zip(&taus).zip(d.chunks(2)) {
         let [x, xd, xdd, w] = s.map(Vector6::from);
@@ -1377,4 +1489,33 @@ fn the_c_forward_kinematics_follows_the_guess_into_either_assembly_mode() {
             &c.values[..6]
         );
     }
+}
+
+/// The kit's `pgk_standard_names` and `pgk_standard_units` are the Rust API's, column by
+/// column (`pgk identify`'s names, `standard::name`'s units), and `PGK_N_STANDARD` is
+/// `STANDARD`: printed by a C program linked with the ball-screw robot's kit.
+#[test]
+fn the_c_standard_names_are_the_rust_ones() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let main = tmp.path().join("names.c");
+    std::fs::write(
+        &main,
+        "#include <stdio.h>\n#include \"pgk_robot.h\"\n\nint main(void)\n{\n    \
+         printf(\"%d\\n\", PGK_N_STANDARD);\n    for (int k = 0; k < PGK_N_STANDARD; ++k)\n        \
+         printf(\"%s %s\\n\", pgk_standard_names[k], pgk_standard_units[k]);\n    return 0;\n}\n",
+    )
+    .expect("names.c");
+    let exe = link(ballscrew_kit(), &main, &tmp.path().join("names"));
+    let o = Command::new(&exe).output().expect("names runs");
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).expect("UTF-8");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(STANDARD.to_string().as_str()));
+    let want: Vec<String> = (0..STANDARD)
+        .map(|k| {
+            let name = pgk_sim::identify::base::parameter_name(k);
+            format!("{name} {}", standard::name(k).1)
+        })
+        .collect();
+    assert_eq!(lines.collect::<Vec<_>>(), want);
 }

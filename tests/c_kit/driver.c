@@ -10,10 +10,13 @@
  *   J x[6] xd[6] xdd[6] w[6]   pgk_inverse_dynamics_derivatives_rigid
  *   A x[6] xd[6] tau[6] w[6]   pgk_forward_dynamics_derivatives
  *   B x[6] xd[6] tau[6] w[6]   pgk_forward_dynamics_derivatives_rigid
+ *   Y x[6] xd[6] xdd[6]        pgk_regressor
+ *   P                          pgk_robot_standard
  *
  * Output: status leg argument index value min max iterations, then the six results (and
  * for K the iterations and residual of the result, for S q then q̇, for I, J, A, B the
- * three 6×6 derivatives after them, row-major). */
+ * three 6×6 derivatives after them, row-major; for Y the 6 × PGK_N_STANDARD regressor,
+ * row-major, for P the PGK_N_STANDARD parameters instead). */
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -55,7 +58,7 @@ int main(void)
     static char line[8192];
     while (fgets(line, sizeof line, stdin)) {
         char *p = line + 1;
-        real a[24], out[12], d[2][114];
+        real a[24], out[12], d[2][114], y[2][6 * PGK_N_STANDARD];
         struct pgk_error e;
         memset(&e, 0x5a, sizeof e); /* every field set by the call, or the test sees garbage */
         int s;
@@ -122,6 +125,20 @@ int main(void)
                 return 3;
             break;
         }
+        case 'Y':
+            if (!read_numbers(&p, a, 18))
+                return 2;
+            s = pgk_regressor(a, a + 6, a + 12, y[0], &e);
+            print_error(s, &e);
+            print_values(y[0], 6 * PGK_N_STANDARD);
+            if (pgk_regressor(a, a + 6, a + 12, y[1], NULL) != s)
+                return 3;
+            break;
+        case 'P':
+            memset(&e, 0, sizeof e);
+            print_error(0, &e);
+            print_values(pgk_robot_standard, PGK_N_STANDARD);
+            break;
         default:
             return 2;
         }
