@@ -53,8 +53,9 @@ pub enum Command {
     /// source (`--lang rust`, the default: math from the `libm` crate) or a C99 header and
     /// source (`--lang c`); functions without a parameters argument. The C also holds the
     /// controller's kit: PREFIXactuator_forces (checked, the drive's friction included, as
-    /// pgk eval reports it), PREFIXforward_kinematics, PREFIXcheck_state, PREFIXfriction
-    /// and the robot's limits (docs/codegen.md).
+    /// pgk eval reports it), PREFIXforward_kinematics, PREFIXcheck_state, PREFIXfriction,
+    /// the robot's limits, the derivatives of inverse and forward dynamics and
+    /// PREFIXregressor, the regressor of the standard parameters (docs/codegen.md).
     Generate(GenerateArgs),
     /// Forward kinematics: the pose (m, rad) whose actuator positions are Q1..Q6 (m), by
     /// Newton–Raphson on the leg closures; prints JSON {"pose": [...], "iterations": n,
