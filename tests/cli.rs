@@ -321,6 +321,8 @@ fn generate_folds_the_robot_in() {
     let text = std::fs::read_to_string(&out).expect("generated file");
     assert!(!text.contains("p: &Params"), "parameters not folded in");
     assert!(text.contains("pub fn inverse_dynamics("));
+    // The regressor's terms too (docs/model.md section 15), without parameters.
+    assert!(text.contains("pub fn regressor_terms(\n    x: &[f64; 6],"), "regressor_terms");
     assert!(text.contains("libm::"), "no_std math");
     assert!(text.contains("6-PGK default"), "header names the robot");
 }
@@ -343,6 +345,7 @@ fn generate_in_single_precision() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&rs).expect("generated file");
     assert!(text.contains("x: &[f32; 6]"), "f32 inputs");
+    assert!(text.contains("pub fn regressor_terms("), "regressor_terms");
     assert!(text.contains("libm::sqrtf"), "f32 no_std math");
     assert!(!text.contains("f64"), "no f64 left");
     let c_dir = dir.path().join("c");
@@ -362,6 +365,12 @@ fn generate_in_single_precision() {
     assert!(
         c.contains("const float *x") && c.contains("sqrtf("),
         "float C"
+    );
+    let h = std::fs::read_to_string(c_dir.join("pgk_robot.h")).expect("C header");
+    assert!(
+        h.contains("void pgk_regressor_terms(const float *x")
+            && h.contains("int pgk_regressor(const float x[6]"),
+        "the regressor's terms and the kit's regressor in float"
     );
     assert!(!c.contains("double"), "no double left");
     let o = pgk(&[
