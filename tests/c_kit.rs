@@ -811,22 +811,13 @@ fn regressor_cases(
             );
         }
         if cy.status == 0 && cf.status == 0 {
-            let tau: Vec<f64> = (0..6)
-                .map(|i| {
-                    (0..STANDARD)
-                        .map(|k| cy.values[STANDARD * i + k] * pi[k])
-                        .sum()
-                })
-                .collect();
-            let scale = cf.values[..6]
-                .iter()
-                .fold(1.0_f64, |m, v| m.max(v.abs()));
-            for i in 0..6 {
+            let forces = &cf.values[..6];
+            let scale = forces.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+            for (i, (row, f)) in cy.values.chunks(STANDARD).zip(forces).enumerate() {
+                let tau: f64 = row.iter().zip(&pi).map(|(y, p)| y * p).sum();
                 assert!(
-                    (tau[i] - cf.values[i]).abs() <= TOL * scale,
-                    "{what}: (Y·π)_{i} {:e}, τ_{i} {:e}",
-                    tau[i],
-                    cf.values[i]
+                    (tau - f).abs() <= TOL * scale,
+                    "{what}: (Y·π)_{i} {tau:e}, τ_{i} {f:e}"
                 );
             }
         }
@@ -1069,9 +1060,7 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
             "forces: no status {s}: {forces:?}"
         );
     }
-    println!(
-        "regressor by status: {regressor:?}; largest relative difference {worst_regressor:e}"
-    );
+    println!("regressor by status: {regressor:?}; largest relative difference {worst_regressor:e}");
     for s in 0..=6 {
         assert!(
             regressor.get(&s).copied().unwrap_or(0) >= 1,

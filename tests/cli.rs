@@ -322,7 +322,10 @@ fn generate_folds_the_robot_in() {
     assert!(!text.contains("p: &Params"), "parameters not folded in");
     assert!(text.contains("pub fn inverse_dynamics("));
     // The regressor's terms too (docs/model.md section 15), without parameters.
-    assert!(text.contains("pub fn regressor_terms(\n    x: &[f64; 6],"), "regressor_terms");
+    assert!(
+        text.contains("pub fn regressor_terms(\n    x: &[f64; 6],"),
+        "regressor_terms"
+    );
     assert!(text.contains("libm::"), "no_std math");
     assert!(text.contains("6-PGK default"), "header names the robot");
 }
