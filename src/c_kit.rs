@@ -194,7 +194,8 @@ pub fn add(
 /// and the robot's `π` (each value printed by `number`), one item a line.
 fn standard_pairs(params: &Params, number: &dyn Fn(f64) -> String) -> Vec<(&'static str, String)> {
     let strings = |f: &dyn Fn(usize) -> String| -> String {
-        // Letters, digits, `_`, `·`, `/` and `²` only: nothing to escape in C.
+        // Letters, digits, `_`, `·`, `/` and `²` only, nothing to escape in C (the test
+        // below checks).
         let items: Vec<String> = (0..STANDARD).map(|k| format!("\"{}\"", f(k))).collect();
         items.join(",\n    ")
     };
@@ -256,12 +257,13 @@ mod tests {
 
     #[test]
     fn the_standard_names_need_no_escape_in_c() {
-        let pairs = standard_pairs(&Params::default(), &|v| format!("{v:?}"));
-        for (key, value) in pairs {
-            assert!(
-                !value.contains(['\\', '\n']) && value.matches('"').count() % 2 == 0,
-                "{key}: {value}"
-            );
+        for k in 0..STANDARD {
+            for text in [parameter_name(k), standard::name(k).1.to_owned()] {
+                assert!(
+                    !text.is_empty() && !text.contains(['\\', '"', '\n', '?']),
+                    "{k}: {text:?}"
+                );
+            }
         }
     }
 }
