@@ -49,10 +49,10 @@ fn run() -> Result<(), String> {
     for &(conv, fold, name) in builds {
         let mut m = model(conv, fold).map_err(|e| format!("deriving the {name} model: {e}"))?;
         if fold.is_some() {
-            // The checked API never runs the folded build's derivatives or regressor terms;
-            // `pgk generate` emits them for a user's robot.
-            m.functions
-                .retain(|f| !matches!(f.name.as_str(), "residual_derivatives" | "regressor_terms"));
+            // The checked API never runs the folded build's derivatives; `pgk generate`
+            // emits them for a user's robot. Its regressor terms stay (1,268 operations), so
+            // that tests/specialised.rs checks the folded regressor in Rust too.
+            m.functions.retain(|f| f.name != "residual_derivatives");
         }
         let what = match fold {
             None => "all robot parameters symbolic",

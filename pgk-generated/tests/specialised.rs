@@ -56,5 +56,20 @@ fn specialised_matches_parametric() {
         rpy::coriolis_vector(&p, &x, &xd, &mut qa, &mut ra);
         rpy_default::coriolis_vector(&x, &xd, &mut qb, &mut rb);
         close("C·ẋ", &qb, &qa);
+        // The regressor's terms (docs/model.md section 15), as `pgk generate` folds them.
+        let (mut qd_a, mut qd_b, mut ja, mut jb) = ([0.0; 6], [0.0; 6], [0.0; 36], [0.0; 36]);
+        let (mut ywa, mut ywb, mut ysa, mut ysb) = ([0.0; 96], [0.0; 96], [0.0; 18], [0.0; 18]);
+        rpy::regressor_terms(
+            &p, &x, &xd, &xdd, &mut qa, &mut qd_a, &mut ja, &mut ywa, &mut ysa, &mut ra,
+        );
+        rpy_default::regressor_terms(
+            &x, &xd, &xdd, &mut qb, &mut qd_b, &mut jb, &mut ywb, &mut ysb, &mut rb,
+        );
+        close("regressor q", &qb, &qa);
+        close("regressor q̇", &qd_b, &qd_a);
+        close("regressor J", &jb, &ja);
+        close("∂W/∂π", &ywb, &ywa);
+        close("∂f_s/∂π", &ysb, &ysa);
+        close("regressor reach", &rb, &ra);
     }
 }
