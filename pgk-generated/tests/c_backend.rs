@@ -3,10 +3,9 @@
 //! `-std=c99 -Wall -Wextra -Werror` (and the header as C++ with `-Wall -Werror`), and a
 //! driver, written here from the model's function specifications, reads states on stdin
 //! and prints every output; they agree with the generated Rust to 1e-14 relative, on
-//! random states and, parametric, on random robots (the folded `regressor_terms`, which
-//! pgk-generated's folded build lacks, with the parametric Rust at the robot's parameters,
-//! to 1e-12). Through a process rather than FFI, so
-//! the test needs no `unsafe`.
+//! random states and, parametric, on random robots. The default robot's folded C needs
+//! pgk-generated's feature `specialised` (its Rust twin `rpy_default`). Through a process
+//! rather than FFI, so the test needs no `unsafe`.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -14,7 +13,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 
 use pgk_codegen::{COptions, Input, Model, Scalar, generate_c};
-use pgk_generated::{Params, rpy, rpy_default};
+use pgk_generated::{Params, rpy};
 use pgk_models::pgk::{Convention, model};
 use pgk_testkit::{COpt, Rng};
 
@@ -30,12 +29,6 @@ const C_TOL: f64 = 1e-14;
 /// 5e-6), for another C library.
 #[cfg(feature = "f32")]
 const C_TOL_F32: f64 = 5e-6;
-
-/// Relative agreement of a folded C function and the parametric Rust one at the same
-/// robot's parameters (`regressor_terms`, which pgk-generated's folded build does not
-/// have): folding turns parameter products into constants, so the two round differently,
-/// a few ulps of each output's scale (as pgk-generated/tests/specialised.rs).
-const FOLDED_TOL: f64 = 1e-12;
 
 /// Generates `m` as C of `scalar` into `dir` as `NAME.h` and `NAME.c`; returns the files.
 fn write_c_of(dir: &Path, m: &Model, name: &str, scalar: Scalar) -> pgk_codegen::CFiles {
@@ -331,6 +324,17 @@ fn regressor_outputs(p: &Params, [x, xd, xdd]: [&[f64; 6]; 3]) -> Vec<f64> {
     [&q[..], &qd, &j, &yw, &ys, &reach].concat()
 }
 
+/// The outputs of the folded `rpy_default::regressor_terms` in order.
+#[cfg(feature = "specialised")]
+fn folded_regressor_outputs([x, xd, xdd]: [&[f64; 6]; 3]) -> Vec<f64> {
+    let (mut q, mut qd, mut j, mut reach) = ([0.0; 6], [0.0; 6], [0.0; 36], [0.0; 6]);
+    let (mut yw, mut ys) = ([0.0; 96], [0.0; 18]);
+    pgk_generated::rpy_default::regressor_terms(
+        x, xd, xdd, &mut q, &mut qd, &mut j, &mut yw, &mut ys, &mut reach,
+    );
+    [&q[..], &qd, &j, &yw, &ys, &reach].concat()
+}
+
 /// The driver's output for `input`, each line parsed as a double.
 fn run(driver: &Path, input: &str) -> Vec<f64> {
     run_lines(driver, input)
@@ -384,12 +388,13 @@ fn numbers(v: &[f64]) -> String {
     v.iter().map(|x| format!("{x:e}\n")).collect()
 }
 
+#[cfg(feature = "specialised")]
 #[test]
 fn c_of_the_default_robot_equals_the_rust() {
+    use pgk_generated::rpy_default;
     let mut m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
     // As `pgk generate` emits it but without residual_derivatives (the parametric test
-    // below checks its C); regressor_terms last, which pgk-generated's folded build
-    // drops: compared with the parametric Rust at the default robot's parameters.
+    // below checks its C), and regressor_terms last.
     m.functions.retain(|f| f.name != "residual_derivatives");
     assert_eq!(
         m.functions.last().map(|f| f.name.as_str()),
@@ -404,13 +409,12 @@ fn c_of_the_default_robot_equals_the_rust() {
         COpt::Release,
     );
     let mut rng = Rng::new(41);
-    let p = Params::default();
     let (mut input, mut want, mut want_regressor) = (String::new(), Vec::new(), Vec::new());
     for _ in 0..50 {
         let [x, xd, xdd, w] = pgk_testkit::state_near_home(&mut rng);
         input.push_str(&numbers(&[x, xd, xdd, w].concat()));
         want.push(rust_outputs!(rpy_default; &x, &xd, &xdd, &w));
-        want_regressor.push(regressor_outputs(&p, [&x, &xd, &xdd]));
+        want_regressor.push(folded_regressor_outputs([&x, &xd, &xdd]));
     }
     let got = run(&exe, &input);
     let per_case = want[0].len() + want_regressor[0].len();
@@ -422,11 +426,10 @@ fn c_of_the_default_robot_equals_the_rust() {
         regressor.extend_from_slice(b);
     }
     compare(&folded, &want.concat(), "rpy_default");
-    compare_to(
+    compare(
         &regressor,
         &want_regressor.concat(),
-        "rpy_default's regressor_terms against the parametric",
-        FOLDED_TOL,
+        "rpy_default's regressor_terms",
     );
 }
 
@@ -474,7 +477,7 @@ fn parametric_c_equals_the_rust_on_random_robots() {
     compare(&run(&exe, &input), &want, "rpy");
 }
 
-#[cfg(feature = "f32")]
+#[cfg(all(feature = "f32", feature = "specialised"))]
 #[test]
 fn float_c_of_the_default_robot_equals_the_f32_rust() {
     use pgk_generated::rpy_default_f32;

@@ -1,6 +1,7 @@
 //! The specialised build (default robot folded in) computes what the parametric build
-//! computes with `Params::default()`.
+//! computes with `Params::default()` (feature `specialised`).
 
+#![cfg(feature = "specialised")]
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use pgk_generated::{Params, rpy, rpy_default};
