@@ -77,6 +77,23 @@ fn main() {
                 },
             );
             row(
+                "actuator_forces / residual_derivatives (checked, no solve)",
+                &mut |k| {
+                    black_box(robot.actuator_forces(&v(&k.x), &v(&k.xd), &v(&k.xdd), &v(&k.w)))
+                        .unwrap();
+                },
+                &mut |k| {
+                    black_box(robot.residual_derivatives(
+                        &v(&k.x),
+                        &v(&k.xd),
+                        &v(&k.xdd),
+                        &v(&k.w),
+                        &tau_of(k),
+                    ))
+                    .unwrap();
+                },
+            );
+            row(
                 "forward_dynamics / forward_dynamics_derivatives",
                 &mut |k| {
                     let s = State {

@@ -13,6 +13,7 @@ use nalgebra::{Cholesky, Matrix6, SMatrix, U6, Vector6};
 use crate::forward::DynamicsTerms;
 use crate::robot::{actuator_from, arr, by_rods, checked_lu, generated, mat6};
 use crate::{Error, Robot, State};
+use pgk_params::LEGS;
 
 /// The implicit residual `r = M·ẍ + C·ẋ + G − Q_ext − Lᵀ·τ` of the equations of motion
 /// in pose coordinates (N, N·m per rad) and its partial derivatives
@@ -103,7 +104,14 @@ impl Raw {
 }
 
 impl Robot {
-    /// The generated `residual_derivatives` at one state, its reachability checked.
+    /// The outputs of the generated `residual_derivatives` at one state, its reachability
+    /// checked, computed in the pieces of pgk-models' `leg_kernels` (docs/model.md section
+    /// 14): the platform's share of the twist residual `ρ` with its eighteen twist
+    /// partials, each leg's share by the one leg kernel run with that leg's numbers in leg
+    /// 1's place ([`crate::Params::set_first_leg`]), their sums, and the chain rule to the pose
+    /// coordinates. The same quantities as the single generated function, in code small
+    /// enough to stay in the instruction cache (BENCHMARKS.md, "Derivatives of the
+    /// dynamics"); they agree to rounding (`tests/derivatives.rs`).
     fn residual_raw(
         &self,
         x: &[f64; 6],
@@ -112,6 +120,50 @@ impl Robot {
         w: &[f64; 6],
         tau: &[f64; 6],
     ) -> Result<Raw, Error> {
+        let p = self.params();
+        let (mut motion, mut rho, mut platform) = ([0.0; 15], [0.0; 6], [0.0; 6 * 18]);
+        generated!(
+            self,
+            platform_twist_partials(p, x, xd, xdd, w, &mut motion, &mut rho, &mut platform)
+        );
+        // The summed twist columns: 18 of 12 (ρ's six, then q̇'s six).
+        let mut tw = [0.0; 12 * 18];
+        for c in 0..18 {
+            tw[12 * c..12 * c + 6].copy_from_slice(&platform[6 * c..6 * c + 6]);
+        }
+        let mut leg = *p;
+        let mut reach = [0.0; 6];
+        for i in 0..LEGS {
+            leg.set_first_leg(p, i);
+            let (mut share, mut d, mut r) = ([0.0; 6], [0.0; 7 * 18], [0.0; 1]);
+            by_rods!(
+                generated,
+                self,
+                leg_twist_partials
+                    | leg_twist_partials_massless_rods(
+                        &leg,
+                        x,
+                        xd,
+                        xdd,
+                        &motion,
+                        &[tau[i]],
+                        &mut share,
+                        &mut d,
+                        &mut r
+                    )
+            );
+            reach[i] = r[0];
+            for (a, b) in rho.iter_mut().zip(share) {
+                *a += b;
+            }
+            for c in 0..18 {
+                for k in 0..6 {
+                    tw[12 * c + k] += d[7 * c + k];
+                }
+                tw[12 * c + 6 + i] = d[7 * c + 6];
+            }
+        }
+        self.check_reach(&reach)?;
         let mut o = Raw {
             r: [0.0; 6],
             dr_dx: [0.0; 36],
@@ -120,28 +172,22 @@ impl Robot {
             l: [0.0; 36],
             dqd_dx: [0.0; 36],
         };
-        let mut reach = [0.0; 6];
-        by_rods!(
-            generated,
+        generated!(
             self,
-            residual_derivatives
-                | residual_derivatives_massless_rods(
-                    self.params(),
-                    x,
-                    xd,
-                    xdd,
-                    w,
-                    tau,
-                    &mut o.r,
-                    &mut o.dr_dx,
-                    &mut o.dr_dxd,
-                    &mut o.m,
-                    &mut o.l,
-                    &mut o.dqd_dx,
-                    &mut reach
-                )
+            pose_partials(
+                x,
+                xd,
+                xdd,
+                &rho,
+                &tw,
+                &mut o.r,
+                &mut o.dr_dx,
+                &mut o.dr_dxd,
+                &mut o.m,
+                &mut o.l,
+                &mut o.dqd_dx
+            )
         );
-        self.check_reach(&reach)?;
         o.checked()
     }
 

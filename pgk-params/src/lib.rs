@@ -126,6 +126,27 @@ pub struct Params<S = f64> {
     pub coulomb: [S; LEGS],
 }
 
+impl<S: Copy> Params<S> {
+    /// Writes leg `leg`'s (0-based) numbers of `from`, every per-leg field, into leg 1's
+    /// place (index 0) of `self`; the other fields stay. For the generated functions that
+    /// compute one leg's share, leg 1's, for any leg (pgk-models' `leg_kernels`).
+    #[inline]
+    pub fn set_first_leg(&mut self, from: &Params<S>, leg: usize) {
+        self.base[0] = from.base[leg];
+        self.guide[0] = from.guide[leg];
+        self.joint[0] = from.joint[leg];
+        self.rod[0] = from.rod[leg];
+        self.branch[0] = from.branch[leg];
+        self.slider_mass[0] = from.slider_mass[leg];
+        self.stroke[0] = from.stroke[leg];
+        self.max_force[0] = from.max_force[leg];
+        self.rotor_mass[0] = from.rotor_mass[leg];
+        self.rod_mass[0] = from.rod_mass[leg];
+        self.viscous[0] = from.viscous[leg];
+        self.coulomb[0] = from.coulomb[leg];
+    }
+}
+
 impl Params {
     /// Leg `i`'s (0-based) drive friction force at actuator velocity `v` (m/s):
     /// `c_v,i·v + F_c,i·sign(v)` with `sign(0) = 0` (N, docs/model.md section 9).
@@ -702,5 +723,52 @@ impl Default for Params {
     /// The default robot's parameters.
     fn default() -> Params {
         Design::default_robot().params()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every per-leg number of leg `leg` reaches leg 1's place, the fields the generated
+    /// code reads (every per-leg [`Element`]) and the others.
+    #[test]
+    fn set_first_leg_moves_every_per_leg_field() {
+        let mut p = Params::default();
+        for i in 0..LEGS {
+            let k = (i + 1) as f64;
+            p.base[i] = [k, 10.0 + k, 20.0 + k];
+            p.guide[i] = [30.0 + k, 40.0 + k, 50.0 + k];
+            p.joint[i] = [60.0 + k, 70.0 + k, 80.0 + k];
+            p.rod[i] = 90.0 + k;
+            p.branch[i] = if i % 2 == 0 { 1.0 } else { -1.0 };
+            p.slider_mass[i] = 100.0 + k;
+            p.stroke[i] = [110.0 + k, 120.0 + k];
+            p.max_force[i] = 130.0 + k;
+            p.rotor_mass[i] = 140.0 + k;
+            p.rod_mass[i] = 150.0 + k;
+            p.viscous[i] = 160.0 + k;
+            p.coulomb[i] = 170.0 + k;
+        }
+        for leg in 0..LEGS {
+            let mut q = p;
+            q.set_first_leg(&p, leg);
+            for e in Element::all() {
+                let Some(i) = e.leg else {
+                    assert_eq!(e.get(&q).to_bits(), e.get(&p).to_bits(), "{e:?}");
+                    continue;
+                };
+                let want = if i == 0 {
+                    Element { leg: Some(leg), ..e }.get(&p)
+                } else {
+                    e.get(&p)
+                };
+                assert_eq!(e.get(&q).to_bits(), want.to_bits(), "{e:?} for leg {leg}");
+            }
+            assert_eq!(q.stroke[0], p.stroke[leg]);
+            assert_eq!(q.max_force[0], p.max_force[leg]);
+            assert_eq!(q.viscous[0], p.viscous[leg]);
+            assert_eq!(q.coulomb[0], p.coulomb[leg]);
+        }
     }
 }

@@ -49,6 +49,8 @@ pub struct Derivatives {
     pub d_acc: Vec<Vec<Id>>,
     /// `∂q̇/∂x`, row `i` leg `i` (1/s, m/(rad·s)).
     pub d_qd_d_pose: Vec<Vec<Id>>,
+    /// `∂q̇/∂ẋ = L` by the same chain rule, row `i` leg `i` (m/m, m/rad).
+    pub d_qd_d_vel: Vec<Vec<Id>>,
 }
 
 /// Which twist coordinate a direction differentiates by (`k` an axis of OXYZ).
@@ -70,42 +72,98 @@ enum Direction {
 
 /// The derivatives of some expressions in the eighteen twist coordinates, `[k][n]`:
 /// direction `k` (an axis), expression `n`.
-struct TwistColumns {
-    position: Vec<Vec<Id>>,
-    rotation: Vec<Vec<Id>>,
-    velocity: Vec<Vec<Id>>,
-    angular_velocity: Vec<Vec<Id>>,
-    acceleration: Vec<Vec<Id>>,
-    angular_acceleration: Vec<Vec<Id>>,
+pub(super) struct TwistColumns {
+    pub(super) position: Vec<Vec<Id>>,
+    pub(super) rotation: Vec<Vec<Id>>,
+    pub(super) velocity: Vec<Vec<Id>>,
+    pub(super) angular_velocity: Vec<Vec<Id>>,
+    pub(super) acceleration: Vec<Vec<Id>>,
+    pub(super) angular_acceleration: Vec<Vec<Id>>,
+}
+
+impl TwistColumns {
+    /// The eighteen columns in order: positions, turns, velocities, angular velocities,
+    /// accelerations, angular accelerations (three axes each).
+    pub(super) fn all(&self) -> impl Iterator<Item = &Vec<Id>> {
+        self.position
+            .iter()
+            .chain(&self.rotation)
+            .chain(&self.velocity)
+            .chain(&self.angular_velocity)
+            .chain(&self.acceleration)
+            .chain(&self.angular_acceleration)
+    }
+
+    /// The columns of [`TwistColumns::all`]'s order from eighteen columns.
+    pub(super) fn from_all(mut cols: Vec<Vec<Id>>) -> TwistColumns {
+        let mut next = || cols.drain(..3).collect::<Vec<_>>();
+        TwistColumns {
+            position: next(),
+            rotation: next(),
+            velocity: next(),
+            angular_velocity: next(),
+            acceleration: next(),
+            angular_acceleration: next(),
+        }
+    }
+}
+
+/// The symbols `tau_1 … tau_6` of the actuator forces (N) the residual takes.
+pub fn tau_symbols(g: &mut Graph) -> [Symbol; LEGS] {
+    core::array::from_fn(|i| g.symbol(&format!("tau_{}", i + 1)))
 }
 
 /// Derives the residual and its partials from `d`'s twist-form `Q` (new symbols `tau_i`
 /// are created in `g`).
 pub fn derive(g: &mut Graph, d: &Derived) -> Result<Derivatives> {
-    let tau: [Symbol; LEGS] = core::array::from_fn(|i| g.symbol(&format!("tau_{}", i + 1)));
+    let tau = tau_symbols(g);
     let rho = twist_residual(g, d, &tau);
     // What is differentiated: ρ (6) and q̇ (6).
     let mut of = rho.clone();
     of.extend(&d.twist.qd);
     let lets = pgk_codegen::lower::needed_lets(g, &d.lets, std::slice::from_ref(&of));
+    let tc = twist_columns(g, d, &lets, &of)?;
+    from_twist(g, d, tau, &rho, &tc)
+}
+
+/// The derivatives of `of` in the eighteen twist coordinates, each direction carried
+/// through the bindings `lets` in order ([`direction`]).
+pub(super) fn twist_columns(
+    g: &mut Graph,
+    d: &Derived,
+    lets: &[(Symbol, Id)],
+    of: &[Id],
+) -> Result<TwistColumns> {
     let cols = |g: &mut Graph, dir: fn(usize) -> Direction| {
         (0..3)
             .map(|k| {
-                let mut der = direction(g, d, &lets, dir(k))?;
+                let mut der = direction(g, d, lets, dir(k))?;
                 of.iter().map(|&e| der.apply(g, e)).collect()
             })
             .collect::<Result<Vec<Vec<Id>>>>()
     };
-    let tc = TwistColumns {
+    Ok(TwistColumns {
         position: cols(g, Direction::Position)?,
         rotation: cols(g, Direction::Rotation)?,
         velocity: cols(g, Direction::Velocity)?,
         angular_velocity: cols(g, Direction::AngularVelocity)?,
         acceleration: cols(g, Direction::Acceleration)?,
         angular_acceleration: cols(g, Direction::AngularAcceleration)?,
-    };
-    let pose = PoseColumns::of(g, d, &tc)?;
-    let residual = to_pose(g, d, &rho);
+    })
+}
+
+/// The residual `r = blockdiag(I, H)ᵀ·ρ` and its partials in `x`, `ẋ`, `ẍ` from the
+/// twist-space residual `ρ` and the twist columns `tc` of `(ρ, q̇)` (12 expressions each),
+/// by the chain rule ([`PoseColumns`]).
+pub(super) fn from_twist(
+    g: &mut Graph,
+    d: &Derived,
+    tau: [Symbol; LEGS],
+    rho: &[Id],
+    tc: &TwistColumns,
+) -> Result<Derivatives> {
+    let pose = PoseColumns::of(g, d, tc)?;
+    let residual = to_pose(g, d, rho);
     let h = &d.orientation.h;
     let angles = [d.inputs.x[3], d.inputs.x[4], d.inputs.x[5]];
     // r = blockdiag(I, H)ᵀ·ρ: each column of ρ's partials through Hᵀ, and the angles'
@@ -131,6 +189,7 @@ pub fn derive(g: &mut Graph, d: &Derived) -> Result<Derivatives> {
     let dr_dxd = through_h(&pose.vel);
     let dr_dxdd = through_h(&pose.acc);
     let dqd: Vec<Vec<Id>> = pose.pose.iter().map(|c| c[6..].to_vec()).collect();
+    let rates: Vec<Vec<Id>> = pose.vel.iter().map(|c| c[6..].to_vec()).collect();
     let rows = |cols: &[Vec<Id>]| -> Vec<Vec<Id>> {
         (0..6)
             .map(|k| (0..6).map(|j| cols[j][k]).collect())
@@ -143,6 +202,7 @@ pub fn derive(g: &mut Graph, d: &Derived) -> Result<Derivatives> {
         d_vel: rows(&dr_dxd),
         d_acc: rows(&dr_dxdd),
         d_qd_d_pose: rows(&dqd),
+        d_qd_d_vel: rows(&rates),
     })
 }
 
@@ -305,7 +365,7 @@ fn to_pose(g: &mut Graph, d: &Derived, v: &[Id]) -> Vec<Id> {
 /// `Q = blockdiag(I, H)ᵀ·(W − W_ext + Jᵀ·f_s)` and `L = J·blockdiag(I, H)` ([`super::twist`]),
 /// but with `τ` joining the sliders' forces before the one product with `Jᵀ`, so that no
 /// direction differentiates `L` beside `J`.
-fn twist_residual(g: &mut Graph, d: &Derived, tau: &[Symbol; LEGS]) -> Vec<Id> {
+pub(super) fn twist_residual(g: &mut Graph, d: &Derived, tau: &[Symbol; LEGS]) -> Vec<Id> {
     let tw = &d.twist;
     let net: Vec<Id> = (0..LEGS)
         .map(|i| {
@@ -323,3 +383,4 @@ fn twist_residual(g: &mut Graph, d: &Derived, tau: &[Symbol; LEGS]) -> Vec<Id> {
         })
         .collect()
 }
+

@@ -32,6 +32,7 @@
 //! from its twist Jacobian `J`. Tests compare every one of them with the pose form above.
 
 pub mod derivatives;
+pub mod leg_kernels;
 pub mod orientation;
 pub mod regressor;
 pub mod twist;
@@ -1204,6 +1205,7 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     functions.push(rd);
     if with_p {
         functions.extend(massless_rods(&mut g, &d.inputs, &functions)?);
+        functions.extend(leg_kernels::functions(&mut g, &d, &p)?);
     }
     let ins = [&x, &xd, &xdd];
     let rt = regressor_function(&mut g, &d, p_input, ins, &lets, fold_with.as_deref())?;
