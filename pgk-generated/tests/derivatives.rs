@@ -1,5 +1,5 @@
-//! The derivatives of the dynamics (docs/model.md section 14) against the engine's
-//! interpreter evaluating the same derivation, against the mass matrix of the pose-form
+//! The derivatives of the dynamics (docs/model.md section 14), the generated function and
+//! the checked API's pieces, against the engine's interpreter evaluating the same derivation, against the mass matrix of the pose-form
 //! Hessian, and against central finite differences of the checked functions
 //! (`actuator_forces`, `forward_dynamics`, `generalized_forces`), on random robots with
 //! and without rod mass, rotor mass and friction, both conventions.
@@ -206,6 +206,29 @@ fn interpreter(conv: Convention, seed: u64) {
                 assert!(
                     (a - b).abs() <= tol::INTERPRETER * scale,
                     "{conv:?} case {n} output {k}[{i}]: generated {a}, interpreter {b}"
+                );
+            }
+        }
+        // The checked API computes the same outputs in pieces (pgk-models' leg_kernels:
+        // the platform's share, one leg kernel per leg, the chain rule).
+        let rd = robot
+            .residual_derivatives(&x.into(), &xd.into(), &xdd.into(), &w.into(), &tau.into())
+            .unwrap();
+        let row_major = |m: &Matrix6<f64>| m.transpose().as_slice().to_vec();
+        let checked = [
+            rd.residual.as_slice().to_vec(),
+            row_major(&rd.d_pose),
+            row_major(&rd.d_vel),
+            row_major(&rd.d_acc),
+            row_major(&(-rd.d_force.transpose())),
+        ];
+        for (k, (roots, pieces)) in outs.iter().zip(&checked).enumerate() {
+            let want = eval(&g, &d.lets, &mut env, roots).unwrap();
+            let scale = want.iter().fold(1e-300_f64, |m, v| m.max(v.abs()));
+            for (i, (a, b)) in pieces.iter().zip(&want).enumerate() {
+                assert!(
+                    (a - b).abs() <= tol::INTERPRETER * scale,
+                    "{conv:?} case {n} output {k}[{i}]: in pieces {a}, interpreter {b}"
                 );
             }
         }
