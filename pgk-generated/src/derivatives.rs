@@ -71,15 +71,6 @@ struct Raw {
     dqd_dx: [f64; 36],
 }
 
-/// `a`, if every element is finite.
-fn finite<const N: usize>(a: [f64; N]) -> Result<[f64; N], Error> {
-    if a.iter().all(|v| v.is_finite()) {
-        Ok(a)
-    } else {
-        Err(Error::NonFiniteResult)
-    }
-}
-
 /// `m`, if every element is finite.
 fn finite_matrix<const C: usize>(m: SMatrix<f64, 6, C>) -> Result<SMatrix<f64, 6, C>, Error> {
     if m.iter().all(|v| v.is_finite()) {
@@ -90,16 +81,24 @@ fn finite_matrix<const C: usize>(m: SMatrix<f64, 6, C>) -> Result<SMatrix<f64, 6
 }
 
 impl Raw {
+    /// Every output zero, to be written over.
+    const ZERO: Raw = Raw {
+        r: [0.0; 6],
+        dr_dx: [0.0; 36],
+        dr_dxd: [0.0; 36],
+        m: [0.0; 36],
+        l: [0.0; 36],
+        dqd_dx: [0.0; 36],
+    };
+
     /// Every output finite, or [`Error::NonFiniteResult`].
-    fn checked(self) -> Result<Raw, Error> {
-        Ok(Raw {
-            r: finite(self.r)?,
-            dr_dx: finite(self.dr_dx)?,
-            dr_dxd: finite(self.dr_dxd)?,
-            m: finite(self.m)?,
-            l: finite(self.l)?,
-            dqd_dx: finite(self.dqd_dx)?,
-        })
+    fn check(&self) -> Result<(), Error> {
+        let all = [&self.r[..], &self.dr_dx, &self.dr_dxd, &self.m, &self.l, &self.dqd_dx];
+        if all.iter().all(|a| a.iter().all(|v| v.is_finite())) {
+            Ok(())
+        } else {
+            Err(Error::NonFiniteResult)
+        }
     }
 }
 
@@ -119,23 +118,22 @@ impl Robot {
         xdd: &[f64; 6],
         w: &[f64; 6],
         tau: &[f64; 6],
-    ) -> Result<Raw, Error> {
+        o: &mut Raw,
+    ) -> Result<(), Error> {
         let p = self.params();
-        let (mut motion, mut rho, mut platform) = ([0.0; 15], [0.0; 6], [0.0; 6 * 18]);
+        // The summed twist columns, 18 of ρ's six (the platform's share first), and q̇'s,
+        // 18 of the six legs.
+        let (mut motion, mut rho, mut tw, mut twq) =
+            ([0.0; 15], [0.0; 6], [0.0; 6 * 18], [0.0; 6 * 18]);
         generated!(
             self,
-            platform_twist_partials(p, x, xd, xdd, w, &mut motion, &mut rho, &mut platform)
+            platform_twist_partials(p, x, xd, xdd, w, &mut motion, &mut rho, &mut tw)
         );
-        // The summed twist columns: 18 of 12 (ρ's six, then q̇'s six).
-        let mut tw = [0.0; 12 * 18];
-        for c in 0..18 {
-            tw[12 * c..12 * c + 6].copy_from_slice(&platform[6 * c..6 * c + 6]);
-        }
         let mut leg = *p;
         let mut reach = [0.0; 6];
         for i in 0..LEGS {
             leg.set_first_leg(p, i);
-            let (mut share, mut d, mut r) = ([0.0; 6], [0.0; 7 * 18], [0.0; 1]);
+            let (mut share, mut d, mut dqd, mut r) = ([0.0; 6], [0.0; 6 * 18], [0.0; 18], [0.0; 1]);
             by_rods!(
                 generated,
                 self,
@@ -149,6 +147,7 @@ impl Robot {
                         &[tau[i]],
                         &mut share,
                         &mut d,
+                        &mut dqd,
                         &mut r
                     )
             );
@@ -156,22 +155,14 @@ impl Robot {
             for (a, b) in rho.iter_mut().zip(share) {
                 *a += b;
             }
-            for c in 0..18 {
-                for k in 0..6 {
-                    tw[12 * c + k] += d[7 * c + k];
-                }
-                tw[12 * c + 6 + i] = d[7 * c + 6];
+            for (a, b) in tw.iter_mut().zip(d) {
+                *a += b;
+            }
+            for (c, v) in dqd.into_iter().enumerate() {
+                twq[LEGS * c + i] = v;
             }
         }
         self.check_reach(&reach)?;
-        let mut o = Raw {
-            r: [0.0; 6],
-            dr_dx: [0.0; 36],
-            dr_dxd: [0.0; 36],
-            m: [0.0; 36],
-            l: [0.0; 36],
-            dqd_dx: [0.0; 36],
-        };
         generated!(
             self,
             pose_partials(
@@ -180,6 +171,7 @@ impl Robot {
                 xdd,
                 &rho,
                 &tw,
+                &twq,
                 &mut o.r,
                 &mut o.dr_dx,
                 &mut o.dr_dxd,
@@ -188,7 +180,7 @@ impl Robot {
                 &mut o.dqd_dx
             )
         );
-        o.checked()
+        o.check()
     }
 
     /// The implicit residual `r = M·ẍ + C·ẋ + G − Q_ext − Lᵀ·τ` (docs/model.md section 14)
@@ -212,7 +204,8 @@ impl Robot {
             arr("wrench", wrench)?,
             arr("tau", tau)?,
         );
-        let o = self.residual_raw(&x, &xd, &xdd, &w, &tau)?;
+        let mut o = Raw::ZERO;
+        self.residual_raw(&x, &xd, &xdd, &w, &tau, &mut o)?;
         Ok(ResidualDerivatives {
             residual: o.r.into(),
             d_pose: mat6(&o.dr_dx),
@@ -238,17 +231,19 @@ impl Robot {
         xdd: &Vector6<f64>,
         wrench: &Vector6<f64>,
     ) -> Result<InverseDynamicsDerivatives, Error> {
-        Ok(self.inverse_parts(x, xd, xdd, wrench)?.0)
+        let mut o = Raw::ZERO;
+        self.inverse_parts(x, xd, xdd, wrench, &mut o)
     }
 
-    /// The rigid derivatives and the generated outputs they came from.
+    /// The rigid derivatives, and into `o` the residual's outputs they came from.
     fn inverse_parts(
         &self,
         x: &Vector6<f64>,
         xd: &Vector6<f64>,
         xdd: &Vector6<f64>,
         wrench: &Vector6<f64>,
-    ) -> Result<(InverseDynamicsDerivatives, Raw), Error> {
+        o: &mut Raw,
+    ) -> Result<InverseDynamicsDerivatives, Error> {
         let tau = actuator_from(&self.twist_forces(x, xd, xdd, wrench)?)?;
         let (x, xd, xdd, w) = (
             arr("x", x)?,
@@ -256,7 +251,7 @@ impl Robot {
             arr("xdd", xdd)?,
             arr("wrench", wrench)?,
         );
-        let o = self.residual_raw(&x, &xd, &xdd, &w, &tau.into())?;
+        self.residual_raw(&x, &xd, &xdd, &w, &tau.into(), o)?;
         let lt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| o.l[6 * k + i]));
         let lu = checked_lu(&lt)?;
         // The three right-hand sides ∂r/∂x, ∂r/∂ẋ, M side by side: one pass over the factors.
@@ -275,13 +270,12 @@ impl Robot {
             return Err(Error::NonFiniteResult);
         }
         let block = |from: usize| Matrix6::from_fn(|k, j| s[k][from + j]);
-        let d = InverseDynamicsDerivatives {
+        Ok(InverseDynamicsDerivatives {
             tau,
             d_pose: block(0),
             d_vel: block(6),
             d_acc: block(12),
-        };
-        Ok((d, o))
+        })
     }
 
     /// The actuator forces with the drive's friction, `τ = τ_rigid + c_v·q̇ + F_c·sign(q̇)`
@@ -299,7 +293,8 @@ impl Robot {
         xdd: &Vector6<f64>,
         wrench: &Vector6<f64>,
     ) -> Result<InverseDynamicsDerivatives, Error> {
-        let (mut d, o) = self.inverse_parts(x, xd, xdd, wrench)?;
+        let mut o = Raw::ZERO;
+        let mut d = self.inverse_parts(x, xd, xdd, wrench, &mut o)?;
         let p = self.params();
         let l = mat6(&o.l);
         let qd = l * xd;
@@ -383,7 +378,8 @@ impl Robot {
         if !xdd.iter().all(|v| v.is_finite()) {
             return Err(Error::NonFiniteResult);
         }
-        let o = self.residual_raw(&x, &xd, &xdd.into(), &w, &net.into())?;
+        let mut o = Raw::ZERO;
+        self.residual_raw(&x, &xd, &xdd.into(), &w, &net.into(), &mut o)?;
         let (mut dr_dx, mut dr_dxd) = (mat6(&o.dr_dx), mat6(&o.dr_dxd));
         if friction {
             // r = Q − Lᵀ·(τ − f(q̇)): the friction's step adds Lᵀ·diag(c_v)·∂q̇/∂(x, ẋ).

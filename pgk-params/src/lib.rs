@@ -759,7 +759,11 @@ mod tests {
                     continue;
                 };
                 let want = if i == 0 {
-                    Element { leg: Some(leg), ..e }.get(&p)
+                    Element {
+                        leg: Some(leg),
+                        ..e
+                    }
+                    .get(&p)
                 } else {
                     e.get(&p)
                 };

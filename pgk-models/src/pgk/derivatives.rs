@@ -383,4 +383,3 @@ pub(super) fn twist_residual(g: &mut Graph, d: &Derived, tau: &[Symbol; LEGS]) -
         })
         .collect()
 }
-

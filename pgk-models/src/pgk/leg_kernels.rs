@@ -24,12 +24,9 @@ use pgk_codegen::{Function, Input};
 use pgk_params::{Field, LEGS};
 use pgk_symbolic::{Graph, Id, Result, Symbol};
 
-use super::derivatives::{TwistColumns, from_twist, tau_symbols, twist_columns, twist_residual};
 use super::Derived;
+use super::derivatives::{TwistColumns, from_twist, tau_symbols, twist_columns, twist_residual};
 use crate::lagrange::flatten;
-
-/// Expressions per column of a leg's share: `ρ`'s six and `q̇_1`.
-pub const LEG_COLUMN: usize = 7;
 
 /// The twist columns' order, eighteen of them: positions, turns, velocities, angular
 /// velocities, accelerations, angular accelerations (three axes each).
@@ -61,7 +58,12 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
         platform.push((tau[i], zero));
     }
     let (lets, rho, tc) = share(g, d, &tau, &platform)?;
-    let motion: Vec<Id> = rot.iter().chain(&om).chain(&eps).map(|&s| g.sym(s)).collect();
+    let motion: Vec<Id> = rot
+        .iter()
+        .chain(&om)
+        .chain(&eps)
+        .map(|&s| g.sym(s))
+        .collect();
     let d_platform: Vec<Id> = tc.all().flat_map(|c| c[..6].to_vec()).collect();
     let mut out = vec![
         Function::new(
@@ -82,7 +84,11 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
             motion,
             "R (9, row-major), ω (3, rad/s) and ε (3, rad/s²), OXYZ",
         )
-        .output("rho", rho[..6].to_vec(), "W − W_ext: force (N), moment about P (N·m)")
+        .output(
+            "rho",
+            rho[..6].to_vec(),
+            "W − W_ext: force (N), moment about P (N·m)",
+        )
         .output(
             "d",
             d_platform,
@@ -112,11 +118,12 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
         let (lets, rho, tc) = share(g, d, &tau, &leg)?;
         // R, ω and ε are the kernel's inputs, not computed again for each leg.
         let given: Vec<Symbol> = rot.iter().chain(&om).chain(&eps).copied().collect();
-        let lets: Vec<(Symbol, Id)> = lets.into_iter().filter(|(s, _)| !given.contains(s)).collect();
-        let cols: Vec<Id> = tc
-            .all()
-            .flat_map(|c| c[..6].iter().chain(&c[6..7]).copied().collect::<Vec<_>>())
+        let lets: Vec<(Symbol, Id)> = lets
+            .into_iter()
+            .filter(|(s, _)| !given.contains(s))
             .collect();
+        let cols: Vec<Id> = tc.all().flat_map(|c| c[..6].to_vec()).collect();
+        let rates: Vec<Id> = tc.all().map(|c| c[6]).collect();
         let name = if rods {
             "leg_twist_partials"
         } else {
@@ -138,25 +145,43 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
             .input(Input::array("motion", &given))
             .input(Input::array("tau", &tau[..1]))
             .lets(&lets)
-            .output("rho", rho[..6].to_vec(), "the leg's share of ρ (N, N·m about P)")
+            .output(
+                "rho",
+                rho[..6].to_vec(),
+                "the leg's share of ρ (N, N·m about P)",
+            )
             .output(
                 "d",
                 cols,
-                "the partials of the share and of q̇_1, column by column (18 columns of 7)",
+                "the share's partials, column by column (18 columns of 6: the twist \
+                 coordinates in order)",
             )
-            .output("reach", d.reach[..1].to_vec(), "b_1² − c_1 (m²): negative where the leg cannot reach the pose"),
+            .output("dqd", rates, "q̇_1's partials in the same 18 coordinates")
+            .output(
+                "reach",
+                d.reach[..1].to_vec(),
+                "b_1² − c_1 (m²): negative where the leg cannot reach the pose",
+            ),
         );
     }
 
     // The chain rule from the summed shares.
     let rho_in: Vec<Symbol> = (0..6).map(|k| g.symbol(&format!("rho_{k}"))).collect();
-    let cols_in: Vec<Symbol> = (0..TWIST_COLUMNS * 12)
-        .map(|n| g.symbol(&format!("tw_{}_{}", n / 12, n % 12)))
+    let rho_cols: Vec<Symbol> = (0..TWIST_COLUMNS * 6)
+        .map(|n| g.symbol(&format!("tw_{}_{}", n / 6, n % 6)))
+        .collect();
+    let rate_cols: Vec<Symbol> = (0..TWIST_COLUMNS * LEGS)
+        .map(|n| g.symbol(&format!("twq_{}_{}", n / LEGS, n % LEGS)))
         .collect();
     let rho_e: Vec<Id> = rho_in.iter().map(|&s| g.sym(s)).collect();
-    let cols: Vec<Vec<Id>> = cols_in
-        .chunks(12)
-        .map(|c| c.iter().map(|&s| g.sym(s)).collect())
+    let cols: Vec<Vec<Id>> = (0..TWIST_COLUMNS)
+        .map(|c| {
+            rho_cols[6 * c..6 * c + 6]
+                .iter()
+                .chain(&rate_cols[LEGS * c..LEGS * c + LEGS])
+                .map(|&s| g.sym(s))
+                .collect()
+        })
         .collect();
     let dv = from_twist(g, d, tau, &rho_e, &TwistColumns::from_all(cols))?;
     let lets = pgk_codegen::lower::needed_lets(g, &d.lets, &[dv.residual.clone()]);
@@ -164,15 +189,17 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
         Function::new(
             "pose_partials",
             "The residual r = blockdiag(I, H)ᵀ·ρ and its partials in the pose coordinates \
-             (docs/model.md section 14) from ρ and its twist partials with q̇'s \
-             (platform_twist_partials' and the six legs' shares summed), by the chain rule \
+             (docs/model.md section 14) from ρ and its twist partials (platform_twist_\
+             partials' and the six legs' shares summed: tw, 18 columns of 6) and q̇'s \
+             (twq, 18 columns of the six legs), by the chain rule \
              through H, ω(a, ȧ) and ε(a, ȧ, ä): residual_derivatives' outputs.",
         )
         .input(x)
         .input(xd)
         .input(xdd)
         .input(Input::array("rho", &rho_in))
-        .input(Input::array("tw", &cols_in))
+        .input(Input::array("tw", &rho_cols))
+        .input(Input::array("twq", &rate_cols))
         .lets(&lets)
         .output("r", dv.residual, "r (N, N·m per rad)")
         .output("dr_dx", flatten(&dv.d_pose), "∂r/∂x, 6×6 row-major")
