@@ -93,7 +93,14 @@ impl Raw {
 
     /// Every output finite, or [`Error::NonFiniteResult`].
     fn check(&self) -> Result<(), Error> {
-        let all = [&self.r[..], &self.dr_dx, &self.dr_dxd, &self.m, &self.l, &self.dqd_dx];
+        let all = [
+            &self.r[..],
+            &self.dr_dx,
+            &self.dr_dxd,
+            &self.m,
+            &self.l,
+            &self.dqd_dx,
+        ];
         if all.iter().all(|a| a.iter().all(|v| v.is_finite())) {
             Ok(())
         } else {

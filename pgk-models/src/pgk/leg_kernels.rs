@@ -51,13 +51,13 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
 
     // The platform's share: every leg's masses and forces zero.
     let mut platform = Vec::new();
-    for i in 0..LEGS {
+    for (i, &t) in tau.iter().enumerate() {
         for f in leg_masses {
             platform.push((ps.leg(f, i), zero));
         }
-        platform.push((tau[i], zero));
+        platform.push((t, zero));
     }
-    let (lets, rho, tc) = share(g, d, &tau, &platform)?;
+    let Share { lets, of: rho, tc } = share(g, d, &tau, &platform)?;
     let motion: Vec<Id> = rot
         .iter()
         .chain(&om)
@@ -105,17 +105,17 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
         ];
         leg.extend(ps.vec3(Field::Inertia).map(|s| (s, zero)));
         leg.extend(inp.wrench.map(|s| (s, zero)));
-        for i in 0..LEGS {
+        for (i, &t) in tau.iter().enumerate() {
             for f in leg_masses {
                 if i > 0 || (f == Field::RodMass && !rods) {
                     leg.push((ps.leg(f, i), zero));
                 }
             }
             if i > 0 {
-                leg.push((tau[i], zero));
+                leg.push((t, zero));
             }
         }
-        let (lets, rho, tc) = share(g, d, &tau, &leg)?;
+        let Share { lets, of: rho, tc } = share(g, d, &tau, &leg)?;
         // R, ω and ε are the kernel's inputs, not computed again for each leg.
         let given: Vec<Symbol> = rot.iter().chain(&om).chain(&eps).copied().collect();
         let lets: Vec<(Symbol, Id)> = lets
@@ -184,7 +184,16 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
         })
         .collect();
     let dv = from_twist(g, d, tau, &rho_e, &TwistColumns::from_all(cols))?;
-    let lets = pgk_codegen::lower::needed_lets(g, &d.lets, &[dv.residual.clone()]);
+    let outs = [
+        dv.residual.clone(),
+        flatten(&dv.d_pose),
+        flatten(&dv.d_vel),
+        flatten(&dv.d_acc),
+        flatten(&dv.d_qd_d_vel),
+        flatten(&dv.d_qd_d_pose),
+    ];
+    let lets = pgk_codegen::lower::needed_lets(g, &d.lets, &outs);
+    let [r, dr_dx, dr_dxd, m, l, dqd_dx] = outs;
     out.push(
         Function::new(
             "pose_partials",
@@ -201,23 +210,31 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
         .input(Input::array("tw", &rho_cols))
         .input(Input::array("twq", &rate_cols))
         .lets(&lets)
-        .output("r", dv.residual, "r (N, N·m per rad)")
-        .output("dr_dx", flatten(&dv.d_pose), "∂r/∂x, 6×6 row-major")
-        .output("dr_dxd", flatten(&dv.d_vel), "∂r/∂ẋ, 6×6 row-major")
-        .output("m", flatten(&dv.d_acc), "∂r/∂ẍ = M, 6×6 row-major")
-        .output("l", flatten(&dv.d_qd_d_vel), "L = ∂q̇/∂ẋ, 6×6 row-major")
-        .output("dqd_dx", flatten(&dv.d_qd_d_pose), "∂q̇/∂x, 6×6 row-major"),
+        .output("r", r, "r (N, N·m per rad)")
+        .output("dr_dx", dr_dx, "∂r/∂x, 6×6 row-major")
+        .output("dr_dxd", dr_dxd, "∂r/∂ẋ, 6×6 row-major")
+        .output("m", m, "∂r/∂ẍ = M, 6×6 row-major")
+        .output("l", l, "L = ∂q̇/∂ẋ, 6×6 row-major")
+        .output("dqd_dx", dqd_dx, "∂q̇/∂x, 6×6 row-major"),
     );
     Ok(out)
 }
 
-/// One share: the bindings and `(ρ, q̇)` with `subst` applied, and their twist columns.
+/// One share of `(ρ, q̇)`: its bindings, its expressions and their twist columns.
+struct Share {
+    lets: Vec<(Symbol, Id)>,
+    of: Vec<Id>,
+    tc: TwistColumns,
+}
+
+/// The share of `(ρ, q̇)` that `subst` (parameters and forces to zero) leaves, applied to
+/// the bindings and the expressions before the derivation.
 fn share(
     g: &mut Graph,
     d: &Derived,
     tau: &[Symbol; LEGS],
     subst: &[(Symbol, Id)],
-) -> Result<(Vec<(Symbol, Id)>, Vec<Id>, TwistColumns)> {
+) -> Result<Share> {
     let mut of = twist_residual(g, d, tau);
     of.extend(&d.twist.qd);
     let lets = pgk_codegen::lower::needed_lets(g, &d.lets, std::slice::from_ref(&of));
@@ -226,5 +243,5 @@ fn share(
     let lets: Vec<(Symbol, Id)> = lets.iter().zip(new).map(|(&(s, _), e)| (s, e)).collect();
     let of = g.substitute(&of, subst)?;
     let tc = twist_columns(g, d, &lets, &of)?;
-    Ok((lets, of, tc))
+    Ok(Share { lets, of, tc })
 }
