@@ -8,7 +8,7 @@
 //! wrench `(F, N)` at P in OXYZ and the actuator forces `τ` along the guides (N). A matrix
 //! `d_a_d_b` has row `k` for output `a_k` and column `j` for input `b_j`.
 
-use nalgebra::{Cholesky, Matrix6, SMatrix, U6, Vector6};
+use nalgebra::{Cholesky, Matrix6, U6, Vector6};
 
 use crate::forward::DynamicsTerms;
 use crate::robot::{actuator_from, arr, by_rods, checked_lu, generated, mat6};
@@ -71,12 +71,37 @@ struct Raw {
     dqd_dx: [f64; 36],
 }
 
-/// `m`, if every element is finite.
-fn finite_matrix<const C: usize>(m: SMatrix<f64, 6, C>) -> Result<SMatrix<f64, 6, C>, Error> {
-    if m.iter().all(|v| v.is_finite()) {
-        Ok(m)
-    } else {
-        Err(Error::NonFiniteResult)
+/// `M⁻¹·B` in place for the 18 columns of `b` side by side, from the lower triangle of
+/// `l`, the Cholesky factor of `M = L·Lᵀ` (nalgebra's `Cholesky::l_dirty`): forward
+/// substitution `L·Y = B`, then back substitution `Lᵀ·X = Y`, each row by the reciprocal
+/// of its pivot, the columns in one pass (as fast again as nalgebra's solve of a 6×18
+/// right-hand side, measured).
+fn cholesky_solve_columns(l: &Matrix6<f64>, b: &mut [[f64; 18]; 6]) {
+    for i in 0..6 {
+        let mut row = b[i];
+        for k in 0..i {
+            let f = l[(i, k)];
+            for (r, y) in row.iter_mut().zip(&b[k]) {
+                *r -= f * y;
+            }
+        }
+        let inv = 1.0 / l[(i, i)];
+        for (y, r) in b[i].iter_mut().zip(row) {
+            *y = r * inv;
+        }
+    }
+    for i in (0..6).rev() {
+        let mut row = b[i];
+        for k in i + 1..6 {
+            let f = l[(k, i)];
+            for (r, x) in row.iter_mut().zip(&b[k]) {
+                *r -= f * x;
+            }
+        }
+        let inv = 1.0 / l[(i, i)];
+        for (x, r) in b[i].iter_mut().zip(row) {
+            *x = r * inv;
+        }
     }
 }
 
@@ -138,9 +163,10 @@ impl Robot {
         );
         let mut leg = *p;
         let mut reach = [0.0; 6];
+        // Written over by each leg's call.
+        let (mut share, mut d, mut dqd, mut r) = ([0.0; 6], [0.0; 6 * 18], [0.0; 18], [0.0; 1]);
         for i in 0..LEGS {
             leg.set_first_leg(p, i);
-            let (mut share, mut d, mut dqd, mut r) = ([0.0; 6], [0.0; 6 * 18], [0.0; 18], [0.0; 1]);
             by_rods!(
                 generated,
                 self,
@@ -159,14 +185,14 @@ impl Robot {
                     )
             );
             reach[i] = r[0];
-            for (a, b) in rho.iter_mut().zip(share) {
+            for (a, b) in rho.iter_mut().zip(&share) {
                 *a += b;
             }
-            for (a, b) in tw.iter_mut().zip(d) {
+            for (a, b) in tw.iter_mut().zip(&d) {
                 *a += b;
             }
-            for (c, v) in dqd.into_iter().enumerate() {
-                twq[LEGS * c + i] = v;
+            for (c, v) in dqd.iter().enumerate() {
+                twq[LEGS * c + i] = *v;
             }
         }
         self.check_reach(&reach)?;
@@ -395,17 +421,23 @@ impl Robot {
             dr_dxd += lt * cv * l;
         }
         // The three right-hand sides side by side: one pass of the Cholesky solve.
-        let b = SMatrix::<f64, 6, 18>::from_fn(|k, c| match c / 6 {
-            0 => dr_dx[(k, c)],
-            1 => dr_dxd[(k, c - 6)],
-            _ => lt[(k, c - 12)],
+        let mut s: [[f64; 18]; 6] = core::array::from_fn(|k| {
+            core::array::from_fn(|c| match c / 6 {
+                0 => dr_dx[(k, c)],
+                1 => dr_dxd[(k, c - 6)],
+                _ => lt[(k, c - 12)],
+            })
         });
-        let s = finite_matrix(chol.solve(&b))?;
+        cholesky_solve_columns(chol.l_dirty(), &mut s);
+        if !s.iter().flatten().all(|v| v.is_finite()) {
+            return Err(Error::NonFiniteResult);
+        }
+        let block = |from: usize, sign: f64| Matrix6::from_fn(|k, j| sign * s[k][from + j]);
         Ok(ForwardDynamicsDerivatives {
             xdd,
-            d_pose: -s.fixed_columns::<6>(0),
-            d_vel: -s.fixed_columns::<6>(6),
-            d_force: s.fixed_columns::<6>(12).into_owned(),
+            d_pose: block(0, -1.0),
+            d_vel: block(6, -1.0),
+            d_force: block(12, 1.0),
         })
     }
 }
