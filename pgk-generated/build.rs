@@ -49,10 +49,19 @@ fn run() -> Result<(), String> {
     for &(conv, fold, name) in builds {
         let mut m = model(conv, fold).map_err(|e| format!("deriving the {name} model: {e}"))?;
         if fold.is_some() {
-            // The checked API never runs the folded build's derivatives; `pgk generate`
-            // emits them for a user's robot. Its regressor terms stay (1,268 operations), so
-            // that tests/specialised.rs checks the folded regressor in Rust too.
-            m.functions.retain(|f| f.name != "residual_derivatives");
+            // The checked API never runs the folded build's derivatives (the single
+            // function or the leg kernels); `pgk generate` emits them for a user's robot.
+            // Its regressor terms stay (1,268 operations), so that tests/specialised.rs
+            // checks the folded regressor in Rust too.
+            m.functions.retain(|f| {
+                !matches!(
+                    f.name.as_str(),
+                    "residual_derivatives"
+                        | "platform_twist_partials"
+                        | "leg_twist_partials"
+                        | "pose_partials"
+                )
+            });
         }
         let what = match fold {
             None => "all robot parameters symbolic",

@@ -171,6 +171,7 @@ pub fn add(
         ("limits", limits),
     ];
     pairs.extend(standard_pairs(params, &number));
+    pairs.extend(leg_pairs(params, &number));
     pairs.extend(kind.math.iter().map(|(k, v)| (*k, (*v).to_owned())));
     let header = HEADERS
         .iter()
@@ -218,6 +219,28 @@ fn standard_pairs(params: &Params, number: &dyn Fn(f64) -> String) -> Vec<(&'sta
             strings(&|k| standard::name(k).1.to_owned()),
         ),
         ("robot_standard", pi.join(",\n    ")),
+    ]
+}
+
+/// The leg kernel's placeholders: how many numbers a leg has, and each leg's numbers in
+/// the order of its input `leg` (pgk-models' `leg_elements`), one leg a line.
+fn leg_pairs(params: &Params, number: &dyn Fn(f64) -> String) -> Vec<(&'static str, String)> {
+    let elements = pgk_models::pgk::leg_kernels::leg_elements();
+    let legs: Vec<String> = (0..6)
+        .map(|i| {
+            let v: Vec<String> = elements
+                .iter()
+                .map(|e| {
+                    let at = pgk_params::Element { leg: Some(i), ..*e };
+                    number(at.get(params))
+                })
+                .collect();
+            format!("{{{}}}", v.join(", "))
+        })
+        .collect();
+    vec![
+        ("n_leg", elements.len().to_string()),
+        ("leg_numbers", legs.join(",\n    ")),
     ]
 }
 

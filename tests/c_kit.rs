@@ -966,10 +966,15 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
     .enumerate()
     {
         let tmp = tempfile::tempdir().expect("temp dir");
-        let desc = random_robot(&mut rng, k < 2);
+        let mut desc = random_robot(&mut rng, k < 2);
+        if k % 2 == 1 {
+            // Rods with mass: the kit's leg kernel with the rods' terms.
+            desc.design.rod_mass = core::array::from_fn(|_| rng.range(0.2, 1.5));
+        }
         let (path, back) = write_robot(tmp.path(), &desc);
         let robot = Robot::new(back.design.params(), conv).expect("robot");
         assert_eq!(robot.has_friction(), desc.drive.is_some());
+        assert_eq!(back.design.rod_mass, desc.design.rod_mass);
         let exe = build(tmp.path(), &path, conv, "f64");
         let mut states: Vec<[[f64; 6]; 4]> = (0..150).map(|_| state(&mut rng, conv)).collect();
         states.extend(hostile_states(&mut rng, conv));

@@ -218,8 +218,10 @@ impl Robot {
 
     /// The implicit residual `r = M·ẍ + C·ẋ + G − Q_ext − Lᵀ·τ` (docs/model.md section 14)
     /// at actuator forces `τ` (N) and its partial derivatives `∂r/∂x`, `∂r/∂ẋ`,
-    /// `∂r/∂ẍ = M` and `∂r/∂τ = −Lᵀ`, from one generated call. The rigid-body residual:
-    /// `τ` is what the actuators apply to the sliders, net of the drive's friction.
+    /// `∂r/∂ẍ = M` and `∂r/∂τ = −Lᵀ`, from the generated pieces of docs/model.md section
+    /// 14 (the platform's share, one leg kernel run for each leg, the chain rule). The
+    /// rigid-body residual: `τ` is what the actuators apply to the sliders, net of the
+    /// drive's friction.
     /// Checks what [`Robot::generalized_forces`] checks: finite inputs, reachability,
     /// finite results.
     pub fn residual_derivatives(
@@ -315,7 +317,7 @@ impl Robot {
     /// (docs/model.md section 9; `τ_rigid` of
     /// [`Robot::inverse_dynamics_derivatives_rigid`]), and their derivatives: the
     /// friction's own step adds `∂(c_v q̇)/∂x = diag(c_v)·∂q̇/∂x` and
-    /// `∂(c_v q̇)/∂ẋ = diag(c_v)·L` (`∂q̇/∂x` from the same generated call). The Coulomb
+    /// `∂(c_v q̇)/∂ẋ = diag(c_v)·L` (`∂q̇/∂x` from the same generated pieces). The Coulomb
     /// term's derivative is zero wherever `q̇_i ≠ 0`; at `q̇_i = 0` it has none, and it is
     /// taken as zero there too (the one-sided slopes are zero; the jump is
     /// `2·F_c,i`). Without a drive (zero friction) this is the rigid call's result.

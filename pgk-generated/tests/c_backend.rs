@@ -388,14 +388,24 @@ fn numbers(v: &[f64]) -> String {
     v.iter().map(|x| format!("{x:e}\n")).collect()
 }
 
+/// The folded derivatives that pgk-generated's folded build leaves out.
+#[cfg(feature = "specialised")]
+fn derivative_kernel(name: &str) -> bool {
+    matches!(
+        name,
+        "residual_derivatives" | "platform_twist_partials" | "leg_twist_partials" | "pose_partials"
+    )
+}
+
 #[cfg(feature = "specialised")]
 #[test]
 fn c_of_the_default_robot_equals_the_rust() {
     use pgk_generated::rpy_default;
     let mut m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
-    // As `pgk generate` emits it but without residual_derivatives (the parametric test
-    // below checks its C), and regressor_terms last.
-    m.functions.retain(|f| f.name != "residual_derivatives");
+    // As `pgk generate` emits it but without the derivatives (the parametric test below
+    // checks the single function's C, tests/c_kit.rs the leg kernels' through the kit),
+    // and regressor_terms last.
+    m.functions.retain(|f| !derivative_kernel(&f.name));
     assert_eq!(
         m.functions.last().map(|f| f.name.as_str()),
         Some("regressor_terms")
@@ -435,7 +445,18 @@ fn c_of_the_default_robot_equals_the_rust() {
 
 #[test]
 fn parametric_c_equals_the_rust_on_random_robots() {
-    let m = model(Convention::Rpy, None).expect("derives");
+    let mut m = model(Convention::Rpy, None).expect("derives");
+    // The leg kernels take the partial sums of one another as inputs; their folded C is
+    // checked through the C kit's derivatives (tests/c_kit.rs).
+    m.functions.retain(|f| {
+        !matches!(
+            f.name.as_str(),
+            "platform_twist_partials"
+                | "leg_twist_partials"
+                | "leg_twist_partials_massless_rods"
+                | "pose_partials"
+        )
+    });
     let dir = tempfile::tempdir().expect("temp dir");
     let files = write_c(dir.path(), &m, "robot");
     assert!(
@@ -484,7 +505,7 @@ fn float_c_of_the_default_robot_equals_the_f32_rust() {
     let mut m = model(Convention::Rpy, Some(&Params::default())).expect("derives");
     // The functions of rpy_default_f32 (the double test above checks the other two's C).
     m.functions
-        .retain(|f| !matches!(f.name.as_str(), "residual_derivatives" | "regressor_terms"));
+        .retain(|f| !derivative_kernel(&f.name) && f.name != "regressor_terms");
     let dir = tempfile::tempdir().expect("temp dir");
     let files = write_c_of(dir.path(), &m, "robot", Scalar::F32);
     assert!(!files.source.contains("double"), "float throughout");

@@ -9,17 +9,35 @@ struct @p@raw {
     KIT_REAL r[6], dr_dx[36], dr_dxd[36], m[36], l[36], dqd_dx[36];
 };
 
-/* derivatives.rs's residual_raw: the generated call, its reach and finiteness checked. */
+/* Leg i's numbers in leg 1's place, for the leg kernel (pgk-models' leg_elements order). */
+static const KIT_REAL @p@leg_numbers[6][@n_leg@] = {
+    @leg_numbers@
+};
+
+/* derivatives.rs's residual_raw: the residual's outputs in the generated pieces (the
+ * platform's share, the one leg kernel run for each leg, the sums, the chain rule), its
+ * reach and finiteness checked. */
 static int @p@residual_raw(const KIT_REAL x[6], const KIT_REAL xd[6], const KIT_REAL xdd[6],
                            const KIT_REAL w[6], const KIT_REAL tau[6], struct @p@raw *o,
                            struct @p@error *err)
 {
-    KIT_REAL reach[6];
+    KIT_REAL motion[15], rho[6], tw[6 * 18], twq[6 * 18], reach[6];
+    KIT_REAL share[6], d[6 * 18], dqd[18], r[1];
     int s;
-    @p@residual_derivatives(x, xd, xdd, w, tau, o->r, o->dr_dx, o->dr_dxd, o->m, o->l,
-                            o->dqd_dx, reach);
+    @p@platform_twist_partials(x, xd, xdd, w, motion, rho, tw);
+    for (int i = 0; i < 6; ++i) {
+        @p@leg_twist_partials(@p@leg_numbers[i], x, xd, xdd, motion, &tau[i], share, d, dqd, r);
+        reach[i] = r[0];
+        for (int k = 0; k < 6; ++k)
+            rho[k] += share[k];
+        for (int k = 0; k < 6 * 18; ++k)
+            tw[k] += d[k];
+        for (int c = 0; c < 18; ++c)
+            twq[6 * c + i] = dqd[c];
+    }
     if ((s = @p@check_reach(reach, err)))
         return s;
+    @p@pose_partials(x, xd, xdd, rho, tw, twq, o->r, o->dr_dx, o->dr_dxd, o->m, o->l, o->dqd_dx);
     if (!@p@all_finite(o->r, 6) || !@p@all_finite(o->dr_dx, 36) ||
         !@p@all_finite(o->dr_dxd, 36) || !@p@all_finite(o->m, 36) ||
         !@p@all_finite(o->l, 36) || !@p@all_finite(o->dqd_dx, 36))

@@ -2,7 +2,10 @@
 /*
  * The derivatives of the dynamics (docs/model.md section 14; docs/control.md maps them
  * onto an optimal-control model), as the Rust API's (pgk-generated/src/derivatives.rs):
- * the generated @p@residual_derivatives, then one factorisation here. Coordinates as
+ * the residual's partials from the generated pieces (@p@platform_twist_partials, the one
+ * @p@leg_twist_partials run for each leg, @p@pose_partials: the same outputs as the single
+ * @p@residual_derivatives, in code that stays in the instruction cache), then one
+ * factorisation here. Coordinates as
  * everywhere in this file: x the pose (m, rad), xd and xdd its rates and accelerations
  * (m/s, rad/s; m/s², rad/s²; angle rates, not the angular velocity), w the wrench (F, N)
  * at P in OXYZ (N, N·m), tau the actuator forces along the guides (N). Every matrix is

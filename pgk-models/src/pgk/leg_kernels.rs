@@ -21,20 +21,46 @@
 //! other parameters to zero keeps exactly one share, and the shares add up to `ρ`.
 
 use pgk_codegen::{Function, Input};
-use pgk_params::{Field, LEGS};
+use pgk_params::{Element, Field, LEGS};
 use pgk_symbolic::{Graph, Id, Result, Symbol};
 
-use super::Derived;
 use super::derivatives::{TwistColumns, from_twist, tau_symbols, twist_columns, twist_residual};
+use super::{Derived, ParamSymbols};
 use crate::lagrange::flatten;
 
 /// The twist columns' order, eighteen of them: positions, turns, velocities, angular
 /// velocities, accelerations, angular accelerations (three axes each).
 pub const TWIST_COLUMNS: usize = 18;
 
-/// The three functions, and the leg's kernel with every rod's mass zero
-/// (`leg_twist_partials_massless_rods`), for a parametric build.
-pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>> {
+/// How the kernels take the robot's parameters.
+pub enum Build<'a> {
+    /// Every parameter symbolic, read from `p`: the three functions, and the leg's kernel
+    /// once more with every rod's mass zero (`leg_twist_partials_massless_rods`).
+    Parametric,
+    /// One robot's numbers folded in (`map`: each parameter symbol to its number), but
+    /// leg 1's per-leg numbers ([`leg_elements`]) an input `leg` of the leg kernel, so
+    /// that one kernel still serves the six legs; `rods`: whether some rod has mass (else
+    /// the kernel is the massless one).
+    Folded {
+        /// Each parameter symbol and its number.
+        map: &'a [(Symbol, Id)],
+        /// Whether some rod of the robot has mass.
+        rods: bool,
+    },
+}
+
+/// The per-leg parameters of leg 1 in the order of the folded leg kernel's input `leg`
+/// (`pgk_params::Element::all`'s order): the same elements with `leg: Some(i)` are leg
+/// `i`'s numbers.
+pub fn leg_elements() -> Vec<Element> {
+    Element::all()
+        .into_iter()
+        .filter(|e| e.leg == Some(0))
+        .collect()
+}
+
+/// The three functions of the module for `build`.
+pub fn functions(g: &mut Graph, d: &Derived, build: &Build<'_>) -> Result<Vec<Function>> {
     let inp = &d.inputs;
     let ps = &inp.params;
     let zero = g.int(0);
@@ -45,6 +71,7 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
         Input::array("xdd", &inp.xdd),
     );
     let wrench = Input::array("wrench", &inp.wrench);
+    let p = ps.input();
     let rot: Vec<Symbol> = d.rotation.iter().flatten().copied().collect();
     let (om, eps) = (d.twist.omega, d.twist.epsilon);
     let leg_masses = [Field::SliderMass, Field::RotorMass, Field::RodMass];
@@ -98,7 +125,11 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
 
     // Leg 1's share: the platform's, the payload's and the other legs' masses zero, no
     // external wrench, the other legs' forces zero.
-    for rods in [true, false] {
+    let variants: &[bool] = match build {
+        Build::Parametric => &[true, false],
+        Build::Folded { rods, .. } => std::slice::from_ref(rods),
+    };
+    for &rods in variants {
         let mut leg = vec![
             (ps.scalar(Field::PlatformMass), zero),
             (ps.scalar(Field::PayloadMass), zero),
@@ -124,7 +155,7 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
             .collect();
         let cols: Vec<Id> = tc.all().flat_map(|c| c[..6].to_vec()).collect();
         let rates: Vec<Id> = tc.all().map(|c| c[6]).collect();
-        let name = if rods {
+        let name = if rods || matches!(build, Build::Folded { .. }) {
             "leg_twist_partials"
         } else {
             "leg_twist_partials_massless_rods"
@@ -217,7 +248,46 @@ pub fn functions(g: &mut Graph, d: &Derived, p: &Input) -> Result<Vec<Function>>
         .output("l", l, "L = ∂q̇/∂ẋ, 6×6 row-major")
         .output("dqd_dx", dqd_dx, "∂q̇/∂x, 6×6 row-major"),
     );
+    if let Build::Folded { map, .. } = build {
+        for f in &mut out {
+            fold(g, f, map, ps)?;
+        }
+    }
     Ok(out)
+}
+
+/// `f` with `map`'s numbers substituted into its bindings and outputs, and its input `p`
+/// gone; in the leg kernel, leg 1's per-leg parameters stay symbols, the input `leg`
+/// ([`leg_elements`]) in `p`'s place.
+fn fold(g: &mut Graph, f: &mut Function, map: &[(Symbol, Id)], ps: &ParamSymbols) -> Result<()> {
+    let leg_kernel = f.name == "leg_twist_partials";
+    let kept: Vec<Symbol> = if leg_kernel {
+        leg_elements().into_iter().map(|e| ps.get(e)).collect()
+    } else {
+        Vec::new()
+    };
+    let map: Vec<(Symbol, Id)> = map
+        .iter()
+        .filter(|(s, _)| !kept.contains(s))
+        .copied()
+        .collect();
+    let exprs: Vec<Id> = f.lets.iter().map(|&(_, e)| e).collect();
+    let new = g.substitute(&exprs, &map)?;
+    for (l, e) in f.lets.iter_mut().zip(new) {
+        l.1 = e;
+    }
+    for o in &mut f.outputs {
+        o.values = g.substitute(&o.values, &map)?;
+    }
+    let at = f.inputs.iter().position(|i| i.name() == "p");
+    if let Some(at) = at {
+        if leg_kernel {
+            f.inputs[at] = Input::array("leg", &kept);
+        } else {
+            f.inputs.remove(at);
+        }
+    }
+    Ok(())
 }
 
 /// One share of `(ρ, q̇)`: its bindings, its expressions and their twist columns.

@@ -1205,11 +1205,20 @@ pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
     functions.push(rd);
     if with_p {
         functions.extend(massless_rods(&mut g, &d.inputs, &functions)?);
-        functions.extend(leg_kernels::functions(&mut g, &d, &p)?);
+        functions.extend(leg_kernels::functions(
+            &mut g,
+            &d,
+            &leg_kernels::Build::Parametric,
+        )?);
     }
     let ins = [&x, &xd, &xdd];
     let rt = regressor_function(&mut g, &d, p_input, ins, &lets, fold_with.as_deref())?;
     functions.push(rt);
+    if let (Some(map), Some(params)) = (fold_with.as_deref(), fold) {
+        let rods = params.rod_mass.iter().any(|&m| m != 0.0);
+        let build = leg_kernels::Build::Folded { map, rods };
+        functions.extend(leg_kernels::functions(&mut g, &d, &build)?);
+    }
     Ok(Model {
         graph: g,
         functions,
