@@ -283,6 +283,18 @@ fn fold(g: &mut Graph, f: &mut Function, map: &[(Symbol, Id)], ps: &ParamSymbols
     if let Some(at) = at {
         if leg_kernel {
             f.inputs[at] = Input::array("leg", &kept);
+            let names: Vec<String> = leg_elements()
+                .iter()
+                .map(|e| match e.axis {
+                    Some(a) => format!("{}.{}", e.field.name(), ["x", "y", "z"][a]),
+                    None => e.field.name().to_owned(),
+                })
+                .collect();
+            f.doc.push_str(&format!(
+                " With the robot's other numbers folded in, `leg` holds leg i's: {} (m and kg, \
+                 the guide a unit vector, the branch ±1, the rotor's mass the reflected one).",
+                names.join(", ")
+            ));
         } else {
             f.inputs.remove(at);
         }
