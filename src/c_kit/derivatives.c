@@ -73,7 +73,7 @@ static int @p@inverse_derivatives(const KIT_REAL x[6], const KIT_REAL xd[6],
                                   KIT_REAL d_x[36], KIT_REAL d_xd[36], KIT_REAL d_xdd[36],
                                   struct @p@error *err, int rigid)
 {
-    KIT_REAL rods[6], fs[6], qd[6], t[6], lt[6][6];
+    KIT_REAL rods[6], fs[6], qd[6], t[6], lt[6][6], b[6][18], y[6][18];
     struct @p@raw o;
     struct @p@lu f;
     const KIT_REAL *from[3];
@@ -95,7 +95,7 @@ static int @p@inverse_derivatives(const KIT_REAL x[6], const KIT_REAL xd[6],
     }
     if (s != @P@OK)
         return @p@refused_outputs(s, tau, d_x, d_xd, d_xdd);
-    /* ∂τ/∂(x, ẋ, ẍ) = L⁻ᵀ·∂r/∂(x, ẋ, ẍ), column by column. */
+    /* ∂τ/∂(x, ẋ, ẍ) = L⁻ᵀ·∂r/∂(x, ẋ, ẍ): the 18 columns side by side, one pass. */
     from[0] = o.dr_dx;
     from[1] = o.dr_dxd;
     from[2] = o.m;
@@ -103,14 +103,14 @@ static int @p@inverse_derivatives(const KIT_REAL x[6], const KIT_REAL xd[6],
     to[1] = d_xd;
     to[2] = d_xdd;
     for (int n = 0; n < 3; ++n)
-        for (int j = 0; j < 6; ++j) {
-            KIT_REAL col[6], y[6];
-            for (int k = 0; k < 6; ++k)
-                col[k] = from[n][6 * k + j];
-            @p@lu_solve(&f, col, y);
-            for (int i = 0; i < 6; ++i)
-                to[n][6 * i + j] = y[i];
-        }
+        for (int k = 0; k < 6; ++k)
+            for (int j = 0; j < 6; ++j)
+                b[k][6 * n + j] = from[n][6 * k + j];
+    @p@lu_solve_columns(&f, (const KIT_REAL(*)[18])b, y);
+    for (int n = 0; n < 3; ++n)
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 6; ++j)
+                to[n][6 * i + j] = y[i][6 * n + j];
     if (!@p@all_finite(d_x, 36) || !@p@all_finite(d_xd, 36) || !@p@all_finite(d_xdd, 36))
         return @p@refused_outputs(@p@refuse(err, @P@NON_FINITE_RESULT), tau, d_x, d_xd, d_xdd);
 #if @P@HAS_FRICTION
@@ -159,18 +159,36 @@ int @p@inverse_dynamics_derivatives_rigid(const KIT_REAL x[6], const KIT_REAL xd
     return @p@inverse_derivatives(x, xd, xdd, w, tau, dtau_dx, dtau_dxd, dtau_dxdd, err, 1);
 }
 
-/* −M⁻¹·a (sign −1) or M⁻¹·a (sign 1) into out, column by column, c the Cholesky
- * factor of M and a row-major. */
-static void @p@cholesky_columns(const KIT_REAL c[6][6], const KIT_REAL a[36], KIT_REAL sign,
-                                KIT_REAL out[36])
+/* derivatives.rs's cholesky_solve_columns: M⁻¹·B in place for 18 right-hand sides side by
+ * side, from the lower triangle of c, the Cholesky factor of M: forward substitution, then
+ * back substitution, each row by the reciprocal of its pivot, in the Rust's order. */
+static void @p@cholesky_solve_columns(const KIT_REAL c[6][6], KIT_REAL b[6][18])
 {
-    for (int j = 0; j < 6; ++j) {
-        KIT_REAL col[6], y[6];
-        for (int k = 0; k < 6; ++k)
-            col[k] = a[6 * k + j];
-        @p@cholesky_solve_factored(c, col, y);
-        for (int i = 0; i < 6; ++i)
-            out[6 * i + j] = sign * y[i];
+    for (int i = 0; i < 6; ++i) {
+        KIT_REAL row[18];
+        for (int n = 0; n < 18; ++n)
+            row[n] = b[i][n];
+        for (int k = 0; k < i; ++k) {
+            KIT_REAL f = c[i][k];
+            for (int n = 0; n < 18; ++n)
+                row[n] -= f * b[k][n];
+        }
+        KIT_REAL inv = KIT_C(1.0) / c[i][i];
+        for (int n = 0; n < 18; ++n)
+            b[i][n] = row[n] * inv;
+    }
+    for (int i = 5; i >= 0; --i) {
+        KIT_REAL row[18];
+        for (int n = 0; n < 18; ++n)
+            row[n] = b[i][n];
+        for (int k = i + 1; k < 6; ++k) {
+            KIT_REAL f = c[k][i];
+            for (int n = 0; n < 18; ++n)
+                row[n] -= f * b[k][n];
+        }
+        KIT_REAL inv = KIT_C(1.0) / c[i][i];
+        for (int n = 0; n < 18; ++n)
+            b[i][n] = row[n] * inv;
     }
 }
 
@@ -181,6 +199,7 @@ static int @p@forward_derivatives(const KIT_REAL x[6], const KIT_REAL xd[6],
                                   struct @p@error *err, int rigid)
 {
     KIT_REAL m[36], l[36], lt[36], bias[6], reach[6], qd[6], net[6], rhs[6], c[6][6];
+    KIT_REAL b[6][18];
     struct @p@raw o;
     int s;
     if ((s = @p@check_input("x", x, err)) || (s = @p@check_input("xd", xd, err)) ||
@@ -241,9 +260,20 @@ static int @p@forward_derivatives(const KIT_REAL x[6], const KIT_REAL xd[6],
 #else
     (void)rigid;
 #endif
-    @p@cholesky_columns((const KIT_REAL(*)[6])c, o.dr_dx, KIT_C(-1.0), d_x);
-    @p@cholesky_columns((const KIT_REAL(*)[6])c, o.dr_dxd, KIT_C(-1.0), d_xd);
-    @p@cholesky_columns((const KIT_REAL(*)[6])c, lt, KIT_C(1.0), d_tau);
+    /* The three right-hand sides side by side: one pass of the substitution. */
+    for (int k = 0; k < 6; ++k)
+        for (int j = 0; j < 6; ++j) {
+            b[k][j] = o.dr_dx[6 * k + j];
+            b[k][6 + j] = o.dr_dxd[6 * k + j];
+            b[k][12 + j] = lt[6 * k + j];
+        }
+    @p@cholesky_solve_columns((const KIT_REAL(*)[6])c, b);
+    for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) {
+            d_x[6 * i + j] = -b[i][j];
+            d_xd[6 * i + j] = -b[i][6 + j];
+            d_tau[6 * i + j] = b[i][12 + j];
+        }
     if (!@p@all_finite(d_x, 36) || !@p@all_finite(d_xd, 36) || !@p@all_finite(d_tau, 36))
         return @p@refused_outputs(@p@refuse(err, @P@NON_FINITE_RESULT), xdd, d_x, d_xd,
                                   d_tau);

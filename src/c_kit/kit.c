@@ -247,6 +247,38 @@ static void @p@lu_solve(const struct @p@lu *f, const KIT_REAL b[6], KIT_REAL y[6
     }
 }
 
+/* Lu::solve_columns: Y = A⁻¹·B for 18 right-hand sides side by side (b[k][j]: row k of
+ * column j), in one pass over the factors; each column by the operations of lu_solve in
+ * its order, so each equals that column's lu_solve to the bit. */
+static void @p@lu_solve_columns(const struct @p@lu *f, const KIT_REAL b[6][18],
+                                KIT_REAL y[6][18])
+{
+    for (int i = 0; i < 6; ++i) {
+        KIT_REAL s[18];
+        for (int c = 0; c < 18; ++c)
+            s[c] = b[f->perm[i]][c];
+        for (int j = 0; j < i; ++j) {
+            KIT_REAL l = f->lu[i][j];
+            for (int c = 0; c < 18; ++c)
+                s[c] -= l * y[j][c];
+        }
+        for (int c = 0; c < 18; ++c)
+            y[i][c] = s[c];
+    }
+    for (int i = 5; i >= 0; --i) {
+        KIT_REAL s[18];
+        for (int c = 0; c < 18; ++c)
+            s[c] = y[i][c];
+        for (int j = i + 1; j < 6; ++j) {
+            KIT_REAL u = f->lu[i][j];
+            for (int c = 0; c < 18; ++c)
+                s[c] -= u * y[j][c];
+        }
+        for (int c = 0; c < 18; ++c)
+            y[i][c] = s[c] * f->inv_diag[i];
+    }
+}
+
 /* Lu::solve_transposed: z = A⁻ᵀ·b. */
 static void @p@lu_solve_transposed(const struct @p@lu *f, const KIT_REAL b[6], KIT_REAL z[6])
 {
