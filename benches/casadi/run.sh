@@ -16,7 +16,7 @@ rm -rf "$out"
 mkdir -p "$out"
 "$root/target/release/pgk" generate --lang c --robot "$robot" --out "$out/pgk"
 "$python" "$here/generate.py" "$robot" "$out/casadi"
-grep -E 'pgk_(inverse_dynamics|residual_derivatives|simulation_terms|platform_twist_partials|leg_twist_partials|pose_partials):' "$out/pgk/pgk_robot.h"
+grep -E '^ \*   pgk_(inverse_dynamics|residual_derivatives|simulation_terms|platform_twist_partials|leg_twist_partials|pose_partials):' "$out/pgk/pgk_robot.h"
 echo "cc $cflags; $(cc --version | head -1)"
 # shellcheck disable=SC2086 # the flags are words
 cc -std=c99 $cflags -I"$out/pgk" -I"$out/casadi" "$here/harness.c" "$out/pgk/pgk_robot.c" \
