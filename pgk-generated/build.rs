@@ -9,7 +9,7 @@
 //! as one line and a non-zero exit, never a panic.
 
 use pgk_codegen::{Config, LaneOptions, Scalar};
-use pgk_models::pgk::{Convention, model};
+use pgk_models::pgk::{Convention, leg_kernels, model};
 
 /// The functions printed over lanes with the `batch` feature: what a simulation evaluates
 /// at every sample (`simulation_terms`, and the functions it gathers), the mass
@@ -54,13 +54,7 @@ fn run() -> Result<(), String> {
             // Its regressor terms stay (1,268 operations), so that tests/specialised.rs
             // checks the folded regressor in Rust too.
             m.functions.retain(|f| {
-                !matches!(
-                    f.name.as_str(),
-                    "residual_derivatives"
-                        | "platform_twist_partials"
-                        | "leg_twist_partials"
-                        | "pose_partials"
-                )
+                f.name != "residual_derivatives" && !leg_kernels::NAMES.contains(&f.name.as_str())
             });
         }
         let what = match fold {

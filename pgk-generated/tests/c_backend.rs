@@ -14,7 +14,7 @@ use std::process::{Command, Stdio};
 
 use pgk_codegen::{COptions, Input, Model, Scalar, generate_c};
 use pgk_generated::{Params, rpy};
-use pgk_models::pgk::{Convention, model};
+use pgk_models::pgk::{Convention, leg_kernels, model};
 use pgk_testkit::{COpt, Rng};
 
 /// Relative agreement of C and Rust: the same operations in the same order, both IEEE
@@ -388,13 +388,12 @@ fn numbers(v: &[f64]) -> String {
     v.iter().map(|x| format!("{x:e}\n")).collect()
 }
 
-/// The folded derivatives that pgk-generated's folded build leaves out.
+/// The derivatives, the single function and the leg kernels: the parametric ones' C is
+/// checked here (the single function) or through the C kit (tests/c_kit.rs), and
+/// pgk-generated's folded build leaves them out.
 #[cfg(feature = "specialised")]
 fn derivative_kernel(name: &str) -> bool {
-    matches!(
-        name,
-        "residual_derivatives" | "platform_twist_partials" | "leg_twist_partials" | "pose_partials"
-    )
+    name == "residual_derivatives" || leg_kernels::NAMES.contains(&name)
 }
 
 #[cfg(feature = "specialised")]
@@ -448,15 +447,8 @@ fn parametric_c_equals_the_rust_on_random_robots() {
     let mut m = model(Convention::Rpy, None).expect("derives");
     // The leg kernels take the partial sums of one another as inputs; their folded C is
     // checked through the C kit's derivatives (tests/c_kit.rs).
-    m.functions.retain(|f| {
-        !matches!(
-            f.name.as_str(),
-            "platform_twist_partials"
-                | "leg_twist_partials"
-                | "leg_twist_partials_massless_rods"
-                | "pose_partials"
-        )
-    });
+    m.functions
+        .retain(|f| !leg_kernels::NAMES.contains(&f.name.as_str()));
     let dir = tempfile::tempdir().expect("temp dir");
     let files = write_c(dir.path(), &m, "robot");
     assert!(

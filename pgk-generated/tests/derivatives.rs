@@ -198,17 +198,19 @@ fn interpreter(conv: Convention, seed: u64) {
             .set_all(&d.inputs.xdd, &xdd)
             .set_all(&d.inputs.wrench, &w)
             .set_all(&dv.tau, &tau);
-        let got: [&[f64]; 6] = [&o.0, &o.1, &o.2, &o.3, &o.4, &o.5];
-        for (k, (roots, generated)) in outs.iter().zip(got).enumerate() {
-            let want = eval(&g, &d.lets, &mut env, roots).unwrap();
-            let scale = want.iter().fold(1e-300_f64, |m, v| m.max(v.abs()));
-            for (i, (a, b)) in generated.iter().zip(&want).enumerate() {
-                assert!(
-                    (a - b).abs() <= tol::INTERPRETER * scale,
-                    "{conv:?} case {n} output {k}[{i}]: generated {a}, interpreter {b}"
-                );
+        let mut against_interpreter = |what: &str, got: &[&[f64]]| {
+            for (k, (roots, values)) in outs.iter().zip(got).enumerate() {
+                let want = eval(&g, &d.lets, &mut env, roots).unwrap();
+                let scale = want.iter().fold(1e-300_f64, |m, v| m.max(v.abs()));
+                for (i, (a, b)) in values.iter().zip(&want).enumerate() {
+                    assert!(
+                        (a - b).abs() <= tol::INTERPRETER * scale,
+                        "{conv:?} case {n} output {k}[{i}]: {what} {a}, interpreter {b}"
+                    );
+                }
             }
-        }
+        };
+        against_interpreter("generated", &[&o.0, &o.1, &o.2, &o.3, &o.4, &o.5]);
         // The checked API computes the same outputs in pieces (pgk-models' leg_kernels:
         // the platform's share, one leg kernel per leg, the chain rule).
         let rd = robot
@@ -222,16 +224,8 @@ fn interpreter(conv: Convention, seed: u64) {
             row_major(&rd.d_acc),
             row_major(&(-rd.d_force.transpose())),
         ];
-        for (k, (roots, pieces)) in outs.iter().zip(&checked).enumerate() {
-            let want = eval(&g, &d.lets, &mut env, roots).unwrap();
-            let scale = want.iter().fold(1e-300_f64, |m, v| m.max(v.abs()));
-            for (i, (a, b)) in pieces.iter().zip(&want).enumerate() {
-                assert!(
-                    (a - b).abs() <= tol::INTERPRETER * scale,
-                    "{conv:?} case {n} output {k}[{i}]: in pieces {a}, interpreter {b}"
-                );
-            }
-        }
+        let pieces: Vec<&[f64]> = checked.iter().map(Vec::as_slice).collect();
+        against_interpreter("in pieces", &pieces);
         // ∂r/∂ẍ is the mass matrix of the pose-form Hessian.
         let m = robot.mass_matrix(&x.into()).unwrap();
         let m_d = Matrix6::from_row_slice(&o.3);

@@ -28,6 +28,15 @@ use super::derivatives::{TwistColumns, from_twist, tau_symbols, twist_columns, t
 use super::{Derived, ParamSymbols};
 use crate::lagrange::flatten;
 
+/// The functions of this module's parametric build; a folded build has the first, the
+/// second (with the robot's rods) and the last.
+pub const NAMES: [&str; 4] = [
+    "platform_twist_partials",
+    "leg_twist_partials",
+    "leg_twist_partials_massless_rods",
+    "pose_partials",
+];
+
 /// The twist columns' order, eighteen of them: positions, turns, velocities, angular
 /// velocities, accelerations, angular accelerations (three axes each).
 pub const TWIST_COLUMNS: usize = 18;
