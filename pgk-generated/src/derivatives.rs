@@ -1,7 +1,8 @@
 //! The derivatives of the dynamics for model-predictive control, optimal control and
-//! identification (docs/model.md section 14): the implicit residual with its partials from
-//! the one generated function `residual_derivatives`, and from it, by one factorisation
-//! here, the derivatives of inverse and forward dynamics.
+//! identification (docs/model.md section 14): the implicit residual with its partials, the
+//! outputs of the generated `residual_derivatives` computed in its pieces (the platform's
+//! share, one leg kernel run for each leg, the chain rule), and from it, by one
+//! factorisation here, the derivatives of inverse and forward dynamics.
 //!
 //! Coordinates are those of the rest of the API: the pose `x` of the robot's convention
 //! (m, rad), its rates `ẋ` and accelerations `ẍ` (angle rates, not angular velocity), the
@@ -61,7 +62,7 @@ pub struct ForwardDynamicsDerivatives {
     pub d_force: Matrix6<f64>,
 }
 
-/// The generated `residual_derivatives` outputs `(r, ∂r/∂x, ∂r/∂ẋ, M, L, ∂q̇/∂x)`.
+/// The outputs of the generated `residual_derivatives`, `(r, ∂r/∂x, ∂r/∂ẋ, M, L, ∂q̇/∂x)`.
 struct Raw {
     r: [f64; 6],
     dr_dx: [f64; 36],
