@@ -201,7 +201,7 @@ fn ballscrew_kit() -> &'static Kit {
 }
 
 /// One result line of the driver: the status, the error's fields, the numbers after.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 struct Line {
     status: i32,
     leg: usize,
@@ -630,6 +630,54 @@ fn mass_condition(robot: &Robot, x: &Vector6<f64>) -> f64 {
     }
 }
 
+/// `pgk_residual_partials` at `states` (with forces made of each state's accelerations, so
+/// that a non-finite one reaches `tau`) against `Robot::residual_derivatives`: the same
+/// refusals, or each block (r, ∂r/∂x, ∂r/∂ẋ, M, L) within [`TOL`] of its largest
+/// magnitude. Returns how many the C answered.
+fn residual_cases(robot: &Robot, exe: &Path, states: &[[[f64; 6]; 4]], worst: &mut f64) -> usize {
+    let taus: Vec<[f64; 6]> = states.iter().map(|s| s[2].map(|a| 50.0 * a)).collect();
+    let mut input = String::new();
+    for (s, tau) in states.iter().zip(&taus) {
+        input.push_str(&line('E', &[&s[0], &s[1], &s[2], &s[3], tau]));
+    }
+    let lines = run(exe, &input);
+    assert_eq!(lines.len(), states.len());
+    let mut answered = 0;
+    for ((s, tau), c) in states.iter().zip(&taus).zip(&lines) {
+        let [x, xd, xdd, w] = s.map(Vector6::from);
+        let what = format!("residual partials at {s:?}");
+        let rows = |a: &nalgebra::Matrix6<f64>| -> Vec<f64> {
+            (0..36).map(|n| a[(n / 6, n % 6)]).collect()
+        };
+        match robot.residual_derivatives(&x, &xd, &xdd, &w, &Vector6::from(*tau)) {
+            Ok(d) => {
+                assert_eq!(c.values.len(), 150, "{what}: {c:?}");
+                let l = -d.d_force.transpose();
+                let blocks = [
+                    d.residual.iter().copied().collect(),
+                    rows(&d.d_pose),
+                    rows(&d.d_vel),
+                    rows(&d.d_acc),
+                    rows(&l),
+                ];
+                let mut at = 0;
+                for block in &blocks {
+                    let n = block.len();
+                    let line = Line {
+                        values: c.values[at..at + n].to_vec(),
+                        ..c.clone()
+                    };
+                    agree(&what, &line, &Ok(block.clone()), worst);
+                    at += n;
+                }
+                answered += 1;
+            }
+            Err(e) => agree(&what, c, &Err(e), worst),
+        }
+    }
+    answered
+}
+
 /// `pgk_inverse_dynamics_derivatives` (`_rigid`) and `pgk_forward_dynamics_derivatives`
 /// (`_rigid`) at `states` against `Robot::inverse_dynamics_derivatives` (`_rigid`) and
 /// `Robot::forward_dynamics_derivatives_with_friction` (`forward_dynamics_derivatives`),
@@ -986,6 +1034,8 @@ fn the_c_kit_equals_the_rust_api_on_random_robots() {
             &mut derivatives,
             &mut worst_derivative,
         );
+        let answered = residual_cases(&robot, &exe, &states, &mut worst_derivative);
+        assert!(answered >= 100, "{answered} residuals compared");
         // At the edge of the reach only the refusal is compared: q = … ± √(b² − c)
         // there amplifies the two models' rounding past any tolerance.
         let edge = edge_of_reach(&robot, conv);

@@ -67,6 +67,36 @@ static int @p@refused_outputs(int status, KIT_REAL v[6], KIT_REAL a[36], KIT_REA
     return status;
 }
 
+int @p@residual_partials(const KIT_REAL x[6], const KIT_REAL xd[6], const KIT_REAL xdd[6],
+                         const KIT_REAL w[6], const KIT_REAL tau[6], KIT_REAL r[6],
+                         KIT_REAL dr_dx[36], KIT_REAL dr_dxd[36], KIT_REAL m[36],
+                         KIT_REAL l[36], struct @p@error *err)
+{
+    struct @p@raw o;
+    int s;
+    if ((s = @p@check_input("x", x, err)) || (s = @p@check_input("xd", xd, err)) ||
+        (s = @p@check_input("xdd", xdd, err)) || (s = @p@check_input("wrench", w, err)) ||
+        (s = @p@check_input("tau", tau, err)) ||
+        (s = @p@residual_raw(x, xd, xdd, w, tau, &o, err))) {
+        @p@fill_nan(r, 6);
+        @p@fill_nan(dr_dx, 36);
+        @p@fill_nan(dr_dxd, 36);
+        @p@fill_nan(m, 36);
+        @p@fill_nan(l, 36);
+        return s;
+    }
+    for (int i = 0; i < 6; ++i)
+        r[i] = o.r[i];
+    for (int k = 0; k < 36; ++k) {
+        dr_dx[k] = o.dr_dx[k];
+        dr_dxd[k] = o.dr_dxd[k];
+        m[k] = o.m[k];
+        l[k] = o.l[k];
+    }
+    @p@refuse(err, @P@OK);
+    return @P@OK;
+}
+
 /* derivatives.rs's inverse_parts, plus the friction's step unless `rigid`. */
 static int @p@inverse_derivatives(const KIT_REAL x[6], const KIT_REAL xd[6],
                                   const KIT_REAL xdd[6], const KIT_REAL w[6], KIT_REAL tau[6],

@@ -14,6 +14,16 @@
  * NULL); err may be NULL. Refused: status not 0, every output NaN.
  */
 
+/* The implicit residual r = M·ẍ + C·ẋ + G − Q_ext − Lᵀ·τ (N, N·m per rad) at the sliders'
+ * net forces tau (N; the drives' less their friction) and its partials ∂r/∂x, ∂r/∂ẋ,
+ * ∂r/∂ẍ = M (m) and L (l; ∂r/∂τ = −Lᵀ): Robot::residual_derivatives, for collocation
+ * and implicit integrators, with no linear solve. Refuses a non-finite x, xd, xdd, w or
+ * tau (in that order), an unreachable leg and a non-finite result. */
+int @p@residual_partials(const @real@ x[6], const @real@ xd[6], const @real@ xdd[6],
+                         const @real@ w[6], const @real@ tau[6], @real@ r[6],
+                         @real@ dr_dx[36], @real@ dr_dxd[36], @real@ m[36], @real@ l[36],
+                         struct @p@error *err);
+
 /* The actuator forces τ (N) of @p@actuator_forces, the drives' friction included when
  * @P@HAS_FRICTION, and their derivatives ∂τ/∂x (N/m, N/rad), ∂τ/∂ẋ (N·s/m, N·s/rad)
  * and ∂τ/∂ẍ (N·s²/m, N·s²/rad): Robot::inverse_dynamics_derivatives. τ solves the

@@ -10,12 +10,14 @@
  *   J x[6] xd[6] xdd[6] w[6]   pgk_inverse_dynamics_derivatives_rigid
  *   A x[6] xd[6] tau[6] w[6]   pgk_forward_dynamics_derivatives
  *   B x[6] xd[6] tau[6] w[6]   pgk_forward_dynamics_derivatives_rigid
+ *   E x[6] xd[6] xdd[6] w[6] tau[6]   pgk_residual_partials
  *   Y x[6] xd[6] xdd[6]        pgk_regressor
  *   P                          pgk_robot_standard
  *
  * Output: status leg argument index value min max iterations, then the six results (and
  * for K the iterations and residual of the result, for S q then q̇, for I, J, A, B the
- * three 6×6 derivatives after them, row-major; for Y the 6 × PGK_N_STANDARD regressor,
+ * three 6×6 derivatives after them, row-major; for E r, then ∂r/∂x, ∂r/∂ẋ, M and L,
+ * row-major; for Y the 6 × PGK_N_STANDARD regressor,
  * row-major, for P the PGK_N_STANDARD parameters instead). */
 
 #include <stdio.h>
@@ -58,7 +60,7 @@ int main(void)
     static char line[8192];
     while (fgets(line, sizeof line, stdin)) {
         char *p = line + 1;
-        real a[24], out[12], d[2][114], y[2][6 * PGK_N_STANDARD];
+        real a[30], out[12], d[2][150], y[2][6 * PGK_N_STANDARD];
         struct pgk_error e;
         memset(&e, 0x5a, sizeof e); /* every field set by the call, or the test sees garbage */
         int s;
@@ -125,6 +127,17 @@ int main(void)
                 return 3;
             break;
         }
+        case 'E':
+            if (!read_numbers(&p, a, 30))
+                return 2;
+            s = pgk_residual_partials(a, a + 6, a + 12, a + 18, a + 24, d[0], d[0] + 6,
+                                      d[0] + 42, d[0] + 78, d[0] + 114, &e);
+            print_error(s, &e);
+            print_values(d[0], 150);
+            if (pgk_residual_partials(a, a + 6, a + 12, a + 18, a + 24, d[1], d[1] + 6,
+                                      d[1] + 42, d[1] + 78, d[1] + 114, NULL) != s)
+                return 3;
+            break;
         case 'Y':
             if (!read_numbers(&p, a, 18))
                 return 2;
