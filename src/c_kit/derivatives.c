@@ -103,18 +103,13 @@ static int @p@inverse_derivatives(const KIT_REAL x[6], const KIT_REAL xd[6],
                                   KIT_REAL d_x[36], KIT_REAL d_xd[36], KIT_REAL d_xdd[36],
                                   struct @p@error *err, int rigid)
 {
-    KIT_REAL rods[6], fs[6], qd[6], t[6], lt[6][6], b[6][18], y[6][18];
+    KIT_REAL qd[6], t[6], lt[6][6], b[6][18], y[6][18];
     struct @p@raw o;
     struct @p@lu f;
     const KIT_REAL *from[3];
     KIT_REAL *to[3];
-    int s = @p@twist_forces(x, xd, xdd, w, rods, fs, qd, err);
-    if (s == @P@OK) {
-        for (int i = 0; i < 6; ++i)
-            t[i] = rods[i] + fs[i];
-        if (!@p@all_finite(t, 6))
-            s = @p@refuse(err, @P@NON_FINITE_RESULT);
-    }
+    /* τ as pgk_actuator_forces_rigid computes and checks it. */
+    int s = @p@forces(x, xd, xdd, w, t, err, 1);
     if (s == @P@OK)
         s = @p@residual_raw(x, xd, xdd, w, t, &o, err);
     if (s == @P@OK) {

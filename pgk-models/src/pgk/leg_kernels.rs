@@ -25,7 +25,7 @@ use pgk_params::{Element, Field, LEGS};
 use pgk_symbolic::{Graph, Id, Result, Symbol};
 
 use super::derivatives::{TwistColumns, from_twist, tau_symbols, twist_columns, twist_residual};
-use super::{Derived, ParamSymbols};
+use super::{Derived, ParamSymbols, fold_function};
 use crate::lagrange::flatten;
 
 /// The functions of this module's parametric build; a folded build has the first, the
@@ -280,33 +280,21 @@ fn fold(g: &mut Graph, f: &mut Function, map: &[(Symbol, Id)], ps: &ParamSymbols
         .filter(|(s, _)| !kept.contains(s))
         .copied()
         .collect();
-    let exprs: Vec<Id> = f.lets.iter().map(|&(_, e)| e).collect();
-    let new = g.substitute(&exprs, &map)?;
-    for (l, e) in f.lets.iter_mut().zip(new) {
-        l.1 = e;
-    }
-    for o in &mut f.outputs {
-        o.values = g.substitute(&o.values, &map)?;
-    }
-    let at = f.inputs.iter().position(|i| i.name() == "p");
-    if let Some(at) = at {
-        if leg_kernel {
-            f.inputs[at] = Input::array("leg", &kept);
-            let names: Vec<String> = leg_elements()
-                .iter()
-                .map(|e| match e.axis {
-                    Some(a) => format!("{}.{}", e.field.name(), ["x", "y", "z"][a]),
-                    None => e.field.name().to_owned(),
-                })
-                .collect();
-            f.doc.push_str(&format!(
-                " With the robot's other numbers folded in, `leg` holds leg i's: {} (m and kg, \
-                 the guide a unit vector, the branch ±1, the rotor's mass the reflected one).",
-                names.join(", ")
-            ));
-        } else {
-            f.inputs.remove(at);
-        }
+    let at = fold_function(g, f, &map)?;
+    if let (Some(at), true) = (at, leg_kernel) {
+        f.inputs.insert(at, Input::array("leg", &kept));
+        let names: Vec<String> = leg_elements()
+            .iter()
+            .map(|e| match e.axis {
+                Some(a) => format!("{}.{}", e.field.name(), ["x", "y", "z"][a]),
+                None => e.field.name().to_owned(),
+            })
+            .collect();
+        f.doc.push_str(&format!(
+            " With the robot's other numbers folded in, `leg` holds leg i's: {} (m and kg, \
+             the guide a unit vector, the branch ±1, the rotor's mass the reflected one).",
+            names.join(", ")
+        ));
     }
     Ok(())
 }

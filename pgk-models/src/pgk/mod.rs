@@ -995,6 +995,29 @@ fn fold_params(
     Ok(())
 }
 
+/// `f` with `map`'s numbers (each parameter symbol to its constant) substituted into its
+/// bindings and outputs, and without its parameters input `p`: a folded build's function
+/// made from a parametric one. Returns where `p` stood among the inputs, if it did.
+pub(super) fn fold_function(
+    g: &mut Graph,
+    f: &mut Function,
+    map: &[(Symbol, Id)],
+) -> Result<Option<usize>> {
+    let exprs: Vec<Id> = f.lets.iter().map(|&(_, e)| e).collect();
+    let new = g.substitute(&exprs, map)?;
+    for (l, e) in f.lets.iter_mut().zip(new) {
+        l.1 = e;
+    }
+    for o in &mut f.outputs {
+        o.values = g.substitute(&o.values, map)?;
+    }
+    let at = f.inputs.iter().position(|i| i.name() == "p");
+    if let Some(at) = at {
+        f.inputs.remove(at);
+    }
+    Ok(at)
+}
+
 /// The functions to generate for one convention. With `fold`, that robot's numbers are
 /// substituted for the parameter symbols (a specialised build without a `p` input).
 pub fn model(conv: Convention, fold: Option<&Params>) -> Result<Model> {
@@ -1239,28 +1262,8 @@ fn regressor_function(
     fold: Option<&[(Symbol, Id)]>,
 ) -> Result<Function> {
     let mut lets = lets.to_vec();
-    let given = lets.len();
     let cols = regressor::derive(g, d, &mut lets)?;
     let q: Vec<Id> = d.q_sym.iter().map(|&s| g.sym(s)).collect();
-    let mut outs = [
-        q,
-        d.twist.qd.clone(),
-        flatten(&d.twist.jacobian),
-        cols.wrench,
-        cols.slider,
-        d.reach.clone(),
-    ];
-    if let Some(map) = fold {
-        let added: Vec<Id> = lets[given..].iter().map(|&(_, e)| e).collect();
-        let folded = g.substitute(&added, map)?;
-        for (l, e) in lets[given..].iter_mut().zip(folded) {
-            l.1 = e;
-        }
-        for o in &mut outs {
-            *o = g.substitute(o, map)?;
-        }
-    }
-    let [q, qd, j, yw, ys, reach] = outs;
     let mut f = Function::new(
         "regressor_terms",
         "The regressor's generated part (docs/model.md section 15): q, q̇, the twist Jacobian \
@@ -1271,35 +1274,40 @@ fn regressor_function(
     if let Some(p) = p {
         f = f.input(p.clone());
     }
-    Ok(f.input(x.clone())
+    let mut f = f
+        .input(x.clone())
         .input(xd.clone())
         .input(xdd.clone())
         .lets(&lets)
         .output("q", q, "q_i (m)")
-        .output("qd", qd, "q̇_i (m/s)")
+        .output("qd", d.twist.qd.clone(), "q̇_i (m/s)")
         .output(
             "j",
-            j,
+            flatten(&d.twist.jacobian),
             "J, 6×6 row-major: row i is ∂q̇_i/∂(v_P, ω) (m/m, m/rad)",
         )
         .output(
             "yw",
-            yw,
+            cols.wrench,
             "∂W/∂π_k, column by column (6 values each: force N, moment about P N·m, OXYZ), \
              for the platform's m, h (oxyz), I about P (xx, xy, xz, yy, yz, zz) and the rods' \
              masses 1–6",
         )
         .output(
             "ys",
-            ys,
+            cols.slider,
             "∂f_s,i/∂π per leg (N per kg): the sliders' masses 1–6, the rotors' reflected \
              masses 1–6, the rods' masses 1–6",
         )
         .output(
             "reach",
-            reach,
+            d.reach.clone(),
             "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)",
-        ))
+        );
+    if let Some(map) = fold {
+        fold_function(g, &mut f, map)?;
+    }
+    Ok(f)
 }
 
 /// The one generated function of the derivatives ([`derivatives`], docs/model.md section
@@ -1316,21 +1324,6 @@ fn residual_derivatives(
 ) -> Result<Function> {
     let dv = derivatives::derive(g, d)?;
     let tau = Input::array("tau", &dv.tau);
-    let mut outs = [
-        dv.residual,
-        flatten(&dv.d_pose),
-        flatten(&dv.d_vel),
-        flatten(&dv.d_acc),
-        flatten(&d.l),
-        flatten(&dv.d_qd_d_pose),
-        d.reach.clone(),
-    ];
-    if let Some(map) = fold {
-        for o in &mut outs {
-            *o = g.substitute(o, map)?;
-        }
-    }
-    let [r, dr_dx, dr_dxd, m, l, dqd_dx, reach] = outs;
     let mut f = Function::new(
         "residual_derivatives",
         "The implicit residual r = Q − Lᵀ·τ = M·ẍ + C·ẋ + G − Q_ext − Lᵀ·τ at the actuator \
@@ -1342,31 +1335,36 @@ fn residual_derivatives(
     if let Some(p) = p {
         f = f.input(p.clone());
     }
-    Ok(f.input(x.clone())
+    let mut f = f
+        .input(x.clone())
         .input(xd.clone())
         .input(xdd.clone())
         .input(wrench.clone())
         .input(tau)
         .lets(lets)
-        .output("r", r, "r = Q − Lᵀ·τ (N, N·m per rad)")
+        .output("r", dv.residual, "r = Q − Lᵀ·τ (N, N·m per rad)")
         .output(
             "dr_dx",
-            dr_dx,
+            flatten(&dv.d_pose),
             "∂r/∂x, 6×6 row-major: row k is r_k, column j is x_j",
         )
-        .output("dr_dxd", dr_dxd, "∂r/∂ẋ, 6×6 row-major")
-        .output("m", m, "∂r/∂ẍ = M, 6×6 row-major")
-        .output("l", l, "L, 6×6 row-major (∂r/∂τ = −Lᵀ)")
+        .output("dr_dxd", flatten(&dv.d_vel), "∂r/∂ẋ, 6×6 row-major")
+        .output("m", flatten(&dv.d_acc), "∂r/∂ẍ = M, 6×6 row-major")
+        .output("l", flatten(&d.l), "L, 6×6 row-major (∂r/∂τ = −Lᵀ)")
         .output(
             "dqd_dx",
-            dqd_dx,
+            flatten(&dv.d_qd_d_pose),
             "∂q̇/∂x, 6×6 row-major: row i is leg i (1/s, m/(rad·s))",
         )
         .output(
             "reach",
-            reach,
+            d.reach.clone(),
             "b_i² − c_i per leg (m²): negative where leg i cannot reach the pose (docs/model.md section 2)",
-        ))
+        );
+    if let Some(map) = fold {
+        fold_function(g, &mut f, map)?;
+    }
+    Ok(f)
 }
 
 /// The functions that the checked API runs at every sample or step, once more with every
