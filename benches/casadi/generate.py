@@ -1,9 +1,9 @@
 """The 6-PGK's inverse dynamics in CasADi SX and its Jacobians, as C, for the comparison
 with pgk's generated C in benches/casadi/harness.c (BENCHMARKS.md, "CasADi against pgk").
 
-The model is written here from the equations of docs/model.md (sections 1-4, massless
-rods, no drive), in the form pgk-reference uses (Newton-Euler and virtual power), not from
-pgk's generated code:
+Two models of the same robot (docs/model.md sections 1-4, massless rods, no drive), both
+written here from the equations of docs/model.md, not from pgk's generated code. The first
+is in the form pgk-reference uses (Newton-Euler and virtual power):
 
     q_i = b_i + sigma_i sqrt(b_i^2 - c_i),  n_i = d_i - q_i u_i,  n_i.u_i = -sigma_i sqrt(.)
     J row i = [n_i, r_i x n_i] / (n_i.u_i)             (q' = J (v_P, omega))
@@ -11,19 +11,31 @@ pgk's generated code:
     f_s,i = m_i (q''_i + g u_i,z)
     tau = J^-T (W - W_ext) + f_s
 
+The second is the Lagrangian form, as a CasADi user who starts from the robot's energies
+writes it (pgk's own starting point):
+
+    q(x) from the closure as above,  L = dq/dx,  q' = L x'  (CasADi's jacobian, jtimes)
+    T = 1/2 m_o |v_o|^2 + 1/2 omega^T (R J R^T) omega + 1/2 m_p |v_P|^2 + sum 1/2 m_i q'_i^2
+    V = g (m_o Z_o + m_p Z_P + sum m_i q_i u_i,z),  o = P - R p,  omega = H(a) a'
+    M = d2T/dx'2,  h = (d(dT/dx')/dx) x' - dT/dx,  G = dV/dx,  Q_ext = (F, H^T N)
+    tau = L^-T (M x'' + h + G - Q_ext)
+
 with the robot's numbers as constants, as `pgk generate --lang c` folds them. CasADi's
-`jacobian` differentiates tau, its symbolic 6x6 solve included, in x, x' and x''.
+`jacobian` differentiates each tau, its symbolic 6x6 solve included, in x, x' and x''.
 
     python3 generate.py ROBOT.toml OUT_DIR
 
-writes OUT_DIR/casadi_id.c and casadi_id.h with two functions of (x, xd, xdd, w):
-`casadi_id_jac2` (tau, dtau/dx, dtau/dxd) and `casadi_id_jac3` (the same and dtau/dxdd,
-what pgk_inverse_dynamics_derivatives returns), matrices dense and column-major, and
-prints each function's operation count.
+writes OUT_DIR/casadi_id.c and casadi_id.h with five functions of (x, xd, xdd, w):
+of the Newton-Euler model `casadi_id` (tau), `casadi_id_jac2` (tau, dtau/dx, dtau/dxd)
+and `casadi_id_jac3` (the same and dtau/dxdd, what pgk_inverse_dynamics_derivatives
+returns); of the Lagrangian model `casadi_lag_id` (tau) and `casadi_lag_id_jac3` (tau and
+the three Jacobians); matrices dense and column-major. It prints each function's operation
+count, the C file's size and the time taken.
 """
 
 import math
 import sys
+import time
 import tomllib
 from pathlib import Path
 
@@ -131,6 +143,46 @@ def inverse_dynamics(r, x, xd, xdd, w):
     return ca.solve(jac.T, wrench) + ca.vertcat(*fs)
 
 
+def lagrangian_inverse_dynamics(r, x, xd, xdd, w):
+    """tau (N) from the robot's Lagrangian (docs/model.md sections 3-4), as a CasADi user
+    who starts from T and V writes it: L = dq/dx of the closure, M = d2T/dxd2, the
+    Coriolis and centrifugal vector h = (d(dT/dxd)/dx) xd - dT/dx, G = dV/dx, and
+    tau = L^-T (M xdd + h + G - Q_ext)."""
+    pos, a = x[0:3], x[3:6]
+    v, ad = xd[0:3], xd[3:6]
+    rot, h, _ = rpy(a, ad)
+    p = ca.DM(r["p"])
+    qs = []
+    for leg in r["legs"]:
+        u = ca.DM(leg["u"])
+        d = pos + ca.mtimes(rot, ca.DM(leg["c"]) - p) - ca.DM(leg["B"])
+        b = ca.dot(d, u)
+        c = ca.dot(d, d) - leg["rho"] ** 2
+        qs.append(b + leg["sigma"] * ca.sqrt(b * b - c))
+    q = ca.vertcat(*qs)
+    lmat = ca.jacobian(q, x)
+    qd = ca.jtimes(q, x, xd)
+    o = pos - ca.mtimes(rot, p)
+    v_o = ca.jtimes(o, x, xd)
+    omega = ca.mtimes(h, ad)
+    iw = ca.mtimes(ca.mtimes(rot, ca.diag(ca.DM(r["J"]))), rot.T)
+    masses = ca.DM([leg["m"] for leg in r["legs"]])
+    kinetic = 0.5 * (
+        r["m_o"] * ca.dot(v_o, v_o)
+        + ca.dot(omega, ca.mtimes(iw, omega))
+        + r["m_p"] * ca.dot(v, v)
+        + ca.dot(masses, qd * qd)
+    )
+    heights = ca.DM([leg["m"] * leg["u"][2] for leg in r["legs"]])
+    potential = r["g"] * (r["m_o"] * o[2] + r["m_p"] * pos[2] + ca.dot(heights, q))
+    momentum = ca.gradient(kinetic, xd)
+    mass = ca.jacobian(momentum, xd)
+    coriolis = ca.mtimes(ca.jacobian(momentum, x), xd) - ca.gradient(kinetic, x)
+    gravity = ca.gradient(potential, x)
+    q_ext = ca.vertcat(w[0:3], ca.mtimes(h.T, w[3:6]))
+    return ca.solve(lmat.T, ca.mtimes(mass, xdd) + coriolis + gravity - q_ext)
+
+
 def operations(f):
     """The function's arithmetic: its instructions less inputs, outputs and constants."""
     skip = {ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_CONST, ca.OP_PARAMETER}
@@ -140,16 +192,21 @@ def operations(f):
 def main():
     if len(sys.argv) != 3:
         sys.exit("usage: generate.py ROBOT.toml OUT_DIR")
+    start = time.perf_counter()
     r = robot(sys.argv[1])
     out = Path(sys.argv[2])
     x, xd, xdd, w = (ca.SX.sym(n, 6) for n in ("x", "xd", "xdd", "w"))
+    ins = [x, xd, xdd, w]
     tau = inverse_dynamics(r, x, xd, xdd, w)
     dx, dxd, dxdd = (ca.densify(ca.jacobian(tau, v)) for v in (x, xd, xdd))
-    ins = [x, xd, xdd, w]
+    lag = lagrangian_inverse_dynamics(r, x, xd, xdd, w)
+    lag_dx, lag_dxd, lag_dxdd = (ca.densify(ca.jacobian(lag, v)) for v in (x, xd, xdd))
     funcs = [
         ca.Function("casadi_id", ins, [tau]),
         ca.Function("casadi_id_jac2", ins, [tau, dx, dxd]),
         ca.Function("casadi_id_jac3", ins, [tau, dx, dxd, dxdd]),
+        ca.Function("casadi_lag_id", ins, [lag]),
+        ca.Function("casadi_lag_id_jac3", ins, [lag, lag_dx, lag_dxd, lag_dxdd]),
     ]
     gen = ca.CodeGenerator("casadi_id.c", {"with_header": True})
     for f in funcs:
@@ -157,7 +214,11 @@ def main():
         print(f"{f.name()}: {operations(f)} operations ({f.n_instructions()} instructions)")
     out.mkdir(parents=True, exist_ok=True)
     gen.generate(str(out) + "/")
-    print(f"casadi {ca.__version__}: wrote {out}/casadi_id.c and casadi_id.h")
+    size = (out / "casadi_id.c").stat().st_size
+    print(
+        f"casadi {ca.__version__}: wrote {out}/casadi_id.c ({size:,} bytes) and casadi_id.h"
+        f" in {time.perf_counter() - start:.1f} s"
+    )
 
 
 if __name__ == "__main__":

@@ -1,13 +1,15 @@
 /* CasADi's generated inverse dynamics and Jacobians against pgk's generated C, in one
  * process, on the same states (BENCHMARKS.md, "CasADi against pgk"; run.sh builds it).
+ * CasADi's C holds two models of the robot (generate.py): the Newton-Euler and virtual
+ * power form (casadi_id*) and the Lagrangian form (casadi_lag_id*).
  *
- * First the check: at every state both give the same τ, ∂τ/∂x, ∂τ/∂ẋ and ∂τ/∂ẍ (the
- * largest difference of each block, relative to the block's largest magnitude, printed;
- * above 1e-9 the harness stops with exit status 1). Then the timing, in alternating
- * blocks: each block times one pass of pgk's call and one of CasADi's over all states,
- * the order swapped every block, so that the machine's drifts fall on both; per pair it
- * prints the median time per call of each and the median ratio CasADi / pgk with its
- * quartiles over the blocks.
+ * First the check: at every state each model's τ, ∂τ/∂x, ∂τ/∂ẋ and ∂τ/∂ẍ
+ * (casadi_id_jac3, casadi_lag_id_jac3) agree with pgk's (the largest difference of each
+ * block, relative to the block's largest magnitude, printed per model; above 1e-9 the
+ * harness stops with exit status 1). Then the timing, in alternating blocks: each block
+ * times one pass of pgk's call and one of CasADi's over all states, the order swapped every
+ * block, so that the machine's drifts fall on both; per pair it prints the median time per
+ * call of each and the median ratio CasADi / pgk with its quartiles over the blocks.
  *
  * The pairs (same inputs x, ẋ, ẍ, w; pgk's calls check their inputs and the
  * conditioning, CasADi's check nothing):
@@ -15,7 +17,10 @@
  *   pgk_inverse_dynamics_derivatives                      casadi_id_jac2 (τ, ∂τ/∂x, ∂τ/∂ẋ)
  *   pgk_actuator_forces (τ)                               casadi_id (τ)
  *   generated pgk_residual_derivatives (r, ∂r/∂x, ∂r/∂ẋ, M, L, ∂q̇/∂x: no solve,
- *     no check)                                           casadi_id_jac3 */
+ *     no check)                                           casadi_id_jac3
+ *   pgk_inverse_dynamics_derivatives                      casadi_lag_id_jac3 (τ and
+ *                                                           three 6×6, Lagrangian)
+ *   pgk_actuator_forces                                   casadi_lag_id (τ, Lagrangian) */
 
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
@@ -98,31 +103,51 @@ static double now(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* pgk's side of a pair. */
+enum pgk_call { DERIVATIVES, FORCES, RESIDUAL };
+
+static const struct pair {
+    enum pgk_call pgk;
+    casadi_fn casadi;
+    int outputs;
+    const char *pgk_name, *casadi_name;
+} pairs[] = {
+    {DERIVATIVES, casadi_id_jac3, 4, "pgk_inverse_dynamics_derivatives",
+     "casadi_id_jac3 (tau, dx, dxd, dxdd)"},
+    {DERIVATIVES, casadi_id_jac2, 3, "pgk_inverse_dynamics_derivatives",
+     "casadi_id_jac2 (tau, dx, dxd)"},
+    {FORCES, casadi_id, 1, "pgk_actuator_forces", "casadi_id (tau)"},
+    {RESIDUAL, casadi_id_jac3, 4, "pgk_residual_derivatives",
+     "casadi_id_jac3 (tau, dx, dxd, dxdd)"},
+    {DERIVATIVES, casadi_lag_id_jac3, 4, "pgk_inverse_dynamics_derivatives",
+     "casadi_lag_id_jac3 (tau, dx, dxd, dxdd)"},
+    {FORCES, casadi_lag_id, 1, "pgk_actuator_forces", "casadi_lag_id (tau)"},
+};
+#define PAIRS ((int)(sizeof pairs / sizeof pairs[0]))
+
 /* One pass of the pair's side `which` (0 pgk, 1 CasADi) over every state; s per call. */
 static double pass(int pair, int which)
 {
+    const struct pair *c = &pairs[pair];
     double out[114], acc = 0;
     struct pgk_error e;
     double t0 = now();
     for (int k = 0; k < STATES; ++k) {
         const struct state *s = &states[k];
-        if (which == 0 && pair < 2)
+        if (which == 1)
+            call_casadi(c->casadi, s, out, c->outputs);
+        else if (c->pgk == DERIVATIVES)
             pgk_inverse_dynamics_derivatives(s->x, s->xd, s->xdd, s->w, out, out + 6,
                                              out + 42, out + 78, &e);
-        else if (which == 0 && pair == 2)
+        else if (c->pgk == FORCES)
             pgk_actuator_forces(s->x, s->xd, s->xdd, s->w, out, &e);
-        else if (which == 0) {
+        else {
             double raw[186];
             pgk_residual_derivatives(s->x, s->xd, s->xdd, s->w, tau_of[k], raw, raw + 6,
                                      raw + 42, raw + 78, raw + 114, raw + 150, out);
             out[0] = raw[0];
             out[7] = raw[7];
-        } else if (pair == 0 || pair == 3)
-            call_casadi(casadi_id_jac3, s, out, 4);
-        else if (pair == 1)
-            call_casadi(casadi_id_jac2, s, out, 3);
-        else
-            call_casadi(casadi_id, s, out, 1);
+        }
         acc += out[0] + out[7];
     }
     double t = (now() - t0) / STATES;
@@ -142,8 +167,9 @@ static double quantile(double *v, int n, double q)
     return v[(int)(q * (n - 1) + 0.5)];
 }
 
-/* The check: the largest relative difference per block over every state. */
-static int check(void)
+/* The check of one CasADi function of (tau, dx, dxd, dxdd) against pgk: the largest
+ * relative difference per block over every state. */
+static int check(casadi_fn f, const char *name)
 {
     double worst[4] = {0, 0, 0, 0};
     for (int k = 0; k < STATES; ++k) {
@@ -156,7 +182,7 @@ static int check(void)
             return 1;
         }
         memcpy(tau_of[k], p, sizeof tau_of[k]);
-        call_casadi(casadi_id_jac3, s, c, 4);
+        call_casadi(f, s, c, 4);
         for (int b = 0; b < 4; ++b) {
             int n = b == 0 ? 6 : 36, at = b == 0 ? 0 : 6 + 36 * (b - 1);
             double scale = 0, d = 0;
@@ -170,9 +196,9 @@ static int check(void)
             worst[b] = fmax(worst[b], d / scale);
         }
     }
-    printf("check over %d states: largest difference relative to the block's largest value: "
-           "tau %.2e, dtau/dx %.2e, dtau/dxd %.2e, dtau/dxdd %.2e\n",
-           STATES, worst[0], worst[1], worst[2], worst[3]);
+    printf("check of %s over %d states: largest difference relative to the block's largest "
+           "value: tau %.2e, dtau/dx %.2e, dtau/dxd %.2e, dtau/dxdd %.2e\n",
+           name, STATES, worst[0], worst[1], worst[2], worst[3]);
     for (int b = 0; b < 4; ++b)
         if (!(worst[b] <= 1e-9))
             return 1;
@@ -181,21 +207,18 @@ static int check(void)
 
 int main(void)
 {
-    static const char *names[4][2] = {
-        {"pgk_inverse_dynamics_derivatives", "casadi_id_jac3 (tau, dx, dxd, dxdd)"},
-        {"pgk_inverse_dynamics_derivatives", "casadi_id_jac2 (tau, dx, dxd)"},
-        {"pgk_actuator_forces", "casadi_id (tau)"},
-        {"pgk_residual_derivatives", "casadi_id_jac3 (tau, dx, dxd, dxdd)"},
-    };
     casadi_work_fits(casadi_id_jac3_work);
     casadi_work_fits(casadi_id_jac2_work);
     casadi_work_fits(casadi_id_work);
+    casadi_work_fits(casadi_lag_id_jac3_work);
+    casadi_work_fits(casadi_lag_id_work);
     make_states();
-    if (check())
+    if (check(casadi_id_jac3, "casadi_id_jac3") ||
+        check(casadi_lag_id_jac3, "casadi_lag_id_jac3"))
         return 1;
-    printf("%-34s %-38s %10s %10s %22s\n", "pgk", "CasADi", "pgk (ns)", "CasADi (ns)",
+    printf("%-34s %-42s %10s %10s %22s\n", "pgk", "CasADi", "pgk (ns)", "CasADi (ns)",
            "CasADi / pgk");
-    for (int pair = 0; pair < 4; ++pair) {
+    for (int pair = 0; pair < PAIRS; ++pair) {
         static double tp[BLOCKS], tc[BLOCKS], ratio[BLOCKS];
         pass(pair, 0); /* warm the caches */
         pass(pair, 1);
@@ -211,9 +234,9 @@ int main(void)
         }
         double q1 = quantile(ratio, BLOCKS, 0.25), q3 = quantile(ratio, BLOCKS, 0.75);
         double med = quantile(ratio, BLOCKS, 0.5);
-        printf("%-34s %-38s %10.0f %10.0f %8.2fx (%.2f-%.2f)\n", names[pair][0],
-               names[pair][1], 1e9 * quantile(tp, BLOCKS, 0.5), 1e9 * quantile(tc, BLOCKS, 0.5),
-               med, q1, q3);
+        printf("%-34s %-42s %10.0f %10.0f %8.2fx (%.2f-%.2f)\n", pairs[pair].pgk_name,
+               pairs[pair].casadi_name, 1e9 * quantile(tp, BLOCKS, 0.5),
+               1e9 * quantile(tc, BLOCKS, 0.5), med, q1, q3);
     }
     return 0;
 }
