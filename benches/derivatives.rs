@@ -6,14 +6,18 @@
 //! forward dynamics (`Robot::forward_dynamics`) against
 //! `Robot::forward_dynamics_derivatives`, and the generated functions alone
 //! (`inverse_dynamics` against `residual_derivatives`), for the default robot (massless
-//! rods) and the same with 1 kg rods. Run: `cargo bench --bench derivatives` (about two
-//! minutes); BENCHMARKS.md has the table.
+//! rods) and the same with 1 kg rods; then the batched derivatives
+//! (`Robot::…_derivatives_batch`, the residual's pieces over lanes) against one call per
+//! state. Run: `cargo bench --bench derivatives` (about three minutes); BENCHMARKS.md has
+//! the tables.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;
 
-use pgk_generated::{Convention, Params, Robot, State, Vector6, rpy, zxz};
+use pgk_generated::{
+    Convention, DynamicState, Error, LANES, Params, Robot, State, Vector6, lane_code, rpy, zxz,
+};
 
 // The shared states; the shared reference calls are for the other benches.
 #[allow(dead_code)]
@@ -21,13 +25,14 @@ mod common;
 use common::{Case, states};
 #[path = "common/paired.rs"]
 mod paired;
-use paired::paired;
+use paired::{paired, paired_blocks};
 
 fn main() {
     println!(
         "| convention | rods | pair | base (ns) | derivatives (ns) | derivatives / base (median, quartiles) |"
     );
     println!("|---|---|---|---:|---:|---:|");
+    let mut batched = Vec::new();
     for conv in [Convention::Rpy, Convention::Zxz] {
         let cases = states(conv);
         for rods in [false, true] {
@@ -152,6 +157,82 @@ fn main() {
                     black_box((r6, a, b, m, l, d, r));
                 },
             );
+
+            // The batched calls against one call per state, over the same states.
+            let dynamic: Vec<DynamicState> = cases
+                .iter()
+                .map(|k| DynamicState {
+                    x: v(&k.x),
+                    xd: v(&k.xd),
+                    xdd: v(&k.xdd),
+                    wrench: v(&k.w),
+                })
+                .collect();
+            let motion: Vec<State> = dynamic.iter().map(|s| State { x: s.x, xd: s.xd }).collect();
+            let wrenches: Vec<Vector6<f64>> = dynamic.iter().map(|s| s.wrench).collect();
+            let n = cases.len();
+            let mut inv = vec![Err(Error::NonFiniteResult); n];
+            let mut fwd = vec![Err(Error::NonFiniteResult); n];
+            let mut batch_row =
+                |name: &str, batch: &mut dyn FnMut(), per_call: &mut dyn FnMut()| {
+                    let (tb, tp, r) = paired_blocks(batch, per_call);
+                    batched.push(format!(
+                        "| {} | {} | {name} | {tp:.0} | {tb:.0} | {:.2}× ({:.2}–{:.2}) |",
+                        conv.name(),
+                        if rods { "1 kg" } else { "massless" },
+                        r[1],
+                        r[0],
+                        r[2]
+                    ));
+                };
+            batch_row(
+                "inverse_dynamics_derivatives_rigid",
+                &mut || {
+                    robot.inverse_dynamics_derivatives_rigid_batch(black_box(&dynamic), &mut inv);
+                    assert!(inv.iter().all(Result::is_ok));
+                },
+                &mut || {
+                    for s in &dynamic {
+                        black_box(robot.inverse_dynamics_derivatives_rigid(
+                            black_box(&s.x),
+                            &s.xd,
+                            &s.xdd,
+                            &s.wrench,
+                        ))
+                        .unwrap();
+                    }
+                },
+            );
+            batch_row(
+                "forward_dynamics_derivatives",
+                &mut || {
+                    robot.forward_dynamics_derivatives_batch(
+                        black_box(&motion),
+                        &taus,
+                        &wrenches,
+                        &mut fwd,
+                    );
+                    assert!(fwd.iter().all(Result::is_ok));
+                },
+                &mut || {
+                    for ((s, t), w) in motion.iter().zip(&taus).zip(&wrenches) {
+                        black_box(robot.forward_dynamics_derivatives(black_box(s), t, w)).unwrap();
+                    }
+                },
+            );
         }
+    }
+    println!();
+    println!(
+        "Batched ({LANES} states a call, kernels: {:?}):",
+        lane_code()
+    );
+    println!();
+    println!(
+        "| convention | rods | function | per call (ns/state) | batched (ns/state) | per call / batched (median, quartiles) |"
+    );
+    println!("|---|---|---|---:|---:|---:|");
+    for r in &batched {
+        println!("{r}");
     }
 }

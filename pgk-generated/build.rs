@@ -13,9 +13,10 @@ use pgk_models::pgk::{Convention, leg_kernels, model};
 
 /// The functions printed over lanes with the `batch` feature: what a simulation evaluates
 /// at every sample (`simulation_terms`, and the functions it gathers), the mass
-/// matrix, the `…_massless_rods` variants of these that pgk-models makes, and the
-/// regressor's terms (`Robot::regressor_batch`).
-const BATCHED: [&str; 12] = [
+/// matrix, the `…_massless_rods` variants of these that pgk-models makes, the
+/// regressor's terms (`Robot::regressor_batch`) and the residual derivatives' pieces
+/// (`leg_kernels::NAMES`, for the batched derivatives of `derivatives_batch.rs`).
+const BATCHED: [&str; 16] = [
     "actuator_positions",
     "actuator_velocities",
     "actuator_accelerations",
@@ -28,6 +29,10 @@ const BATCHED: [&str; 12] = [
     "inverse_dynamics_massless_rods",
     "simulation_terms_massless_rods",
     "regressor_terms",
+    leg_kernels::NAMES[0],
+    leg_kernels::NAMES[1],
+    leg_kernels::NAMES[2],
+    leg_kernels::NAMES[3],
 ];
 
 fn run() -> Result<(), String> {

@@ -16,21 +16,21 @@
 //! lane stays in that lane). Nothing allocates.
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-use pgk_params::Convention;
 
 use crate::lanes::{LANES, Lane};
 use crate::robot::{Forces, TwistForces, actuator_from, arr, by_rods, finite_solution, solve_rows};
 use crate::{DynamicState, Error, Evaluation, Robot};
 
 /// Calls the batched generated function `$f` of the robot's convention.
-macro_rules! lanes {
+macro_rules! lanes_impl {
     ($self:ident, $f:ident($($arg:expr),* $(,)?)) => {
         match $self.convention() {
-            Convention::Rpy => crate::rpy_lanes::$f($($arg),*),
-            Convention::Zxz => crate::zxz_lanes::$f($($arg),*),
+            pgk_params::Convention::Rpy => crate::rpy_lanes::$f($($arg),*),
+            pgk_params::Convention::Zxz => crate::zxz_lanes::$f($($arg),*),
         }
     };
 }
+pub(crate) use lanes_impl as lanes;
 
 /// `D` lane values, each zero.
 fn zeros<const D: usize>() -> [Lane; D] {

@@ -62,14 +62,38 @@ pub struct ForwardDynamicsDerivatives {
     pub d_force: Matrix6<f64>,
 }
 
-/// The outputs of the generated `residual_derivatives`, `(r, ∂r/∂x, ∂r/∂ẋ, M, L, ∂q̇/∂x)`.
-struct Raw {
-    r: [f64; 6],
-    dr_dx: [f64; 36],
-    dr_dxd: [f64; 36],
-    m: [f64; 36],
-    l: [f64; 36],
-    dqd_dx: [f64; 36],
+/// The outputs of the generated `residual_derivatives`, `(r, ∂r/∂x, ∂r/∂ẋ, M, L, ∂q̇/∂x)`,
+/// each 6×6 row-major.
+pub(crate) struct Raw {
+    pub(crate) r: [f64; 6],
+    pub(crate) dr_dx: [f64; 36],
+    pub(crate) dr_dxd: [f64; 36],
+    pub(crate) m: [f64; 36],
+    pub(crate) l: [f64; 36],
+    pub(crate) dqd_dx: [f64; 36],
+}
+
+/// Where a derivative call evaluates the residual: its inputs, checked, and the actuator
+/// forces `τ` (N) of the residual.
+pub(crate) struct At {
+    pub(crate) x: [f64; 6],
+    pub(crate) xd: [f64; 6],
+    pub(crate) xdd: [f64; 6],
+    pub(crate) w: [f64; 6],
+    pub(crate) tau: [f64; 6],
+}
+
+/// What the forward derivatives need besides the residual's outputs.
+pub(crate) struct ForwardAt {
+    /// The residual's point: `ẍ` of forward dynamics, `τ` net of friction.
+    pub(crate) at: At,
+    /// `ẍ` as [`Robot::forward_dynamics`] gives it.
+    xdd: Vector6<f64>,
+    /// `L` and `Lᵀ`.
+    l: Matrix6<f64>,
+    lt: Matrix6<f64>,
+    /// The Cholesky factorisation of `M`.
+    chol: Cholesky<f64, U6>,
 }
 
 /// `M⁻¹·B` in place for the 18 columns of `b` side by side, from the lower triangle of
@@ -108,7 +132,7 @@ fn cholesky_solve_columns(l: &Matrix6<f64>, b: &mut [[f64; 18]; 6]) {
 
 impl Raw {
     /// Every output zero, to be written over.
-    const ZERO: Raw = Raw {
+    pub(crate) const ZERO: Raw = Raw {
         r: [0.0; 6],
         dr_dx: [0.0; 36],
         dr_dxd: [0.0; 36],
@@ -118,7 +142,7 @@ impl Raw {
     };
 
     /// Every output finite, or [`Error::NonFiniteResult`].
-    fn check(&self) -> Result<(), Error> {
+    pub(crate) fn check(&self) -> Result<(), Error> {
         let all = [
             &self.r[..],
             &self.dr_dx,
@@ -144,7 +168,7 @@ impl Robot {
     /// coordinates. The same quantities as the single generated function, in code small
     /// enough to stay in the instruction cache (BENCHMARKS.md, "Derivatives of the
     /// dynamics"); they agree to rounding (`tests/derivatives.rs`).
-    fn residual_raw(
+    pub(crate) fn residual_raw(
         &self,
         x: &[f64; 6],
         xd: &[f64; 6],
@@ -280,38 +304,55 @@ impl Robot {
         wrench: &Vector6<f64>,
         o: &mut Raw,
     ) -> Result<InverseDynamicsDerivatives, Error> {
+        let at = self.inverse_at(x, xd, xdd, wrench)?;
+        self.residual_raw(&at.x, &at.xd, &at.xdd, &at.w, &at.tau, o)?;
+        inverse_from(&at, o)
+    }
+
+    /// The inverse derivatives' first step: the rigid actuator forces, checked as
+    /// [`Robot::actuator_forces`] checks them, and the inputs.
+    pub(crate) fn inverse_at(
+        &self,
+        x: &Vector6<f64>,
+        xd: &Vector6<f64>,
+        xdd: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<At, Error> {
         let tau = actuator_from(&self.twist_forces(x, xd, xdd, wrench)?)?;
-        let (x, xd, xdd, w) = (
-            arr("x", x)?,
-            arr("xd", xd)?,
-            arr("xdd", xdd)?,
-            arr("wrench", wrench)?,
-        );
-        self.residual_raw(&x, &xd, &xdd, &w, &tau.into(), o)?;
-        let lt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| o.l[6 * k + i]));
-        let lu = checked_lu(&lt)?;
-        // The three right-hand sides ∂r/∂x, ∂r/∂ẋ, M side by side: one pass over the factors.
-        let b: [[f64; 18]; 6] = core::array::from_fn(|k| {
-            core::array::from_fn(|c| {
-                let j = c % 6;
-                match c / 6 {
-                    0 => o.dr_dx[6 * k + j],
-                    1 => o.dr_dxd[6 * k + j],
-                    _ => o.m[6 * k + j],
-                }
-            })
-        });
-        let s = lu.solve_columns(&b);
-        if !s.iter().flatten().all(|v| v.is_finite()) {
-            return Err(Error::NonFiniteResult);
-        }
-        let block = |from: usize| Matrix6::from_fn(|k, j| s[k][from + j]);
-        Ok(InverseDynamicsDerivatives {
-            tau,
-            d_pose: block(0),
-            d_vel: block(6),
-            d_acc: block(12),
+        Ok(At {
+            x: arr("x", x)?,
+            xd: arr("xd", xd)?,
+            xdd: arr("xdd", xdd)?,
+            w: arr("wrench", wrench)?,
+            tau: tau.into(),
         })
+    }
+
+    /// [`Robot::inverse_dynamics_derivatives`] from the rigid ones `d` and the residual's
+    /// outputs `o` they came from: the friction's step.
+    pub(crate) fn derivatives_with_friction(
+        &self,
+        mut d: InverseDynamicsDerivatives,
+        o: &Raw,
+        xd: &[f64; 6],
+    ) -> Result<InverseDynamicsDerivatives, Error> {
+        let p = self.params();
+        let l = mat6(&o.l);
+        let qd = l * Vector6::from(*xd);
+        let dqd_dx = mat6(&o.dqd_dx);
+        for i in 0..6 {
+            d.tau[i] += p.friction(i, qd[i]);
+            let cv = p.viscous[i];
+            for j in 0..6 {
+                d.d_pose[(i, j)] += cv * dqd_dx[(i, j)];
+                d.d_vel[(i, j)] += cv * l[(i, j)];
+            }
+        }
+        if d.tau.iter().all(|v| v.is_finite()) {
+            Ok(d)
+        } else {
+            Err(Error::NonFiniteResult)
+        }
     }
 
     /// The actuator forces with the drive's friction, `τ = τ_rigid + c_v·q̇ + F_c·sign(q̇)`
@@ -330,24 +371,8 @@ impl Robot {
         wrench: &Vector6<f64>,
     ) -> Result<InverseDynamicsDerivatives, Error> {
         let mut o = Raw::ZERO;
-        let mut d = self.inverse_parts(x, xd, xdd, wrench, &mut o)?;
-        let p = self.params();
-        let l = mat6(&o.l);
-        let qd = l * xd;
-        let dqd_dx = mat6(&o.dqd_dx);
-        for i in 0..6 {
-            d.tau[i] += p.friction(i, qd[i]);
-            let cv = p.viscous[i];
-            for j in 0..6 {
-                d.d_pose[(i, j)] += cv * dqd_dx[(i, j)];
-                d.d_vel[(i, j)] += cv * l[(i, j)];
-            }
-        }
-        if d.tau.iter().all(|v| v.is_finite()) {
-            Ok(d)
-        } else {
-            Err(Error::NonFiniteResult)
-        }
+        let d = self.inverse_parts(x, xd, xdd, wrench, &mut o)?;
+        self.derivatives_with_friction(d, &o, &arr("xd", xd)?)
     }
 
     /// Forward dynamics' `ẍ` ([`Robot::forward_dynamics`], to the bit) and its
@@ -388,6 +413,22 @@ impl Robot {
         wrench: &Vector6<f64>,
         friction: bool,
     ) -> Result<ForwardDynamicsDerivatives, Error> {
+        let f = self.forward_at(state, tau, wrench, friction)?;
+        let mut o = Raw::ZERO;
+        let a = &f.at;
+        self.residual_raw(&a.x, &a.xd, &a.xdd, &a.w, &a.tau, &mut o)?;
+        self.forward_from(&f, &o, friction)
+    }
+
+    /// The forward derivatives' first step: `ẍ` by the operations of
+    /// [`Robot::forward_dynamics`], so that it is the same to the bit, with its checks.
+    pub(crate) fn forward_at(
+        &self,
+        state: &State,
+        tau: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+        friction: bool,
+    ) -> Result<ForwardAt, Error> {
         let DynamicsTerms {
             x,
             xd,
@@ -406,7 +447,6 @@ impl Robot {
         } else {
             Vector6::from(tau_a)
         };
-        // The operations of Robot::forward_dynamics, so that ẍ is the same to the bit.
         let lt = l.transpose();
         let rhs = lt * net - Vector6::from(bias);
         let chol: Cholesky<f64, U6> = mat6(&m).cholesky().ok_or(Error::MassNotPositiveDefinite)?;
@@ -414,12 +454,34 @@ impl Robot {
         if !xdd.iter().all(|v| v.is_finite()) {
             return Err(Error::NonFiniteResult);
         }
-        let mut o = Raw::ZERO;
-        self.residual_raw(&x, &xd, &xdd.into(), &w, &net.into(), &mut o)?;
+        Ok(ForwardAt {
+            at: At {
+                x,
+                xd,
+                xdd: xdd.into(),
+                w,
+                tau: net.into(),
+            },
+            xdd,
+            l,
+            lt,
+            chol,
+        })
+    }
+
+    /// The forward derivatives from the residual's outputs `o` at `f`: the three
+    /// right-hand sides through the Cholesky factor of `M`.
+    pub(crate) fn forward_from(
+        &self,
+        f: &ForwardAt,
+        o: &Raw,
+        friction: bool,
+    ) -> Result<ForwardDynamicsDerivatives, Error> {
+        let (l, lt) = (f.l, f.lt);
         let (mut dr_dx, mut dr_dxd) = (mat6(&o.dr_dx), mat6(&o.dr_dxd));
         if friction {
             // r = Q − Lᵀ·(τ − f(q̇)): the friction's step adds Lᵀ·diag(c_v)·∂q̇/∂(x, ẋ).
-            let cv = Matrix6::from_diagonal(&Vector6::from(p.viscous));
+            let cv = Matrix6::from_diagonal(&Vector6::from(self.params().viscous));
             dr_dx += lt * cv * mat6(&o.dqd_dx);
             dr_dxd += lt * cv * l;
         }
@@ -431,16 +493,46 @@ impl Robot {
                 _ => lt[(k, c - 12)],
             })
         });
-        cholesky_solve_columns(chol.l_dirty(), &mut s);
+        cholesky_solve_columns(f.chol.l_dirty(), &mut s);
         if !s.iter().flatten().all(|v| v.is_finite()) {
             return Err(Error::NonFiniteResult);
         }
         let block = |from: usize, sign: f64| Matrix6::from_fn(|k, j| sign * s[k][from + j]);
         Ok(ForwardDynamicsDerivatives {
-            xdd,
+            xdd: f.xdd,
             d_pose: block(0, -1.0),
             d_vel: block(6, -1.0),
             d_force: block(12, 1.0),
         })
     }
+}
+
+/// The rigid inverse derivatives from the residual's outputs `o` at `at`: `∂τ/∂(x, ẋ, ẍ) =
+/// L⁻ᵀ·∂r/∂(x, ẋ, ẍ)` through one checked LU factorisation of `Lᵀ`.
+pub(crate) fn inverse_from(at: &At, o: &Raw) -> Result<InverseDynamicsDerivatives, Error> {
+    let tau = Vector6::from(at.tau);
+    let lt: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|k| o.l[6 * k + i]));
+    let lu = checked_lu(&lt)?;
+    // The three right-hand sides ∂r/∂x, ∂r/∂ẋ, M side by side: one pass over the factors.
+    let b: [[f64; 18]; 6] = core::array::from_fn(|k| {
+        core::array::from_fn(|c| {
+            let j = c % 6;
+            match c / 6 {
+                0 => o.dr_dx[6 * k + j],
+                1 => o.dr_dxd[6 * k + j],
+                _ => o.m[6 * k + j],
+            }
+        })
+    });
+    let s = lu.solve_columns(&b);
+    if !s.iter().flatten().all(|v| v.is_finite()) {
+        return Err(Error::NonFiniteResult);
+    }
+    let block = |from: usize| Matrix6::from_fn(|k, j| s[k][from + j]);
+    Ok(InverseDynamicsDerivatives {
+        tau,
+        d_pose: block(0),
+        d_vel: block(6),
+        d_acc: block(12),
+    })
 }

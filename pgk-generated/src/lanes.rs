@@ -168,6 +168,15 @@ macro_rules! per_lane {
             $($crate::lanes::set_lane($output, k, &$one);)*
         }
     }};
+    // A function without parameters.
+    ($f:path; ; $($input:ident),*; $($output:ident => $one:ident),*) => {{
+        for k in 0..$crate::lanes::LANES {
+            $(let $input = $crate::lanes::lane_of($input, k);)*
+            $(let mut $one = core::array::from_fn(|_| 0.0);)*
+            $f($(&$input,)* $(&mut $one),*);
+            $($crate::lanes::set_lane($output, k, &$one);)*
+        }
+    }};
 }
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 pub(crate) use per_lane;

@@ -34,6 +34,8 @@ extern crate std;
 mod batch;
 mod derivatives;
 #[cfg(feature = "batch")]
+mod derivatives_batch;
+#[cfg(feature = "batch")]
 mod dispatch;
 mod error;
 mod evaluation;
@@ -260,6 +262,51 @@ macro_rules! lane_kernels {
                 crate::lanes::per_lane!(
                     crate::$scalar::regressor_terms; p; x, xd, xdd;
                     q => q1, qd => qd1, j => j1, yw => yw1, ys => ys1, reach => reach1
+                )
+            }
+            #[doc = concat!("[`crate::", stringify!($scalar), "::platform_twist_partials`] over lanes: [`kernels::platform_twist_partials`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn platform_twist_partials(
+                p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6], wrench: &[Lane; 6],
+                motion: &mut [Lane; 15], rho: &mut [Lane; 6], d: &mut [Lane; 108]
+            ) = kernels::platform_twist_partials, {
+                crate::lanes::per_lane!(
+                    crate::$scalar::platform_twist_partials; p; x, xd, xdd, wrench;
+                    motion => motion1, rho => rho1, d => d1
+                )
+            }
+            #[doc = concat!("[`crate::", stringify!($scalar), "::leg_twist_partials`] over lanes: [`kernels::leg_twist_partials`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn leg_twist_partials(
+                p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6], motion: &[Lane; 15],
+                tau: &[Lane; 1], rho: &mut [Lane; 6], d: &mut [Lane; 108], dqd: &mut [Lane; 18],
+                reach: &mut [Lane; 1]
+            ) = kernels::leg_twist_partials, {
+                crate::lanes::per_lane!(
+                    crate::$scalar::leg_twist_partials; p; x, xd, xdd, motion, tau;
+                    rho => rho1, d => d1, dqd => dqd1, reach => reach1
+                )
+            }
+            #[doc = concat!("[`crate::", stringify!($scalar), "::leg_twist_partials_massless_rods`] over lanes: [`kernels::leg_twist_partials_massless_rods`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn leg_twist_partials_massless_rods(
+                p: &Params, x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6], motion: &[Lane; 15],
+                tau: &[Lane; 1], rho: &mut [Lane; 6], d: &mut [Lane; 108], dqd: &mut [Lane; 18],
+                reach: &mut [Lane; 1]
+            ) = kernels::leg_twist_partials_massless_rods, {
+                crate::lanes::per_lane!(
+                    crate::$scalar::leg_twist_partials_massless_rods; p; x, xd, xdd, motion, tau;
+                    rho => rho1, d => d1, dqd => dqd1, reach => reach1
+                )
+            }
+            #[doc = concat!("[`crate::", stringify!($scalar), "::pose_partials`] over lanes: [`kernels::pose_partials`] compiled for the CPU ([`crate::lane_code`]).")]
+            fn pose_partials(
+                x: &[Lane; 6], xd: &[Lane; 6], xdd: &[Lane; 6], rho: &[Lane; 6],
+                tw: &[Lane; 108], twq: &[Lane; 108], r: &mut [Lane; 6], dr_dx: &mut [Lane; 36],
+                dr_dxd: &mut [Lane; 36], m: &mut [Lane; 36], l: &mut [Lane; 36],
+                dqd_dx: &mut [Lane; 36]
+            ) = kernels::pose_partials, {
+                crate::lanes::per_lane!(
+                    crate::$scalar::pose_partials; ; x, xd, xdd, rho, tw, twq;
+                    r => r1, dr_dx => dr_dx1, dr_dxd => dr_dxd1, m => m1, l => l1,
+                    dqd_dx => dqd_dx1
                 )
             }
         }

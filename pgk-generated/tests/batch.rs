@@ -13,8 +13,8 @@ use std::collections::BTreeMap;
 use std::fmt::Debug;
 
 use pgk_generated::{
-    Convention, DynamicState, Error, LANES, Lane, LaneCode, Params, Robot, Vector6, lane_code, rpy,
-    rpy_lanes, with_baseline_lanes, zxz, zxz_lanes,
+    Convention, DynamicState, Error, LANES, Lane, LaneCode, Params, Robot, State, Vector6,
+    lane_code, rpy, rpy_lanes, with_baseline_lanes, zxz, zxz_lanes,
 };
 use pgk_testkit::Rng;
 
@@ -195,6 +195,32 @@ fn checked_batches_equal_the_scalar_api() {
                 // evaluations written in place must leave nothing of the old ones.
                 let mut reused: Vec<_> = eval.iter().rev().cloned().collect();
                 robot.evaluation_batch(&states, &mut reused);
+                // The derivatives: the inverse ones at the states; the forward ones at the
+                // states' poses and rates, at their forces where there are some (else a
+                // random force), with the states' wrenches.
+                let mut inv = vec![Err(Error::NonFiniteResult); n];
+                robot.inverse_dynamics_derivatives_batch(&states, &mut inv);
+                let mut inv_rigid = vec![Err(Error::NonFiniteResult); n];
+                robot.inverse_dynamics_derivatives_rigid_batch(&states, &mut inv_rigid);
+                let motion: Vec<State> =
+                    states.iter().map(|s| State { x: s.x, xd: s.xd }).collect();
+                let forces_at: Vec<Vector6<f64>> = tau
+                    .iter()
+                    .map(|t| match t {
+                        Ok(t) => *t,
+                        Err(_) => Vector6::from(vector(&mut rng, 300.0)),
+                    })
+                    .collect();
+                let wrenches: Vec<Vector6<f64>> = states.iter().map(|s| s.wrench).collect();
+                let mut fwd = vec![Err(Error::NonFiniteResult); n];
+                robot.forward_dynamics_derivatives_batch(&motion, &forces_at, &wrenches, &mut fwd);
+                let mut fwd_friction = vec![Err(Error::NonFiniteResult); n];
+                robot.forward_dynamics_derivatives_with_friction_batch(
+                    &motion,
+                    &forces_at,
+                    &wrenches,
+                    &mut fwd_friction,
+                );
 
                 for (k, s) in states.iter().enumerate() {
                     let (x, xd, xdd, w) = (&s.x, &s.xd, &s.xdd, &s.wrench);
@@ -206,6 +232,17 @@ fn checked_batches_equal_the_scalar_api() {
                     let scalar = robot.evaluation(s);
                     assert_same("evaluation", k, &eval[k], &scalar);
                     assert_same("evaluation in a reused buffer", k, &reused[k], &scalar);
+                    let d = robot.inverse_dynamics_derivatives(x, xd, xdd, w);
+                    assert_same("∂τ", k, &inv[k], &d);
+                    let dr = robot.inverse_dynamics_derivatives_rigid(x, xd, xdd, w);
+                    assert_same("∂τ rigid", k, &inv_rigid[k], &dr);
+                    let (m_k, t_k) = (&motion[k], &forces_at[k]);
+                    let f = robot.forward_dynamics_derivatives(m_k, t_k, w);
+                    assert_same("∂ẍ", k, &fwd[k], &f);
+                    let ff = robot.forward_dynamics_derivatives_with_friction(m_k, t_k, w);
+                    assert_same("∂ẍ with friction", k, &fwd_friction[k], &ff);
+                    *kinds.entry(kind(&d)).or_default() += 1;
+                    *kinds.entry(kind(&f)).or_default() += 1;
                     *kinds.entry(kind(&scalar)).or_default() += 1;
                     *kinds.entry(kind(&m[k])).or_default() += 1;
                 }
@@ -437,4 +474,16 @@ fn a_batch_needs_one_output_per_state() {
         caught.is_err(),
         "a length mismatch must not be silently truncated"
     );
+    let s = [State {
+        x: x[0],
+        xd: Vector6::zeros(),
+    }; 3];
+    let v3 = [Vector6::zeros(); 3];
+    for (taus, out) in [(2, 3), (3, 2)] {
+        let mut o = vec![Err(Error::NonFiniteResult); out];
+        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            robot.forward_dynamics_derivatives_batch(&s, &v3[..taus], &v3, &mut o);
+        }));
+        assert!(caught.is_err(), "{taus} forces, {out} outputs for 3 states");
+    }
 }

@@ -185,8 +185,9 @@ fn single_precision(p: &pgk_params::Params<f32>) -> f32 {
 #[cfg(feature = "batch")]
 mod batched {
     use pgk_generated::{
-        DynamicState, Error, Evaluation, Forces, LANES, Lane, Matrix6, Params, Regressor, Robot,
-        Vector6, rpy_lanes, zxz_lanes,
+        DynamicState, Error, Evaluation, Forces, ForwardDynamicsDerivatives,
+        InverseDynamicsDerivatives, LANES, Lane, Matrix6, Params, Regressor, Robot, State, Vector6,
+        rpy_lanes, zxz_lanes,
     };
 
     /// States per batch: one full group of lanes and a tail.
@@ -201,6 +202,11 @@ mod batched {
         f: Vec<Result<Forces, Error>>,
         e: Vec<Result<Evaluation, Error>>,
         y: Vec<Result<Regressor, Error>>,
+        motion: Vec<State>,
+        taus: Vec<Vector6<f64>>,
+        wrenches: Vec<Vector6<f64>>,
+        inv: Vec<Result<InverseDynamicsDerivatives, Error>>,
+        fwd: Vec<Result<ForwardDynamicsDerivatives, Error>>,
     }
 
     impl Outputs {
@@ -213,6 +219,11 @@ mod batched {
                 f: vec![Err(Error::NonFiniteResult); N],
                 e: vec![Err(Error::NonFiniteResult); N],
                 y: vec![Err(Error::NonFiniteResult); N],
+                motion: Vec::with_capacity(N),
+                taus: Vec::with_capacity(N),
+                wrenches: Vec::with_capacity(N),
+                inv: vec![Err(Error::NonFiniteResult); N],
+                fwd: vec![Err(Error::NonFiniteResult); N],
             }
         }
 
@@ -251,6 +262,24 @@ mod batched {
             sum += self.e[0].unwrap().qd[0];
             robot.regressor_batch(&self.states, &mut self.y);
             sum += self.y[0].as_ref().unwrap()[(0, 0)];
+            robot.inverse_dynamics_derivatives_batch(&self.states, &mut self.inv);
+            let tau = self.inv[0].unwrap().tau;
+            sum += self.inv[N - 1].unwrap().d_pose[(0, 0)];
+            self.motion.clear();
+            self.taus.clear();
+            self.wrenches.clear();
+            for _ in 0..N {
+                self.motion.push(State { x: *x, xd: *xd });
+                self.taus.push(tau);
+                self.wrenches.push(*w);
+            }
+            robot.forward_dynamics_derivatives_with_friction_batch(
+                &self.motion,
+                &self.taus,
+                &self.wrenches,
+                &mut self.fwd,
+            );
+            sum += self.fwd[N - 1].unwrap().d_force[(0, 0)];
             let l = |v: &Vector6<f64>| -> [Lane; 6] { core::array::from_fn(|i| Lane::splat(v[i])) };
             let (lx, lxd, lxdd, lw) = (l(x), l(xd), l(xdd), l(w));
             let z6 = || [Lane::splat(0.0); 6];
