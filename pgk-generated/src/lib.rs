@@ -315,7 +315,8 @@ macro_rules! lane_kernels {
 
 /// Batched functions of [`rpy`]: `actuator_positions`, `actuator_velocities`,
 /// `actuator_accelerations`, `mass_matrix`, `generalized_forces`, `inverse_dynamics`,
-/// `simulation_terms` and `regressor_terms`, printed from the same lowered program over [`Lane`], one state per lane (structure of
+/// `simulation_terms`, `regressor_terms` and the residual derivatives' pieces
+/// (`platform_twist_partials`, `leg_twist_partials`, `pose_partials`), printed from the same lowered program over [`Lane`], one state per lane (structure of
 /// arrays: `x[i].0[k]` is element `i` of state `k`'s pose). Same arguments, units and
 /// frames as [`rpy`]'s; the parameters stay one [`Params`]. Each lane's results are
 /// bit-identical to [`rpy`]'s function on that lane's state. Each call runs the copy
