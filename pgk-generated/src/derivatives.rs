@@ -405,6 +405,20 @@ impl Robot {
         self.forward_parts(state, tau, wrench, true)
     }
 
+    /// Forward dynamics for the drives' forces `τ` (N): [`Robot::forward_dynamics`] of the
+    /// sliders' net force `τ − c_v·q̇ − F_c·sign(q̇)` (`q̇ = L·ẋ`), the inverse of
+    /// [`Robot::actuator_forces`]' map (the friction included); the `ẍ` of
+    /// [`Robot::forward_dynamics_derivatives_with_friction`], to the bit, with its checks.
+    /// Without a drive this is [`Robot::forward_dynamics`].
+    pub fn forward_dynamics_with_friction(
+        &self,
+        state: &State,
+        tau: &Vector6<f64>,
+        wrench: &Vector6<f64>,
+    ) -> Result<Vector6<f64>, Error> {
+        Ok(self.forward_at(state, tau, wrench, true)?.xdd)
+    }
+
     /// Forward dynamics' derivatives, with or without the drive's friction.
     fn forward_parts(
         &self,

@@ -4,7 +4,10 @@ use std::path::PathBuf;
 
 use nalgebra::{Matrix6, Vector3, Vector6};
 use numpy::PyArrayMethods;
-use pgk_generated::{Convention, DynamicState, Error as ModelErr};
+use pgk_generated::{
+    Convention, DynamicState, Error as ModelErr, ForwardDynamicsDerivatives,
+    InverseDynamicsDerivatives,
+};
 use pgk_sim::robot_file::{self, RobotDescription};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -86,6 +89,76 @@ fn write_matrix(m: &Matrix6<f64>, o: &mut [f64]) {
         }
     }
 }
+
+/// Three 6×6 blocks, each row-major, one after the other (numpy's C order of (3, 6, 6)).
+fn write_blocks(blocks: [&Matrix6<f64>; 3], o: &mut [f64]) {
+    for (b, o) in blocks.into_iter().zip(o.chunks_exact_mut(36)) {
+        write_matrix(b, o);
+    }
+}
+
+/// The arguments of forward dynamics besides `x`: `xd` and `tau` (shaped like `x`), and
+/// `wrench` (the same, or zero where not given).
+fn forward_inputs<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    xd: &Bound<'py, PyAny>,
+    tau: &Bound<'py, PyAny>,
+    wrench: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(States<'py>, [Option<States<'py>>; 3])> {
+    let xs = states(py, "x", x, 6)?;
+    let rest = [
+        states_like(py, "xd", Some(xd), &xs, 6)?,
+        states_like(py, "tau", Some(tau), &xs, 6)?,
+        states_like(py, "wrench", wrench, &xs, 6)?,
+    ];
+    Ok((xs, rest))
+}
+
+/// Forward dynamics' arguments, the values of (N, 6) each in C order.
+struct ForwardInputs<'a> {
+    x: &'a [f64],
+    xd: &'a [f64],
+    tau: &'a [f64],
+    wrench: Option<&'a [f64]>,
+}
+
+impl<'a> ForwardInputs<'a> {
+    /// The values of `forward_inputs`' states.
+    fn of(xs: &'a States<'_>, rest: &'a [Option<States<'_>>; 3]) -> ForwardInputs<'a> {
+        let [xd, tau, w] = rest.each_ref().map(values);
+        ForwardInputs {
+            x: xs.input.values(),
+            xd: xd.unwrap_or_default(),
+            tau: tau.unwrap_or_default(),
+            wrench: w,
+        }
+    }
+
+    /// The states, forces and wrenches of rows `r`.
+    fn range(&self, r: std::ops::Range<usize>) -> ForwardRows {
+        let row = |a: &[f64], k: usize| vec6(&a[6 * k..6 * k + 6]);
+        let states = r
+            .clone()
+            .map(|k| pgk_generated::State {
+                x: row(self.x, k),
+                xd: row(self.xd, k),
+            })
+            .collect();
+        let tau = r.clone().map(|k| row(self.tau, k)).collect();
+        let wrench = r
+            .map(|k| self.wrench.map_or_else(Vector6::zeros, |w| row(w, k)))
+            .collect();
+        (states, tau, wrench)
+    }
+}
+
+/// Rows of forward dynamics' arguments: states, forces (N), wrenches.
+type ForwardRows = (
+    Vec<pgk_generated::State>,
+    Vec<Vector6<f64>>,
+    Vec<Vector6<f64>>,
+);
 
 fn poses(x: &[f64], r: std::ops::Range<usize>) -> Vec<Vector6<f64>> {
     r.map(|k| vec6(&x[6 * k..6 * k + 6])).collect()
@@ -353,6 +426,123 @@ impl Robot {
                 m.actuator_forces_batch(&v, res);
             },
             write_vec,
+        )
+    }
+
+    /// The derivatives of the actuator forces τ of `actuator_forces` (the drive's friction
+    /// included; docs/model.md section 14) at the states (x, xd, xdd, wrench as there):
+    /// shape (…, 3, 6, 6), the blocks ∂τ/∂x (N/m, N/rad), ∂τ/∂ẋ (N·s/m, N·s/rad) and
+    /// ∂τ/∂ẍ (N·s²/m, N·s²/rad), as `pgk eval --derivatives` prints them.
+    #[pyo3(signature = (x, xd = None, xdd = None, wrench = None, *, out = None, errors = "raise"))]
+    #[allow(clippy::too_many_arguments)]
+    fn actuator_force_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        xd: Option<&Bound<'py, PyAny>>,
+        xdd: Option<&Bound<'py, PyAny>>,
+        wrench: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
+        errors: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        check_errors(errors)?;
+        let xs = states(py, "x", x, 6)?;
+        let (xd, xdd, w) = (
+            states_like(py, "xd", xd, &xs, 6)?,
+            states_like(py, "xdd", xdd, &xs, 6)?,
+            states_like(py, "wrench", wrench, &xs, 6)?,
+        );
+        let (xv, xdv, xddv, wv) = (xs.input.values(), values(&xd), values(&xdd), values(&w));
+        let m = &self.model;
+        self.over(
+            py,
+            &xs,
+            108,
+            &[3, 6, 6],
+            out,
+            errors,
+            |r, res| {
+                let v = dynamic(xv, xdv, xddv, wv, r);
+                *res = placeholder(v.len());
+                m.inverse_dynamics_derivatives_batch(&v, res);
+            },
+            |d: &InverseDynamicsDerivatives, o: &mut [f64]| {
+                write_blocks([&d.d_pose, &d.d_vel, &d.d_acc], o);
+            },
+        )
+    }
+
+    /// Forward dynamics: the accelerations ẍ (m/s², rad/s²) at the states (x, xd) under
+    /// the drives' forces tau (N, the friction of the robot's drive subtracted, so that
+    /// `forward_dynamics(x, xd, actuator_forces(x, xd, xdd, w), w)` gives xdd back) and
+    /// the wrench (zero where not given); xd, tau and wrench shaped like x.
+    #[pyo3(signature = (x, xd, tau, wrench = None, *, out = None, errors = "raise"))]
+    #[allow(clippy::too_many_arguments)]
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        xd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        wrench: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
+        errors: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        check_errors(errors)?;
+        let (xs, rest) = forward_inputs(py, x, xd, tau, wrench)?;
+        let f = ForwardInputs::of(&xs, &rest);
+        let m = &self.model;
+        self.over(
+            py,
+            &xs,
+            6,
+            &[6],
+            out,
+            errors,
+            |r, res| {
+                let (s, t, w) = f.range(r);
+                *res = (0..s.len())
+                    .map(|k| m.forward_dynamics_with_friction(&s[k], &t[k], &w[k]))
+                    .collect();
+            },
+            write_vec,
+        )
+    }
+
+    /// The derivatives of `forward_dynamics` at the same arguments: shape (…, 3, 6, 6),
+    /// the blocks ∂ẍ/∂x (1/s², …), ∂ẍ/∂ẋ (1/s) and ∂ẍ/∂τ (m/(N·s²), rad/(N·s²)), as
+    /// `pgk eval --derivatives` prints them at its actuator forces.
+    #[pyo3(signature = (x, xd, tau, wrench = None, *, out = None, errors = "raise"))]
+    #[allow(clippy::too_many_arguments)]
+    fn forward_dynamics_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        xd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        wrench: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
+        errors: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        check_errors(errors)?;
+        let (xs, rest) = forward_inputs(py, x, xd, tau, wrench)?;
+        let f = ForwardInputs::of(&xs, &rest);
+        let m = &self.model;
+        self.over(
+            py,
+            &xs,
+            108,
+            &[3, 6, 6],
+            out,
+            errors,
+            |r, res| {
+                let (s, t, w) = f.range(r);
+                *res = placeholder(s.len());
+                m.forward_dynamics_derivatives_with_friction_batch(&s, &t, &w, res);
+            },
+            |d: &ForwardDynamicsDerivatives, o: &mut [f64]| {
+                write_blocks([&d.d_pose, &d.d_vel, &d.d_force], o);
+            },
         )
     }
 

@@ -90,6 +90,36 @@ class Robot:
         out: _Array | None = None,
         errors: _Errors = "raise",
     ) -> Any: ...
+    def actuator_force_derivatives(
+        self,
+        x: _ArrayLike,
+        xd: _ArrayLike | None = None,
+        xdd: _ArrayLike | None = None,
+        wrench: _ArrayLike | None = None,
+        *,
+        out: _Array | None = None,
+        errors: _Errors = "raise",
+    ) -> Any: ...
+    def forward_dynamics(
+        self,
+        x: _ArrayLike,
+        xd: _ArrayLike,
+        tau: _ArrayLike,
+        wrench: _ArrayLike | None = None,
+        *,
+        out: _Array | None = None,
+        errors: _Errors = "raise",
+    ) -> Any: ...
+    def forward_dynamics_derivatives(
+        self,
+        x: _ArrayLike,
+        xd: _ArrayLike,
+        tau: _ArrayLike,
+        wrench: _ArrayLike | None = None,
+        *,
+        out: _Array | None = None,
+        errors: _Errors = "raise",
+    ) -> Any: ...
     def time_actuator_forces_batch(
         self, x: _ArrayLike, xd: _ArrayLike, xdd: _ArrayLike, wrench: _ArrayLike
     ) -> float: ...
