@@ -320,6 +320,14 @@ fn finite_differences(conv: Convention, seed: u64) {
         let fwf = robot
             .forward_dynamics_derivatives_with_friction(&state, &full.tau, &w)
             .unwrap();
+        assert_eq!(
+            robot
+                .forward_dynamics_with_friction(&state, &full.tau, &w)
+                .unwrap(),
+            fwf.xdd,
+            "{}",
+            what("forward_dynamics_with_friction is the derivatives' ẍ")
+        );
         let inv = full.d_acc.try_inverse().unwrap();
         let tol = tol::INVERSE;
         assert!(
