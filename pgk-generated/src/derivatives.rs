@@ -210,15 +210,7 @@ impl Robot {
                     )
             );
             reach[i] = r[0];
-            for (a, b) in rho.iter_mut().zip(&share) {
-                *a += b;
-            }
-            for (a, b) in tw.iter_mut().zip(&d) {
-                *a += b;
-            }
-            for (c, v) in dqd.iter().enumerate() {
-                twq[LEGS * c + i] = *v;
-            }
+            add_leg(i, [&mut rho, &mut tw, &mut twq], [&share, &d, &dqd]);
         }
         self.check_reach(&reach)?;
         generated!(
@@ -518,6 +510,26 @@ impl Robot {
             d_vel: block(6, -1.0),
             d_force: block(12, 1.0),
         })
+    }
+}
+
+/// Adds leg `i`'s share of the twist residual to the sums `[ρ, its 18 twist columns of
+/// 6, q̇'s 18 columns of the six legs]`: `[its ρ, its columns, its q̇'s columns]`, in
+/// the one order of the single call and the batched one (`T` a number or a lane), so
+/// that both give the same bits.
+pub(crate) fn add_leg<T: Copy + core::ops::Add<Output = T>>(
+    i: usize,
+    [rho, tw, twq]: [&mut [T]; 3],
+    [share, d, dqd]: [&[T]; 3],
+) {
+    for (a, b) in rho.iter_mut().zip(share) {
+        *a = *a + *b;
+    }
+    for (a, b) in tw.iter_mut().zip(d) {
+        *a = *a + *b;
+    }
+    for (c, v) in dqd.iter().enumerate() {
+        twq[LEGS * c + i] = *v;
     }
 }
 

@@ -15,7 +15,7 @@ use nalgebra::Vector6;
 use pgk_params::LEGS;
 
 use crate::batch::lanes;
-use crate::derivatives::{At, Raw, inverse_from};
+use crate::derivatives::{At, Raw, add_leg, inverse_from};
 use crate::lanes::{LANES, Lane, lane_of, set_lane};
 use crate::robot::by_rods;
 use crate::{
@@ -219,15 +219,7 @@ impl Robot {
                     )
             );
             reach[i] = r[0];
-            for (a, b) in rho.iter_mut().zip(&share) {
-                *a = *a + *b;
-            }
-            for (a, b) in tw.iter_mut().zip(&d) {
-                *a = *a + *b;
-            }
-            for (c, v) in dqd.iter().enumerate() {
-                twq[LEGS * c + i] = *v;
-            }
+            add_leg(i, [&mut rho, &mut tw, &mut twq], [&share, &d, &dqd]);
         }
         let (mut r6, mut dr_dx, mut dr_dxd, mut m, mut l, mut dqd_dx) =
             ([z; 6], [z; 36], [z; 36], [z; 36], [z; 36], [z; 36]);
