@@ -3,6 +3,12 @@
 //! `pgk_codegen::Config::compile_c`, compiles it with the `cc` crate at the profile's
 //! optimisation level, and records the C compiler, its flags and the Rust flags for the
 //! benchmark's report. Errors are one line and a non-zero exit.
+//!
+//! Optionally, when `PGK_CASADI_PARAMETRIC_C` names CasADi's parametric C
+//! (`benches/casadi/generate.py --parametric`, casadi_par_id.c), it compiles that file too,
+//! at the same optimisation level, and sets the cfg `pgk_casadi_parametric`, which turns on
+//! the crate's `casadi` module and the `casadi_parametric` bench. Without the variable
+//! neither exists.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -134,9 +140,36 @@ fn run() -> Result<(), String> {
     pgk_codegen::write_if_changed(&out.join("build_info.rs"), &info).map_err(|e| e.to_string())
 }
 
+/// CasADi's parametric C, if `PGK_CASADI_PARAMETRIC_C` names it: compiled with the `cc`
+/// crate at the profile's optimisation level (its warnings off: the file is CasADi's),
+/// and the cfg set.
+fn casadi() -> Result<(), String> {
+    println!("cargo::rustc-check-cfg=cfg(pgk_casadi_parametric)");
+    println!("cargo::rerun-if-env-changed=PGK_CASADI_PARAMETRIC_C");
+    let Some(file) = std::env::var_os("PGK_CASADI_PARAMETRIC_C") else {
+        return Ok(());
+    };
+    let file = Path::new(&file);
+    if !file.is_file() {
+        return Err(format!(
+            "PGK_CASADI_PARAMETRIC_C: {} is not a file",
+            file.display()
+        ));
+    }
+    println!("cargo::rerun-if-changed={}", file.display());
+    cc::Build::new()
+        .file(file)
+        .std("c99")
+        .warnings(false)
+        .try_compile("casadi_par")
+        .map_err(|e| format!("compiling {}: {e}", file.display()))?;
+    println!("cargo::rustc-cfg=pgk_casadi_parametric");
+    Ok(())
+}
+
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
-    if let Err(e) = run() {
+    if let Err(e) = run().and_then(|()| casadi()) {
         eprintln!("error: {e}");
         std::process::exit(1);
     }

@@ -24,6 +24,7 @@ with the robot's numbers as constants, as `pgk generate --lang c` folds them. Ca
 `jacobian` differentiates each tau, its symbolic 6x6 solve included, in x, x' and x''.
 
     python3 generate.py ROBOT.toml OUT_DIR
+    python3 generate.py --parametric OUT_DIR
 
 writes OUT_DIR/casadi_id.c and casadi_id.h with five functions of (x, xd, xdd, w):
 of the Newton-Euler model `casadi_id` (tau), `casadi_id_jac2` (tau, dtau/dx, dtau/dxd)
@@ -31,6 +32,21 @@ and `casadi_id_jac3` (the same and dtau/dxdd, what pgk_inverse_dynamics_derivati
 returns); of the Lagrangian model `casadi_lag_id` (tau) and `casadi_lag_id_jac3` (tau and
 the three Jacobians); matrices dense and column-major. It prints each function's operation
 count, the C file's size and the time taken.
+
+With --parametric the same two models read the robot's numbers at run time from a fifth
+input p instead, as pgk's Rust API (`pgk_generated::Robot`) reads a `Params`: it writes
+OUT_DIR/casadi_par_id.c and casadi_par_id.h with four functions of (x, xd, xdd, w, p),
+`casadi_par_id` (tau) and `casadi_par_id_jac3` (tau and the three Jacobians, in x, x' and
+x'' only) of the Newton-Euler model, `casadi_par_lag_id` and `casadi_par_lag_id_jac3` of
+the Lagrangian one. No robot file: every number is in p. p has 87 entries (PARAMETERS),
+13 per leg i = 1..6 at 13 (i - 1):
+
+    B_i (3, OXYZ, m), u_i (3, unit), c_i (3, oxyz, m), rho_i (m), sigma_i (+1 or -1),
+    m_i (slider, kg), m_r,i (reflected rotor mass, kg: kinetic only, as in docs/model.md
+    section 9, so f_s,i = (m_i + m_r,i) q''_i + m_i g u_i,z and T gains 1/2 m_r,i q'_i^2)
+
+then at 78: m_o (kg), J (3, principal, about the mass centre, kg m^2), m_p (kg), p (3,
+P in oxyz, m), g (m/s^2), the end 86. Rods massless in both modes.
 """
 
 import math
@@ -81,6 +97,55 @@ def robot(path):
     }
 
 
+PARAMETERS = 13 * 6 + 9
+
+
+def parameters(p):
+    """The robot of `robot`'s shape with every number an entry of the SX vector p (the
+    layout of the module's docstring) and the rotor masses `mr` added."""
+    legs = []
+    for i in range(6):
+        k = 13 * i
+        legs.append(
+            {
+                "B": p[k : k + 3],
+                "u": p[k + 3 : k + 6],
+                "c": p[k + 6 : k + 9],
+                "rho": p[k + 9],
+                "sigma": p[k + 10],
+                "m": p[k + 11],
+                "mr": p[k + 12],
+            }
+        )
+    k = 78
+    return {
+        "legs": legs,
+        "m_o": p[k],
+        "J": p[k + 1 : k + 4],
+        "m_p": p[k + 4],
+        "p": p[k + 5 : k + 8],
+        "g": p[k + 8],
+    }
+
+
+def vec(v):
+    """A robot's vector as CasADi takes it: a constant from a list of numbers, or the SX
+    slice itself."""
+    return ca.DM(v) if isinstance(v, list) else v
+
+
+def column(items):
+    """A column of per-leg values: a constant if they are all numbers, else an SX."""
+    if all(isinstance(v, (int, float)) for v in items):
+        return ca.DM(items)
+    return ca.vertcat(*items)
+
+
+def inertial(leg):
+    """The mass a leg's slider moves with: m_i, plus m_r,i where the robot has one."""
+    return leg["m"] + leg["mr"] if "mr" in leg else leg["m"]
+
+
 def rpy(a, ad):
     """R = Rz(g) Ry(b) Rx(a), H with omega = H a', and H' (docs/model.md section 1)."""
     sa, ca_ = ca.sin(a[0]), ca.cos(a[0])
@@ -111,12 +176,12 @@ def inverse_dynamics(r, x, xd, xdd, w):
     rot, h, hd = rpy(a, ad)
     omega = ca.mtimes(h, ad)
     eps = ca.mtimes(h, add) + ca.mtimes(hd, ad)
-    p = ca.DM(r["p"])
+    p = vec(r["p"])
     rows, fs = [], []
     for leg in r["legs"]:
-        u = ca.DM(leg["u"])
-        rv = ca.mtimes(rot, ca.DM(leg["c"]) - p)
-        d = pos + rv - ca.DM(leg["B"])
+        u = vec(leg["u"])
+        rv = ca.mtimes(rot, vec(leg["c"]) - p)
+        d = pos + rv - vec(leg["B"])
         b = ca.dot(d, u)
         c = ca.dot(d, d) - leg["rho"] ** 2
         root = ca.sqrt(b * b - c)
@@ -130,11 +195,14 @@ def inverse_dynamics(r, x, xd, xdd, w):
         qdd = (ca.dot(n, cdd) + ca.dot(ndot, ndot)) / nu
         nn = n / nu
         rows.append(ca.horzcat(nn.T, ca.cross(rv, nn).T))
-        fs.append(leg["m"] * (qdd + r["g"] * leg["u"][2]))
+        if "mr" in leg:
+            fs.append(leg["m"] * (qdd + r["g"] * leg["u"][2]) + leg["mr"] * qdd)
+        else:
+            fs.append(leg["m"] * (qdd + r["g"] * leg["u"][2]))
     jac = ca.vertcat(*rows)
-    up = ca.DM([0.0, 0.0, r["g"]])
+    up = column([0.0, 0.0, r["g"]])
     s = -ca.mtimes(rot, p)
-    iw = ca.mtimes(ca.mtimes(rot, ca.diag(ca.DM(r["J"]))), rot.T)
+    iw = ca.mtimes(ca.mtimes(rot, ca.diag(vec(r["J"]))), rot.T)
     a_o = acc + ca.cross(eps, s) + ca.cross(omega, ca.cross(omega, s))
     f_o = r["m_o"] * (a_o + up)
     force = f_o + r["m_p"] * (acc + up)
@@ -151,11 +219,11 @@ def lagrangian_inverse_dynamics(r, x, xd, xdd, w):
     pos, a = x[0:3], x[3:6]
     v, ad = xd[0:3], xd[3:6]
     rot, h, _ = rpy(a, ad)
-    p = ca.DM(r["p"])
+    p = vec(r["p"])
     qs = []
     for leg in r["legs"]:
-        u = ca.DM(leg["u"])
-        d = pos + ca.mtimes(rot, ca.DM(leg["c"]) - p) - ca.DM(leg["B"])
+        u = vec(leg["u"])
+        d = pos + ca.mtimes(rot, vec(leg["c"]) - p) - vec(leg["B"])
         b = ca.dot(d, u)
         c = ca.dot(d, d) - leg["rho"] ** 2
         qs.append(b + leg["sigma"] * ca.sqrt(b * b - c))
@@ -165,15 +233,15 @@ def lagrangian_inverse_dynamics(r, x, xd, xdd, w):
     o = pos - ca.mtimes(rot, p)
     v_o = ca.jtimes(o, x, xd)
     omega = ca.mtimes(h, ad)
-    iw = ca.mtimes(ca.mtimes(rot, ca.diag(ca.DM(r["J"]))), rot.T)
-    masses = ca.DM([leg["m"] for leg in r["legs"]])
+    iw = ca.mtimes(ca.mtimes(rot, ca.diag(vec(r["J"]))), rot.T)
+    masses = column([inertial(leg) for leg in r["legs"]])
     kinetic = 0.5 * (
         r["m_o"] * ca.dot(v_o, v_o)
         + ca.dot(omega, ca.mtimes(iw, omega))
         + r["m_p"] * ca.dot(v, v)
         + ca.dot(masses, qd * qd)
     )
-    heights = ca.DM([leg["m"] * leg["u"][2] for leg in r["legs"]])
+    heights = column([leg["m"] * leg["u"][2] for leg in r["legs"]])
     potential = r["g"] * (r["m_o"] * o[2] + r["m_p"] * pos[2] + ca.dot(heights, q))
     momentum = ca.gradient(kinetic, xd)
     mass = ca.jacobian(momentum, xd)
@@ -189,9 +257,42 @@ def operations(f):
     return sum(1 for k in range(f.n_instructions()) if f.instruction_id(k) not in skip)
 
 
+def parametric(out):
+    """The two models with the robot's numbers the input p: casadi_par_id.c and .h."""
+    start = time.perf_counter()
+    x, xd, xdd, w = (ca.SX.sym(n, 6) for n in ("x", "xd", "xdd", "w"))
+    p = ca.SX.sym("p", PARAMETERS)
+    r = parameters(p)
+    ins = [x, xd, xdd, w, p]
+    tau = inverse_dynamics(r, x, xd, xdd, w)
+    dx, dxd, dxdd = (ca.densify(ca.jacobian(tau, v)) for v in (x, xd, xdd))
+    lag = lagrangian_inverse_dynamics(r, x, xd, xdd, w)
+    lag_dx, lag_dxd, lag_dxdd = (ca.densify(ca.jacobian(lag, v)) for v in (x, xd, xdd))
+    funcs = [
+        ca.Function("casadi_par_id", ins, [tau]),
+        ca.Function("casadi_par_id_jac3", ins, [tau, dx, dxd, dxdd]),
+        ca.Function("casadi_par_lag_id", ins, [lag]),
+        ca.Function("casadi_par_lag_id_jac3", ins, [lag, lag_dx, lag_dxd, lag_dxdd]),
+    ]
+    gen = ca.CodeGenerator("casadi_par_id.c", {"with_header": True})
+    for f in funcs:
+        gen.add(f)
+        print(f"{f.name()}: {operations(f)} operations ({f.n_instructions()} instructions)")
+    out.mkdir(parents=True, exist_ok=True)
+    gen.generate(str(out) + "/")
+    size = (out / "casadi_par_id.c").stat().st_size
+    print(
+        f"casadi {ca.__version__}: wrote {out}/casadi_par_id.c ({size:,} bytes) and"
+        f" casadi_par_id.h in {time.perf_counter() - start:.1f} s"
+    )
+
+
 def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "--parametric":
+        parametric(Path(sys.argv[2]))
+        return
     if len(sys.argv) != 3:
-        sys.exit("usage: generate.py ROBOT.toml OUT_DIR")
+        sys.exit("usage: generate.py ROBOT.toml OUT_DIR | generate.py --parametric OUT_DIR")
     start = time.perf_counter()
     r = robot(sys.argv[1])
     out = Path(sys.argv[2])

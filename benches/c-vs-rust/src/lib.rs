@@ -252,3 +252,283 @@ pub mod folded {
         }
     }
 }
+
+/// CasADi's C of the inverse dynamics with the robot's numbers an input, as pgk's Rust
+/// API reads them (`benches/casadi/generate.py --parametric`, BENCHMARKS.md, "CasADi
+/// against pgk"): present only when the build script compiled it (`PGK_CASADI_PARAMETRIC_C`
+/// set at build time, cfg `pgk_casadi_parametric`). Each function takes
+/// `(x, ẋ, ẍ, w, p)` and writes dense outputs, the 6×6 Jacobians column-major.
+#[cfg(pgk_casadi_parametric)]
+pub mod casadi {
+    use pgk_params::{LEGS, Params};
+
+    /// The length of CasADi's parameter input `p`.
+    pub const PARAMETERS: usize = 13 * LEGS + 9;
+
+    /// CasADi's `p` from `params`, generate.py's layout: per leg `i` at `13 i` the base
+    /// point `B_i` (3), guide `u_i` (3), joint `c_i` (3), `ρ_i`, `σ_i`, slider mass `m_i`,
+    /// rotor mass `m_r,i`; then at 78 `m_o`, `J` (3), `m_p`, the tool point `p` (3), `g`.
+    /// The rods' masses are not in it (CasADi's models have massless rods).
+    pub fn parameters(params: &Params) -> [f64; PARAMETERS] {
+        let mut v = [0.0; PARAMETERS];
+        for i in 0..LEGS {
+            let k = 13 * i;
+            v[k..k + 3].copy_from_slice(&params.base[i]);
+            v[k + 3..k + 6].copy_from_slice(&params.guide[i]);
+            v[k + 6..k + 9].copy_from_slice(&params.joint[i]);
+            v[k + 9] = params.rod[i];
+            v[k + 10] = params.branch[i];
+            v[k + 11] = params.slider_mass[i];
+            v[k + 12] = params.rotor_mass[i];
+        }
+        let k = 13 * LEGS;
+        v[k] = params.platform_mass;
+        v[k + 1..k + 4].copy_from_slice(&params.inertia);
+        v[k + 4] = params.payload_mass;
+        v[k + 5..k + 8].copy_from_slice(&params.tool);
+        v[k + 8] = params.gravity;
+        v
+    }
+
+    /// τ and its three Jacobians as CasADi writes them (each 6×6 column-major: entry
+    /// `(i, j)` at `6 j + i`).
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Jacobians {
+        /// τ (N).
+        pub tau: [f64; 6],
+        /// ∂τ/∂x.
+        pub d_pose: [f64; 36],
+        /// ∂τ/∂ẋ.
+        pub d_vel: [f64; 36],
+        /// ∂τ/∂ẍ.
+        pub d_acc: [f64; 36],
+    }
+
+    impl Jacobians {
+        /// All zero.
+        pub const ZERO: Jacobians = Jacobians {
+            tau: [0.0; 6],
+            d_pose: [0.0; 36],
+            d_vel: [0.0; 36],
+            d_acc: [0.0; 36],
+        };
+    }
+
+    /// CasADi's `casadi_int` and `casadi_real` (the generated header's defaults).
+    type Int = i64;
+    /// A generated function: `(arg, res, iw, w, mem)`, 0 on success.
+    type Function =
+        unsafe extern "C" fn(*const *const f64, *const *mut f64, *mut Int, *mut f64, i32) -> i32;
+    /// Its work sizes: `(sz_arg, sz_res, sz_iw, sz_w)`.
+    type Work = unsafe extern "C" fn(*mut Int, *mut Int, *mut Int, *mut Int) -> i32;
+
+    mod ffi {
+        use super::Int;
+
+        // casadi_par_id.h.
+        unsafe extern "C" {
+            pub fn casadi_par_id(
+                arg: *const *const f64,
+                res: *const *mut f64,
+                iw: *mut Int,
+                w: *mut f64,
+                mem: i32,
+            ) -> i32;
+            pub fn casadi_par_id_jac3(
+                arg: *const *const f64,
+                res: *const *mut f64,
+                iw: *mut Int,
+                w: *mut f64,
+                mem: i32,
+            ) -> i32;
+            pub fn casadi_par_lag_id(
+                arg: *const *const f64,
+                res: *const *mut f64,
+                iw: *mut Int,
+                w: *mut f64,
+                mem: i32,
+            ) -> i32;
+            pub fn casadi_par_lag_id_jac3(
+                arg: *const *const f64,
+                res: *const *mut f64,
+                iw: *mut Int,
+                w: *mut f64,
+                mem: i32,
+            ) -> i32;
+            pub fn casadi_par_id_work(a: *mut Int, r: *mut Int, i: *mut Int, w: *mut Int) -> i32;
+            pub fn casadi_par_id_jac3_work(
+                a: *mut Int,
+                r: *mut Int,
+                i: *mut Int,
+                w: *mut Int,
+            ) -> i32;
+            pub fn casadi_par_lag_id_work(
+                a: *mut Int,
+                r: *mut Int,
+                i: *mut Int,
+                w: *mut Int,
+            ) -> i32;
+            pub fn casadi_par_lag_id_jac3_work(
+                a: *mut Int,
+                r: *mut Int,
+                i: *mut Int,
+                w: *mut Int,
+            ) -> i32;
+        }
+    }
+
+    /// The most argument and result pointers a function may use (5 inputs, 4 outputs, and
+    /// room for scratch pointers if CasADi asks for them).
+    const POINTERS: usize = 8;
+
+    /// The four functions with work arrays large enough for each (sizes asked of CasADi
+    /// once, in [`Casadi::new`]), so that the calls are safe.
+    #[derive(Debug)]
+    pub struct Casadi {
+        iw: Vec<Int>,
+        w: Vec<f64>,
+    }
+
+    impl Casadi {
+        /// Asks every function its work sizes; an error if a function wants more argument
+        /// or result pointers than [`POINTERS`].
+        pub fn new() -> Result<Casadi, String> {
+            let works: [(&str, Work); 4] = [
+                ("casadi_par_id", ffi::casadi_par_id_work),
+                ("casadi_par_id_jac3", ffi::casadi_par_id_jac3_work),
+                ("casadi_par_lag_id", ffi::casadi_par_lag_id_work),
+                ("casadi_par_lag_id_jac3", ffi::casadi_par_lag_id_jac3_work),
+            ];
+            let (mut iw, mut w) = (0, 0);
+            for (name, work) in works {
+                let (mut a, mut r, mut i, mut v): (Int, Int, Int, Int) = (0, 0, 0, 0);
+                // SAFETY: the function writes one integer through each pointer.
+                unsafe { work(&mut a, &mut r, &mut i, &mut v) };
+                let fits = |n: Int| usize::try_from(n).is_ok_and(|n| n <= POINTERS);
+                if !fits(a) || !fits(r) {
+                    return Err(format!("{name} wants {a} arguments and {r} results"));
+                }
+                iw = iw.max(usize::try_from(i).map_err(|_| format!("{name}: sz_iw {i}"))?);
+                w = w.max(usize::try_from(v).map_err(|_| format!("{name}: sz_w {v}"))?);
+            }
+            Ok(Casadi {
+                iw: vec![0; iw.max(1)],
+                w: vec![0.0; w.max(1)],
+            })
+        }
+
+        /// Calls `f` on the five inputs, writing `outputs`. The generated SX functions
+        /// always return 0, so the status is not passed on.
+        fn call(&mut self, f: Function, inputs: [*const f64; 5], outputs: &[*mut f64]) {
+            let mut arg = [core::ptr::null::<f64>(); POINTERS];
+            arg[..5].copy_from_slice(&inputs);
+            let mut res = [core::ptr::null_mut::<f64>(); POINTERS];
+            res[..outputs.len()].copy_from_slice(outputs);
+            // SAFETY: `f` reads its inputs dense (6 doubles of x, ẋ, ẍ, w; PARAMETERS of p,
+            // the callers' array sizes) and writes its outputs dense (6 for τ, 36 for each
+            // Jacobian, the callers' sizes); it uses at most POINTERS argument and result
+            // pointers and the work sizes it reported, checked in `new`.
+            unsafe {
+                f(
+                    arg.as_ptr(),
+                    res.as_ptr(),
+                    self.iw.as_mut_ptr(),
+                    self.w.as_mut_ptr(),
+                    0,
+                )
+            };
+        }
+
+        /// The Newton–Euler model's τ (`casadi_par_id`).
+        pub fn id(
+            &mut self,
+            x: &[f64; 6],
+            xd: &[f64; 6],
+            xdd: &[f64; 6],
+            wrench: &[f64; 6],
+            p: &[f64; PARAMETERS],
+            tau: &mut [f64; 6],
+        ) {
+            let inputs = [
+                x.as_ptr(),
+                xd.as_ptr(),
+                xdd.as_ptr(),
+                wrench.as_ptr(),
+                p.as_ptr(),
+            ];
+            self.call(ffi::casadi_par_id, inputs, &[tau.as_mut_ptr()]);
+        }
+
+        /// The Newton–Euler model's τ and Jacobians (`casadi_par_id_jac3`).
+        pub fn id_jac3(
+            &mut self,
+            x: &[f64; 6],
+            xd: &[f64; 6],
+            xdd: &[f64; 6],
+            wrench: &[f64; 6],
+            p: &[f64; PARAMETERS],
+            out: &mut Jacobians,
+        ) {
+            let inputs = [
+                x.as_ptr(),
+                xd.as_ptr(),
+                xdd.as_ptr(),
+                wrench.as_ptr(),
+                p.as_ptr(),
+            ];
+            let outputs = [
+                out.tau.as_mut_ptr(),
+                out.d_pose.as_mut_ptr(),
+                out.d_vel.as_mut_ptr(),
+                out.d_acc.as_mut_ptr(),
+            ];
+            self.call(ffi::casadi_par_id_jac3, inputs, &outputs);
+        }
+
+        /// The Lagrangian model's τ (`casadi_par_lag_id`).
+        pub fn lag_id(
+            &mut self,
+            x: &[f64; 6],
+            xd: &[f64; 6],
+            xdd: &[f64; 6],
+            wrench: &[f64; 6],
+            p: &[f64; PARAMETERS],
+            tau: &mut [f64; 6],
+        ) {
+            let inputs = [
+                x.as_ptr(),
+                xd.as_ptr(),
+                xdd.as_ptr(),
+                wrench.as_ptr(),
+                p.as_ptr(),
+            ];
+            self.call(ffi::casadi_par_lag_id, inputs, &[tau.as_mut_ptr()]);
+        }
+
+        /// The Lagrangian model's τ and Jacobians (`casadi_par_lag_id_jac3`).
+        pub fn lag_id_jac3(
+            &mut self,
+            x: &[f64; 6],
+            xd: &[f64; 6],
+            xdd: &[f64; 6],
+            wrench: &[f64; 6],
+            p: &[f64; PARAMETERS],
+            out: &mut Jacobians,
+        ) {
+            let inputs = [
+                x.as_ptr(),
+                xd.as_ptr(),
+                xdd.as_ptr(),
+                wrench.as_ptr(),
+                p.as_ptr(),
+            ];
+            let outputs = [
+                out.tau.as_mut_ptr(),
+                out.d_pose.as_mut_ptr(),
+                out.d_vel.as_mut_ptr(),
+                out.d_acc.as_mut_ptr(),
+            ];
+            self.call(ffi::casadi_par_lag_id_jac3, inputs, &outputs);
+        }
+    }
+}
