@@ -142,7 +142,7 @@ fn run() -> Result<(), String> {
 
 /// CasADi's parametric C, if `PGK_CASADI_PARAMETRIC_C` names it: compiled with the `cc`
 /// crate at the profile's optimisation level (its warnings off: the file is CasADi's),
-/// and the cfg set.
+/// the cfg set, and its flags passed to the crate as `PGK_CASADI_C_FLAGS`.
 fn casadi() -> Result<(), String> {
     println!("cargo::rustc-check-cfg=cfg(pgk_casadi_parametric)");
     println!("cargo::rerun-if-env-changed=PGK_CASADI_PARAMETRIC_C");
@@ -157,13 +157,20 @@ fn casadi() -> Result<(), String> {
         ));
     }
     println!("cargo::rerun-if-changed={}", file.display());
-    cc::Build::new()
-        .file(file)
-        .std("c99")
-        .warnings(false)
+    let mut build = cc::Build::new();
+    build.file(file).std("c99").warnings(false);
+    let flags: Vec<String> = build
+        .get_compiler()
+        .args()
+        .iter()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    build
         .try_compile("casadi_par")
         .map_err(|e| format!("compiling {}: {e}", file.display()))?;
     println!("cargo::rustc-cfg=pgk_casadi_parametric");
+    // For the bench's report.
+    println!("cargo::rustc-env=PGK_CASADI_C_FLAGS={}", flags.join(" "));
     Ok(())
 }
 

@@ -147,19 +147,24 @@ mod parametric {
     /// The default robot with other numbers everywhere `p` has one but the geometry:
     /// masses, inertia, tool point, gravity, rotor masses.
     fn other_robot() -> Params {
-        let mut p = Params::default();
-        p.slider_mass = [1.2, 1.7, 1.4, 1.9, 1.1, 1.6];
-        p.rotor_mass = [0.3, 0.2, 0.4, 0.25, 0.35, 0.15];
-        p.platform_mass = 6.5;
-        p.inertia = [0.21, 0.28, 0.4];
-        p.payload_mass = 3.5;
-        p.tool = [0.01, -0.02, 0.07];
-        p.gravity = 9.79;
-        p
+        Params {
+            slider_mass: [1.2, 1.7, 1.4, 1.9, 1.1, 1.6],
+            rotor_mass: [0.3, 0.2, 0.4, 0.25, 0.35, 0.15],
+            platform_mass: 6.5,
+            inertia: [0.21, 0.28, 0.4],
+            payload_mass: 3.5,
+            tool: [0.01, -0.02, 0.07],
+            gravity: 9.79,
+            ..Params::default()
+        }
     }
 
     pub fn run() {
-        println!("C: {} ({})", build_info::C_COMPILER, build_info::C_FLAGS);
+        println!(
+            "C: {} (CasADi's file: {})",
+            build_info::C_COMPILER,
+            env!("PGK_CASADI_C_FLAGS")
+        );
         println!("Rust: {} ({})", build_info::RUSTC, build_info::RUST_FLAGS);
         let mut casadi = Casadi::new().unwrap();
         let cases = states(Convention::Rpy);
