@@ -9,6 +9,11 @@
 //! crate. This crate is the only place the calls are `unsafe`: each is wrapped here in a
 //! safe function with the generated Rust function's signature, fixed-size arrays in and
 //! out, so the benchmark and the test call C and Rust the same way.
+//!
+//! Optionally (`PGK_CASADI_PARAMETRIC_C` set at build time) it also links CasADi's C of the
+//! inverse dynamics with the robot's numbers an input (module `casadi`, cfg
+//! `pgk_casadi_parametric`), which `benches/casadi_parametric.rs` checks and times against
+//! `pgk_generated::Robot`.
 #![allow(
     unsafe_code,
     reason = "calls of the generated C through FFI, each wrapped in a safe function over fixed-size arrays"
