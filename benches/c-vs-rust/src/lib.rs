@@ -396,7 +396,7 @@ pub mod casadi {
 
     impl Casadi {
         /// Asks every function its work sizes; an error if a function wants more argument
-        /// or result pointers than [`POINTERS`].
+        /// or result pointers than `POINTERS`.
         pub fn new() -> Result<Casadi, String> {
             let works: [(&str, Work); 4] = [
                 ("casadi_par_id", ffi::casadi_par_id_work),
