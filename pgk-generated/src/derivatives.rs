@@ -249,22 +249,10 @@ impl Robot {
         wrench: &Vector6<f64>,
         tau: &Vector6<f64>,
     ) -> Result<ResidualDerivatives, Error> {
-        let (x, xd, xdd, w, tau) = (
-            arr("x", x)?,
-            arr("xd", xd)?,
-            arr("xdd", xdd)?,
-            arr("wrench", wrench)?,
-            arr("tau", tau)?,
-        );
+        let a = residual_point(x, xd, xdd, wrench, tau)?;
         let mut o = Raw::ZERO;
-        self.residual_raw(&x, &xd, &xdd, &w, &tau, &mut o)?;
-        Ok(ResidualDerivatives {
-            residual: o.r.into(),
-            d_pose: mat6(&o.dr_dx),
-            d_vel: mat6(&o.dr_dxd),
-            d_acc: mat6(&o.m),
-            d_force: -mat6(&o.l).transpose(),
-        })
+        self.residual_raw(&a.x, &a.xd, &a.xdd, &a.w, &a.tau, &mut o)?;
+        Ok(residual_from(&o))
     }
 
     /// The rigid-body actuator forces `τ` of [`Robot::actuator_forces`] without the
@@ -510,6 +498,34 @@ impl Robot {
             d_vel: block(6, -1.0),
             d_force: block(12, 1.0),
         })
+    }
+}
+
+/// The residual's inputs, each checked finite in [`Robot::residual_derivatives`]' order.
+pub(crate) fn residual_point(
+    x: &Vector6<f64>,
+    xd: &Vector6<f64>,
+    xdd: &Vector6<f64>,
+    wrench: &Vector6<f64>,
+    tau: &Vector6<f64>,
+) -> Result<At, Error> {
+    Ok(At {
+        x: arr("x", x)?,
+        xd: arr("xd", xd)?,
+        xdd: arr("xdd", xdd)?,
+        w: arr("wrench", wrench)?,
+        tau: arr("tau", tau)?,
+    })
+}
+
+/// [`Robot::residual_derivatives`]' result from the residual's outputs.
+pub(crate) fn residual_from(o: &Raw) -> ResidualDerivatives {
+    ResidualDerivatives {
+        residual: o.r.into(),
+        d_pose: mat6(&o.dr_dx),
+        d_vel: mat6(&o.dr_dxd),
+        d_acc: mat6(&o.m),
+        d_force: -mat6(&o.l).transpose(),
     }
 }
 

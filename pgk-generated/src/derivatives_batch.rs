@@ -1,6 +1,7 @@
-//! The derivatives of many states (feature `batch`): [`Robot::inverse_dynamics_derivatives`]
-//! and [`Robot::forward_dynamics_derivatives`] and their variants over slices, for a
-//! model-predictive controller's horizon or an optimiser's collocation points. Each full
+//! The derivatives of many states (feature `batch`): [`Robot::inverse_dynamics_derivatives`],
+//! [`Robot::forward_dynamics_derivatives`], their variants and
+//! [`Robot::residual_derivatives`] over slices, for a model-predictive controller's
+//! horizon or an optimiser's collocation points. Each full
 //! group of [`LANES`] states runs the residual's pieces (the platform's share, the leg
 //! kernel for each leg, the chain rule; docs/model.md section 14) over lanes
 //! ([`crate::rpy_lanes`], [`crate::zxz_lanes`]); the step before them (the forces or the
@@ -15,11 +16,12 @@ use nalgebra::Vector6;
 use pgk_params::LEGS;
 
 use crate::batch::lanes;
-use crate::derivatives::{At, Raw, add_leg, inverse_from};
+use crate::derivatives::{At, Raw, add_leg, inverse_from, residual_from, residual_point};
 use crate::lanes::{LANES, Lane, lane_of, set_lane};
 use crate::robot::by_rods;
 use crate::{
-    DynamicState, Error, ForwardDynamicsDerivatives, InverseDynamicsDerivatives, Robot, State,
+    DynamicState, Error, ForwardDynamicsDerivatives, InverseDynamicsDerivatives,
+    ResidualDerivatives, Robot, State,
 };
 
 impl Robot {
@@ -66,6 +68,35 @@ impl Robot {
             },
             |a| a,
             inverse_from,
+        );
+    }
+
+    /// [`Robot::residual_derivatives`] at `states[k]` and actuator forces `tau[k]` (N,
+    /// what reaches the sliders) for every `k`, into `out[k]`, each equal to the scalar
+    /// call's to the bit, its errors included: for collocation over a grid.
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn residual_derivatives_batch(
+        &self,
+        states: &[DynamicState],
+        tau: &[Vector6<f64>],
+        out: &mut [Result<ResidualDerivatives, Error>],
+    ) {
+        assert_eq!(
+            tau.len(),
+            states.len(),
+            "a batched call needs one force per state"
+        );
+        one_output_each(states.len(), out.len());
+        self.derivatives_batch(
+            out,
+            |k| {
+                let s = &states[k];
+                residual_point(&s.x, &s.xd, &s.xdd, &s.wrench, &tau[k])
+            },
+            |a| a,
+            |_, o| Ok(residual_from(o)),
         );
     }
 

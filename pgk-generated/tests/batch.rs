@@ -212,6 +212,8 @@ fn checked_batches_equal_the_scalar_api() {
                     })
                     .collect();
                 let wrenches: Vec<Vector6<f64>> = states.iter().map(|s| s.wrench).collect();
+                let mut residual = vec![Err(Error::NonFiniteResult); n];
+                robot.residual_derivatives_batch(&states, &forces_at, &mut residual);
                 let mut fwd = vec![Err(Error::NonFiniteResult); n];
                 robot.forward_dynamics_derivatives_batch(&motion, &forces_at, &wrenches, &mut fwd);
                 let mut fwd_friction = vec![Err(Error::NonFiniteResult); n];
@@ -239,6 +241,8 @@ fn checked_batches_equal_the_scalar_api() {
                     let (m_k, t_k) = (&motion[k], &forces_at[k]);
                     let f = robot.forward_dynamics_derivatives(m_k, t_k, w);
                     assert_same("∂ẍ", k, &fwd[k], &f);
+                    let rd = robot.residual_derivatives(x, xd, xdd, w, t_k);
+                    assert_same("∂r", k, &residual[k], &rd);
                     let ff = robot.forward_dynamics_derivatives_with_friction(m_k, t_k, w);
                     assert_same("∂ẍ with friction", k, &fwd_friction[k], &ff);
                     *kinds.entry(kind(&d)).or_default() += 1;
