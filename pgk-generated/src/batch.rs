@@ -66,11 +66,7 @@ fn batched<S, T>(
     mut block: impl FnMut(&[S], &mut [Result<T, Error>]),
     mut one: impl FnMut(&S) -> Result<T, Error>,
 ) {
-    assert_eq!(
-        states.len(),
-        out.len(),
-        "a batched call needs one output per state"
-    );
+    one_output_each(states.len(), out.len());
     let full = states.len() / LANES * LANES;
     let (s, s_tail) = states.split_at(full);
     let (o, o_tail) = out.split_at_mut(full);
@@ -80,6 +76,12 @@ fn batched<S, T>(
     for (s, o) in s_tail.iter().zip(o_tail) {
         *o = one(s);
     }
+}
+
+/// Panics unless a batched call has one output per state (as `copy_from_slice` does):
+/// the check of every `Robot::…_batch`.
+pub(crate) fn one_output_each(states: usize, out: usize) {
+    assert_eq!(states, out, "a batched call needs one output per state");
 }
 
 /// Runs `group` on every group of [`LANES`] states of a block, with their outputs.
@@ -422,11 +424,7 @@ impl Robot {
         states: &[DynamicState],
         out: &mut [Result<Vector6<f64>, Error>],
     ) {
-        assert_eq!(
-            states.len(),
-            out.len(),
-            "a batched call needs one output per state"
-        );
+        one_output_each(states.len(), out.len());
         let mut eval = [Err(Error::NonFiniteResult); BLOCK * LANES];
         for (s, o) in states
             .chunks(BLOCK * LANES)

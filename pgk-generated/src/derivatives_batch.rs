@@ -15,7 +15,7 @@
 use nalgebra::Vector6;
 use pgk_params::LEGS;
 
-use crate::batch::lanes;
+use crate::batch::{lanes, one_output_each};
 use crate::derivatives::{At, Raw, add_leg, inverse_from, residual_from, residual_point};
 use crate::lanes::{LANES, Lane, lane_of, set_lane};
 use crate::robot::by_rods;
@@ -36,16 +36,7 @@ impl Robot {
         states: &[DynamicState],
         out: &mut [Result<InverseDynamicsDerivatives, Error>],
     ) {
-        one_output_each(states.len(), out.len());
-        self.derivatives_batch(
-            out,
-            |k| {
-                let s = &states[k];
-                self.inverse_at(&s.x, &s.xd, &s.xdd, &s.wrench)
-            },
-            |a| a,
-            |a, o| self.derivatives_with_friction(inverse_from(a, o)?, o, &a.xd),
-        );
+        self.inverse_batch(states, out, true);
     }
 
     /// [`Robot::inverse_dynamics_derivatives_rigid`] (without the drive's friction) of
@@ -59,6 +50,16 @@ impl Robot {
         states: &[DynamicState],
         out: &mut [Result<InverseDynamicsDerivatives, Error>],
     ) {
+        self.inverse_batch(states, out, false);
+    }
+
+    /// The inverse derivatives over a slice, with or without friction.
+    fn inverse_batch(
+        &self,
+        states: &[DynamicState],
+        out: &mut [Result<InverseDynamicsDerivatives, Error>],
+        friction: bool,
+    ) {
         one_output_each(states.len(), out.len());
         self.derivatives_batch(
             out,
@@ -67,7 +68,14 @@ impl Robot {
                 self.inverse_at(&s.x, &s.xd, &s.xdd, &s.wrench)
             },
             |a| a,
-            inverse_from,
+            |a, o| {
+                let d = inverse_from(a, o)?;
+                if friction {
+                    self.derivatives_with_friction(d, o, &a.xd)
+                } else {
+                    Ok(d)
+                }
+            },
         );
     }
 
@@ -286,9 +294,4 @@ impl Robot {
             }
         }
     }
-}
-
-/// Panics unless a batched call has one output per state (as `copy_from_slice` does).
-fn one_output_each(states: usize, out: usize) {
-    assert_eq!(states, out, "a batched call needs one output per state");
 }

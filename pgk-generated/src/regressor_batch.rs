@@ -3,6 +3,7 @@
 //! per state by [`Robot::regressor_into`]'s own code, so each result is the scalar call's
 //! to the bit.
 
+use crate::batch::one_output_each;
 use crate::lanes::{LANES, Lane, lane_of, set_lane};
 use crate::regressor::{Regressor, Terms};
 use crate::robot::arr;
@@ -19,11 +20,7 @@ impl Robot {
     /// # Panics
     /// If `states` and `out` differ in length.
     pub fn regressor_batch(&self, states: &[DynamicState], out: &mut [Result<Regressor, Error>]) {
-        assert_eq!(
-            states.len(),
-            out.len(),
-            "a batched call needs one output per state"
-        );
+        one_output_each(states.len(), out.len());
         let full = states.len() / LANES * LANES;
         let (s, s_tail) = states.split_at(full);
         let (o, o_tail) = out.split_at_mut(full);
