@@ -87,11 +87,8 @@ pub(crate) struct At {
 pub(crate) struct ForwardAt {
     /// The residual's point: `ẍ` of forward dynamics, `τ` net of friction.
     pub(crate) at: At,
-    /// `ẍ` as [`Robot::forward_dynamics`] gives it.
-    xdd: Vector6<f64>,
-    /// `L` and `Lᵀ`.
+    /// `L`.
     l: Matrix6<f64>,
-    lt: Matrix6<f64>,
     /// The Cholesky factorisation of `M`.
     chol: Cholesky<f64, U6>,
 }
@@ -272,10 +269,11 @@ impl Robot {
         wrench: &Vector6<f64>,
     ) -> Result<InverseDynamicsDerivatives, Error> {
         let mut o = Raw::ZERO;
-        self.inverse_parts(x, xd, xdd, wrench, &mut o)
+        Ok(self.inverse_parts(x, xd, xdd, wrench, &mut o)?.1)
     }
 
-    /// The rigid derivatives, and into `o` the residual's outputs they came from.
+    /// The rigid derivatives with the point they were taken at, and into `o` the
+    /// residual's outputs they came from.
     fn inverse_parts(
         &self,
         x: &Vector6<f64>,
@@ -283,10 +281,11 @@ impl Robot {
         xdd: &Vector6<f64>,
         wrench: &Vector6<f64>,
         o: &mut Raw,
-    ) -> Result<InverseDynamicsDerivatives, Error> {
+    ) -> Result<(At, InverseDynamicsDerivatives), Error> {
         let at = self.inverse_at(x, xd, xdd, wrench)?;
         self.residual_raw(&at.x, &at.xd, &at.xdd, &at.w, &at.tau, o)?;
-        inverse_from(&at, o)
+        let d = inverse_from(&at, o)?;
+        Ok((at, d))
     }
 
     /// The inverse derivatives' first step: the rigid actuator forces, checked as
@@ -309,7 +308,8 @@ impl Robot {
     }
 
     /// [`Robot::inverse_dynamics_derivatives`] from the rigid ones `d` and the residual's
-    /// outputs `o` they came from: the friction's step.
+    /// outputs `o` they came from: the friction's step, its forces added by
+    /// [`Robot::with_friction`] as the actuator forces' are.
     pub(crate) fn derivatives_with_friction(
         &self,
         mut d: InverseDynamicsDerivatives,
@@ -320,8 +320,8 @@ impl Robot {
         let l = mat6(&o.l);
         let qd = l * Vector6::from(*xd);
         let dqd_dx = mat6(&o.dqd_dx);
+        d.tau = self.with_friction(&d.tau.into(), &qd.into()).into();
         for i in 0..6 {
-            d.tau[i] += p.friction(i, qd[i]);
             let cv = p.viscous[i];
             for j in 0..6 {
                 d.d_pose[(i, j)] += cv * dqd_dx[(i, j)];
@@ -351,8 +351,8 @@ impl Robot {
         wrench: &Vector6<f64>,
     ) -> Result<InverseDynamicsDerivatives, Error> {
         let mut o = Raw::ZERO;
-        let d = self.inverse_parts(x, xd, xdd, wrench, &mut o)?;
-        self.derivatives_with_friction(d, &o, &arr("xd", xd)?)
+        let (at, d) = self.inverse_parts(x, xd, xdd, wrench, &mut o)?;
+        self.derivatives_with_friction(d, &o, &at.xd)
     }
 
     /// Forward dynamics' `ẍ` ([`Robot::forward_dynamics`], to the bit) and its
@@ -396,7 +396,7 @@ impl Robot {
         tau: &Vector6<f64>,
         wrench: &Vector6<f64>,
     ) -> Result<Vector6<f64>, Error> {
-        Ok(self.forward_at(state, tau, wrench, true)?.xdd)
+        Ok(self.forward_at(state, tau, wrench, true)?.at.xdd.into())
     }
 
     /// Forward dynamics' derivatives, with or without the drive's friction.
@@ -456,9 +456,7 @@ impl Robot {
                 w,
                 tau: net.into(),
             },
-            xdd,
             l,
-            lt,
             chol,
         })
     }
@@ -471,7 +469,7 @@ impl Robot {
         o: &Raw,
         friction: bool,
     ) -> Result<ForwardDynamicsDerivatives, Error> {
-        let (l, lt) = (f.l, f.lt);
+        let (l, lt) = (f.l, f.l.transpose());
         let (mut dr_dx, mut dr_dxd) = (mat6(&o.dr_dx), mat6(&o.dr_dxd));
         if friction {
             // r = Q − Lᵀ·(τ − f(q̇)): the friction's step adds Lᵀ·diag(c_v)·∂q̇/∂(x, ẋ).
@@ -493,7 +491,7 @@ impl Robot {
         }
         let block = |from: usize, sign: f64| Matrix6::from_fn(|k, j| sign * s[k][from + j]);
         Ok(ForwardDynamicsDerivatives {
-            xdd: f.xdd,
+            xdd: f.at.xdd.into(),
             d_pose: block(0, -1.0),
             d_vel: block(6, -1.0),
             d_force: block(12, 1.0),

@@ -146,7 +146,10 @@ static int @p@inverse_derivatives(const KIT_REAL x[6], const KIT_REAL xd[6],
         @p@friction(qd, fr);
         for (int i = 0; i < 6; ++i) {
             KIT_REAL cv = @p@robot_limits.viscous[i];
-            t[i] += fr[i];
+            /* Robot::with_friction, as forces adds it: a leg without friction keeps its
+             * force exactly. */
+            if (cv != 0 || @p@robot_limits.coulomb[i] != 0)
+                t[i] = t[i] + fr[i];
             for (int j = 0; j < 6; ++j) {
                 d_x[6 * i + j] += cv * o.dqd_dx[6 * i + j];
                 d_xd[6 * i + j] += cv * o.l[6 * i + j];
