@@ -47,7 +47,7 @@ mod parametric {
     use std::hint::black_box;
 
     use pgk_cbench::build_info;
-    use pgk_cbench::casadi::{Casadi, Jacobians, PARAMETERS, parameters};
+    use pgk_cbench::casadi::{Casadi, Jacobians, Model, parameters};
     use pgk_generated::{
         Convention, DynamicState, Error, InverseDynamicsDerivatives, Matrix6, Params, Robot,
         Vector6,
@@ -72,25 +72,6 @@ mod parametric {
         relative(pgk, c.iter().copied())
     }
 
-    type Jac3Fn = fn(
-        &mut Casadi,
-        &[f64; 6],
-        &[f64; 6],
-        &[f64; 6],
-        &[f64; 6],
-        &[f64; PARAMETERS],
-        &mut Jacobians,
-    );
-    type TauFn = fn(
-        &mut Casadi,
-        &[f64; 6],
-        &[f64; 6],
-        &[f64; 6],
-        &[f64; 6],
-        &[f64; PARAMETERS],
-        &mut [f64; 6],
-    );
-
     /// The check of one model at `robot`'s states; prints the worst differences, panics
     /// above [`TOLERANCE`]. Returns how many states were checked.
     fn check(
@@ -99,7 +80,7 @@ mod parametric {
         robot: &Robot,
         params: &Params,
         cases: &[Case],
-        (jac3, tau_only): (Jac3Fn, TauFn),
+        model: Model,
     ) -> usize {
         let p = parameters(params);
         let mut worst = [0.0_f64; 5];
@@ -115,9 +96,9 @@ mod parametric {
                 .actuator_forces(&v(k.x), &v(k.xd), &v(k.xdd), &v(k.w))
                 .unwrap();
             let mut c = Jacobians::ZERO;
-            jac3(casadi, &k.x, &k.xd, &k.xdd, &k.w, &p, &mut c);
+            casadi.jac3(model, [&k.x, &k.xd, &k.xdd, &k.w], &p, &mut c);
             let mut tau = [0.0; 6];
-            tau_only(casadi, &k.x, &k.xd, &k.xdd, &k.w, &p, &mut tau);
+            casadi.tau(model, [&k.x, &k.xd, &k.xdd, &k.w], &p, &mut tau);
             let got = [
                 relative(d.tau.iter().copied(), c.tau.iter().copied()),
                 matrix(&d.d_pose, &c.d_pose),
@@ -169,8 +150,7 @@ mod parametric {
         let mut casadi = Casadi::new().unwrap();
         let cases = states(Convention::Rpy);
         assert_eq!(cases.len(), STATES);
-        let ne: (Jac3Fn, TauFn) = (Casadi::id_jac3, Casadi::id);
-        let lag: (Jac3Fn, TauFn) = (Casadi::lag_id_jac3, Casadi::lag_id);
+        let (ne, lag) = (Model::NewtonEuler, Model::Lagrangian);
         let params = Params::default();
         let robot = Robot::new(params, Convention::Rpy).unwrap();
         for (name, model) in [("casadi_par_id_jac3", ne), ("casadi_par_lag_id_jac3", lag)] {
@@ -238,17 +218,17 @@ mod parametric {
                     .unwrap();
             }
         };
-        let jac3 = |f: Jac3Fn, casadi: &mut Casadi| {
+        let jac3 = |model: Model, casadi: &mut Casadi| {
             let mut o = Jacobians::ZERO;
             for k in &cases {
-                f(casadi, black_box(&k.x), &k.xd, &k.xdd, &k.w, &p, &mut o);
+                casadi.jac3(model, [black_box(&k.x), &k.xd, &k.xdd, &k.w], &p, &mut o);
                 black_box(&o);
             }
         };
-        let tau = |f: TauFn, casadi: &mut Casadi| {
+        let tau = |model: Model, casadi: &mut Casadi| {
             let mut o = [0.0; 6];
             for k in &cases {
-                f(casadi, black_box(&k.x), &k.xd, &k.xdd, &k.w, &p, &mut o);
+                casadi.tau(model, [black_box(&k.x), &k.xd, &k.xdd, &k.w], &p, &mut o);
                 black_box(&o);
             }
         };
@@ -257,37 +237,37 @@ mod parametric {
             "`inverse_dynamics_derivatives_rigid`",
             "`casadi_par_id_jac3`",
             &mut derivatives,
-            &mut || jac3(Casadi::id_jac3, c),
+            &mut || jac3(ne, c),
         );
         row(
             "`inverse_dynamics_derivatives_rigid`",
             "`casadi_par_lag_id_jac3`",
             &mut derivatives,
-            &mut || jac3(Casadi::lag_id_jac3, c),
+            &mut || jac3(lag, c),
         );
         row(
             "`inverse_dynamics_derivatives_rigid_batch` (per state)",
             "`casadi_par_id_jac3`",
             &mut batch,
-            &mut || jac3(Casadi::id_jac3, c),
+            &mut || jac3(ne, c),
         );
         row(
             "`inverse_dynamics_derivatives_rigid_batch` (per state)",
             "`casadi_par_lag_id_jac3`",
             &mut batch,
-            &mut || jac3(Casadi::lag_id_jac3, c),
+            &mut || jac3(lag, c),
         );
         row(
             "`actuator_forces`",
             "`casadi_par_id`",
             &mut forces,
-            &mut || tau(Casadi::id, c),
+            &mut || tau(ne, c),
         );
         row(
             "`actuator_forces`",
             "`casadi_par_lag_id`",
             &mut forces,
-            &mut || tau(Casadi::lag_id, c),
+            &mut || tau(lag, c),
         );
     }
 }

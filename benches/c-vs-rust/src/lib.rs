@@ -319,6 +319,15 @@ pub mod casadi {
         };
     }
 
+    /// Which of generate.py's two models.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Model {
+        /// The compact Newton–Euler and virtual-power form (`casadi_par_id*`).
+        NewtonEuler,
+        /// The Lagrangian form (`casadi_par_lag_id*`).
+        Lagrangian,
+    }
+
     /// CasADi's `casadi_int` and `casadi_real` (the generated header's defaults).
     type Int = i64;
     /// A generated function: `(arg, res, iw, w, mem)`, 0 on success.
@@ -444,16 +453,18 @@ pub mod casadi {
             };
         }
 
-        /// The Newton–Euler model's τ (`casadi_par_id`).
-        pub fn id(
+        /// `model`'s τ (`casadi_par_id` or `casadi_par_lag_id`).
+        pub fn tau(
             &mut self,
-            x: &[f64; 6],
-            xd: &[f64; 6],
-            xdd: &[f64; 6],
-            wrench: &[f64; 6],
+            model: Model,
+            [x, xd, xdd, wrench]: [&[f64; 6]; 4],
             p: &[f64; PARAMETERS],
             tau: &mut [f64; 6],
         ) {
+            let f = match model {
+                Model::NewtonEuler => ffi::casadi_par_id,
+                Model::Lagrangian => ffi::casadi_par_lag_id,
+            };
             let inputs = [
                 x.as_ptr(),
                 xd.as_ptr(),
@@ -461,19 +472,21 @@ pub mod casadi {
                 wrench.as_ptr(),
                 p.as_ptr(),
             ];
-            self.call(ffi::casadi_par_id, inputs, &[tau.as_mut_ptr()]);
+            self.call(f, inputs, &[tau.as_mut_ptr()]);
         }
 
-        /// The Newton–Euler model's τ and Jacobians (`casadi_par_id_jac3`).
-        pub fn id_jac3(
+        /// `model`'s τ and Jacobians (`casadi_par_id_jac3` or `casadi_par_lag_id_jac3`).
+        pub fn jac3(
             &mut self,
-            x: &[f64; 6],
-            xd: &[f64; 6],
-            xdd: &[f64; 6],
-            wrench: &[f64; 6],
+            model: Model,
+            [x, xd, xdd, wrench]: [&[f64; 6]; 4],
             p: &[f64; PARAMETERS],
             out: &mut Jacobians,
         ) {
+            let f = match model {
+                Model::NewtonEuler => ffi::casadi_par_id_jac3,
+                Model::Lagrangian => ffi::casadi_par_lag_id_jac3,
+            };
             let inputs = [
                 x.as_ptr(),
                 xd.as_ptr(),
@@ -487,53 +500,7 @@ pub mod casadi {
                 out.d_vel.as_mut_ptr(),
                 out.d_acc.as_mut_ptr(),
             ];
-            self.call(ffi::casadi_par_id_jac3, inputs, &outputs);
-        }
-
-        /// The Lagrangian model's τ (`casadi_par_lag_id`).
-        pub fn lag_id(
-            &mut self,
-            x: &[f64; 6],
-            xd: &[f64; 6],
-            xdd: &[f64; 6],
-            wrench: &[f64; 6],
-            p: &[f64; PARAMETERS],
-            tau: &mut [f64; 6],
-        ) {
-            let inputs = [
-                x.as_ptr(),
-                xd.as_ptr(),
-                xdd.as_ptr(),
-                wrench.as_ptr(),
-                p.as_ptr(),
-            ];
-            self.call(ffi::casadi_par_lag_id, inputs, &[tau.as_mut_ptr()]);
-        }
-
-        /// The Lagrangian model's τ and Jacobians (`casadi_par_lag_id_jac3`).
-        pub fn lag_id_jac3(
-            &mut self,
-            x: &[f64; 6],
-            xd: &[f64; 6],
-            xdd: &[f64; 6],
-            wrench: &[f64; 6],
-            p: &[f64; PARAMETERS],
-            out: &mut Jacobians,
-        ) {
-            let inputs = [
-                x.as_ptr(),
-                xd.as_ptr(),
-                xdd.as_ptr(),
-                wrench.as_ptr(),
-                p.as_ptr(),
-            ];
-            let outputs = [
-                out.tau.as_mut_ptr(),
-                out.d_pose.as_mut_ptr(),
-                out.d_vel.as_mut_ptr(),
-                out.d_acc.as_mut_ptr(),
-            ];
-            self.call(ffi::casadi_par_lag_id_jac3, inputs, &outputs);
+            self.call(f, inputs, &outputs);
         }
     }
 }
